@@ -1,0 +1,43 @@
+# springnet: `make run` runs the default scene, `make test` installs what is missing and tests.
+CARGO ?= cargo
+BIN := target/release/springnet
+OUT ?= runs/default
+
+.PHONY: all build run test lammps reference bench clean
+
+all: build
+
+build:
+	$(CARGO) build --release
+
+# The paper's figure 1(b) scene (L = 128, p = 0.65, T* = 1e-4, to failure), with a progress bar.
+run: build
+	$(BIN) run --out $(OUT)
+	@echo "outputs: $(OUT)/trace.csv, $(OUT)/broken.csv, $(OUT)/summary.json"
+
+# Every test, the LAMMPS ones included: installs Debian's lammps first when lmp is missing.
+test: lammps
+	$(CARGO) test --release
+
+# Debian's LAMMPS (lmp, with Open MPI's mpirun), only if it is not there yet.
+lammps:
+	@if command -v lmp >/dev/null 2>&1 && command -v mpirun >/dev/null 2>&1; then \
+	  echo "lmp: $$(command -v lmp)"; \
+	else \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq lammps openmpi-bin; \
+	fi
+
+# Regenerates reference_data/ from LAMMPS (see reference_data/README.md).
+reference: build lammps
+	bash reference_data/regenerate.sh
+
+# Native against LAMMPS on the same decks (L = 32 ... 1024; writes docs/performance.md), then
+# the kernel micro-benchmarks. Measures, asserts nothing. SIZES=32,64,128 for a quick look.
+SIZES ?= 32,64,128,256,512,1024
+bench: build lammps
+	$(BIN) bench --sizes $(SIZES)
+	$(CARGO) bench --bench kernels
+
+clean:
+	$(CARGO) clean

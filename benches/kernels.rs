@@ -1,0 +1,58 @@
+//! Micro-benchmark of the per-step kernels at L = 128 (p = 0.65): ns per node per call.
+//! `cargo bench --bench kernels`. Measures; asserts nothing.
+
+use springnet::forces::gather::GatherForces;
+use springnet::forces::{springs, BondList, Spring};
+use springnet::integrate::lammps::{Langevin, VelocityVerlet};
+use springnet::integrate::Nodes;
+use springnet::network::Network;
+use springnet::noise::{CounterNoise, RanMars, RanMarsNoise};
+use springnet::parallel::Threads;
+use std::time::Instant;
+
+/// CPU time of the calling thread (seconds): robust to other processes on the machine.
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: a valid timespec out-pointer.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+fn time(label: &str, nodes: usize, reps: usize, mut f: impl FnMut()) {
+    f();
+    let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
+    for _ in 0..reps {
+        f();
+    }
+    let per = |s: f64| s * 1e9 / (reps * nodes) as f64;
+    println!("{label:<40} {:>7.2} ns/node wall {:>7.2} ns/node cpu (this thread)", per(wall.elapsed().as_secs_f64()), per(thread_cpu_seconds() - cpu));
+}
+
+fn main() {
+    let size: usize = std::env::var("L").ok().and_then(|v| v.parse().ok()).unwrap_or(128);
+    let net = Network::triangular(size, 0.65, 1).unwrap();
+    let n = net.n_nodes();
+    let bonds = BondList::from_bonds(&net.bonds);
+    let spring = Spring { k: 500.0, rest_length: 1.0 };
+    let mut nodes = Nodes::new(net.x.clone(), net.y.clone(), vec![0.01; n], vec![0.02; n]);
+    let reps = (200_000_000 / n).max(10) / 10;
+    println!("L = {size}: {n} nodes, {} bonds, {reps} repetitions", bonds.len());
+    time("springs (bond order, LAMMPS mirror)", n, reps, || {
+        springs::<false>(spring, &net.cell, &nodes.x, &nodes.y, &bonds, &mut nodes.fx, &mut nodes.fy);
+    });
+    for t in [1, 2] {
+        let threads = Threads::new(t);
+        let mut g = GatherForces::new(n, &bonds);
+        time(&format!("gather forces, {t} thread(s)"), n, reps, || {
+            g.forces(spring, &net.cell, &nodes.x, &nodes.y, &bonds, &mut nodes.fx, &mut nodes.fy, &threads);
+        });
+    }
+    let langevin = Langevin::new(0.1, 0.1, 0.001);
+    let mut fast = CounterNoise::new(5);
+    time("langevin, counter noise", n, reps, || langevin.add_forces(&mut nodes, &mut fast, &Threads::new(1)));
+    let mut exact = RanMarsNoise(RanMars::new(5).unwrap());
+    time("langevin, RanMars noise", n, reps, || langevin.add_forces(&mut nodes, &mut exact, &Threads::new(1)));
+    let verlet = VelocityVerlet::new(0.001);
+    time("verlet first half", n, reps, || verlet.first_half(&mut nodes, &Threads::new(1)));
+    time("verlet second half", n, reps, || verlet.second_half(&mut nodes, &Threads::new(1)));
+}

@@ -1,0 +1,426 @@
+//! Speed against accuracy: every integrator on a ladder of timesteps, measured for cost
+//! (ns per atom-step), equilibrium error at rest (kinetic temperature against kT, mean spring
+//! energy against the dt -> 0 reference), fracture error (peak stress and strain, broken
+//! fraction, against the smallest-dt LAMMPS-scheme runs, in units of the ensemble SEM) and
+//! stability. The runs go through the same protocol code as `springnet run`.
+
+use crate::analysis::describe;
+use crate::integrate::IntegratorKind;
+use crate::network::Network;
+use crate::observe::TraceRow;
+use crate::protocol::fracture::{run, MemorySink, Phase, RunError, RunSink, Snapshot};
+use crate::scene::RunConfig;
+use crate::stats::{mean_sem, MeanSem};
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// What to measure.
+#[derive(Clone, Debug)]
+pub struct LadderOptions {
+    /// Integrators to compare.
+    pub integrators: Vec<IntegratorKind>,
+    /// Timesteps (tau), in increasing order.
+    pub dts: Vec<f64>,
+    /// Networks per point (seeds base.seed ..).
+    pub seeds: u64,
+    /// Simulated time of each run at rest (tau); the first fifth is discarded.
+    pub rest_tau: f64,
+    /// Strains at which the broken fraction is compared.
+    pub broken_at: Vec<f64>,
+}
+
+/// One integrator at one timestep.
+#[derive(Clone, Debug, Serialize)]
+pub struct LadderPoint {
+    /// Integrator.
+    pub integrator: IntegratorKind,
+    /// Timestep (tau).
+    pub dt: f64,
+    /// Every run stayed finite and bounded.
+    pub stable: bool,
+    /// Wall nanoseconds per node per step (fracture runs).
+    pub ns_per_atom_step: f64,
+    /// Wall seconds per simulated tau (fracture runs).
+    pub seconds_per_tau: f64,
+    /// Mean kinetic temperature at rest / kT.
+    pub temperature: MeanSem,
+    /// Mean spring energy per bond at rest / (kT / 2).
+    pub spring_energy: MeanSem,
+    /// Peak stress (stress / mu).
+    pub peak_stress: MeanSem,
+    /// Peak strain.
+    pub peak_strain: MeanSem,
+    /// Broken fraction at each of `LadderOptions::broken_at`.
+    pub broken_fraction: Vec<MeanSem>,
+}
+
+/// Samples temperature and spring energy during the (only) run at rest.
+struct RestSampler {
+    mu: f64,
+    after: u64,
+    every: u64,
+    temperature: Vec<f64>,
+    energy_per_bond: Vec<f64>,
+}
+
+impl RunSink for RestSampler {
+    fn row(&mut self, _: &TraceRow) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn broken(&mut self, _: &[crate::observe::BrokenRow]) -> std::io::Result<()> {
+        Ok(())
+    }
+    fn wants_snapshot(&self, phase: Phase, step: u64) -> bool {
+        phase == Phase::Equilibrate && step > self.after && step % self.every == 0
+    }
+    fn snapshot(&mut self, s: &Snapshot) -> std::io::Result<()> {
+        let n = s.x.len();
+        let kinetic: f64 = s.vx.iter().zip(s.vy).map(|(a, b)| a * a + b * b).sum();
+        self.temperature.push(kinetic / (2.0 * n as f64 - 2.0));
+        let mut energy = 0.0;
+        for (&i, &j) in s.bonds.i.iter().zip(&s.bonds.j) {
+            let (i, j) = (i as usize, j as usize);
+            let (dx, dy) = s.cell.displacement(s.x[i], s.y[i], s.x[j], s.y[j]);
+            let stretch = (dx * dx + dy * dy).sqrt() - 1.0;
+            energy += 0.5 * self.mu * stretch * stretch;
+        }
+        self.energy_per_bond.push(energy / s.bonds.len().max(1) as f64);
+        Ok(())
+    }
+}
+
+/// The scene at timestep `dt` with integrator `kind`: times (break checks, trace rows) kept in
+/// tau, not in steps.
+fn at_timestep(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64) -> RunConfig {
+    let steps = |n: u64| ((n as f64 * base.dt / dt).round() as u64).max(1);
+    let mut cfg = base.clone();
+    cfg.integrator = kind;
+    cfg.dt = dt;
+    cfg.seed = seed;
+    cfg.noise_seed = crate::scene::derived_noise_seed(seed);
+    cfg.break_every = steps(base.break_every);
+    cfg.thermo = steps(base.thermo);
+    cfg.equilibrate_steps = if base.equilibrate_steps == 0 { 0 } else { steps(base.equilibrate_steps) };
+    cfg.deform_steps = if base.strain_rate > 0.0 { (base.max_strain / (base.strain_rate * dt)).round() as u64 } else { 0 };
+    cfg.until_failure = false;
+    cfg
+}
+
+enum Outcome {
+    Rest { temperature: f64, energy: f64 },
+    Fracture { rows: Vec<TraceRow>, n_bonds: usize, ns: f64, seconds_per_tau: f64 },
+    Unstable,
+}
+
+fn one_run(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64, rest: bool, opts: &LadderOptions) -> Outcome {
+    let mut cfg = at_timestep(base, kind, dt, seed);
+    let network = match Network::triangular(cfg.size, cfg.p, seed) {
+        Ok(n) => n,
+        Err(_) => return Outcome::Unstable,
+    };
+    let result = if rest {
+        cfg.strain_rate = 0.0;
+        cfg.deform_steps = 0;
+        cfg.break_stretch = None;
+        cfg.equilibrate_steps = (opts.rest_tau / dt).round() as u64;
+        cfg.thermo = ((0.01 / dt).round() as u64).max(1);
+        let mut sampler = RestSampler { mu: cfg.mu, after: cfg.equilibrate_steps / 5, every: cfg.thermo, temperature: vec![], energy_per_bond: vec![] };
+        run(&cfg, &network, &mut sampler).map(|_| {
+            let t = mean_sem(&sampler.temperature).mean / cfg.kt().max(f64::MIN_POSITIVE);
+            let e = mean_sem(&sampler.energy_per_bond).mean / (0.5 * cfg.kt()).max(f64::MIN_POSITIVE);
+            Outcome::Rest { temperature: t, energy: e }
+        })
+    } else {
+        let mut sink = MemorySink::default();
+        run(&cfg, &network, &mut sink).map(|o| {
+            let tau = o.steps as f64 * dt;
+            Outcome::Fracture { rows: sink.rows, n_bonds: o.n_bonds, ns: o.ns_per_atom_step(), seconds_per_tau: o.wall_seconds / tau.max(1e-12) }
+        })
+    };
+    match result {
+        Ok(o) => o,
+        Err(RunError::Unstable { .. }) => Outcome::Unstable,
+        Err(_) => Outcome::Unstable,
+    }
+}
+
+/// Broken fraction of a trace at `strain` (the last row at or below it).
+fn broken_fraction_at(rows: &[TraceRow], n_bonds: usize, strain: f64) -> f64 {
+    let row = rows.iter().take_while(|r| r.strain <= strain + 1e-12).last().unwrap_or(&rows[0]);
+    row.broken as f64 / n_bonds.max(1) as f64
+}
+
+/// Runs the whole ladder (all cores, one run per task).
+pub fn run_ladder(base: &RunConfig, opts: &LadderOptions) -> Vec<LadderPoint> {
+    let mut tasks = Vec::new();
+    for &kind in &opts.integrators {
+        for &dt in &opts.dts {
+            for k in 0..opts.seeds {
+                for rest in [true, false] {
+                    tasks.push((kind, dt, base.seed + k, rest));
+                }
+            }
+        }
+    }
+    let outcomes: Vec<Outcome> = tasks.par_iter().map(|&(kind, dt, seed, rest)| one_run(base, kind, dt, seed, rest, opts)).collect();
+    let mut points = Vec::new();
+    for &kind in &opts.integrators {
+        for &dt in &opts.dts {
+            let mine: Vec<&Outcome> = tasks.iter().zip(&outcomes).filter(|((k, d, _, _), _)| *k == kind && *d == dt).map(|(_, o)| o).collect();
+            let stable = !mine.iter().any(|o| matches!(o, Outcome::Unstable));
+            let (mut temps, mut energies, mut peaks, mut peak_strains, mut ns, mut spt) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+            let mut broken: Vec<Vec<f64>> = vec![vec![]; opts.broken_at.len()];
+            for o in &mine {
+                match o {
+                    Outcome::Rest { temperature, energy } => {
+                        temps.push(*temperature);
+                        energies.push(*energy);
+                    }
+                    Outcome::Fracture { rows, n_bonds, ns: n, seconds_per_tau } => {
+                        let d = describe(rows, *n_bonds);
+                        peaks.push(d.peak_stress.unwrap_or(f64::NAN));
+                        peak_strains.push(d.peak_strain.unwrap_or(f64::NAN));
+                        for (b, &s) in broken.iter_mut().zip(&opts.broken_at) {
+                            b.push(broken_fraction_at(rows, *n_bonds, s));
+                        }
+                        ns.push(*n);
+                        spt.push(*seconds_per_tau);
+                    }
+                    Outcome::Unstable => {}
+                }
+            }
+            points.push(LadderPoint {
+                integrator: kind,
+                dt,
+                stable,
+                ns_per_atom_step: mean_sem(&ns).mean,
+                seconds_per_tau: mean_sem(&spt).mean,
+                temperature: mean_sem(&temps),
+                spring_energy: mean_sem(&energies),
+                peak_stress: mean_sem(&peaks),
+                peak_strain: mean_sem(&peak_strains),
+                broken_fraction: broken.iter().map(|b| mean_sem(b)).collect(),
+            });
+        }
+    }
+    points
+}
+
+/// One row of `accuracy.csv`: a ladder point with its errors.
+#[derive(Clone, Debug, Serialize)]
+pub struct AccuracyRow {
+    pub integrator: String,
+    pub dt: f64,
+    pub ns_per_atom_step: f64,
+    pub seconds_per_tau: f64,
+    /// Relative error of the mean kinetic temperature at rest, T / kT - 1 (BD has no
+    /// velocities: -1).
+    pub temperature_error: f64,
+    pub temperature_error_sem: f64,
+    /// Relative error of the mean spring energy at rest against the reference (BAOAB at the
+    /// smallest dt: configurational sampling converges fastest for it).
+    pub config_error: f64,
+    pub config_error_sem: f64,
+    /// (peak stress - reference) / combined SEM; the reference is the LAMMPS scheme at the
+    /// smallest dt.
+    pub peak_stress_error: f64,
+    pub peak_strain_error: f64,
+    /// Largest |broken-fraction difference| / combined SEM over the comparison strains.
+    pub broken_fraction_error: f64,
+    pub peak_stress: f64,
+    pub peak_stress_sem: f64,
+    pub stable: bool,
+}
+
+fn in_sems(a: &MeanSem, reference: &MeanSem) -> f64 {
+    let sem = (a.sem * a.sem + reference.sem * reference.sem).sqrt();
+    if sem > 0.0 { (a.mean - reference.mean) / sem } else if a.mean == reference.mean { 0.0 } else { f64::INFINITY }
+}
+
+/// Errors of every point against the references.
+pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
+    let smallest = |kind: IntegratorKind| points.iter().filter(|p| p.integrator == kind && p.stable).min_by(|a, b| a.dt.total_cmp(&b.dt));
+    let config_ref = smallest(IntegratorKind::Baoab).or_else(|| smallest(IntegratorKind::Lammps)).map(|p| p.spring_energy);
+    let fracture_ref = smallest(IntegratorKind::Lammps).or_else(|| points.iter().filter(|p| p.stable).min_by(|a, b| a.dt.total_cmp(&b.dt)));
+    points
+        .iter()
+        .map(|p| {
+            let (config_error, config_error_sem) = match config_ref {
+                Some(r) if r.mean > 0.0 => (p.spring_energy.mean / r.mean - 1.0, ((p.spring_energy.sem / r.mean).powi(2) + (p.spring_energy.mean * r.sem / (r.mean * r.mean)).powi(2)).sqrt()),
+                _ => (f64::NAN, f64::NAN),
+            };
+            let (peak_stress_error, peak_strain_error, broken_fraction_error) = match fracture_ref {
+                Some(r) => (
+                    in_sems(&p.peak_stress, &r.peak_stress),
+                    in_sems(&p.peak_strain, &r.peak_strain),
+                    p.broken_fraction.iter().zip(&r.broken_fraction).map(|(a, b)| in_sems(a, b).abs()).fold(0.0, f64::max),
+                ),
+                None => (f64::NAN, f64::NAN, f64::NAN),
+            };
+            AccuracyRow {
+                integrator: format!("{:?}", p.integrator).to_lowercase(),
+                dt: p.dt,
+                ns_per_atom_step: p.ns_per_atom_step,
+                seconds_per_tau: p.seconds_per_tau,
+                temperature_error: p.temperature.mean - 1.0,
+                temperature_error_sem: p.temperature.sem,
+                config_error,
+                config_error_sem,
+                peak_stress_error,
+                peak_strain_error,
+                broken_fraction_error,
+                peak_stress: p.peak_stress.mean,
+                peak_stress_sem: p.peak_stress.sem,
+                stable: p.stable,
+            }
+        })
+        .collect()
+}
+
+/// A parameter the protocol's validity depends on, scanned in [`run_scan`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum ScanParameter {
+    /// Steps between rupture checks (LAMMPS's bond/break Nevery; the paper: 100).
+    BreakEvery,
+    /// Engineering strain rate (1/tau; the paper: 0.001).
+    Erate,
+}
+
+/// One point of a scan: the ensemble at one parameter value and one temperature.
+#[derive(Clone, Debug, Serialize)]
+pub struct ScanRow {
+    pub parameter: ScanParameter,
+    pub value: f64,
+    pub tstar: f64,
+    pub peak_stress: f64,
+    pub peak_stress_sem: f64,
+    pub peak_strain: f64,
+    pub peak_strain_sem: f64,
+    pub broken_fraction_final: f64,
+    pub broken_fraction_final_sem: f64,
+    pub runs: usize,
+}
+
+/// Fracture runs of `base` for every (value, T*) pair over `seeds` networks (all cores).
+pub fn run_scan(base: &RunConfig, parameter: ScanParameter, values: &[f64], tstars: &[f64], seeds: u64) -> Vec<ScanRow> {
+    let mut tasks = Vec::new();
+    for &value in values {
+        for &tstar in tstars {
+            for k in 0..seeds {
+                tasks.push((value, tstar, base.seed + k));
+            }
+        }
+    }
+    let results: Vec<Option<(f64, f64, f64)>> = tasks
+        .par_iter()
+        .map(|&(value, tstar, seed)| {
+            let mut cfg = base.clone();
+            cfg.tstar = tstar;
+            cfg.seed = seed;
+            cfg.noise_seed = crate::scene::derived_noise_seed(seed);
+            cfg.until_failure = false;
+            match parameter {
+                ScanParameter::BreakEvery => cfg.break_every = value.round().max(1.0) as u64,
+                ScanParameter::Erate => {
+                    cfg.strain_rate = value;
+                    cfg.deform_steps = (cfg.max_strain / (value * cfg.dt)).round() as u64;
+                    cfg.thermo = ((base.thermo as f64 * base.strain_rate / value).round() as u64).max(1);
+                }
+            }
+            let network = Network::triangular(cfg.size, cfg.p, seed).ok()?;
+            let mut sink = MemorySink::default();
+            let outcome = run(&cfg, &network, &mut sink).ok()?;
+            let d = describe(&sink.rows, outcome.n_bonds);
+            Some((d.peak_stress?, d.peak_strain?, d.broken_fraction_final?))
+        })
+        .collect();
+    let mut rows = Vec::new();
+    for &value in values {
+        for &tstar in tstars {
+            let mine: Vec<(f64, f64, f64)> = tasks.iter().zip(&results).filter(|((v, t, _), _)| *v == value && *t == tstar).filter_map(|(_, r)| *r).collect();
+            let col = |f: fn(&(f64, f64, f64)) -> f64| mean_sem(&mine.iter().map(f).collect::<Vec<_>>());
+            let (peak, strain, broken) = (col(|r| r.0), col(|r| r.1), col(|r| r.2));
+            rows.push(ScanRow {
+                parameter,
+                value,
+                tstar,
+                peak_stress: peak.mean,
+                peak_stress_sem: peak.sem,
+                peak_strain: strain.mean,
+                peak_strain_sem: strain.sem,
+                broken_fraction_final: broken.mean,
+                broken_fraction_final_sem: broken.sem,
+                runs: mine.len(),
+            });
+        }
+    }
+    rows
+}
+
+/// The largest stable timestep of one integrator on one network, found by bisection.
+#[derive(Clone, Debug, Serialize)]
+pub struct StabilityRow {
+    pub integrator: String,
+    pub p: f64,
+    /// Largest dt (tau) at which a run at rest stayed finite and bounded.
+    pub largest_stable_dt: f64,
+    /// Smallest dt found unstable.
+    pub smallest_unstable_dt: f64,
+    /// The analytic limit (2 / omega_max, or 2 gamma / (6 mu) for Brownian dynamics).
+    pub analytic_limit: f64,
+    /// largest_stable_dt / analytic_limit.
+    pub ratio: f64,
+}
+
+/// Whether `tau` at rest (then a short pull) with `kind` at `dt` stays stable.
+fn stable_at(base: &RunConfig, kind: IntegratorKind, p: f64, dt: f64, tau: f64) -> bool {
+    let mut cfg = at_timestep(base, kind, dt, base.seed);
+    cfg.p = p;
+    cfg.equilibrate_steps = (tau / dt).round().max(1.0) as u64;
+    cfg.thermo = ((0.05 / dt).round() as u64).max(1);
+    cfg.break_stretch = None;
+    cfg.deform_steps = cfg.deform_steps.min((tau / dt).round() as u64);
+    let Ok(network) = Network::triangular(cfg.size, p, base.seed) else { return false };
+    let mut sink = MemorySink::default();
+    !matches!(run(&cfg, &network, &mut sink), Err(RunError::Unstable { .. }))
+}
+
+/// Bisection of the stability limit for each integrator, on the full lattice and on the
+/// scene's diluted one, from a bracket [limit / 4, limit * 4] around the analytic value.
+pub fn stability_limits(base: &RunConfig, integrators: &[IntegratorKind], tau: f64) -> Vec<StabilityRow> {
+    let gamma = crate::units::friction_from_damp(base.damp);
+    let mut jobs = Vec::new();
+    for &kind in integrators {
+        for p in [1.0, base.p] {
+            jobs.push((kind, p));
+        }
+    }
+    jobs.dedup();
+    jobs.par_iter()
+        .map(|&(kind, p)| {
+            let analytic = kind.stability_limit(base.mu, gamma);
+            let (mut lo, mut hi) = (analytic / 4.0, analytic * 4.0);
+            if !stable_at(base, kind, p, lo, tau) {
+                hi = lo;
+                lo = 0.0;
+            }
+            for _ in 0..10 {
+                let mid = 0.5 * (lo + hi);
+                if stable_at(base, kind, p, mid, tau) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            StabilityRow {
+                integrator: format!("{kind:?}").to_lowercase(),
+                p,
+                largest_stable_dt: lo,
+                smallest_unstable_dt: hi,
+                analytic_limit: analytic,
+                ratio: lo / analytic,
+            }
+        })
+        .collect()
+}

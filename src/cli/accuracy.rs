@@ -1,0 +1,136 @@
+//! `springnet accuracy`: every integrator on a ladder of timesteps, cost against error.
+
+use super::args::SceneArgs;
+use super::Failure;
+use anyhow::Context;
+use clap::Args;
+use springnet::accuracy::{accuracy_rows, run_ladder, LadderOptions};
+use springnet::integrate::IntegratorKind;
+use springnet::observe::files::write_atomic;
+use std::path::PathBuf;
+
+/// Flags of `springnet accuracy`.
+#[derive(Args, Debug)]
+pub struct AccuracyArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Integrators to compare.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "lammps,gjf,baoab,bd")]
+    pub integrators: Vec<IntegratorKind>,
+    /// Timesteps (tau), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.00025,0.0005,0.001,0.002,0.004,0.008,0.016,0.024,0.032")]
+    pub dt_ladder: Vec<f64>,
+    /// Networks per point.
+    #[arg(long, default_value_t = 4)]
+    pub seeds: u64,
+    /// Simulated time of each run at rest (tau).
+    #[arg(long, default_value_t = 20.0)]
+    pub rest_tau: f64,
+    /// Strains where broken fractions are compared, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.1,0.2")]
+    pub broken_at: Vec<f64>,
+    /// Instead of the timestep ladder, scan where the protocol fails: `break-every` (steps
+    /// between rupture checks) or `erate` (strain rate), over --values and --tstars.
+    #[arg(long, value_enum)]
+    pub scan: Option<springnet::accuracy::ScanParameter>,
+    /// Values of the scanned parameter, comma-separated [default: 1,10,100,1000 for
+    /// break-every; 0.0005,0.001,0.002,0.005,0.01 for erate].
+    #[arg(long, value_delimiter = ',')]
+    pub values: Vec<f64>,
+    /// Temperatures of the scan, comma-separated (melting is lambda^2/2 = 4.5e-4 at lambda 0.03).
+    #[arg(long, value_delimiter = ',', default_value = "1e-6,1e-5,1e-4,4.5e-4")]
+    pub tstars: Vec<f64>,
+    /// Instead of the ladder, bisect each integrator's largest stable dt on the full lattice and
+    /// on the scene's diluted network (stability.csv), against the analytic limits.
+    #[arg(long, conflicts_with = "scan")]
+    pub stability: bool,
+    /// Output folder for accuracy.csv and accuracy.svg (scan.csv and scan.svg with --scan).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// `springnet accuracy`.
+pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
+    let base = args.scene.scene().map_err(Failure::input)?.validate().map_err(Failure::input)?;
+    if base.tstar <= 0.0 {
+        return Err(Failure::input(anyhow::anyhow!("--tstar {}: the equilibrium errors need T* > 0", base.tstar)));
+    }
+    if let Some(parameter) = args.scan {
+        return scan(&base, parameter, &args);
+    }
+    if args.stability {
+        let rows = springnet::accuracy::stability_limits(&base, &args.integrators, args.rest_tau);
+        std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
+        write_atomic(&args.out.join("stability.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
+        println!("{:<8} {:>5} {:>12} {:>12} {:>12} {:>7}", "method", "p", "stable dt", "unstable dt", "analytic", "ratio");
+        for r in &rows {
+            println!("{:<8} {:>5} {:>12.5} {:>12.5} {:>12.5} {:>7.3}", r.integrator, r.p, r.largest_stable_dt, r.smallest_unstable_dt, r.analytic_limit, r.ratio);
+        }
+        println!("wrote {}", args.out.join("stability.csv").display());
+        return Ok(());
+    }
+    let mut dts = args.dt_ladder.clone();
+    if dts.iter().any(|&d| !(d > 0.0 && d.is_finite())) {
+        return Err(Failure::input(anyhow::anyhow!("--dt-ladder: every timestep must be finite and > 0")));
+    }
+    dts.sort_by(f64::total_cmp);
+    if args.seeds < 2 || args.rest_tau <= 0.0 {
+        return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2 and --rest-tau > 0")));
+    }
+    let opts = LadderOptions { integrators: args.integrators.clone(), dts, seeds: args.seeds, rest_tau: args.rest_tau, broken_at: args.broken_at.clone() };
+    eprintln!("running {} integrators x {} timesteps x {} networks x 2 runs ...", opts.integrators.len(), opts.dts.len(), opts.seeds);
+    let points = run_ladder(&base, &opts);
+    let rows = accuracy_rows(&points);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
+    let csv_path = args.out.join("accuracy.csv");
+    write_atomic(&csv_path, &csv_bytes(&rows)?).map_err(Failure::input)?;
+    springnet::report::accuracy_chart::write_accuracy_chart(&rows, &args.out.join("accuracy.svg")).map_err(Failure::input)?;
+    println!("{:<8} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}", "method", "dt", "ns/a-s", "T_err", "conf_err", "peak/SEM", "stable");
+    for r in &rows {
+        println!(
+            "{:<8} {:>9} {:>8.2} {:>10.4} {:>10.4} {:>10.2} {:>8}",
+            r.integrator, r.dt, r.ns_per_atom_step, r.temperature_error, r.config_error, r.peak_stress_error, r.stable
+        );
+    }
+    println!("wrote {} and {}", csv_path.display(), args.out.join("accuracy.svg").display());
+    Ok(())
+}
+
+/// `springnet accuracy --scan`.
+fn scan(base: &springnet::scene::RunConfig, parameter: springnet::accuracy::ScanParameter, args: &AccuracyArgs) -> Result<(), Failure> {
+    use springnet::accuracy::ScanParameter;
+    let values = if !args.values.is_empty() {
+        args.values.clone()
+    } else {
+        match parameter {
+            ScanParameter::BreakEvery => vec![1.0, 10.0, 100.0, 1000.0],
+            ScanParameter::Erate => vec![0.0005, 0.001, 0.002, 0.005, 0.01],
+        }
+    };
+    if values.iter().chain(&args.tstars).any(|v| !(v.is_finite() && *v >= 0.0)) || values.iter().any(|&v| v <= 0.0) {
+        return Err(Failure::input(anyhow::anyhow!("--values and --tstars must be finite, values > 0 and temperatures >= 0")));
+    }
+    let rows = springnet::accuracy::run_scan(base, parameter, &values, &args.tstars, args.seeds);
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
+    write_atomic(&args.out.join("scan.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
+    let xlabel = match parameter {
+        ScanParameter::BreakEvery => "steps between rupture checks",
+        ScanParameter::Erate => "strain rate (1/tau)",
+    };
+    springnet::report::accuracy_chart::write_scan_chart(&rows, xlabel, &args.out.join("scan.svg")).map_err(Failure::input)?;
+    println!("{:>10} {:>9} {:>12} {:>10} {:>10}", "value", "T*", "peak", "sem", "broken");
+    for r in &rows {
+        println!("{:>10} {:>9.1e} {:>12.6} {:>10.2e} {:>10.4}", r.value, r.tstar, r.peak_stress, r.peak_stress_sem, r.broken_fraction_final);
+    }
+    println!("wrote {} and {}", args.out.join("scan.csv").display(), args.out.join("scan.svg").display());
+    Ok(())
+}
+
+/// Rows as CSV text (written atomically by the caller).
+fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>, Failure> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        writer.serialize(r).map_err(Failure::input)?;
+    }
+    writer.into_inner().map_err(|e| Failure::input(anyhow::anyhow!("{e}")))
+}

@@ -1,0 +1,121 @@
+//! Command-line flags, mirrored one to one from the scene fields; [`SceneArgs::scene`] layers
+//! them over the scene file (or the embedded default scene).
+
+use clap::Args;
+use springnet::scene::{NoiseKind, Scene, SceneError};
+use std::path::PathBuf;
+
+/// Scene flags shared by every command that runs or writes a scene.
+#[derive(Args, Debug, Clone, Default, PartialEq)]
+pub struct SceneArgs {
+    /// Scene file (TOML); flags override it. Default: the embedded figure-1(b) scene.
+    #[arg(long, value_name = "FILE")]
+    pub scene: Option<PathBuf>,
+    /// Nodes per side L of the L x L triangular lattice (even, >= 4) [default: 128].
+    #[arg(long, value_name = "L", allow_hyphen_values = true)]
+    pub size: Option<usize>,
+    /// Probability that each lattice bond is kept [default: 0.65].
+    #[arg(long, value_name = "P", allow_hyphen_values = true)]
+    pub p: Option<f64>,
+    /// Reduced temperature T* = kT / (mu l0^2) [default: 1e-4].
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
+    pub tstar: Option<f64>,
+    /// Rupture stretch: bonds break beyond l0 + lambda [default: 0.03].
+    #[arg(long, value_name = "X", allow_hyphen_values = true, conflicts_with = "unbreakable")]
+    pub lambda: Option<f64>,
+    /// No rupture (non-linear elasticity).
+    #[arg(long)]
+    pub unbreakable: bool,
+    /// Engineering strain rate along y, 1/tau [default: 0.001].
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    pub erate: Option<f64>,
+    /// Final strain (Ly - Ly0) / Ly0 [default: 1.0].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub max_strain: Option<f64>,
+    /// Equilibration at the rest box before pulling, tau [default: 50].
+    #[arg(long, value_name = "TAU", allow_hyphen_values = true)]
+    pub equilibrate: Option<f64>,
+    /// Timestep, tau [default: 0.001].
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+    /// Langevin damping time m/gamma, tau [default: 0.1].
+    #[arg(long, value_name = "D", allow_hyphen_values = true)]
+    pub damp: Option<f64>,
+    /// Spring constant mu [default: 1000].
+    #[arg(long, value_name = "MU", allow_hyphen_values = true)]
+    pub mu: Option<f64>,
+    /// Steps between rupture checks [default: 100].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub break_every: Option<u64>,
+    /// Steps between trace rows [default: 100].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub thermo: Option<u64>,
+    /// Network seed [default: 1].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub seed: Option<u64>,
+    /// Thermal-noise seed, 1..=900000000 [default: derived from --seed].
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub noise_seed: Option<u64>,
+    /// Noise generator: fast (default) or lammps (LAMMPS's RanMars, for exact agreement).
+    #[arg(long, value_enum)]
+    pub noise: Option<NoiseKind>,
+    /// Stop once the network no longer percolates in y [default scene: on].
+    #[arg(long, conflicts_with = "full_strain")]
+    pub until_failure: bool,
+    /// Run to --max-strain even after failure.
+    #[arg(long)]
+    pub full_strain: bool,
+    /// Worker threads for one run [default: 1]. The trace does not depend on the count; worth it
+    /// from about L = 256. `--noise lammps` (the exact mirror) always runs on one thread.
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    pub threads: Option<usize>,
+    /// Integrator: lammps (the mirror, default), gjf, baoab, bd (overdamped).
+    #[arg(long, value_enum)]
+    pub integrator: Option<springnet::integrate::IntegratorKind>,
+}
+
+impl SceneArgs {
+    /// The scene file (or the embedded default) with the flags laid over it.
+    pub fn scene(&self) -> Result<Scene, SceneError> {
+        let base = match &self.scene {
+            Some(path) => {
+                let file = path.display().to_string();
+                let text = std::fs::read_to_string(path).map_err(|e| SceneError::File {
+                    file: file.clone(),
+                    line: 0,
+                    message: format!("cannot read the scene file: {e}"),
+                })?;
+                Scene::from_toml(&text, &file)?
+            }
+            None => Scene::default_scene(),
+        };
+        let flags = Scene {
+            size: self.size,
+            p: self.p,
+            tstar: self.tstar,
+            lambda: self.lambda,
+            unbreakable: self.unbreakable.then_some(true),
+            erate: self.erate,
+            max_strain: self.max_strain,
+            equilibrate: self.equilibrate,
+            dt: self.dt,
+            damp: self.damp,
+            mu: self.mu,
+            break_every: self.break_every,
+            thermo: self.thermo,
+            seed: self.seed,
+            noise_seed: self.noise_seed,
+            noise: self.noise,
+            until_failure: if self.until_failure {
+                Some(true)
+            } else if self.full_strain {
+                Some(false)
+            } else {
+                None
+            },
+            threads: self.threads,
+            integrator: self.integrator,
+        };
+        Ok(base.overlay(&flags))
+    }
+}

@@ -1,0 +1,130 @@
+//! `springnet bench`: the native solver against LAMMPS on identical decks, side by side in one
+//! run on this machine: ns per atom-step (native 1 and 2 threads, fast and LAMMPS noise; LAMMPS
+//! serial and under mpirun -np 2, timed by its own "Loop time"), ratios and peak memory.
+//! Measures; asserts nothing.
+
+use super::Failure;
+use anyhow::Context;
+use clap::Args;
+use springnet::lammps::runner::which;
+use springnet::rundir::Summary;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Flags of `springnet bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    /// Lattice sizes L, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "32,64,128,256,512,1024")]
+    pub sizes: Vec<usize>,
+    /// Atom-steps per measurement (steps = this / L^2, at least 200).
+    #[arg(long, default_value_t = 4e8)]
+    pub atom_steps: f64,
+    /// Native only (no LAMMPS runs).
+    #[arg(long)]
+    pub skip_lammps: bool,
+    /// Markdown report to write.
+    #[arg(long, default_value = "docs/performance.md")]
+    pub report: PathBuf,
+}
+
+/// One timed run: ns per atom-step and peak resident memory (bytes).
+#[derive(Clone, Copy, Debug)]
+struct Timed {
+    ns: f64,
+    peak_rss: u64,
+}
+
+/// Runs the springnet binary itself with `args`, returns its summary's ns/atom-step and its
+/// peak RSS (from wait4's rusage).
+fn timed_run(args: &[String], out: &Path) -> anyhow::Result<Timed> {
+    let exe = std::env::current_exe()?;
+    let child = Command::new(exe).args(args).arg("--out").arg(out).stdout(std::process::Stdio::null()).spawn()?;
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid out-parameter; pid is our child.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    anyhow::ensure!(waited == pid && libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "springnet {} failed", args.join(" "));
+    let summary = Summary::read(out).map_err(anyhow::Error::msg)?;
+    Ok(Timed { ns: summary.ns_per_atom_step, peak_rss: usage.ru_maxrss as u64 * 1024 })
+}
+
+fn scene_args(size: usize, steps: u64) -> Vec<String> {
+    // The fracture deck at T* = 1e-4 (kT = 0.1), erate 0.001: deformation, noise and break checks on.
+    let strain = 0.001 * 0.001 * steps as f64;
+    ["--size", &size.to_string(), "--p", "0.65", "--tstar", "1e-4", "--lambda", "0.03", "--erate", "0.001", "--max-strain", &format!("{strain}"), "--equilibrate", "0", "--full-strain", "--quiet"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+}
+
+/// `springnet bench`.
+pub fn main(args: BenchArgs) -> Result<(), Failure> {
+    let tmp = tempfile::tempdir().map_err(Failure::input)?;
+    let have_lammps = !args.skip_lammps && which("lmp").is_some();
+    let have_mpi = have_lammps && which("mpirun").is_some();
+    let mut table = String::new();
+    let header = "| L | atoms | steps | native 1T fast | native 2T fast | native 1T lammps-noise | LAMMPS 1 rank | LAMMPS 2 ranks | 1T vs LAMMPS | 2T vs LAMMPS 2 ranks | lammps-noise vs LAMMPS | 2T speed-up | peak RSS native 1T (B/node) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    table += header;
+    println!("{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}", "L", "atoms", "steps", "nat1T", "nat2T", "natLmp", "lmp1", "lmp2", "1T/x", "2T/x", "exact/x", "2T/1T", "B/node");
+    for &size in &args.sizes {
+        let atoms = size * size;
+        let steps = ((args.atom_steps / atoms as f64) as u64).max(200).div_ceil(100) * 100;
+        let base = scene_args(size, steps);
+        let with = |extra: &[&str]| -> Vec<String> {
+            let mut v = vec!["run".to_string()];
+            v.extend(base.iter().cloned());
+            v.extend(extra.iter().map(|s| s.to_string()));
+            v
+        };
+        let dir = |name: &str| tmp.path().join(format!("{name}{size}"));
+        let run = |a: Vec<String>, name: &str| timed_run(&a, &dir(name)).with_context(|| format!("L = {size}, {name}")).map_err(Failure::input);
+        let fast1 = run(with(&[]), "fast1")?;
+        let fast2 = run(with(&["--threads", "2"]), "fast2")?;
+        let exact = run(with(&["--noise", "lammps"]), "exact")?;
+        let lammps_ns = |np: usize| -> Result<f64, Failure> {
+            let mut a = vec!["lammps".to_string()];
+            a.extend(base.iter().cloned());
+            a.extend(["--np".to_string(), np.to_string()]);
+            Ok(run(a, &format!("lmp{np}_"))?.ns)
+        };
+        let (l1, l2) = (
+            if have_lammps { lammps_ns(1)? } else { f64::NAN },
+            if have_mpi { lammps_ns(2)? } else { f64::NAN },
+        );
+        let bytes_per_node = fast1.peak_rss as f64 / atoms as f64;
+        println!(
+            "{size:>5} {atoms:>8} {steps:>7} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1} {:>7.1} {:>7.1} {:>6.2} {:>8.0}",
+            fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
+        );
+        let _ = writeln!(
+            table,
+            "| {size} | {atoms} | {steps} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1}x | {:.1}x | {:.1}x | {:.2}x | {:.0} |",
+            fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
+        );
+    }
+    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|c| c.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())).unwrap_or_default();
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let date = Command::new("date").arg("-u").arg("+%Y-%m-%d %H:%M UTC").output().ok().map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string()).unwrap_or_default();
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    let mut doc = String::new();
+    let _ = writeln!(doc, "# Performance: native against LAMMPS (measured by `springnet bench`)\n");
+    let _ = writeln!(doc, "Machine: {cpu}, {cores} cores. Date: {date}. Load average at the end: {}.\n", load.split_whitespace().take(3).collect::<Vec<_>>().join(" "));
+    let _ = writeln!(doc, "Scene: p = 0.65, T* = 1e-4, lambda = 0.03, erate 0.001, deformation and rupture checks on, no equilibration; the same deck for both engines. ns per atom-step: native from its step loop, LAMMPS from its own Loop time. Ratios are LAMMPS time over native time (higher is better).\n");
+    doc += &table;
+    if let Some(dir) = args.report.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    let existing = std::fs::read_to_string(&args.report).unwrap_or_default();
+    // Keep the hand-written analysis below the generated table, if there is one.
+    let marker = "<!-- analysis -->";
+    if let Some(pos) = existing.find(marker) {
+        doc += "\n";
+        doc += &existing[pos..];
+    }
+    springnet::observe::files::write_atomic(&args.report, doc.as_bytes()).map_err(Failure::input)?;
+    println!("wrote {}", args.report.display());
+    Ok(())
+}

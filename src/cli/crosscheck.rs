@@ -1,0 +1,144 @@
+//! `springnet crosscheck`: the same networks natively and in LAMMPS with independent thermal
+//! noise, then the statistical comparison of the two sets (`DIR/native/`, `DIR/lammps/`).
+
+use super::args::SceneArgs;
+use super::lammps::run_lammps;
+use super::{progress_bar, Exit, Failure};
+use anyhow::Context;
+use clap::Args;
+use rayon::prelude::*;
+use springnet::lammps::runner::Lammps;
+use springnet::network::Network;
+use super::run::run_native;
+use springnet::protocol::fracture::Perturbation;
+use springnet::report;
+use springnet::scene::{derived_noise_seed, RunConfig};
+use springnet::stats::CompareOptions;
+use std::path::{Path, PathBuf};
+
+/// Flags of `springnet crosscheck`.
+#[derive(Args, Debug)]
+pub struct CrosscheckArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Number of networks (seeds --seed, --seed + 1, ...), each run once per engine.
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    pub seeds: u64,
+    /// MPI ranks of each LAMMPS run.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub np: usize,
+    /// Runs at once [default: the number of cores].
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// The LAMMPS executable [default: lmp on the PATH].
+    #[arg(long, value_name = "PATH")]
+    pub lmp: Option<PathBuf>,
+    /// Family-wise error rate over all tests (Holm).
+    #[arg(long, default_value_t = 0.05, value_name = "A")]
+    pub alpha: f64,
+    /// Equivalence margin, as a fraction of each quantity's scale.
+    #[arg(long, default_value_t = 0.05, value_name = "F")]
+    pub margin: f64,
+    /// Strain bin width.
+    #[arg(long, default_value_t = 0.01, value_name = "S")]
+    pub bin: f64,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Validation only: multiply the native spring constant (the stress unit stays the scene's mu).
+    #[arg(long, hide = true, default_value_t = 1.0)]
+    pub perturb_spring: f64,
+    /// Validation only: native rupture stretch lambda instead of the scene's.
+    #[arg(long, hide = true)]
+    pub perturb_lambda: Option<f64>,
+    /// Validation only: multiply the native damping time (0.5 = twice the friction).
+    #[arg(long, hide = true, default_value_t = 1.0)]
+    pub perturb_damp: f64,
+    /// Validation only: native steps between rupture checks.
+    #[arg(long, hide = true)]
+    pub perturb_break_every: Option<u64>,
+    /// Output folder: native/ and lammps/ run sets, report.md, comparison.csv, charts.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Engine {
+    Native,
+    Lammps,
+}
+
+/// `springnet crosscheck`.
+pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
+    let base = args.scene.scene().map_err(Failure::input)?.validate().map_err(Failure::input)?;
+    if args.seeds < 2 {
+        return Err(Failure::input(anyhow::anyhow!("--seeds {}: a statistical comparison needs at least 2 networks", args.seeds)));
+    }
+    let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
+    let wrong = Perturbation {
+        spring_factor: args.perturb_spring,
+        break_stretch: args.perturb_lambda,
+        damp_factor: args.perturb_damp,
+        break_every: args.perturb_break_every,
+    };
+    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
+    let (native_set, lammps_set) = (args.out.join("native"), args.out.join("lammps"));
+    for dir in [&native_set, &lammps_set] {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display())).map_err(Failure::input)?;
+    }
+    let tasks: Vec<(u64, Engine)> = (0..args.seeds).flat_map(|k| [(base.seed + k, Engine::Lammps), (base.seed + k, Engine::Native)]).collect();
+    let bar = progress_bar(args.quiet, tasks.len() as u64, "runs");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(Failure::input)?;
+    let failures: Vec<String> = pool.install(|| {
+        tasks
+            .par_iter()
+            .filter_map(|&(seed, engine)| {
+                let result = run_one(&base, seed, engine, &lammps, &wrong, &native_set, &lammps_set);
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                result.err().map(|e| format!("{engine:?} run of network seed {seed}: {e:#}"))
+            })
+            .collect()
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    for f in &failures {
+        eprintln!("springnet: failed: {f}");
+    }
+    let options = CompareOptions { alpha: args.alpha, margin: args.margin, bin: args.bin };
+    let cmp = report::compare_sets(&lammps_set, &native_set, &options).map_err(Failure::input)?;
+    print!("{}", report::text_table(&cmp));
+    print!("{}", report::verdict_text(&cmp));
+    report::write_report(&cmp, "lammps", "native", &args.out).map_err(Failure::input)?;
+    println!("report: {}", args.out.join("report.md").display());
+    if !failures.is_empty() {
+        return Err(Failure::input(anyhow::anyhow!("{} of {} runs failed (kept the others): {}", failures.len(), tasks.len(), failures.join("; "))));
+    }
+    if cmp.agree() {
+        Ok(())
+    } else {
+        let names: Vec<String> = cmp.differing().map(report::quantity_label).collect();
+        Err(Failure { exit: Exit::Differs, error: anyhow::anyhow!("native and LAMMPS differ in {}", names.join(", ")) })
+    }
+}
+
+/// One run into `SET/seed_NNNN`; the two engines get independent noise seeds.
+fn run_one(base: &RunConfig, seed: u64, engine: Engine, lammps: &Lammps, wrong: &Perturbation, native_set: &Path, lammps_set: &Path) -> anyhow::Result<()> {
+    let mut cfg = base.clone();
+    cfg.seed = seed;
+    let network = Network::triangular(cfg.size, cfg.p, seed)?;
+    let name = format!("seed_{seed:04}");
+    match engine {
+        Engine::Lammps => {
+            cfg.noise_seed = derived_noise_seed(seed);
+            run_lammps(&cfg, &network, lammps, &lammps_set.join(&name)).map_err(|f| f.error)?;
+        }
+        Engine::Native => {
+            cfg.noise_seed = derived_noise_seed(seed ^ 0x0005_eed0_0000_0000);
+            run_native(&cfg, &network, &native_set.join(&name), true, wrong).map_err(|f| f.error)?;
+        }
+    }
+    Ok(())
+}

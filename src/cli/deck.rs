@@ -1,0 +1,62 @@
+//! `springnet deck`: the LAMMPS data file and input script of a scene.
+
+use super::args::SceneArgs;
+use super::run::prepare;
+use super::Failure;
+use anyhow::Context;
+use clap::Args;
+use springnet::lammps::deck::{render, DATA_FILE, INPUT_FILE};
+use springnet::observe::files::write_atomic;
+use std::path::{Path, PathBuf};
+
+/// Flags of `springnet deck`.
+#[derive(Args, Debug)]
+pub struct DeckArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Use this LAMMPS data file instead of a generated lattice.
+    #[arg(long, value_name = "FILE")]
+    pub network: Option<PathBuf>,
+    /// Write a deck even for a timestep far above the stability limit.
+    #[arg(long)]
+    pub force: bool,
+    /// No progress or summary message.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Output folder for network.data and in.springnet.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// Writes the deck of a prepared scene into `dir`.
+pub fn write_deck(
+    cfg: &springnet::scene::RunConfig,
+    network: &springnet::network::Network,
+    dir: &Path,
+) -> Result<(), Failure> {
+    let deck = render(cfg, network).map_err(Failure::input)?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("creating {}", dir.display()))
+        .map_err(Failure::input)?;
+    for (name, text) in [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)] {
+        let path = dir.join(name);
+        write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
+            .map_err(Failure::input)?;
+    }
+    Ok(())
+}
+
+/// `springnet deck`.
+pub fn main(args: DeckArgs) -> Result<(), Failure> {
+    let (cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    write_deck(&cfg, &network, &args.out)?;
+    if args.quiet {
+        return Ok(());
+    }
+    eprintln!(
+        "wrote {0}/{DATA_FILE} and {0}/{INPUT_FILE}; run it with: cd {0} && lmp -in {INPUT_FILE}",
+        args.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,82 @@
+//! The command line: flags, validation into typed configs, reports and exit codes.
+
+pub mod analyze;
+pub mod accuracy;
+pub mod args;
+pub mod bench;
+pub mod compare;
+pub mod crosscheck;
+pub mod deck;
+pub mod fit_size;
+pub mod lammps;
+pub mod modulus;
+pub mod plot;
+pub mod run;
+pub mod sweep;
+
+use std::fmt;
+
+/// Exit codes: 0 ok, 1 a comparison or check found a difference, 2 bad input, 3 numerical failure,
+/// 130 / 143 stopped by SIGINT / SIGTERM with a checkpoint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Exit {
+    /// A comparison or check found a difference.
+    Differs = 1,
+    /// Bad input (flags, files) or a failed external run.
+    BadInput = 2,
+    /// Numerical failure (the integration became unstable).
+    Numerical = 3,
+    /// Stopped by SIGINT after writing a checkpoint (128 + 2).
+    Interrupted = 130,
+    /// Stopped by SIGTERM after writing a checkpoint (128 + 15).
+    Terminated = 143,
+}
+
+/// An error on its way to `main`, with its exit code.
+pub struct Failure {
+    /// Exit code.
+    pub exit: Exit,
+    /// What happened, with context.
+    pub error: anyhow::Error,
+}
+
+impl Failure {
+    /// Bad input.
+    pub fn input(error: impl Into<anyhow::Error>) -> Self {
+        Failure {
+            exit: Exit::BadInput,
+            error: error.into(),
+        }
+    }
+    /// Numerical failure.
+    pub fn numerical(error: impl Into<anyhow::Error>) -> Self {
+        Failure {
+            exit: Exit::Numerical,
+            error: error.into(),
+        }
+    }
+}
+
+impl fmt::Debug for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:#}", self.error)
+    }
+}
+
+/// Progress bar on stderr when it is a terminal and not silenced.
+pub fn progress_bar(quiet: bool, total: u64, what: &str) -> Option<indicatif::ProgressBar> {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:40.cyan/blue}] {percent:>3}% {elapsed_precise} ETA {eta_precise}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    Some(bar)
+}

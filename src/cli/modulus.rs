@@ -1,0 +1,209 @@
+//! `springnet modulus`: the linear protocol (Young's modulus, Gamma_mech, dr_fluc) on the pruned
+//! network, over one or more network seeds, into `DIR/modulus.json`.
+
+use super::args::SceneArgs;
+use super::run::prepare;
+use super::{progress_bar, Failure};
+use anyhow::Context;
+use clap::Args;
+use rayon::prelude::*;
+use serde::Serialize;
+use springnet::network::Network;
+use springnet::observe::files::write_atomic;
+use springnet::lammps::deck::{DATA_FILE, INPUT_FILE};
+use springnet::lammps::modulus_deck::render_modulus;
+use springnet::protocol::modulus::{measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun};
+use springnet::scene::{derived_noise_seed, RunConfig};
+use springnet::stats::mean_sem;
+use std::path::{Path, PathBuf};
+
+/// Flags of `springnet modulus`. `--equilibrate` (a scene flag) here means the equilibration at
+/// each strain, default 100 tau.
+#[derive(Args, Debug)]
+pub struct ModulusArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Use this LAMMPS data file instead of a generated lattice (one network only).
+    #[arg(long, value_name = "FILE")]
+    pub network: Option<PathBuf>,
+    /// Averaging time at each strain, tau.
+    #[arg(long, default_value_t = 1900.0, value_name = "TAU")]
+    pub average: f64,
+    /// The applied strain.
+    #[arg(long, default_value_t = 0.015, value_name = "S", allow_hyphen_values = true)]
+    pub strain: f64,
+    /// Number of networks (seeds --seed, --seed + 1, ...).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub seeds: u64,
+    /// Steps between samples of stress and positions.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub sample_every: u64,
+    /// Networks at once [default: the number of cores].
+    #[arg(long, value_name = "J")]
+    pub jobs: Option<usize>,
+    /// Run even with a timestep far above the stability limit.
+    #[arg(long)]
+    pub force: bool,
+    /// No progress bar or summary line.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Write the LAMMPS deck of the protocol (pruned network.data + in.springnet) into DIR
+    /// instead of running (one deck per seed, in DIR/seed_NNNN, with --seeds above 1).
+    #[arg(long, value_name = "DIR", conflicts_with = "out")]
+    pub deck: Option<PathBuf>,
+    /// Output folder (modulus.json).
+    #[arg(long, value_name = "DIR", required_unless_present = "deck")]
+    pub out: Option<PathBuf>,
+}
+
+/// `modulus.json`.
+#[derive(Serialize)]
+struct ModulusReport {
+    scene: RunConfig,
+    protocol: ModulusProtocol,
+    n_seeds: usize,
+    /// Mean E over all seeds (a network with nothing percolating counts as E = 0).
+    youngs_modulus: f64,
+    youngs_modulus_sem: f64,
+    /// The other averages are over the networks that percolate.
+    gamma_mech: f64,
+    gamma_mech_sem: f64,
+    dr_fluc: f64,
+    dr_fluc_sem: f64,
+    rest_displacement: f64,
+    rest_displacement_sem: f64,
+    n_nodes_pruned: f64,
+    n_bonds_pruned: f64,
+    non_percolating_seeds: Vec<u64>,
+    runs: Vec<ModulusRun>,
+    springnet_version: &'static str,
+}
+
+/// `springnet modulus`.
+pub fn main(args: ModulusArgs) -> Result<(), Failure> {
+    let (mut base, file_network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    if args.seeds == 0 || (args.network.is_some() && args.seeds > 1) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--seeds {}: give at least 1, and only 1 with --network (a data file is one network)",
+            args.seeds
+        )));
+    }
+    if !(args.strain.is_finite() && args.strain != 0.0 && args.strain.abs() < 0.5) {
+        return Err(Failure::input(anyhow::anyhow!("--strain {}: give a small non-zero strain such as 0.015", args.strain)));
+    }
+    if !(args.average > 0.0 && args.average.is_finite()) {
+        return Err(Failure::input(anyhow::anyhow!("--average {}: give a positive averaging time in tau", args.average)));
+    }
+    let equilibrate = args.scene.equilibrate.unwrap_or(100.0);
+    let steps = |tau: f64| (tau / base.dt).round() as u64;
+    let protocol = ModulusProtocol {
+        equilibrate_steps: steps(equilibrate),
+        average_steps: steps(args.average).max(1),
+        strain: args.strain,
+        sample_every: args.sample_every.max(1),
+    };
+    base.equilibrate_steps = protocol.equilibrate_steps;
+    if let Some(dir) = &args.deck {
+        return write_decks(&base, file_network, args.seeds, &protocol, dir, args.quiet);
+    }
+    let out = args.out.clone().expect("clap requires --out without --deck");
+    let explicit_noise_seed = args.scene.noise_seed.is_some() && args.seeds == 1;
+    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
+    let bar = progress_bar(args.quiet, args.seeds, "networks");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(Failure::input)?;
+    let results: Vec<Result<ModulusRun, ModulusError>> = pool.install(|| {
+        (0..args.seeds)
+            .into_par_iter()
+            .map(|k| {
+                let mut cfg = base.clone();
+                cfg.seed = base.seed + k;
+                if !explicit_noise_seed {
+                    cfg.noise_seed = derived_noise_seed(cfg.seed);
+                }
+                let network = match (&file_network, k) {
+                    (net, 0) => net.clone(),
+                    _ => Network::triangular(cfg.size, cfg.p, cfg.seed).expect("validated lattice"),
+                };
+                let r = measure(&cfg, &network, &protocol);
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                r
+            })
+            .collect()
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let mut runs = Vec::new();
+    let mut non_percolating = Vec::new();
+    for r in results {
+        match r {
+            Ok(run) => runs.push(run),
+            Err(ModulusError::NothingPercolates { seed, .. }) => non_percolating.push(seed),
+            Err(e @ ModulusError::Unstable { .. }) => return Err(Failure::numerical(e)),
+            Err(e) => return Err(Failure::input(e)),
+        }
+    }
+    let mut moduli: Vec<f64> = runs.iter().map(|r| r.youngs_modulus).collect();
+    moduli.extend(non_percolating.iter().map(|_| 0.0));
+    let of = |f: fn(&ModulusRun) -> f64| mean_sem(&runs.iter().map(f).collect::<Vec<_>>());
+    let e = mean_sem(&moduli);
+    let (g, d, u) = (of(|r| r.gamma_mech), of(|r| r.dr_fluc), of(|r| r.rest_displacement));
+    let report = ModulusReport {
+        scene: base.clone(),
+        protocol,
+        n_seeds: args.seeds as usize,
+        youngs_modulus: e.mean,
+        youngs_modulus_sem: e.sem,
+        gamma_mech: g.mean,
+        gamma_mech_sem: g.sem,
+        dr_fluc: d.mean,
+        dr_fluc_sem: d.sem,
+        rest_displacement: u.mean,
+        rest_displacement_sem: u.sem,
+        n_nodes_pruned: of(|r| r.n_nodes_pruned as f64).mean,
+        n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
+        non_percolating_seeds: non_percolating,
+        runs,
+        springnet_version: env!("CARGO_PKG_VERSION"),
+    };
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display())).map_err(Failure::input)?;
+    let path = out.join("modulus.json");
+    let text = serde_json::to_string_pretty(&report).expect("report serialises") + "\n";
+    write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(Failure::input)?;
+    if !args.quiet {
+        eprintln!(
+            "E = {:.5} +- {:.5} (mu), Gamma_mech = {:.4}, dr_fluc = {:.3e} over {} network(s); {}",
+            report.youngs_modulus, report.youngs_modulus_sem, report.gamma_mech, report.dr_fluc, report.n_seeds, path.display()
+        );
+    }
+    Ok(())
+}
+
+/// The LAMMPS decks of the protocol, one per seed, on the pruned networks.
+fn write_decks(base: &RunConfig, file_network: Network, seeds: u64, protocol: &ModulusProtocol, dir: &Path, quiet: bool) -> Result<(), Failure> {
+    for k in 0..seeds {
+        let mut cfg = base.clone();
+        cfg.seed = base.seed + k;
+        if seeds > 1 {
+            cfg.noise_seed = derived_noise_seed(cfg.seed);
+        }
+        let network = if k == 0 { file_network.clone() } else { Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(Failure::input)? };
+        let pruned = pruned_network(&network);
+        if pruned.bonds.is_empty() {
+            return Err(Failure::input(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p }));
+        }
+        let deck = render_modulus(&cfg, &pruned, protocol).map_err(Failure::input)?;
+        let folder = if seeds > 1 { dir.join(format!("seed_{:04}", cfg.seed)) } else { dir.to_path_buf() };
+        std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display())).map_err(Failure::input)?;
+        for (name, text) in [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)] {
+            let path = folder.join(name);
+            write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(Failure::input)?;
+        }
+    }
+    if !quiet {
+        eprintln!("wrote {seeds} modulus deck(s) under {}; run each with: lmp -in {INPUT_FILE}", dir.display());
+    }
+    Ok(())
+}

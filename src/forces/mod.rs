@@ -1,0 +1,223 @@
+//! The spring kernel: forces, and on request energy, virial and the longest bond, in one pass
+//! over the bonds (LAMMPS `bond_style harmonic`, E = K (r - r0)^2 with K = mu / 2).
+
+pub mod gather;
+
+use crate::cell::Cell;
+
+/// Bonds as columns: storing node, partner node, data-file id (bond-list order).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BondList {
+    /// Storing node (LAMMPS atom1) of each bond.
+    pub i: Vec<u32>,
+    /// Partner node (atom2).
+    pub j: Vec<u32>,
+    /// Bond id of the data file (1-based).
+    pub id: Vec<u64>,
+}
+
+impl BondList {
+    /// From network bonds.
+    pub fn from_bonds(bonds: &[crate::network::Bond]) -> Self {
+        BondList {
+            i: bonds.iter().map(|b| b.i).collect(),
+            j: bonds.iter().map(|b| b.j).collect(),
+            id: bonds.iter().map(|b| b.id).collect(),
+        }
+    }
+
+    /// Number of intact bonds.
+    pub fn len(&self) -> usize {
+        self.i.len()
+    }
+
+    /// Whether no bond is left.
+    pub fn is_empty(&self) -> bool {
+        self.i.is_empty()
+    }
+
+    /// Back to network bonds.
+    pub fn to_bonds(&self) -> Vec<crate::network::Bond> {
+        (0..self.len())
+            .map(|k| crate::network::Bond {
+                i: self.i[k],
+                j: self.j[k],
+                id: self.id[k],
+            })
+            .collect()
+    }
+
+    /// Removes the bonds whose flag is set, keeping the order of the others (as LAMMPS shifts
+    /// later entries down when bond/break deletes one).
+    pub fn remove_flagged(&mut self, flagged: &[bool]) {
+        let mut k = 0;
+        self.i.retain(|_| {
+            k += 1;
+            !flagged[k - 1]
+        });
+        k = 0;
+        self.j.retain(|_| {
+            k += 1;
+            !flagged[k - 1]
+        });
+        k = 0;
+        self.id.retain(|_| {
+            k += 1;
+            !flagged[k - 1]
+        });
+    }
+}
+
+/// The spring parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spring {
+    /// LAMMPS's harmonic coefficient K = mu / 2 (energy / length^2).
+    pub k: f64,
+    /// Rest length r0 (length).
+    pub rest_length: f64,
+}
+
+/// What a tallying force pass measures besides the forces.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SpringTally {
+    /// Potential energy sum K (r - r0)^2 (energy); non-finite if any position is.
+    pub energy: f64,
+    /// Virial sum r_x f_x over bonds (energy); as LAMMPS's `virial[0]`.
+    pub virial_xx: f64,
+    /// Virial sum r_y f_y over bonds (energy); as LAMMPS's `virial[1]`. Negative under tension.
+    pub virial_yy: f64,
+    /// Largest squared bond length (length^2).
+    pub max_length_sq: f64,
+}
+
+/// Spring forces on every node, overwriting `fx`, `fy`. With `TALLY` it also returns energy,
+/// virial and the longest bond; without, the tally is all zero and costs nothing.
+///
+/// Per bond (i, j), in list order, as LAMMPS does: d = x_i - x_j (minimum image), r = |d|,
+/// fbond = -2 K (r - r0) / r, f_i += d fbond, f_j -= d fbond.
+#[inline(never)]
+pub fn springs<const TALLY: bool>(
+    spring: Spring,
+    cell: &Cell,
+    x: &[f64],
+    y: &[f64],
+    bonds: &BondList,
+    fx: &mut [f64],
+    fy: &mut [f64],
+) -> SpringTally {
+    fx.fill(0.0);
+    fy.fill(0.0);
+    let mut tally = SpringTally::default();
+    let n = x.len();
+    assert!(
+        y.len() == n && fx.len() == n && fy.len() == n,
+        "node columns differ in length"
+    );
+    for (&bi, &bj) in bonds.i.iter().zip(&bonds.j) {
+        let (i, j) = (bi as usize, bj as usize);
+        let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
+        let rsq = dx * dx + dy * dy;
+        let r = rsq.sqrt();
+        let stretch = r - spring.rest_length;
+        let rk = spring.k * stretch;
+        let fbond = if r > 0.0 { (-2.0 * rk) / r } else { 0.0 };
+        fx[i] += dx * fbond;
+        fy[i] += dy * fbond;
+        fx[j] -= dx * fbond;
+        fy[j] -= dy * fbond;
+        if TALLY {
+            tally.energy += rk * stretch;
+            tally.virial_xx += dx * dx * fbond;
+            tally.virial_yy += dy * dy * fbond;
+            tally.max_length_sq = tally.max_length_sq.max(rsq);
+        }
+    }
+    tally
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::Network;
+
+    fn jiggled(l: usize, p: f64, amplitude: f64) -> (Network, BondList) {
+        let mut net = Network::triangular(l, p, 3).unwrap();
+        let mut s = 1u64;
+        for k in 0..net.n_nodes() {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            net.x[k] += amplitude * (((s >> 20) % 1000) as f64 / 1000.0 - 0.5);
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+            net.y[k] += amplitude * (((s >> 20) % 1000) as f64 / 1000.0 - 0.5);
+        }
+        let bonds = BondList::from_bonds(&net.bonds);
+        (net, bonds)
+    }
+
+    const SPRING: Spring = Spring {
+        k: 500.0,
+        rest_length: 1.0,
+    };
+
+    #[test]
+    fn force_is_minus_the_energy_gradient() {
+        let (mut net, bonds) = jiggled(6, 0.8, 0.2);
+        let n = net.n_nodes();
+        let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
+        springs::<true>(SPRING, &net.cell, &net.x, &net.y, &bonds, &mut fx, &mut fy);
+        let h = 1e-6;
+        let energy = |net: &Network| {
+            let (mut gx, mut gy) = (vec![0.0; n], vec![0.0; n]);
+            springs::<true>(SPRING, &net.cell, &net.x, &net.y, &bonds, &mut gx, &mut gy).energy
+        };
+        for k in [0, 5, 17, n - 1] {
+            net.x[k] += h;
+            let up = energy(&net);
+            net.x[k] -= 2.0 * h;
+            let down = energy(&net);
+            net.x[k] += h;
+            assert!((-(up - down) / (2.0 * h) - fx[k]).abs() < 1e-4 * (1.0 + fx[k].abs()));
+            net.y[k] += h;
+            let up = energy(&net);
+            net.y[k] -= 2.0 * h;
+            let down = energy(&net);
+            net.y[k] += h;
+            assert!((-(up - down) / (2.0 * h) - fy[k]).abs() < 1e-4 * (1.0 + fy[k].abs()));
+        }
+    }
+
+    #[test]
+    fn total_force_vanishes() {
+        let (net, bonds) = jiggled(8, 0.7, 0.3);
+        let n = net.n_nodes();
+        let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
+        springs::<false>(SPRING, &net.cell, &net.x, &net.y, &bonds, &mut fx, &mut fy);
+        assert!(fx.iter().sum::<f64>().abs() < 1e-9);
+        assert!(fy.iter().sum::<f64>().abs() < 1e-9);
+        assert!(fx.iter().any(|f| f.abs() > 1.0));
+    }
+
+    #[test]
+    fn virial_is_the_strain_derivative_of_the_energy() {
+        // Under an affine strain e along y, dU/de = -W_yy (W = sum r_y f_y with f = -dU/dr).
+        let (net, bonds) = jiggled(8, 0.9, 0.1);
+        let n = net.n_nodes();
+        let energy_at = |e: f64| {
+            let mut cell = net.cell.clone();
+            cell.set_bounds(cell.lo, [cell.hi[0], cell.lo[1] + cell.len[1] * (1.0 + e)]);
+            let y: Vec<f64> = net
+                .y
+                .iter()
+                .map(|&y| net.cell.lo[1] + (y - net.cell.lo[1]) * (1.0 + e))
+                .collect();
+            let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
+            springs::<true>(SPRING, &cell, &net.x, &y, &bonds, &mut fx, &mut fy)
+        };
+        let h = 1e-6;
+        let derivative = (energy_at(h).energy - energy_at(-h).energy) / (2.0 * h);
+        let w = energy_at(0.0).virial_yy;
+        assert!(
+            (derivative + w).abs() < 1e-5 * w.abs().max(1.0),
+            "{derivative} vs {w}"
+        );
+    }
+}

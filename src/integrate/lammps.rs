@@ -1,0 +1,189 @@
+//! The LAMMPS mirror: `fix nve` (velocity Verlet) with the force of `fix langevin` added after the
+//! spring forces, so the drag uses the half-step velocity (the BBK-like scheme of LAMMPS).
+
+use super::Nodes;
+use crate::noise::{CounterNoise, IsSilent, Noise};
+use crate::parallel::{Shared, Threads};
+use crate::units::MASS;
+
+/// Velocity Verlet as `fix nve`: `v += dt/2 f/m; x += dt v` then, after the forces, `v += dt/2 f/m`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityVerlet {
+    /// Timestep dt (tau).
+    pub dt: f64,
+    /// Half-kick factor dt / (2 m), LAMMPS's dtf / mass.
+    pub half_kick: f64,
+}
+
+impl VelocityVerlet {
+    /// For timestep `dt` (tau).
+    pub fn new(dt: f64) -> Self {
+        VelocityVerlet {
+            dt,
+            half_kick: 0.5 * dt / MASS,
+        }
+    }
+
+    /// initial_integrate: half kick, then drift with the new velocity.
+    #[inline(never)]
+    pub fn first_half(&self, nodes: &mut Nodes, threads: &Threads) {
+        let (h, dt) = (self.half_kick, self.dt);
+        let Nodes { x, y, vx, vy, fx, fy } = nodes;
+        let (x, y, vx, vy) = (Shared::new(x), Shared::new(y), Shared::new(vx), Shared::new(vy));
+        threads.for_ranges(fx.len(), |lo, hi| {
+            // SAFETY: disjoint ranges of equally long columns.
+            let (x, y, vx, vy) = unsafe { (x.slice(lo, hi), y.slice(lo, hi), vx.slice(lo, hi), vy.slice(lo, hi)) };
+            let (fx, fy) = (&fx[lo..hi], &fy[lo..hi]);
+            for k in 0..x.len() {
+                vx[k] += h * fx[k];
+                vy[k] += h * fy[k];
+                x[k] += dt * vx[k];
+                y[k] += dt * vy[k];
+            }
+        });
+    }
+
+    /// final_integrate: the second half kick.
+    #[inline(never)]
+    pub fn second_half(&self, nodes: &mut Nodes, threads: &Threads) {
+        let h = self.half_kick;
+        let Nodes { vx, vy, fx, fy, .. } = nodes;
+        let (vx, vy) = (Shared::new(vx), Shared::new(vy));
+        threads.for_ranges(fx.len(), |lo, hi| {
+            // SAFETY: disjoint ranges.
+            let (vx, vy) = unsafe { (vx.slice(lo, hi), vy.slice(lo, hi)) };
+            let (fx, fy) = (&fx[lo..hi], &fy[lo..hi]);
+            for k in 0..vx.len() {
+                vx[k] += h * fx[k];
+                vy[k] += h * fy[k];
+            }
+        });
+    }
+}
+
+/// The Langevin force of `fix langevin T T damp seed` (no keywords): drag -m/damp v and a
+/// uniform random force gamma2 (U - 0.5) with gamma2 = sqrt(m) sqrt(24 kT / damp / dt), whose
+/// variance 2 m gamma kT / dt is that of white noise of strength 2 m gamma kT.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Langevin {
+    /// LAMMPS's gfactor1 = -m / damp (mass / time).
+    pub drag: f64,
+    /// LAMMPS's gamma2 = gfactor2 sqrt(kT) (force).
+    pub kick: f64,
+}
+
+impl Langevin {
+    /// For thermal energy `kt`, damping time `damp` and timestep `dt`, computed in LAMMPS's
+    /// operation order so the factors are the same doubles.
+    pub fn new(kt: f64, damp: f64, dt: f64) -> Self {
+        let gfactor1 = -MASS / damp;
+        let gfactor2 = MASS.sqrt() * (24.0 / damp / dt).sqrt();
+        Langevin {
+            drag: gfactor1,
+            kick: gfactor2 * kt.sqrt(),
+        }
+    }
+
+    /// post_force: `f += drag v + kick (U - 0.5)` per node in node order (the sum of drag and
+    /// random force is formed first, as in LAMMPS). With [`crate::noise::Silent`] only the drag;
+    /// with counter-based noise split over `threads` (each node's numbers do not depend on the
+    /// split); with RanMars serial, in LAMMPS's draw order.
+    #[inline(never)]
+    pub fn add_forces<N: Noise + IsSilent>(&self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
+        let Nodes { vx, vy, fx, fy, .. } = nodes;
+        let (drag, kick) = (self.drag, self.kick);
+        if !N::SILENT {
+            noise.begin_call();
+        }
+        if N::SILENT || noise.as_counter().is_some() {
+            let counter = noise.as_counter();
+            let (fx, fy) = (Shared::new(fx), Shared::new(fy));
+            threads.for_ranges(vx.len(), |lo, hi| {
+                // SAFETY: disjoint ranges.
+                let (fx, fy) = unsafe { (fx.slice(lo, hi), fy.slice(lo, hi)) };
+                match counter {
+                    Some(c) => counter_kicks(drag, kick, c, lo, &vx[lo..hi], &vy[lo..hi], fx, fy),
+                    None => {
+                        for k in 0..fx.len() {
+                            fx[k] += drag * vx[lo + k];
+                            fy[k] += drag * vy[lo + k];
+                        }
+                    }
+                }
+            });
+            return;
+        }
+        for k in 0..vx.len() {
+            let (ux, uy) = noise.centred_pair(k);
+            fx[k] += drag * vx[k] + kick * ux;
+            fy[k] += drag * vy[k] + kick * uy;
+        }
+    }
+}
+
+/// The Langevin force with counter-based noise on nodes first.., compiled for AVX2 where the CPU
+/// has it (runtime detection; the same IEEE operations either way).
+#[allow(clippy::too_many_arguments)]
+fn counter_kicks(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2.
+            return unsafe { counter_kicks_avx2(drag, kick, noise, first, vx, vy, fx, fy) };
+        }
+    }
+    counter_kicks_generic(drag, kick, noise, first, vx, vy, fx, fy)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn counter_kicks_avx2(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) {
+    counter_kicks_generic(drag, kick, noise, first, vx, vy, fx, fy)
+}
+
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn counter_kicks_generic(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) {
+    let m = vx.len().min(vy.len()).min(fx.len()).min(fy.len());
+    for k in 0..m {
+        let (ux, uy) = noise.pair_at(first + k);
+        fx[k] += drag * vx[k] + kick * ux;
+        fy[k] += drag * vy[k] + kick * uy;
+    }
+}
+
+/// The LAMMPS scheme of our deck as one integrator: `fix nve` around `fix langevin`'s force.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LammpsScheme {
+    /// `fix nve`.
+    pub verlet: VelocityVerlet,
+    /// `fix langevin`.
+    pub langevin: Langevin,
+}
+
+impl super::Integrator for LammpsScheme {
+    fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads) {
+        self.verlet.first_half(nodes, threads);
+    }
+
+    fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
+        self.langevin.add_forces(nodes, noise, threads);
+    }
+
+    fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads) {
+        self.verlet.second_half(nodes, threads);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn langevin_factors_are_lammps_doubles() {
+        let l = Langevin::new(1.0, 0.1, 0.001);
+        assert_eq!(l.drag, -10.0);
+        assert_eq!(l.kick, 489.89794855663564);
+    }
+}

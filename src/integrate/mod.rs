@@ -1,0 +1,136 @@
+//! Time integration: the node state and the integrators that advance it.
+//!
+//! [`lammps`] holds the mirror of LAMMPS's `fix nve` + `fix langevin` step (velocity Verlet with
+//! the Langevin force added to the force, drag on the half-step velocity).
+
+pub mod baoab;
+pub mod brownian;
+pub mod gjf;
+pub mod lammps;
+
+use crate::noise::{IsSilent, Noise};
+use crate::parallel::Threads;
+
+/// An integrator as three phases of LAMMPS's step: `first_half` (initial_integrate, before the
+/// rupture check and the forces), `post_force` (forces beyond the springs) and `second_half`
+/// (final_integrate). Chosen once per run as a type parameter of the engine: no per-step dispatch.
+pub trait Integrator: Send {
+    /// initial_integrate. `nodes.fx`, `nodes.fy` hold the forces of the previous step.
+    fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
+    /// post_force: called after the spring forces of this step (and once at each run's setup).
+    fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
+    /// final_integrate, with this step's forces.
+    fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads);
+}
+
+/// Which integrator a run uses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum IntegratorKind {
+    /// LAMMPS's fix nve + fix langevin: velocity Verlet with drag on the half-step velocity and
+    /// uniform noise (the mirror).
+    #[default]
+    Lammps,
+    /// Gronbech-Jensen-Farago, as LAMMPS's `fix langevin ... gjf vfull` (Gaussian noise).
+    Gjf,
+    /// BAOAB (Leimkuhler-Matthews): exact Ornstein-Uhlenbeck step between half drifts.
+    Baoab,
+    /// Overdamped Brownian dynamics (Euler-Maruyama); no inertia, velocities stay zero.
+    Bd,
+}
+
+impl IntegratorKind {
+    /// Largest stable timestep of this integrator on a lattice of spring constant `mu` and
+    /// friction `gamma` (analytic, for the stiffest mode omega_max^2 = 6 mu / m of the full
+    /// triangular lattice; dilution cannot raise it).
+    pub fn stability_limit(self, mu: f64, gamma: f64) -> f64 {
+        let k_max = 6.0 * mu; // m omega_max^2
+        match self {
+            // Velocity-Verlet-type schemes: dt < 2 / omega_max.
+            IntegratorKind::Lammps | IntegratorKind::Gjf | IntegratorKind::Baoab => crate::units::verlet_stability_limit(mu),
+            // Euler on x' = -(k/gamma) x: dt < 2 gamma / k_max.
+            IntegratorKind::Bd => 2.0 * gamma / k_max,
+        }
+    }
+}
+
+/// Two standard normal numbers from a centred uniform pair (Box-Muller on U = u + 1/2).
+#[inline(always)]
+pub fn gaussian_pair((ux, uy): (f64, f64)) -> (f64, f64) {
+    let radius = (-2.0 * (ux + 0.5).ln()).sqrt();
+    let angle = std::f64::consts::TAU * (uy + 0.5);
+    (radius * angle.cos(), radius * angle.sin())
+}
+
+/// The normal pair of `node` for this call (zero for [`crate::noise::Silent`]).
+#[inline(always)]
+pub(crate) fn normal_pair<N: Noise + IsSilent>(noise: &mut N, node: usize) -> (f64, f64) {
+    if N::SILENT { (0.0, 0.0) } else { gaussian_pair(noise.centred_pair(node)) }
+}
+
+/// Node state as columns (structure of arrays), allocated once per run.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Nodes {
+    /// Positions (length), as LAMMPS stores them: wrapped into the box only at rebuilds.
+    pub x: Vec<f64>,
+    /// Positions (length).
+    pub y: Vec<f64>,
+    /// Velocities (length / tau).
+    pub vx: Vec<f64>,
+    /// Velocities (length / tau).
+    pub vy: Vec<f64>,
+    /// Total force of the last force evaluation, springs plus thermostat (energy / length).
+    pub fx: Vec<f64>,
+    /// Total force (energy / length).
+    pub fy: Vec<f64>,
+}
+
+impl Nodes {
+    /// Nodes at the given positions and velocities, with zero force.
+    pub fn new(x: Vec<f64>, y: Vec<f64>, vx: Vec<f64>, vy: Vec<f64>) -> Self {
+        let n = x.len();
+        Nodes {
+            x,
+            y,
+            vx,
+            vy,
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+        }
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Kinetic tensor components (sum m vx^2, sum m vy^2) in node order, as LAMMPS's
+    /// `thermo_temp` vector (no 1/2, no degrees of freedom).
+    pub fn kinetic_tensor(&self) -> (f64, f64) {
+        let m = crate::units::MASS;
+        let kxx = self.vx.iter().fold(0.0, |s, v| s + m * v * v);
+        let kyy = self.vy.iter().fold(0.0, |s, v| s + m * v * v);
+        (kxx, kyy)
+    }
+
+    /// Kinetic temperature sum m v^2 / (2 N - 2) (energy units, kB = 1), LAMMPS's `temp` in 2D.
+    pub fn temperature(&self) -> f64 {
+        let m = crate::units::MASS;
+        let sum = self
+            .vx
+            .iter()
+            .zip(&self.vy)
+            .fold(0.0, |s, (a, b)| s + (m * a * a + m * b * b));
+        let dof = 2.0 * self.len() as f64 - 2.0;
+        if dof > 0.0 {
+            sum * (1.0 / dof)
+        } else {
+            0.0
+        }
+    }
+}

@@ -1,0 +1,552 @@
+//! LAMMPS data files (atom_style bond, one atom type, one bond type, 2D): the writer the deck
+//! uses and a strict reader for `--network FILE`. The reader keeps the file's atom order (LAMMPS's
+//! local order on one rank) and puts the bonds in LAMMPS's bond-list order: by storing atom
+//! (atom1) in atom order, then in file order.
+
+use crate::cell::Cell;
+use crate::network::{Bond, Network};
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::Path;
+use thiserror::Error;
+
+/// A data file that cannot be used, with the file and line.
+#[derive(Debug, Error, PartialEq)]
+#[error("{file}:{line}: {message}")]
+pub struct DataError {
+    /// File name as given.
+    pub file: String,
+    /// 1-based line number (0 when the problem is the file as a whole).
+    pub line: usize,
+    /// What is wrong and what to do.
+    pub message: String,
+}
+
+/// Largest file the reader accepts (bytes); a network of 4096^2 nodes needs about 1.5 GB.
+pub const MAX_DATA_FILE_BYTES: u64 = 4 << 30;
+
+/// Writes `network` as a data file; numbers are written so they read back as the same doubles.
+pub fn write_data(network: &Network, title: &str) -> String {
+    let mut s = String::with_capacity(64 * (network.n_nodes() + network.bonds.len()) + 512);
+    let c = &network.cell;
+    let _ = writeln!(s, "{}", title.replace('\n', " "));
+    let _ = writeln!(s);
+    let _ = writeln!(s, "{} atoms", network.n_nodes());
+    let _ = writeln!(s, "{} bonds", network.bonds.len());
+    let _ = writeln!(s, "1 atom types");
+    let _ = writeln!(s, "1 bond types");
+    let _ = writeln!(s);
+    let _ = writeln!(s, "{:?} {:?} xlo xhi", c.lo[0], c.hi[0]);
+    let _ = writeln!(s, "{:?} {:?} ylo yhi", c.lo[1], c.hi[1]);
+    let _ = writeln!(s, "-0.5 0.5 zlo zhi");
+    let _ = writeln!(s, "\nMasses\n\n1 {:?}", crate::units::MASS);
+    let _ = writeln!(s, "\nAtoms # bond\n");
+    for k in 0..network.n_nodes() {
+        let _ = writeln!(
+            s,
+            "{} 1 1 {:?} {:?} 0.0",
+            network.tags[k], network.x[k], network.y[k]
+        );
+    }
+    if network.has_velocities() {
+        let _ = writeln!(s, "\nVelocities\n");
+        for k in 0..network.n_nodes() {
+            let _ = writeln!(
+                s,
+                "{} {:?} {:?} 0.0",
+                network.tags[k], network.vx[k], network.vy[k]
+            );
+        }
+    }
+    let _ = writeln!(s, "\nBonds\n");
+    for b in &network.bonds {
+        let _ = writeln!(
+            s,
+            "{} 1 {} {}",
+            b.id, network.tags[b.i as usize], network.tags[b.j as usize]
+        );
+    }
+    s
+}
+
+/// Reads a data file from disk.
+pub fn read_data_file(path: &Path) -> Result<Network, DataError> {
+    let file = path.display().to_string();
+    let err = |message: String| DataError {
+        file: file.clone(),
+        line: 0,
+        message,
+    };
+    let meta =
+        std::fs::metadata(path).map_err(|e| err(format!("cannot read the data file: {e}")))?;
+    if meta.is_dir() {
+        return Err(err("is a directory, not a LAMMPS data file".into()));
+    }
+    if meta.len() > MAX_DATA_FILE_BYTES {
+        return Err(err(format!(
+            "{} bytes is larger than any network this tool runs ({} bytes at most)",
+            meta.len(),
+            MAX_DATA_FILE_BYTES
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(|e| err(format!("cannot read the data file: {e}")))?;
+    parse_data(&bytes, &file)
+}
+
+struct Lines<'a> {
+    file: &'a str,
+    lines: Vec<(usize, &'a str)>,
+    pos: usize,
+}
+
+impl<'a> Lines<'a> {
+    fn error(&self, line: usize, message: impl Into<String>) -> DataError {
+        DataError {
+            file: self.file.to_string(),
+            line,
+            message: message.into(),
+        }
+    }
+}
+
+fn strip_comment(line: &str) -> &str {
+    line.split('#').next().unwrap_or("").trim()
+}
+
+/// Parses data-file bytes; `file` names the source in errors.
+pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
+    let text = match std::str::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            let line = bytes[..e.valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count()
+                + 1;
+            return Err(DataError {
+                file: file.into(),
+                line,
+                message: "not a text file (invalid UTF-8); expected a LAMMPS data file".into(),
+            });
+        }
+    };
+    if let Some(pos) = text.find('\0') {
+        let line = text[..pos].matches('\n').count() + 1;
+        return Err(DataError {
+            file: file.into(),
+            line,
+            message: "binary data (NUL byte); expected a LAMMPS data file".into(),
+        });
+    }
+    let mut lines = Lines {
+        file,
+        lines: text.lines().enumerate().map(|(k, l)| (k + 1, l)).collect(),
+        pos: 1,
+    };
+    if lines.lines.is_empty() || text.trim().is_empty() {
+        return Err(lines.error(1, "empty file; expected a LAMMPS data file (title line, header, Atoms and Bonds sections)"));
+    }
+
+    // Header: everything up to the first section keyword.
+    let mut n_atoms: Option<usize> = None;
+    let mut n_bonds: Option<usize> = None;
+    let mut bounds: [Option<(f64, f64)>; 3] = [None; 3];
+    while lines.pos < lines.lines.len() {
+        let (ln, raw) = lines.lines[lines.pos];
+        let line = strip_comment(raw);
+        if line.is_empty() {
+            lines.pos += 1;
+            continue;
+        }
+        if is_section(line) {
+            break;
+        }
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let count = |lines: &Lines, what: &str| -> Result<usize, DataError> {
+            let v: u64 = words[0].parse().map_err(|_| {
+                lines.error(
+                    ln,
+                    format!("'{}' is not a whole number of {what}", words[0]),
+                )
+            })?;
+            if v > 1 << 31 {
+                return Err(lines.error(
+                    ln,
+                    format!("{v} {what} is more than this tool supports (2^31)"),
+                ));
+            }
+            Ok(v as usize)
+        };
+        let rest = if words.len() == 4 && words[2].ends_with("lo") {
+            words[2..].join(" ")
+        } else if words.len() == 6 && words[3] == "xy" {
+            words[3..].join(" ")
+        } else {
+            words[1..].join(" ")
+        };
+        match rest.as_str() {
+            "atoms" => n_atoms = Some(count(&lines, "atoms")?),
+            "bonds" => n_bonds = Some(count(&lines, "bonds")?),
+            "atom types" | "bond types" => {
+                if count(&lines, &rest)? != 1 {
+                    return Err(lines.error(
+                        ln,
+                        format!(
+                            "{line}: springnet networks have exactly 1 {}",
+                            &rest[..rest.len() - 1]
+                        ),
+                    ));
+                }
+            }
+            "angles" | "dihedrals" | "impropers" | "angle types" | "dihedral types"
+            | "improper types" => {
+                if count(&lines, &rest)? != 0 {
+                    return Err(
+                        lines.error(ln, format!("{line}: springnet networks have bonds only"))
+                    );
+                }
+            }
+            "extra bond per atom"
+            | "extra special per atom"
+            | "ellipsoids"
+            | "lines"
+            | "triangles"
+            | "bodies" => {}
+            "xlo xhi" | "ylo yhi" | "zlo zhi" if words.len() == 4 => {
+                let axis = "xyz".find(&words[2][..1]).unwrap_or(0);
+                let lo = parse_f64(&lines, ln, words[0], "box bound")?;
+                let hi = parse_f64(&lines, ln, words[1], "box bound")?;
+                if !(hi > lo) {
+                    return Err(lines.error(
+                        ln,
+                        format!("box bounds {lo} {hi}: the upper bound must exceed the lower"),
+                    ));
+                }
+                bounds[axis] = Some((lo, hi));
+            }
+            "xy xz yz" => {
+                return Err(lines.error(
+                    ln,
+                    "tilted (triclinic) boxes are not supported; use an orthogonal box",
+                ))
+            }
+            _ => return Err(lines.error(ln, format!("unknown header line '{line}'"))),
+        }
+        lines.pos += 1;
+    }
+    let header_end = lines
+        .lines
+        .get(lines.pos)
+        .map(|l| l.0)
+        .unwrap_or(lines.lines.len());
+    let n_atoms =
+        n_atoms.ok_or_else(|| lines.error(header_end, "the header has no 'N atoms' line"))?;
+    let n_bonds = n_bonds.unwrap_or(0);
+    let (xlo, xhi) =
+        bounds[0].ok_or_else(|| lines.error(header_end, "the header has no 'xlo xhi' line"))?;
+    let (ylo, yhi) =
+        bounds[1].ok_or_else(|| lines.error(header_end, "the header has no 'ylo yhi' line"))?;
+    let cell = Cell::from_bounds([xlo, ylo], [xhi, yhi]);
+
+    let mut atoms: Option<(Vec<u64>, Vec<f64>, Vec<f64>, Vec<usize>)> = None;
+    let mut velocities: Option<Vec<(usize, u64, f64, f64)>> = None;
+    let mut bonds: Option<Vec<(usize, u64, u64, u64)>> = None;
+    while lines.pos < lines.lines.len() {
+        let (ln, raw) = lines.lines[lines.pos];
+        let line = strip_comment(raw);
+        if line.is_empty() {
+            lines.pos += 1;
+            continue;
+        }
+        let section = line.split_whitespace().next().unwrap_or("");
+        let style_hint = raw.split('#').nth(1).map(str::trim).unwrap_or("");
+        lines.pos += 1;
+        let repeated = match section {
+            "Atoms" => atoms.is_some(),
+            "Velocities" => velocities.is_some(),
+            "Bonds" => bonds.is_some(),
+            _ => false,
+        };
+        if repeated {
+            return Err(lines.error(ln, format!("a second {section} section; a data file has one")));
+        }
+        match section {
+            "Masses" => {
+                for (l, w) in section_rows(&mut lines, 1)? {
+                    if w.len() < 2 {
+                        return Err(lines.error(l, "a Masses line needs 'type mass'"));
+                    }
+                    let m = parse_f64(&lines, l, w[1], "mass")?;
+                    if m != crate::units::MASS {
+                        return Err(lines.error(l, format!("mass {m}: springnet's nodes have mass 1 (reduced units)")));
+                    }
+                }
+            }
+            "Atoms" => {
+                if !style_hint.is_empty() && style_hint != "bond" {
+                    return Err(lines.error(ln, format!("Atoms section of style '{style_hint}'; springnet reads atom_style bond (id mol type x y z)")));
+                }
+                let rows = section_rows(&mut lines, n_atoms)?;
+                let (mut tags, mut x, mut y, mut at) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                for (l, w) in rows {
+                    if w.len() != 6 && w.len() != 9 {
+                        return Err(lines.error(l, format!("an Atoms line (atom_style bond) has 6 or 9 fields 'id mol type x y z [ix iy iz]', not {}", w.len())));
+                    }
+                    let id = parse_id(&lines, l, w[0], "atom id")?;
+                    parse_id(&lines, l, w[1], "molecule id").or_else(|_| if w[1] == "0" { Ok(0) } else { Err(lines.error(l, format!("'{}' is not a molecule id", w[1]))) })?;
+                    if w[2] != "1" {
+                        return Err(lines.error(l, format!("atom type '{}': springnet networks have one atom type, 1", w[2])));
+                    }
+                    let (mut px, mut py) = (parse_f64(&lines, l, w[3], "x")?, parse_f64(&lines, l, w[4], "y")?);
+                    let pz = parse_f64(&lines, l, w[5], "z")?;
+                    if pz != 0.0 {
+                        return Err(lines.error(l, format!("z = {pz}: the network is 2D, z must be 0")));
+                    }
+                    for (axis, v) in [(0, &mut px), (1, &mut py)] {
+                        let (lo, hi, len) = (cell.lo[axis], cell.hi[axis], cell.len[axis]);
+                        if *v < lo - len || *v >= hi + len {
+                            return Err(lines.error(l, format!("atom {id} at {} = {v} lies more than a box length outside [{lo}, {hi})", ["x", "y"][axis])));
+                        }
+                        *v = cell.wrap(axis, *v);
+                    }
+                    tags.push(id);
+                    at.push(l);
+                    x.push(px);
+                    y.push(py);
+                }
+                atoms = Some((tags, x, y, at));
+            }
+            "Velocities" => {
+                let rows = section_rows(&mut lines, n_atoms)?;
+                let mut v = Vec::with_capacity(rows.len());
+                for (l, w) in rows {
+                    if w.len() != 4 {
+                        return Err(lines.error(l, format!("a Velocities line has 4 fields 'id vx vy vz', not {}", w.len())));
+                    }
+                    v.push((l, parse_id(&lines, l, w[0], "atom id")?, parse_f64(&lines, l, w[1], "vx")?, parse_f64(&lines, l, w[2], "vy")?));
+                    parse_f64(&lines, l, w[3], "vz")?;
+                }
+                velocities = Some(v);
+            }
+            "Bonds" => {
+                let rows = section_rows(&mut lines, n_bonds)?;
+                let mut b = Vec::with_capacity(rows.len());
+                for (l, w) in rows {
+                    if w.len() != 4 {
+                        return Err(lines.error(l, format!("a Bonds line has 4 fields 'id type atom1 atom2', not {}", w.len())));
+                    }
+                    if w[1] != "1" {
+                        return Err(lines.error(l, format!("bond type '{}': springnet networks have one bond type, 1", w[1])));
+                    }
+                    let (a1, a2) = (parse_id(&lines, l, w[2], "atom id")?, parse_id(&lines, l, w[3], "atom id")?);
+                    if a1 == a2 {
+                        return Err(lines.error(l, format!("bond from atom {a1} to itself")));
+                    }
+                    b.push((l, parse_id(&lines, l, w[0], "bond id")?, a1, a2));
+                }
+                bonds = Some(b);
+            }
+            "Bond" if line.starts_with("Bond Coeffs") => {
+                // The scene's --mu sets the springs; coefficients in the file are not used.
+                section_rows(&mut lines, 1)?;
+            }
+            _ => return Err(lines.error(ln, format!("unsupported section '{line}' (springnet reads Masses, Atoms, Velocities, Bonds)"))),
+        }
+    }
+    let last = lines.lines.len();
+    let (tags, x, y, atom_lines) = atoms.ok_or_else(|| lines.error(last, "no Atoms section"))?;
+    if tags.len() != n_atoms {
+        return Err(lines.error(
+            last,
+            format!(
+                "the header says {n_atoms} atoms, the Atoms section has {}",
+                tags.len()
+            ),
+        ));
+    }
+    if n_atoms < 2 {
+        return Err(lines.error(last, "a network needs at least 2 atoms"));
+    }
+    let mut index = HashMap::with_capacity(n_atoms);
+    for (k, &t) in tags.iter().enumerate() {
+        if index.insert(t, k).is_some() {
+            return Err(lines.error(atom_lines[k], format!("atom id {t} appears twice in the Atoms section")));
+        }
+    }
+    let (mut vx, mut vy) = (vec![0.0; n_atoms], vec![0.0; n_atoms]);
+    if let Some(v) = velocities {
+        for (l, id, a, b) in v {
+            let k = *index
+                .get(&id)
+                .ok_or_else(|| lines.error(l, format!("velocity for unknown atom {id}")))?;
+            vx[k] = a;
+            vy[k] = b;
+        }
+    }
+    let rows = bonds.unwrap_or_default();
+    if rows.len() != n_bonds {
+        return Err(lines.error(
+            last,
+            format!(
+                "the header says {n_bonds} bonds, the file has {}",
+                rows.len()
+            ),
+        ));
+    }
+    let mut list = Vec::with_capacity(rows.len());
+    let mut seen_ids = std::collections::HashSet::with_capacity(rows.len());
+    for (l, id, a1, a2) in rows {
+        let i = *index.get(&a1).ok_or_else(|| {
+            lines.error(
+                l,
+                format!("bond {id} names atom {a1}, which the Atoms section does not have"),
+            )
+        })?;
+        let j = *index.get(&a2).ok_or_else(|| {
+            lines.error(
+                l,
+                format!("bond {id} names atom {a2}, which the Atoms section does not have"),
+            )
+        })?;
+        if !seen_ids.insert(id) {
+            return Err(lines.error(l, format!("bond id {id} appears twice")));
+        }
+        let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
+        if dx.abs() >= 0.5 * cell.len[0] || dy.abs() >= 0.5 * cell.len[1] {
+            return Err(lines.error(
+                l,
+                format!(
+                    "bond {id} ({a1}-{a2}) is longer than half the box; no minimum image exists"
+                ),
+            ));
+        }
+        list.push(Bond {
+            i: i as u32,
+            j: j as u32,
+            id,
+        });
+    }
+    // LAMMPS's bond list: by storing atom in atom order, then in file order.
+    list.sort_by_key(|b| b.i);
+    Ok(Network {
+        cell,
+        x,
+        y,
+        vx,
+        vy,
+        tags,
+        bonds: list,
+    })
+}
+
+fn is_section(line: &str) -> bool {
+    matches!(
+        line.split_whitespace().next(),
+        Some(
+            "Masses"
+                | "Atoms"
+                | "Velocities"
+                | "Bonds"
+                | "Angles"
+                | "Dihedrals"
+                | "Impropers"
+                | "Pair"
+                | "Bond"
+                | "PairIJ"
+                | "Angle"
+                | "Dihedral"
+                | "Improper"
+                | "Ellipsoids"
+                | "Lines"
+                | "Triangles"
+                | "Bodies"
+        )
+    )
+}
+
+/// The non-blank lines after a section keyword up to the next section (at most `limit` wanted;
+/// more is an error naming the line).
+fn section_rows<'a>(
+    lines: &mut Lines<'a>,
+    expected: usize,
+) -> Result<Vec<(usize, Vec<&'a str>)>, DataError> {
+    let mut rows = Vec::new();
+    while lines.pos < lines.lines.len() {
+        let (ln, raw) = lines.lines[lines.pos];
+        let line = strip_comment(raw);
+        if line.is_empty() {
+            lines.pos += 1;
+            continue;
+        }
+        if is_section(line) {
+            break;
+        }
+        if rows.len() == expected.max(1) && expected > 0 && !line.is_empty() {
+            // More rows than the header promised.
+            return Err(lines.error(
+                ln,
+                format!("more lines than the {expected} the header announces"),
+            ));
+        }
+        rows.push((ln, line.split_whitespace().collect()));
+        lines.pos += 1;
+    }
+    Ok(rows)
+}
+
+fn parse_f64(lines: &Lines, ln: usize, word: &str, what: &str) -> Result<f64, DataError> {
+    let v: f64 = word
+        .parse()
+        .map_err(|_| lines.error(ln, format!("'{word}' is not a number ({what})")))?;
+    if !v.is_finite() || v.abs() > 1e15 {
+        return Err(lines.error(ln, format!("{what} = {word} is not a usable finite value")));
+    }
+    Ok(v)
+}
+
+fn parse_id(lines: &Lines, ln: usize, word: &str, what: &str) -> Result<u64, DataError> {
+    match word.parse::<u64>() {
+        Ok(v) if v >= 1 && v < 1 << 53 => Ok(v),
+        _ => Err(lines.error(
+            ln,
+            format!("'{word}' is not a valid {what} (a whole number from 1)"),
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn written_network_reads_back_identically() {
+        let net = Network::triangular(8, 0.7, 4).unwrap();
+        let text = write_data(&net, "test");
+        let back = parse_data(text.as_bytes(), "t.data").unwrap();
+        assert_eq!(back.x, net.x);
+        assert_eq!(back.y, net.y);
+        assert_eq!(back.bonds, net.bonds);
+        assert_eq!(back.cell, net.cell);
+        assert_eq!(back.tags, net.tags);
+    }
+
+    #[test]
+    fn bonds_are_put_in_lammps_bond_list_order() {
+        let text = "t\n\n3 atoms\n2 bonds\n1 atom types\n1 bond types\n0 10 xlo xhi\n0 10 ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # bond\n\n7 1 1 1 1 0\n3 1 1 2 1 0\n5 1 1 3 1 0\n\nBonds\n\n1 1 3 5\n2 1 7 3\n";
+        let net = parse_data(text.as_bytes(), "t").unwrap();
+        // Atom 7 is first in local order, so its bond (id 2) comes first.
+        assert_eq!(
+            net.bonds.iter().map(|b| b.id).collect::<Vec<_>>(),
+            vec![2, 1]
+        );
+        assert_eq!(net.tags, vec![7, 3, 5]);
+    }
+
+    #[test]
+    fn errors_name_the_line() {
+        let text = "t\n\n2 atoms\n1 bonds\n1 atom types\n1 bond types\n0 10 xlo xhi\n0 10 ylo yhi\n\nAtoms\n\n1 1 1 1 1 0\n2 1 1 x 1 0\n\nBonds\n\n1 1 1 2\n";
+        let e = parse_data(text.as_bytes(), "f.data").unwrap_err();
+        assert_eq!(e.line, 13, "{e}");
+        assert!(e.to_string().starts_with("f.data:13:"));
+    }
+}

@@ -1,0 +1,182 @@
+//! LAMMPS decks: the data file of a network and the input script made from the commented
+//! templates in `lammps_inputs/`, one per protocol, with the scene's values filled in.
+
+use super::data::write_data;
+use crate::integrate::IntegratorKind;
+use crate::network::Network;
+use crate::scene::RunConfig;
+use std::fmt::Write as _;
+
+/// Input template of the fracture protocol.
+pub const FRACTURE_TEMPLATE: &str = include_str!("../../lammps_inputs/fracture.in");
+/// Input template of the unbreakable protocol.
+pub const UNBREAKABLE_TEMPLATE: &str = include_str!("../../lammps_inputs/unbreakable.in");
+
+/// File names inside a deck folder.
+pub const DATA_FILE: &str = "network.data";
+/// The input script.
+pub const INPUT_FILE: &str = "in.springnet";
+/// The trace the deck writes (fix print).
+pub const TRACE_FILE: &str = "trace.txt";
+/// The broken-bond frames the deck writes (dump local of the intact bonds every check).
+pub const BONDS_FILE: &str = "bonds.dump";
+
+/// A deck: data file and input script, as text.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Deck {
+    /// `network.data`.
+    pub data: String,
+    /// `in.springnet`.
+    pub input: String,
+}
+
+/// Shortest decimal text that reads back as the same double (LAMMPS parses with strtod).
+pub(crate) fn num(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// A scene that LAMMPS cannot run as it stands.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum DeckError {
+    #[error("--integrator {0}: LAMMPS has no such integrator; decks exist for lammps (fix nve + fix langevin) and gjf (fix langevin ... gjf vfull)")]
+    NoLammpsIntegrator(&'static str),
+}
+
+/// Template fields every protocol's deck shares: springs, timestep and the integration fixes.
+pub(crate) fn common_fields(cfg: &RunConfig) -> Result<Vec<(&'static str, String)>, DeckError> {
+    Ok(vec![
+        ("thermostat", thermostat_fixes(cfg)?),
+        ("bond_k", num(crate::units::lammps_bond_k(cfg.mu))),
+        ("rest_length", num(crate::units::REST_LENGTH)),
+        ("dt", num(cfg.dt)),
+        ("kt", num(cfg.kt())),
+        ("damp", num(cfg.damp)),
+        ("noise_seed", cfg.noise_seed.to_string()),
+    ])
+}
+
+/// `template` with every `{{key}}` replaced by its value.
+pub(crate) fn fill(template: &str, fields: &[(&'static str, String)]) -> String {
+    let mut input = template.to_string();
+    for (key, value) in fields {
+        input = input.replace(&format!("{{{{{key}}}}}"), value);
+    }
+    debug_assert!(!input.contains("{{"), "unfilled template field");
+    input
+}
+
+/// The integration fixes: `fix nve` with `fix langevin` (which GJF needs defined first).
+fn thermostat_fixes(cfg: &RunConfig) -> Result<String, DeckError> {
+    let langevin = format!("fix             2 all langevin {} {} {} {}", num(cfg.kt()), num(cfg.kt()), num(cfg.damp), cfg.noise_seed);
+    let nve = "fix             1 all nve";
+    match cfg.integrator {
+        IntegratorKind::Lammps => Ok(format!("{nve}\n{langevin}")),
+        IntegratorKind::Gjf => Ok(format!("{langevin} gjf vfull   # GJF: must come before fix nve\n{nve}")),
+        IntegratorKind::Baoab => Err(DeckError::NoLammpsIntegrator("baoab")),
+        IntegratorKind::Bd => Err(DeckError::NoLammpsIntegrator("bd")),
+    }
+}
+
+/// The deck of `cfg` on `network`.
+pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
+    let template = if cfg.break_stretch.is_some() {
+        FRACTURE_TEMPLATE
+    } else {
+        UNBREAKABLE_TEMPLATE
+    };
+    let mut header = String::new();
+    let _ = writeln!(header, "#");
+    let _ = writeln!(
+        header,
+        "# Scene (reduced LJ units; l0 = m = 1, T* = kT / (mu l0^2)):"
+    );
+    let _ = writeln!(
+        header,
+        "#   network: {} nodes, {} bonds (L = {}, p = {}, seed {})",
+        network.n_nodes(),
+        network.bonds.len(),
+        cfg.size,
+        cfg.p,
+        cfg.seed
+    );
+    let _ = writeln!(header, "#   T* = {}  ->  kT = {}", cfg.tstar, num(cfg.kt()));
+    let _ = writeln!(
+        header,
+        "#   mu = {} (bond_coeff K = mu/2), damp = {} tau (friction m/damp), dt = {} tau",
+        cfg.mu, cfg.damp, cfg.dt
+    );
+    let _ = writeln!(
+        header,
+        "#   strain rate {} / tau along y (x fixed) to strain {} in {} steps",
+        cfg.strain_rate, cfg.max_strain, cfg.deform_steps
+    );
+    match cfg.break_stretch {
+        Some(l) => {
+            let _ = writeln!(
+                header,
+                "#   rupture beyond l0 + lambda = {} (lambda = {l}), checked every {} steps",
+                num(1.0 + l),
+                cfg.break_every
+            );
+        }
+        None => {
+            let _ = writeln!(header, "#   unbreakable springs");
+        }
+    }
+    let _ = writeln!(
+        header,
+        "#   equilibration {} steps, trace every {} steps, noise seed {}",
+        cfg.equilibrate_steps, cfg.thermo, cfg.noise_seed
+    );
+    let _ = write!(
+        header,
+        "#   written by springnet {}",
+        env!("CARGO_PKG_VERSION")
+    );
+    let equilibrate = if cfg.equilibrate_steps > 0 {
+        format!("run             {}", cfg.equilibrate_steps)
+    } else {
+        "# (none: --equilibrate 0)".to_string()
+    };
+    let screen_every = (cfg.deform_steps / 20).max(cfg.thermo).max(1);
+    let mut fields = common_fields(cfg)?;
+    fields.extend([
+        ("header", header),
+        ("thermo_screen", screen_every.to_string()),
+        ("equilibrate", equilibrate),
+        ("erate", num(cfg.strain_rate)),
+        ("break_every", cfg.break_every.to_string()),
+        ("break_length", num(cfg.break_length().unwrap_or(0.0))),
+        ("deform_steps", cfg.deform_steps.to_string()),
+        ("thermo", cfg.thermo.to_string()),
+    ]);
+    let input = fill(template, &fields);
+    let title = format!(
+        "springnet network: L = {}, p = {}, seed {} (atom_style bond)",
+        cfg.size, cfg.p, cfg.seed
+    );
+    Ok(Deck { data: write_data(network, &title), input })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    #[test]
+    fn every_template_field_is_filled() {
+        for unbreakable in [false, true] {
+            let scene = Scene {
+                size: Some(8),
+                unbreakable: Some(unbreakable),
+                ..Default::default()
+            };
+            let cfg = scene.validate().unwrap();
+            let net = Network::triangular(8, 0.65, 1).unwrap();
+            let deck = render(&cfg, &net).unwrap();
+            assert!(!deck.input.contains("{{"), "{}", deck.input);
+            assert!(deck.input.contains("bond_coeff      1 500.0 1.0"));
+            assert_eq!(deck.input.contains("bond/break"), !unbreakable);
+        }
+    }
+}

@@ -1,0 +1,8 @@
+//! LAMMPS: data files (read and write), input decks from templates, running `lmp`, and turning
+//! its output into the run-folder files the native solver writes.
+
+pub mod data;
+pub mod deck;
+pub mod modulus_deck;
+pub mod output;
+pub mod runner;

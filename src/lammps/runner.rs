@@ -1,0 +1,166 @@
+//! Running Debian's `lmp` on a deck folder, serially or under `mpirun`, with clear errors when it
+//! is missing, stops with an ERROR, is killed, or leaves its output incomplete. The broken-bond
+//! frames stream through a named pipe, so a long run does not fill the disk with bond lists.
+
+use super::deck::{BONDS_FILE, INPUT_FILE};
+use super::output::BondFrames;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use thiserror::Error;
+
+/// How to start LAMMPS.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lammps {
+    /// The `lmp` executable.
+    pub lmp: PathBuf,
+    /// MPI ranks (1 = serial, no mpirun).
+    pub np: usize,
+}
+
+/// What went wrong with a LAMMPS run.
+#[derive(Debug, Error)]
+pub enum RunnerError {
+    #[error("LAMMPS executable '{0}' not found. Install Debian's LAMMPS with `sudo apt-get install lammps` (or `make lammps`), or name it with --lmp PATH")]
+    Missing(String),
+    #[error("mpirun not found (needed for --np {0}); Debian's lammps package brings Open MPI: `sudo apt-get install lammps openmpi-bin`")]
+    NoMpirun(usize),
+    #[error("LAMMPS stopped with an error: {line}\n  (log: {log})")]
+    LammpsError { line: String, log: String },
+    #[error("LAMMPS exited with status {status} without an ERROR line (killed or crashed?); log: {log}")]
+    Crashed { status: String, log: String },
+    #[error("starting LAMMPS: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// Timing that LAMMPS reports.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LammpsTiming {
+    /// Sum of the "Loop time" lines (seconds), LAMMPS's own timing of its runs.
+    pub loop_seconds: f64,
+    /// Wall-clock seconds of the whole process.
+    pub wall_seconds: f64,
+}
+
+impl Lammps {
+    /// `lmp` from `explicit` or the PATH; checks that it exists.
+    pub fn locate(explicit: Option<&Path>, np: usize) -> Result<Lammps, RunnerError> {
+        let lmp = match explicit {
+            Some(p) if p.components().count() > 1 => {
+                if !p.is_file() {
+                    return Err(RunnerError::Missing(p.display().to_string()));
+                }
+                p.to_path_buf()
+            }
+            other => {
+                let name = other.map(|p| p.display().to_string()).unwrap_or_else(|| "lmp".into());
+                which(&name).ok_or(RunnerError::Missing(name))?
+            }
+        };
+        if np > 1 && which("mpirun").is_none() {
+            return Err(RunnerError::NoMpirun(np));
+        }
+        Ok(Lammps { lmp, np: np.max(1) })
+    }
+
+    /// Runs the deck in `dir` (`in.springnet` there), logging to `dir/log.lammps` and
+    /// `dir/lmp.out`. Returns LAMMPS's timing and the broken-bond frames.
+    pub fn run(&self, dir: &Path) -> Result<(LammpsTiming, BondFrames), RunnerError> {
+        let started = std::time::Instant::now();
+        let fifo = dir.join("bonds.fifo");
+        let _ = std::fs::remove_file(&fifo);
+        let have_fifo = make_fifo(&fifo);
+        let bond_path = if have_fifo { "bonds.fifo" } else { BONDS_FILE };
+        let mut cmd = if self.np > 1 {
+            let mut c = Command::new("mpirun");
+            c.args(["-np", &self.np.to_string()]).arg(&self.lmp);
+            // Open MPI refuses to run as root unless told; CI machines run as root.
+            c.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1").env("OMPI_MCA_rmaps_base_oversubscribe", "1");
+            c
+        } else {
+            Command::new(&self.lmp)
+        };
+        let out = std::fs::File::create(dir.join("lmp.out"))?;
+        cmd.current_dir(dir)
+            .args(["-in", INPUT_FILE, "-log", "log.lammps", "-var", "bondfile", bond_path])
+            .env("OMP_NUM_THREADS", "1")
+            .stdin(Stdio::null())
+            .stdout(out.try_clone()?)
+            .stderr(out);
+        let reader = have_fifo.then(|| {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || -> std::io::Result<BondFrames> {
+                let file = std::fs::File::open(&fifo)?;
+                BondFrames::read(BufReader::new(file))
+            })
+        });
+        let status = cmd.spawn().map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound { RunnerError::Missing(self.lmp.display().to_string()) } else { RunnerError::Io(e) }
+        });
+        let status = match status {
+            Ok(mut child) => child.wait(),
+            Err(e) => {
+                if let Some(handle) = reader {
+                    while !handle.is_finished() {
+                        unblock_reader(&fifo);
+                        std::thread::sleep(std::time::Duration::from_millis(5));
+                    }
+                }
+                let _ = std::fs::remove_file(&fifo);
+                return Err(e);
+            }
+        };
+        let frames = match reader {
+            Some(handle) => {
+                // If LAMMPS never opened the pipe, the reader still waits in open(): release it.
+                while !handle.is_finished() {
+                    unblock_reader(&fifo);
+                    std::thread::sleep(std::time::Duration::from_millis(5));
+                }
+                handle.join().unwrap_or_else(|_| Err(std::io::Error::other("bond-frame reader panicked")))
+            }
+            None => std::fs::File::open(dir.join(BONDS_FILE)).and_then(|f| BondFrames::read(BufReader::new(f))),
+        };
+        let _ = std::fs::remove_file(&fifo);
+        let status = status?;
+        let log = dir.join("log.lammps");
+        let output = std::fs::read_to_string(dir.join("lmp.out")).unwrap_or_default();
+        if let Some(line) = output.lines().find(|l| l.starts_with("ERROR")) {
+            return Err(RunnerError::LammpsError { line: line.to_string(), log: log.display().to_string() });
+        }
+        if !status.success() {
+            return Err(RunnerError::Crashed { status: status.to_string(), log: log.display().to_string() });
+        }
+        let loop_seconds = output
+            .lines()
+            .filter_map(|l| l.strip_prefix("Loop time of ")?.split_whitespace().next()?.parse::<f64>().ok())
+            .sum();
+        let frames = frames.unwrap_or_default();
+        Ok((LammpsTiming { loop_seconds, wall_seconds: started.elapsed().as_secs_f64() }, frames))
+    }
+
+    /// The version line LAMMPS prints ("LAMMPS (29 Sep 2021 - Update 2)").
+    pub fn version(&self) -> Option<String> {
+        let out = Command::new(&self.lmp).arg("-h").stdin(Stdio::null()).output().ok()?;
+        BufReader::new(&out.stdout[..]).lines().map_while(Result::ok).find(|l| l.starts_with("Large-scale") || l.contains("LAMMPS ("))
+    }
+}
+
+fn make_fifo(path: &Path) -> bool {
+    use std::os::unix::ffi::OsStrExt;
+    let Ok(c) = std::ffi::CString::new(path.as_os_str().as_bytes()) else { return false };
+    // SAFETY: a valid NUL-terminated path; mkfifo has no other preconditions.
+    unsafe { libc::mkfifo(c.as_ptr(), 0o600) == 0 }
+}
+
+fn unblock_reader(fifo: &Path) {
+    use std::os::unix::fs::OpenOptionsExt;
+    // Non-blocking: fails at once (ENXIO) when nobody reads, which is fine.
+    let _ = std::fs::OpenOptions::new().write(true).custom_flags(libc::O_NONBLOCK).open(fifo);
+}
+
+/// Looks a program up on the PATH.
+pub fn which(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path).map(|d| d.join(name)).find(|p| p.is_file())
+}

@@ -1,0 +1,74 @@
+//! `springnet`: native simulations, LAMMPS decks and cross-checks of thermal spring networks.
+
+mod cli;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Thermal fracture of elastic spring networks: a native solver that mirrors LAMMPS, LAMMPS
+/// decks for the same scene, and statistical cross-checks between the two.
+#[derive(Parser, Debug)]
+#[command(name = "springnet", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Run the native solver on a scene (default: the paper's figure 1(b)).
+    Run(cli::run::RunArgs),
+    /// Write the LAMMPS deck (network.data + in.springnet) of a scene.
+    Deck(cli::deck::DeckArgs),
+    /// Write the deck, run LAMMPS on it, and read its output into the same run files.
+    Lammps(cli::lammps::LammpsArgs),
+    /// Compare two sets of run folders statistically (exit 1 when they differ).
+    Compare(cli::compare::CompareArgs),
+    /// Run the same networks natively and in LAMMPS and compare them statistically.
+    Crosscheck(cli::crosscheck::CrosscheckArgs),
+    /// Speed against accuracy: every integrator on a ladder of timesteps.
+    Accuracy(cli::accuracy::AccuracyArgs),
+    /// Benchmark the native solver against LAMMPS on identical decks (measures, asserts nothing).
+    Bench(cli::bench::BenchArgs),
+    /// Linear modulus of the pruned network: E, Gamma_mech, dr_fluc (DIR/modulus.json).
+    Modulus(cli::modulus::ModulusArgs),
+    /// Recompute the descriptors of a run folder (DIR/analysis.json).
+    Analyze(cli::analyze::AnalyzeArgs),
+    /// Run a grid of scenes x seeds in parallel (resumable), or emit it as a Slurm job array.
+    Sweep(cli::sweep::SweepArgs),
+    /// Fit sigma_p(L) = (L/alpha)^(-beta) + sigma_inf with standard errors; L_min of the stress drop.
+    FitSize(cli::fit_size::FitSizeArgs),
+    /// Paper figures (SVG) from a sweep, modulus runs, or one run's network.
+    Plot(cli::plot::PlotArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
+        }
+    };
+    let result = match cli.command {
+        Command::Run(args) => cli::run::main(args),
+        Command::Deck(args) => cli::deck::main(args),
+        Command::Lammps(args) => cli::lammps::main(args),
+        Command::Compare(args) => cli::compare::main(args),
+        Command::Crosscheck(args) => cli::crosscheck::main(args),
+        Command::Accuracy(args) => cli::accuracy::main(args),
+        Command::Bench(args) => cli::bench::main(args),
+        Command::Modulus(args) => cli::modulus::main(args),
+        Command::Analyze(args) => cli::analyze::main(args),
+        Command::Sweep(args) => cli::sweep::main(args),
+        Command::FitSize(args) => cli::fit_size::main(args),
+        Command::Plot(args) => cli::plot::main(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(failure) => {
+            eprintln!("springnet: error: {:#}", failure.error);
+            ExitCode::from(failure.exit as u8)
+        }
+    }
+}

@@ -1,0 +1,185 @@
+//! Snapshots in LAMMPS's text dump format (`dump atom custom id type x y z`), which OVITO and VMD
+//! read: a writer that taps a run's snapshots (deformation frames in `dump.lammpstrj`,
+//! equilibration frames in `dump.equilibrate.lammpstrj`, each run numbered from its own step 0
+//! as LAMMPS's `reset_timestep 0` does), and a reader for the analysis.
+
+use crate::cell::Cell;
+use crate::observe::tap::{SnapshotObserver, Tap};
+use crate::protocol::fracture::{Phase, Snapshot};
+use std::fs::File;
+use std::io::{self, BufRead, BufReader, BufWriter, Write};
+use std::path::Path;
+
+/// Dump of the deformation run.
+pub const DUMP_FILE: &str = "dump.lammpstrj";
+/// Dump of the equilibration run.
+pub const EQUILIBRATE_DUMP_FILE: &str = "dump.equilibrate.lammpstrj";
+
+/// Writes one frame: positions of every node with its atom id, z = 0, box z from -0.5 to 0.5 (as
+/// LAMMPS's 2D default).
+pub fn write_frame(out: &mut impl Write, step: u64, cell: &Cell, tags: &[u64], x: &[f64], y: &[f64]) -> io::Result<()> {
+    writeln!(out, "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}", x.len())?;
+    writeln!(out, "ITEM: BOX BOUNDS pp pp pp\n{:?} {:?}\n{:?} {:?}\n-0.5 0.5", cell.lo[0], cell.hi[0], cell.lo[1], cell.hi[1])?;
+    writeln!(out, "ITEM: ATOMS id type x y z")?;
+    for k in 0..x.len() {
+        writeln!(out, "{} 1 {:?} {:?} 0", tags[k], x[k], y[k])?;
+    }
+    Ok(())
+}
+
+/// One frame read back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// Timestep of its run.
+    pub step: u64,
+    /// The box.
+    pub cell: Cell,
+    /// Atom ids.
+    pub ids: Vec<u64>,
+    /// Positions (length).
+    pub x: Vec<f64>,
+    /// Positions (length).
+    pub y: Vec<f64>,
+}
+
+/// Reads every frame of a dump written by [`write_frame`] (or by LAMMPS with the same columns).
+pub fn read_frames(path: &Path) -> Result<Vec<Frame>, String> {
+    let file = File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut lines = BufReader::new(file).lines().enumerate();
+    let mut frames = Vec::new();
+    let bad = |n: usize, what: &str| format!("{}:{}: {what}", path.display(), n + 1);
+    let mut next = |what: &str| -> Result<(usize, String), String> {
+        match lines.next() {
+            Some((n, Ok(l))) => Ok((n, l)),
+            Some((n, Err(e))) => Err(bad(n, &e.to_string())),
+            None => Err(format!("{}: ends inside a frame (expected {what})", path.display())),
+        }
+    };
+    loop {
+        // The end of the file between frames ends the dump.
+        let Ok((n, head)) = next("ITEM: TIMESTEP") else { break };
+        if head.trim().is_empty() {
+            continue;
+        }
+        if head.trim() != "ITEM: TIMESTEP" {
+            return Err(bad(n, "expected ITEM: TIMESTEP"));
+        }
+        let (n, l) = next("the timestep")?;
+        let step = l.trim().parse().map_err(|_| bad(n, "bad timestep"))?;
+        next("ITEM: NUMBER OF ATOMS")?;
+        let (n, l) = next("the atom count")?;
+        let count: usize = l.trim().parse().map_err(|_| bad(n, "bad atom count"))?;
+        next("ITEM: BOX BOUNDS")?;
+        let mut bounds = [[0.0; 2]; 2];
+        for b in &mut bounds {
+            let (n, l) = next("box bounds")?;
+            let v: Vec<f64> = l.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+            if v.len() < 2 {
+                return Err(bad(n, "bad box bounds"));
+            }
+            *b = [v[0], v[1]];
+        }
+        next("z bounds")?;
+        let (n, l) = next("ITEM: ATOMS")?;
+        if l.split_whitespace().skip(2).take(3).collect::<Vec<_>>() != ["id", "type", "x"] {
+            return Err(bad(n, "expected ITEM: ATOMS id type x y z"));
+        }
+        let mut frame = Frame {
+            step,
+            cell: Cell::from_bounds([bounds[0][0], bounds[1][0]], [bounds[0][1], bounds[1][1]]),
+            ids: Vec::with_capacity(count),
+            x: Vec::with_capacity(count),
+            y: Vec::with_capacity(count),
+        };
+        for _ in 0..count {
+            let (n, l) = next("an atom line")?;
+            let t: Vec<&str> = l.split_whitespace().collect();
+            let parse = |k: usize| t.get(k).and_then(|v| v.parse::<f64>().ok()).ok_or_else(|| bad(n, "bad atom line"));
+            frame.ids.push(t.first().and_then(|v| v.parse().ok()).ok_or_else(|| bad(n, "bad atom id"))?);
+            frame.x.push(parse(2)?);
+            frame.y.push(parse(3)?);
+        }
+        frames.push(frame);
+    }
+    Ok(frames)
+}
+
+/// Writes a dump frame every `every` steps of each run (snapshots come on trace-row steps, so
+/// `every` should be a multiple of `thermo`); put it in front of a sink with [`Tap`].
+pub struct DumpWriter {
+    every: u64,
+    deform: BufWriter<File>,
+    equilibrate: BufWriter<File>,
+}
+
+/// A run sink that also writes dumps.
+pub type DumpSink<'a> = Tap<'a, DumpWriter>;
+
+impl DumpWriter {
+    /// Creates the two dump files in `dir`.
+    pub fn create(dir: &Path, every: u64) -> io::Result<Self> {
+        Ok(DumpWriter {
+            every: every.max(1),
+            deform: BufWriter::new(File::create(dir.join(DUMP_FILE))?),
+            equilibrate: BufWriter::new(File::create(dir.join(EQUILIBRATE_DUMP_FILE))?),
+        })
+    }
+
+    /// Flushes both files.
+    pub fn finish(&mut self) -> io::Result<()> {
+        self.deform.flush()?;
+        self.equilibrate.flush()
+    }
+}
+
+impl SnapshotObserver for DumpWriter {
+    fn wants(&self, _phase: Phase, step: u64) -> bool {
+        step % self.every == 0
+    }
+    fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
+        let out = match s.phase {
+            Phase::Deform => &mut self.deform,
+            Phase::Equilibrate => &mut self.equilibrate,
+        };
+        write_frame(out, s.step, s.cell, s.tags, s.x, s.y)?;
+        out.flush()
+    }
+}
+
+/// Checks a dump interval: snapshots are offered on trace-row steps only.
+pub fn check_every(every: u64, thermo: u64) -> Result<(), String> {
+    if every == 0 || every % thermo.max(1) != 0 {
+        return Err(format!("--dump {every}: must be a positive multiple of --thermo {thermo} (snapshots are taken on trace rows)"));
+    }
+    Ok(())
+}
+
+/// Runs `run` with a [`DumpWriter`] of every `every` steps in front of `sink`, writing into `dir`.
+pub fn with_dump<T, E: From<io::Error>>(dir: &Path, every: u64, sink: &mut dyn crate::protocol::fracture::RunSink, run: impl FnOnce(&mut dyn crate::protocol::fracture::RunSink) -> Result<T, E>) -> Result<T, E> {
+    let mut tap = Tap::new(sink, DumpWriter::create(dir, every)?);
+    let result = run(&mut tap);
+    tap.observer.finish()?;
+    result
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("d.lammpstrj");
+        let cell = Cell::from_bounds([0.0, -0.1], [4.0, 3.6]);
+        let mut f = File::create(&path).unwrap();
+        write_frame(&mut f, 0, &cell, &[1, 2], &[0.1, 1.0 / 3.0], &[0.5, 2.25]).unwrap();
+        write_frame(&mut f, 100, &cell, &[1, 2], &[0.2, 1.0], &[0.6, 2.0]).unwrap();
+        drop(f);
+        let frames = read_frames(&path).unwrap();
+        assert_eq!(frames.len(), 2);
+        assert_eq!(frames[0].x[1], 1.0 / 3.0);
+        assert_eq!(frames[1].step, 100);
+        assert_eq!(frames[1].cell, cell);
+        assert_eq!(frames[0].ids, vec![1, 2]);
+    }
+}

@@ -1,0 +1,49 @@
+//! Read-only consumers of the run: the trace rows and the broken-bond log, and the files they
+//! are written to (`trace.csv`, `broken.csv`), shared by native and LAMMPS runs.
+
+pub mod descriptors;
+pub mod dump;
+pub mod files;
+pub mod kurtosis;
+pub mod nonaffinity;
+pub mod tap;
+
+use serde::{Deserialize, Serialize};
+
+/// One row of `trace.csv`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TraceRow {
+    /// Step of the deformation run (0 = start of deformation).
+    pub step: u64,
+    /// Time since the start of the deformation (tau).
+    pub time: f64,
+    /// Engineering strain (Ly - Ly0) / Ly0.
+    pub strain: f64,
+    /// Tensile stress -P_yy / mu including the kinetic part (dimensionless).
+    pub stress: f64,
+    /// Kinetic temperature sum m v^2 / (2N - 2) (energy units).
+    pub temperature: f64,
+    /// Cumulative number of broken bonds.
+    pub broken: u64,
+    /// Virial-only part of the stress, -W_yy / (A mu).
+    pub stress_virial: f64,
+    /// Box length along y (length).
+    pub ly: f64,
+    /// Intact bonds.
+    pub bonds: u64,
+}
+
+/// One row of `broken.csv`: a bond that broke at a check.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BrokenRow {
+    /// Check step (deformation numbering).
+    pub step: u64,
+    /// Strain at the check (of the box the check saw).
+    pub strain: f64,
+    /// Bond id (data-file numbering, 1-based).
+    pub bond: u64,
+    /// Atom id of the storing atom (1-based).
+    pub i: u64,
+    /// Atom id of the partner (1-based).
+    pub j: u64,
+}

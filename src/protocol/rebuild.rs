@@ -1,0 +1,129 @@
+//! When LAMMPS rebuilds its neighbour and bond lists, and what the rebuild does to positions:
+//! `neigh_modify delay 10 every 1 check yes` with skin 0.3 (this version's defaults), and the
+//! periodic wrap of every atom at each rebuild. The physics does not depend on this; the
+//! rounding does (positions are remapped and differenced in the wrapped frame), so the mirror
+//! follows LAMMPS's schedule.
+
+use crate::cell::Cell;
+use crate::integrate::Nodes;
+
+/// LAMMPS's rebuild decision and the state it keeps between builds.
+#[derive(Clone, Debug)]
+pub struct Rebuild {
+    /// Neighbour skin (length); 0.3 in lj units.
+    pub skin: f64,
+    /// Steps since the last build before the distance check starts (10).
+    pub delay: u64,
+    ago: u64,
+    x_hold: Vec<f64>,
+    y_hold: Vec<f64>,
+    lo_hold: [f64; 2],
+    hi_hold: [f64; 2],
+    /// Number of rebuilds so far (for diagnostics).
+    pub count: u64,
+}
+
+/// Everything a [`Rebuild`] carries from step to step, for checkpoints.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RebuildState {
+    /// Steps since the last build.
+    pub ago: u64,
+    /// Positions at the last build (length).
+    pub x_hold: Vec<f64>,
+    /// Positions at the last build (length).
+    pub y_hold: Vec<f64>,
+    /// Box lower bounds at the last build.
+    pub lo_hold: [f64; 2],
+    /// Box upper bounds at the last build.
+    pub hi_hold: [f64; 2],
+    /// Builds so far.
+    pub count: u64,
+}
+
+impl Rebuild {
+    /// LAMMPS's defaults for lj units.
+    pub fn lammps_defaults(n_nodes: usize) -> Self {
+        Rebuild {
+            skin: 0.3,
+            delay: 10,
+            ago: 0,
+            x_hold: vec![0.0; n_nodes],
+            y_hold: vec![0.0; n_nodes],
+            lo_hold: [0.0; 2],
+            hi_hold: [0.0; 2],
+            count: 0,
+        }
+    }
+
+    /// The state a checkpoint keeps.
+    pub fn state(&self) -> RebuildState {
+        RebuildState {
+            ago: self.ago,
+            x_hold: self.x_hold.clone(),
+            y_hold: self.y_hold.clone(),
+            lo_hold: self.lo_hold,
+            hi_hold: self.hi_hold,
+            count: self.count,
+        }
+    }
+
+    /// Continues from a [`Rebuild::state`] (the skin and delay stay LAMMPS's defaults).
+    pub fn restore(&mut self, state: RebuildState) {
+        self.ago = state.ago;
+        self.x_hold = state.x_hold;
+        self.y_hold = state.y_hold;
+        self.lo_hold = state.lo_hold;
+        self.hi_hold = state.hi_hold;
+        self.count = state.count;
+    }
+
+    /// `Neighbor::decide` after post_integrate; `forced` when a bond broke this step.
+    pub fn decide(&mut self, forced: bool, cell: &Cell, nodes: &Nodes) -> bool {
+        if forced {
+            return true;
+        }
+        self.ago += 1;
+        if self.ago < self.delay {
+            return false;
+        }
+        let shift = |a: [f64; 2], b: [f64; 2]| {
+            let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+            (dx * dx + dy * dy + 0.0).sqrt()
+        };
+        let delta1 = shift(cell.lo, self.lo_hold);
+        let delta2 = shift(cell.hi, self.hi_hold);
+        let delta = (0.5 * (self.skin - (delta1 + delta2))).max(0.0);
+        let limit = delta * delta;
+        nodes
+            .x
+            .iter()
+            .zip(&nodes.y)
+            .zip(self.x_hold.iter().zip(&self.y_hold))
+            .any(|((x, y), (hx, hy))| {
+                let (dx, dy) = (x - hx, y - hy);
+                dx * dx + dy * dy + 0.0 > limit
+            })
+    }
+
+    /// Largest squared displacement of a node since the last build (length^2).
+    pub fn largest_move_sq(&self, nodes: &Nodes) -> f64 {
+        let moved = nodes.x.iter().zip(&nodes.y).zip(self.x_hold.iter().zip(&self.y_hold));
+        moved.fold(0.0f64, |m, ((x, y), (hx, hy))| m.max((x - hx) * (x - hx) + (y - hy) * (y - hy)))
+    }
+
+    /// A build: wrap every node into the box (LAMMPS `Domain::pbc`) and remember positions and box.
+    pub fn build(&mut self, cell: &Cell, nodes: &mut Nodes) {
+        for x in nodes.x.iter_mut() {
+            *x = cell.wrap(0, *x);
+        }
+        for y in nodes.y.iter_mut() {
+            *y = cell.wrap(1, *y);
+        }
+        self.x_hold.copy_from_slice(&nodes.x);
+        self.y_hold.copy_from_slice(&nodes.y);
+        self.lo_hold = cell.lo;
+        self.hi_hold = cell.hi;
+        self.ago = 0;
+        self.count += 1;
+    }
+}

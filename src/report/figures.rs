@@ -1,0 +1,191 @@
+//! Paper figures as SVG (plotters): line charts with error bars (stress-strain per T*, sigma_p
+//! against T*, phi and kappa_e against strain, E against p) and network pictures (bonds drawn
+//! between their nodes, each in its own colour).
+
+use crate::cell::Cell;
+use plotters::prelude::*;
+use std::io;
+use std::path::Path;
+
+pub use plotters::style::RGBColor;
+
+/// One curve: points (x, y, error bar half-width, 0 for none).
+#[derive(Clone, Debug)]
+pub struct Series {
+    /// Legend text.
+    pub label: String,
+    /// Points.
+    pub points: Vec<(f64, f64, f64)>,
+}
+
+/// A line chart.
+#[derive(Clone, Debug)]
+pub struct LineChart {
+    /// Title.
+    pub title: String,
+    /// x-axis label.
+    pub x_label: String,
+    /// y-axis label.
+    pub y_label: String,
+    /// Logarithmic x axis (points with x <= 0 are left out).
+    pub log_x: bool,
+    /// Logarithmic y axis (points with y <= 0 are left out).
+    pub log_y: bool,
+    /// Draw markers at the points.
+    pub markers: bool,
+    /// The curves.
+    pub series: Vec<Series>,
+}
+
+/// Colour `k` of `n` along a perceptually ordered map (viridis anchors), so that ordered
+/// parameters (T*, p) read as ordered colours.
+pub fn ordered_color(k: usize, n: usize) -> RGBColor {
+    let t = if n <= 1 { 0.0 } else { k as f64 / (n - 1) as f64 };
+    viridis(0.9 * t)
+}
+
+/// Viridis at t in [0, 1] (linear between five anchors).
+pub fn viridis(t: f64) -> RGBColor {
+    const ANCHORS: [(f64, f64, f64); 5] = [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
+    let t = t.clamp(0.0, 1.0) * 4.0;
+    let k = (t.floor() as usize).min(3);
+    let w = t - k as f64;
+    let (a, b) = (ANCHORS[k], ANCHORS[k + 1]);
+    let mix = |u: f64, v: f64| (u + w * (v - u)).round() as u8;
+    RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
+}
+
+/// A tick label without binary-to-decimal noise (0.15, not 0.15000000000000002).
+fn tick_label(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if v.abs() < 1e-3 || v.abs() >= 1e5 {
+        return format!("{v:.1e}");
+    }
+    let s = format!("{v:.6}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+fn to_io(e: impl std::fmt::Display) -> io::Error {
+    io::Error::other(format!("drawing a figure: {e}"))
+}
+
+fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (lo, hi) = values.filter(|v| v.is_finite() && (!log || *v > 0.0)).fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return if log { (1e-3, 1.0) } else { (0.0, 1.0) };
+    }
+    if log {
+        return (lo / 1.5, hi * 1.5);
+    }
+    let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
+    (lo - pad, hi + pad)
+}
+
+impl LineChart {
+    /// Writes the chart to the SVG file `path`.
+    pub fn write(&self, path: &Path) -> io::Result<()> {
+        let (log_x, log_y) = (self.log_x, self.log_y);
+        let keep = move |x: f64, y: f64| (!log_x || x > 0.0) && (!log_y || y > 0.0) && y.is_finite();
+        let (x0, x1) = range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), log_x);
+        let bars = self.series.iter().flat_map(|s| s.points.iter().filter(|p| keep(p.0, p.1)).flat_map(|p| [p.1 - p.2, p.1 + p.2]));
+        let (y0, y1) = range(bars, log_y);
+        let root = SVGBackend::new(path, (820, 560)).into_drawing_area();
+        root.fill(&WHITE).map_err(to_io)?;
+        let mut builder = ChartBuilder::on(&root);
+        builder.caption(&self.title, ("sans-serif", 22)).margin(18).x_label_area_size(50).y_label_area_size(85);
+        let sci = |v: &f64| format!("{v:.0e}");
+        macro_rules! finish {
+            ($chart:expr, $x_fmt:expr, $y_fmt:expr) => {{
+                let mut chart = $chart.map_err(to_io)?;
+                chart.configure_mesh().x_desc(&self.x_label).y_desc(&self.y_label).x_label_formatter($x_fmt).y_label_formatter($y_fmt).label_style(("sans-serif", 15)).draw().map_err(to_io)?;
+                self.draw_series(&mut chart, keep)?;
+            }};
+        }
+        let plain = |v: &f64| tick_label(*v);
+        match (log_x, log_y) {
+            (true, true) => finish!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()), &sci, &plain),
+            (true, false) => finish!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1), &sci, &plain),
+            (false, true) => finish!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale()), &plain, &plain),
+            (false, false) => finish!(builder.build_cartesian_2d(x0..x1, y0..y1), &plain, &plain),
+        }
+        root.present().map_err(to_io)
+    }
+
+    fn draw_series<'a, X, Y>(&self, chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>, keep: impl Fn(f64, f64) -> bool) -> io::Result<()>
+    where
+        X: Ranged<ValueType = f64>,
+        Y: Ranged<ValueType = f64>,
+    {
+        let n = self.series.len();
+        for (k, s) in self.series.iter().enumerate() {
+            let color = ordered_color(k, n);
+            let pts: Vec<(f64, f64, f64)> = s.points.iter().copied().filter(|p| keep(p.0, p.1)).collect();
+            chart
+                .draw_series(LineSeries::new(pts.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
+                .map_err(to_io)?
+                .label(s.label.clone())
+                .legend(move |(px, py)| PathElement::new(vec![(px, py), (px + 22, py)], color.stroke_width(3)));
+            chart
+                .draw_series(pts.iter().filter(|p| p.2 > 0.0 && p.2.is_finite()).map(|p| PathElement::new(vec![(p.0, if self.log_y { (p.1 - p.2).max(p.1 * 0.05) } else { p.1 - p.2 }), (p.0, p.1 + p.2)], color.stroke_width(2))))
+                .map_err(to_io)?;
+            if self.markers {
+                chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 4, color.filled()))).map_err(to_io)?;
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(to_io)
+    }
+}
+
+/// A bond to draw: from node i to node j (minimum image), its colour and width in pixels.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawnBond {
+    /// Node index.
+    pub i: usize,
+    /// Node index.
+    pub j: usize,
+    /// Colour.
+    pub color: RGBColor,
+    /// Stroke width (pixels).
+    pub width: u32,
+}
+
+/// A picture of a network in its box: each bond a segment from node i along its minimum-image
+/// vector (so bonds across the periodic boundary stick out of the box edge instead of crossing
+/// the picture). `legend` lines are written under the title.
+pub fn network_picture(path: &Path, title: &str, legend: &[(String, RGBColor)], cell: &Cell, x: &[f64], y: &[f64], bonds: &[DrawnBond]) -> io::Result<()> {
+    let width = 900u32;
+    let height = ((width as f64) * cell.len[1] / cell.len[0]).round() as u32 + 110;
+    let root = SVGBackend::new(path, (width, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(to_io)?;
+    let (top, body) = root.split_vertically(90);
+    top.draw(&Text::new(title.to_string(), (20, 12), ("sans-serif", 22))).map_err(to_io)?;
+    for (k, (text, color)) in legend.iter().enumerate() {
+        let x0 = 20 + 290 * k as i32;
+        top.draw(&PathElement::new(vec![(x0, 62), (x0 + 30, 62)], color.stroke_width(4))).map_err(to_io)?;
+        top.draw(&Text::new(text.clone(), (x0 + 38, 54), ("sans-serif", 16))).map_err(to_io)?;
+    }
+    let mut chart = ChartBuilder::on(&body)
+        .margin(10)
+        .build_cartesian_2d(cell.lo[0] - 0.5..cell.hi[0] + 0.5, cell.lo[1] - 0.5..cell.hi[1] + 0.5)
+        .map_err(to_io)?;
+    let frame = [(cell.lo[0], cell.lo[1]), (cell.hi[0], cell.lo[1]), (cell.hi[0], cell.hi[1]), (cell.lo[0], cell.hi[1]), (cell.lo[0], cell.lo[1])];
+    chart.draw_series(std::iter::once(PathElement::new(frame.to_vec(), BLACK.mix(0.4).stroke_width(1)))).map_err(to_io)?;
+    let wrap = |axis: usize, v: f64| cell.lo[axis] + (v - cell.lo[axis]).rem_euclid(cell.len[axis]);
+    chart
+        .draw_series(bonds.iter().map(|b| {
+            let (xi, yi) = (wrap(0, x[b.i]), wrap(1, y[b.i]));
+            let (dx, dy) = cell.displacement(x[b.j], y[b.j], x[b.i], y[b.i]);
+            PathElement::new(vec![(xi, yi), (xi + dx, yi + dy)], b.color.stroke_width(b.width))
+        }))
+        .map_err(to_io)?;
+    root.present().map_err(to_io)
+}

@@ -1,0 +1,255 @@
+//! Reports of a comparison of two sets of runs: the table (text and Markdown), `comparison.csv`
+//! (one row per quantity or bin, pandas-friendly), `report.md` with the charts, and the loading
+//! of run sets ([`compare_sets`]) that `springnet compare` and `springnet crosscheck` share.
+
+pub mod accuracy_chart;
+pub mod charts;
+pub mod figures;
+pub mod sets;
+
+pub use sets::{compare_sets, load_set, CompareError, LoadedSet};
+
+use crate::observe::files::write_atomic;
+use crate::stats::{Comparison, Design, QuantityRow};
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::io;
+use std::path::{Path, PathBuf};
+
+/// `x` with about four significant digits.
+fn sig(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let magnitude = x.abs().log10().floor() as i32;
+    if !(-4..6).contains(&magnitude) {
+        return format!("{x:.3e}");
+    }
+    format!("{x:.*}", (3 - magnitude).max(0) as usize)
+}
+
+/// p-values keep their size when tiny.
+fn p(x: f64) -> String {
+    if x > 0.0 && x < 1e-4 {
+        format!("{x:.1e}")
+    } else {
+        format!("{x:.4}")
+    }
+}
+
+/// The quantity's name with its strain bin.
+pub fn quantity_label(row: &QuantityRow) -> String {
+    match row.bin {
+        Some((low, high)) => format!("{} [{low:.3}, {high:.3})", row.quantity),
+        None => row.quantity.clone(),
+    }
+}
+
+/// Cells of the table: quantity, A mean ± SEM, B mean ± SEM, difference, test, p (Holm), verdict.
+pub fn table_cells(cmp: &Comparison) -> Vec<[String; 7]> {
+    cmp.rows
+        .iter()
+        .map(|r| {
+            let difference = if r.outcome.difference.is_finite() {
+                sig(r.outcome.difference)
+            } else {
+                format!("D = {}", sig(r.outcome.statistic))
+            };
+            [
+                quantity_label(r),
+                format!("{} ± {}", sig(r.a.mean), sig(r.a.sem)),
+                format!("{} ± {}", sig(r.b.mean), sig(r.b.sem)),
+                difference,
+                r.outcome.test.label().to_string(),
+                format!("{} ({})", p(r.outcome.p_value), p(r.p_adjusted)),
+                r.verdict.label().to_string(),
+            ]
+        })
+        .collect()
+}
+
+const HEADER: [&str; 7] = [
+    "quantity",
+    "A mean ± SEM",
+    "B mean ± SEM",
+    "B - A",
+    "test",
+    "p (Holm)",
+    "verdict",
+];
+
+/// One paragraph: design, sizes, verdict, and what differs.
+pub fn verdict_text(cmp: &Comparison) -> String {
+    let design = match cmp.design {
+        Design::Paired => "paired by network seed",
+        Design::Unpaired => "unpaired (the sets do not hold the same network seeds)",
+    };
+    let mut text = format!(
+        "{} runs in A, {} in B, {design}; {} tests, Holm-corrected together at alpha = {}; \
+         equivalence margin {} % of each quantity's scale; bins of {} strain up to {}.\n",
+        cmp.n_a,
+        cmp.n_b,
+        cmp.rows.len(),
+        cmp.options.alpha,
+        cmp.options.margin * 100.0,
+        cmp.options.bin,
+        sig(cmp.common_max_strain)
+    );
+    if cmp.agree() {
+        text += if cmp.equivalent() {
+            "VERDICT: AGREE - no quantity differs, and every one is within the margin.\n"
+        } else {
+            "VERDICT: AGREE - no quantity differs (some could not be shown within the margin).\n"
+        };
+    } else {
+        let names: Vec<String> = cmp.differing().map(quantity_label).collect();
+        let _ = writeln!(text, "VERDICT: DIFFER - {}.", names.join(", "));
+    }
+    for e in &cmp.excluded {
+        let _ = writeln!(text, "left out: {e}");
+    }
+    text
+}
+
+/// The table as aligned text, for a terminal.
+pub fn text_table(cmp: &Comparison) -> String {
+    let cells = table_cells(cmp);
+    let mut width = HEADER.map(|h| h.chars().count());
+    for row in &cells {
+        for (w, c) in width.iter_mut().zip(row) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let line = |row: &[String]| {
+        let mut s = String::new();
+        for (c, w) in row.iter().zip(width) {
+            let _ = write!(s, "{c:<w$}  ");
+        }
+        s.trim_end().to_string() + "\n"
+    };
+    let mut out = line(&HEADER.map(String::from));
+    for row in &cells {
+        out += &line(row);
+    }
+    out
+}
+
+fn markdown_table(cmp: &Comparison) -> String {
+    let mut out = format!(
+        "| {} |\n|{}\n",
+        HEADER.join(" | "),
+        "---|".repeat(HEADER.len())
+    );
+    for row in table_cells(cmp) {
+        let _ = writeln!(out, "| {} |", row.join(" | "));
+    }
+    out
+}
+
+/// One row of `comparison.csv`.
+#[derive(Serialize)]
+struct CsvRow<'a> {
+    quantity: &'a str,
+    family: crate::stats::Family,
+    bin_low: Option<f64>,
+    bin_high: Option<f64>,
+    a_mean: f64,
+    a_sem: f64,
+    a_n: usize,
+    b_mean: f64,
+    b_sem: f64,
+    b_n: usize,
+    difference: f64,
+    ci95_low: f64,
+    ci95_high: f64,
+    test: &'static str,
+    statistic: f64,
+    p_value: f64,
+    p_holm: f64,
+    margin: Option<f64>,
+    p_equivalence: Option<f64>,
+    verdict: crate::stats::Verdict,
+}
+
+/// `comparison.csv` as bytes.
+pub fn comparison_csv(cmp: &Comparison) -> Vec<u8> {
+    let mut writer = csv::Writer::from_writer(Vec::new());
+    for r in &cmp.rows {
+        writer
+            .serialize(CsvRow {
+                quantity: &r.quantity,
+                family: r.family,
+                bin_low: r.bin.map(|b| b.0),
+                bin_high: r.bin.map(|b| b.1),
+                a_mean: r.a.mean,
+                a_sem: r.a.sem,
+                a_n: r.a.n,
+                b_mean: r.b.mean,
+                b_sem: r.b.sem,
+                b_n: r.b.n,
+                difference: r.outcome.difference,
+                ci95_low: r.outcome.ci95.0,
+                ci95_high: r.outcome.ci95.1,
+                test: r.outcome.test.label(),
+                statistic: r.outcome.statistic,
+                p_value: r.outcome.p_value,
+                p_holm: r.p_adjusted,
+                margin: r.margin,
+                p_equivalence: r.outcome.p_equivalence,
+                verdict: r.verdict,
+            })
+            .expect("rows serialise");
+    }
+    writer.into_inner().expect("writing to memory")
+}
+
+/// Writes `out/report.md`, `out/comparison.csv` and the SVG charts (creating `out`); returns
+/// the files written. `a_name` and `b_name` label the sets in the charts and the report.
+pub fn write_report(
+    cmp: &Comparison,
+    a_name: &str,
+    b_name: &str,
+    out: &Path,
+) -> io::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out)?;
+    let mut written = Vec::new();
+    let csv_path = out.join("comparison.csv");
+    write_atomic(&csv_path, &comparison_csv(cmp))?;
+    written.push(csv_path);
+    let charts = charts::write_charts(cmp, a_name, b_name, out)?;
+    let mut md = format!("# Comparison of {b_name} (B) with {a_name} (A)\n\n");
+    md += &verdict_text(cmp).replace('\n', "\n\n");
+    md += "p is the two-sided p-value of \"no difference\", (Holm) the same after Holm's \
+           correction over every test below. Differences are B - A. The breaking-strain KS test \
+           pools the breaking strains of all runs of a set; since bonds of one run break in \
+           correlated avalanches, its p-value is approximate (too small, if anything).\n\n";
+    md += &markdown_table(cmp);
+    md += "\n";
+    for chart in &charts {
+        let name = chart
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        let _ = writeln!(md, "![{name}]({name})\n");
+    }
+    let md_path = out.join("report.md");
+    write_atomic(&md_path, md.as_bytes())?;
+    written.push(md_path);
+    written.extend(charts);
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn significant_digits() {
+        assert_eq!(sig(0.012345), "0.01235");
+        assert_eq!(sig(123.456), "123.5");
+        assert_eq!(sig(1.5e-7), "1.500e-7");
+    }
+}

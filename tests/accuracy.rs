@@ -1,0 +1,63 @@
+//! `springnet accuracy` on a small ladder: the CSV and chart are written, and the known
+//! failures show: Brownian dynamics overstates the spring energy at dt = 0.001 and blows up
+//! above its limit 2 gamma / (6 mu) = 0.0033, while the LAMMPS scheme stays stable there.
+
+use std::process::Command;
+
+#[test]
+fn accuracy_ladder_shows_where_brownian_dynamics_fails() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("acc");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args([
+            "accuracy", "--size", "8", "--p", "0.8", "--tstar", "1e-4", "--erate", "0.01", "--max-strain", "0.1", "--equilibrate", "0",
+            "--integrators", "lammps,bd", "--dt-ladder", "0.0005,0.001,0.004", "--seeds", "3", "--rest-tau", "20", "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("accuracy.svg").exists());
+    let mut reader = csv::Reader::from_path(out.join("accuracy.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    for col in ["integrator", "dt", "ns_per_atom_step", "seconds_per_tau", "temperature_error", "config_error", "peak_stress_error", "stable"] {
+        assert!(header.iter().any(|h| h == col), "accuracy.csv lacks {col}");
+    }
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    let get = |integrator: &str, dt: &str, col: &str| -> String {
+        let c = header.iter().position(|h| h == col).unwrap();
+        rows.iter().find(|r| &r[0] == integrator && &r[1] == dt).unwrap()[c].to_string()
+    };
+    assert_eq!(get("lammps", "0.004", "stable"), "true");
+    assert_eq!(get("bd", "0.001", "stable"), "true");
+    assert_eq!(get("bd", "0.004", "stable"), "false");
+    let bd_config: f64 = get("bd", "0.001", "config_error").parse().unwrap();
+    let lammps_config: f64 = get("lammps", "0.001", "config_error").parse().unwrap();
+    assert!(bd_config > 0.05, "Euler-Maruyama should overstate the spring energy: {bd_config}");
+    assert!(lammps_config.abs() < 0.03, "the LAMMPS scheme at dt = 0.001: {lammps_config}");
+}
+
+#[test]
+fn bisected_stability_limits_match_the_analytic_ones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("stab");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["accuracy", "--size", "16", "--p", "0.65", "--tstar", "1e-4", "--erate", "0.01", "--max-strain", "0.05", "--equilibrate", "0", "--stability", "--integrators", "lammps,bd", "--rest-tau", "5", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut reader = csv::Reader::from_path(out.join("stability.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    for r in &rows {
+        let (p, ratio): (f64, f64) = (r[1].parse().unwrap(), r[5].parse().unwrap());
+        // Full lattice: the analytic limit of its stiffest mode, within 10 %. Diluted: never
+        // below it (dilution cannot raise omega_max), and not far above.
+        if p == 1.0 {
+            assert!((0.9..1.1).contains(&ratio), "{:?}: full-lattice limit ratio {ratio}", r);
+        } else {
+            assert!((0.95..1.5).contains(&ratio), "{:?}: diluted limit ratio {ratio}", r);
+        }
+    }
+    assert_eq!(rows.len(), 4);
+}

@@ -1,0 +1,76 @@
+//! LAMMPS faults give clear errors and exit code 2: the binary missing, LAMMPS stopping with an
+//! ERROR line, LAMMPS dying without one. Fake `lmp` scripts stand in for the real one.
+
+use std::os::unix::fs::PermissionsExt;
+use std::path::Path;
+use std::process::Command;
+
+fn lammps_with(lmp: &str, out: &Path) -> (Option<i32>, String) {
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["lammps", "--size", "8", "--erate", "0.01", "--max-strain", "0.01", "--equilibrate", "0", "--quiet", "--lmp", lmp, "--out"])
+        .arg(out)
+        .output()
+        .unwrap();
+    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+fn fake(dir: &Path, name: &str, body: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, format!("#!/bin/sh\n{body}\n")).unwrap();
+    std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o755)).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn a_missing_lmp_says_how_to_install_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (code, err) = lammps_with("/nonexistent/lmp", &tmp.path().join("run"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("not found") && err.contains("apt-get install lammps"), "{err}");
+}
+
+#[test]
+fn an_error_line_is_shown_with_the_log() {
+    let tmp = tempfile::tempdir().unwrap();
+    let lmp = fake(tmp.path(), "lmp-error", "echo 'LAMMPS (fake)'; echo 'ERROR: Bond atoms missing at step 7 (src/ntopo.cpp:64)'; exit 1");
+    let out = tmp.path().join("run");
+    let (code, err) = lammps_with(&lmp, &out);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("ERROR: Bond atoms missing at step 7") && err.contains("log.lammps"), "{err}");
+    assert!(std::fs::read_to_string(out.join("status.json")).unwrap().contains("failed"));
+    assert!(!out.join("summary.json").exists());
+}
+
+#[test]
+fn a_killed_lammps_is_reported() {
+    let tmp = tempfile::tempdir().unwrap();
+    let lmp = fake(tmp.path(), "lmp-killed", "echo 'LAMMPS (fake)'; kill -9 $$");
+    let (code, err) = lammps_with(&lmp, &tmp.path().join("run"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("killed or crashed"), "{err}");
+}
+
+#[test]
+fn truncated_output_is_reported() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Exits cleanly but its trace stops after two rows.
+    let lmp = fake(tmp.path(), "lmp-short", "printf '# Fix print output\\n0 0 13.85 0 0 0\\n100 -1 13.87 0.1 0 -1\\n' > trace.txt; exit 0");
+    let (code, err) = lammps_with(&lmp, &tmp.path().join("run"));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("truncated"), "{err}");
+}
+
+#[test]
+fn integrators_lammps_lacks_are_refused_before_anything_is_written() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["deck", "--size", "8", "--integrator", "baoab", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--integrator baoab"), "{err}");
+    assert!(!out.exists());
+}

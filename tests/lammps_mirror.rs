@@ -1,0 +1,150 @@
+//! Trajectory-level agreement with Debian's serial LAMMPS: `springnet run --noise lammps` and
+//! `lmp` on the deck of the same scene follow the same trajectory (stress and temperature to
+//! 1e-8 relative at every trace row, the same bonds broken at the same check steps). Needs `lmp`
+//! (`make test` installs Debian's lammps package); these tests fail, not skip, without it.
+
+use std::path::Path;
+use std::process::Command;
+
+fn springnet(args: &[String]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).output().expect("binary runs")
+}
+
+fn require_lmp() {
+    assert!(
+        springnet::lammps::runner::which("lmp").is_some(),
+        "lmp is not installed: run `make lammps` (Debian's lammps package) before these tests"
+    );
+}
+
+const SCENE: &[&str] = &["--size", "16", "--p", "0.65", "--full-strain", "--erate", "0.01", "--max-strain", "0.3", "--quiet"];
+
+fn args(cmd: &str, extra: &[&str], out: &Path) -> Vec<String> {
+    let mut v = vec![cmd.to_string()];
+    v.extend(SCENE.iter().map(|s| s.to_string()));
+    v.extend(extra.iter().map(|s| s.to_string()));
+    v.extend(["--out".to_string(), out.display().to_string()]);
+    v
+}
+
+fn read_csv(path: &Path) -> Vec<csv::StringRecord> {
+    csv::Reader::from_path(path).unwrap().records().map(|r| r.unwrap()).collect()
+}
+
+/// Runs both engines on the same scene and asserts trajectory-level agreement.
+fn assert_mirror(extra: &[&str]) {
+    require_lmp();
+    let tmp = tempfile::tempdir().unwrap();
+    let (lmp_dir, nat_dir) = (tmp.path().join("lammps"), tmp.path().join("native"));
+    let o = springnet(&args("lammps", extra, &lmp_dir));
+    assert!(o.status.success(), "springnet lammps {extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+    let mut native_extra = extra.to_vec();
+    native_extra.extend(["--noise", "lammps"]);
+    let o = springnet(&args("run", &native_extra, &nat_dir));
+    assert!(o.status.success(), "springnet run {extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+
+    let (lt, nt) = (read_csv(&lmp_dir.join("trace.csv")), read_csv(&nat_dir.join("trace.csv")));
+    assert_eq!(lt.len(), nt.len(), "{extra:?}: trace lengths differ");
+    assert_eq!(lt.len(), 301);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-8 * a.abs().max(b.abs()) || (a - b).abs() <= 1e-12;
+    for (l, n) in lt.iter().zip(&nt) {
+        assert_eq!(l[0], n[0], "step column");
+        assert_eq!(l[2], n[2], "strain at step {} (the box is the same double)", &l[0]);
+        for (col, name) in [(3, "stress"), (4, "temperature"), (6, "stress_virial")] {
+            let (a, b): (f64, f64) = (l[col].parse().unwrap(), n[col].parse().unwrap());
+            assert!(close(a, b), "{extra:?}: {name} at step {}: LAMMPS {a} native {b}", &l[0]);
+        }
+        assert_eq!(l[5], n[5], "{extra:?}: cumulative broken bonds at step {}", &l[0]);
+    }
+    let (lb, nb) = (read_csv(&lmp_dir.join("broken.csv")), read_csv(&nat_dir.join("broken.csv")));
+    assert_eq!(lb, nb, "{extra:?}: broken-bond histories differ");
+    let tstar: f64 = extra.iter().position(|&a| a == "--tstar").map(|k| extra[k + 1].parse().unwrap()).unwrap_or(1e-4);
+    let breakable = !extra.contains(&"--unbreakable");
+    assert!(!lb.is_empty() || tstar == 0.0 || !breakable, "{extra:?}: the scene should break bonds");
+    assert!(lb.is_empty() || breakable, "{extra:?}: an unbreakable scene broke bonds");
+
+    // Only the two warnings the deck cannot avoid.
+    let log = std::fs::read_to_string(lmp_dir.join("lmp.out")).unwrap();
+    for line in log.lines().filter(|l| l.contains("WARNING")) {
+        assert!(line.contains("Inconsistent image flags") || line.contains("Atom sorting therefore disabled"), "unexpected warning: {line}");
+    }
+}
+
+#[test]
+fn athermal_run_matches_lammps() {
+    assert_mirror(&["--tstar", "0", "--equilibrate", "0", "--lambda", "0.03"]);
+}
+
+#[test]
+fn thermal_run_at_1e_5_matches_lammps() {
+    assert_mirror(&["--tstar", "1e-5", "--equilibrate", "0", "--seed", "2"]);
+}
+
+#[test]
+fn thermal_run_at_1e_4_matches_lammps() {
+    assert_mirror(&["--tstar", "1e-4", "--equilibrate", "0", "--seed", "3"]);
+}
+
+#[test]
+fn equilibration_before_the_deformation_matches_lammps() {
+    assert_mirror(&["--tstar", "1e-4", "--equilibrate", "2", "--seed", "4"]);
+}
+
+#[test]
+fn unbreakable_run_matches_lammps() {
+    assert_mirror(&["--tstar", "1e-4", "--equilibrate", "0", "--seed", "5", "--unbreakable"]);
+}
+
+/// A data file the deck writer did not make: atoms in another order with other ids, bonds
+/// shuffled with atom1 and atom2 swapped in some, image flags, comments, velocities.
+fn foreign_data_file(path: &Path) {
+    use rand::seq::SliceRandom;
+    use rand::{Rng, SeedableRng};
+    let net = springnet::network::Network::triangular(16, 0.65, 11).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+    let n = net.n_nodes();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.shuffle(&mut rng);
+    let tag = |k: usize| 1000 + 3 * k as u64; // new ids, not 1..N
+    let mut s = String::from("LAMMPS data file written by hand for a springnet test\n\n");
+    s += &format!("{n} atoms\n{} bonds\n1 atom types\n1 bond types\n\n", net.bonds.len());
+    s += &format!("0.0 {:?} xlo xhi\n0.0 {:?} ylo yhi\n-0.5 0.5 zlo zhi\n\nMasses\n\n1 1.0\n\nAtoms # bond\n\n", net.cell.hi[0], net.cell.hi[1]);
+    for &k in &order {
+        s += &format!("{} 1 1 {:?} {:?} 0.0 0 0 0  # node {k}\n", tag(k), net.x[k], net.y[k]);
+    }
+    s += "\nVelocities\n\n";
+    for &k in &order {
+        s += &format!("{} {:?} {:?} 0.0\n", tag(k), rng.gen_range(-0.3..0.3), rng.gen_range(-0.3..0.3));
+    }
+    s += "\nBonds\n\n";
+    let mut bonds = net.bonds.clone();
+    bonds.shuffle(&mut rng);
+    for (k, b) in bonds.iter().enumerate() {
+        let (a, c) = if rng.gen_bool(0.5) { (b.i, b.j) } else { (b.j, b.i) };
+        s += &format!("{} 1 {} {}\n", 5 + 2 * k, tag(a as usize), tag(c as usize));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+#[test]
+fn foreign_network_file_matches_lammps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("foreign.data");
+    foreign_data_file(&file);
+    let f = file.display().to_string();
+    assert_mirror(&["--tstar", "1e-4", "--equilibrate", "1", "--seed", "6", "--network", &f]);
+}
+
+#[test]
+fn deck_runs_under_mpirun_with_two_ranks() {
+    require_lmp();
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("np2");
+    let o = springnet(&args("lammps", &["--tstar", "1e-4", "--equilibrate", "1", "--np", "2"], &out));
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = read_csv(&out.join("trace.csv"));
+    assert_eq!(rows.len(), 301);
+    let broken: u64 = rows.last().unwrap()[5].parse().unwrap();
+    assert!(broken > 0);
+    assert_eq!(read_csv(&out.join("broken.csv")).len() as u64, broken, "every break identified");
+}

@@ -1,0 +1,111 @@
+//! The linear-modulus protocol: the analytic full-lattice modulus, and `springnet modulus`'s
+//! output file over seeds of a diluted network.
+
+use springnet::network::Network;
+use springnet::protocol::modulus::{measure, pruned_network, ModulusProtocol};
+use springnet::scene::Scene;
+use std::process::Command;
+
+/// P-wave modulus of the triangular lattice over mu (model.md, "Known answers").
+const P_WAVE: f64 = 1.299_038_105_676_658; // 3 sqrt(3) / 4
+
+/// Secant modulus of the full lattice at finite strain e, Lx fixed: the two inclined bonds per
+/// node have length l = sqrt(1/4 + 3/4 (1 + e)^2), and sigma = sqrt(3) (l - 1) (1 + e) / l.
+fn full_lattice_secant(e: f64) -> f64 {
+    let l = (0.25 + 0.75 * (1.0 + e).powi(2)).sqrt();
+    3f64.sqrt() * (l - 1.0) * (1.0 + e) / l / e
+}
+
+fn cfg(tstar: f64) -> springnet::scene::RunConfig {
+    let over = Scene { size: Some(8), p: Some(1.0), tstar: Some(tstar), ..Scene::default() };
+    Scene::default_scene().overlay(&over).validate().unwrap()
+}
+
+#[test]
+fn full_lattice_at_zero_temperature_gives_the_analytic_secant_modulus() {
+    let c = cfg(0.0);
+    let net = Network::triangular(8, 1.0, 1).unwrap();
+    let protocol = ModulusProtocol { equilibrate_steps: 10, average_steps: 100, strain: 0.015, sample_every: 10 };
+    let run = measure(&c, &net, &protocol).unwrap();
+    assert_eq!((run.n_nodes_pruned, run.n_bonds_pruned), (64, 192));
+    assert!((run.youngs_modulus - full_lattice_secant(0.015)).abs() < 1e-9, "{}", run.youngs_modulus);
+    assert!(run.gamma_mech < 1e-16 && run.dr_fluc < 1e-10 && run.rest_displacement < 1e-10, "{run:?}");
+}
+
+#[test]
+fn full_lattice_at_low_temperature_gives_the_p_wave_modulus() {
+    // Small strain, so the finite-strain correction (0.1 %) stays below the tolerance; T* = 1e-7
+    // gives thermal stress noise far below it with 20 tau of averaging.
+    let c = cfg(1e-7);
+    let net = Network::triangular(8, 1.0, 1).unwrap();
+    let protocol = ModulusProtocol { equilibrate_steps: 2_000, average_steps: 20_000, strain: 0.002, sample_every: 10 };
+    let run = measure(&c, &net, &protocol).unwrap();
+    assert!((run.youngs_modulus / P_WAVE - 1.0).abs() < 0.01, "E = {} vs {P_WAVE}", run.youngs_modulus);
+    // Equipartition-sized fluctuations: <u^2> ~ kT / (spring scale) is tiny but non-zero.
+    assert!(run.dr_fluc > 0.0 && run.dr_fluc < 1e-2);
+}
+
+#[test]
+fn pruning_a_dilute_network_keeps_only_a_percolating_core() {
+    let net = Network::triangular(16, 0.6, 5).unwrap();
+    let pruned = pruned_network(&net);
+    assert!(pruned.n_nodes() < net.n_nodes() && pruned.n_nodes() > 0, "{} of {}", pruned.n_nodes(), net.n_nodes());
+    let cl = springnet::network::clusters(&pruned.cell, &pruned.x, &pruned.y, &pruned.bonds);
+    assert!(cl.wraps.iter().all(|w| w[1]), "every kept cluster wraps in y");
+}
+
+#[test]
+fn modulus_command_writes_the_ensemble_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("m");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["modulus", "--size", "8", "--p", "0.8", "--tstar", "1e-5", "--equilibrate", "0.5", "--average", "1", "--seeds", "3", "--quiet"])
+        .args(["--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("modulus.json")).unwrap()).unwrap();
+    for key in ["youngs_modulus", "youngs_modulus_sem", "gamma_mech", "dr_fluc", "n_nodes_pruned", "n_bonds_pruned"] {
+        assert!(v[key].is_number(), "modulus.json lacks a number {key}: {v}");
+    }
+    assert_eq!(v["n_seeds"], 3);
+    assert!(v["youngs_modulus"].as_f64().unwrap() < P_WAVE, "a diluted network is softer than the full lattice");
+    // Bad input: exit 2, nothing written.
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["modulus", "--size", "8", "--strain", "0", "--out", tmp.path().join("bad").to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!tmp.path().join("bad").exists());
+}
+
+/// The averaged P_yy of a `fix ave/time` file (last line, second column).
+fn lammps_average(path: &std::path::Path) -> f64 {
+    let text = std::fs::read_to_string(path).unwrap();
+    let last = text.lines().filter(|l| !l.starts_with('#')).last().expect("a data line");
+    last.split_whitespace().nth(1).unwrap().parse().unwrap()
+}
+
+#[test]
+fn lammps_modulus_deck_gives_the_native_modulus() {
+    if springnet::lammps::runner::which("lmp").is_none() {
+        panic!("lmp is not installed: `make test` installs Debian's lammps");
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let deck = tmp.path().join("deck");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["modulus", "--size", "8", "--p", "0.9", "--tstar", "0", "--equilibrate", "1", "--average", "1", "--strain", "0.01", "--quiet", "--deck", deck.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = Command::new("lmp").args(["-in", "in.springnet", "-log", "log.lammps"]).current_dir(&deck).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    let mu = 1000.0;
+    let e_lammps = (lammps_average(&deck.join("stress_strained.txt")) - lammps_average(&deck.join("stress_rest.txt"))) / -mu / 0.01;
+    // The same protocol natively: T* = 0, so both follow the same deterministic relaxation.
+    let mut c = cfg(0.0);
+    c.p = 0.9;
+    let protocol = ModulusProtocol { equilibrate_steps: 1000, average_steps: 1000, strain: 0.01, sample_every: 10 };
+    let native = measure(&c, &Network::triangular(8, 0.9, c.seed).unwrap(), &protocol).unwrap();
+    assert!((native.youngs_modulus - e_lammps).abs() < 1e-6 * native.youngs_modulus.abs(), "native {} vs LAMMPS {e_lammps}", native.youngs_modulus);
+}

@@ -1,0 +1,79 @@
+//! The committed LAMMPS reference runs (reference_data/, made by `make reference`) against fresh
+//! native runs of the same scenes with LAMMPS's noise: the same trajectory, without LAMMPS.
+
+use springnet::lammps::data::read_data_file;
+use springnet::protocol::fracture::{run, MemorySink};
+use springnet::rundir::Summary;
+use std::path::Path;
+
+#[test]
+fn native_runs_reproduce_the_committed_lammps_trajectories() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data");
+    let mut checked = 0;
+    for entry in std::fs::read_dir(&root).unwrap() {
+        let dir = entry.unwrap().path();
+        if !dir.join("summary.json").exists() {
+            continue;
+        }
+        let summary = Summary::read(&dir).unwrap();
+        assert_eq!(summary.engine, "lammps");
+        let mut cfg = summary.scene.clone();
+        cfg.noise = springnet::scene::NoiseKind::Lammps;
+        let network = read_data_file(&dir.join("network.data")).unwrap();
+        let mut sink = MemorySink::default();
+        run(&cfg, &network, &mut sink).unwrap();
+        let reference = springnet::observe::files::read_trace(&dir.join("trace.csv")).unwrap();
+        assert_eq!(reference.len(), sink.rows.len(), "{}", dir.display());
+        for (r, n) in reference.iter().zip(&sink.rows) {
+            assert_eq!((r.step, r.strain, r.broken), (n.step, n.strain, n.broken), "{} step {}", dir.display(), r.step);
+            for (a, b, what) in [(r.stress, n.stress, "stress"), (r.temperature, n.temperature, "temperature")] {
+                let ok = (a - b).abs() <= 1e-8 * a.abs().max(b.abs()) || (a - b).abs() <= 1e-12;
+                assert!(ok, "{} step {}: {what} LAMMPS {a} native {b}", dir.display(), r.step);
+            }
+        }
+        let broken = springnet::observe::files::read_broken(&dir.join("broken.csv")).unwrap();
+        assert_eq!(broken, sink.broken, "{}", dir.display());
+        checked += 1;
+    }
+    assert!(checked >= 9, "only {checked} reference runs found in {}", root.display());
+}
+
+/// Fresh native runs of the reference ensemble's networks (independent noise, `--noise fast`)
+/// into a run set; `wrong` perturbs the native model.
+fn native_set_like_the_reference(dir: &Path, wrong: &springnet::protocol::fracture::Perturbation) -> std::path::PathBuf {
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/ensemble_T1e-4");
+    let set = dir.join("native");
+    let mut runs: Vec<_> = std::fs::read_dir(&reference).unwrap().map(|e| e.unwrap().path()).collect();
+    runs.sort();
+    for run_dir in runs {
+        let summary = Summary::read(&run_dir).unwrap();
+        let mut cfg = summary.scene.clone();
+        cfg.noise = springnet::scene::NoiseKind::Fast;
+        cfg.noise_seed = springnet::scene::derived_noise_seed(cfg.seed + 5_000_000);
+        let network = springnet::network::Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
+        assert_eq!(network.bonds.len(), summary.n_bonds, "the seed rebuilds the reference network");
+        let out = set.join(run_dir.file_name().unwrap());
+        springnet::rundir::run_native_into(&cfg, &network, &out, wrong, None).unwrap();
+    }
+    set
+}
+
+#[test]
+fn native_ensemble_agrees_statistically_with_the_committed_lammps_ensemble() {
+    let tmp = tempfile::tempdir().unwrap();
+    let native = native_set_like_the_reference(tmp.path(), &Default::default());
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/ensemble_T1e-4");
+    let cmp = springnet::report::compare_sets(&reference, &native, &Default::default()).unwrap();
+    let differing: Vec<String> = cmp.differing().map(springnet::report::quantity_label).collect();
+    assert!(cmp.agree(), "native differs from the LAMMPS reference in {differing:?}");
+}
+
+#[test]
+fn a_wrong_native_model_is_caught_against_the_committed_lammps_ensemble() {
+    let tmp = tempfile::tempdir().unwrap();
+    let wrong = springnet::protocol::fracture::Perturbation { break_stretch: Some(0.035), ..Default::default() };
+    let native = native_set_like_the_reference(tmp.path(), &wrong);
+    let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/ensemble_T1e-4");
+    let cmp = springnet::report::compare_sets(&reference, &native, &Default::default()).unwrap();
+    assert!(!cmp.agree(), "lambda = 0.035 went unnoticed");
+}

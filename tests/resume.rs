@@ -1,0 +1,83 @@
+//! Resume at the library level, deterministically: a run keeps every checkpoint it takes (in the
+//! equilibration and in the deformation), and the run resumed from each one must produce exactly
+//! the rows of the uninterrupted run after it: same doubles, same broken bonds, same outcome.
+
+use springnet::network::Network;
+use springnet::observe::{BrokenRow, TraceRow};
+use springnet::protocol::checkpoint::{Checkpoint, OutputMarks};
+use springnet::protocol::fracture::{self, Control, Phase, RunSink};
+use springnet::scene::{NoiseKind, Scene};
+use std::io;
+
+#[derive(Default)]
+struct Capture {
+    rows: Vec<TraceRow>,
+    broken: Vec<BrokenRow>,
+    checkpoints: Vec<Checkpoint>,
+}
+
+impl RunSink for Capture {
+    fn row(&mut self, row: &TraceRow) -> io::Result<()> {
+        self.rows.push(row.clone());
+        Ok(())
+    }
+    fn broken(&mut self, rows: &[BrokenRow]) -> io::Result<()> {
+        self.broken.extend_from_slice(rows);
+        Ok(())
+    }
+    fn checkpoint(&mut self, checkpoint: &mut Checkpoint) -> io::Result<()> {
+        checkpoint.outputs = OutputMarks { trace_rows: self.rows.len() as u64, broken_rows: self.broken.len() as u64, ..Default::default() };
+        // Through the bytes, as a resume from disk would see it.
+        self.checkpoints.push(Checkpoint::from_bytes(&checkpoint.to_bytes(), "memory").unwrap());
+        Ok(())
+    }
+}
+
+fn check_every_resume(noise: NoiseKind, tstar: f64) {
+    let scene = Scene {
+        size: Some(16),
+        p: Some(0.8),
+        tstar: Some(tstar),
+        erate: Some(0.01),
+        max_strain: Some(0.12),
+        equilibrate: Some(1.5),
+        noise: Some(noise),
+        until_failure: Some(true),
+        ..Default::default()
+    };
+    let cfg = scene.validate().unwrap();
+    let network = Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
+    let mut full = Capture::default();
+    let control = Control { checkpoint_every: Some(700), stop: None };
+    let outcome = fracture::run_controlled(&cfg, &network, control, &mut full).unwrap();
+    assert!(full.checkpoints.iter().any(|c| c.progress.phase == Phase::Equilibrate));
+    assert!(full.checkpoints.iter().any(|c| c.progress.phase == Phase::Deform));
+    assert!(!full.broken.is_empty(), "the scene should break bonds");
+    for cp in &full.checkpoints {
+        let what = format!("{noise:?} T* = {tstar}, from the {:?} step {}", cp.progress.phase, cp.progress.step);
+        let mut resumed = Capture {
+            rows: full.rows[..cp.outputs.trace_rows as usize].to_vec(),
+            broken: full.broken[..cp.outputs.broken_rows as usize].to_vec(),
+            checkpoints: Vec::new(),
+        };
+        let again = fracture::resume(cp.clone(), Control::default(), &mut resumed).unwrap();
+        assert!(resumed.rows == full.rows, "{what}: trace rows differ");
+        assert!(resumed.broken == full.broken, "{what}: broken bonds differ");
+        assert_eq!((again.n_bonds, again.failure_strain, again.steps, again.rebuilds), (outcome.n_bonds, outcome.failure_strain, outcome.steps, outcome.rebuilds), "{what}");
+    }
+}
+
+#[test]
+fn every_checkpoint_resumes_to_the_same_rows_with_fast_noise() {
+    check_every_resume(NoiseKind::Fast, 1e-4);
+}
+
+#[test]
+fn every_checkpoint_resumes_to_the_same_rows_with_lammps_noise() {
+    check_every_resume(NoiseKind::Lammps, 1e-4);
+}
+
+#[test]
+fn every_checkpoint_resumes_to_the_same_rows_at_zero_temperature() {
+    check_every_resume(NoiseKind::Fast, 0.0);
+}
