@@ -1,11 +1,45 @@
 //! Splitting per-node and per-bond loops over threads in fixed, disjoint ranges. Each element is
 //! computed by the same arithmetic whatever the thread count, so results are byte-identical for
 //! 1, 2 or more threads.
+//!
+//! A run calls these loops several times per step, every few microseconds, so the helper
+//! threads are kept hot: they spin on a job counter for the run's lifetime (yielding the CPU
+//! when nothing comes) instead of sleeping and being woken by the scheduler for every loop.
+
+use std::cell::UnsafeCell;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::Arc;
+
+/// Loops shorter than this per thread are not worth splitting.
+pub const MIN_RANGE: usize = 4096;
+
+/// The current job: a borrowed range function, erased to a raw pointer for the helpers. The
+/// caller does not return before every helper has finished with it.
+#[derive(Clone, Copy)]
+struct Job {
+    f: *const (dyn Fn(usize, usize) + Sync + 'static),
+    len: usize,
+    parts: usize,
+}
+
+struct Board {
+    epoch: AtomicU64,
+    job: UnsafeCell<Option<Job>>,
+    pending: AtomicUsize,
+    panicked: AtomicBool,
+    stop: AtomicBool,
+}
+
+// SAFETY: `job` is written only by the caller while no helper reads it (between jobs, after
+// `pending` reached 0) and read by helpers only after the Release store of `epoch`.
+unsafe impl Sync for Board {}
+unsafe impl Send for Board {}
 
 /// The worker threads of one run (none beyond the caller's for a single thread).
 pub struct Threads {
-    pool: Option<rayon::ThreadPool>,
     count: usize,
+    board: Option<Arc<Board>>,
+    helpers: Vec<std::thread::JoinHandle<()>>,
 }
 
 impl std::fmt::Debug for Threads {
@@ -14,15 +48,61 @@ impl std::fmt::Debug for Threads {
     }
 }
 
-/// Loops shorter than this per thread are not worth splitting.
-const MIN_RANGE: usize = 4096;
+fn helper(board: Arc<Board>, index: usize) {
+    let mut seen = 0u64;
+    loop {
+        let mut spins = 0u32;
+        let epoch = loop {
+            let e = board.epoch.load(Ordering::Acquire);
+            if e != seen {
+                break e;
+            }
+            spins += 1;
+            if spins < 2_000 {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
+            }
+        };
+        seen = epoch;
+        if board.stop.load(Ordering::Acquire) {
+            return;
+        }
+        // SAFETY: published before the epoch; the caller keeps it alive until `pending` is 0.
+        let job = unsafe { (*board.job.get()).expect("a job is published with its epoch") };
+        if index < job.parts {
+            let (lo, hi) = (job.len * index / job.parts, job.len * (index + 1) / job.parts);
+            // SAFETY: the caller waits for this call to finish before its borrow ends.
+            let f = unsafe { &*job.f };
+            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(lo, hi))).is_err() {
+                board.panicked.store(true, Ordering::Release);
+            }
+        }
+        board.pending.fetch_sub(1, Ordering::AcqRel);
+    }
+}
 
 impl Threads {
     /// `count` threads (1 = run on the calling thread only).
     pub fn new(count: usize) -> Self {
         let count = count.max(1);
-        let pool = (count > 1).then(|| rayon::ThreadPoolBuilder::new().num_threads(count).build().expect("thread pool"));
-        Threads { pool, count }
+        if count == 1 {
+            return Threads { count, board: None, helpers: Vec::new() };
+        }
+        let board = Arc::new(Board {
+            epoch: AtomicU64::new(0),
+            job: UnsafeCell::new(None),
+            pending: AtomicUsize::new(0),
+            panicked: AtomicBool::new(false),
+            stop: AtomicBool::new(false),
+        });
+        let helpers = (1..count)
+            .map(|index| {
+                let board = Arc::clone(&board);
+                std::thread::Builder::new().name(format!("springnet-{index}")).spawn(move || helper(board, index)).expect("spawning a helper thread")
+            })
+            .collect();
+        Threads { count, board: Some(board), helpers }
     }
 
     /// Number of threads.
@@ -32,18 +112,43 @@ impl Threads {
 
     /// Calls `f(lo, hi)` on disjoint ranges covering 0..len, in parallel when worthwhile.
     pub fn for_ranges(&self, len: usize, f: impl Fn(usize, usize) + Sync) {
-        match &self.pool {
-            Some(pool) if len >= 2 * MIN_RANGE => {
-                let parts = self.count.min(len / MIN_RANGE).max(1);
-                pool.scope(|s| {
-                    for p in 0..parts {
-                        let (lo, hi) = (len * p / parts, len * (p + 1) / parts);
-                        let f = &f;
-                        s.spawn(move |_| f(lo, hi));
-                    }
-                });
+        let parts = self.count.min(len / MIN_RANGE).max(1);
+        let Some(board) = self.board.as_ref().filter(|_| parts > 1) else {
+            return f(0, len);
+        };
+        let f: &(dyn Fn(usize, usize) + Sync) = &f;
+        // SAFETY: only the lifetime is erased; this function does not return (or unwind) before
+        // every helper has decremented `pending`, i.e. stopped using `f`.
+        let f: &'static (dyn Fn(usize, usize) + Sync) = unsafe { std::mem::transmute(f) };
+        // SAFETY: no helper reads the job now: the previous job's `pending` reached 0.
+        unsafe { *board.job.get() = Some(Job { f, len, parts }) };
+        board.pending.store(self.count - 1, Ordering::Release);
+        board.epoch.fetch_add(1, Ordering::AcqRel);
+        let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(0, len / parts)));
+        // Spin briefly, then give the CPU away: on a busy machine the helper may need it.
+        let mut spins = 0u32;
+        while board.pending.load(Ordering::Acquire) != 0 {
+            spins += 1;
+            if spins < 2_000 {
+                std::hint::spin_loop();
+            } else {
+                std::thread::yield_now();
             }
-            _ => f(0, len),
+        }
+        if mine.is_err() || board.panicked.swap(false, Ordering::AcqRel) {
+            panic!("a parallel loop panicked");
+        }
+    }
+}
+
+impl Drop for Threads {
+    fn drop(&mut self) {
+        if let Some(board) = &self.board {
+            board.stop.store(true, Ordering::Release);
+            board.epoch.fetch_add(1, Ordering::AcqRel);
+        }
+        for h in self.helpers.drain(..) {
+            let _ = h.join();
         }
     }
 }
@@ -72,5 +177,30 @@ impl<T> Shared<T> {
     pub unsafe fn slice(&self, lo: usize, hi: usize) -> &mut [T] {
         assert!(lo <= hi && hi <= self.len);
         std::slice::from_raw_parts_mut(self.ptr.add(lo), hi - lo)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_cover_everything_once_for_any_thread_count() {
+        for count in [1, 2, 3] {
+            let threads = Threads::new(count);
+            for len in [0, 1, 5000, 10_000, 100_003] {
+                let mut hits = vec![0u8; len];
+                let shared = Shared::new(&mut hits);
+                for _ in 0..3 {
+                    threads.for_ranges(len, |lo, hi| {
+                        // SAFETY: disjoint ranges.
+                        for h in unsafe { shared.slice(lo, hi) } {
+                            *h += 1;
+                        }
+                    });
+                }
+                assert!(hits.iter().all(|&h| h == 3), "count {count}, len {len}");
+            }
+        }
     }
 }

@@ -3,6 +3,7 @@
 
 use crate::cell::Cell;
 use crate::integrate::Nodes;
+use crate::parallel::{Shared, Threads};
 
 /// The box schedule of one deformation run of `steps` steps (LAMMPS computes it from the run
 /// length, so the same doubles need the same `steps`).
@@ -50,19 +51,29 @@ impl Deform {
 
     /// end_of_step of step `n`: map every node to fractional coordinates in the old box (x and
     /// y, as LAMMPS's remap does), set the new box, map back. Velocities are not touched.
-    #[inline(never)]
     pub fn apply(&self, n: u64, cell: &mut Cell, nodes: &mut Nodes) {
+        self.apply_on(n, cell, nodes, &Threads::new(1));
+    }
+
+    /// [`Deform::apply`] split over `threads` (each node's arithmetic is the same).
+    #[inline(never)]
+    pub fn apply_on(&self, n: u64, cell: &mut Cell, nodes: &mut Nodes, threads: &Threads) {
         let (ylo, yhi) = self.bounds_at(n);
         let old = cell.clone();
         cell.set_bounds([old.lo[0], ylo], [old.hi[0], yhi]);
         let (ix, iy, lox, loy) = (old.inv[0], old.inv[1], old.lo[0], old.lo[1]);
         let (lx, ly, nlox, nloy) = (cell.len[0], cell.len[1], cell.lo[0], cell.lo[1]);
-        for (x, y) in nodes.x.iter_mut().zip(nodes.y.iter_mut()) {
-            let sx = ix * (*x - lox);
-            let sy = iy * (*y - loy);
-            *x = lx * sx + nlox;
-            *y = ly * sy + nloy;
-        }
+        let (xs, ys) = (Shared::new(&mut nodes.x), Shared::new(&mut nodes.y));
+        threads.for_ranges(nodes.vx.len(), |lo, hi| {
+            // SAFETY: disjoint ranges of two equally long columns.
+            let (xs, ys) = unsafe { (xs.slice(lo, hi), ys.slice(lo, hi)) };
+            for (x, y) in xs.iter_mut().zip(ys.iter_mut()) {
+                let sx = ix * (*x - lox);
+                let sy = iy * (*y - loy);
+                *x = lx * sx + nlox;
+                *y = ly * sy + nloy;
+            }
+        });
     }
 }
 

@@ -138,7 +138,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         self.integrator.post_force(&mut self.nodes, &mut self.noise, &self.threads); // post_force (fix langevin)
         self.integrator.second_half(&mut self.nodes, &self.threads); // final_integrate (fix nve)
         if let Some(deform) = deform {
-            deform.apply(self.step, &mut self.cell, &mut self.nodes); // end_of_step (fix deform)
+            deform.apply_on(self.step, &mut self.cell, &mut self.nodes, &self.threads); // end_of_step (fix deform)
         }
     }
 
