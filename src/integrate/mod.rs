@@ -21,6 +21,11 @@ pub trait Integrator: Send {
     fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
     /// final_integrate, with this step's forces.
     fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads);
+    /// Velocities to report (temperature, the kinetic part of the stress) when they are not the
+    /// integration velocities (GJF's half-step velocities, as LAMMPS's `gjf vhalf`).
+    fn reported_velocities(&self) -> Option<(&[f64], &[f64])> {
+        None
+    }
 }
 
 /// Which integrator a run uses.
@@ -31,7 +36,8 @@ pub enum IntegratorKind {
     /// uniform noise (the mirror).
     #[default]
     Lammps,
-    /// Gronbech-Jensen-Farago, as LAMMPS's `fix langevin ... gjf vfull` (Gaussian noise).
+    /// Gronbech-Jensen-Farago, reporting half-step velocities as LAMMPS's `fix langevin ... gjf
+    /// vhalf` (Gaussian noise).
     Gjf,
     /// BAOAB (Leimkuhler-Matthews): exact Ornstein-Uhlenbeck step between half drifts.
     Baoab,
@@ -85,6 +91,20 @@ pub struct Nodes {
     pub fy: Vec<f64>,
 }
 
+/// Kinetic tensor (sum m vx^2, sum m vy^2) of velocity columns, in node order.
+pub fn kinetic_tensor_of(vx: &[f64], vy: &[f64]) -> (f64, f64) {
+    let m = crate::units::MASS;
+    (vx.iter().fold(0.0, |s, v| s + m * v * v), vy.iter().fold(0.0, |s, v| s + m * v * v))
+}
+
+/// Kinetic temperature sum m v^2 / (2N - 2) of velocity columns (LAMMPS's `temp` in 2D).
+pub fn temperature_of(vx: &[f64], vy: &[f64]) -> f64 {
+    let m = crate::units::MASS;
+    let sum = vx.iter().zip(vy).fold(0.0, |s, (a, b)| s + (m * a * a + m * b * b));
+    let dof = 2.0 * vx.len() as f64 - 2.0;
+    if dof > 0.0 { sum * (1.0 / dof) } else { 0.0 }
+}
+
 impl Nodes {
     /// Nodes at the given positions and velocities, with zero force.
     pub fn new(x: Vec<f64>, y: Vec<f64>, vx: Vec<f64>, vy: Vec<f64>) -> Self {
@@ -112,25 +132,11 @@ impl Nodes {
     /// Kinetic tensor components (sum m vx^2, sum m vy^2) in node order, as LAMMPS's
     /// `thermo_temp` vector (no 1/2, no degrees of freedom).
     pub fn kinetic_tensor(&self) -> (f64, f64) {
-        let m = crate::units::MASS;
-        let kxx = self.vx.iter().fold(0.0, |s, v| s + m * v * v);
-        let kyy = self.vy.iter().fold(0.0, |s, v| s + m * v * v);
-        (kxx, kyy)
+        kinetic_tensor_of(&self.vx, &self.vy)
     }
 
     /// Kinetic temperature sum m v^2 / (2 N - 2) (energy units, kB = 1), LAMMPS's `temp` in 2D.
     pub fn temperature(&self) -> f64 {
-        let m = crate::units::MASS;
-        let sum = self
-            .vx
-            .iter()
-            .zip(&self.vy)
-            .fold(0.0, |s, (a, b)| s + (m * a * a + m * b * b));
-        let dof = 2.0 * self.len() as f64 - 2.0;
-        if dof > 0.0 {
-            sum * (1.0 / dof)
-        } else {
-            0.0
-        }
+        temperature_of(&self.vx, &self.vy)
     }
 }

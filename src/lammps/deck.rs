@@ -38,7 +38,7 @@ pub(crate) fn num(v: f64) -> String {
 /// A scene that LAMMPS cannot run as it stands.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum DeckError {
-    #[error("--integrator {0}: LAMMPS has no such integrator; decks exist for lammps (fix nve + fix langevin) and gjf (fix langevin ... gjf vfull)")]
+    #[error("--integrator {0}: LAMMPS has no such integrator; decks exist for lammps (fix nve + fix langevin) and gjf (fix langevin ... gjf vhalf)")]
     NoLammpsIntegrator(&'static str),
 }
 
@@ -71,7 +71,7 @@ fn thermostat_fixes(cfg: &RunConfig) -> Result<String, DeckError> {
     let nve = "fix             1 all nve";
     match cfg.integrator {
         IntegratorKind::Lammps => Ok(format!("{nve}\n{langevin}")),
-        IntegratorKind::Gjf => Ok(format!("{langevin} gjf vfull   # GJF: must come before fix nve\n{nve}")),
+        IntegratorKind::Gjf => Ok(format!("{langevin} gjf vhalf   # GJF: must come before fix nve\n{nve}")),
         IntegratorKind::Baoab => Err(DeckError::NoLammpsIntegrator("baoab")),
         IntegratorKind::Bd => Err(DeckError::NoLammpsIntegrator("bd")),
     }

@@ -142,12 +142,25 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         }
     }
 
+    /// The velocities that temperature and stress report: the integrator's own, or its
+    /// reporting velocities (GJF's half-step ones).
+    pub fn reported_velocities(&self) -> (&[f64], &[f64]) {
+        self.integrator.reported_velocities().unwrap_or((&self.nodes.vx, &self.nodes.vy))
+    }
+
+    /// Kinetic temperature (energy units) of the reported velocities.
+    pub fn temperature(&self) -> f64 {
+        let (vx, vy) = self.reported_velocities();
+        crate::integrate::temperature_of(vx, vy)
+    }
+
     /// The tensile stress -P_yy / mu of the last tallied step, with the kinetic part, and its
     /// virial-only part (both dimensionless, positive under tension). P_yy = (sum m vy^2 +
     /// sum r_y f_y) / (Lx Ly), evaluated as LAMMPS does: the virial of this step's forces, the
     /// velocities after the step, the area after the step's deformation.
     pub fn stress(&self) -> (f64, f64) {
-        let (_, kyy) = self.nodes.kinetic_tensor();
+        let (vx, vy) = self.reported_velocities();
+        let (_, kyy) = crate::integrate::kinetic_tensor_of(vx, vy);
         let inv_area = 1.0 / (self.cell.len[0] * self.cell.len[1]);
         let mu = self.stress_unit;
         let pyy = (kyy + self.tally.virial_yy) * inv_area;

@@ -471,8 +471,8 @@ fn snapshot<'a, N: Noise + IsSilent, I: Integrator>(engine: &'a Engine<N, I>, ph
         cell: &engine.cell,
         x: &engine.nodes.x,
         y: &engine.nodes.y,
-        vx: &engine.nodes.vx,
-        vy: &engine.nodes.vy,
+        vx: engine.reported_velocities().0,
+        vy: engine.reported_velocities().1,
         bonds: &engine.bonds,
         tags,
     }
@@ -492,7 +492,7 @@ fn trace_row<N: Noise + IsSilent, I: Integrator>(
         time: step as f64 * dt,
         strain: (ly - ly0) / ly0,
         stress,
-        temperature: engine.nodes.temperature(),
+        temperature: engine.temperature(),
         broken,
         stress_virial,
         ly,
@@ -510,7 +510,7 @@ fn check_stable<N: Noise + IsSilent, I: Integrator>(
     let half_box = 0.5 * engine.cell.len[0].min(engine.cell.len[1]);
     let max_length = t.max_length_sq.sqrt();
     let why = if !(t.energy.is_finite() && t.virial_yy.is_finite())
-        || !engine.nodes.temperature().is_finite()
+        || !engine.temperature().is_finite()
     {
         "positions or velocities are no longer finite"
     } else if max_length > half_box {
