@@ -129,3 +129,19 @@ fn one_and_two_threads_give_byte_identical_traces() {
     assert!(outputs[0].1.len() > 30, "the run should break bonds");
     assert!(outputs[0] == outputs[1], "the thread count changed the trace");
 }
+
+#[test]
+fn deck_writes_each_protocols_template() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut inputs = Vec::new();
+    for protocol in ["fracture", "unbreakable", "modulus"] {
+        let out = tmp.path().join(protocol);
+        let o = springnet(&["deck", "--size", "8", "--p", "0.8", "--protocol", protocol, "--quiet", "--out", out.to_str().unwrap()]);
+        assert!(o.status.success(), "{protocol}: {}", String::from_utf8_lossy(&o.stderr));
+        assert!(out.join("network.data").exists());
+        inputs.push(std::fs::read_to_string(out.join("in.springnet")).unwrap());
+    }
+    assert!(inputs[0].contains("fix             5 all bond/break"));
+    assert!(!inputs[1].contains("bond/break"));
+    assert!(inputs[2].contains("linear modulus") && !inputs[2].contains("bond/break"), "{}", &inputs[2][..200]);
+}

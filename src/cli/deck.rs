@@ -20,12 +20,28 @@ pub struct DeckArgs {
     /// Write a deck even for a timestep far above the stability limit.
     #[arg(long)]
     pub force: bool,
+    /// Which protocol's deck: fracture or unbreakable (default: as the scene says) or modulus
+    /// (the linear protocol on the pruned network, with the paper's 100 tau of equilibration
+    /// unless --equilibrate is given, 1900 tau of averaging, strain 0.015).
+    #[arg(long, value_enum)]
+    pub protocol: Option<DeckProtocol>,
     /// No progress or summary message.
     #[arg(long)]
     pub quiet: bool,
     /// Output folder for network.data and in.springnet.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+}
+
+/// The protocols that have a deck template in lammps_inputs/.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum DeckProtocol {
+    /// Extension with rupture (lammps_inputs/fracture.in).
+    Fracture,
+    /// Extension without rupture (lammps_inputs/unbreakable.in).
+    Unbreakable,
+    /// The linear modulus on the pruned network (lammps_inputs/modulus.in).
+    Modulus,
 }
 
 /// Writes the deck of a prepared scene into `dir`.
@@ -49,7 +65,23 @@ pub fn write_deck(
 
 /// `springnet deck`.
 pub fn main(args: DeckArgs) -> Result<(), Failure> {
-    let (cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    let (mut cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    match args.protocol {
+        Some(DeckProtocol::Modulus) => {
+            let steps = |tau: f64| (tau / cfg.dt).round() as u64;
+            let protocol = springnet::protocol::modulus::ModulusProtocol {
+                equilibrate_steps: steps(args.scene.equilibrate.unwrap_or(100.0)),
+                average_steps: steps(1900.0).max(1),
+                strain: 0.015,
+                sample_every: 10,
+            };
+            cfg.equilibrate_steps = protocol.equilibrate_steps;
+            return super::modulus::write_decks(&cfg, network, 1, &protocol, &args.out, args.quiet);
+        }
+        Some(DeckProtocol::Fracture) => cfg.break_stretch = cfg.break_stretch.or(Some(args.scene.lambda.unwrap_or(0.03))),
+        Some(DeckProtocol::Unbreakable) => cfg.break_stretch = None,
+        None => {}
+    }
     write_deck(&cfg, &network, &args.out)?;
     if args.quiet {
         return Ok(());

@@ -182,7 +182,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
 }
 
 /// The LAMMPS decks of the protocol, one per seed, on the pruned networks.
-fn write_decks(base: &RunConfig, file_network: Network, seeds: u64, protocol: &ModulusProtocol, dir: &Path, quiet: bool) -> Result<(), Failure> {
+pub(crate) fn write_decks(base: &RunConfig, file_network: Network, seeds: u64, protocol: &ModulusProtocol, dir: &Path, quiet: bool) -> Result<(), Failure> {
     for k in 0..seeds {
         let mut cfg = base.clone();
         cfg.seed = base.seed + k;
