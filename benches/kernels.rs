@@ -2,6 +2,7 @@
 //! `cargo bench --bench kernels`. Measures; asserts nothing.
 
 use springnet::forces::gather::GatherForces;
+use springnet::forces::lattice::LatticeForces;
 use springnet::forces::{springs, BondList, Spring};
 use springnet::integrate::lammps::{Langevin, VelocityVerlet};
 use springnet::integrate::Nodes;
@@ -45,6 +46,14 @@ fn main() {
         let mut g = GatherForces::new(n, &bonds);
         time(&format!("gather forces, {t} thread(s)"), n, reps, || {
             g.forces(spring, &net.cell, &nodes.x, &nodes.y, &bonds, &mut nodes.fx, &mut nodes.fy, &threads);
+        });
+    }
+    for t in [1, 2] {
+        let threads = Threads::new(t);
+        let lattice = LatticeForces::new(n, &bonds).expect("a lattice network");
+        let nothing = |_: usize, _: usize, _: &mut [f64], _: &mut [f64]| {};
+        time(&format!("lattice forces, {t} thread(s)"), n, reps, || {
+            lattice.forces(spring, &net.cell, &nodes.x, &nodes.y, &mut nodes.fx, &mut nodes.fy, &threads, &nothing);
         });
     }
     let langevin = Langevin::new(0.1, 0.1, 0.001);

@@ -24,6 +24,7 @@ pub mod protocol;
 pub mod report;
 pub mod rundir;
 pub mod scene;
+pub mod simd;
 pub mod stats;
 pub mod sweep;
 pub mod units;

@@ -112,7 +112,13 @@ impl Threads {
 
     /// Calls `f(lo, hi)` on disjoint ranges covering 0..len, in parallel when worthwhile.
     pub fn for_ranges(&self, len: usize, f: impl Fn(usize, usize) + Sync) {
-        let parts = self.count.min(len / MIN_RANGE).max(1);
+        self.for_blocks(len, MIN_RANGE, f)
+    }
+
+    /// As [`Threads::for_ranges`] for items worth `MIN_RANGE / min` elements each: ranges of at
+    /// least `min` items (rows of a lattice, say).
+    pub fn for_blocks(&self, len: usize, min: usize, f: impl Fn(usize, usize) + Sync) {
+        let parts = self.count.min(len / min.max(1)).max(1);
         let Some(board) = self.board.as_ref().filter(|_| parts > 1) else {
             return f(0, len);
         };

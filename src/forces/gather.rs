@@ -1,9 +1,11 @@
 //! The fast spring kernel: bond forces in one vectorisable pass over the bonds, then each node
 //! sums its bonds' forces in a fixed order (its bonds by list position). No scatter, so the bond
 //! pass and the node pass split over threads, and the result does not depend on the thread count.
-//! The sums run in another order than LAMMPS's, so forces differ from [`super::springs`] in the
-//! last bits; the exact LAMMPS mirror (`--noise lammps`) keeps [`super::springs`].
+//! The sums run in another order than LAMMPS's, and the bond pass avoids the divider
+//! ([`super::bond_pass`]), so forces differ from [`super::springs`] in the last bits; the exact
+//! LAMMPS mirror (`--noise lammps`) keeps [`super::springs`].
 
+use super::bond_pass::{gathered, BondConsts, Isa};
 use super::{BondList, Spring};
 use crate::cell::Cell;
 use crate::parallel::{Threads, Shared};
@@ -11,10 +13,9 @@ use crate::parallel::{Threads, Shared};
 /// Per-bond forces and the node-to-bond incidence, allocated once and reindexed after breaks.
 #[derive(Clone, Debug, Default)]
 pub struct GatherForces {
-    /// d fbond of each bond: the force on its storing node i (the partner gets minus it); one
-    /// extra zero entry at the end that padding points to.
-    px: Vec<f64>,
-    py: Vec<f64>,
+    /// (dx, dy) fbond of each bond: the force on its storing node i (the partner gets minus
+    /// it); one extra zero pair at the end that padding points to.
+    p: Vec<[f64; 2]>,
     /// Node n's bonds are incident[n * stride..(n + 1) * stride], each `bond << 1 | is_partner`,
     /// padded with the zero entry: a fixed trip count, so no branch depends on the dilution.
     stride: usize,
@@ -52,121 +53,78 @@ impl GatherForces {
                 degree[node] += 1;
             }
         }
-        self.px.resize(bonds.len() + 1, 0.0);
-        self.py.resize(bonds.len() + 1, 0.0);
-        self.px[bonds.len()] = 0.0;
-        self.py[bonds.len()] = 0.0;
+        self.p.resize(bonds.len() + 1, [0.0; 2]);
+        self.p[bonds.len()] = [0.0; 2];
     }
 
     /// Whether the workspace was indexed for a bond list of this length.
     pub fn matches(&self, bonds: &BondList) -> bool {
-        self.px.len() == bonds.len() + 1
+        self.p.len() == bonds.len() + 1
     }
 
     /// Spring forces on every node into `fx`, `fy` (overwritten).
     pub fn forces(&mut self, spring: Spring, cell: &Cell, x: &[f64], y: &[f64], bonds: &BondList, fx: &mut [f64], fy: &mut [f64], threads: &Threads) {
         let n = x.len();
         assert!(y.len() == n && fx.len() == n && fy.len() == n && self.n_nodes == n);
-        assert!(bonds.len() + 1 == self.px.len(), "reindex after removing bonds");
-        let (px, py) = (Shared::new(&mut self.px), Shared::new(&mut self.py));
+        assert!(bonds.len() + 1 == self.p.len(), "reindex after removing bonds");
+        let (isa, consts) = (Isa::detect(), BondConsts::new(spring, cell));
+        let p = Shared::new(&mut self.p);
         threads.for_ranges(bonds.len(), |lo, hi| {
-            // SAFETY: ranges are disjoint, and every index is < the bond count.
-            unsafe { bond_pass(spring, cell, x, y, &bonds.i[lo..hi], &bonds.j[lo..hi], px.slice(lo, hi), py.slice(lo, hi)) }
+            // SAFETY: ranges are disjoint, every node index was checked at reindex, and the
+            // ISA is this CPU's.
+            unsafe { gathered(isa, &consts, x, y, &bonds.i[lo..hi], &bonds.j[lo..hi], p.slice(lo, hi)) }
         });
-        let (stride, incident, px, py) = (self.stride, &self.incident, &self.px, &self.py);
+        let (stride, incident, p) = (self.stride, &self.incident, &self.p);
         let (gx, gy) = (Shared::new(fx), Shared::new(fy));
         threads.for_ranges(n, |lo, hi| {
-            // SAFETY: disjoint node ranges; incident entries index px/py (padding included).
+            // SAFETY: disjoint node ranges; incident entries index p (padding included).
             unsafe {
                 let (fx, fy) = (gx.slice(lo, hi), gy.slice(lo, hi));
                 match stride {
-                    6 => node_pass::<6>(&incident[lo * 6..hi * 6], px, py, fx, fy),
-                    4 => node_pass::<4>(&incident[lo * 4..hi * 4], px, py, fx, fy),
-                    _ => node_pass_any(stride, &incident[lo * stride..hi * stride], px, py, fx, fy),
+                    6 => node_pass::<6>(&incident[lo * 6..hi * 6], p, fx, fy),
+                    4 => node_pass::<4>(&incident[lo * 4..hi * 4], p, fx, fy),
+                    _ => node_pass_any(stride, &incident[lo * stride..hi * stride], p, fx, fy),
                 }
             }
         });
     }
 }
 
-/// The partner's share of a bond force is minus it: flip the sign bit (exact, and branch-free,
-/// since which end of its bonds a node is does not follow a pattern).
+/// The node's share of bond entry `e` (`bond << 1 | is_partner`): the partner's is minus the
+/// stored force, by flipping the sign bits (exact, and branch-free, since which end of its bonds
+/// a node is follows no pattern).
 #[inline(always)]
-unsafe fn share(p: &[f64], e: u32) -> f64 {
-    f64::from_bits(p.get_unchecked((e >> 1) as usize).to_bits() ^ (((e & 1) as u64) << 63))
+unsafe fn share(p: &[[f64; 2]], e: u32) -> [f64; 2] {
+    let [fx, fy] = *p.get_unchecked((e >> 1) as usize);
+    let sign = ((e & 1) as u64) << 63;
+    [f64::from_bits(fx.to_bits() ^ sign), f64::from_bits(fy.to_bits() ^ sign)]
 }
 
-/// Sums each node's `S` bond shares (a fixed trip count the compiler unrolls).
+/// Sums each node's `S` bond shares (a fixed trip count the compiler unrolls), in slot order.
 #[inline(never)]
-unsafe fn node_pass<const S: usize>(incident: &[u32], px: &[f64], py: &[f64], fx: &mut [f64], fy: &mut [f64]) {
+unsafe fn node_pass<const S: usize>(incident: &[u32], p: &[[f64; 2]], fx: &mut [f64], fy: &mut [f64]) {
     for (m, slots) in incident.chunks_exact(S).enumerate() {
         let (mut sx, mut sy) = (0.0, 0.0);
         for &e in slots {
-            sx += share(px, e);
-            sy += share(py, e);
+            let [ex, ey] = share(p, e);
+            sx += ex;
+            sy += ey;
         }
         *fx.get_unchecked_mut(m) = sx;
         *fy.get_unchecked_mut(m) = sy;
     }
 }
 
-unsafe fn node_pass_any(stride: usize, incident: &[u32], px: &[f64], py: &[f64], fx: &mut [f64], fy: &mut [f64]) {
+unsafe fn node_pass_any(stride: usize, incident: &[u32], p: &[[f64; 2]], fx: &mut [f64], fy: &mut [f64]) {
     for (m, slots) in incident.chunks_exact(stride).enumerate() {
         let (mut sx, mut sy) = (0.0, 0.0);
         for &e in slots {
-            sx += share(px, e);
-            sy += share(py, e);
+            let [ex, ey] = share(p, e);
+            sx += ex;
+            sy += ey;
         }
         fx[m] = sx;
         fy[m] = sy;
-    }
-}
-
-/// The bond pass on one range, compiled for AVX2 when the CPU has it (runtime detection; the
-/// arithmetic is the same IEEE operations either way, so results do not depend on the CPU).
-///
-/// # Safety
-/// Every index in `bi`, `bj` must be < `x.len()` = `y.len()`.
-#[allow(clippy::too_many_arguments)]
-unsafe fn bond_pass(spring: Spring, cell: &Cell, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], px: &mut [f64], py: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            return bond_pass_avx2(spring, cell, x, y, bi, bj, px, py);
-        }
-    }
-    bond_pass_generic(spring, cell, x, y, bi, bj, px, py)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn bond_pass_avx2(spring: Spring, cell: &Cell, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], px: &mut [f64], py: &mut [f64]) {
-    bond_pass_generic(spring, cell, x, y, bi, bj, px, py)
-}
-
-/// Minimum image without branches: one box length off at most, as between rebuilds.
-#[inline(always)]
-fn fold(d: f64, len: f64, half: f64) -> f64 {
-    let d = if d > half { d - len } else { d };
-    if d < -half { d + len } else { d }
-}
-
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-unsafe fn bond_pass_generic(spring: Spring, cell: &Cell, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], px: &mut [f64], py: &mut [f64]) {
-    let (lx, ly) = (cell.len[0], cell.len[1]);
-    let (hx, hy) = (0.5 * lx, 0.5 * ly);
-    let (k2, r0) = (-2.0 * spring.k, spring.rest_length);
-    let m = bi.len().min(bj.len()).min(px.len()).min(py.len());
-    for b in 0..m {
-        let (i, j) = (*bi.get_unchecked(b) as usize, *bj.get_unchecked(b) as usize);
-        let dx = fold(x.get_unchecked(i) - x.get_unchecked(j), lx, hx);
-        let dy = fold(y.get_unchecked(i) - y.get_unchecked(j), ly, hy);
-        let r = (dx * dx + dy * dy).sqrt();
-        let fbond = if r > 0.0 { k2 * (r - r0) / r } else { 0.0 };
-        *px.get_unchecked_mut(b) = dx * fbond;
-        *py.get_unchecked_mut(b) = dy * fbond;
     }
 }
 

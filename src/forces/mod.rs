@@ -1,7 +1,9 @@
 //! The spring kernel: forces, and on request energy, virial and the longest bond, in one pass
 //! over the bonds (LAMMPS `bond_style harmonic`, E = K (r - r0)^2 with K = mu / 2).
 
+pub mod bond_pass;
 pub mod gather;
+pub mod lattice;
 
 use crate::cell::Cell;
 

@@ -33,31 +33,55 @@ impl VelocityVerlet {
         threads.for_ranges(fx.len(), |lo, hi| {
             // SAFETY: disjoint ranges of equally long columns.
             let (x, y, vx, vy) = unsafe { (x.slice(lo, hi), y.slice(lo, hi), vx.slice(lo, hi), vy.slice(lo, hi)) };
-            let (fx, fy) = (&fx[lo..hi], &fy[lo..hi]);
-            for k in 0..x.len() {
-                vx[k] += h * fx[k];
-                vy[k] += h * fy[k];
-                x[k] += dt * vx[k];
-                y[k] += dt * vy[k];
-            }
+            drift(h, dt, [x, y], [vx, vy], [&fx[lo..hi], &fy[lo..hi]]);
         });
     }
 
     /// final_integrate: the second half kick.
     #[inline(never)]
     pub fn second_half(&self, nodes: &mut Nodes, threads: &Threads) {
-        let h = self.half_kick;
         let Nodes { vx, vy, fx, fy, .. } = nodes;
         let (vx, vy) = (Shared::new(vx), Shared::new(vy));
         threads.for_ranges(fx.len(), |lo, hi| {
             // SAFETY: disjoint ranges.
             let (vx, vy) = unsafe { (vx.slice(lo, hi), vy.slice(lo, hi)) };
-            let (fx, fy) = (&fx[lo..hi], &fy[lo..hi]);
-            for k in 0..vx.len() {
-                vx[k] += h * fx[k];
-                vy[k] += h * fy[k];
-            }
+            self.second_half_block([vx, vy], [&fx[lo..hi], &fy[lo..hi]]);
         });
+    }
+
+    /// The second half kick `v += dt/2 f/m` on one block of nodes.
+    #[inline]
+    pub fn second_half_block(&self, v: [&mut [f64]; 2], f: [&[f64]; 2]) {
+        let [vx, vy] = v;
+        axpy(self.half_kick, f[0], vx);
+        axpy(self.half_kick, f[1], vy);
+    }
+}
+
+crate::simd::multiversion! {
+    /// The first half of velocity Verlet on one block: `v += h f; x += dt v`.
+    fn drift(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2]) => drift_generic
+}
+
+#[inline(always)]
+fn drift_generic(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2]) {
+    for ((x, v), f) in x.into_iter().zip(v).zip(f) {
+        for ((x, v), f) in x.iter_mut().zip(v.iter_mut()).zip(f) {
+            *v += h * f;
+            *x += dt * *v;
+        }
+    }
+}
+
+crate::simd::multiversion! {
+    /// `y += a x`, element-wise.
+    fn axpy(a: f64, x: &[f64], y: &mut [f64]) => axpy_generic
+}
+
+#[inline(always)]
+fn axpy_generic(a: f64, x: &[f64], y: &mut [f64]) {
+    for (y, x) in y.iter_mut().zip(x) {
+        *y += a * x;
     }
 }
 
@@ -101,15 +125,7 @@ impl Langevin {
             threads.for_ranges(vx.len(), |lo, hi| {
                 // SAFETY: disjoint ranges.
                 let (fx, fy) = unsafe { (fx.slice(lo, hi), fy.slice(lo, hi)) };
-                match counter {
-                    Some(c) => counter_kicks(drag, kick, c, lo, &vx[lo..hi], &vy[lo..hi], fx, fy),
-                    None => {
-                        for k in 0..fx.len() {
-                            fx[k] += drag * vx[lo + k];
-                            fy[k] += drag * vy[lo + k];
-                        }
-                    }
-                }
+                self.add_forces_block(counter, lo, [&vx[lo..hi], &vy[lo..hi]], [fx, fy]);
             });
             return;
         }
@@ -121,25 +137,26 @@ impl Langevin {
     }
 }
 
-/// The Langevin force with counter-based noise on nodes first.., compiled for AVX2 where the CPU
-/// has it (runtime detection; the same IEEE operations either way).
-#[allow(clippy::too_many_arguments)]
-fn counter_kicks(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU has AVX2.
-            return unsafe { counter_kicks_avx2(drag, kick, noise, first, vx, vy, fx, fy) };
+impl Langevin {
+    /// post_force on the block of nodes first.. with velocities `v` and forces `f`: counter-based
+    /// noise (each node's numbers its own) or, for `None`, the drag alone.
+    #[inline]
+    pub fn add_forces_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&[f64]; 2], f: [&mut [f64]; 2]) {
+        let [vx, vy] = v;
+        let [fx, fy] = f;
+        match counter {
+            Some(c) => counter_kicks(self.drag, self.kick, c, first, vx, vy, fx, fy),
+            None => {
+                axpy(self.drag, vx, fx);
+                axpy(self.drag, vy, fy);
+            }
         }
     }
-    counter_kicks_generic(drag, kick, noise, first, vx, vy, fx, fy)
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[allow(clippy::too_many_arguments)]
-unsafe fn counter_kicks_avx2(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) {
-    counter_kicks_generic(drag, kick, noise, first, vx, vy, fx, fy)
+crate::simd::multiversion! {
+    /// The Langevin force with counter-based noise on nodes first.., vectorised for this CPU.
+    fn counter_kicks(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) => counter_kicks_generic
 }
 
 #[inline(always)]
@@ -173,6 +190,17 @@ impl super::Integrator for LammpsScheme {
 
     fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads) {
         self.verlet.second_half(nodes, threads);
+    }
+
+    fn blockwise<N: Noise + IsSilent>(&self, noise: &N) -> bool {
+        N::SILENT || noise.as_counter().is_some()
+    }
+
+    fn finish_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]) {
+        let [vx, vy] = v;
+        let [fx, fy] = f;
+        self.langevin.add_forces_block(counter, first, [vx, vy], [&mut *fx, &mut *fy]);
+        self.verlet.second_half_block([vx, vy], [fx, fy]);
     }
 }
 

@@ -8,13 +8,13 @@ pub mod brownian;
 pub mod gjf;
 pub mod lammps;
 
-use crate::noise::{IsSilent, Noise};
+use crate::noise::{CounterNoise, IsSilent, Noise};
 use crate::parallel::Threads;
 
 /// An integrator as three phases of LAMMPS's step: `first_half` (initial_integrate, before the
 /// rupture check and the forces), `post_force` (forces beyond the springs) and `second_half`
 /// (final_integrate). Chosen once per run as a type parameter of the engine: no per-step dispatch.
-pub trait Integrator: Send {
+pub trait Integrator: Send + Sync {
     /// initial_integrate. `nodes.fx`, `nodes.fy` hold the forces of the previous step.
     fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
     /// post_force: called after the spring forces of this step (and once at each run's setup).
@@ -25,6 +25,18 @@ pub trait Integrator: Send {
     /// integration velocities (GJF's half-step velocities, as LAMMPS's `gjf vhalf`).
     fn reported_velocities(&self) -> Option<(&[f64], &[f64])> {
         None
+    }
+    /// Whether `post_force` and `second_half` can run block by block inside the force pass
+    /// ([`Integrator::finish_block`]): per-node updates whose noise every node draws on its own.
+    fn blockwise<N: Noise + IsSilent>(&self, _noise: &N) -> bool {
+        false
+    }
+    /// `post_force` then `second_half` on the nodes first..first + v[0].len(), whose spring
+    /// forces of this step `f` holds, with this step's noise `counter` (`None`: no noise, the
+    /// noise call already begun). The same arithmetic per node as the two phases. Called only
+    /// when [`Integrator::blockwise`] said so.
+    fn finish_block(&self, _counter: Option<&CounterNoise>, _first: usize, _v: [&mut [f64]; 2], _f: [&mut [f64]; 2]) {
+        unreachable!("finish_block is only called on blockwise integrators")
     }
 }
 

@@ -67,13 +67,23 @@ impl Deform {
         threads.for_ranges(nodes.vx.len(), |lo, hi| {
             // SAFETY: disjoint ranges of two equally long columns.
             let (xs, ys) = unsafe { (xs.slice(lo, hi), ys.slice(lo, hi)) };
-            for (x, y) in xs.iter_mut().zip(ys.iter_mut()) {
-                let sx = ix * (*x - lox);
-                let sy = iy * (*y - loy);
-                *x = lx * sx + nlox;
-                *y = ly * sy + nloy;
-            }
+            remap(xs, ix, lox, lx, nlox);
+            remap(ys, iy, loy, ly, nloy);
         });
+    }
+}
+
+crate::simd::multiversion! {
+    /// One coordinate to fractions of the old box (inverse length `inv`, origin `lo`) and back
+    /// into the new one (length `len`, origin `new_lo`), as LAMMPS's x2lamda and lamda2x.
+    fn remap(x: &mut [f64], inv: f64, lo: f64, len: f64, new_lo: f64) => remap_generic
+}
+
+#[inline(always)]
+fn remap_generic(x: &mut [f64], inv: f64, lo: f64, len: f64, new_lo: f64) {
+    for x in x {
+        let s = inv * (*x - lo);
+        *x = len * s + new_lo;
     }
 }
 

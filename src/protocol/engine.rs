@@ -6,7 +6,10 @@ use super::breaking::{Breaker, BrokenBond};
 use super::deform::Deform;
 use super::rebuild::Rebuild;
 use crate::cell::Cell;
+use crate::forces::gather::GatherForces;
+use crate::forces::lattice::LatticeForces;
 use crate::forces::{self, BondList, Spring, SpringTally};
+use crate::parallel::Shared;
 use crate::integrate::lammps::{Langevin, LammpsScheme, VelocityVerlet};
 use crate::integrate::{Integrator, Nodes};
 use crate::network::Network;
@@ -38,11 +41,26 @@ pub struct Engine<N: Noise + IsSilent, I: Integrator = LammpsScheme> {
     pub tally: SpringTally,
     /// The mu that stresses are divided by (the scene's; the springs may differ in validation runs).
     pub stress_unit: f64,
-    /// The thread-count-independent gather kernel, or `None` for LAMMPS's bond-order sums
-    /// (the exact mirror). Tallying steps always use the bond-order kernel.
-    pub gather: Option<forces::gather::GatherForces>,
-    /// Threads for the gather kernel and the per-node loops.
+    /// The spring kernel of the steps that do not tally (tallying steps always sum in bond
+    /// order).
+    pub kernel: Kernel,
+    /// Threads for the fast kernels and the per-node loops.
     pub threads: crate::parallel::Threads,
+    /// With the lattice kernel and an integrator that allows it, run the thermostat and the
+    /// second half kick on each row inside the force pass (the same arithmetic as separate
+    /// passes; false only to test that).
+    pub fuse: bool,
+}
+
+/// Which spring kernel a run uses.
+#[derive(Clone, Debug)]
+pub enum Kernel {
+    /// LAMMPS's sums in bond-list order: the exact mirror (serial).
+    BondOrder,
+    /// Per-bond forces, then per-node sums in a fixed order: any network, any thread count.
+    Gather(GatherForces),
+    /// Row by row over the triangular lattice's slots: networks in the lattice's node order.
+    Lattice(LatticeForces),
 }
 
 impl<N: Noise + IsSilent> Engine<N, LammpsScheme> {
@@ -74,31 +92,78 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             broken_now: Vec::new(),
             tally: SpringTally::default(),
             stress_unit: 2.0 * spring.k,
-            gather: None,
+            kernel: Kernel::BondOrder,
             threads: crate::parallel::Threads::new(1),
+            fuse: true,
         }
     }
 
-    /// Switches to the gather kernel on `threads` threads (results independent of the count;
-    /// not LAMMPS's summation order, so not for the exact mirror).
-    pub fn use_gather_kernel(&mut self, threads: usize) {
-        self.gather = Some(forces::gather::GatherForces::new(self.nodes.len(), &self.bonds));
+    /// Switches to the fastest kernel for this network on `threads` threads: the lattice
+    /// kernel when the network is the triangular lattice in its node order, else the gather
+    /// kernel (results independent of the count; not LAMMPS's summation order, so not for the
+    /// exact mirror).
+    pub fn use_fast_kernel(&mut self, threads: usize) {
+        self.kernel = match LatticeForces::new(self.nodes.len(), &self.bonds) {
+            Some(lattice) => Kernel::Lattice(lattice),
+            None => Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds)),
+        };
         self.threads = crate::parallel::Threads::new(threads);
     }
 
-    fn spring_forces(&mut self, tally: bool) {
-        let Nodes { x, y, fx, fy, .. } = &mut self.nodes;
-        match (&mut self.gather, tally) {
-            (Some(g), false) => {
-                if !g.matches(&self.bonds) {
-                    g.reindex(&self.bonds); // bonds were replaced wholesale (a restored checkpoint)
+    /// Switches to the gather kernel on `threads` threads, whatever the network.
+    pub fn use_gather_kernel(&mut self, threads: usize) {
+        self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
+        self.threads = crate::parallel::Threads::new(threads);
+    }
+
+    /// Brings the kernel's index up to date with the bond list (after breaks, or bonds
+    /// replaced wholesale by a restored checkpoint).
+    fn reindex(&mut self) {
+        match &mut self.kernel {
+            Kernel::Gather(g) if !g.matches(&self.bonds) => g.reindex(&self.bonds),
+            Kernel::Lattice(l) if !l.matches(&self.bonds) => {
+                if !l.reindex(&self.bonds) {
+                    // Bonds that are not lattice bonds (cannot come from breaking).
+                    self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
                 }
-                g.forces(self.spring, &self.cell, x, y, &self.bonds, fx, fy, &self.threads)
             }
+            _ => {}
+        }
+    }
+
+    fn spring_forces(&mut self, tally: bool) {
+        self.reindex();
+        let Nodes { x, y, fx, fy, .. } = &mut self.nodes;
+        match (&mut self.kernel, tally) {
             (_, true) => self.tally = forces::springs::<true>(self.spring, &self.cell, x, y, &self.bonds, fx, fy),
-            (None, false) => {
+            (Kernel::BondOrder, false) => {
                 forces::springs::<false>(self.spring, &self.cell, x, y, &self.bonds, fx, fy);
             }
+            (Kernel::Gather(g), false) => g.forces(self.spring, &self.cell, x, y, &self.bonds, fx, fy, &self.threads),
+            (Kernel::Lattice(l), false) => l.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads, &|_, _, _, _| {}),
+        }
+    }
+
+    /// Spring forces, post_force and final_integrate in one pass: each row's thermostat and
+    /// second half kick right after its forces. Only for the lattice kernel and a blockwise
+    /// integrator.
+    fn fused_forces_and_finish(&mut self) {
+        self.reindex();
+        if !N::SILENT {
+            self.noise.begin_call();
+        }
+        let counter = self.noise.as_counter();
+        let Nodes { x, y, vx, vy, fx, fy } = &mut self.nodes;
+        let (vx, vy) = (Shared::new(vx), Shared::new(vy));
+        let integrator = &self.integrator;
+        let finish = |lo: usize, hi: usize, fx: &mut [f64], fy: &mut [f64]| {
+            // SAFETY: the kernel hands out each row once, rows are disjoint.
+            let v = unsafe { [vx.slice(lo, hi), vy.slice(lo, hi)] };
+            integrator.finish_block(counter, lo, v, [fx, fy]);
+        };
+        match &self.kernel {
+            Kernel::Lattice(l) => l.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads, &finish),
+            _ => unreachable!("fused only with the lattice kernel"),
         }
     }
 
@@ -124,19 +189,21 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
                 &mut self.bonds,
                 &mut self.broken_now,
             );
-            if let Some(g) = self.gather.as_mut().filter(|_| !self.broken_now.is_empty()) {
-                g.reindex(&self.bonds);
-            }
         }
         if self
             .rebuild
-            .decide(!self.broken_now.is_empty(), &self.cell, &self.nodes)
+            .decide(!self.broken_now.is_empty(), &self.cell, &self.nodes, &self.threads)
         {
             self.rebuild.build(&self.cell, &mut self.nodes);
         }
-        self.spring_forces(tally); // force (bond_style harmonic)
-        self.integrator.post_force(&mut self.nodes, &mut self.noise, &self.threads); // post_force (fix langevin)
-        self.integrator.second_half(&mut self.nodes, &self.threads); // final_integrate (fix nve)
+        let fused = self.fuse && !tally && matches!(self.kernel, Kernel::Lattice(_)) && self.integrator.blockwise(&self.noise);
+        if fused {
+            self.fused_forces_and_finish(); // force, post_force and final_integrate, row by row
+        } else {
+            self.spring_forces(tally); // force (bond_style harmonic)
+            self.integrator.post_force(&mut self.nodes, &mut self.noise, &self.threads); // post_force (fix langevin)
+            self.integrator.second_half(&mut self.nodes, &self.threads); // final_integrate (fix nve)
+        }
         if let Some(deform) = deform {
             deform.apply_on(self.step, &mut self.cell, &mut self.nodes, &self.threads); // end_of_step (fix deform)
         }
@@ -166,5 +233,38 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         let pyy = (kyy + self.tally.virial_yy) * inv_area;
         let pyy_virial = self.tally.virial_yy * inv_area;
         (-pyy / mu, -pyy_virial / mu)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::noise::CounterNoise;
+
+    /// A stretched, breaking run on the lattice kernel: the final nodes and bonds.
+    fn run(fuse: bool, threads: usize) -> (Nodes, BondList, usize) {
+        let net = Network::triangular(128, 0.7, 3).unwrap();
+        let spring = Spring { k: 500.0, rest_length: 1.0 };
+        let mut e = Engine::new(&net, spring, VelocityVerlet::new(0.001), Langevin::new(0.1, 0.1, 0.001), CounterNoise::new(7));
+        e.breaker = Some(Breaker::new(1, 1.01, net.n_nodes()));
+        e.use_fast_kernel(threads);
+        e.fuse = fuse;
+        assert!(matches!(e.kernel, Kernel::Lattice(_)));
+        e.setup();
+        let deform = Deform::new(&e.cell, 0.02, 0.001, 1000);
+        let mut broken = 0;
+        for n in 1..=1000 {
+            e.step(Some(&deform), n % 100 == 0);
+            broken += e.broken_now.len();
+        }
+        (e.nodes, e.bonds, broken)
+    }
+
+    #[test]
+    fn rows_finished_inside_the_force_pass_give_the_bits_of_separate_passes_on_any_thread_count() {
+        let fused = run(true, 1);
+        assert!(fused.2 > 100, "the run should break bonds, broke {}", fused.2);
+        assert!(fused == run(false, 1), "fusing changed the trajectory");
+        assert!(fused == run(true, 2), "two threads changed the trajectory");
     }
 }

@@ -251,7 +251,7 @@ fn perturbed_engine<N: Noise + IsSilent, I: Integrator>(cfg: &RunConfig, network
     engine.stress_unit = cfg.mu;
     if cfg.noise == NoiseKind::Fast {
         // The exact mirror keeps LAMMPS's summation order; the default run may use threads.
-        engine.use_gather_kernel(cfg.threads);
+        engine.use_fast_kernel(cfg.threads);
     }
     engine
 }

@@ -6,6 +6,26 @@
 
 use crate::cell::Cell;
 use crate::integrate::Nodes;
+use crate::parallel::Threads;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+crate::simd::multiversion! {
+    /// Whether any node moved farther than sqrt(limit) from where it was held (no early exit,
+    /// so the loop vectorises).
+    fn moved_beyond(now: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool => moved_beyond_generic
+}
+
+#[inline(always)]
+fn moved_beyond_generic(now: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool {
+    let [x, y] = now;
+    let [hx, hy] = held;
+    let mut count = 0usize;
+    for k in 0..x.len().min(y.len()).min(hx.len()).min(hy.len()) {
+        let (dx, dy) = (x[k] - hx[k], y[k] - hy[k]);
+        count += (dx * dx + dy * dy + 0.0 > limit) as usize;
+    }
+    count > 0
+}
 
 /// LAMMPS's rebuild decision and the state it keeps between builds.
 #[derive(Clone, Debug)]
@@ -21,6 +41,8 @@ pub struct Rebuild {
     hi_hold: [f64; 2],
     /// Number of rebuilds so far (for diagnostics).
     pub count: u64,
+    /// Largest squared move of a node between two builds so far (length^2).
+    largest_build_move_sq: f64,
 }
 
 /// Everything a [`Rebuild`] carries from step to step, for checkpoints.
@@ -52,6 +74,7 @@ impl Rebuild {
             lo_hold: [0.0; 2],
             hi_hold: [0.0; 2],
             count: 0,
+            largest_build_move_sq: 0.0,
         }
     }
 
@@ -77,8 +100,9 @@ impl Rebuild {
         self.count = state.count;
     }
 
-    /// `Neighbor::decide` after post_integrate; `forced` when a bond broke this step.
-    pub fn decide(&mut self, forced: bool, cell: &Cell, nodes: &Nodes) -> bool {
+    /// `Neighbor::decide` after post_integrate; `forced` when a bond broke this step. The
+    /// distance check splits over `threads` (any node beyond the limit decides it).
+    pub fn decide(&mut self, forced: bool, cell: &Cell, nodes: &Nodes, threads: &Threads) -> bool {
         if forced {
             return true;
         }
@@ -94,25 +118,33 @@ impl Rebuild {
         let delta2 = shift(cell.hi, self.hi_hold);
         let delta = (0.5 * (self.skin - (delta1 + delta2))).max(0.0);
         let limit = delta * delta;
-        nodes
-            .x
-            .iter()
-            .zip(&nodes.y)
-            .zip(self.x_hold.iter().zip(&self.y_hold))
-            .any(|((x, y), (hx, hy))| {
-                let (dx, dy) = (x - hx, y - hy);
-                dx * dx + dy * dy + 0.0 > limit
-            })
+        let beyond = AtomicBool::new(false);
+        threads.for_ranges(nodes.len(), |lo, hi| {
+            let now = [&nodes.x[lo..hi], &nodes.y[lo..hi]];
+            if moved_beyond(now, [&self.x_hold[lo..hi], &self.y_hold[lo..hi]], limit) {
+                beyond.store(true, Ordering::Relaxed);
+            }
+        });
+        beyond.into_inner()
     }
 
-    /// Largest squared displacement of a node since the last build (length^2).
+    /// Largest squared displacement of a node between two builds (length^2): since the last
+    /// build, or between any two earlier ones (so a check right after a build still sees a
+    /// jump before it).
     pub fn largest_move_sq(&self, nodes: &Nodes) -> f64 {
+        self.move_since_build_sq(nodes).max(self.largest_build_move_sq)
+    }
+
+    fn move_since_build_sq(&self, nodes: &Nodes) -> f64 {
         let moved = nodes.x.iter().zip(&nodes.y).zip(self.x_hold.iter().zip(&self.y_hold));
         moved.fold(0.0f64, |m, ((x, y), (hx, hy))| m.max((x - hx) * (x - hx) + (y - hy) * (y - hy)))
     }
 
     /// A build: wrap every node into the box (LAMMPS `Domain::pbc`) and remember positions and box.
     pub fn build(&mut self, cell: &Cell, nodes: &mut Nodes) {
+        if self.count > 0 {
+            self.largest_build_move_sq = self.largest_build_move_sq.max(self.move_since_build_sq(nodes));
+        }
         for x in nodes.x.iter_mut() {
             *x = cell.wrap(0, *x);
         }

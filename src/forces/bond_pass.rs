@@ -1,0 +1,372 @@
+//! The bond pass of the fast kernel: each bond's force on its storing node, without the divider.
+//!
+//! The harmonic bond force is d fbond with fbond = -2K (r - r0) / r = -2K (1 - r0 / r), so one
+//! reciprocal square root 1 / r = rsq^(-1/2) is all a bond needs. The CPU's square root and
+//! division share one unpipelined divider (about 4 cycles per bond for both, whatever the vector
+//! width); the vector paths instead take the hardware estimate of rsq^(-1/2) (14 bits with
+//! AVX-512, 12 with AVX2 through single precision) and refine it with Newton steps
+//! y <- y (3/2 - rsq/2 y^2) on the fused multiply-add units to within a few ulps of the exact
+//! value, so forces agree with the exact formula to about 1e-14 relative (see the tests). The
+//! portable path keeps the exact sqrt and division.
+//!
+//! Every bond goes through the same vector code (the tail of a range is padded to a full
+//! vector), so the result does not depend on how bonds are split over threads; it may differ in
+//! the last bits between CPUs with and without AVX-512.
+
+use super::Spring;
+use crate::cell::Cell;
+
+/// The constants of one pass: box lengths for the minimum image, the spring.
+#[derive(Clone, Copy, Debug)]
+pub struct BondConsts {
+    len: [f64; 2],
+    half: [f64; 2],
+    /// -2K (force / length).
+    k2: f64,
+    r0: f64,
+}
+
+impl BondConsts {
+    /// For the current box and spring.
+    pub fn new(spring: Spring, cell: &Cell) -> Self {
+        BondConsts {
+            len: cell.len,
+            half: [0.5 * cell.len[0], 0.5 * cell.len[1]],
+            k2: -2.0 * spring.k,
+            r0: spring.rest_length,
+        }
+    }
+}
+
+/// The vector unit the bond pass runs on, detected once per call (the detection is cached).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// 8 bonds per vector, 14-bit estimate, two Newton steps.
+    Avx512,
+    /// 4 bonds per vector, 12-bit estimate, three Newton steps.
+    Avx2,
+    /// Scalar, exact sqrt and division.
+    Portable,
+}
+
+impl Isa {
+    /// The best this CPU has.
+    pub fn detect() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Portable
+    }
+}
+
+/// Per-bond forces on the storing nodes, `p[b] = (dx, dy) fbond` for bonds (bi[b], bj[b]),
+/// the ends gathered from the position columns.
+///
+/// # Safety
+/// Every index in `bi`, `bj` must be < `x.len()` = `y.len()`, and `isa` must be supported by
+/// this CPU (as [`Isa::detect`] returns).
+pub unsafe fn gathered(isa: Isa, c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], p: &mut [[f64; 2]]) {
+    let m = bi.len().min(bj.len()).min(p.len());
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => simd::gathered_avx512(c, x, y, &bi[..m], &bj[..m], &mut p[..m]),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => simd::gathered_avx2(c, x, y, &bi[..m], &bj[..m], &mut p[..m]),
+        _ => {
+            for b in 0..m {
+                let (i, j) = (bi[b] as usize, bj[b] as usize);
+                let (dx, dy) = (fold(x[i] - x[j], c.len[0], c.half[0]), fold(y[i] - y[j], c.len[1], c.half[1]));
+                p[b] = exact(c, dx, dy);
+            }
+        }
+    }
+}
+
+/// Bond forces for bonds whose ends lie side by side in columns: bond b joins
+/// (ends[0][b], ends[1][b]) to (ends[2][b], ends[3][b]) if `present[b]` is non-zero; absent
+/// bonds get zero force.
+///
+/// # Safety
+/// `isa` must be supported by this CPU.
+pub unsafe fn side_by_side(isa: Isa, c: &BondConsts, ends: [&[f64]; 4], present: &[u8], px: &mut [f64], py: &mut [f64]) {
+    let m = px.len();
+    assert!(py.len() == m && present.len() >= m && ends.iter().all(|e| e.len() >= m), "columns shorter than the output");
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => simd::side_by_side_avx512(c, ends, present, px, py),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => simd::side_by_side_avx2(c, ends, present, px, py),
+        _ => {
+            let [xi, yi, xj, yj] = ends;
+            for b in 0..m {
+                let (dx, dy) = (fold(xi[b] - xj[b], c.len[0], c.half[0]), fold(yi[b] - yj[b], c.len[1], c.half[1]));
+                [px[b], py[b]] = if present[b] != 0 { exact(c, dx, dy) } else { [0.0; 2] };
+            }
+        }
+    }
+}
+
+/// Minimum image without branches: one box length off at most, as between rebuilds.
+#[inline(always)]
+fn fold(d: f64, len: f64, half: f64) -> f64 {
+    let d = if d > half { d - len } else { d };
+    if d < -half { d + len } else { d }
+}
+
+/// The exact formula for one bond of minimum-image separation (dx, dy).
+#[inline(always)]
+fn exact(c: &BondConsts, dx: f64, dy: f64) -> [f64; 2] {
+    let r = (dx * dx + dy * dy).sqrt();
+    let fbond = if r > 0.0 { c.k2 * (r - c.r0) / r } else { 0.0 };
+    [dx * fbond, dy * fbond]
+}
+
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use super::BondConsts;
+    use std::arch::x86_64::*;
+
+    /// The loop over blocks of one ISA, tail included.
+    macro_rules! gathered_loop {
+        ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
+            #[target_feature(enable = $features)]
+            pub unsafe fn $name(c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], p: &mut [[f64; 2]]) {
+                let m = p.len();
+
+{
+            let whole = m / $w * $w;
+            for b in (0..whole).step_by($w) {
+                $kernel(c, x, y, bi.as_ptr().add(b), bj.as_ptr().add(b), p.as_mut_ptr().add(b));
+            }
+            let (b, k) = (whole, m - whole);
+            if k > 0 {
+                // The tail through padded copies (bonds from node 0 to itself: zero length,
+                // zero force, dropped), so it sees the same vector arithmetic.
+                let (mut ti, mut tj, mut tp) = ([0u32; $w], [0u32; $w], [[0.0f64; 2]; $w]);
+                ti[..k].copy_from_slice(&bi[b..b + k]);
+                tj[..k].copy_from_slice(&bj[b..b + k]);
+                $kernel(c, x, y, ti.as_ptr(), tj.as_ptr(), tp.as_mut_ptr());
+                p[b..b + k].copy_from_slice(&tp[..k]);
+            }
+        }
+            }
+        };
+    }
+
+    /// The loop over blocks of one ISA, tail included.
+    macro_rules! side_by_side_loop {
+        ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
+            #[target_feature(enable = $features)]
+            pub unsafe fn $name(c: &BondConsts, ends: [&[f64]; 4], present: &[u8], px: &mut [f64], py: &mut [f64]) {
+                let m = px.len();
+
+{
+            let whole = m / $w * $w;
+            for b in (0..whole).step_by($w) {
+                $kernel(c, ends.map(|e| e.as_ptr().add(b)), present.as_ptr().add(b), px.as_mut_ptr().add(b), py.as_mut_ptr().add(b));
+            }
+            let (b, k) = (whole, m - whole);
+            if k > 0 {
+                // The tail through padded copies (absent bonds: zero force, dropped).
+                let mut te = [[0.0f64; $w]; 4];
+                for (t, e) in te.iter_mut().zip(ends) {
+                    t[..k].copy_from_slice(&e[b..b + k]);
+                }
+                let (mut tk, mut tx, mut ty) = ([0u8; $w], [0.0f64; $w], [0.0f64; $w]);
+                tk[..k].copy_from_slice(&present[b..b + k]);
+                $kernel(c, te.each_ref().map(|t| t.as_ptr()), tk.as_ptr(), tx.as_mut_ptr(), ty.as_mut_ptr());
+                px[b..b + k].copy_from_slice(&tx[..k]);
+                py[b..b + k].copy_from_slice(&ty[..k]);
+            }
+        }
+            }
+        };
+    }
+
+    gathered_loop!(gathered_avx512, "avx512f", 8, gathered8);
+    gathered_loop!(gathered_avx2, "avx2,fma", 4, gathered4);
+    side_by_side_loop!(side_by_side_avx512, "avx512f", 8, side_by_side8);
+    side_by_side_loop!(side_by_side_avx2, "avx2,fma", 4, side_by_side4);
+
+    /// The minimum image of eight separations.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn fold8(d: __m512d, len: f64, half: f64) -> __m512d {
+        let (len, half) = (_mm512_set1_pd(len), _mm512_set1_pd(half));
+        let d = _mm512_mask_sub_pd(d, _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d, half), d, len);
+        let minus_half = _mm512_sub_pd(_mm512_setzero_pd(), half);
+        _mm512_mask_add_pd(d, _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d, minus_half), d, len)
+    }
+
+    /// Eight bond forces from raw separations: fold, rsq^(-1/2) by estimate and two Newton
+    /// steps, fbond = -2K (1 - r0 / r); zero where `keep` is clear or the bond has no length.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn spring8(c: &BondConsts, dx: __m512d, dy: __m512d, keep: __mmask8) -> (__m512d, __m512d) {
+        let dx = fold8(dx, c.len[0], c.half[0]);
+        let dy = fold8(dy, c.len[1], c.half[1]);
+        let rsq = _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx));
+        let half_rsq = _mm512_mul_pd(_mm512_set1_pd(0.5), rsq);
+        let mut inv_r = _mm512_rsqrt14_pd(rsq);
+        for _ in 0..2 {
+            let t = _mm512_fnmadd_pd(half_rsq, _mm512_mul_pd(inv_r, inv_r), _mm512_set1_pd(1.5));
+            inv_r = _mm512_mul_pd(inv_r, t);
+        }
+        let stretch = _mm512_fnmadd_pd(_mm512_set1_pd(c.r0), inv_r, _mm512_set1_pd(1.0)); // 1 - r0/r
+        let keep = keep & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(rsq, _mm512_setzero_pd());
+        let fbond = _mm512_maskz_mul_pd(keep, _mm512_set1_pd(c.k2), stretch);
+        (_mm512_mul_pd(dx, fbond), _mm512_mul_pd(dy, fbond))
+    }
+
+    /// Eight bonds with gathered ends, written as (fx, fy) pairs.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn gathered8(c: &BondConsts, x: &[f64], y: &[f64], bi: *const u32, bj: *const u32, out: *mut [f64; 2]) {
+        let vi = _mm256_loadu_si256(bi as *const __m256i);
+        let vj = _mm256_loadu_si256(bj as *const __m256i);
+        let dx = _mm512_sub_pd(_mm512_i32gather_pd::<8>(vi, x.as_ptr()), _mm512_i32gather_pd::<8>(vj, x.as_ptr()));
+        let dy = _mm512_sub_pd(_mm512_i32gather_pd::<8>(vi, y.as_ptr()), _mm512_i32gather_pd::<8>(vj, y.as_ptr()));
+        let (fx, fy) = spring8(c, dx, dy, 0xff);
+        let first = _mm512_set_epi64(11, 3, 10, 2, 9, 1, 8, 0);
+        let second = _mm512_set_epi64(15, 7, 14, 6, 13, 5, 12, 4);
+        _mm512_storeu_pd(out as *mut f64, _mm512_permutex2var_pd(fx, first, fy));
+        _mm512_storeu_pd((out as *mut f64).add(8), _mm512_permutex2var_pd(fx, second, fy));
+    }
+
+    /// Eight bonds with their ends side by side in columns (xi, yi, xj, yj).
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    unsafe fn side_by_side8(c: &BondConsts, ends: [*const f64; 4], present: *const u8, px: *mut f64, py: *mut f64) {
+        let [xi, yi, xj, yj] = ends.map(|e| _mm512_loadu_pd(e));
+        let keep = _mm512_cmpneq_epi64_mask(_mm512_cvtepu8_epi64(_mm_loadl_epi64(present as *const __m128i)), _mm512_setzero_si512());
+        let (fx, fy) = spring8(c, _mm512_sub_pd(xi, xj), _mm512_sub_pd(yi, yj), keep);
+        _mm512_storeu_pd(px, fx);
+        _mm512_storeu_pd(py, fy);
+    }
+
+    /// The minimum image of four separations.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn fold4(d: __m256d, len: f64, half: f64) -> __m256d {
+        let (len, half) = (_mm256_set1_pd(len), _mm256_set1_pd(half));
+        let above = _mm256_cmp_pd::<_CMP_GT_OQ>(d, half);
+        let d = _mm256_blendv_pd(d, _mm256_sub_pd(d, len), above);
+        let below = _mm256_cmp_pd::<_CMP_LT_OQ>(d, _mm256_sub_pd(_mm256_setzero_pd(), half));
+        _mm256_blendv_pd(d, _mm256_add_pd(d, len), below)
+    }
+
+    /// As [`spring8`] for four bonds, with a single-precision estimate and three Newton steps;
+    /// `keep` is all ones in the lanes to keep.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    fn spring4(c: &BondConsts, dx: __m256d, dy: __m256d, keep: __m256d) -> (__m256d, __m256d) {
+        let dx = fold4(dx, c.len[0], c.half[0]);
+        let dy = fold4(dy, c.len[1], c.half[1]);
+        let rsq = _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx));
+        let half_rsq = _mm256_mul_pd(_mm256_set1_pd(0.5), rsq);
+        let mut inv_r = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(rsq)));
+        for _ in 0..3 {
+            let t = _mm256_fnmadd_pd(half_rsq, _mm256_mul_pd(inv_r, inv_r), _mm256_set1_pd(1.5));
+            inv_r = _mm256_mul_pd(inv_r, t);
+        }
+        let stretch = _mm256_fnmadd_pd(_mm256_set1_pd(c.r0), inv_r, _mm256_set1_pd(1.0));
+        let keep = _mm256_and_pd(keep, _mm256_cmp_pd::<_CMP_GT_OQ>(rsq, _mm256_setzero_pd()));
+        let fbond = _mm256_and_pd(keep, _mm256_mul_pd(_mm256_set1_pd(c.k2), stretch));
+        (_mm256_mul_pd(dx, fbond), _mm256_mul_pd(dy, fbond))
+    }
+
+    /// Four bonds with gathered ends, written as (fx, fy) pairs.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn gathered4(c: &BondConsts, x: &[f64], y: &[f64], bi: *const u32, bj: *const u32, out: *mut [f64; 2]) {
+        let vi = _mm_loadu_si128(bi as *const __m128i);
+        let vj = _mm_loadu_si128(bj as *const __m128i);
+        let dx = _mm256_sub_pd(_mm256_i32gather_pd::<8>(x.as_ptr(), vi), _mm256_i32gather_pd::<8>(x.as_ptr(), vj));
+        let dy = _mm256_sub_pd(_mm256_i32gather_pd::<8>(y.as_ptr(), vi), _mm256_i32gather_pd::<8>(y.as_ptr(), vj));
+        let all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        let (fx, fy) = spring4(c, dx, dy, all);
+        // (fx0 fy0 fx2 fy2), (fx1 fy1 fx3 fy3) -> (fx0 fy0 fx1 fy1), (fx2 fy2 fx3 fy3)
+        let (even, odd) = (_mm256_unpacklo_pd(fx, fy), _mm256_unpackhi_pd(fx, fy));
+        _mm256_storeu_pd(out as *mut f64, _mm256_permute2f128_pd::<0x20>(even, odd));
+        _mm256_storeu_pd((out as *mut f64).add(4), _mm256_permute2f128_pd::<0x31>(even, odd));
+    }
+
+    /// Four bonds with their ends side by side in columns (xi, yi, xj, yj).
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn side_by_side4(c: &BondConsts, ends: [*const f64; 4], present: *const u8, px: *mut f64, py: *mut f64) {
+        let [xi, yi, xj, yj] = ends.map(|e| _mm256_loadu_pd(e));
+        let bytes = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128((present as *const i32).read_unaligned()));
+        let absent = _mm256_cmpeq_epi64(bytes, _mm256_setzero_si256());
+        let keep = _mm256_castsi256_pd(_mm256_xor_si256(absent, _mm256_set1_epi64x(-1)));
+        let (fx, fy) = spring4(c, _mm256_sub_pd(xi, xj), _mm256_sub_pd(yi, yj), keep);
+        _mm256_storeu_pd(px, fx);
+        _mm256_storeu_pd(py, fy);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Bonds of every length that occurs (compressed, stretched, across the boundary, zero).
+    fn scene() -> (Cell, Vec<f64>, Vec<f64>, Vec<u32>, Vec<u32>) {
+        let cell = Cell::new(10.0, 12.0);
+        let (mut x, mut y) = (Vec::new(), Vec::new());
+        let mut s = 7u64;
+        for _ in 0..203 {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x.push((s >> 11) as f64 / (1u64 << 53) as f64 * 10.0);
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            y.push((s >> 11) as f64 / (1u64 << 53) as f64 * 12.0);
+        }
+        let n = x.len() as u32;
+        let bi: Vec<u32> = (0..n).collect();
+        let mut bj: Vec<u32> = (0..n).map(|k| (k * 37 + 11) % n).collect();
+        bj[5] = 5; // a zero-length bond
+        (cell, x, y, bi, bj)
+    }
+
+    #[test]
+    fn every_vector_path_agrees_with_the_exact_formula() {
+        let (cell, x, y, bi, bj) = scene();
+        let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &cell);
+        let mut want_all = vec![[0.0; 2]; bi.len()];
+        unsafe { gathered(Isa::Portable, &c, &x, &y, &bi, &bj, &mut want_all) };
+        let best = Isa::detect();
+        for isa in [Isa::Avx512, Isa::Avx2, Isa::Portable] {
+            let usable = match (best, isa) {
+                (_, Isa::Portable) | (Isa::Avx512, _) => true,
+                (Isa::Avx2, Isa::Avx2) => true,
+                _ => false,
+            };
+            if !usable {
+                continue;
+            }
+            let mut p = vec![[f64::NAN; 2]; bi.len()];
+            // SAFETY: indices < 203, and the ISA is available.
+            unsafe { gathered(isa, &c, &x, &y, &bi, &bj, &mut p) };
+            for (b, (got, want)) in p.iter().zip(&want_all).enumerate() {
+                for k in 0..2 {
+                    let scale = 1e-12 * (1.0 + want[k].abs());
+                    assert!((got[k] - want[k]).abs() <= scale, "{isa:?} bond {b}: {got:?} vs {want:?}");
+                }
+            }
+            assert_eq!(p[5], [0.0, 0.0]);
+            // Split in two at an odd point: every bond gets the same bits.
+            let mut q = vec![[0.0; 2]; bi.len()];
+            let (q1, q2) = q.split_at_mut(101);
+            unsafe {
+                gathered(isa, &c, &x, &y, &bi[..101], &bj[..101], q1);
+                gathered(isa, &c, &x, &y, &bi[101..], &bj[101..], q2);
+            }
+            assert_eq!(p, q, "{isa:?}: the split changed the bits");
+        }
+    }
+}

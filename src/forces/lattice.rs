@@ -1,0 +1,306 @@
+//! The lattice kernel: spring forces for networks that are a diluted triangular lattice in the
+//! order [`crate::network::Network::triangular`] builds it (node = row * L + column, odd rows
+//! shifted right by half a spacing), row by row, without gathers or scatters.
+//!
+//! Every node owns the slots of its three bonds east, upper-left and upper-right; a slot is
+//! either an intact bond or absent. For row r the kernel
+//! 1. copies rows r and r + 1 with one periodic column on each side, so each slot's partner
+//!    sits at a fixed offset (east: +1 in row r; upper-left: -1 or 0, upper-right: 0 or +1 in
+//!    row r + 1, by the parity of r);
+//! 2. computes the force of every slot of row r with [`super::bond_pass::side_by_side`]
+//!    (absent slots give zero);
+//! 3. sums the node forces of row r in a fixed order: its own three slots, minus the east slot
+//!    of its west neighbour and the upward slots of row r - 1 that end on it;
+//! 4. hands the finished row to the caller (the thermostat and the second half kick run there,
+//!    while the row is in cache).
+//!
+//! Threads take blocks of whole rows and recompute the one row of slots below their block, so
+//! every node's force is the same expression of the same numbers whatever the thread count.
+//! Absent slots cost a bond evaluation each (a third of the slots at p = 0.65), which the
+//! contiguous vector loads more than repay.
+
+use super::bond_pass::{side_by_side, BondConsts, Isa};
+use super::{BondList, Spring};
+use crate::cell::Cell;
+use crate::parallel::{Shared, Threads};
+use std::cell::RefCell;
+
+/// Slot directions: east, upper-left, upper-right.
+const DIRECTIONS: usize = 3;
+
+/// Which slots of an L x L triangular lattice hold intact bonds.
+#[derive(Clone, Debug)]
+pub struct LatticeForces {
+    size: usize,
+    /// present[d][node] != 0 if the node's bond in direction d is intact.
+    present: [Vec<u8>; DIRECTIONS],
+    bonds: usize,
+}
+
+/// Column offset of the partner of direction `d` (0 east, 1 upper-left, 2 upper-right) in the
+/// partner's row, for a node in a row of parity `odd`.
+fn partner_offset(d: usize, odd: bool) -> isize {
+    match (d, odd) {
+        (0, _) => 1,
+        (1, false) => -1,
+        (1, true) | (2, false) => 0,
+        _ => 1,
+    }
+}
+
+impl LatticeForces {
+    /// The kernel for `bonds` on `n_nodes` nodes, if they are the bonds of an L x L triangular
+    /// lattice in its node order (each slot at most once, either end storing it); `None`
+    /// otherwise (a data file's network, say), for which the gather kernel serves.
+    pub fn new(n_nodes: usize, bonds: &BondList) -> Option<Self> {
+        let size = (n_nodes as f64).sqrt().round() as usize;
+        if size < 4 || size % 2 != 0 || size * size != n_nodes {
+            return None;
+        }
+        let mut kernel = LatticeForces { size, present: Default::default(), bonds: 0 };
+        kernel.reindex(bonds).then_some(kernel)
+    }
+
+    /// The node of direction `d` from `node`.
+    fn partner(&self, node: usize, d: usize) -> usize {
+        let l = self.size;
+        let (row, col) = (node / l, node % l);
+        let up = if d == 0 { row } else { (row + 1) % l };
+        let col = (col as isize + partner_offset(d, row % 2 == 1)).rem_euclid(l as isize) as usize;
+        up * l + col
+    }
+
+    /// Marks the slots of `bonds` (after breaks); false if a bond is not a lattice bond or two
+    /// bonds share a slot.
+    pub fn reindex(&mut self, bonds: &BondList) -> bool {
+        let n = self.size * self.size;
+        for p in &mut self.present {
+            p.clear();
+            p.resize(n, 0);
+        }
+        for (&i, &j) in bonds.i.iter().zip(&bonds.j) {
+            let (i, j) = (i as usize, j as usize);
+            if i >= n || j >= n {
+                return false;
+            }
+            let slot = (0..DIRECTIONS)
+                .find_map(|d| (self.partner(i, d) == j).then_some((i, d)))
+                .or_else(|| (0..DIRECTIONS).find_map(|d| (self.partner(j, d) == i).then_some((j, d))));
+            match slot {
+                Some((owner, d)) if self.present[d][owner] == 0 => self.present[d][owner] = 1,
+                _ => return false,
+            }
+        }
+        self.bonds = bonds.len();
+        true
+    }
+
+    /// Whether the slots were marked for a bond list of this length.
+    pub fn matches(&self, bonds: &BondList) -> bool {
+        self.bonds == bonds.len()
+    }
+
+    /// Spring forces into `fx`, `fy` (overwritten), row by row; `finish(lo, hi, fx, fy)` is
+    /// called on each finished row of nodes lo..hi with that row's forces.
+    #[allow(clippy::too_many_arguments)]
+    pub fn forces(
+        &self,
+        spring: Spring,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        fx: &mut [f64],
+        fy: &mut [f64],
+        threads: &Threads,
+        finish: &(dyn Fn(usize, usize, &mut [f64], &mut [f64]) + Sync),
+    ) {
+        let l = self.size;
+        assert!(x.len() == l * l && y.len() == l * l && fx.len() == l * l && fy.len() == l * l, "node columns differ from the lattice");
+        let (isa, consts) = (Isa::detect(), BondConsts::new(spring, cell));
+        let (gx, gy) = (Shared::new(fx), Shared::new(fy));
+        let min_rows = crate::parallel::MIN_RANGE.div_ceil(l);
+        threads.for_blocks(l, min_rows, |first, last| {
+            ROWS.with_borrow_mut(|rows| {
+                rows.resize(l);
+                let below = (first + l - 1) % l;
+                rows.load(Slot::Here, x, y, below);
+                rows.load(Slot::Up, x, y, first);
+                self.slot_forces(isa, &consts, rows, below);
+                rows.step_up();
+                for r in first..last {
+                    rows.load(Slot::Up, x, y, (r + 1) % l);
+                    self.slot_forces(isa, &consts, rows, r);
+                    // SAFETY: each row belongs to one block, blocks are disjoint.
+                    let (fx, fy) = unsafe { (gx.slice(r * l, (r + 1) * l), gy.slice(r * l, (r + 1) * l)) };
+                    node_forces(rows, r % 2 == 1, fx, fy);
+                    finish(r * l, (r + 1) * l, fx, fy);
+                    rows.step_up();
+                }
+            })
+        });
+    }
+
+    /// The forces of row r's slots from the padded rows r (here) and r + 1 (up).
+    fn slot_forces(&self, isa: Isa, consts: &BondConsts, rows: &mut Rows, r: usize) {
+        let l = self.size;
+        let Rows { here, up, slots, .. } = rows;
+        for (d, [px, py]) in slots.iter_mut().enumerate() {
+            let partner_row = if d == 0 { &*here } else { &*up };
+            let start = (1 + partner_offset(d, r % 2 == 1)) as usize;
+            let ends = [&here[0][1..], &here[1][1..], &partner_row[0][start..], &partner_row[1][start..]];
+            let present = &self.present[d][r * l..(r + 1) * l];
+            // SAFETY: the ISA is this CPU's.
+            unsafe { side_by_side(isa, consts, ends, present, &mut px[1..l + 1], &mut py[1..l + 1]) };
+            for p in [px, py] {
+                p[0] = p[l];
+                p[l + 1] = p[1];
+            }
+        }
+    }
+}
+
+/// Which padded position row to fill.
+enum Slot {
+    Here,
+    Up,
+}
+
+/// One thread's rolling window: padded positions of rows r and r + 1 (index k holds column
+/// k - 1, periodically), padded slot forces of rows r and r - 1 ([direction][component]).
+#[derive(Default)]
+struct Rows {
+    size: usize,
+    here: [Vec<f64>; 2],
+    up: [Vec<f64>; 2],
+    slots: [[Vec<f64>; 2]; DIRECTIONS],
+    below: [[Vec<f64>; 2]; DIRECTIONS],
+}
+
+thread_local! {
+    static ROWS: RefCell<Rows> = RefCell::new(Rows::default());
+}
+
+impl Rows {
+    fn resize(&mut self, l: usize) {
+        if self.size != l {
+            let padded = || vec![0.0; l + 2];
+            *self = Rows {
+                size: l,
+                here: [padded(), padded()],
+                up: [padded(), padded()],
+                slots: std::array::from_fn(|_| [padded(), padded()]),
+                below: std::array::from_fn(|_| [padded(), padded()]),
+            };
+        }
+    }
+
+    fn load(&mut self, which: Slot, x: &[f64], y: &[f64], r: usize) {
+        let l = self.size;
+        let target = match which {
+            Slot::Here => &mut self.here,
+            Slot::Up => &mut self.up,
+        };
+        for (t, column) in target.iter_mut().zip([x, y]) {
+            let row = &column[r * l..(r + 1) * l];
+            t[1..l + 1].copy_from_slice(row);
+            t[0] = row[l - 1];
+            t[l + 1] = row[0];
+        }
+    }
+
+    /// Row r + 1 becomes row r: its positions move down, and this row's slots become the row
+    /// below.
+    fn step_up(&mut self) {
+        std::mem::swap(&mut self.here, &mut self.up);
+        std::mem::swap(&mut self.slots, &mut self.below);
+    }
+}
+
+crate::simd::multiversion! {
+    /// Node forces of row r (of parity `odd`) from its slots and those of row r - 1.
+    fn node_forces(rows: &Rows, odd: bool, fx: &mut [f64], fy: &mut [f64]) => node_forces_generic
+}
+
+/// f = east + upper-left + upper-right (own slots) - west's east - the upward slots of row
+/// r - 1 ending here: for even r (row r - 1 odd) its upper-left at the same column and its
+/// upper-right one column left; for odd r its upper-left one column right and its
+/// upper-right at the same column. Element-wise, so the same bits at any vector width.
+#[inline(always)]
+fn node_forces_generic(rows: &Rows, odd: bool, fx: &mut [f64], fy: &mut [f64]) {
+    let l = rows.size;
+    let (a, b) = if odd { (2, 1) } else { (1, 0) };
+    for (c, f) in [fx, fy].into_iter().enumerate() {
+        let [e, ul, ur] = [0, 1, 2].map(|d| &rows.slots[d][c][1..l + 1]);
+        let west = &rows.slots[0][c][0..l];
+        let (from_ul, from_ur) = (&rows.below[1][c][a..a + l], &rows.below[2][c][b..b + l]);
+        for k in 0..l {
+            f[k] = e[k] + ul[k] + ur[k] - west[k] - from_ul[k] - from_ur[k];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::network::Network;
+
+    #[test]
+    fn lattice_forces_equal_bond_order_forces_to_rounding_for_any_thread_count() {
+        for (size, p) in [(4, 1.0), (6, 0.7), (64, 0.65), (130, 0.6)] {
+            let mut net = Network::triangular(size, p, 5).unwrap();
+            let n = net.n_nodes();
+            for k in 0..n {
+                net.x[k] += 0.1 * ((k * 7919 % 101) as f64 / 101.0 - 0.5);
+                net.y[k] += 0.1 * ((k * 104729 % 97) as f64 / 97.0 - 0.5);
+                // Some nodes wrapped to the far side, as after a rebuild.
+                if k % 13 == 0 {
+                    net.x[k] = net.cell.wrap(0, net.x[k] - 0.3);
+                }
+            }
+            let mut bonds = BondList::from_bonds(&net.bonds);
+            // Either end may store a bond.
+            for b in (0..bonds.len()).step_by(3) {
+                let (i, j) = (bonds.i[b], bonds.j[b]);
+                (bonds.i[b], bonds.j[b]) = (j, i);
+            }
+            let spring = Spring { k: 500.0, rest_length: 1.0 };
+            let (mut ax, mut ay) = (vec![0.0; n], vec![0.0; n]);
+            super::super::springs::<false>(spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay);
+            let kernel = LatticeForces::new(n, &bonds).expect("a lattice");
+            let mut results = Vec::new();
+            for t in [1, 2, 3] {
+                let (mut bx, mut by) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+                let rows_seen = std::sync::atomic::AtomicUsize::new(0);
+                let finish = |lo: usize, hi: usize, _: &mut [f64], _: &mut [f64]| {
+                    rows_seen.fetch_add(hi - lo, std::sync::atomic::Ordering::Relaxed);
+                };
+                kernel.forces(spring, &net.cell, &net.x, &net.y, &mut bx, &mut by, &Threads::new(t), &finish);
+                assert_eq!(rows_seen.into_inner(), n);
+                for k in 0..n {
+                    assert!((ax[k] - bx[k]).abs() < 1e-10 && (ay[k] - by[k]).abs() < 1e-10, "L {size} node {k}: {} {} vs {} {}", ax[k], ay[k], bx[k], by[k]);
+                }
+                results.push((bx, by));
+            }
+            assert!(results.windows(2).all(|w| w[0] == w[1]), "thread count changed the forces");
+        }
+    }
+
+    #[test]
+    fn networks_that_are_not_the_lattice_are_refused() {
+        let net = Network::triangular(8, 0.8, 1).unwrap();
+        let bonds = BondList::from_bonds(&net.bonds);
+        assert!(LatticeForces::new(64, &bonds).is_some());
+        let mut doubled = bonds.clone();
+        doubled.i.push(bonds.i[0]);
+        doubled.j.push(bonds.j[0]);
+        doubled.id.push(999);
+        assert!(LatticeForces::new(64, &doubled).is_none(), "a slot twice");
+        let mut long = bonds.clone();
+        long.j[0] = (long.i[0] + 3) % 64;
+        assert!(LatticeForces::new(64, &long).is_none(), "not a neighbour");
+        assert!(LatticeForces::new(63, &BondList::default()).is_none(), "not square");
+        let mut shuffled = bonds.clone();
+        shuffled.i.iter_mut().chain(shuffled.j.iter_mut()).for_each(|v| *v = (*v * 5) % 64);
+        assert!(LatticeForces::new(64, &shuffled).is_none(), "renumbered nodes");
+    }
+}
