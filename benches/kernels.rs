@@ -7,6 +7,9 @@ use springnet::forces::{springs, BondList, Spring};
 use springnet::integrate::lammps::{Langevin, VelocityVerlet};
 use springnet::integrate::Nodes;
 use springnet::network::Network;
+use springnet::protocol::breaking::Breaker;
+use springnet::protocol::deform::Deform;
+use springnet::protocol::engine::Engine;
 use springnet::noise::{CounterNoise, RanMars, RanMarsNoise};
 use springnet::parallel::Threads;
 use std::time::Instant;
@@ -19,14 +22,21 @@ fn thread_cpu_seconds() -> f64 {
     ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
+/// The best of five timings of `reps` calls (the machine may be shared: the fastest trial is
+/// the one least disturbed).
 fn time(label: &str, nodes: usize, reps: usize, mut f: impl FnMut()) {
     f();
-    let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
-    for _ in 0..reps {
-        f();
+    let (mut wall_best, mut cpu_best) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..5 {
+        let (wall, cpu) = (Instant::now(), thread_cpu_seconds());
+        for _ in 0..reps.div_ceil(5) {
+            f();
+        }
+        wall_best = wall_best.min(wall.elapsed().as_secs_f64());
+        cpu_best = cpu_best.min(thread_cpu_seconds() - cpu);
     }
-    let per = |s: f64| s * 1e9 / (reps * nodes) as f64;
-    println!("{label:<40} {:>7.2} ns/node wall {:>7.2} ns/node cpu (this thread)", per(wall.elapsed().as_secs_f64()), per(thread_cpu_seconds() - cpu));
+    let per = |s: f64| s * 1e9 / (reps.div_ceil(5) * nodes) as f64;
+    println!("{label:<40} {:>7.2} ns/node wall {:>7.2} ns/node cpu (this thread)", per(wall_best), per(cpu_best));
 }
 
 fn main() {
@@ -61,6 +71,14 @@ fn main() {
     time("langevin, counter noise", n, reps, || langevin.add_forces(&mut nodes, &mut fast, &Threads::new(1)));
     let mut exact = RanMarsNoise(RanMars::new(5).unwrap());
     time("langevin, RanMars noise", n, reps, || langevin.add_forces(&mut nodes, &mut exact, &Threads::new(1)));
+    for t in [1, 2] {
+        let mut engine = Engine::new(&net, spring, VelocityVerlet::new(0.001), Langevin::new(0.1, 0.1, 0.001), CounterNoise::new(3));
+        engine.breaker = Some(Breaker::new(100, 1.03, n)); // the scenes' default check interval
+        engine.use_fast_kernel(t);
+        engine.setup();
+        let deform = Deform::new(&engine.cell, 0.001, 0.001, 10_000_000);
+        time(&format!("whole step (no output), {t} thread(s)"), n, reps, || engine.step(Some(&deform), false));
+    }
     let verlet = VelocityVerlet::new(0.001);
     time("verlet first half", n, reps, || verlet.first_half(&mut nodes, &Threads::new(1)));
     time("verlet second half", n, reps, || verlet.second_half(&mut nodes, &Threads::new(1)));

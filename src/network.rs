@@ -135,7 +135,10 @@ pub fn degrees(n: usize, bonds: &[Bond]) -> Vec<u32> {
 /// Integer image shift (sx, sy) that the minimum-image convention applies to bond (i, j): the
 /// bond vector is (x_i - x_j) - s L.
 fn image_shift(cell: &Cell, x: &[f64], y: &[f64], b: &Bond) -> (i64, i64) {
-    let (i, j) = (b.i as usize, b.j as usize);
+    image_shift_of(cell, x, y, b.i as usize, b.j as usize)
+}
+
+fn image_shift_of(cell: &Cell, x: &[f64], y: &[f64], i: usize, j: usize) -> (i64, i64) {
     let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
     (
         (((x[i] - x[j]) - dx) * cell.inv[0]).round() as i64,
@@ -217,6 +220,52 @@ pub fn clusters(cell: &Cell, x: &[f64], y: &[f64], bonds: &[Bond]) -> Clusters {
     Clusters { label, wraps }
 }
 
+/// Whether some cluster wraps the box in y (the network percolates along the pulling axis), as
+/// [`clusters`]`(..).percolates_y()` but lean enough to run after every break check: a
+/// union-find that keeps each node's image offset relative to its root (12 bytes per node, no
+/// adjacency), where a bond inside one cluster with a non-zero net y offset closes a loop
+/// around the box. Bonds are the columns (i[k], j[k]).
+pub fn percolates_y(cell: &Cell, x: &[f64], y: &[f64], i: &[u32], j: &[u32]) -> bool {
+    let n = x.len();
+    let mut parent: Vec<u32> = (0..n as u32).collect();
+    // Image of a node minus the image of its parent.
+    let mut offset = vec![[0i32; 2]; n];
+    let mut wraps_y = vec![false; n];
+    let find = |parent: &mut [u32], offset: &mut [[i32; 2]], a: usize| -> (usize, [i32; 2]) {
+        let (mut root, mut total) = (a, [0i32; 2]);
+        while parent[root] as usize != root {
+            total = [total[0] + offset[root][0], total[1] + offset[root][1]];
+            root = parent[root] as usize;
+        }
+        // Path compression: every node on the way points at the root, with its own offset.
+        let (mut k, mut to_root) = (a, total);
+        while parent[k] as usize != root && k != root {
+            let (next, own) = (parent[k] as usize, offset[k]);
+            parent[k] = root as u32;
+            offset[k] = to_root;
+            to_root = [to_root[0] - own[0], to_root[1] - own[1]];
+            k = next;
+        }
+        (root, total)
+    };
+    for (&a, &b) in i.iter().zip(j) {
+        let (a, b) = (a as usize, b as usize);
+        let (sx, sy) = image_shift_of(cell, x, y, a, b);
+        let shift = [sx as i32, sy as i32];
+        // image(b) = image(a) + shift.
+        let (ra, oa) = find(&mut parent, &mut offset, a);
+        let (rb, ob) = find(&mut parent, &mut offset, b);
+        if ra == rb {
+            wraps_y[ra] |= oa[1] + shift[1] != ob[1];
+        } else {
+            parent[rb] = ra as u32;
+            offset[rb] = [oa[0] + shift[0] - ob[0], oa[1] + shift[1] - ob[1]];
+            wraps_y[ra] |= wraps_y[rb];
+        }
+    }
+    (0..n).any(|k| parent[k] as usize == k && wraps_y[k])
+}
+
 /// Result of pruning: which nodes and bonds of the original network remain.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pruned {
@@ -277,6 +326,26 @@ pub fn prune(cell: &Cell, x: &[f64], y: &[f64], bonds: &[Bond]) -> Pruned {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_lean_percolation_check_agrees_with_the_cluster_labels() {
+        let (mut yes, mut no) = (0, 0);
+        for seed in 0..60 {
+            let p = 0.30 + 0.15 * (seed % 6) as f64 / 5.0;
+            let mut net = Network::triangular(16, p, seed).unwrap();
+            // Jiggle and wrap, as positions are after rebuilds.
+            for k in 0..net.n_nodes() {
+                let jiggle = 0.3 * (((k as u64 * 7919 + seed) % 101) as f64 / 101.0 - 0.5);
+                net.x[k] = net.cell.wrap(0, net.x[k] + jiggle);
+                net.y[k] = net.cell.wrap(1, net.y[k] - jiggle);
+            }
+            let bonds = crate::forces::BondList::from_bonds(&net.bonds);
+            let want = clusters(&net.cell, &net.x, &net.y, &net.bonds).percolates_y();
+            assert_eq!(percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j), want, "seed {seed}, p {p}");
+            if want { yes += 1 } else { no += 1 }
+        }
+        assert!(yes > 5 && no > 5, "both outcomes should occur: {yes} percolating, {no} not");
+    }
 
     #[test]
     fn full_lattice_has_three_bonds_per_node_and_degree_six() {

@@ -49,7 +49,7 @@ fn check_every_resume(noise: NoiseKind, tstar: f64) {
     let network = Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
     let mut full = Capture::default();
     let control = Control { checkpoint_every: Some(700), stop: None };
-    let outcome = fracture::run_controlled(&cfg, &network, control, &mut full).unwrap();
+    let outcome = fracture::run_controlled(&cfg, network.clone(), control, &mut full).unwrap();
     assert!(full.checkpoints.iter().any(|c| c.progress.phase == Phase::Equilibrate));
     assert!(full.checkpoints.iter().any(|c| c.progress.phase == Phase::Deform));
     assert!(!full.broken.is_empty(), "the scene should break bonds");

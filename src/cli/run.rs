@@ -235,8 +235,8 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
             let label = format!("L={} p={} T*={}", network_size(&network), cfg.p, cfg.tstar);
             let control = signals.control(every);
             let summary = execute(&cfg, &out, sink, args.quiet, &label, Some(&signals), |sink| match args.dump {
-                Some(n) => springnet::observe::dump::with_dump(&out, n, sink, |tap| fracture::run_controlled(&cfg, &network, control, tap)),
-                None => fracture::run_controlled(&cfg, &network, control, sink),
+                Some(n) => springnet::observe::dump::with_dump(&out, n, sink, |tap| fracture::run_controlled(&cfg, network, control, tap)),
+                None => fracture::run_controlled(&cfg, network, control, sink),
             })?;
             (summary, out)
         }

@@ -79,20 +79,41 @@ impl LatticeForces {
             p.resize(n, 0);
         }
         for (&i, &j) in bonds.i.iter().zip(&bonds.j) {
-            let (i, j) = (i as usize, j as usize);
-            if i >= n || j >= n {
-                return false;
-            }
-            let slot = (0..DIRECTIONS)
-                .find_map(|d| (self.partner(i, d) == j).then_some((i, d)))
-                .or_else(|| (0..DIRECTIONS).find_map(|d| (self.partner(j, d) == i).then_some((j, d))));
-            match slot {
+            match self.slot(i as usize, j as usize) {
                 Some((owner, d)) if self.present[d][owner] == 0 => self.present[d][owner] = 1,
                 _ => return false,
             }
         }
         self.bonds = bonds.len();
         true
+    }
+
+    /// Clears the slots of bonds that broke (each (i, j) an intact lattice bond); false if one
+    /// is not, and the slots must be marked anew with [`LatticeForces::reindex`].
+    pub fn remove(&mut self, broken: impl IntoIterator<Item = (u32, u32)>) -> bool {
+        for (i, j) in broken {
+            let (i, j) = (i as usize, j as usize);
+            match self.slot(i, j) {
+                Some((owner, d)) if self.present[d][owner] != 0 => {
+                    self.present[d][owner] = 0;
+                    self.bonds -= 1;
+                }
+                _ => return false,
+            }
+        }
+        true
+    }
+
+    /// The slot (owner, direction) of a bond between nodes i and j, if they are lattice
+    /// neighbours.
+    fn slot(&self, i: usize, j: usize) -> Option<(usize, usize)> {
+        let n = self.size * self.size;
+        if i >= n || j >= n {
+            return None;
+        }
+        (0..DIRECTIONS)
+            .find_map(|d| (self.partner(i, d) == j).then_some((i, d)))
+            .or_else(|| (0..DIRECTIONS).find_map(|d| (self.partner(j, d) == i).then_some((j, d))))
     }
 
     /// Whether the slots were marked for a bond list of this length.

@@ -49,25 +49,24 @@ impl BondList {
             .collect()
     }
 
-    /// Removes the bonds whose flag is set, keeping the order of the others (as LAMMPS shifts
-    /// later entries down when bond/break deletes one).
-    pub fn remove_flagged(&mut self, flagged: &[bool]) {
-        let mut k = 0;
-        self.i.retain(|_| {
-            k += 1;
-            !flagged[k - 1]
-        });
-        k = 0;
-        self.j.retain(|_| {
-            k += 1;
-            !flagged[k - 1]
-        });
-        k = 0;
-        self.id.retain(|_| {
-            k += 1;
-            !flagged[k - 1]
-        });
+    /// Removes the bonds at the list positions `gone` (increasing), keeping the order of the
+    /// others (as LAMMPS shifts later entries down when bond/break deletes one).
+    pub fn remove_at(&mut self, gone: &[usize]) {
+        retain_except(&mut self.i, gone);
+        retain_except(&mut self.j, gone);
+        retain_except(&mut self.id, gone);
     }
+}
+
+/// Drops the entries at positions `gone` (increasing) in place.
+fn retain_except<T>(v: &mut Vec<T>, gone: &[usize]) {
+    let (mut next, mut k) = (0, 0);
+    v.retain(|_| {
+        let drop = gone.get(next) == Some(&k);
+        next += drop as usize;
+        k += 1;
+        !drop
+    });
 }
 
 /// The spring parameters.

@@ -163,8 +163,11 @@ crate::simd::multiversion! {
 #[allow(clippy::too_many_arguments)]
 fn counter_kicks_generic(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) {
     let m = vx.len().min(vy.len()).min(fx.len()).min(fy.len());
+    let mut counter = noise.counter(first);
     for k in 0..m {
-        let (ux, uy) = noise.pair_at(first + k);
+        // = noise.pair_at(first + k), the counter stepped by addition rather than multiplied.
+        let (ux, uy) = CounterNoise::pair_of_counter(counter);
+        counter = counter.wrapping_add(CounterNoise::NODE_STRIDE);
         fx[k] += drag * vx[k] + kick * ux;
         fy[k] += drag * vy[k] + kick * uy;
     }

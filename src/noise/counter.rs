@@ -50,13 +50,26 @@ impl CounterNoise {
         }
     }
 
+    /// How far apart consecutive nodes' counters are (the golden-ratio increment).
+    pub const NODE_STRIDE: u64 = 0x9e37_79b9_7f4a_7c15;
+
+    /// The counter of `node` in the current call; node + 1's is NODE_STRIDE further (mod 2^64),
+    /// so a loop over nodes can step it by addition.
+    #[inline(always)]
+    pub fn counter(&self, node: usize) -> u64 {
+        self.call_base.wrapping_add((node as u64).wrapping_mul(Self::NODE_STRIDE))
+    }
+
     /// The word for `node` in the current call.
     #[inline(always)]
     pub fn bits(&self, node: usize) -> u64 {
-        mix64(
-            self.call_base
-                .wrapping_add((node as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)),
-        )
+        mix64(self.counter(node))
+    }
+
+    /// The pair of the node whose [`CounterNoise::counter`] is `counter`.
+    #[inline(always)]
+    pub fn pair_of_counter(counter: u64) -> (f64, f64) {
+        centred_pair_from_bits(mix64(counter))
     }
 }
 
@@ -118,6 +131,17 @@ mod tests {
         assert!((s2 / n - 1.0 / 12.0).abs() < six_se(1.0 / 80.0 - 1.0 / 144.0, n));
         assert!((s4 / n - 1.0 / 80.0).abs() < six_se(1.0 / 2304.0 - 1.0 / 6400.0, n));
         assert!((cross / (n / 2.0)).abs() < six_se(1.0 / 144.0, n / 2.0));
+    }
+
+    #[test]
+    fn stepping_the_counter_gives_each_nodes_own_pair() {
+        let mut noise = CounterNoise::new(11);
+        noise.begin_call();
+        let mut counter = noise.counter(1000);
+        for node in 1000..1100 {
+            assert_eq!(CounterNoise::pair_of_counter(counter), noise.pair_at(node));
+            counter = counter.wrapping_add(CounterNoise::NODE_STRIDE);
+        }
     }
 
     #[test]

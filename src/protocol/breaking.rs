@@ -4,6 +4,7 @@
 
 use crate::cell::Cell;
 use crate::forces::BondList;
+use std::collections::HashMap;
 
 /// One bond that broke.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,30 +19,25 @@ pub struct BrokenBond {
     pub length: f64,
 }
 
-/// The breaking rule and its scratch arrays (allocated once).
+/// The breaking rule and its scratch (sized by the candidates, not the network: a check where
+/// nothing is stretched beyond the threshold touches no memory but the bond loop's).
 #[derive(Clone, Debug)]
 pub struct Breaker {
     /// Checks happen at steps that are multiples of this.
     pub every: u64,
     /// Squared break length (l0 + lambda)^2; a bond breaks only if r^2 is strictly larger.
     pub max_length_sq: f64,
-    longest: Vec<f64>,
-    partner: Vec<u32>,
-    flagged: Vec<bool>,
+    /// Bonds beyond the threshold in this check: (list position, r^2), in list order.
+    candidates: Vec<(usize, f64)>,
+    /// Each candidate node's pick: (longest r^2, partner).
+    picks: HashMap<u32, (f64, u32)>,
 }
 
-const NO_PARTNER: u32 = u32::MAX;
-
 impl Breaker {
-    /// Checks every `every` steps for bonds longer than `break_length` (= l0 + lambda).
-    pub fn new(every: u64, break_length: f64, n_nodes: usize) -> Self {
-        Breaker {
-            every,
-            max_length_sq: break_length * break_length,
-            longest: vec![0.0; n_nodes],
-            partner: vec![NO_PARTNER; n_nodes],
-            flagged: Vec::new(),
-        }
+    /// Checks every `every` steps for bonds longer than `break_length` (= l0 + lambda), on a
+    /// network of `n_nodes` nodes (kept for the signature; the scratch grows with need).
+    pub fn new(every: u64, break_length: f64, _n_nodes: usize) -> Self {
+        Breaker { every, max_length_sq: break_length * break_length, candidates: Vec::new(), picks: HashMap::new() }
     }
 
     /// Whether step `n` (LAMMPS's step counter) is a check step.
@@ -51,59 +47,49 @@ impl Breaker {
 
     /// One check: removes the bonds that break (keeping the order of the rest) and appends them
     /// to `broken`. Returns how many broke.
-    pub fn check(
-        &mut self,
-        cell: &Cell,
-        x: &[f64],
-        y: &[f64],
-        bonds: &mut BondList,
-        broken: &mut Vec<BrokenBond>,
-    ) -> usize {
-        self.longest.fill(0.0);
-        self.partner.fill(NO_PARTNER);
-        let mut candidates = false;
+    pub fn check(&mut self, cell: &Cell, x: &[f64], y: &[f64], bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
+        self.candidates.clear();
         for k in 0..bonds.len() {
             let (i, j) = (bonds.i[k] as usize, bonds.j[k] as usize);
             let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
             let rsq = dx * dx + dy * dy;
-            if rsq <= self.max_length_sq {
-                continue;
-            }
-            candidates = true;
-            // Strict comparison: on a tie the bond earlier in the list keeps the pick.
-            if rsq > self.longest[i] {
-                self.longest[i] = rsq;
-                self.partner[i] = j as u32;
-            }
-            if rsq > self.longest[j] {
-                self.longest[j] = rsq;
-                self.partner[j] = i as u32;
+            if rsq > self.max_length_sq {
+                self.candidates.push((k, rsq));
             }
         }
-        if !candidates {
+        if self.candidates.is_empty() {
             return 0;
         }
-        self.flagged.clear();
-        self.flagged.resize(bonds.len(), false);
-        let before = broken.len();
-        for k in 0..bonds.len() {
+        // Each node picks its longest candidate; strict comparison: on a tie the bond earlier in
+        // the list keeps the pick.
+        self.picks.clear();
+        for &(k, rsq) in &self.candidates {
             let (i, j) = (bonds.i[k], bonds.j[k]);
-            if self.partner[i as usize] == j && self.partner[j as usize] == i {
-                self.flagged[k] = true;
-                // A duplicated bond (same pair twice) breaks once per check.
-                self.partner[i as usize] = NO_PARTNER;
-                broken.push(BrokenBond {
-                    id: bonds.id[k],
-                    i,
-                    j,
-                    length: self.longest[i as usize].sqrt(),
-                });
+            for (node, other) in [(i, j), (j, i)] {
+                let pick = self.picks.entry(node).or_insert((0.0, NO_PARTNER));
+                if rsq > pick.0 {
+                    *pick = (rsq, other);
+                }
             }
         }
-        bonds.remove_flagged(&self.flagged);
+        // A bond breaks when both its nodes picked it (only candidates can be picked).
+        let before = broken.len();
+        let mut gone = Vec::new();
+        for &(k, rsq) in &self.candidates {
+            let (i, j) = (bonds.i[k], bonds.j[k]);
+            if self.picks[&i].1 == j && self.picks[&j].1 == i {
+                // A duplicated bond (same pair twice) breaks once per check.
+                self.picks.insert(i, (rsq, NO_PARTNER));
+                gone.push(k);
+                broken.push(BrokenBond { id: bonds.id[k], i, j, length: rsq.sqrt() });
+            }
+        }
+        bonds.remove_at(&gone);
         broken.len() - before
     }
 }
+
+const NO_PARTNER: u32 = u32::MAX;
 
 #[cfg(test)]
 mod tests {

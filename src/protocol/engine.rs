@@ -73,16 +73,23 @@ impl<N: Noise + IsSilent> Engine<N, LammpsScheme> {
 impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// An engine at rest on `network` with any integrator.
     pub fn with_integrator(network: &Network, spring: Spring, integrator: I, noise: N) -> Self {
-        let n = network.n_nodes();
+        let nodes = Nodes::new(network.x.clone(), network.y.clone(), network.vx.clone(), network.vy.clone());
+        Self::from_parts(network.cell.clone(), nodes, BondList::from_bonds(&network.bonds), spring, integrator, noise)
+    }
+
+    /// An engine that takes over the network's columns (no copy), and the network's atom tags.
+    pub fn from_network(network: Network, spring: Spring, integrator: I, noise: N) -> (Self, Vec<u64>) {
+        let Network { cell, x, y, vx, vy, tags, bonds } = network;
+        let bonds = BondList::from_bonds(&bonds);
+        (Self::from_parts(cell, Nodes::new(x, y, vx, vy), bonds, spring, integrator, noise), tags)
+    }
+
+    fn from_parts(cell: Cell, nodes: Nodes, bonds: BondList, spring: Spring, integrator: I, noise: N) -> Self {
+        let n = nodes.len();
         Engine {
-            nodes: Nodes::new(
-                network.x.clone(),
-                network.y.clone(),
-                network.vx.clone(),
-                network.vy.clone(),
-            ),
-            bonds: BondList::from_bonds(&network.bonds),
-            cell: network.cell.clone(),
+            nodes,
+            bonds,
+            cell,
             spring,
             integrator,
             noise,
@@ -189,6 +196,11 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
                 &mut self.bonds,
                 &mut self.broken_now,
             );
+            if let Kernel::Lattice(l) = &mut self.kernel {
+                if !l.remove(self.broken_now.iter().map(|b| (b.i, b.j))) {
+                    l.reindex(&self.bonds);
+                }
+            }
         }
         if self
             .rebuild

@@ -14,7 +14,8 @@ use crate::integrate::brownian::Brownian;
 use crate::integrate::gjf::Gjf;
 use crate::integrate::lammps::{Langevin, LammpsScheme, VelocityVerlet};
 use crate::integrate::{Integrator, IntegratorKind};
-use crate::network::{clusters, Network};
+use crate::network::{percolates_y, Network};
+use std::borrow::Cow;
 use crate::noise::{CounterNoise, IsSilent, Noise, NoiseState, RanMars, RanMarsError, RanMarsNoise, Silent};
 use crate::observe::{BrokenRow, TraceRow};
 use crate::scene::{NoiseKind, RunConfig};
@@ -176,14 +177,18 @@ pub fn run(cfg: &RunConfig, network: &Network, sink: &mut dyn RunSink) -> Result
     run_perturbed(cfg, network, &Perturbation::default(), sink)
 }
 
+/// The network as the run takes it: borrowed (then copied into the engine) or handed over
+/// (then its columns become the engine's, and the run holds one copy of the state).
+type Given<'a> = Cow<'a, Network>;
+
 /// [`run`] with a deliberately wrong model (validation of the cross-check only).
 pub fn run_perturbed(cfg: &RunConfig, network: &Network, wrong: &Perturbation, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
-    start(cfg, network, wrong, Control::default(), sink)
+    start(cfg, Cow::Borrowed(network), wrong, Control::default(), sink)
 }
 
-/// [`run`] with checkpoints and an interrupt flag (`springnet run`).
-pub fn run_controlled(cfg: &RunConfig, network: &Network, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
-    start(cfg, network, &Perturbation::default(), control, sink)
+/// [`run`] with checkpoints and an interrupt flag (`springnet run`); takes the network over.
+pub fn run_controlled(cfg: &RunConfig, network: Network, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+    start(cfg, Cow::Owned(network), &Perturbation::default(), control, sink)
 }
 
 /// Binds `$integrator` to the integrator `$cfg` names (damping time `$damp`) and evaluates
@@ -212,12 +217,12 @@ macro_rules! with_integrator {
     }};
 }
 
-fn start(cfg: &RunConfig, network: &Network, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+fn start(cfg: &RunConfig, network: Given, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
     with_integrator!(cfg, cfg.damp * wrong.damp_factor, integrator => with_noise(cfg, network, integrator, wrong, control, sink))
 }
 
 /// The noise source is chosen once per run, like the integrator.
-fn with_noise<I: Integrator>(cfg: &RunConfig, network: &Network, integrator: I, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+fn with_noise<I: Integrator>(cfg: &RunConfig, network: Given, integrator: I, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
     // Model no more than the scene needs: no random numbers at all at T* = 0.
     if cfg.tstar == 0.0 {
         return run_with(cfg, network, Silent, integrator, wrong, control, sink);
@@ -242,31 +247,32 @@ pub struct Control<'a> {
 /// The engine a scene describes, before any step.
 pub fn engine_for<N: Noise + IsSilent>(cfg: &RunConfig, network: &Network, noise: N) -> Engine<N> {
     let scheme = LammpsScheme { verlet: VelocityVerlet::new(cfg.dt), langevin: Langevin::new(cfg.kt(), cfg.damp, cfg.dt) };
-    perturbed_engine(cfg, network, noise, scheme, &Perturbation::default())
+    perturbed_engine(cfg, network.clone(), noise, scheme, &Perturbation::default()).0
 }
 
-fn perturbed_engine<N: Noise + IsSilent, I: Integrator>(cfg: &RunConfig, network: &Network, noise: N, integrator: I, wrong: &Perturbation) -> Engine<N, I> {
+/// The engine of a scene on `network`, and the network's atom tags (what the run keeps of it).
+fn perturbed_engine<N: Noise + IsSilent, I: Integrator>(cfg: &RunConfig, network: Network, noise: N, integrator: I, wrong: &Perturbation) -> (Engine<N, I>, Vec<u64>) {
     let spring = Spring { k: crate::units::lammps_bond_k(cfg.mu) * wrong.spring_factor, rest_length: crate::units::REST_LENGTH };
-    let mut engine = Engine::with_integrator(network, spring, integrator, noise);
+    let (mut engine, tags) = Engine::from_network(network, spring, integrator, noise);
     engine.stress_unit = cfg.mu;
     if cfg.noise == NoiseKind::Fast {
         // The exact mirror keeps LAMMPS's summation order; the default run may use threads.
         engine.use_fast_kernel(cfg.threads);
     }
-    engine
+    (engine, tags)
 }
 
 fn run_with<N: Noise + IsSilent, I: Integrator>(
     cfg: &RunConfig,
-    network: &Network,
+    network: Given,
     noise: N,
     integrator: I,
     wrong: &Perturbation,
     control: Control,
     sink: &mut dyn RunSink,
 ) -> Result<RunOutcome, RunError> {
-    let engine = perturbed_engine(cfg, network, noise, integrator, wrong);
-    drive(cfg, &network.tags, engine, Progress::start(), wrong, control, sink)
+    let (engine, tags) = perturbed_engine(cfg, network.into_owned(), noise, integrator, wrong);
+    drive(cfg, &tags, engine, Progress::start(), wrong, control, sink)
 }
 
 /// Continues the run of `checkpoint` (the true model; its scene, its noise) into `sink`, which
@@ -298,12 +304,12 @@ fn resume_engine<N: Noise + IsSilent, I: Integrator>(checkpoint: Checkpoint, noi
     let Checkpoint { scene, progress, cell, nodes, bonds, tags, rebuild, .. } = checkpoint;
     let network = Network { cell, x: nodes.x, y: nodes.y, vx: nodes.vx, vy: nodes.vy, tags, bonds: bonds.to_bonds() };
     let wrong = Perturbation::default();
-    let mut engine = perturbed_engine(&scene, &network, noise, integrator, &wrong);
+    let (mut engine, tags) = perturbed_engine(&scene, network, noise, integrator, &wrong);
     engine.nodes.fx = nodes.fx;
     engine.nodes.fy = nodes.fy;
     engine.rebuild.restore(rebuild);
     engine.step = progress.step;
-    drive(&scene, &network.tags, engine, progress, &wrong, control, sink)
+    drive(&scene, &tags, engine, progress, &wrong, control, sink)
 }
 
 /// The two runs of the protocol from wherever `at` stands (the start, or a checkpoint).
@@ -386,9 +392,8 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             broken_rows.sort_by_key(|r| r.bond);
             sink.broken(&broken_rows)?;
             if at.failure_strain.is_none() {
-                let bonds = engine.bonds.to_bonds();
-                if !clusters(&engine.cell, &engine.nodes.x, &engine.nodes.y, &bonds).percolates_y()
-                {
+                let (nodes, bonds) = (&engine.nodes, &engine.bonds);
+                if !percolates_y(&engine.cell, &nodes.x, &nodes.y, &bonds.i, &bonds.j) {
                     at.failure_strain = Some(strain_at_check);
                     at.stop_at_next_row = cfg.until_failure;
                 }
