@@ -140,10 +140,10 @@ fn image_shift(cell: &Cell, x: &[f64], y: &[f64], b: &Bond) -> (i64, i64) {
 
 fn image_shift_of(cell: &Cell, x: &[f64], y: &[f64], i: usize, j: usize) -> (i64, i64) {
     let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
-    (
-        (((x[i] - x[j]) - dx) * cell.inv[0]).round() as i64,
-        (((y[i] - y[j]) - dy) * cell.inv[1]).round() as i64,
-    )
+    // The nearest integer, half away from zero (as f64::round, without a libm call: the
+    // values are within rounding of an integer).
+    let nearest = |v: f64| (v + 0.5f64.copysign(v)) as i64;
+    (nearest(((x[i] - x[j]) - dx) * cell.inv[0]), nearest(((y[i] - y[j]) - dy) * cell.inv[1]))
 }
 
 /// Connected clusters and their periodic wrapping.

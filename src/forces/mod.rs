@@ -49,7 +49,7 @@ impl BondList {
             .collect()
     }
 
-    /// Removes the bonds at the list positions `gone` (increasing), keeping the order of the
+    /// Removes the bonds at the list positions `gone` (strictly increasing), keeping the order of the
     /// others (as LAMMPS shifts later entries down when bond/break deletes one).
     pub fn remove_at(&mut self, gone: &[usize]) {
         retain_except(&mut self.i, gone);
@@ -58,15 +58,16 @@ impl BondList {
     }
 }
 
-/// Drops the entries at positions `gone` (increasing) in place.
-fn retain_except<T>(v: &mut Vec<T>, gone: &[usize]) {
-    let (mut next, mut k) = (0, 0);
-    v.retain(|_| {
-        let drop = gone.get(next) == Some(&k);
-        next += drop as usize;
-        k += 1;
-        !drop
-    });
+/// Drops the entries at positions `gone` (increasing) in place, moving each run of kept
+/// entries down once.
+fn retain_except<T: Copy>(v: &mut Vec<T>, gone: &[usize]) {
+    let mut write = gone.first().copied().unwrap_or(v.len());
+    for (k, &g) in gone.iter().enumerate() {
+        let end = gone.get(k + 1).copied().unwrap_or(v.len());
+        v.copy_within(g + 1..end, write);
+        write += end - g - 1;
+    }
+    v.truncate(write);
 }
 
 /// The spring parameters.
@@ -183,6 +184,18 @@ mod tests {
             let down = energy(&net);
             net.y[k] += h;
             assert!((-(up - down) / (2.0 * h) - fy[k]).abs() < 1e-4 * (1.0 + fy[k].abs()));
+        }
+    }
+
+    #[test]
+    fn removing_bonds_keeps_the_order_of_the_rest() {
+        for gone in [vec![], vec![0], vec![9], vec![0, 1, 2], vec![3, 5, 9], vec![0, 9]] {
+            let mut bonds = BondList { i: (0..10).collect(), j: (10..20).collect(), id: (1..11).collect() };
+            bonds.remove_at(&gone);
+            let kept: Vec<u32> = (0..10).filter(|k| !gone.contains(&(*k as usize))).collect();
+            assert_eq!(bonds.i, kept, "removing {gone:?}");
+            assert_eq!(bonds.j, kept.iter().map(|k| k + 10).collect::<Vec<_>>());
+            assert_eq!(bonds.id, kept.iter().map(|&k| k as u64 + 1).collect::<Vec<_>>());
         }
     }
 

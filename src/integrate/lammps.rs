@@ -1,10 +1,11 @@
 //! The LAMMPS mirror: `fix nve` (velocity Verlet) with the force of `fix langevin` added after the
 //! spring forces, so the drag uses the half-step velocity (the BBK-like scheme of LAMMPS).
 
-use super::Nodes;
+use super::{Nodes, Watch};
 use crate::noise::{CounterNoise, IsSilent, Noise};
 use crate::parallel::{Shared, Threads};
 use crate::units::MASS;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Velocity Verlet as `fix nve`: `v += dt/2 f/m; x += dt v` then, after the forces, `v += dt/2 f/m`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,6 +36,25 @@ impl VelocityVerlet {
             let (x, y, vx, vy) = unsafe { (x.slice(lo, hi), y.slice(lo, hi), vx.slice(lo, hi), vy.slice(lo, hi)) };
             drift(h, dt, [x, y], [vx, vy], [&fx[lo..hi], &fy[lo..hi]]);
         });
+    }
+
+    /// [`VelocityVerlet::first_half`] that also tells whether any node ends farther than
+    /// sqrt(watch.limit) from its held position (the same arithmetic per node).
+    #[inline(never)]
+    pub fn first_half_watching(&self, nodes: &mut Nodes, threads: &Threads, watch: &Watch) -> bool {
+        let (h, dt) = (self.half_kick, self.dt);
+        let Nodes { x, y, vx, vy, fx, fy } = nodes;
+        let (x, y, vx, vy) = (Shared::new(x), Shared::new(y), Shared::new(vx), Shared::new(vy));
+        let beyond = AtomicBool::new(false);
+        threads.for_ranges(fx.len(), |lo, hi| {
+            // SAFETY: disjoint ranges of equally long columns.
+            let (x, y, vx, vy) = unsafe { (x.slice(lo, hi), y.slice(lo, hi), vx.slice(lo, hi), vy.slice(lo, hi)) };
+            let held = [&watch.held[0][lo..hi], &watch.held[1][lo..hi]];
+            if drift_watching(h, dt, [x, y], [vx, vy], [&fx[lo..hi], &fy[lo..hi]], held, watch.limit) {
+                beyond.store(true, Ordering::Relaxed);
+            }
+        });
+        beyond.into_inner()
     }
 
     /// final_integrate: the second half kick.
@@ -71,6 +91,27 @@ fn drift_generic(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[
             *x += dt * *v;
         }
     }
+}
+
+crate::simd::multiversion! {
+    /// [`drift`], counting the nodes that end farther than sqrt(limit) from `held`.
+    fn drift_watching(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool => drift_watching_generic
+}
+
+#[inline(always)]
+fn drift_watching_generic(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool {
+    let ([x, y], [vx, vy], [fx, fy], [hx, hy]) = (x, v, f, held);
+    let m = x.len().min(y.len()).min(vx.len()).min(vy.len()).min(fx.len()).min(fy.len()).min(hx.len()).min(hy.len());
+    let mut count = 0usize;
+    for k in 0..m {
+        vx[k] += h * fx[k];
+        x[k] += dt * vx[k];
+        vy[k] += h * fy[k];
+        y[k] += dt * vy[k];
+        let (dx, dy) = (x[k] - hx[k], y[k] - hy[k]);
+        count += (dx * dx + dy * dy + 0.0 > limit) as usize;
+    }
+    count > 0
 }
 
 crate::simd::multiversion! {
@@ -187,6 +228,16 @@ impl super::Integrator for LammpsScheme {
         self.verlet.first_half(nodes, threads);
     }
 
+    fn first_half_watching<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads, watch: Option<&Watch>) -> Option<bool> {
+        match watch {
+            Some(watch) => Some(self.verlet.first_half_watching(nodes, threads, watch)),
+            None => {
+                self.verlet.first_half(nodes, threads);
+                None
+            }
+        }
+    }
+
     fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
         self.langevin.add_forces(nodes, noise, threads);
     }
@@ -210,6 +261,27 @@ impl super::Integrator for LammpsScheme {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_watching_first_half_is_the_first_half_and_the_distance_check() {
+        let n = 10_000;
+        let wave = |k: usize, a: f64| (k as f64 * a).sin();
+        let nodes = Nodes { x: (0..n).map(|k| wave(k, 0.1)).collect(), y: (0..n).map(|k| wave(k, 0.2)).collect(), vx: (0..n).map(|k| wave(k, 0.3)).collect(), vy: (0..n).map(|k| wave(k, 0.4)).collect(), fx: (0..n).map(|k| 100.0 * wave(k, 0.5)).collect(), fy: (0..n).map(|k| 100.0 * wave(k, 0.6)).collect() };
+        let held = (nodes.x.clone(), nodes.y.clone());
+        let verlet = VelocityVerlet::new(0.01);
+        for threads in [1, 2] {
+            let threads = Threads::new(threads);
+            let mut plain = nodes.clone();
+            verlet.first_half(&mut plain, &threads);
+            let largest = (0..n).map(|k| (plain.x[k] - held.0[k]).powi(2) + (plain.y[k] - held.1[k]).powi(2)).fold(0.0, f64::max);
+            for (limit, want) in [(0.5 * largest, true), (largest, false)] {
+                let mut watched = nodes.clone();
+                let watch = Watch { held: [&held.0, &held.1], limit };
+                assert_eq!(verlet.first_half_watching(&mut watched, &threads, &watch), want);
+                assert_eq!(watched, plain);
+            }
+        }
+    }
 
     #[test]
     fn langevin_factors_are_lammps_doubles() {

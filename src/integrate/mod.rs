@@ -17,6 +17,13 @@ use crate::parallel::Threads;
 pub trait Integrator: Send + Sync {
     /// initial_integrate. `nodes.fx`, `nodes.fy` hold the forces of the previous step.
     fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
+    /// [`Integrator::first_half`], also answering in the same pass whether any node ends
+    /// farther than the watch's limit from its held position; `None` if it leaves that to
+    /// the rebuild decision (the default).
+    fn first_half_watching<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads, _watch: Option<&Watch>) -> Option<bool> {
+        self.first_half(nodes, noise, threads);
+        None
+    }
     /// post_force: called after the spring forces of this step (and once at each run's setup).
     fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
     /// final_integrate, with this step's forces.
@@ -38,6 +45,16 @@ pub trait Integrator: Send + Sync {
     fn finish_block(&self, _counter: Option<&CounterNoise>, _first: usize, _v: [&mut [f64]; 2], _f: [&mut [f64]; 2]) {
         unreachable!("finish_block is only called on blockwise integrators")
     }
+}
+
+/// What the rebuild decision checks after the first half: the positions held at the last
+/// build and the squared distance a node may move from them (length^2).
+#[derive(Clone, Copy, Debug)]
+pub struct Watch<'a> {
+    /// Held x and y.
+    pub held: [&'a [f64]; 2],
+    /// Squared limit.
+    pub limit: f64,
 }
 
 /// Which integrator a run uses.

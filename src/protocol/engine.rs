@@ -110,6 +110,9 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// kernel (results independent of the count; not LAMMPS's summation order, so not for the
     /// exact mirror).
     pub fn use_fast_kernel(&mut self, threads: usize) {
+        // Helper threads only where a loop will split (a spinning helper with nothing to do
+        // costs the caller).
+        let threads = threads.min(self.nodes.len() / crate::parallel::MIN_RANGE).max(1);
         self.kernel = match LatticeForces::new(self.nodes.len(), &self.bonds) {
             Some(lattice) => Kernel::Lattice(lattice),
             None => Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds)),
@@ -185,7 +188,10 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// One timestep. `tally` asks for energy and virial of this step's forces (output steps).
     pub fn step(&mut self, deform: Option<&Deform>, tally: bool) {
         self.step += 1;
-        self.integrator.first_half(&mut self.nodes, &mut self.noise, &self.threads); // initial_integrate (fix nve)
+        let watch = self.rebuild.upcoming_check(&self.cell);
+        // initial_integrate (fix nve), with the rebuild's distance check in the same pass if the
+        // integrator can
+        let seen = self.integrator.first_half_watching(&mut self.nodes, &mut self.noise, &self.threads, watch.as_ref());
         self.broken_now.clear();
         if let Some(breaker) = self.breaker.as_mut().filter(|b| b.is_check_step(self.step)) {
             // post_integrate (fix bond/break)
@@ -204,7 +210,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         }
         if self
             .rebuild
-            .decide(!self.broken_now.is_empty(), &self.cell, &self.nodes, &self.threads)
+            .decide(!self.broken_now.is_empty(), &self.cell, &self.nodes, &self.threads, seen)
         {
             self.rebuild.build(&self.cell, &mut self.nodes);
         }

@@ -5,14 +5,14 @@
 //! follows LAMMPS's schedule.
 
 use crate::cell::Cell;
-use crate::integrate::Nodes;
+use crate::integrate::{Nodes, Watch};
 use crate::parallel::Threads;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 crate::simd::multiversion! {
     /// Whether any node moved farther than sqrt(limit) from where it was held (no early exit,
     /// so the loop vectorises).
-    fn moved_beyond(now: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool => moved_beyond_generic
+    pub fn moved_beyond(now: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool => moved_beyond_generic
 }
 
 #[inline(always)]
@@ -100,16 +100,16 @@ impl Rebuild {
         self.count = state.count;
     }
 
-    /// `Neighbor::decide` after post_integrate; `forced` when a bond broke this step. The
-    /// distance check splits over `threads` (any node beyond the limit decides it).
-    pub fn decide(&mut self, forced: bool, cell: &Cell, nodes: &Nodes, threads: &Threads) -> bool {
-        if forced {
-            return true;
-        }
-        self.ago += 1;
-        if self.ago < self.delay {
-            return false;
-        }
+    /// The distance check this step's [`Rebuild::decide`] will make unless a break forces the
+    /// rebuild, so the first half kick can make it in its own pass (the box does not change in
+    /// between); `None` while the delay runs.
+    pub fn upcoming_check(&self, cell: &Cell) -> Option<Watch<'_>> {
+        (self.ago + 1 >= self.delay).then(|| Watch { held: [&self.x_hold, &self.y_hold], limit: self.limit(cell) })
+    }
+
+    /// The squared distance beyond which a node triggers a rebuild: half the skin, less the
+    /// box corners' moves since the build.
+    fn limit(&self, cell: &Cell) -> f64 {
         let shift = |a: [f64; 2], b: [f64; 2]| {
             let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
             (dx * dx + dy * dy + 0.0).sqrt()
@@ -117,7 +117,24 @@ impl Rebuild {
         let delta1 = shift(cell.lo, self.lo_hold);
         let delta2 = shift(cell.hi, self.hi_hold);
         let delta = (0.5 * (self.skin - (delta1 + delta2))).max(0.0);
-        let limit = delta * delta;
+        delta * delta
+    }
+
+    /// `Neighbor::decide` after post_integrate; `forced` when a bond broke this step. `seen`
+    /// is the answer of the [`Rebuild::upcoming_check`] if the integrator made it; else the
+    /// distance check runs here, split over `threads` (any node beyond the limit decides it).
+    pub fn decide(&mut self, forced: bool, cell: &Cell, nodes: &Nodes, threads: &Threads, seen: Option<bool>) -> bool {
+        if forced {
+            return true;
+        }
+        self.ago += 1;
+        if self.ago < self.delay {
+            return false;
+        }
+        if let Some(seen) = seen {
+            return seen;
+        }
+        let limit = self.limit(cell);
         let beyond = AtomicBool::new(false);
         threads.for_ranges(nodes.len(), |lo, hi| {
             let now = [&nodes.x[lo..hi], &nodes.y[lo..hi]];
