@@ -339,16 +339,7 @@ mod tests {
         let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &cell);
         let mut want_all = vec![[0.0; 2]; bi.len()];
         unsafe { gathered(Isa::Portable, &c, &x, &y, &bi, &bj, &mut want_all) };
-        let best = Isa::detect();
-        for isa in [Isa::Avx512, Isa::Avx2, Isa::Portable] {
-            let usable = match (best, isa) {
-                (_, Isa::Portable) | (Isa::Avx512, _) => true,
-                (Isa::Avx2, Isa::Avx2) => true,
-                _ => false,
-            };
-            if !usable {
-                continue;
-            }
+        for isa in usable() {
             let mut p = vec![[f64::NAN; 2]; bi.len()];
             // SAFETY: indices < 203, and the ISA is available.
             unsafe { gathered(isa, &c, &x, &y, &bi, &bj, &mut p) };
@@ -367,6 +358,40 @@ mod tests {
                 gathered(isa, &c, &x, &y, &bi[101..], &bj[101..], q2);
             }
             assert_eq!(p, q, "{isa:?}: the split changed the bits");
+        }
+    }
+
+    /// The ISAs this CPU can run.
+    fn usable() -> Vec<Isa> {
+        match Isa::detect() {
+            Isa::Avx512 => vec![Isa::Avx512, Isa::Avx2, Isa::Portable],
+            Isa::Avx2 => vec![Isa::Avx2, Isa::Portable],
+            Isa::Portable => vec![Isa::Portable],
+        }
+    }
+
+    #[test]
+    fn side_by_side_bonds_agree_with_gathered_ones_and_absent_slots_give_zero() {
+        let (cell, x, y, bi, bj) = scene();
+        let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &cell);
+        let column = |v: &[f64], idx: &[u32]| idx.iter().map(|&k| v[k as usize]).collect::<Vec<_>>();
+        let (xi, yi, xj, yj) = (column(&x, &bi), column(&y, &bi), column(&x, &bj), column(&y, &bj));
+        let present: Vec<u8> = (0..bi.len()).map(|b| (b % 3 != 1) as u8).collect();
+        for isa in usable() {
+            let mut want = vec![[0.0; 2]; bi.len()];
+            unsafe { gathered(Isa::Portable, &c, &x, &y, &bi, &bj, &mut want) };
+            let m = bi.len();
+            let (mut px, mut py) = (vec![f64::NAN; m], vec![f64::NAN; m]);
+            unsafe { side_by_side(isa, &c, [&xi, &yi, &xj, &yj], &present, &mut px, &mut py) };
+            for b in 0..m {
+                if present[b] == 0 {
+                    assert_eq!([px[b], py[b]], [0.0, 0.0], "{isa:?}: absent slot {b}");
+                } else {
+                    for (got, want) in [px[b], py[b]].into_iter().zip(want[b]) {
+                        assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "{isa:?} bond {b}: {got} vs {want}");
+                    }
+                }
+            }
         }
     }
 }

@@ -284,6 +284,30 @@ mod tests {
     }
 
     #[test]
+    fn every_vector_unit_gives_the_baseline_bits() {
+        // The dispatched loops (AVX-512 or AVX2 here) against their baseline compilation.
+        let n = 1003;
+        let wave = |a: f64| (0..n).map(|k| (k as f64 * a).sin()).collect::<Vec<f64>>();
+        let (f, g) = (wave(0.7), wave(0.9));
+        let (mut a, mut b) = ([wave(0.1), wave(0.2)], [wave(0.3), wave(0.4)]);
+        let (mut a2, mut b2) = (a.clone(), b.clone());
+        let [ax, ay] = &mut a;
+        let [bx, by] = &mut b;
+        drift(0.3, 0.01, [ax, ay], [bx, by], [&f, &g]);
+        let [ax, ay] = &mut a2;
+        let [bx, by] = &mut b2;
+        drift_generic(0.3, 0.01, [ax, ay], [bx, by], [&f, &g]);
+        assert_eq!((a, b), (a2, b2));
+        let mut noise = CounterNoise::new(4);
+        noise.begin_call();
+        let (mut fx, mut fy) = (f.clone(), g.clone());
+        let (mut gx, mut gy) = (f.clone(), g.clone());
+        counter_kicks(-10.0, 400.0, &noise, 17, &f, &g, &mut fx, &mut fy);
+        counter_kicks_generic(-10.0, 400.0, &noise, 17, &f, &g, &mut gx, &mut gy);
+        assert_eq!((fx, fy), (gx, gy));
+    }
+
+    #[test]
     fn langevin_factors_are_lammps_doubles() {
         let l = Langevin::new(1.0, 0.1, 0.001);
         assert_eq!(l.drag, -10.0);
