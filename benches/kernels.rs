@@ -73,7 +73,7 @@ fn main() {
     time("langevin, RanMars noise", n, reps, || langevin.add_forces(&mut nodes, &mut exact, &Threads::new(1)));
     for t in [1, 2] {
         let mut engine = Engine::new(&net, spring, VelocityVerlet::new(0.001), Langevin::new(0.1, 0.1, 0.001), CounterNoise::new(3));
-        engine.breaker = Some(Breaker::new(100, 1.03, n)); // the scenes' default check interval
+        engine.breaker = Some(Breaker::new(100, 1.03)); // the scenes' default check interval
         engine.use_fast_kernel(t);
         engine.setup();
         let deform = Deform::new(&engine.cell, 0.001, 0.001, 10_000_000);

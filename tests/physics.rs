@@ -108,7 +108,7 @@ fn rupture_in_a_run_never_takes_two_bonds_of_one_node_per_check_or_a_short_bond(
     let cfg = scene.validate().unwrap();
     let net = Network::triangular(16, 0.65, 3).unwrap();
     let mut engine = springnet::protocol::fracture::engine_for(&cfg, &net, CounterNoise::new(9));
-    engine.breaker = Some(springnet::protocol::breaking::Breaker::new(100, 1.03, net.n_nodes()));
+    engine.breaker = Some(springnet::protocol::breaking::Breaker::new(100, 1.03));
     let deform = springnet::protocol::deform::Deform::new(&engine.cell, cfg.strain_rate, cfg.dt, cfg.deform_steps);
     engine.setup();
     let mut total = 0;

@@ -11,7 +11,7 @@
 //!
 //! Every bond goes through the same vector code (the tail of a range is padded to a full
 //! vector), so the result does not depend on how bonds are split over threads; it may differ in
-//! the last bits between CPUs with and without AVX-512.
+//! the last bits between vector units (AVX-512, AVX2, portable).
 
 use super::Spring;
 use crate::cell::Cell;
@@ -38,7 +38,8 @@ impl BondConsts {
     }
 }
 
-/// The vector unit the bond pass runs on, detected once per call (the detection is cached).
+/// The vector unit the bond pass runs on ([`Isa::detect`] is cheap: the standard library
+/// caches what the CPU reports).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Isa {
     /// 8 bonds per vector, 14-bit estimate, two Newton steps.
@@ -69,8 +70,9 @@ impl Isa {
 /// the ends gathered from the position columns.
 ///
 /// # Safety
-/// Every index in `bi`, `bj` must be < `x.len()` = `y.len()`, and `isa` must be supported by
-/// this CPU (as [`Isa::detect`] returns).
+/// Every index in `bi`, `bj` must be < `x.len()` = `y.len()` and < 2^31 (the vector gathers
+/// take signed 32-bit offsets), and `isa` must be supported by this CPU (as [`Isa::detect`]
+/// returns).
 pub unsafe fn gathered(isa: Isa, c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], p: &mut [[f64; 2]]) {
     let m = bi.len().min(bj.len()).min(p.len());
     match isa {
@@ -132,59 +134,58 @@ mod simd {
     use super::BondConsts;
     use std::arch::x86_64::*;
 
-    /// The loop over blocks of one ISA, tail included.
+    /// Below this r^2 (r < 1e-15) the estimate is not used: the hardware takes subnormal
+    /// inputs for zero, and single precision flushes them.
+    const TINY_RSQ: f64 = 1e-30;
+    /// Above this r^2 single precision would overflow (AVX2's estimate).
+    const HUGE_RSQ: f64 = 1e30;
+
+    /// Runs `full` for every block of `w` items below `m`, then `tail` with the start and
+    /// length of what is left (which the kernels run through zero-padded copies, so every item
+    /// sees the same vector arithmetic wherever a range starts or ends).
+    macro_rules! for_blocks {
+        ($m:expr, $w:expr, |$b:ident| $full:block, |$start:ident, $k:ident| $tail:block) => {{
+            let whole = $m / $w * $w;
+            for $b in (0..whole).step_by($w) $full
+            let ($start, $k) = (whole, $m - whole);
+            if $k > 0 $tail
+        }};
+    }
+
+    /// The gathered-ends loop of one vector unit.
     macro_rules! gathered_loop {
         ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
             #[target_feature(enable = $features)]
             pub unsafe fn $name(c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], p: &mut [[f64; 2]]) {
-                let m = p.len();
-
-{
-            let whole = m / $w * $w;
-            for b in (0..whole).step_by($w) {
-                $kernel(c, x, y, bi.as_ptr().add(b), bj.as_ptr().add(b), p.as_mut_ptr().add(b));
-            }
-            let (b, k) = (whole, m - whole);
-            if k > 0 {
-                // The tail through padded copies (bonds from node 0 to itself: zero length,
-                // zero force, dropped), so it sees the same vector arithmetic.
-                let (mut ti, mut tj, mut tp) = ([0u32; $w], [0u32; $w], [[0.0f64; 2]; $w]);
-                ti[..k].copy_from_slice(&bi[b..b + k]);
-                tj[..k].copy_from_slice(&bj[b..b + k]);
-                $kernel(c, x, y, ti.as_ptr(), tj.as_ptr(), tp.as_mut_ptr());
-                p[b..b + k].copy_from_slice(&tp[..k]);
-            }
-        }
+                for_blocks!(p.len(), $w, |b| { $kernel(c, x, y, bi.as_ptr().add(b), bj.as_ptr().add(b), p.as_mut_ptr().add(b)) }, |b, k| {
+                    // Padding bonds join node 0 to itself: zero length, zero force, dropped.
+                    let (mut ti, mut tj, mut tp) = ([0u32; $w], [0u32; $w], [[0.0f64; 2]; $w]);
+                    ti[..k].copy_from_slice(&bi[b..b + k]);
+                    tj[..k].copy_from_slice(&bj[b..b + k]);
+                    $kernel(c, x, y, ti.as_ptr(), tj.as_ptr(), tp.as_mut_ptr());
+                    p[b..b + k].copy_from_slice(&tp[..k]);
+                })
             }
         };
     }
 
-    /// The loop over blocks of one ISA, tail included.
+    /// The side-by-side loop of one vector unit.
     macro_rules! side_by_side_loop {
         ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
             #[target_feature(enable = $features)]
             pub unsafe fn $name(c: &BondConsts, ends: [&[f64]; 4], present: &[u8], px: &mut [f64], py: &mut [f64]) {
-                let m = px.len();
-
-{
-            let whole = m / $w * $w;
-            for b in (0..whole).step_by($w) {
-                $kernel(c, ends.map(|e| e.as_ptr().add(b)), present.as_ptr().add(b), px.as_mut_ptr().add(b), py.as_mut_ptr().add(b));
-            }
-            let (b, k) = (whole, m - whole);
-            if k > 0 {
-                // The tail through padded copies (absent bonds: zero force, dropped).
-                let mut te = [[0.0f64; $w]; 4];
-                for (t, e) in te.iter_mut().zip(ends) {
-                    t[..k].copy_from_slice(&e[b..b + k]);
-                }
-                let (mut tk, mut tx, mut ty) = ([0u8; $w], [0.0f64; $w], [0.0f64; $w]);
-                tk[..k].copy_from_slice(&present[b..b + k]);
-                $kernel(c, te.each_ref().map(|t| t.as_ptr()), tk.as_ptr(), tx.as_mut_ptr(), ty.as_mut_ptr());
-                px[b..b + k].copy_from_slice(&tx[..k]);
-                py[b..b + k].copy_from_slice(&ty[..k]);
-            }
-        }
+                for_blocks!(px.len(), $w, |b| { $kernel(c, ends.map(|e| e.as_ptr().add(b)), present.as_ptr().add(b), px.as_mut_ptr().add(b), py.as_mut_ptr().add(b)) }, |b, k| {
+                    // Padding bonds are absent: zero force, dropped.
+                    let mut te = [[0.0f64; $w]; 4];
+                    for (t, e) in te.iter_mut().zip(ends) {
+                        t[..k].copy_from_slice(&e[b..b + k]);
+                    }
+                    let (mut tk, mut tx, mut ty) = ([0u8; $w], [0.0f64; $w], [0.0f64; $w]);
+                    tk[..k].copy_from_slice(&present[b..b + k]);
+                    $kernel(c, te.each_ref().map(|t| t.as_ptr()), tk.as_ptr(), tx.as_mut_ptr(), ty.as_mut_ptr());
+                    px[b..b + k].copy_from_slice(&tx[..k]);
+                    py[b..b + k].copy_from_slice(&ty[..k]);
+                })
             }
         };
     }
@@ -205,7 +206,8 @@ mod simd {
     }
 
     /// Eight bond forces from raw separations: fold, rsq^(-1/2) by estimate and two Newton
-    /// steps, fbond = -2K (1 - r0 / r); zero where `keep` is clear or the bond has no length.
+    /// steps (exact for r < 1e-15), fbond = -2K (1 - r0 / r); zero where `keep` is clear or
+    /// the bond has no length.
     #[inline]
     #[target_feature(enable = "avx512f")]
     fn spring8(c: &BondConsts, dx: __m512d, dy: __m512d, keep: __mmask8) -> (__m512d, __m512d) {
@@ -218,8 +220,15 @@ mod simd {
             let t = _mm512_fnmadd_pd(half_rsq, _mm512_mul_pd(inv_r, inv_r), _mm512_set1_pd(1.5));
             inv_r = _mm512_mul_pd(inv_r, t);
         }
+        // Bonds too short for the estimate (it takes subnormal rsq for zero): the exact 1/r
+        // in those lanes; zero-length bonds get no force.
+        let mut keep = keep;
+        let tiny = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(rsq, _mm512_set1_pd(TINY_RSQ));
+        if tiny != 0 {
+            inv_r = _mm512_mask_div_pd(inv_r, tiny, _mm512_set1_pd(1.0), _mm512_sqrt_pd(rsq));
+            keep &= _mm512_cmp_pd_mask::<_CMP_GT_OQ>(rsq, _mm512_setzero_pd());
+        }
         let stretch = _mm512_fnmadd_pd(_mm512_set1_pd(c.r0), inv_r, _mm512_set1_pd(1.0)); // 1 - r0/r
-        let keep = keep & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(rsq, _mm512_setzero_pd());
         let fbond = _mm512_maskz_mul_pd(keep, _mm512_set1_pd(c.k2), stretch);
         (_mm512_mul_pd(dx, fbond), _mm512_mul_pd(dy, fbond))
     }
@@ -274,6 +283,12 @@ mod simd {
         for _ in 0..3 {
             let t = _mm256_fnmadd_pd(half_rsq, _mm256_mul_pd(inv_r, inv_r), _mm256_set1_pd(1.5));
             inv_r = _mm256_mul_pd(inv_r, t);
+        }
+        // Bonds beyond the single-precision estimate's range: the exact 1/r in those lanes;
+        // zero-length bonds get no force.
+        let outside = _mm256_or_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(rsq, _mm256_set1_pd(TINY_RSQ)), _mm256_cmp_pd::<_CMP_GT_OQ>(rsq, _mm256_set1_pd(HUGE_RSQ)));
+        if _mm256_movemask_pd(outside) != 0 {
+            inv_r = _mm256_blendv_pd(inv_r, _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd(rsq)), outside);
         }
         let stretch = _mm256_fnmadd_pd(_mm256_set1_pd(c.r0), inv_r, _mm256_set1_pd(1.0));
         let keep = _mm256_and_pd(keep, _mm256_cmp_pd::<_CMP_GT_OQ>(rsq, _mm256_setzero_pd()));
@@ -367,6 +382,26 @@ mod tests {
             Isa::Avx512 => vec![Isa::Avx512, Isa::Avx2, Isa::Portable],
             Isa::Avx2 => vec![Isa::Avx2, Isa::Portable],
             Isa::Portable => vec![Isa::Portable],
+        }
+    }
+
+    #[test]
+    fn very_short_and_very_long_bonds_get_the_exact_force_on_every_vector_unit() {
+        let cell = Cell::new(1e40, 1e40);
+        let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &cell);
+        let lengths = [3e-20, 1e-155, 1e-310, 0.0, 1e-10, 1.0, 1e16, 1e20, 2e39];
+        let x: Vec<f64> = std::iter::once(0.0).chain(lengths).collect();
+        let y = vec![0.0; x.len()];
+        let bi = vec![0u32; lengths.len()];
+        let bj: Vec<u32> = (1..=lengths.len() as u32).collect();
+        let mut want = vec![[0.0; 2]; lengths.len()];
+        unsafe { gathered(Isa::Portable, &c, &x, &y, &bi, &bj, &mut want) };
+        for isa in usable() {
+            let mut got = vec![[f64::NAN; 2]; lengths.len()];
+            unsafe { gathered(isa, &c, &x, &y, &bi, &bj, &mut got) };
+            for (b, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert!(g[0].is_finite() && (g[0] - w[0]).abs() <= 1e-12 * w[0].abs().max(1.0), "{isa:?} length {}: {g:?} vs {w:?}", lengths[b]);
+            }
         }
     }
 

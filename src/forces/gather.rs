@@ -57,7 +57,8 @@ impl GatherForces {
         self.p[bonds.len()] = [0.0; 2];
     }
 
-    /// Whether the workspace was indexed for a bond list of this length.
+    /// Whether the workspace was indexed for a bond list of this length (bonds change only
+    /// by removal, so the count tells whether it is current).
     pub fn matches(&self, bonds: &BondList) -> bool {
         self.p.len() == bonds.len() + 1
     }
@@ -103,18 +104,11 @@ unsafe fn share(p: &[[f64; 2]], e: u32) -> [f64; 2] {
 /// Sums each node's `S` bond shares (a fixed trip count the compiler unrolls), in slot order.
 #[inline(never)]
 unsafe fn node_pass<const S: usize>(incident: &[u32], p: &[[f64; 2]], fx: &mut [f64], fy: &mut [f64]) {
-    for (m, slots) in incident.chunks_exact(S).enumerate() {
-        let (mut sx, mut sy) = (0.0, 0.0);
-        for &e in slots {
-            let [ex, ey] = share(p, e);
-            sx += ex;
-            sy += ey;
-        }
-        *fx.get_unchecked_mut(m) = sx;
-        *fy.get_unchecked_mut(m) = sy;
-    }
+    node_pass_any(S, incident, p, fx, fy)
 }
 
+/// Sums each node's `stride` bond shares in slot order.
+#[inline(always)]
 unsafe fn node_pass_any(stride: usize, incident: &[u32], p: &[[f64; 2]], fx: &mut [f64], fy: &mut [f64]) {
     for (m, slots) in incident.chunks_exact(stride).enumerate() {
         let (mut sx, mut sy) = (0.0, 0.0);
@@ -123,8 +117,8 @@ unsafe fn node_pass_any(stride: usize, incident: &[u32], p: &[[f64; 2]], fx: &mu
             sx += ex;
             sy += ey;
         }
-        fx[m] = sx;
-        fy[m] = sy;
+        *fx.get_unchecked_mut(m) = sx;
+        *fy.get_unchecked_mut(m) = sy;
     }
 }
 

@@ -116,7 +116,8 @@ impl LatticeForces {
             .or_else(|| (0..DIRECTIONS).find_map(|d| (self.partner(j, d) == i).then_some((j, d))))
     }
 
-    /// Whether the slots were marked for a bond list of this length.
+    /// Whether the slots were marked for a bond list of this length (bonds change only by
+    /// removal, so the count tells whether [`LatticeForces::remove`] kept up).
     pub fn matches(&self, bonds: &BondList) -> bool {
         self.bonds == bonds.len()
     }
@@ -144,12 +145,12 @@ impl LatticeForces {
             ROWS.with_borrow_mut(|rows| {
                 rows.resize(l);
                 let below = (first + l - 1) % l;
-                rows.load(Slot::Here, x, y, below);
-                rows.load(Slot::Up, x, y, first);
+                rows.load(Row::Here, x, y, below);
+                rows.load(Row::Up, x, y, first);
                 self.slot_forces(isa, &consts, rows, below);
                 rows.step_up();
                 for r in first..last {
-                    rows.load(Slot::Up, x, y, (r + 1) % l);
+                    rows.load(Row::Up, x, y, (r + 1) % l);
                     self.slot_forces(isa, &consts, rows, r);
                     // SAFETY: each row belongs to one block, blocks are disjoint.
                     let (fx, fy) = unsafe { (gx.slice(r * l, (r + 1) * l), gy.slice(r * l, (r + 1) * l)) };
@@ -181,7 +182,7 @@ impl LatticeForces {
 }
 
 /// Which padded position row to fill.
-enum Slot {
+enum Row {
     Here,
     Up,
 }
@@ -215,11 +216,11 @@ impl Rows {
         }
     }
 
-    fn load(&mut self, which: Slot, x: &[f64], y: &[f64], r: usize) {
+    fn load(&mut self, which: Row, x: &[f64], y: &[f64], r: usize) {
         let l = self.size;
         let target = match which {
-            Slot::Here => &mut self.here,
-            Slot::Up => &mut self.up,
+            Row::Here => &mut self.here,
+            Row::Up => &mut self.up,
         };
         for (t, column) in target.iter_mut().zip([x, y]) {
             let row = &column[r * l..(r + 1) * l];
@@ -237,28 +238,64 @@ impl Rows {
     }
 }
 
-crate::simd::multiversion! {
-    /// Node forces of row r (of parity `odd`) from its slots and those of row r - 1.
-    fn node_forces(rows: &Rows, odd: bool, fx: &mut [f64], fy: &mut [f64]) => node_forces_generic
-}
-
 /// f = east + upper-left + upper-right (own slots) - west's east - the upward slots of row
 /// r - 1 ending here: for even r (row r - 1 odd) its upper-left at the same column and its
 /// upper-right one column left; for odd r its upper-left one column right and its
 /// upper-right at the same column. Element-wise, so the same bits at any vector width.
-#[inline(always)]
-fn node_forces_generic(rows: &Rows, odd: bool, fx: &mut [f64], fy: &mut [f64]) {
+fn node_forces(rows: &Rows, odd: bool, fx: &mut [f64], fy: &mut [f64]) {
     let l = rows.size;
     let (a, b) = if odd { (2, 1) } else { (1, 0) };
     for (c, f) in [fx, fy].into_iter().enumerate() {
         let [e, ul, ur] = [0, 1, 2].map(|d| &rows.slots[d][c][1..l + 1]);
         let west = &rows.slots[0][c][0..l];
         let (from_ul, from_ur) = (&rows.below[1][c][a..a + l], &rows.below[2][c][b..b + l]);
-        for k in 0..l {
-            f[k] = e[k] + ul[k] + ur[k] - west[k] - from_ul[k] - from_ur[k];
-        }
+        net_force(&mut f[..l], [e, ul, ur, west, from_ul, from_ur]);
     }
 }
+
+/// out = t[0] + t[1] + t[2] - t[3] - t[4] - t[5] element-wise, in that order (IEEE additions,
+/// so the same bits in vector lanes and in the scalar tail).
+fn net_force(out: &mut [f64], t: [&[f64]; 6]) {
+    let m = out.len();
+    assert!(t.iter().all(|t| t.len() >= m), "slot rows shorter than the node row");
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU has AVX-512F; every slice holds at least m elements.
+            done = unsafe { net_force_avx512(out, t) };
+        } else if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2; every slice holds at least m elements.
+            done = unsafe { net_force_avx2(out, t) };
+        }
+    }
+    for k in done..m {
+        out[k] = t[0][k] + t[1][k] + t[2][k] - t[3][k] - t[4][k] - t[5][k];
+    }
+}
+
+/// The full vector blocks of [`net_force`] for one vector unit; returns how many elements
+/// it did.
+macro_rules! net_force_blocks {
+    ($name:ident, $features:literal, $w:literal, $load:ident, $add:ident, $sub:ident, $store:ident) => {
+        /// # Safety
+        /// The CPU has the features; every slice of `t` at least `out.len()` long.
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = $features)]
+        unsafe fn $name(out: &mut [f64], t: [&[f64]; 6]) -> usize {
+            use std::arch::x86_64::*;
+            let whole = out.len() / $w * $w;
+            for s in (0..whole).step_by($w) {
+                let [a, b, c, d, e, f] = t.map(|t| $load(t.as_ptr().add(s)));
+                $store(out.as_mut_ptr().add(s), $sub($sub($sub($add($add(a, b), c), d), e), f));
+            }
+            whole
+        }
+    };
+}
+
+net_force_blocks!(net_force_avx512, "avx512f", 8, _mm512_loadu_pd, _mm512_add_pd, _mm512_sub_pd, _mm512_storeu_pd);
+net_force_blocks!(net_force_avx2, "avx2", 4, _mm256_loadu_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_storeu_pd);
 
 #[cfg(test)]
 mod tests {
@@ -303,6 +340,24 @@ mod tests {
                 results.push((bx, by));
             }
             assert!(results.windows(2).all(|w| w[0] == w[1]), "thread count changed the forces");
+        }
+    }
+
+    #[test]
+    fn node_sums_give_the_same_bits_on_every_vector_unit() {
+        let m = 37;
+        let cols: Vec<Vec<f64>> = (0..6).map(|c| (0..m).map(|k| ((k * 7 + c * 13) as f64 * 0.37).sin() * 1e3).collect()).collect();
+        let t: [&[f64]; 6] = std::array::from_fn(|c| &cols[c][..]);
+        let scalar: Vec<f64> = (0..m).map(|k| t[0][k] + t[1][k] + t[2][k] - t[3][k] - t[4][k] - t[5][k]).collect();
+        let mut out = vec![f64::NAN; m];
+        net_force(&mut out, t);
+        assert_eq!(out, scalar);
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            let mut out = scalar.iter().map(|_| f64::NAN).collect::<Vec<_>>();
+            // SAFETY: the CPU has AVX2; the columns are m long.
+            let done = unsafe { net_force_avx2(&mut out, t) };
+            assert_eq!(out[..done], scalar[..done]);
         }
     }
 

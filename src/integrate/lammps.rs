@@ -108,8 +108,7 @@ fn drift_watching_generic(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2
         x[k] += dt * vx[k];
         vy[k] += h * fy[k];
         y[k] += dt * vy[k];
-        let (dx, dy) = (x[k] - hx[k], y[k] - hy[k]);
-        count += (dx * dx + dy * dy + 0.0 > limit) as usize;
+        count += super::beyond(x[k] - hx[k], y[k] - hy[k], limit);
     }
     count > 0
 }

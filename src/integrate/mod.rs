@@ -57,6 +57,13 @@ pub struct Watch<'a> {
     pub limit: f64,
 }
 
+/// 1 if a move (dx, dy) is farther than sqrt(limit), else 0 (LAMMPS's test in
+/// `Neighbor::check_distance`, `+ 0.0` and all).
+#[inline(always)]
+pub fn beyond(dx: f64, dy: f64, limit: f64) -> usize {
+    (dx * dx + dy * dy + 0.0 > limit) as usize
+}
+
 /// Which integrator a run uses.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum, Default)]
 #[serde(rename_all = "lowercase")]

@@ -34,9 +34,8 @@ pub struct Breaker {
 }
 
 impl Breaker {
-    /// Checks every `every` steps for bonds longer than `break_length` (= l0 + lambda), on a
-    /// network of `n_nodes` nodes (kept for the signature; the scratch grows with need).
-    pub fn new(every: u64, break_length: f64, _n_nodes: usize) -> Self {
+    /// Checks every `every` steps for bonds longer than `break_length` (= l0 + lambda).
+    pub fn new(every: u64, break_length: f64) -> Self {
         Breaker { every, max_length_sq: break_length * break_length, candidates: Vec::new(), picks: HashMap::new() }
     }
 
@@ -72,14 +71,16 @@ impl Breaker {
                 }
             }
         }
-        // A bond breaks when both its nodes picked it (only candidates can be picked).
+        // A pair breaks when both its nodes picked it (only candidates can be picked). As in
+        // LAMMPS, each of the two nodes then deletes the first copy of the bond it stores: a
+        // pair stored twice by the same node loses one copy per check, a pair stored once by
+        // each node loses both.
         let before = broken.len();
         let mut gone = Vec::new();
+        let mut deleted = std::collections::HashSet::new();
         for &(k, rsq) in &self.candidates {
             let (i, j) = (bonds.i[k], bonds.j[k]);
-            if self.picks[&i].1 == j && self.picks[&j].1 == i {
-                // A duplicated bond (same pair twice) breaks once per check.
-                self.picks.insert(i, (rsq, NO_PARTNER));
+            if self.picks[&i].1 == j && self.picks[&j].1 == i && deleted.insert((i, j)) {
                 gone.push(k);
                 broken.push(BrokenBond { id: bonds.id[k], i, j, length: rsq.sqrt() });
             }
@@ -112,7 +113,7 @@ mod tests {
     #[test]
     fn a_node_with_two_long_bonds_loses_only_its_longest() {
         let (cell, x, y, mut bonds) = chain(&[1.05, 1.06]);
-        let mut b = Breaker::new(100, 1.03, 3);
+        let mut b = Breaker::new(100, 1.03);
         let mut broken = Vec::new();
         assert_eq!(b.check(&cell, &x, &y, &mut bonds, &mut broken), 1);
         assert_eq!(broken[0].id, 2);
@@ -123,9 +124,23 @@ mod tests {
     }
 
     #[test]
+    fn a_pair_stored_twice_by_one_node_loses_one_copy_and_a_pair_stored_by_both_loses_both() {
+        let cell = Cell::new(100.0, 100.0);
+        let (x, y) = (vec![1.0, 2.1], vec![1.0, 1.0]);
+        let mut b = Breaker::new(100, 1.03);
+        let mut same = BondList { i: vec![0, 0], j: vec![1, 1], id: vec![1, 2] };
+        let mut broken = Vec::new();
+        assert_eq!(b.check(&cell, &x, &y, &mut same, &mut broken), 1);
+        assert_eq!(same.id, vec![2]);
+        let mut both = BondList { i: vec![0, 1], j: vec![1, 0], id: vec![1, 2] };
+        assert_eq!(b.check(&cell, &x, &y, &mut both, &mut broken), 2);
+        assert!(both.is_empty());
+    }
+
+    #[test]
     fn equal_bonds_break_the_earlier_first() {
         let (cell, x, y, mut bonds) = chain(&[1.25, 1.25]);
-        let mut b = Breaker::new(100, 1.03, 3);
+        let mut b = Breaker::new(100, 1.03);
         let mut broken = Vec::new();
         b.check(&cell, &x, &y, &mut bonds, &mut broken);
         assert_eq!(broken.iter().map(|b| b.id).collect::<Vec<_>>(), vec![1]);
@@ -135,7 +150,7 @@ mod tests {
     fn a_bond_exactly_at_the_threshold_does_not_break() {
         let (cell, _, y, mut bonds) = chain(&[1.0]);
         let x = vec![0.0, 1.03];
-        let mut b = Breaker::new(100, 1.03, 2);
+        let mut b = Breaker::new(100, 1.03);
         let mut broken = Vec::new();
         assert_eq!(b.check(&cell, &x, &y, &mut bonds, &mut broken), 0);
         let x = vec![0.0, 1.03f64.next_up_approx()];
@@ -145,7 +160,7 @@ mod tests {
     #[test]
     fn no_bond_below_threshold_ever_breaks() {
         let (cell, x, y, mut bonds) = chain(&[1.02, 1.01, 0.9, 1.029]);
-        let mut b = Breaker::new(100, 1.03, 5);
+        let mut b = Breaker::new(100, 1.03);
         let mut broken = Vec::new();
         assert_eq!(b.check(&cell, &x, &y, &mut bonds, &mut broken), 0);
         assert_eq!(bonds.len(), 4);
@@ -155,7 +170,7 @@ mod tests {
     fn a_bond_whose_partner_prefers_another_survives_this_check() {
         // 0-1 long, 1-2 longer: node 1 picks 1-2, node 0 picks 0-1: only 1-2 breaks.
         let (cell, x, y, mut bonds) = chain(&[1.1, 1.2, 1.0]);
-        let mut b = Breaker::new(100, 1.03, 4);
+        let mut b = Breaker::new(100, 1.03);
         let mut broken = Vec::new();
         assert_eq!(b.check(&cell, &x, &y, &mut bonds, &mut broken), 1);
         assert_eq!(broken[0].id, 2);

@@ -15,6 +15,7 @@
 //! turns state into bytes and back; the run folder writes them atomically.
 
 use super::fracture::Phase;
+use super::engine::KernelKind;
 use super::rebuild::RebuildState;
 use crate::cell::Cell;
 use crate::forces::BondList;
@@ -105,6 +106,9 @@ pub struct Checkpoint {
     pub tags: Vec<u64>,
     /// LAMMPS's rebuild schedule.
     pub rebuild: RebuildState,
+    /// The spring kernel the run chose at its start (a resume keeps it: the choice depends on
+    /// the bonds, which breaking changes). `None` in checkpoints of older builds.
+    pub kernel: Option<KernelKind>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -120,6 +124,10 @@ struct Header {
     rebuild_lo_hold: [f64; 2],
     rebuild_hi_hold: [f64; 2],
     rebuild_count: u64,
+    #[serde(default)]
+    rebuild_largest_move_sq: f64,
+    #[serde(default)]
+    kernel: Option<KernelKind>,
     n_nodes: u64,
     n_bonds: u64,
 }
@@ -155,6 +163,8 @@ impl Checkpoint {
             rebuild_lo_hold: self.rebuild.lo_hold,
             rebuild_hi_hold: self.rebuild.hi_hold,
             rebuild_count: self.rebuild.count,
+            rebuild_largest_move_sq: self.rebuild.largest_build_move_sq,
+            kernel: self.kernel,
             n_nodes: self.tags.len() as u64,
             n_bonds: self.bonds.len() as u64,
         };
@@ -231,7 +241,9 @@ impl Checkpoint {
                 lo_hold: h.rebuild_lo_hold,
                 hi_hold: h.rebuild_hi_hold,
                 count: h.rebuild_count,
+                largest_build_move_sq: h.rebuild_largest_move_sq,
             },
+            kernel: h.kernel,
         })
     }
 }
@@ -291,7 +303,8 @@ mod tests {
             nodes,
             bonds: BondList::from_bonds(&net.bonds),
             tags: net.tags.clone(),
-            rebuild: RebuildState { ago: 3, x_hold: net.x.clone(), y_hold: net.y.clone(), lo_hold: [0.0; 2], hi_hold: [4.0, 3.5], count: 9 },
+            rebuild: RebuildState { ago: 3, x_hold: net.x.clone(), y_hold: net.y.clone(), lo_hold: [0.0; 2], hi_hold: [4.0, 3.5], count: 9, largest_build_move_sq: 0.25 },
+            kernel: Some(KernelKind::Lattice),
         }
     }
 

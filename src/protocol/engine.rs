@@ -9,11 +9,11 @@ use crate::cell::Cell;
 use crate::forces::gather::GatherForces;
 use crate::forces::lattice::LatticeForces;
 use crate::forces::{self, BondList, Spring, SpringTally};
-use crate::parallel::Shared;
 use crate::integrate::lammps::{Langevin, LammpsScheme, VelocityVerlet};
 use crate::integrate::{Integrator, Nodes};
 use crate::network::Network;
 use crate::noise::{IsSilent, Noise};
+use crate::parallel::Shared;
 
 /// Everything that evolves during a run; `I` is the integrator (LAMMPS's scheme by default).
 pub struct Engine<N: Noise + IsSilent, I: Integrator = LammpsScheme> {
@@ -50,6 +50,18 @@ pub struct Engine<N: Noise + IsSilent, I: Integrator = LammpsScheme> {
     /// second half kick on each row inside the force pass (the same arithmetic as separate
     /// passes; false only to test that).
     pub fuse: bool,
+}
+
+/// Which kind of kernel a run uses (what a checkpoint records).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum KernelKind {
+    /// [`Kernel::BondOrder`].
+    BondOrder,
+    /// [`Kernel::Gather`].
+    Gather,
+    /// [`Kernel::Lattice`].
+    Lattice,
 }
 
 /// Which spring kernel a run uses.
@@ -110,9 +122,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// kernel (results independent of the count; not LAMMPS's summation order, so not for the
     /// exact mirror).
     pub fn use_fast_kernel(&mut self, threads: usize) {
-        // Helper threads only where a loop will split (a spinning helper with nothing to do
-        // costs the caller).
-        let threads = threads.min(self.nodes.len() / crate::parallel::MIN_RANGE).max(1);
+        let threads = Self::useful_threads(threads, self.nodes.len());
         self.kernel = match LatticeForces::new(self.nodes.len(), &self.bonds) {
             Some(lattice) => Kernel::Lattice(lattice),
             None => Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds)),
@@ -123,7 +133,30 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// Switches to the gather kernel on `threads` threads, whatever the network.
     pub fn use_gather_kernel(&mut self, threads: usize) {
         self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
-        self.threads = crate::parallel::Threads::new(threads);
+        self.threads = crate::parallel::Threads::new(Self::useful_threads(threads, self.nodes.len()));
+    }
+
+    /// Helper threads only where a loop will split (a spinning helper with nothing to do
+    /// costs the caller).
+    fn useful_threads(threads: usize, nodes: usize) -> usize {
+        threads.min(nodes / crate::parallel::MIN_RANGE).max(1)
+    }
+
+    /// The kind of kernel in use.
+    pub fn kernel_kind(&self) -> KernelKind {
+        match self.kernel {
+            Kernel::BondOrder => KernelKind::BondOrder,
+            Kernel::Gather(_) => KernelKind::Gather,
+            Kernel::Lattice(_) => KernelKind::Lattice,
+        }
+    }
+
+    /// Keeps the kernel a run started with (a resumed run): the gather kernel where the
+    /// lattice kernel would now be taken but was not at the start.
+    pub fn keep_kernel(&mut self, kind: KernelKind) {
+        if kind == KernelKind::Gather && self.kernel_kind() == KernelKind::Lattice {
+            self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
+        }
     }
 
     /// Brings the kernel's index up to date with the bond list (after breaks, or bonds
@@ -158,7 +191,6 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// second half kick right after its forces. Only for the lattice kernel and a blockwise
     /// integrator.
     fn fused_forces_and_finish(&mut self) {
-        self.reindex();
         if !N::SILENT {
             self.noise.begin_call();
         }
@@ -203,9 +235,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
                 &mut self.broken_now,
             );
             if let Kernel::Lattice(l) = &mut self.kernel {
-                if !l.remove(self.broken_now.iter().map(|b| (b.i, b.j))) {
-                    l.reindex(&self.bonds);
-                }
+                // A bond it cannot place leaves the count short: reindex() below starts over.
+                l.remove(self.broken_now.iter().map(|b| (b.i, b.j)));
             }
         }
         if self
@@ -214,6 +245,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         {
             self.rebuild.build(&self.cell, &mut self.nodes);
         }
+        self.reindex();
         let fused = self.fuse && !tally && matches!(self.kernel, Kernel::Lattice(_)) && self.integrator.blockwise(&self.noise);
         if fused {
             self.fused_forces_and_finish(); // force, post_force and final_integrate, row by row
@@ -264,7 +296,7 @@ mod tests {
         let net = Network::triangular(128, 0.7, 3).unwrap();
         let spring = Spring { k: 500.0, rest_length: 1.0 };
         let mut e = Engine::new(&net, spring, VelocityVerlet::new(0.001), Langevin::new(0.1, 0.1, 0.001), CounterNoise::new(7));
-        e.breaker = Some(Breaker::new(1, 1.01, net.n_nodes()));
+        e.breaker = Some(Breaker::new(1, 1.01));
         e.use_fast_kernel(threads);
         e.fuse = fuse;
         assert!(matches!(e.kernel, Kernel::Lattice(_)));

@@ -301,13 +301,16 @@ fn resume_with<N: Noise + IsSilent>(checkpoint: Checkpoint, noise: N, control: C
 }
 
 fn resume_engine<N: Noise + IsSilent, I: Integrator>(checkpoint: Checkpoint, noise: N, integrator: I, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
-    let Checkpoint { scene, progress, cell, nodes, bonds, tags, rebuild, .. } = checkpoint;
+    let Checkpoint { scene, progress, cell, nodes, bonds, tags, rebuild, kernel, .. } = checkpoint;
     let network = Network { cell, x: nodes.x, y: nodes.y, vx: nodes.vx, vy: nodes.vy, tags, bonds: bonds.to_bonds() };
     let wrong = Perturbation::default();
     let (mut engine, tags) = perturbed_engine(&scene, network, noise, integrator, &wrong);
     engine.nodes.fx = nodes.fx;
     engine.nodes.fy = nodes.fy;
     engine.rebuild.restore(rebuild);
+    if let Some(kind) = kernel {
+        engine.keep_kernel(kind);
+    }
     engine.step = progress.step;
     drive(&scene, &tags, engine, progress, &wrong, control, sink)
 }
@@ -365,7 +368,7 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
     }
     let break_length = cfg.break_length().map(|l| wrong.break_stretch.map_or(l, |x| crate::units::REST_LENGTH + x));
     let break_every = wrong.break_every.unwrap_or(cfg.break_every);
-    engine.breaker = break_length.map(|l| Breaker::new(break_every, l, tags.len()));
+    engine.breaker = break_length.map(|l| Breaker::new(break_every, l));
     let start_box = Cell::from_bounds([engine.cell.lo[0], at.deform_y[0]], [engine.cell.hi[0], at.deform_y[1]]);
     let deform = Deform::new(&start_box, cfg.strain_rate, cfg.dt, cfg.deform_steps);
     let ly0 = at.ly0;
@@ -458,6 +461,7 @@ impl Steer<'_> {
                 bonds: engine.bonds.clone(),
                 tags: self.tags.to_vec(),
                 rebuild: engine.rebuild.state(),
+                kernel: Some(engine.kernel_kind()),
             };
             sink.checkpoint(&mut checkpoint)?;
         }

@@ -5,7 +5,7 @@
 //! follows LAMMPS's schedule.
 
 use crate::cell::Cell;
-use crate::integrate::{Nodes, Watch};
+use crate::integrate::{beyond, Nodes, Watch};
 use crate::parallel::Threads;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -21,8 +21,7 @@ fn moved_beyond_generic(now: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool
     let [hx, hy] = held;
     let mut count = 0usize;
     for k in 0..x.len().min(y.len()).min(hx.len()).min(hy.len()) {
-        let (dx, dy) = (x[k] - hx[k], y[k] - hy[k]);
-        count += (dx * dx + dy * dy + 0.0 > limit) as usize;
+        count += beyond(x[k] - hx[k], y[k] - hy[k], limit);
     }
     count > 0
 }
@@ -60,6 +59,8 @@ pub struct RebuildState {
     pub hi_hold: [f64; 2],
     /// Builds so far.
     pub count: u64,
+    /// Largest squared move of a node between two builds so far (length^2; the jump detector).
+    pub largest_build_move_sq: f64,
 }
 
 impl Rebuild {
@@ -87,6 +88,7 @@ impl Rebuild {
             lo_hold: self.lo_hold,
             hi_hold: self.hi_hold,
             count: self.count,
+            largest_build_move_sq: self.largest_build_move_sq,
         }
     }
 
@@ -98,6 +100,7 @@ impl Rebuild {
         self.lo_hold = state.lo_hold;
         self.hi_hold = state.hi_hold;
         self.count = state.count;
+        self.largest_build_move_sq = state.largest_build_move_sq;
     }
 
     /// The distance check this step's [`Rebuild::decide`] will make unless a break forces the
