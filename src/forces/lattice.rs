@@ -116,6 +116,35 @@ impl LatticeForces {
             .or_else(|| (0..DIRECTIONS).find_map(|d| (self.partner(j, d) == i).then_some((j, d))))
     }
 
+    /// Whether nodes i and j, lattice neighbours, are still joined through a common neighbour
+    /// by two intact bonds. Then removing a bond between them changes neither which nodes are
+    /// connected nor how clusters wrap the box (every loop through it has a detour of the same
+    /// winding), so a percolation check can be skipped. False on lattices below 8 x 8, where
+    /// a triangle's bonds are not short against the box.
+    pub fn has_detour(&self, i: usize, j: usize) -> bool {
+        if self.size < 8 {
+            return false;
+        }
+        let (around_i, around_j) = (self.neighbours(i), self.neighbours(j));
+        around_i.iter().any(|&k| k != j && around_j.contains(&k) && self.joined(i, k) && self.joined(k, j))
+    }
+
+    /// The six lattice neighbours of a node.
+    fn neighbours(&self, node: usize) -> [usize; 6] {
+        let l = self.size;
+        let (row, col) = (node / l, node % l);
+        let at = |r: usize, dc: isize| r * l + (col as isize + dc).rem_euclid(l as isize) as usize;
+        let below = (row + l - 1) % l;
+        // The nodes of row r - 1 whose upward slots end here (see `node_forces`).
+        let (ul_from, ur_from) = if row % 2 == 1 { (1, 0) } else { (0, -1) };
+        [self.partner(node, 0), self.partner(node, 1), self.partner(node, 2), at(row, -1), at(below, ul_from), at(below, ur_from)]
+    }
+
+    /// Whether an intact bond joins nodes a and b.
+    fn joined(&self, a: usize, b: usize) -> bool {
+        self.slot(a, b).is_some_and(|(owner, d)| self.present[d][owner] != 0)
+    }
+
     /// Whether the slots were marked for a bond list of this length (bonds change only by
     /// removal, so the count tells whether [`LatticeForces::remove`] kept up).
     pub fn matches(&self, bonds: &BondList) -> bool {
@@ -359,6 +388,33 @@ mod tests {
             let done = unsafe { net_force_avx2(&mut out, t) };
             assert_eq!(out[..done], scalar[..done]);
         }
+    }
+
+    #[test]
+    fn a_detour_means_removing_the_bond_leaves_percolation_as_it_was() {
+        use crate::network::percolates_y;
+        let (mut skipped, mut changed) = (0, 0);
+        for seed in 0..8 {
+            let net = Network::triangular(16, 0.55, seed).unwrap();
+            let mut bonds = BondList::from_bonds(&net.bonds);
+            let mut kernel = LatticeForces::new(net.n_nodes(), &bonds).unwrap();
+            let mut s = seed + 1;
+            while !bonds.is_empty() {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                let k = (s >> 33) as usize % bonds.len();
+                let (i, j) = (bonds.i[k], bonds.j[k]);
+                let before = percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j);
+                bonds.remove_at(&[k]);
+                assert!(kernel.remove([(i, j)]));
+                let after = percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j);
+                if kernel.has_detour(i as usize, j as usize) {
+                    assert_eq!(before, after, "seed {seed}: a bond with a detour changed percolation");
+                    skipped += 1;
+                }
+                changed += (before != after) as usize;
+            }
+        }
+        assert!(skipped > 100 && changed > 0, "{skipped} detours, {changed} changes");
     }
 
     #[test]

@@ -259,6 +259,15 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         }
     }
 
+    /// Whether this step's breaks provably left percolation as it was: with the lattice
+    /// kernel, each broken bond's ends are still joined through a common neighbour.
+    pub fn breaks_keep_percolation(&self) -> bool {
+        match &self.kernel {
+            Kernel::Lattice(l) => self.broken_now.iter().all(|b| l.has_detour(b.i as usize, b.j as usize)),
+            _ => false,
+        }
+    }
+
     /// The velocities that temperature and stress report: the integrator's own, or its
     /// reporting velocities (GJF's half-step ones).
     pub fn reported_velocities(&self) -> (&[f64], &[f64]) {

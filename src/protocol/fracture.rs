@@ -373,6 +373,7 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
     let deform = Deform::new(&start_box, cfg.strain_rate, cfg.dt, cfg.deform_steps);
     let ly0 = at.ly0;
     let mut broken_rows = Vec::new();
+    let mut percolating_confirmed = false;
     for n in at.step + 1..=cfg.deform_steps {
         let tally = n % cfg.thermo == 0;
         let strain_at_check = {
@@ -394,9 +395,13 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             }));
             broken_rows.sort_by_key(|r| r.bond);
             sink.broken(&broken_rows)?;
-            if at.failure_strain.is_none() {
+            // Once a full check found the network percolating, breaks with detours cannot
+            // change that (the same answer, without the check).
+            if at.failure_strain.is_none() && !(percolating_confirmed && engine.breaks_keep_percolation()) {
                 let (nodes, bonds) = (&engine.nodes, &engine.bonds);
-                if !percolates_y(&engine.cell, &nodes.x, &nodes.y, &bonds.i, &bonds.j) {
+                if percolates_y(&engine.cell, &nodes.x, &nodes.y, &bonds.i, &bonds.j) {
+                    percolating_confirmed = true;
+                } else {
                     at.failure_strain = Some(strain_at_check);
                     at.stop_at_next_row = cfg.until_failure;
                 }
