@@ -25,6 +25,16 @@ use crate::cell::Cell;
 use crate::parallel::{Shared, Threads};
 use std::cell::RefCell;
 
+/// What a bounded search found.
+enum Reach {
+    /// The target.
+    Found,
+    /// The whole component of the start (its nodes).
+    Closed(Vec<usize>),
+    /// Neither within the bounds.
+    Neither,
+}
+
 /// Slot directions: east, upper-left, upper-right.
 const DIRECTIONS: usize = 3;
 
@@ -116,17 +126,68 @@ impl LatticeForces {
             .or_else(|| (0..DIRECTIONS).find_map(|d| (self.partner(j, d) == i).then_some((j, d))))
     }
 
-    /// Whether nodes i and j, lattice neighbours, are still joined through a common neighbour
-    /// by two intact bonds. Then removing a bond between them changes neither which nodes are
-    /// connected nor how clusters wrap the box (every loop through it has a detour of the same
-    /// winding), so a percolation check can be skipped. False on lattices below 8 x 8, where
-    /// a triangle's bonds are not short against the box.
-    pub fn has_detour(&self, i: usize, j: usize) -> bool {
-        if self.size < 8 {
-            return false;
+    /// Whether removing the bonds `broken` (lattice neighbour pairs, already cleared from the
+    /// slots) provably left percolation as it was. Each removed bond must either
+    /// - have its ends still joined by a short path of intact bonds (at most 12 bonds on
+    ///   lattices from 64 x 64, 6 from 32 x 32, a two-bond triangle from 8 x 8): every loop
+    ///   through it then has a detour of the same winding (a loop of at most 13 short bonds
+    ///   cannot go around a box of 64 spacings); or
+    /// - have been the last link of a small piece (fewer nodes than a loop around the box
+    ///   needs) that no other removed bond touches: such a piece cannot wrap, and its loss
+    ///   changes no loop of the rest.
+    ///
+    /// Below 8 x 8 never (a full check is cheap there).
+    pub fn breaks_keep_percolation(&self, broken: &[(usize, usize)]) -> bool {
+        let depth = match self.size {
+            64.. => 12,
+            32..=63 => 6,
+            8..=31 => 2,
+            _ => return false,
+        };
+        let cap = (self.size - 1).min(256);
+        broken.iter().enumerate().all(|(k, &(i, j))| {
+            if matches!(self.reach(i, Some(j), depth, usize::MAX), Reach::Found) {
+                return true;
+            }
+            let untouched = |piece: &[usize]| broken.iter().enumerate().all(|(m, (a, b))| m == k || !(piece.contains(a) || piece.contains(b)));
+            [j, i].into_iter().any(|end| match self.reach(end, None, usize::MAX, cap) {
+                Reach::Closed(piece) => untouched(&piece),
+                _ => false,
+            })
+        })
+    }
+
+    /// Breadth-first search from `start` over intact bonds, level by level: with a `target`,
+    /// whether it is reached within `depth` bonds; without, the whole component if it has at
+    /// most `cap` nodes.
+    fn reach(&self, start: usize, target: Option<usize>, depth: usize, cap: usize) -> Reach {
+        let (mut seen, mut level) = (vec![start], vec![start]);
+        for _ in 0..depth {
+            if level.is_empty() {
+                break;
+            }
+            let mut next = Vec::new();
+            for &a in &level {
+                for b in self.neighbours(a) {
+                    if seen.contains(&b) || !self.joined(a, b) {
+                        continue;
+                    }
+                    if Some(b) == target {
+                        return Reach::Found;
+                    }
+                    if seen.len() >= cap {
+                        return Reach::Neither;
+                    }
+                    seen.push(b);
+                    next.push(b);
+                }
+            }
+            level = next;
         }
-        let (around_i, around_j) = (self.neighbours(i), self.neighbours(j));
-        around_i.iter().any(|&k| k != j && around_j.contains(&k) && self.joined(i, k) && self.joined(k, j))
+        match (target, level.is_empty()) {
+            (None, true) => Reach::Closed(seen),
+            _ => Reach::Neither,
+        }
     }
 
     /// The six lattice neighbours of a node.
@@ -391,24 +452,27 @@ mod tests {
     }
 
     #[test]
-    fn a_detour_means_removing_the_bond_leaves_percolation_as_it_was() {
+    fn breaks_said_to_keep_percolation_keep_it() {
         use crate::network::percolates_y;
         let (mut skipped, mut changed) = (0, 0);
-        for seed in 0..8 {
-            let net = Network::triangular(16, 0.55, seed).unwrap();
+        for (size, seed) in (0..8).map(|s| (16, s)).chain((0..3).map(|s| (32, s))).chain([(64, 0)]) {
+            let net = Network::triangular(size, 0.55, seed).unwrap();
             let mut bonds = BondList::from_bonds(&net.bonds);
             let mut kernel = LatticeForces::new(net.n_nodes(), &bonds).unwrap();
             let mut s = seed + 1;
             while !bonds.is_empty() {
+                // Batches of 1 to 4 bonds, as one break check removes several.
                 s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                let k = (s >> 33) as usize % bonds.len();
-                let (i, j) = (bonds.i[k], bonds.j[k]);
+                let mut batch: Vec<usize> = (0..1 + (s >> 60) as usize % 4).map(|m| ((s >> 20) as usize + 7919 * m) % bonds.len()).collect();
+                batch.sort_unstable();
+                batch.dedup();
+                let pairs: Vec<(usize, usize)> = batch.iter().map(|&k| (bonds.i[k] as usize, bonds.j[k] as usize)).collect();
                 let before = percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j);
-                bonds.remove_at(&[k]);
-                assert!(kernel.remove([(i, j)]));
+                bonds.remove_at(&batch);
+                assert!(kernel.remove(pairs.iter().map(|&(i, j)| (i as u32, j as u32))));
                 let after = percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j);
-                if kernel.has_detour(i as usize, j as usize) {
-                    assert_eq!(before, after, "seed {seed}: a bond with a detour changed percolation");
+                if kernel.breaks_keep_percolation(&pairs) {
+                    assert_eq!(before, after, "L {size} seed {seed}: breaks said to keep percolation changed it");
                     skipped += 1;
                 }
                 changed += (before != after) as usize;

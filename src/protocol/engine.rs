@@ -259,11 +259,14 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         }
     }
 
-    /// Whether this step's breaks provably left percolation as it was: with the lattice
-    /// kernel, each broken bond's ends are still joined through a common neighbour.
+    /// Whether this step's breaks provably left percolation as it was (lattice kernel only:
+    /// [`LatticeForces::breaks_keep_percolation`]).
     pub fn breaks_keep_percolation(&self) -> bool {
         match &self.kernel {
-            Kernel::Lattice(l) => self.broken_now.iter().all(|b| l.has_detour(b.i as usize, b.j as usize)),
+            Kernel::Lattice(l) => {
+                let pairs: Vec<(usize, usize)> = self.broken_now.iter().map(|b| (b.i as usize, b.j as usize)).collect();
+                l.breaks_keep_percolation(&pairs)
+            }
             _ => false,
         }
     }
