@@ -25,6 +25,9 @@ use crate::cell::Cell;
 use crate::parallel::{Shared, Threads};
 use std::cell::RefCell;
 
+/// What the caller runs on each finished row: nodes lo..hi and their forces (x, y).
+pub type RowFinish<'a> = dyn Fn(usize, usize, &mut [f64], &mut [f64]) + Sync + 'a;
+
 /// What a bounded search found.
 enum Reach {
     /// The target.
@@ -64,7 +67,7 @@ impl LatticeForces {
     /// otherwise (a data file's network, say), for which the gather kernel serves.
     pub fn new(n_nodes: usize, bonds: &BondList) -> Option<Self> {
         let size = (n_nodes as f64).sqrt().round() as usize;
-        if size < 4 || size % 2 != 0 || size * size != n_nodes {
+        if size < 4 || !size.is_multiple_of(2) || size * size != n_nodes {
             return None;
         }
         let mut kernel = LatticeForces { size, present: Default::default(), bonds: 0 };
@@ -224,7 +227,7 @@ impl LatticeForces {
         fx: &mut [f64],
         fy: &mut [f64],
         threads: &Threads,
-        finish: &(dyn Fn(usize, usize, &mut [f64], &mut [f64]) + Sync),
+        finish: &RowFinish<'_>,
     ) {
         let l = self.size;
         assert!(x.len() == l * l && y.len() == l * l && fx.len() == l * l && fy.len() == l * l, "node columns differ from the lattice");
