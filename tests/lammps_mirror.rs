@@ -148,3 +148,41 @@ fn deck_runs_under_mpirun_with_two_ranks() {
     assert!(broken > 0);
     assert_eq!(read_csv(&out.join("broken.csv")).len() as u64, broken, "every break identified");
 }
+
+/// `--integrator gjf --noise lammps` against `fix langevin ... gjf vhalf` at `dt`, with rupture
+/// checks and trace rows every 0.1 tau.
+fn assert_gjf_mirror(tstar: &str, dt: &str, seed: &str, equilibrate: &str) {
+    let every = format!("{}", (0.1 / dt.parse::<f64>().unwrap()).round() as u64);
+    assert_mirror(&["--integrator", "gjf", "--dt", dt, "--thermo", &every, "--break-every", &every, "--tstar", tstar, "--equilibrate", equilibrate, "--seed", seed]);
+}
+
+#[test]
+fn gjf_athermal_run_matches_lammps_at_dt_0_001() {
+    assert_gjf_mirror("0", "0.001", "7", "0");
+}
+
+#[test]
+fn gjf_thermal_run_at_1e_5_matches_lammps_at_dt_0_001() {
+    assert_gjf_mirror("1e-5", "0.001", "8", "0");
+}
+
+#[test]
+fn gjf_thermal_run_at_1e_4_matches_lammps_at_dt_0_001() {
+    assert_gjf_mirror("1e-4", "0.001", "9", "1");
+}
+
+#[test]
+fn gjf_athermal_run_matches_lammps_at_dt_0_01() {
+    assert_gjf_mirror("0", "0.01", "10", "0");
+}
+
+#[test]
+fn gjf_thermal_run_at_1e_5_matches_lammps_at_dt_0_01() {
+    assert_gjf_mirror("1e-5", "0.01", "11", "0");
+}
+
+#[test]
+fn gjf_thermal_run_at_1e_4_matches_lammps_at_dt_0_01_with_an_equilibration() {
+    // The second run's setup starts from the reported half-step velocities and moves z again.
+    assert_gjf_mirror("1e-4", "0.01", "12", "2");
+}

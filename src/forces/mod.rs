@@ -92,23 +92,64 @@ pub struct SpringTally {
     pub max_length_sq: f64,
 }
 
+/// The out-of-plane coordinate z that LAMMPS keeps even in 2D, where it is nonzero (GJF's z
+/// noise reaches z at the first step of each run: see [`crate::integrate::gjf`]), and its force
+/// column. z lives in LAMMPS's z box of our data files, [`Height::LO`]..[`Height::HI`]; |z| stays
+/// far below half of it, so no image is needed.
+pub struct Height<'a> {
+    /// z of every node (length).
+    pub z: &'a mut [f64],
+    /// The z spring force of every node (energy / length), written by [`springs_with_height`].
+    pub fz: &'a mut [f64],
+}
+
+impl Height<'_> {
+    /// zlo of our data files.
+    pub const LO: f64 = -0.5;
+    /// zhi of our data files.
+    pub const HI: f64 = 0.5;
+
+    /// fix deform's remap of z (a dimension it does not change): z to the box fraction and
+    /// back, which rounds z as LAMMPS does.
+    pub fn remap(&mut self) {
+        let (lo, len) = (Self::LO, Self::HI - Self::LO);
+        let inv = 1.0 / len;
+        for z in self.z.iter_mut() {
+            let s = inv * (*z - lo);
+            *z = len * s + lo;
+        }
+    }
+}
+
 /// Spring forces on every node, overwriting `fx`, `fy`. With `TALLY` it also returns energy,
 /// virial and the longest bond; without, the tally is all zero and costs nothing.
 ///
 /// Per bond (i, j), in list order, as LAMMPS does: d = x_i - x_j (minimum image), r = |d|,
 /// fbond = -2 K (r - r0) / r, f_i += d fbond, f_j -= d fbond.
 #[inline(never)]
-pub fn springs<const TALLY: bool>(
+pub fn springs<const TALLY: bool>(spring: Spring, cell: &Cell, x: &[f64], y: &[f64], bonds: &BondList, fx: &mut [f64], fy: &mut [f64]) -> SpringTally {
+    springs_with_height::<TALLY>(spring, cell, x, y, None, bonds, fx, fy)
+}
+
+/// [`springs`] in three dimensions when `height` is given: d includes z_i - z_j, and the z
+/// forces go to `height.fz`.
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+pub fn springs_with_height<const TALLY: bool>(
     spring: Spring,
     cell: &Cell,
     x: &[f64],
     y: &[f64],
+    mut height: Option<Height>,
     bonds: &BondList,
     fx: &mut [f64],
     fy: &mut [f64],
 ) -> SpringTally {
     fx.fill(0.0);
     fy.fill(0.0);
+    if let Some(h) = height.as_mut() {
+        h.fz.fill(0.0);
+    }
     let mut tally = SpringTally::default();
     let n = x.len();
     assert!(
@@ -118,7 +159,9 @@ pub fn springs<const TALLY: bool>(
     for (&bi, &bj) in bonds.i.iter().zip(&bonds.j) {
         let (i, j) = (bi as usize, bj as usize);
         let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
-        let rsq = dx * dx + dy * dy;
+        let dz = height.as_ref().map_or(0.0, |h| h.z[i] - h.z[j]);
+        // LAMMPS's (dx dx + dy dy) + dz dz; adding 0 * 0 in 2D changes no bit.
+        let rsq = dx * dx + dy * dy + dz * dz;
         let r = rsq.sqrt();
         let stretch = r - spring.rest_length;
         let rk = spring.k * stretch;
@@ -127,6 +170,10 @@ pub fn springs<const TALLY: bool>(
         fy[i] += dy * fbond;
         fx[j] -= dx * fbond;
         fy[j] -= dy * fbond;
+        if let Some(h) = height.as_mut() {
+            h.fz[i] += dz * fbond;
+            h.fz[j] -= dz * fbond;
+        }
         if TALLY {
             tally.energy += rk * stretch;
             tally.virial_xx += dx * dx * fbond;

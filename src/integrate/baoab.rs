@@ -27,6 +27,17 @@ impl Baoab {
 }
 
 impl Integrator for Baoab {
+    type Rows<'a> = VelocityVerlet;
+
+    fn rows(&mut self) -> VelocityVerlet {
+        VelocityVerlet::new(self.dt)
+    }
+
+    fn blockwise<N: Noise + IsSilent>(&self, _noise: &N) -> bool {
+        // Its noise is drawn in the first half; what follows the forces is velocity Verlet's kick.
+        true
+    }
+
     fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, _threads: &Threads) {
         let (h, half_dt) = (0.5 * self.dt / MASS, 0.5 * self.dt);
         if !N::SILENT {

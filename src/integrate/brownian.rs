@@ -25,6 +25,12 @@ impl Brownian {
 }
 
 impl Integrator for Brownian {
+    type Rows<'a> = super::Unfused;
+
+    fn rows(&mut self) -> super::Unfused {
+        super::Unfused
+    }
+
     fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, _threads: &Threads) {
         if !N::SILENT {
             noise.begin_call();

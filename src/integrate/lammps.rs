@@ -78,6 +78,14 @@ impl VelocityVerlet {
     }
 }
 
+impl super::FinishRows for VelocityVerlet {
+    /// The second half kick alone (integrators whose thermostat acts before the forces).
+    fn finish_block(&self, _counter: Option<&CounterNoise>, _first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]) {
+        let [fx, fy] = f;
+        self.second_half_block(v, [&*fx, &*fy]);
+    }
+}
+
 crate::simd::multiversion! {
     /// The first half of velocity Verlet on one block: `v += h f; x += dt v`.
     fn drift(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2]) => drift_generic
@@ -223,6 +231,12 @@ pub struct LammpsScheme {
 }
 
 impl super::Integrator for LammpsScheme {
+    type Rows<'a> = LammpsScheme;
+
+    fn rows(&mut self) -> LammpsScheme {
+        *self
+    }
+
     fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads) {
         self.verlet.first_half(nodes, threads);
     }
@@ -248,7 +262,9 @@ impl super::Integrator for LammpsScheme {
     fn blockwise<N: Noise + IsSilent>(&self, noise: &N) -> bool {
         N::SILENT || noise.as_counter().is_some()
     }
+}
 
+impl super::FinishRows for LammpsScheme {
     fn finish_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]) {
         let [vx, vy] = v;
         let [fx, fy] = f;

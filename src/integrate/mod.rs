@@ -11,10 +11,21 @@ pub mod lammps;
 use crate::noise::{CounterNoise, IsSilent, Noise};
 use crate::parallel::Threads;
 
-/// An integrator as three phases of LAMMPS's step: `first_half` (initial_integrate, before the
+/// An integrator as the phases of LAMMPS's step: `first_half` (initial_integrate, before the
 /// rupture check and the forces), `post_force` (forces beyond the springs) and `second_half`
-/// (final_integrate). Chosen once per run as a type parameter of the engine: no per-step dispatch.
+/// (final_integrate), with `setup` at the start of every run. Chosen once per run as a type
+/// parameter of the engine: no per-step dispatch.
 pub trait Integrator: Send + Sync {
+    /// What finishes the rows of the fused force pass ([`FinishRows`]).
+    type Rows<'a>: FinishRows
+    where
+        Self: 'a;
+
+    /// A run's setup, after its spring forces (LAMMPS's fix setup()): by default the
+    /// thermostat's post_force.
+    fn setup<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
+        self.post_force(nodes, noise, threads);
+    }
     /// initial_integrate. `nodes.fx`, `nodes.fy` hold the forces of the previous step.
     fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
     /// [`Integrator::first_half`], also answering in the same pass whether any node ends
@@ -24,7 +35,7 @@ pub trait Integrator: Send + Sync {
         self.first_half(nodes, noise, threads);
         None
     }
-    /// post_force: called after the spring forces of this step (and once at each run's setup).
+    /// post_force: called after the spring forces of this step.
     fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
     /// final_integrate, with this step's forces.
     fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads);
@@ -33,15 +44,46 @@ pub trait Integrator: Send + Sync {
     fn reported_velocities(&self) -> Option<(&[f64], &[f64])> {
         None
     }
+    /// LAMMPS's z of the nodes where it is not zero (the exact GJF mirror), with its force
+    /// column: the springs and the rupture check then measure bonds in three dimensions.
+    fn height(&mut self) -> Option<crate::forces::Height<'_>> {
+        None
+    }
+    /// sum m v_z^2 of the reported velocities (nonzero only with [`Integrator::height`]).
+    fn reported_z_kinetic(&self) -> f64 {
+        0.0
+    }
     /// Whether `post_force` and `second_half` can run block by block inside the force pass
-    /// ([`Integrator::finish_block`]): per-node updates whose noise every node draws on its own.
+    /// ([`FinishRows::finish_block`]): per-node updates whose noise every node draws on its own.
     fn blockwise<N: Noise + IsSilent>(&self, _noise: &N) -> bool {
         false
     }
-    /// `post_force` then `second_half` on the nodes first..first + v[0].len(), whose spring
-    /// forces of this step `f` holds, with this step's noise `counter` (`None`: no noise, the
-    /// noise call already begun). The same arithmetic per node as the two phases. Called only
-    /// when [`Integrator::blockwise`] said so.
+    /// The finisher of one fused pass (it may lend out the integrator's per-node memory).
+    fn rows(&mut self) -> Self::Rows<'_>;
+    /// Per-node memory of the integrator beyond positions, velocities and forces (for
+    /// checkpoints): columns of node length.
+    fn columns(&self) -> Vec<Vec<f64>> {
+        Vec::new()
+    }
+    /// Restores [`Integrator::columns`]; an error says what does not fit.
+    fn restore_columns(&mut self, columns: Vec<Vec<f64>>) -> Result<(), String> {
+        if columns.is_empty() { Ok(()) } else { Err(format!("this integrator keeps no node columns, the checkpoint has {}", columns.len())) }
+    }
+}
+
+/// `post_force` then `second_half` on a block of nodes, inside the force pass.
+pub trait FinishRows: Sync {
+    /// The nodes first..first + v[0].len(), whose spring forces of this step `f` holds, with
+    /// this step's noise `counter` (`None`: no noise, the noise call already begun). The same
+    /// arithmetic per node as the two phases. Called only when [`Integrator::blockwise`] said so.
+    fn finish_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]);
+}
+
+/// The finisher of integrators that never fuse.
+#[derive(Clone, Copy, Debug)]
+pub struct Unfused;
+
+impl FinishRows for Unfused {
     fn finish_block(&self, _counter: Option<&CounterNoise>, _first: usize, _v: [&mut [f64]; 2], _f: [&mut [f64]; 2]) {
         unreachable!("finish_block is only called on blockwise integrators")
     }
@@ -96,18 +138,10 @@ impl IntegratorKind {
     }
 }
 
-/// Two standard normal numbers from a centred uniform pair (Box-Muller on U = u + 1/2).
-#[inline(always)]
-pub fn gaussian_pair((ux, uy): (f64, f64)) -> (f64, f64) {
-    let radius = (-2.0 * (ux + 0.5).ln()).sqrt();
-    let angle = std::f64::consts::TAU * (uy + 0.5);
-    (radius * angle.cos(), radius * angle.sin())
-}
-
 /// The normal pair of `node` for this call (zero for [`crate::noise::Silent`]).
 #[inline(always)]
 pub(crate) fn normal_pair<N: Noise + IsSilent>(noise: &mut N, node: usize) -> (f64, f64) {
-    if N::SILENT { (0.0, 0.0) } else { gaussian_pair(noise.centred_pair(node)) }
+    if N::SILENT { (0.0, 0.0) } else { noise.normal_pair(node) }
 }
 
 /// Node state as columns (structure of arrays), allocated once per run.

@@ -71,6 +71,12 @@ impl CounterNoise {
     pub fn pair_of_counter(counter: u64) -> (f64, f64) {
         centred_pair_from_bits(mix64(counter))
     }
+
+    /// The standard normal pair of the node whose [`CounterNoise::counter`] is `counter`.
+    #[inline(always)]
+    pub fn normal_pair_of_counter(counter: u64) -> (f64, f64) {
+        super::normal::normal_pair_from_bits(mix64(counter))
+    }
 }
 
 impl CounterNoise {
@@ -90,6 +96,11 @@ impl Noise for CounterNoise {
     #[inline(always)]
     fn centred_pair(&mut self, node: usize) -> (f64, f64) {
         self.pair_at(node)
+    }
+
+    #[inline(always)]
+    fn normal_pair(&mut self, node: usize) -> (f64, f64) {
+        super::normal::normal_pair_from_bits(self.bits(node))
     }
 
     fn as_counter(&self) -> Option<&CounterNoise> {

@@ -7,8 +7,13 @@
 //!   for trajectory-level agreement with serial LAMMPS.
 //! - [`CounterNoise`]: a counter-based hash of (seed, call, node), two draws per node; fast,
 //!   vectorisable and independent of how nodes are split between threads.
+//!
+//! The Gaussian integrators (GJF, BAOAB, Brownian) ask for standard normal pairs instead:
+//! RanMars's polar method in LAMMPS's order (three per atom, z included), or Box-Muller on the
+//! counter's word ([`normal`]), vectorised.
 
 mod counter;
+pub mod normal;
 mod ranmars;
 
 pub use counter::CounterNoise;
@@ -20,6 +25,13 @@ pub trait Noise: Send {
     fn begin_call(&mut self);
     /// The pair (Ux - 0.5, Uy - 0.5) for `node`; nodes are asked for in increasing order.
     fn centred_pair(&mut self, node: usize) -> (f64, f64);
+    /// Two standard normal numbers (x, y) for `node`; nodes are asked for in increasing order.
+    fn normal_pair(&mut self, node: usize) -> (f64, f64);
+    /// [`Noise::normal_pair`] and the z normal the generator draws beside them (LAMMPS's), or 0.
+    fn normal_triple(&mut self, node: usize) -> (f64, f64, f64) {
+        let (x, y) = self.normal_pair(node);
+        (x, y, 0.0)
+    }
     /// A serialisable description of the generator state, for checkpoints.
     fn state(&self) -> NoiseState;
     /// The counter-based generator, whose numbers any thread can compute in any order.
@@ -41,6 +53,9 @@ pub enum NoiseState {
         c: f64,
         cd: f64,
         cm: f64,
+        /// The kept second normal of a polar-method pair (absent in older checkpoints).
+        #[serde(default)]
+        saved: Option<f64>,
     },
 }
 
@@ -59,6 +74,21 @@ impl Noise for RanMarsNoise {
         (ux, uy)
     }
 
+    #[inline]
+    fn normal_pair(&mut self, node: usize) -> (f64, f64) {
+        let (zx, zy, _) = self.normal_triple(node);
+        (zx, zy)
+    }
+
+    #[inline]
+    fn normal_triple(&mut self, _node: usize) -> (f64, f64, f64) {
+        // `fix langevin ... gjf` draws x, y and z normals per atom; the pairs of the polar
+        // method straddle atoms.
+        let zx = self.0.gaussian();
+        let zy = self.0.gaussian();
+        (zx, zy, self.0.gaussian())
+    }
+
     fn state(&self) -> NoiseState {
         self.0.state()
     }
@@ -73,6 +103,11 @@ impl Noise for Silent {
 
     #[inline(always)]
     fn centred_pair(&mut self, _node: usize) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+
+    #[inline(always)]
+    fn normal_pair(&mut self, _node: usize) -> (f64, f64) {
         (0.0, 0.0)
     }
 

@@ -18,6 +18,9 @@ pub struct RanMars {
     c: f64,
     cd: f64,
     cm: f64,
+    /// The second normal of the last polar-method pair, not yet handed out (LAMMPS's `save`
+    /// flag and `second`).
+    saved: Option<f64>,
 }
 
 impl RanMars {
@@ -57,6 +60,7 @@ impl RanMars {
             c: 362436.0 / 16777216.0,
             cd: 7654321.0 / 16777216.0,
             cm: 16777213.0 / 16777216.0,
+            saved: None,
         };
         gen.uniform();
         Ok(gen)
@@ -89,6 +93,25 @@ impl RanMars {
         uni
     }
 
+    /// A standard normal number by Marsaglia's polar method, as LAMMPS's `RanMars::gaussian`:
+    /// pairs (2U - 1, 2U - 1) are drawn until 0 < r^2 < 1; the pair gives two normals, the
+    /// second returned now, the first kept for the next call.
+    pub fn gaussian(&mut self) -> f64 {
+        if let Some(first) = self.saved.take() {
+            return first;
+        }
+        loop {
+            let v1 = 2.0 * self.uniform() - 1.0;
+            let v2 = 2.0 * self.uniform() - 1.0;
+            let rsq = v1 * v1 + v2 * v2;
+            if rsq < 1.0 && rsq != 0.0 {
+                let fac = (-2.0 * rsq.ln() / rsq).sqrt();
+                self.saved = Some(v1 * fac);
+                return v2 * fac;
+            }
+        }
+    }
+
     /// The full state, for checkpoints.
     pub fn state(&self) -> NoiseState {
         NoiseState::RanMars {
@@ -98,6 +121,7 @@ impl RanMars {
             c: self.c,
             cd: self.cd,
             cm: self.cm,
+            saved: self.saved,
         }
     }
 
@@ -111,6 +135,7 @@ impl RanMars {
                 c,
                 cd,
                 cm,
+                saved,
             } if u.len() == 98 && (1..=97).contains(i97) && (1..=97).contains(j97) => {
                 let mut arr = [0.0; 98];
                 arr.copy_from_slice(u);
@@ -121,6 +146,7 @@ impl RanMars {
                     c: *c,
                     cd: *cd,
                     cm: *cm,
+                    saved: *saved,
                 })
             }
             _ => None,
@@ -158,5 +184,28 @@ mod tests {
         for _ in 0..500 {
             assert_eq!(a.uniform(), b.uniform());
         }
+        // Halfway through a polar pair: the kept normal survives the round trip.
+        a.gaussian();
+        let mut c = RanMars::from_state(&a.state()).unwrap();
+        for _ in 0..501 {
+            assert_eq!(a.gaussian().to_bits(), c.gaussian().to_bits());
+        }
+    }
+
+    #[test]
+    fn gaussians_pair_up_as_the_polar_method() {
+        // The first two normals of a stream come from its first accepted uniform pair.
+        let mut r = RanMars::new(12345).unwrap();
+        let mut u = RanMars::new(12345).unwrap();
+        let (v1, v2) = loop {
+            let (v1, v2) = (2.0 * u.uniform() - 1.0, 2.0 * u.uniform() - 1.0);
+            if v1 * v1 + v2 * v2 < 1.0 {
+                break (v1, v2);
+            }
+        };
+        let fac = (-2.0 * (v1 * v1 + v2 * v2).ln() / (v1 * v1 + v2 * v2)).sqrt();
+        assert_eq!(r.gaussian(), v2 * fac);
+        assert_eq!(r.gaussian(), v1 * fac);
+        assert_eq!(r.uniform(), u.uniform(), "two normals used one accepted pair");
     }
 }

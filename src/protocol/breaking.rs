@@ -47,11 +47,17 @@ impl Breaker {
     /// One check: removes the bonds that break (keeping the order of the rest) and appends them
     /// to `broken`. Returns how many broke.
     pub fn check(&mut self, cell: &Cell, x: &[f64], y: &[f64], bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
+        self.check_with_height(cell, x, y, None, bonds, broken)
+    }
+
+    /// [`Breaker::check`] with bond lengths that include z (see [`crate::forces::Height`]).
+    pub fn check_with_height(&mut self, cell: &Cell, x: &[f64], y: &[f64], z: Option<&[f64]>, bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
         self.candidates.clear();
         for k in 0..bonds.len() {
             let (i, j) = (bonds.i[k] as usize, bonds.j[k] as usize);
             let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
-            let rsq = dx * dx + dy * dy;
+            let dz = z.map_or(0.0, |z| z[i] - z[j]);
+            let rsq = dx * dx + dy * dy + dz * dz;
             if rsq > self.max_length_sq {
                 self.candidates.push((k, rsq));
             }

@@ -7,6 +7,8 @@
 //! u64 header length, header                 JSON: scene, driver progress, noise state, box,
 //!                                           output marks, rebuild scalars, counts n and m
 //! f64 x n, y, vx, vy, fx, fy, x_hold, y_hold node columns (the force is part of the Verlet state)
+//! f64 x n per integrator column              the integrator's own memory (GJF: previous random
+//!                                           force, reported velocity); none in older files
 //! u64 x n tags                              atom ids
 //! u32 x m bond i, u32 x m bond j, u64 x m bond id   intact bonds in bond-list order
 //! u64 FNV-1a 64 of everything before it
@@ -109,6 +111,8 @@ pub struct Checkpoint {
     /// The spring kernel the run chose at its start (a resume keeps it: the choice depends on
     /// the bonds, which breaking changes). `None` in checkpoints of older builds.
     pub kernel: Option<KernelKind>,
+    /// The integrator's own per-node memory ([`crate::integrate::Integrator::columns`]).
+    pub integrator: Vec<Vec<f64>>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -128,6 +132,9 @@ struct Header {
     rebuild_largest_move_sq: f64,
     #[serde(default)]
     kernel: Option<KernelKind>,
+    /// How many integrator columns follow the node columns.
+    #[serde(default)]
+    integrator_columns: u64,
     n_nodes: u64,
     n_bonds: u64,
 }
@@ -165,6 +172,7 @@ impl Checkpoint {
             rebuild_count: self.rebuild.count,
             rebuild_largest_move_sq: self.rebuild.largest_build_move_sq,
             kernel: self.kernel,
+            integrator_columns: self.integrator.len() as u64,
             n_nodes: self.tags.len() as u64,
             n_bonds: self.bonds.len() as u64,
         };
@@ -175,7 +183,8 @@ impl Checkpoint {
         out.extend_from_slice(&(json.len() as u64).to_le_bytes());
         out.extend_from_slice(&json);
         let nodes = &self.nodes;
-        for column in [&nodes.x, &nodes.y, &nodes.vx, &nodes.vy, &nodes.fx, &nodes.fy, &self.rebuild.x_hold, &self.rebuild.y_hold] {
+        let held = [&nodes.x, &nodes.y, &nodes.vx, &nodes.vy, &nodes.fx, &nodes.fy, &self.rebuild.x_hold, &self.rebuild.y_hold];
+        for column in held.into_iter().chain(&self.integrator) {
             column.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
         }
         self.tags.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
@@ -206,9 +215,16 @@ impl Checkpoint {
         let h: Header = serde_json::from_slice(json).map_err(|e| fail(format!("bad checkpoint header: {e}")))?;
         let (n, m) = (h.n_nodes, h.n_bonds);
         let short = || fail(format!("checkpoint shorter than its {n} nodes and {m} bonds"));
+        if h.integrator_columns > 16 {
+            return Err(fail(format!("{} integrator columns: no integrator keeps more than 9", h.integrator_columns)));
+        }
         let mut columns = Vec::with_capacity(8);
         for _ in 0..8 {
             columns.push(reader.f64s(n).ok_or_else(short)?);
+        }
+        let mut integrator = Vec::new();
+        for _ in 0..h.integrator_columns {
+            integrator.push(reader.f64s(n).ok_or_else(short)?);
         }
         let tags = reader.u64s(n).ok_or_else(short)?;
         let i = reader.u32s(m).ok_or_else(short)?;
@@ -244,6 +260,7 @@ impl Checkpoint {
                 largest_build_move_sq: h.rebuild_largest_move_sq,
             },
             kernel: h.kernel,
+            integrator,
         })
     }
 }
@@ -305,6 +322,7 @@ mod tests {
             tags: net.tags.clone(),
             rebuild: RebuildState { ago: 3, x_hold: net.x.clone(), y_hold: net.y.clone(), lo_hold: [0.0; 2], hi_hold: [4.0, 3.5], count: 9, largest_build_move_sq: 0.25 },
             kernel: Some(KernelKind::Lattice),
+            integrator: vec![vec![0.5; n], vec![-1.0 / 3.0; n]],
         }
     }
 

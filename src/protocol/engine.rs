@@ -10,7 +10,7 @@ use crate::forces::gather::GatherForces;
 use crate::forces::lattice::LatticeForces;
 use crate::forces::{self, BondList, Spring, SpringTally};
 use crate::integrate::lammps::{Langevin, LammpsScheme, VelocityVerlet};
-use crate::integrate::{Integrator, Nodes};
+use crate::integrate::{FinishRows, Integrator, Nodes};
 use crate::network::Network;
 use crate::noise::{IsSilent, Noise};
 use crate::parallel::Shared;
@@ -177,10 +177,11 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     fn spring_forces(&mut self, tally: bool) {
         self.reindex();
         let Nodes { x, y, fx, fy, .. } = &mut self.nodes;
+        let height = self.integrator.height();
         match (&mut self.kernel, tally) {
-            (_, true) => self.tally = forces::springs::<true>(self.spring, &self.cell, x, y, &self.bonds, fx, fy),
+            (_, true) => self.tally = forces::springs_with_height::<true>(self.spring, &self.cell, x, y, height, &self.bonds, fx, fy),
             (Kernel::BondOrder, false) => {
-                forces::springs::<false>(self.spring, &self.cell, x, y, &self.bonds, fx, fy);
+                forces::springs_with_height::<false>(self.spring, &self.cell, x, y, height, &self.bonds, fx, fy);
             }
             (Kernel::Gather(g), false) => g.forces(self.spring, &self.cell, x, y, &self.bonds, fx, fy, &self.threads),
             (Kernel::Lattice(l), false) => l.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads, &|_, _, _, _| {}),
@@ -197,11 +198,11 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         let counter = self.noise.as_counter();
         let Nodes { x, y, vx, vy, fx, fy } = &mut self.nodes;
         let (vx, vy) = (Shared::new(vx), Shared::new(vy));
-        let integrator = &self.integrator;
+        let rows = self.integrator.rows();
         let finish = |lo: usize, hi: usize, fx: &mut [f64], fy: &mut [f64]| {
             // SAFETY: the kernel hands out each row once, rows are disjoint.
             let v = unsafe { [vx.slice(lo, hi), vy.slice(lo, hi)] };
-            integrator.finish_block(counter, lo, v, [fx, fy]);
+            rows.finish_block(counter, lo, v, [fx, fy]);
         };
         match &self.kernel {
             Kernel::Lattice(l) => l.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads, &finish),
@@ -214,7 +215,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     pub fn setup(&mut self) {
         self.rebuild.build(&self.cell, &mut self.nodes);
         self.spring_forces(true);
-        self.integrator.post_force(&mut self.nodes, &mut self.noise, &self.threads);
+        self.integrator.setup(&mut self.nodes, &mut self.noise, &self.threads);
     }
 
     /// One timestep. `tally` asks for energy and virial of this step's forces (output steps).
@@ -227,13 +228,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         self.broken_now.clear();
         if let Some(breaker) = self.breaker.as_mut().filter(|b| b.is_check_step(self.step)) {
             // post_integrate (fix bond/break)
-            breaker.check(
-                &self.cell,
-                &self.nodes.x,
-                &self.nodes.y,
-                &mut self.bonds,
-                &mut self.broken_now,
-            );
+            let z = self.integrator.height().map(|h| &*h.z);
+            breaker.check_with_height(&self.cell, &self.nodes.x, &self.nodes.y, z, &mut self.bonds, &mut self.broken_now);
             if let Kernel::Lattice(l) = &mut self.kernel {
                 // A bond it cannot place leaves the count short: reindex() below starts over.
                 l.remove(self.broken_now.iter().map(|b| (b.i, b.j)));
@@ -256,6 +252,9 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         }
         if let Some(deform) = deform {
             deform.apply_on(self.step, &mut self.cell, &mut self.nodes, &self.threads); // end_of_step (fix deform)
+            if let Some(mut height) = self.integrator.height() {
+                height.remap(); // fix deform remaps z too
+            }
         }
     }
 
@@ -280,7 +279,9 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// Kinetic temperature (energy units) of the reported velocities.
     pub fn temperature(&self) -> f64 {
         let (vx, vy) = self.reported_velocities();
-        crate::integrate::temperature_of(vx, vy)
+        let z_part = self.integrator.reported_z_kinetic();
+        let dof = 2.0 * vx.len() as f64 - 2.0;
+        crate::integrate::temperature_of(vx, vy) + if dof > 0.0 { z_part / dof } else { 0.0 }
     }
 
     /// The tensile stress -P_yy / mu of the last tallied step, with the kinetic part, and its

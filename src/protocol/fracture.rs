@@ -301,12 +301,13 @@ fn resume_with<N: Noise + IsSilent>(checkpoint: Checkpoint, noise: N, control: C
 }
 
 fn resume_engine<N: Noise + IsSilent, I: Integrator>(checkpoint: Checkpoint, noise: N, integrator: I, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
-    let Checkpoint { scene, progress, cell, nodes, bonds, tags, rebuild, kernel, .. } = checkpoint;
+    let Checkpoint { scene, progress, cell, nodes, bonds, tags, rebuild, kernel, integrator: columns, .. } = checkpoint;
     let network = Network { cell, x: nodes.x, y: nodes.y, vx: nodes.vx, vy: nodes.vy, tags, bonds: bonds.to_bonds() };
     let wrong = Perturbation::default();
     let (mut engine, tags) = perturbed_engine(&scene, network, noise, integrator, &wrong);
     engine.nodes.fx = nodes.fx;
     engine.nodes.fy = nodes.fy;
+    engine.integrator.restore_columns(columns).map_err(RunError::Checkpoint)?;
     engine.rebuild.restore(rebuild);
     if let Some(kind) = kernel {
         engine.keep_kernel(kind);
@@ -467,6 +468,7 @@ impl Steer<'_> {
                 tags: self.tags.to_vec(),
                 rebuild: engine.rebuild.state(),
                 kernel: Some(engine.kernel_kind()),
+                integrator: engine.integrator.columns(),
             };
             sink.checkpoint(&mut checkpoint)?;
         }
