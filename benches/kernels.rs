@@ -5,7 +5,8 @@ use springnet::forces::gather::GatherForces;
 use springnet::forces::lattice::LatticeForces;
 use springnet::forces::{springs, BondList, Spring};
 use springnet::integrate::lammps::{Langevin, VelocityVerlet};
-use springnet::integrate::Nodes;
+use springnet::integrate::gjf::Gjf;
+use springnet::integrate::{Integrator, Nodes};
 use springnet::network::Network;
 use springnet::protocol::breaking::Breaker;
 use springnet::protocol::deform::Deform;
@@ -71,6 +72,11 @@ fn main() {
     time("langevin, counter noise", n, reps, || langevin.add_forces(&mut nodes, &mut fast, &Threads::new(1)));
     let mut exact = RanMarsNoise(RanMars::new(5).unwrap());
     time("langevin, RanMars noise", n, reps, || langevin.add_forces(&mut nodes, &mut exact, &Threads::new(1)));
+    let mut gjf = Gjf::new(0.001, 0.1, 0.1);
+    time("gjf thermostat, counter normals", n, reps, || gjf.post_force(&mut nodes, &mut fast, &Threads::new(1)));
+    time("gjf second half (kick, 1/a)", n, reps, || gjf.second_half(&mut nodes, &Threads::new(1)));
+    let mut gjf_exact = Gjf::new(0.001, 0.1, 0.1);
+    time("gjf thermostat, RanMars normals", n, reps, || gjf_exact.post_force(&mut nodes, &mut exact, &Threads::new(1)));
     for t in [1, 2] {
         let mut engine = Engine::new(&net, spring, VelocityVerlet::new(0.001), Langevin::new(0.1, 0.1, 0.001), CounterNoise::new(3));
         engine.breaker = Some(Breaker::new(100, 1.03)); // the scenes' default check interval
@@ -78,6 +84,14 @@ fn main() {
         engine.setup();
         let deform = Deform::new(&engine.cell, 0.001, 0.001, 10_000_000);
         time(&format!("whole step (no output), {t} thread(s)"), n, reps, || engine.step(Some(&deform), false));
+    }
+    for t in [1, 2] {
+        let mut engine = Engine::with_integrator(&net, spring, Gjf::new(0.001, 0.1, 0.1), CounterNoise::new(3));
+        engine.breaker = Some(Breaker::new(100, 1.03));
+        engine.use_fast_kernel(t);
+        engine.setup();
+        let deform = Deform::new(&engine.cell, 0.001, 0.001, 10_000_000);
+        time(&format!("whole GJF step (no output), {t} thread(s)"), n, reps, || engine.step(Some(&deform), false));
     }
     let verlet = VelocityVerlet::new(0.001);
     time("verlet first half", n, reps, || verlet.first_half(&mut nodes, &Threads::new(1)));

@@ -41,6 +41,8 @@ pub struct GjfConsts {
     pub a: f64,
     /// sqrt(1 + dt/2/damp), LAMMPS's gjfsib.
     pub sib: f64,
+    /// 1 / a.
+    pub inv_a: f64,
     /// -m / damp, LAMMPS's gfactor1 (mass / time).
     pub drag: f64,
     /// sqrt(m) sqrt(2 kT / damp / dt): the standard deviation of one step's random force.
@@ -50,9 +52,11 @@ pub struct GjfConsts {
 impl GjfConsts {
     /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
     pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
+        let a = (1.0 - dt / 2.0 / damp) / (1.0 + dt / 2.0 / damp);
         GjfConsts {
             half_kick: 0.5 * dt / MASS,
-            a: (1.0 - dt / 2.0 / damp) / (1.0 + dt / 2.0 / damp),
+            a,
+            inv_a: 1.0 / a,
             sib: (1.0 + dt / 2.0 / damp).sqrt(),
             drag: -MASS / damp,
             kick: MASS.sqrt() * (2.0 / damp / dt).sqrt() * kt.sqrt(),
@@ -77,7 +81,7 @@ impl GjfConsts {
     #[inline(always)]
     fn kick_and_unscale(&self, v: &mut f64, f: &mut f64) {
         *v += self.half_kick * *f;
-        *f /= self.a;
+        *f *= self.inv_a;
     }
 }
 
@@ -354,7 +358,7 @@ fn thermostat_counter_generic(c: &GjfConsts, noise: &CounterNoise, first: usize,
     let mut counter = noise.counter(first);
     for k in 0..m {
         // = the normal pair of node first + k, the counter stepped by addition.
-        let (zx, zy) = CounterNoise::normal_pair_of_counter(counter);
+        let (zx, zy) = crate::noise::normal::normal_pair_from_bits(CounterNoise::word_of_counter(counter));
         counter = counter.wrapping_add(CounterNoise::NODE_STRIDE);
         c.thermostat(zx, vx[k], &mut fx[k], &mut px[k], &mut ux[k]);
         c.thermostat(zy, vy[k], &mut fy[k], &mut py[k], &mut uy[k]);

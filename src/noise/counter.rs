@@ -72,10 +72,11 @@ impl CounterNoise {
         centred_pair_from_bits(mix64(counter))
     }
 
-    /// The standard normal pair of the node whose [`CounterNoise::counter`] is `counter`.
+    /// The random word of the node whose [`CounterNoise::counter`] is `counter` (its normal
+    /// pair is [`super::normal::normal_pair_from_bits`] of it).
     #[inline(always)]
-    pub fn normal_pair_of_counter(counter: u64) -> (f64, f64) {
-        super::normal::normal_pair_from_bits(mix64(counter))
+    pub fn word_of_counter(counter: u64) -> u64 {
+        mix64(counter)
     }
 }
 

@@ -6,8 +6,10 @@
 //! `std`'s `ln`, `cos` and `sin` are calls into the platform's libm: they do not vectorise and
 //! their last bits are the libm's. The two polynomials here (ln on [sqrt(1/2), sqrt(2)) by the
 //! atanh series, sin and cos on [-pi/4, pi/4] by Taylor series after an exact quarter-turn
-//! reduction) are accurate to a few 1e-16 relative, far below anything the dynamics can see, and
-//! the tests hold them to 1e-14 of libm. The uniforms have 32 bits each, so the radius is at most
+//! reduction) run in single precision, accurate to a few f32 ulp (the tests hold them to 1e-6 of
+//! libm): the Gaussian is a random number, and its shape at 1e-7 is far below anything an
+//! ensemble can resolve, while f32's divider and square root cost a fraction of f64's (measured
+//! in `cargo bench --bench kernels`). The uniforms have 32 bits each, so the radius is at most
 //! sqrt(2 ln 2^33) = 6.77 standard deviations: the tail beyond that has probability 1.4e-11 per
 //! draw, which a run of 1e9 draws misses with probability 0.99 (measured tails in
 //! docs/performance.md and the tests).
@@ -15,63 +17,49 @@
 /// 2^-32.
 const SCALE: f64 = 1.0 / 4_294_967_296.0;
 
-/// ln 2 (the nearest double).
-const LN_2: f64 = std::f64::consts::LN_2;
-
-/// ln x for a normal positive double x, to a few ulp.
+/// ln x for a normal positive single-precision x, to a few ulp of f32.
 #[inline(always)]
-pub fn ln_poly(x: f64) -> f64 {
-    const MANTISSA: u64 = (1 << 52) - 1;
+pub fn ln_poly(x: f32) -> f32 {
+    const MANTISSA: u32 = (1 << 23) - 1;
     let bits = x.to_bits();
-    // x = 2^e m with m in [1, 2); the biased exponent read as a double without an int -> float
-    // conversion (2^52 + field, minus 2^52).
-    let field = f64::from_bits(0x4330_0000_0000_0000 | (bits >> 52)) - 4_503_599_627_370_496.0;
-    let m = f64::from_bits((bits & MANTISSA) | 0x3ff0_0000_0000_0000);
+    // x = 2^e m with m in [1, 2); the biased exponent read as a float without an int -> float
+    // conversion (2^23 + field, minus 2^23).
+    let field = f32::from_bits(0x4b00_0000 | (bits >> 23)) - 8_388_608.0;
+    let m = f32::from_bits((bits & MANTISSA) | 0x3f80_0000);
     // Move m into [sqrt(1/2), sqrt(2)) so that |s| <= 0.1716 below (halving is exact).
-    let high = m > std::f64::consts::SQRT_2;
+    let high = m > std::f32::consts::SQRT_2;
     let m = if high { m * 0.5 } else { m };
-    let e = field - 1023.0 + if high { 1.0 } else { 0.0 };
-    // ln m = 2 atanh(s) = 2 (s + s^3/3 + s^5/5 + ...), s = (m - 1) / (m + 1); s^2 <= 0.0295,
-    // so the terms through s^19 leave < 1e-17.
+    let e = field - 127.0 + if high { 1.0 } else { 0.0 };
+    // ln m = 2 atanh(s) = 2 (s + s^3/3 + ... + s^11/11 + ...), s = (m - 1) / (m + 1); s^2 <= 0.0295,
+    // so the terms after s^11 leave < 1e-10.
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    let series = 1.0 / 19.0;
-    let series = series * s2 + 1.0 / 17.0;
-    let series = series * s2 + 1.0 / 15.0;
-    let series = series * s2 + 1.0 / 13.0;
-    let series = series * s2 + 1.0 / 11.0;
+    let series = 1.0 / 11.0;
     let series = series * s2 + 1.0 / 9.0;
     let series = series * s2 + 1.0 / 7.0;
     let series = series * s2 + 1.0 / 5.0;
     let series = series * s2 + 1.0 / 3.0;
     let ln_m = 2.0 * s + 2.0 * s * (s2 * series);
-    e * LN_2 + ln_m
+    e * std::f32::consts::LN_2 + ln_m
 }
 
-/// (cos, sin) of 2 pi c for c in (-0.5, 0.5) with at most 34 significant bits (such as a 32-bit
-/// centred uniform), to a few ulp.
+/// (cos, sin) of 2 pi c for c in [-0.5, 0.5], to a few ulp of f32.
 #[inline(always)]
-pub fn cos_sin_turns(c: f64) -> (f64, f64) {
-    // Quarter turns q in {-2, ..., 2}, rounded to nearest by the 1.5 * 2^52 trick (no libm
-    // round); r = c - q/4 is exact and |2 pi r| <= pi/4.
-    const ROUND: f64 = 6_755_399_441_055_744.0;
+pub fn cos_sin_turns(c: f32) -> (f32, f32) {
+    // Quarter turns q in {-2, ..., 2}, rounded to nearest by the 1.5 * 2^23 trick (no libm
+    // round); r = c - q/4 is exact (Sterbenz) and |2 pi r| <= pi/4.
+    const ROUND: f32 = 12_582_912.0;
     let q = (4.0 * c + ROUND) - ROUND;
     let r = c - 0.25 * q;
-    let t = std::f64::consts::TAU * r;
+    let t = std::f32::consts::TAU * r;
     let t2 = t * t;
-    // Taylor series through t^15 (sin) and t^16 (cos): the next terms are below 4e-17 at pi/4.
-    let sin = -1.0 / 1_307_674_368_000.0;
-    let sin = sin * t2 + 1.0 / 6_227_020_800.0;
-    let sin = sin * t2 - 1.0 / 39_916_800.0;
-    let sin = sin * t2 + 1.0 / 362_880.0;
+    // Taylor series through t^9 (sin) and t^10 (cos): the next terms are below 2e-9 at pi/4.
+    let sin = 1.0 / 362_880.0;
     let sin = sin * t2 - 1.0 / 5_040.0;
     let sin = sin * t2 + 1.0 / 120.0;
     let sin = sin * t2 - 1.0 / 6.0;
     let sin_t = t + t * (t2 * sin);
-    let cos = 1.0 / 20_922_789_888_000.0;
-    let cos = cos * t2 - 1.0 / 87_178_291_200.0;
-    let cos = cos * t2 + 1.0 / 479_001_600.0;
-    let cos = cos * t2 - 1.0 / 3_628_800.0;
+    let cos = -1.0 / 3_628_800.0;
     let cos = cos * t2 + 1.0 / 40_320.0;
     let cos = cos * t2 - 1.0 / 720.0;
     let cos = cos * t2 + 1.0 / 24.0;
@@ -88,16 +76,20 @@ pub fn cos_sin_turns(c: f64) -> (f64, f64) {
 
 /// Two independent standard normal numbers from a 64-bit word: Box-Muller on its two 32-bit
 /// halves, U1 = (k1 + 1/2) / 2^32 in (0, 1) for the radius and the centred U2 for the angle.
+/// The transcendental part runs in single precision (its divider and square root are several
+/// times faster than double's); the normals are good to ~1e-7 relative, which no ensemble
+/// statistic can see, and exact in their tails' probabilities to the same order.
 #[inline(always)]
 pub fn normal_pair_from_bits(bits: u64) -> (f64, f64) {
-    // Halves read as signed 32-bit (which converts to double in vector registers everywhere).
+    // Halves read as signed 32-bit (which converts to double in vector registers everywhere);
+    // the uniforms are formed exactly in double, then rounded once to single.
     let k1 = ((bits >> 32) as u32 as i32) as f64;
     let k2 = (bits as u32 as i32) as f64;
-    let u1 = (k1 + 2_147_483_648.5) * SCALE;
-    let c2 = (k2 + 0.5) * SCALE;
+    let u1 = ((k1 + 2_147_483_648.5) * SCALE) as f32;
+    let c2 = ((k2 + 0.5) * SCALE) as f32;
     let radius = (-2.0 * ln_poly(u1)).sqrt();
     let (cos, sin) = cos_sin_turns(c2);
-    (radius * cos, radius * sin)
+    ((radius * cos) as f64, (radius * sin) as f64)
 }
 
 #[cfg(test)]
@@ -110,31 +102,32 @@ mod tests {
     }
 
     #[test]
-    fn ln_matches_libm_to_1e_14() {
+    fn ln_matches_libm_to_1e_6() {
         let mut worst = 0.0f64;
         for k in 0..200_000u64 {
             // Every 32-bit uniform's range (0, 1), plus values near 1 where ln is small.
-            let x = ((k.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 32) as f64 + 0.5) * SCALE;
-            worst = worst.max(rel(ln_poly(x), x.ln()));
-            let near_one = 1.0 - (k as f64 + 0.5) * 1e-12;
-            worst = worst.max((ln_poly(near_one) - near_one.ln()).abs() / near_one.ln().abs());
+            let x = (((k.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> 32) as f64 + 0.5) * SCALE) as f32;
+            worst = worst.max(rel(ln_poly(x) as f64, (x as f64).ln()));
+            let near_one = 1.0 - (k as f32 + 1.0) * 6e-8;
+            worst = worst.max(rel(ln_poly(near_one) as f64, (near_one as f64).ln()));
         }
-        for x in [SCALE * 0.5, 0.5, 0.75, std::f64::consts::FRAC_1_SQRT_2, 1.0, 2.0, 1e300, 1e-300] {
-            worst = worst.max((ln_poly(x) - x.ln()).abs() / x.ln().abs().max(1.0));
+        for x in [(SCALE * 0.5) as f32, 0.5, 0.75, std::f32::consts::FRAC_1_SQRT_2, 2.0, 1e30, 1e-30] {
+            worst = worst.max(rel(ln_poly(x) as f64, (x as f64).ln()));
         }
-        assert!(worst < 1e-14, "worst relative error of ln {worst:e}");
+        assert_eq!(ln_poly(1.0), 0.0);
+        assert!(worst < 1e-6, "worst relative error of ln {worst:e}");
     }
 
     #[test]
-    fn cos_and_sin_match_libm_to_1e_15_absolute_over_the_whole_turn() {
+    fn cos_and_sin_match_libm_to_1e_6_absolute_over_the_whole_turn() {
         let mut worst = 0.0f64;
-        for k in (i32::MIN as i64..=i32::MAX as i64).step_by(9_973) {
-            let c = (k as f64 + 0.5) * SCALE;
+        for k in (i32::MIN as i64..=i32::MAX as i64).step_by(9_973).chain([i32::MAX as i64]) {
+            let c = ((k as f64 + 0.5) * SCALE) as f32;
             let (cos, sin) = cos_sin_turns(c);
-            let angle = std::f64::consts::TAU * c;
-            worst = worst.max((cos - angle.cos()).abs()).max((sin - angle.sin()).abs());
+            let angle = std::f64::consts::TAU * c as f64;
+            worst = worst.max((cos as f64 - angle.cos()).abs()).max((sin as f64 - angle.sin()).abs());
         }
-        assert!(worst < 1e-15, "worst absolute error of cos/sin {worst:e}");
+        assert!(worst < 1e-6, "worst absolute error of cos/sin {worst:e}");
     }
 
     #[test]

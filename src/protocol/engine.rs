@@ -304,11 +304,12 @@ mod tests {
     use super::*;
     use crate::noise::CounterNoise;
 
-    /// A stretched, breaking run on the lattice kernel: the final nodes and bonds.
-    fn run(fuse: bool, threads: usize) -> (Nodes, BondList, usize) {
+    /// A stretched, breaking run of `integrator` on the lattice kernel: the final nodes, bonds,
+    /// the number broken and the reported velocities.
+    fn run<I: Integrator>(integrator: I, fuse: bool, threads: usize) -> (Nodes, BondList, usize, Vec<f64>) {
         let net = Network::triangular(128, 0.7, 3).unwrap();
         let spring = Spring { k: 500.0, rest_length: 1.0 };
-        let mut e = Engine::new(&net, spring, VelocityVerlet::new(0.001), Langevin::new(0.1, 0.1, 0.001), CounterNoise::new(7));
+        let mut e = Engine::with_integrator(&net, spring, integrator, CounterNoise::new(7));
         e.breaker = Some(Breaker::new(1, 1.01));
         e.use_fast_kernel(threads);
         e.fuse = fuse;
@@ -320,14 +321,29 @@ mod tests {
             e.step(Some(&deform), n % 100 == 0);
             broken += e.broken_now.len();
         }
-        (e.nodes, e.bonds, broken)
+        let (ux, uy) = e.reported_velocities();
+        let reported = ux.iter().chain(uy).copied().collect();
+        (e.nodes, e.bonds, broken, reported)
+    }
+
+    fn lammps_scheme() -> LammpsScheme {
+        LammpsScheme { verlet: VelocityVerlet::new(0.001), langevin: Langevin::new(0.1, 0.1, 0.001) }
     }
 
     #[test]
     fn rows_finished_inside_the_force_pass_give_the_bits_of_separate_passes_on_any_thread_count() {
-        let fused = run(true, 1);
+        let fused = run(lammps_scheme(), true, 1);
         assert!(fused.2 > 100, "the run should break bonds, broke {}", fused.2);
-        assert!(fused == run(false, 1), "fusing changed the trajectory");
-        assert!(fused == run(true, 2), "two threads changed the trajectory");
+        assert!(fused == run(lammps_scheme(), false, 1), "fusing changed the trajectory");
+        assert!(fused == run(lammps_scheme(), true, 2), "two threads changed the trajectory");
+    }
+
+    #[test]
+    fn gjf_rows_finished_inside_the_force_pass_give_the_bits_of_separate_passes_on_any_thread_count() {
+        let gjf = || crate::integrate::gjf::Gjf::new(0.001, 0.1, 0.1);
+        let fused = run(gjf(), true, 1);
+        assert!(fused.2 > 100, "the run should break bonds, broke {}", fused.2);
+        assert!(fused == run(gjf(), false, 1), "fusing changed the GJF trajectory");
+        assert!(fused == run(gjf(), true, 2), "two threads changed the GJF trajectory");
     }
 }
