@@ -89,21 +89,15 @@ impl RunSink for RestSampler {
     }
 }
 
-/// The scene at timestep `dt` with integrator `kind`: times (break checks, trace rows) kept in
-/// tau, not in steps.
-fn at_timestep(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64) -> RunConfig {
-    let steps = |n: u64| ((n as f64 * base.dt / dt).round() as u64).max(1);
-    let mut cfg = base.clone();
-    cfg.integrator = kind;
-    cfg.dt = dt;
+/// The scene run by `kind` at `dt` on network `seed`: its times (rupture checks, trace rows,
+/// equilibration, deformation) kept in tau by [`RunConfig::at_timestep`]; `None` if `dt` does
+/// not divide its intervals (the CLI refuses such a ladder before running).
+fn at_timestep(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64) -> Option<RunConfig> {
+    let mut cfg = base.at_timestep(kind, dt).ok()?;
     cfg.seed = seed;
     cfg.noise_seed = crate::scene::derived_noise_seed(seed);
-    cfg.break_every = steps(base.break_every);
-    cfg.thermo = steps(base.thermo);
-    cfg.equilibrate_steps = if base.equilibrate_steps == 0 { 0 } else { steps(base.equilibrate_steps) };
-    cfg.deform_steps = if base.strain_rate > 0.0 { (base.max_strain / (base.strain_rate * dt)).round() as u64 } else { 0 };
     cfg.until_failure = false;
-    cfg
+    Some(cfg)
 }
 
 enum Outcome {
@@ -113,7 +107,7 @@ enum Outcome {
 }
 
 fn one_run(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64, rest: bool, opts: &LadderOptions) -> Outcome {
-    let mut cfg = at_timestep(base, kind, dt, seed);
+    let Some(mut cfg) = at_timestep(base, kind, dt, seed) else { return Outcome::Unstable };
     let network = match Network::triangular(cfg.size, cfg.p, seed) {
         Ok(n) => n,
         Err(_) => return Outcome::Unstable,
@@ -375,7 +369,12 @@ pub struct StabilityRow {
 
 /// Whether `tau` at rest (then a short pull) with `kind` at `dt` stays stable.
 fn stable_at(base: &RunConfig, kind: IntegratorKind, p: f64, dt: f64, tau: f64) -> bool {
-    let mut cfg = at_timestep(base, kind, dt, base.seed);
+    // Any dt of the bisection: without rupture and with its own trace rows, no interval needs
+    // to be a whole number of steps.
+    let mut unbreakable = base.clone();
+    unbreakable.break_stretch = None;
+    unbreakable.thermo_interval = dt;
+    let Some(mut cfg) = at_timestep(&unbreakable, kind, dt, base.seed) else { return false };
     cfg.p = p;
     cfg.equilibrate_steps = (tau / dt).round().max(1.0) as u64;
     cfg.thermo = ((0.05 / dt).round() as u64).max(1);
@@ -423,4 +422,193 @@ pub fn stability_limits(base: &RunConfig, integrators: &[IntegratorKind], tau: f
             }
         })
         .collect()
+}
+
+/// What [`run_scheme_grid`] compares: the scene's scheme against the paper's on a grid.
+#[derive(Clone, Debug)]
+pub struct GridOptions {
+    /// Reduced temperatures T*.
+    pub tstars: Vec<f64>,
+    /// Bond probabilities p.
+    pub p_values: Vec<f64>,
+    /// Networks per grid point (each point its own seeds, from base.seed on), each run once
+    /// by either scheme.
+    pub seeds: u64,
+}
+
+/// The observables of the grid comparison, in table order.
+pub const GRID_OBSERVABLES: [&str; 3] = ["peak_stress", "phi_p", "failure_strain"];
+
+/// One observable at one grid point: the scheme against the paper's scheme on the same
+/// networks (independent noise), as paired differences.
+#[derive(Clone, Debug, Serialize)]
+pub struct GridRow {
+    pub tstar: f64,
+    pub p: f64,
+    /// peak_stress (stress / mu), phi_p (broken fraction at the end of the peak event) or
+    /// failure_strain (strain where the network stopped percolating in y).
+    pub observable: &'static str,
+    /// The paper's scheme (LAMMPS mirror at dt = 0.001): mean and SEM.
+    pub reference: f64,
+    pub reference_sem: f64,
+    /// The scheme under test: mean and SEM.
+    pub scheme: f64,
+    pub scheme_sem: f64,
+    /// Mean paired difference scheme - reference and its SEM.
+    pub difference: f64,
+    pub difference_sem: f64,
+    /// difference / difference_sem (a paired t with pairs - 1 degrees of freedom).
+    pub z: f64,
+    /// Two-sided p-value of "no difference", and after Holm's correction over every row.
+    pub p_value: f64,
+    pub p_holm: f64,
+    /// |difference| <= reference_sem: the bias is below the ensemble's own uncertainty.
+    pub within_one_sem: bool,
+    /// Networks where both runs have the observable (failure strain: both failed).
+    pub pairs: usize,
+}
+
+/// Peak stress, phi_p and failure strain of one run (None where a run has none).
+type GridObservables = [Option<f64>; 3];
+
+fn grid_run(cfg: &RunConfig) -> Option<GridObservables> {
+    let network = Network::triangular(cfg.size, cfg.p, cfg.seed).ok()?;
+    let mut sink = MemorySink::default();
+    let outcome = run(cfg, &network, &mut sink).ok()?;
+    let d = describe(&sink.rows, outcome.n_bonds);
+    Some([d.peak_stress, d.broken_fraction_at_peak, outcome.failure_strain])
+}
+
+/// Runs `scheme` (the scene as it will run) and the paper's scheme (the same scene at the
+/// paper's integrator and dt, times kept in tau) to failure on every grid point and network,
+/// and compares them. Errors if the paper's dt does not divide the scene's intervals.
+pub fn run_scheme_grid(scheme: &RunConfig, opts: &GridOptions) -> Result<Vec<GridRow>, crate::scene::SceneError> {
+    let paper = &crate::scene::PAPER_SCHEME;
+    let reference = scheme.at_timestep(paper.integrator, paper.dt)?;
+    let mut tasks = Vec::new();
+    let mut point = 0;
+    for &tstar in &opts.tstars {
+        for &p in &opts.p_values {
+            for k in 0..opts.seeds {
+                for (side, base) in [(0usize, &reference), (1, scheme)] {
+                    let mut cfg = base.clone();
+                    // Networks and noise of their own at every grid point, so that the rows are
+                    // independent (and their combined z means what it says).
+                    (cfg.tstar, cfg.p, cfg.seed, cfg.until_failure) = (tstar, p, base.seed + point * opts.seeds + k, true);
+                    // Independent noise on the two sides of a pair.
+                    cfg.noise_seed = crate::scene::derived_noise_seed(if side == 0 { cfg.seed } else { cfg.seed ^ 0x0005_eed0_0000_0000 });
+                    tasks.push((tstar, p, k, side, cfg));
+                }
+            }
+            point += 1;
+        }
+    }
+    let results: Vec<Option<GridObservables>> = tasks.par_iter().map(|t| grid_run(&t.4)).collect();
+    let mut rows = Vec::new();
+    for &tstar in &opts.tstars {
+        for &p in &opts.p_values {
+            let side = |s: usize, k: u64| tasks.iter().zip(&results).find(|(t, _)| t.0 == tstar && t.1 == p && t.2 == k && t.3 == s).and_then(|(_, r)| *r);
+            for (o, &observable) in GRID_OBSERVABLES.iter().enumerate() {
+                let pairs: Vec<(f64, f64)> = (0..opts.seeds).filter_map(|k| Some((side(0, k)?[o]?, side(1, k)?[o]?))).collect();
+                let (a, b): (Vec<f64>, Vec<f64>) = pairs.iter().copied().unzip();
+                let d: Vec<f64> = pairs.iter().map(|(x, y)| y - x).collect();
+                let (ra, rb, rd) = (mean_sem(&a), mean_sem(&b), mean_sem(&d));
+                let test = (pairs.len() >= 2).then(|| crate::stats::paired_t(&a, &b, 0.0));
+                rows.push(GridRow {
+                    tstar,
+                    p,
+                    observable,
+                    reference: ra.mean,
+                    reference_sem: ra.sem,
+                    scheme: rb.mean,
+                    scheme_sem: rb.sem,
+                    difference: rd.mean,
+                    difference_sem: rd.sem,
+                    z: test.map_or(f64::NAN, |t| t.statistic),
+                    p_value: test.map_or(1.0, |t| t.p_value),
+                    p_holm: f64::NAN,
+                    within_one_sem: rd.mean.abs() <= ra.sem,
+                    pairs: pairs.len(),
+                });
+            }
+        }
+    }
+    let adjusted = crate::stats::holm(&rows.iter().map(|r| r.p_value).collect::<Vec<_>>());
+    for (r, p) in rows.iter_mut().zip(adjusted) {
+        r.p_holm = p;
+    }
+    Ok(rows)
+}
+
+/// The verdict of a grid: per row, and per observable over the whole grid.
+#[derive(Clone, Debug, Serialize)]
+pub struct GridVerdict {
+    /// Stouffer's combined z of each observable (sum of the rows' normal-equivalent z /
+    /// sqrt(rows)): a bias of one sign at every point shows here long before it shows in any
+    /// single row. With its two-sided p-value and the same after Holm over the observables.
+    pub combined: Vec<(&'static str, f64, f64, f64)>,
+    /// Family-wise error rate: alpha / 2 for the rows (Holm over all of them) and alpha / 2 for
+    /// the combined z's (Holm over the observables).
+    pub alpha: f64,
+    /// No row and no combined z differs.
+    pub agree: bool,
+}
+
+/// The verdict of `rows` at family-wise level `alpha`.
+pub fn grid_verdict(rows: &[GridRow], alpha: f64) -> GridVerdict {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let normal = Normal::new(0.0, 1.0).expect("unit normal");
+    let combined: Vec<(&'static str, f64, f64)> = GRID_OBSERVABLES
+        .iter()
+        .map(|&o| {
+            let zs: Vec<f64> = rows
+                .iter()
+                .filter(|r| r.observable == o && r.z.is_finite())
+                .map(|r| r.z.signum() * normal.inverse_cdf((1.0 - r.p_value / 2.0).clamp(0.5, 1.0 - 1e-16)))
+                .collect();
+            let z = zs.iter().sum::<f64>() / (zs.len().max(1) as f64).sqrt();
+            (o, z, 2.0 * normal.sf(z.abs()))
+        })
+        .collect();
+    let adjusted = crate::stats::holm(&combined.iter().map(|c| c.2).collect::<Vec<_>>());
+    let combined: Vec<(&'static str, f64, f64, f64)> = combined.iter().zip(adjusted).map(|(&(o, z, p), h)| (o, z, p, h)).collect();
+    let half = alpha / 2.0;
+    let agree = rows.iter().all(|r| r.p_holm >= half) && combined.iter().all(|c| c.3 >= half);
+    GridVerdict { combined, alpha, agree }
+}
+
+/// The grid as a Markdown table: one line per (T*, p), each observable as reference, scheme
+/// (mean ± SEM) and z; then the verdict.
+pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> String {
+    use std::fmt::Write as _;
+    let half = verdict.alpha / 2.0;
+    let mut md = format!("Scheme {scheme} against the paper's scheme (lammps, dt = 0.001), paired by network (independent noise).\n\n");
+    md += "| T* | p | peak stress: paper | scheme | z | phi_p: paper | scheme | z | failure strain: paper | scheme | z |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    let pm = |m: f64, s: f64| if m.is_finite() { format!("{m:.4} ± {s:.4}") } else { "-".into() };
+    for chunk in rows.chunks(GRID_OBSERVABLES.len()) {
+        let _ = write!(md, "| {:e} | {} |", chunk[0].tstar, chunk[0].p);
+        for r in chunk {
+            let flag = if r.p_holm < half { " **(differs)**" } else { "" };
+            let _ = write!(md, " {} | {} | {:+.2}{flag} |", pm(r.reference, r.reference_sem), pm(r.scheme, r.scheme_sem), r.z);
+        }
+        md += "\n";
+    }
+    let finite: Vec<&GridRow> = rows.iter().filter(|r| r.z.is_finite()).collect();
+    let worst = finite.iter().map(|r| r.z.abs()).fold(0.0, f64::max);
+    let below_one = finite.iter().filter(|r| r.z.abs() < 1.0).count();
+    let within = rows.iter().filter(|r| r.within_one_sem).count();
+    let _ = writeln!(md, "\nz = paired difference / its SEM. Worst |z| = {worst:.2}; |z| < 1 in {below_one} of {} rows (about 68 % expected without a bias).", finite.len());
+    let _ = writeln!(md, "Bias within one reference SEM (|difference| <= SEM of the paper's ensemble): {within} of {} rows.", rows.len());
+    let combined: Vec<String> = verdict.combined.iter().map(|(o, z, _, h)| format!("{o} {z:+.2} (p Holm {h:.3})")).collect();
+    let _ = writeln!(md, "Combined (Stouffer) z of each observable over the grid: {}.", combined.join(", "));
+    let text = if verdict.agree { "agrees with the paper's scheme everywhere" } else { "differs from the paper's scheme" };
+    let _ = writeln!(
+        md,
+        "Verdict at family-wise alpha = {} (alpha/2 for the {} rows, Holm; alpha/2 for the {} combined z's, Holm): the scheme {text}.",
+        verdict.alpha,
+        rows.len(),
+        verdict.combined.len()
+    );
+    md
 }

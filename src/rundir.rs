@@ -16,8 +16,12 @@ use std::path::{Path, PathBuf};
 pub struct Summary {
     /// "native" or "lammps".
     pub engine: String,
-    /// The validated scene.
+    /// The validated scene (intervals in tau and steps both).
     pub scene: RunConfig,
+    /// How the run was stepped: the named scheme, integrator, dt and the intervals in tau and
+    /// steps. Absent in summaries written before springnet recorded it.
+    #[serde(default)]
+    pub scheme: Option<SchemeNote>,
     /// Nodes.
     pub n_nodes: usize,
     /// Bonds at the start of the deformation.
@@ -35,6 +39,66 @@ pub struct Summary {
     pub steps: u64,
     /// springnet version that wrote this.
     pub springnet_version: String,
+}
+
+/// The scheme a run used, spelled out for a reader of summary.json.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SchemeNote {
+    /// "paper", "fast", or "custom" (an integrator and dt that no named scheme selects).
+    pub name: String,
+    /// Integrator.
+    pub integrator: crate::integrate::IntegratorKind,
+    /// Timestep (tau).
+    pub dt: f64,
+    /// Time between rupture checks (tau) and the same in steps.
+    pub break_interval: f64,
+    pub break_every: u64,
+    /// Time between trace rows (tau) and the same in steps.
+    pub thermo_interval: f64,
+    pub thermo: u64,
+    /// Whether this is the validated fast path: the fast scheme with rupture checks every
+    /// 0.1 tau, as validated.
+    pub validated_fast_path: bool,
+    /// What validated the scheme (or why it is the reference); empty for a custom one.
+    pub validated_by: String,
+}
+
+impl SchemeNote {
+    /// "gjf, dt = 0.01": for chart legends and titles.
+    pub fn short(&self) -> String {
+        format!("{}, dt = {}", format!("{:?}", self.integrator).to_lowercase(), self.dt)
+    }
+
+    /// One line: scheme, integrator, dt and the rupture-check and trace intervals.
+    pub fn describe(&self) -> String {
+        format!(
+            "scheme {} ({}), rupture checks every {} tau = {} steps, trace rows every {} tau = {} steps{}",
+            self.name,
+            self.short(),
+            self.break_interval,
+            self.break_every,
+            self.thermo_interval,
+            self.thermo,
+            if self.validated_fast_path { "; the validated fast path" } else { "" }
+        )
+    }
+
+    /// The note of a scene.
+    pub fn of(cfg: &RunConfig) -> SchemeNote {
+        use crate::scene::{Scheme, DEFAULT_BREAK_INTERVAL};
+        let fast = cfg.scheme == Some(Scheme::Fast) && (cfg.break_interval / DEFAULT_BREAK_INTERVAL - 1.0).abs() < 1e-9;
+        SchemeNote {
+            name: cfg.scheme.map_or("custom", |s| s.spec().name).to_string(),
+            integrator: cfg.integrator,
+            dt: cfg.dt,
+            break_interval: cfg.break_interval,
+            break_every: cfg.break_every,
+            thermo_interval: cfg.thermo_interval,
+            thermo: cfg.thermo,
+            validated_fast_path: fast,
+            validated_by: cfg.scheme.map_or("", |s| s.spec().validated_by).to_string(),
+        }
+    }
 }
 
 impl Summary {
@@ -114,6 +178,7 @@ pub fn summarise(
     Summary {
         engine: engine.into(),
         scene: scene.clone(),
+        scheme: Some(SchemeNote::of(scene)),
         n_nodes,
         n_bonds,
         descriptors: describe(rows, n_bonds),

@@ -18,6 +18,74 @@ pub enum NoiseKind {
     Lammps,
 }
 
+/// A named pair of integrator and timestep: `paper` (what LAMMPS users compare with) or `fast`
+/// (the validated large-step path). [`Scheme::spec`] holds the values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Scheme {
+    /// The paper's scheme: LAMMPS's fix nve + fix langevin at dt = 0.001 tau (the mirror).
+    Paper,
+    /// The validated fast path: GJF at dt = 0.01 tau ([`FAST_SCHEME`], docs/accuracy.md).
+    Fast,
+}
+
+/// What a [`Scheme`] selects, and what says it gives the paper's answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SchemeSpec {
+    /// Its name in scene files and on the command line.
+    pub name: &'static str,
+    /// Integrator.
+    pub integrator: crate::integrate::IntegratorKind,
+    /// Timestep (tau).
+    pub dt: f64,
+    /// What validated it (or why it is the reference).
+    pub validated_by: &'static str,
+}
+
+/// The paper's scheme, the default: fix nve + fix langevin at dt = 0.001 tau. Serial LAMMPS on
+/// the deck follows the native mirror of it to 1e-8 (tests/lammps_mirror.rs).
+pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
+    name: "paper",
+    integrator: crate::integrate::IntegratorKind::Lammps,
+    dt: 0.001,
+    validated_by: "the reference: the paper's settings; serial LAMMPS follows it to 1e-8 (tests/lammps_mirror.rs)",
+};
+
+/// The validated fast path: GJF at dt = 0.01 tau (10x fewer steps), rupture checks and trace rows
+/// every 0.1 tau as in the paper. Validated by `springnet accuracy --grid` against the paper's
+/// scheme at dt = 0.001 (peak stress, phi_p and failure strain over T* = 1e-7 ... 3e-4 and
+/// p = 0.55 ... 0.9 at L = 16: docs/accuracy.md, "The fast path"), and against LAMMPS's own
+/// default scheme in `springnet crosscheck --lammps-integrator lammps --lammps-dt 0.001`
+/// (docs/crosscheck.md). The one place these values live.
+pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
+    name: "fast",
+    integrator: crate::integrate::IntegratorKind::Gjf,
+    dt: 0.01,
+    validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = 0.55 ... 0.9, L = 16); docs/crosscheck.md against LAMMPS",
+};
+
+impl Scheme {
+    /// The integrator and timestep it selects.
+    pub fn spec(self) -> &'static SchemeSpec {
+        match self {
+            Scheme::Paper => &PAPER_SCHEME,
+            Scheme::Fast => &FAST_SCHEME,
+        }
+    }
+
+    /// The named scheme that `integrator` at `dt` is, if any.
+    pub fn matching(integrator: crate::integrate::IntegratorKind, dt: f64) -> Option<Scheme> {
+        [Scheme::Paper, Scheme::Fast].into_iter().find(|s| s.spec().integrator == integrator && s.spec().dt == dt)
+    }
+}
+
+/// Rupture checks every 0.1 tau by default: the paper's 100 steps at dt = 0.001.
+pub const DEFAULT_BREAK_INTERVAL: f64 = 0.1;
+/// Trace rows every 0.1 tau by default.
+pub const DEFAULT_THERMO_INTERVAL: f64 = 0.1;
+/// Relative tolerance on interval / dt being a whole number of steps.
+const WHOLE_STEPS: f64 = 1e-9;
+
 /// A scene as written: every field optional, so a file and flags can be layered.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -44,10 +112,18 @@ pub struct Scene {
     pub damp: Option<f64>,
     /// Spring constant mu (energy / length^2).
     pub mu: Option<f64>,
-    /// Break checks every N steps.
+    /// Time between rupture checks (tau) [default 0.1]; the step count is derived from dt.
+    pub break_interval: Option<f64>,
+    /// Time between trace rows (tau) [default 0.1]; the step count is derived from dt.
+    pub thermo_interval: Option<f64>,
+    /// Rupture checks every N steps: an explicit override of `break_interval` (LAMMPS-literal
+    /// scenes). Not together with `break_interval` in one file or on one command line.
     pub break_every: Option<u64>,
-    /// Trace rows every N steps.
+    /// Trace rows every N steps: an explicit override of `thermo_interval`.
     pub thermo: Option<u64>,
+    /// Integrator and timestep by name (paper or fast); not together with `integrator` or `dt`
+    /// in one file or on one command line.
+    pub scheme: Option<Scheme>,
     /// Network seed.
     pub seed: Option<u64>,
     /// Thermal-noise seed (default derived from the network seed).
@@ -77,6 +153,21 @@ pub enum SceneError {
         value: String,
         why: &'static str,
     },
+    #[error(
+        "--dt {dt}: does not divide {flag} {interval} tau ({ratio} steps), and {what} must fall on a step. \
+         Timesteps that fit: {fits}; or give the steps explicitly with {steps_flag} N"
+    )]
+    Indivisible {
+        flag: &'static str,
+        steps_flag: &'static str,
+        what: &'static str,
+        interval: f64,
+        dt: f64,
+        ratio: String,
+        fits: String,
+    },
+    #[error("{first} and {second} set the same thing; give one of them")]
+    Conflict { first: &'static str, second: &'static str },
 }
 
 fn bad(flag: &'static str, value: impl ToString, why: &'static str) -> SceneError {
@@ -90,7 +181,7 @@ fn bad(flag: &'static str, value: impl ToString, why: &'static str) -> SceneErro
 impl Scene {
     /// Parses TOML text; errors name `file` and the line.
     pub fn from_toml(text: &str, file: &str) -> Result<Scene, SceneError> {
-        toml::from_str(text).map_err(|e| {
+        let scene: Scene = toml::from_str(text).map_err(|e| {
             let line = e
                 .span()
                 .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
@@ -100,7 +191,17 @@ impl Scene {
                 line,
                 message: e.message().to_string(),
             }
-        })
+        })?;
+        if let Some((first, second)) = scene.conflict() {
+            let key = |flag: &str| flag.trim_start_matches("--").replace('-', "_");
+            let (a, b) = (key(first), key(second));
+            let line = text
+                .lines()
+                .position(|l| l.trim_start().strip_prefix(b.as_str()).is_some_and(|rest| rest.trim_start().starts_with('=')))
+                .map_or(1, |k| k + 1);
+            return Err(SceneError::File { file: file.to_string(), line, message: format!("{b} and {a} set the same thing; keep one of them") });
+        }
+        Ok(scene)
     }
 
     /// The embedded default scene.
@@ -125,8 +226,11 @@ impl Scene {
             dt,
             damp,
             mu,
+            break_interval,
+            thermo_interval,
             break_every,
             thermo,
+            scheme,
             seed,
             noise_seed,
             noise,
@@ -138,7 +242,39 @@ impl Scene {
         if over.lambda.is_some() && over.unbreakable.is_none() {
             s.unbreakable = Some(false);
         }
+        // A step count and an interval of the same thing: the upper layer's choice replaces the
+        // lower one's, whichever form either takes.
+        if over.break_every.is_some() || over.break_interval.is_some() {
+            (s.break_every, s.break_interval) = (over.break_every, over.break_interval);
+        }
+        if over.thermo.is_some() || over.thermo_interval.is_some() {
+            (s.thermo, s.thermo_interval) = (over.thermo, over.thermo_interval);
+        }
+        // A scheme over an explicit integrator and dt replaces both; an integrator or dt over a
+        // scheme refines it (the scheme's other value stays).
+        if over.scheme.is_some() {
+            (s.integrator, s.dt) = (over.integrator, over.dt);
+        } else if let (Some(lower), true) = (self.scheme, over.integrator.is_some() || over.dt.is_some()) {
+            s.scheme = None;
+            s.integrator = over.integrator.or(Some(lower.spec().integrator));
+            s.dt = over.dt.or(Some(lower.spec().dt));
+        }
         s
+    }
+
+    /// Keys of one layer that set the same thing twice: (first, second) flag names.
+    fn conflict(&self) -> Option<(&'static str, &'static str)> {
+        if self.scheme.is_some() && self.integrator.is_some() {
+            Some(("--scheme", "--integrator"))
+        } else if self.scheme.is_some() && self.dt.is_some() {
+            Some(("--scheme", "--dt"))
+        } else if self.break_every.is_some() && self.break_interval.is_some() {
+            Some(("--break-every", "--break-interval"))
+        } else if self.thermo.is_some() && self.thermo_interval.is_some() {
+            Some(("--thermo", "--thermo-interval"))
+        } else {
+            None
+        }
     }
 
     /// Checks every value and fills the built-in defaults.
@@ -191,7 +327,14 @@ impl Scene {
         if !(max_strain >= 0.0 && max_strain.is_finite()) {
             return Err(bad("--max-strain", max_strain, "must be finite and >= 0"));
         }
-        let dt = positive("--dt", self.dt.unwrap_or(0.001))?;
+        if let Some((first, second)) = self.conflict() {
+            return Err(SceneError::Conflict { first, second });
+        }
+        let (integrator, dt) = match self.scheme {
+            Some(scheme) => (scheme.spec().integrator, scheme.spec().dt),
+            None => (self.integrator.unwrap_or_default(), self.dt.unwrap_or(PAPER_SCHEME.dt)),
+        };
+        let dt = positive("--dt", dt)?;
         let equilibrate = self.equilibrate.unwrap_or(50.0);
         if !(equilibrate >= 0.0 && equilibrate.is_finite()) {
             return Err(bad(
@@ -202,14 +345,27 @@ impl Scene {
         }
         let damp = positive("--damp", self.damp.unwrap_or(0.1))?;
         let mu = positive("--mu", self.mu.unwrap_or(1000.0))?;
-        let break_every = self.break_every.unwrap_or(100);
-        if break_every == 0 {
-            return Err(bad("--break-every", 0, "must be at least 1 step"));
+        let break_interval = positive("--break-interval", self.break_interval.unwrap_or(DEFAULT_BREAK_INTERVAL))?;
+        let thermo_interval = positive("--thermo-interval", self.thermo_interval.unwrap_or(DEFAULT_THERMO_INTERVAL))?;
+        // The intervals whose step counts come from dt (and must therefore be whole).
+        let mut derived = Vec::new();
+        if self.break_every.is_none() && !unbreakable {
+            derived.push((&BREAK, break_interval));
         }
-        let thermo = self.thermo.unwrap_or(100);
-        if thermo == 0 {
-            return Err(bad("--thermo", 0, "must be at least 1 step"));
+        if self.thermo.is_none() {
+            derived.push((&THERMO, thermo_interval));
         }
+        check_whole_steps(dt, &derived)?;
+        let break_every = match self.break_every {
+            Some(0) => return Err(bad("--break-every", 0, "must be at least 1 step")),
+            Some(n) => n,
+            None => steps_of(break_interval, dt),
+        };
+        let thermo = match self.thermo {
+            Some(0) => return Err(bad("--thermo", 0, "must be at least 1 step")),
+            Some(n) => n,
+            None => steps_of(thermo_interval, dt),
+        };
         let seed = self.seed.unwrap_or(1);
         let noise_seed = self.noise_seed.unwrap_or_else(|| derived_noise_seed(seed));
         if !(1..=900_000_000).contains(&noise_seed) {
@@ -223,11 +379,7 @@ impl Scene {
         if threads == 0 {
             return Err(bad("--threads", 0, "must be at least 1"));
         }
-        let deform_steps = if erate > 0.0 {
-            (max_strain / (erate * dt)).round()
-        } else {
-            0.0
-        };
+        let deform_steps = deformation_steps(max_strain, erate, dt);
         if deform_steps > 1e13 {
             return Err(bad(
                 "--max-strain",
@@ -257,14 +409,75 @@ impl Scene {
             mu,
             break_every,
             thermo,
+            break_interval: if self.break_every.is_some() { break_every as f64 * dt } else { break_interval },
+            thermo_interval: if self.thermo.is_some() { thermo as f64 * dt } else { thermo_interval },
             seed,
             noise_seed,
             noise: self.noise.unwrap_or(NoiseKind::Fast),
             until_failure: self.until_failure.unwrap_or(false),
             threads,
-            integrator: self.integrator.unwrap_or_default(),
+            integrator,
+            scheme: Scheme::matching(integrator, dt),
         })
     }
+}
+
+/// One of the two intervals a scene states in tau, for messages.
+struct IntervalKind {
+    flag: &'static str,
+    steps_flag: &'static str,
+    what: &'static str,
+}
+
+const BREAK: IntervalKind = IntervalKind { flag: "--break-interval", steps_flag: "--break-every", what: "every rupture check" };
+const THERMO: IntervalKind = IntervalKind { flag: "--thermo-interval", steps_flag: "--thermo", what: "every trace row" };
+
+/// Refuses a `dt` that does not divide every interval (tau) of `derived`, listing the
+/// timesteps near it that divide them all.
+fn check_whole_steps(dt: f64, derived: &[(&IntervalKind, f64)]) -> Result<(), SceneError> {
+    let Some(&(kind, interval)) = derived.iter().find(|(_, i)| !divides(dt, *i)) else { return Ok(()) };
+    let values: Vec<f64> = derived.iter().map(|&(_, i)| i).collect();
+    let fits: Vec<String> = fitting_timesteps(&values, dt).iter().map(|d| format!("{}", (d * 1e12).round() / 1e12)).collect();
+    Err(SceneError::Indivisible {
+        flag: kind.flag,
+        steps_flag: kind.steps_flag,
+        what: kind.what,
+        interval,
+        dt,
+        ratio: format!("{:.4}", interval / dt),
+        fits: fits.join(", "),
+    })
+}
+
+/// Whether `interval` is a whole number (>= 1) of steps `dt`, to a relative 1e-9.
+fn divides(dt: f64, interval: f64) -> bool {
+    let n = interval / dt;
+    n.round() >= 1.0 && (n - n.round()).abs() <= WHOLE_STEPS * n
+}
+
+/// Steps of `interval` at `dt` (a whole number when `dt` divides it; else the nearest, at
+/// least 1).
+pub fn steps_of(interval: f64, dt: f64) -> u64 {
+    ((interval / dt).round() as u64).max(1)
+}
+
+/// Steps of the deformation to `max_strain` at `strain_rate` (1/tau) and `dt` (0 without a
+/// rate), rounded to the nearest: the last step lands within dt / 2 of the intended time.
+fn deformation_steps(max_strain: f64, strain_rate: f64, dt: f64) -> f64 {
+    if strain_rate > 0.0 { (max_strain / (strain_rate * dt)).round() } else { 0.0 }
+}
+
+/// Up to two timesteps below `dt` and two above it that divide every one of `intervals` (the
+/// divisors interval / k of the first one, k = 1, 2, ..., that divide the others too).
+fn fitting_timesteps(intervals: &[f64], dt: f64) -> Vec<f64> {
+    let fits: Vec<f64> = (1..=100_000u32).map(|k| intervals[0] / k as f64).filter(|&d| intervals.iter().all(|&i| divides(d, i))).collect();
+    // `fits` decreases: the smallest two above dt end its first part, the largest two below
+    // begin its second.
+    let above: Vec<f64> = fits.iter().copied().filter(|&d| d > dt).collect();
+    let below = fits.iter().copied().filter(|&d| d < dt).take(2);
+    let mut out: Vec<f64> = above[above.len().saturating_sub(2)..].iter().copied().chain(below).collect();
+    out.sort_by(f64::total_cmp);
+    out
 }
 
 /// The noise seed used when none is given: a hash of the network seed into RanMars's range.
@@ -301,10 +514,18 @@ pub struct RunConfig {
     pub damp: f64,
     /// Spring constant mu (energy / length^2).
     pub mu: f64,
-    /// Break checks every N steps.
+    /// Break checks every N steps (derived from `break_interval` and dt, or given explicitly).
     pub break_every: u64,
-    /// Trace rows every N steps.
+    /// Trace rows every N steps (derived from `thermo_interval` and dt, or given explicitly).
     pub thermo: u64,
+    /// Time between rupture checks (tau), `break_every` x dt. 0 in files written before
+    /// springnet recorded it (read it as break_every x dt).
+    #[serde(default)]
+    pub break_interval: f64,
+    /// Time between trace rows (tau), `thermo` x dt. 0 in files written before springnet
+    /// recorded it.
+    #[serde(default)]
+    pub thermo_interval: f64,
     /// Network seed.
     pub seed: u64,
     /// Thermal-noise seed (also the LAMMPS `fix langevin` seed).
@@ -318,6 +539,9 @@ pub struct RunConfig {
     /// Integrator.
     #[serde(default)]
     pub integrator: crate::integrate::IntegratorKind,
+    /// The named scheme that `integrator` at `dt` is (paper, fast), if any.
+    #[serde(default)]
+    pub scheme: Option<Scheme>,
 }
 
 impl RunConfig {
@@ -329,6 +553,35 @@ impl RunConfig {
     /// Break length l0 + lambda (length), if bonds can break.
     pub fn break_length(&self) -> Option<f64> {
         self.break_stretch.map(|l| crate::units::REST_LENGTH + l)
+    }
+
+    /// The same scene run by `integrator` at `dt`: every time (rupture-check and trace
+    /// intervals, equilibration, deformation) stays in tau and its step count is derived again,
+    /// so the physics does not change. A `dt` that does not divide the intervals is refused as
+    /// in [`Scene::validate`].
+    pub fn at_timestep(&self, integrator: crate::integrate::IntegratorKind, dt: f64) -> Result<RunConfig, SceneError> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(bad("--dt", dt, "must be finite and > 0"));
+        }
+        let tau = |recorded: f64, steps: u64| if recorded > 0.0 { recorded } else { steps as f64 * self.dt };
+        let (break_interval, thermo_interval) = (tau(self.break_interval, self.break_every), tau(self.thermo_interval, self.thermo));
+        let mut derived = vec![(&THERMO, thermo_interval)];
+        if self.break_stretch.is_some() {
+            derived.insert(0, (&BREAK, break_interval));
+        }
+        check_whole_steps(dt, &derived)?;
+        Ok(RunConfig {
+            dt,
+            integrator,
+            scheme: Scheme::matching(integrator, dt),
+            break_every: steps_of(break_interval, dt),
+            thermo: steps_of(thermo_interval, dt),
+            break_interval,
+            thermo_interval,
+            equilibrate_steps: (self.equilibrate_steps as f64 * self.dt / dt).round() as u64,
+            deform_steps: deformation_steps(self.max_strain, self.strain_rate, dt) as u64,
+            ..self.clone()
+        })
     }
 }
 
@@ -364,6 +617,112 @@ mod tests {
         };
         let c = file.overlay(&flags).validate().unwrap();
         assert_eq!((c.size, c.p), (16, 0.5));
+    }
+
+    fn scene(toml: &str) -> Scene {
+        Scene::from_toml(toml, "s.toml").unwrap()
+    }
+
+    #[test]
+    fn intervals_are_times_and_their_steps_follow_dt() {
+        for (dt, steps) in [(0.001, 100), (0.002, 50), (0.005, 20), (0.01, 10), (0.1, 1)] {
+            let c = scene(&format!("size = 8\ndt = {dt}\n")).validate().unwrap();
+            assert_eq!((c.break_every, c.thermo), (steps, steps), "dt = {dt}");
+            assert_eq!((c.break_interval, c.thermo_interval), (0.1, 0.1), "dt = {dt}");
+        }
+        let c = scene("size = 8\ndt = 0.01\nbreak_interval = 0.5\nthermo_interval = 0.2\n").validate().unwrap();
+        assert_eq!((c.break_every, c.thermo), (50, 20));
+        // The embedded scene too: --dt alone keeps 0.1 tau.
+        let c = Scene::default_scene().overlay(&Scene { dt: Some(0.01), ..Default::default() }).validate().unwrap();
+        assert_eq!((c.break_every, c.thermo, c.break_interval), (10, 10, 0.1));
+    }
+
+    #[test]
+    fn a_dt_that_does_not_divide_an_interval_is_refused_with_the_dts_that_fit() {
+        let err = scene("size = 8\ndt = 0.03\n").validate().unwrap_err();
+        let text = err.to_string();
+        assert!(matches!(err, SceneError::Indivisible { flag: "--break-interval", .. }), "{text}");
+        for fit in ["0.025", "0.033333333333", "0.05", "0.02"] {
+            assert!(text.contains(fit), "{text} lacks {fit}");
+        }
+        assert!(text.contains("--dt 0.03") && text.contains("--break-every N"), "{text}");
+        // The trace interval too, and only intervals whose steps are derived.
+        let err = scene("size = 8\nunbreakable = true\ndt = 0.03\n").validate().unwrap_err();
+        assert!(matches!(err, SceneError::Indivisible { flag: "--thermo-interval", .. }), "{err}");
+        scene("size = 8\nunbreakable = true\ndt = 0.03\nthermo = 7\n").validate().unwrap();
+        // With a trace every 0.15 tau the fits divide both intervals: 0.05 / k, not 0.02.
+        let err = scene("size = 8\ndt = 0.04\nthermo_interval = 0.15\n").validate().unwrap_err().to_string();
+        assert!(err.contains("fit: 0.016666666667, 0.025, 0.05;"), "{err}");
+        // A dt above the interval.
+        assert!(scene("size = 8\ndt = 0.2\n").validate().is_err());
+    }
+
+    #[test]
+    fn explicit_steps_override_the_interval_and_do_not_follow_dt() {
+        let c = scene("size = 8\ndt = 0.01\nbreak_every = 100\nthermo = 5\n").validate().unwrap();
+        assert_eq!((c.break_every, c.thermo), (100, 5));
+        assert!((c.break_interval - 1.0).abs() < 1e-12 && (c.thermo_interval - 0.05).abs() < 1e-12);
+        // Flags over a file: the upper layer's form wins, whichever it is.
+        let file = scene("size = 8\nbreak_every = 100\n");
+        let c = file.clone().overlay(&Scene { break_interval: Some(0.2), ..Default::default() }).validate().unwrap();
+        assert_eq!(c.break_every, 200);
+        let file = scene("size = 8\nbreak_interval = 0.2\n");
+        let c = file.overlay(&Scene { break_every: Some(7), ..Default::default() }).validate().unwrap();
+        assert_eq!(c.break_every, 7);
+    }
+
+    #[test]
+    fn a_step_count_and_an_interval_of_one_thing_in_one_file_are_refused() {
+        let err = Scene::from_toml("size = 8\nbreak_every = 100\nbreak_interval = 0.1\n", "s.toml").unwrap_err();
+        assert!(matches!(err, SceneError::File { line: 3, .. }), "{err}");
+        let err = Scene::from_toml("size = 8\nscheme = \"fast\"\ndt = 0.001\n", "s.toml").unwrap_err();
+        assert!(matches!(err, SceneError::File { line: 3, .. }) && err.to_string().contains("dt and scheme"), "{err}");
+        let both = Scene { thermo: Some(10), thermo_interval: Some(0.1), ..Default::default() };
+        assert!(matches!(both.validate(), Err(SceneError::Conflict { first: "--thermo", .. })));
+    }
+
+    #[test]
+    fn schemes_select_integrator_and_dt_and_a_lower_layers_scheme_can_be_refined() {
+        use crate::integrate::IntegratorKind;
+        let c = Scene::default_scene().overlay(&Scene { scheme: Some(Scheme::Fast), ..Default::default() }).validate().unwrap();
+        assert_eq!((c.integrator, c.dt, c.scheme), (FAST_SCHEME.integrator, FAST_SCHEME.dt, Some(Scheme::Fast)));
+        assert_eq!(c.break_every, (DEFAULT_BREAK_INTERVAL / FAST_SCHEME.dt).round() as u64);
+        let c = Scene::default_scene().validate().unwrap();
+        assert_eq!((c.integrator, c.dt, c.scheme), (IntegratorKind::Lammps, 0.001, Some(Scheme::Paper)));
+        // A file's scheme, refined by a flag: the scheme's integrator at the flag's dt, unnamed.
+        let c = scene("size = 8\nscheme = \"fast\"\n").overlay(&Scene { dt: Some(0.005), ..Default::default() }).validate().unwrap();
+        assert_eq!((c.integrator, c.dt, c.scheme, c.break_every), (IntegratorKind::Gjf, 0.005, None, 20));
+        // An integrator and dt that are a scheme's are named as that scheme.
+        let c = scene("size = 8\nintegrator = \"gjf\"\ndt = 0.01\n").validate().unwrap();
+        assert_eq!(c.scheme, Some(Scheme::Fast));
+        let clash = Scene { scheme: Some(Scheme::Fast), integrator: Some(IntegratorKind::Baoab), ..Default::default() };
+        assert!(matches!(clash.validate(), Err(SceneError::Conflict { first: "--scheme", second: "--integrator" })));
+    }
+
+    #[test]
+    fn at_timestep_keeps_every_time_in_tau() {
+        use crate::integrate::IntegratorKind;
+        let paper = scene("size = 8\nequilibrate = 2.0\nerate = 0.01\nmax_strain = 0.1\n").validate().unwrap();
+        let fast = paper.at_timestep(IntegratorKind::Gjf, 0.01).unwrap();
+        assert_eq!((fast.break_every, fast.thermo, fast.equilibrate_steps, fast.deform_steps), (10, 10, 200, 1000));
+        assert_eq!((fast.break_interval, fast.thermo_interval, fast.scheme), (0.1, 0.1, Some(Scheme::Fast)));
+        assert_eq!(fast.at_timestep(IntegratorKind::Lammps, 0.001).unwrap(), paper);
+        assert!(matches!(paper.at_timestep(IntegratorKind::Gjf, 0.03), Err(SceneError::Indivisible { .. })));
+        // Explicit steps become their time, which then follows dt.
+        let literal = scene("size = 8\nbreak_every = 50\n").validate().unwrap();
+        assert_eq!(literal.at_timestep(IntegratorKind::Gjf, 0.01).unwrap().break_every, 5);
+    }
+
+    #[test]
+    fn run_configs_without_intervals_or_scheme_still_read() {
+        let mut json = serde_json::to_value(Scene::default_scene().validate().unwrap()).unwrap();
+        for key in ["break_interval", "thermo_interval", "scheme"] {
+            json.as_object_mut().unwrap().remove(key);
+        }
+        let old: RunConfig = serde_json::from_value(json).unwrap();
+        assert_eq!((old.break_every, old.break_interval, old.scheme), (100, 0.0, None));
+        // A config read that way still moves to another dt by its steps.
+        assert_eq!(old.at_timestep(crate::integrate::IntegratorKind::Gjf, 0.01).unwrap().break_every, 10);
     }
 
     #[test]

@@ -93,7 +93,7 @@ fn invalid_input_exits_2_and_writes_nothing() {
 fn unstable_integration_exits_3_and_keeps_the_trace() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("unstable");
-    let o = run_into(&out, &["--dt", "0.04", "--force", "--tstar", "1e-4"]);
+    let o = run_into(&out, &["--dt", "0.05", "--force", "--tstar", "1e-4"]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{stderr}");
     assert!(stderr.contains("unstable at step") && stderr.contains("smaller --dt"), "{stderr}");

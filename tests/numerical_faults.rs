@@ -7,10 +7,11 @@ use std::process::Command;
 fn a_blow_up_keeps_the_trace_and_names_step_strain_and_longest_bond() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("blow-up");
-    // dt far above the stability limit: the deformation starts, then the positions diverge.
+    // dt far above the stability limit (and a divisor of the 0.1 tau rupture-check interval):
+    // the deformation starts, then the positions diverge.
     let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
         .args(["run", "--size", "16", "--p", "0.8", "--erate", "0.01", "--max-strain", "0.3", "--equilibrate", "0"])
-        .args(["--dt", "0.04", "--force", "--quiet", "--thermo", "10", "--out"])
+        .args(["--dt", "0.05", "--force", "--quiet", "--thermo", "10", "--out"])
         .arg(&out)
         .output()
         .unwrap();

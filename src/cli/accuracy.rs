@@ -17,8 +17,9 @@ pub struct AccuracyArgs {
     /// Integrators to compare.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "lammps,gjf,baoab,bd")]
     pub integrators: Vec<IntegratorKind>,
-    /// Timesteps (tau), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "0.00025,0.0005,0.001,0.002,0.004,0.008,0.016,0.024,0.032")]
+    /// Timesteps (tau), comma-separated; each must divide the scene's --break-interval and
+    /// --thermo-interval (the runs keep those times in tau).
+    #[arg(long, value_delimiter = ',', default_value = "0.00025,0.0005,0.001,0.002,0.004,0.005,0.01,0.0125,0.02,0.025")]
     pub dt_ladder: Vec<f64>,
     /// Networks per point.
     #[arg(long, default_value_t = 4)]
@@ -37,9 +38,22 @@ pub struct AccuracyArgs {
     /// break-every; 0.0005,0.001,0.002,0.005,0.01 for erate].
     #[arg(long, value_delimiter = ',')]
     pub values: Vec<f64>,
-    /// Temperatures of the scan, comma-separated (melting is lambda^2/2 = 4.5e-4 at lambda 0.03).
-    #[arg(long, value_delimiter = ',', default_value = "1e-6,1e-5,1e-4,4.5e-4")]
+    /// Temperatures of the scan or the grid, comma-separated (melting is lambda^2/2 = 4.5e-4 at
+    /// lambda 0.03) [default: 1e-6,1e-5,1e-4,4.5e-4 for --scan; 1e-7,1e-6,1e-5,1e-4,3e-4 for --grid].
+    #[arg(long, value_delimiter = ',')]
     pub tstars: Vec<f64>,
+    /// Instead of the ladder, validate the scene's scheme (say --scheme fast, or --integrator gjf
+    /// --dt 0.005) against the paper's (lammps at dt = 0.001, times kept in tau) on peak stress,
+    /// phi_p and failure strain, over --tstars x --p-values with --seeds networks each, paired by
+    /// network: grid.csv and grid.md; exit 1 if any row differs (Holm, --alpha).
+    #[arg(long, conflicts_with_all = ["scan", "stability"])]
+    pub grid: bool,
+    /// Bond probabilities of the grid, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.55,0.65,0.75,0.9")]
+    pub p_values: Vec<f64>,
+    /// Family-wise error rate of the grid's verdict.
+    #[arg(long, default_value_t = 0.05, value_name = "A")]
+    pub alpha: f64,
     /// Instead of the ladder, bisect each integrator's largest stable dt on the full lattice and
     /// on the scene's diluted network (stability.csv), against the analytic limits.
     #[arg(long, conflicts_with = "scan")]
@@ -58,6 +72,9 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
     if let Some(parameter) = args.scan {
         return scan(&base, parameter, &args);
     }
+    if args.grid {
+        return grid(&base, &args);
+    }
     if args.stability {
         let rows = springnet::accuracy::stability_limits(&base, &args.integrators, args.rest_tau);
         std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
@@ -74,6 +91,11 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
         return Err(Failure::input(anyhow::anyhow!("--dt-ladder: every timestep must be finite and > 0")));
     }
     dts.sort_by(f64::total_cmp);
+    for &kind in &args.integrators {
+        for &dt in &dts {
+            base.at_timestep(kind, dt).map_err(|e| Failure::input(anyhow::anyhow!("--dt-ladder {dt}: {e}")))?;
+        }
+    }
     if args.seeds < 2 || args.rest_tau <= 0.0 {
         return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2 and --rest-tau > 0")));
     }
@@ -99,6 +121,7 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
 /// `springnet accuracy --scan`.
 fn scan(base: &springnet::scene::RunConfig, parameter: springnet::accuracy::ScanParameter, args: &AccuracyArgs) -> Result<(), Failure> {
     use springnet::accuracy::ScanParameter;
+    let tstars = if args.tstars.is_empty() { vec![1e-6, 1e-5, 1e-4, 4.5e-4] } else { args.tstars.clone() };
     let values = if !args.values.is_empty() {
         args.values.clone()
     } else {
@@ -107,10 +130,10 @@ fn scan(base: &springnet::scene::RunConfig, parameter: springnet::accuracy::Scan
             ScanParameter::Erate => vec![0.0005, 0.001, 0.002, 0.005, 0.01],
         }
     };
-    if values.iter().chain(&args.tstars).any(|v| !(v.is_finite() && *v >= 0.0)) || values.iter().any(|&v| v <= 0.0) {
+    if values.iter().chain(&tstars).any(|v| !(v.is_finite() && *v >= 0.0)) || values.iter().any(|&v| v <= 0.0) {
         return Err(Failure::input(anyhow::anyhow!("--values and --tstars must be finite, values > 0 and temperatures >= 0")));
     }
-    let rows = springnet::accuracy::run_scan(base, parameter, &values, &args.tstars, args.seeds);
+    let rows = springnet::accuracy::run_scan(base, parameter, &values, &tstars, args.seeds);
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
     write_atomic(&args.out.join("scan.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
     let xlabel = match parameter {
@@ -124,6 +147,43 @@ fn scan(base: &springnet::scene::RunConfig, parameter: springnet::accuracy::Scan
     }
     println!("wrote {} and {}", args.out.join("scan.csv").display(), args.out.join("scan.svg").display());
     Ok(())
+}
+
+/// `springnet accuracy --grid`.
+fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(), Failure> {
+    use springnet::accuracy::{grid_markdown, grid_verdict, run_scheme_grid, GridOptions};
+    let tstars = if args.tstars.is_empty() { vec![1e-7, 1e-6, 1e-5, 1e-4, 3e-4] } else { args.tstars.clone() };
+    if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0)) || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p)) {
+        return Err(Failure::input(anyhow::anyhow!("--tstars must be finite and >= 0, --p-values in [0, 1]")));
+    }
+    if args.seeds < 2 || !(args.alpha > 0.0 && args.alpha < 1.0) {
+        return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2 and --alpha in (0, 1)")));
+    }
+    let name = match scheme.scheme {
+        Some(s) => format!("{} ({:?} at dt = {})", s.spec().name, scheme.integrator, scheme.dt).to_lowercase(),
+        None => format!("{:?} at dt = {}", scheme.integrator, scheme.dt).to_lowercase(),
+    };
+    let opts = GridOptions { tstars, p_values: args.p_values.clone(), seeds: args.seeds };
+    eprintln!(
+        "running {name} and the paper's scheme on {} x {} grid points x {} networks (rupture checks every {} tau) ...",
+        opts.tstars.len(),
+        opts.p_values.len(),
+        opts.seeds,
+        scheme.break_interval
+    );
+    let rows = run_scheme_grid(scheme, &opts).map_err(Failure::input)?;
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
+    let verdict = grid_verdict(&rows, args.alpha);
+    let md = grid_markdown(&rows, &name, &verdict);
+    write_atomic(&args.out.join("grid.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
+    write_atomic(&args.out.join("grid.md"), md.as_bytes()).map_err(Failure::input)?;
+    print!("{md}");
+    println!("wrote {} and {}", args.out.join("grid.csv").display(), args.out.join("grid.md").display());
+    if verdict.agree {
+        Ok(())
+    } else {
+        Err(Failure { exit: super::Exit::Differs, error: anyhow::anyhow!("{name} differs from the paper's scheme somewhere on the grid (grid.md)") })
+    }
 }
 
 /// Rows as CSV text (written atomically by the caller).

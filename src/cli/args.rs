@@ -35,7 +35,9 @@ pub struct SceneArgs {
     /// Equilibration at the rest box before pulling, tau [default: 50].
     #[arg(long, value_name = "TAU", allow_hyphen_values = true)]
     pub equilibrate: Option<f64>,
-    /// Timestep, tau [default: 0.001].
+    /// Timestep, tau [default: 0.001, or the --scheme's]. Must divide --break-interval and
+    /// --thermo-interval; changing it keeps every time of the scene (intervals, equilibration,
+    /// deformation) in tau. Over a scene file's `scheme` it replaces the scheme's dt.
     #[arg(long, value_name = "DT", allow_hyphen_values = true)]
     pub dt: Option<f64>,
     /// Langevin damping time m/gamma, tau [default: 0.1].
@@ -44,10 +46,18 @@ pub struct SceneArgs {
     /// Spring constant mu [default: 1000].
     #[arg(long, value_name = "MU", allow_hyphen_values = true)]
     pub mu: Option<f64>,
-    /// Steps between rupture checks [default: 100].
+    /// Time between rupture checks, tau [default: 0.1, the paper's 100 steps at dt = 0.001];
+    /// the step count is interval / dt, and a --dt that does not divide it is refused.
+    #[arg(long, value_name = "TAU", allow_hyphen_values = true, conflicts_with = "break_every")]
+    pub break_interval: Option<f64>,
+    /// Time between trace rows, tau [default: 0.1]; the step count is interval / dt.
+    #[arg(long, value_name = "TAU", allow_hyphen_values = true, conflicts_with = "thermo")]
+    pub thermo_interval: Option<f64>,
+    /// Steps between rupture checks, as LAMMPS's bond/break Nevery: an explicit override of
+    /// --break-interval that does not follow --dt (LAMMPS-literal scenes).
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub break_every: Option<u64>,
-    /// Steps between trace rows [default: 100].
+    /// Steps between trace rows: an explicit override of --thermo-interval that does not follow --dt.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub thermo: Option<u64>,
     /// Network seed [default: 1].
@@ -69,9 +79,15 @@ pub struct SceneArgs {
     /// from about L = 256. `--noise lammps` (the exact mirror) always runs on one thread.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub threads: Option<usize>,
-    /// Integrator: lammps (the mirror, default), gjf, baoab, bd (overdamped).
+    /// Integrator: lammps (the mirror, default), gjf, baoab, bd (overdamped). Over a scene
+    /// file's `scheme` it replaces the scheme's integrator.
     #[arg(long, value_enum)]
     pub integrator: Option<springnet::integrate::IntegratorKind>,
+    /// Integrator and timestep by name: paper (lammps at dt = 0.001, the default: what LAMMPS
+    /// users compare with) or fast (gjf at dt = 0.01, the validated fast path: docs/accuracy.md).
+    /// Not together with --integrator or --dt (to refine a scheme, give those two instead).
+    #[arg(long, value_enum, conflicts_with_all = ["integrator", "dt"])]
+    pub scheme: Option<springnet::scene::Scheme>,
 }
 
 impl SceneArgs {
@@ -101,8 +117,11 @@ impl SceneArgs {
             dt: self.dt,
             damp: self.damp,
             mu: self.mu,
+            break_interval: self.break_interval,
+            thermo_interval: self.thermo_interval,
             break_every: self.break_every,
             thermo: self.thermo,
+            scheme: self.scheme,
             seed: self.seed,
             noise_seed: self.noise_seed,
             noise: self.noise,

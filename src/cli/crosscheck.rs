@@ -12,6 +12,8 @@ use springnet::network::Network;
 use super::run::run_native;
 use springnet::protocol::fracture::Perturbation;
 use springnet::report;
+use springnet::integrate::IntegratorKind;
+use springnet::rundir::SchemeNote;
 use springnet::scene::{derived_noise_seed, RunConfig};
 use springnet::stats::CompareOptions;
 use std::path::{Path, PathBuf};
@@ -45,6 +47,16 @@ pub struct CrosscheckArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+    /// Integrator of the LAMMPS side: lammps (fix nve + fix langevin) or gjf (fix langevin ...
+    /// gjf vhalf) [default: the native side's, --integrator or the --scheme's].
+    #[arg(long, value_enum, value_name = "INTEGRATOR")]
+    pub lammps_integrator: Option<IntegratorKind>,
+    /// Timestep of the LAMMPS side, tau [default: the native side's]. Both sides keep the
+    /// scene's times in tau (rupture checks and trace rows every --break-interval and
+    /// --thermo-interval), so e.g. native `--scheme fast` against `--lammps-integrator lammps
+    /// --lammps-dt 0.001` tests the fast path against the paper's LAMMPS.
+    #[arg(long, value_name = "DT", allow_hyphen_values = true)]
+    pub lammps_dt: Option<f64>,
     /// Validation only: multiply the native spring constant (the stress unit stays the scene's mu).
     #[arg(long, hide = true, default_value_t = 1.0)]
     pub perturb_spring: f64,
@@ -71,6 +83,17 @@ enum Engine {
 /// `springnet crosscheck`.
 pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
     let base = args.scene.scene().map_err(Failure::input)?.validate().map_err(Failure::input)?;
+    let lammps_integrator = args.lammps_integrator.unwrap_or(base.integrator);
+    if !matches!(lammps_integrator, IntegratorKind::Lammps | IntegratorKind::Gjf) {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--lammps-integrator {lammps_integrator:?}: LAMMPS has decks for lammps (fix nve + fix langevin) and gjf only; give --lammps-integrator lammps or gjf"
+        )));
+    }
+    let lammps_dt = args.lammps_dt.unwrap_or(base.dt);
+    let lammps_base = base
+        .at_timestep(lammps_integrator, lammps_dt)
+        .map_err(|e| Failure::input(anyhow::anyhow!("{}", e.to_string().replace("--dt", "--lammps-dt"))))?;
+    let sides = Sides { native: SchemeNote::of(&base), lammps: SchemeNote::of(&lammps_base) };
     if args.seeds < 2 {
         return Err(Failure::input(anyhow::anyhow!("--seeds {}: a statistical comparison needs at least 2 networks", args.seeds)));
     }
@@ -93,7 +116,11 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
         tasks
             .par_iter()
             .filter_map(|&(seed, engine)| {
-                let result = run_one(&base, seed, engine, &lammps, &wrong, &native_set, &lammps_set);
+                let side = match engine {
+                    Engine::Native => &base,
+                    Engine::Lammps => &lammps_base,
+                };
+                let result = run_one(side, seed, engine, &lammps, &wrong, &native_set, &lammps_set);
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
@@ -111,7 +138,10 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
     let cmp = report::compare_sets(&lammps_set, &native_set, &options).map_err(Failure::input)?;
     print!("{}", report::text_table(&cmp));
     print!("{}", report::verdict_text(&cmp));
-    report::write_report(&cmp, "lammps", "native", &args.out).map_err(Failure::input)?;
+    println!("native: {}\nLAMMPS: {}", sides.native.describe(), sides.lammps.describe());
+    let (lammps_name, native_name) = (format!("LAMMPS ({})", sides.lammps.short()), format!("native ({})", sides.native.short()));
+    report::write_report(&cmp, &lammps_name, &native_name, &args.out).map_err(Failure::input)?;
+    sides.write(&args.out, &cmp).map_err(Failure::input)?;
     println!("report: {}", args.out.join("report.md").display());
     if !failures.is_empty() {
         return Err(Failure::input(anyhow::anyhow!("{} of {} runs failed (kept the others): {}", failures.len(), tasks.len(), failures.join("; "))));
@@ -121,6 +151,33 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
     } else {
         let names: Vec<String> = cmp.differing().map(report::quantity_label).collect();
         Err(Failure { exit: Exit::Differs, error: anyhow::anyhow!("native and LAMMPS differ in {}", names.join(", ")) })
+    }
+}
+
+/// The scheme each side of a cross-check ran.
+#[derive(serde::Serialize)]
+struct Sides {
+    native: SchemeNote,
+    lammps: SchemeNote,
+}
+
+impl Sides {
+    /// Adds the two schemes to report.md and writes crosscheck.json (schemes and verdict).
+    fn write(&self, out: &Path, cmp: &springnet::stats::Comparison) -> anyhow::Result<()> {
+        let report = out.join("report.md");
+        let mut md = std::fs::read_to_string(&report).with_context(|| format!("reading {}", report.display()))?;
+        md += &format!("## Schemes\n\n- native (B): {}\n- LAMMPS (A): {}\n", self.native.describe(), self.lammps.describe());
+        springnet::observe::files::write_atomic(&report, md.as_bytes())?;
+        let summary = serde_json::json!({
+            "native": self.native,
+            "lammps": self.lammps,
+            "agree": cmp.agree(),
+            "equivalent": cmp.equivalent(),
+            "differing": cmp.differing().map(report::quantity_label).collect::<Vec<_>>(),
+        });
+        let text = serde_json::to_string_pretty(&summary)? + "\n";
+        springnet::observe::files::write_atomic(&out.join("crosscheck.json"), text.as_bytes())?;
+        Ok(())
     }
 }
 

@@ -35,9 +35,12 @@ pub struct ModulusArgs {
     /// Number of networks (seeds --seed, --seed + 1, ...).
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub seeds: u64,
-    /// Steps between samples of stress and positions.
-    #[arg(long, default_value_t = 10, value_name = "N")]
-    pub sample_every: u64,
+    /// Time between samples of stress and positions, tau (the step count, rounded, follows --dt).
+    #[arg(long, default_value_t = 0.01, value_name = "TAU", conflicts_with = "sample_every")]
+    pub sample_interval: f64,
+    /// Steps between samples: an explicit override of --sample-interval that does not follow --dt.
+    #[arg(long, value_name = "N")]
+    pub sample_every: Option<u64>,
     /// Networks at once [default: the number of cores].
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
@@ -91,6 +94,9 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     if !(args.strain.is_finite() && args.strain != 0.0 && args.strain.abs() < 0.5) {
         return Err(Failure::input(anyhow::anyhow!("--strain {}: give a small non-zero strain such as 0.015", args.strain)));
     }
+    if !(args.sample_interval > 0.0 && args.sample_interval.is_finite()) {
+        return Err(Failure::input(anyhow::anyhow!("--sample-interval {}: give a positive time in tau", args.sample_interval)));
+    }
     if !(args.average > 0.0 && args.average.is_finite()) {
         return Err(Failure::input(anyhow::anyhow!("--average {}: give a positive averaging time in tau", args.average)));
     }
@@ -100,7 +106,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         equilibrate_steps: steps(equilibrate),
         average_steps: steps(args.average).max(1),
         strain: args.strain,
-        sample_every: args.sample_every.max(1),
+        sample_every: args.sample_every.unwrap_or_else(|| springnet::scene::steps_of(args.sample_interval, base.dt)).max(1),
     };
     base.equilibrate_steps = protocol.equilibrate_steps;
     if let Some(dir) = &args.deck {

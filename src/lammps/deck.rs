@@ -114,9 +114,10 @@ pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
         Some(l) => {
             let _ = writeln!(
                 header,
-                "#   rupture beyond l0 + lambda = {} (lambda = {l}), checked every {} steps",
+                "#   rupture beyond l0 + lambda = {} (lambda = {l}), checked every {} steps ({} tau)",
                 num(1.0 + l),
-                cfg.break_every
+                cfg.break_every,
+                cfg.break_every as f64 * cfg.dt
             );
         }
         None => {
@@ -125,9 +126,12 @@ pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
     }
     let _ = writeln!(
         header,
-        "#   equilibration {} steps, trace every {} steps, noise seed {}",
-        cfg.equilibrate_steps, cfg.thermo, cfg.noise_seed
+        "#   equilibration {} steps, trace every {} steps ({} tau), noise seed {}",
+        cfg.equilibrate_steps, cfg.thermo, cfg.thermo as f64 * cfg.dt, cfg.noise_seed
     );
+    if let Some(scheme) = cfg.scheme {
+        let _ = writeln!(header, "#   scheme {}: {:?} integrator at dt = {} tau", scheme.spec().name, cfg.integrator, cfg.dt);
+    }
     let _ = write!(
         header,
         "#   written by springnet {}",
