@@ -61,3 +61,36 @@ fn bisected_stability_limits_match_the_analytic_ones() {
     }
     assert_eq!(rows.len(), 4);
 }
+
+/// `springnet accuracy --grid` on one grid point of scenes/small.toml: (code, stdout, folder).
+fn grid(scheme: &[&str], tstar: &str, p: &str) -> (Option<i32>, String, tempfile::TempDir) {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/small.toml");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["accuracy", "--scene", scene, "--grid", "--tstars", tstar, "--p-values", p, "--seeds", "6", "--out"])
+        .arg(tmp.path().join("grid"))
+        .args(scheme)
+        .output()
+        .unwrap();
+    (o.status.code(), format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)), tmp)
+}
+
+#[test]
+fn the_scheme_grid_passes_the_fast_path_and_catches_brownian_dynamics_near_melting() {
+    let (code, text, tmp) = grid(&["--scheme", "fast"], "1e-5,3e-4", "0.9");
+    assert_eq!(code, Some(0), "{text}");
+    let mut reader = csv::Reader::from_path(tmp.path().join("grid/grid.csv")).unwrap();
+    let header = reader.headers().unwrap().clone();
+    for col in ["tstar", "p", "observable", "reference", "reference_sem", "scheme", "scheme_sem", "z", "p_holm", "within_one_sem", "pairs"] {
+        assert!(header.iter().any(|h| h == col), "grid.csv lacks {col}");
+    }
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 2 * 3, "two grid points x peak stress, phi_p, failure strain");
+    let md = std::fs::read_to_string(tmp.path().join("grid/grid.md")).unwrap();
+    assert!(md.contains("fast (gjf at dt = 0.01)") && md.contains("agrees with the paper's scheme"), "{md}");
+    // Overdamped dynamics at dt = 0.002 near melting overstates the bond stretch: the
+    // network fails far too early.
+    let (code, text, _tmp) = grid(&["--integrator", "bd", "--dt", "0.002"], "3e-4", "0.9");
+    assert_eq!(code, Some(1), "{text}");
+    assert!(text.contains("differs"), "{text}");
+}
