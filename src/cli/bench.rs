@@ -27,6 +27,15 @@ pub struct BenchArgs {
     /// Markdown report to write.
     #[arg(long, default_value = "docs/performance.md")]
     pub report: PathBuf,
+    /// Lattice sizes of the time-to-answer table (wall seconds per simulated tau: LAMMPS with the
+    /// paper's scheme, LAMMPS's own gjf at the fast path's dt, the native mirror, the native fast
+    /// path), comma-separated; empty to skip it.
+    #[arg(long, value_delimiter = ',', default_value = "64,128,256,512")]
+    pub answer_sizes: Vec<usize>,
+    /// Also time the whole figure-1(b) fracture run (L = 128 to failure) natively both ways
+    /// (minutes); LAMMPS's time for it is the measured rate times the same simulated time.
+    #[arg(long)]
+    pub figure_run: bool,
 }
 
 /// One timed run: ns per atom-step and peak resident memory (bytes).
@@ -52,12 +61,98 @@ fn timed_run(args: &[String], out: &Path) -> anyhow::Result<Timed> {
 }
 
 fn scene_args(size: usize, steps: u64) -> Vec<String> {
-    // The fracture deck at T* = 1e-4 (kT = 0.1), erate 0.001: deformation, noise and break checks on.
-    let strain = 0.001 * 0.001 * steps as f64;
+    scene_args_at(size, steps, 0.001)
+}
+
+/// The fracture deck at T* = 1e-4 (kT = 0.1), erate 0.001: deformation, noise and break checks
+/// on, for `steps` steps of `dt`.
+fn scene_args_at(size: usize, steps: u64, dt: f64) -> Vec<String> {
+    let strain = 0.001 * dt * steps as f64;
     ["--size", &size.to_string(), "--p", "0.65", "--tstar", "1e-4", "--lambda", "0.03", "--erate", "0.001", "--max-strain", &format!("{strain}"), "--equilibrate", "0", "--full-strain", "--quiet"]
         .iter()
         .map(|s| s.to_string())
         .collect()
+}
+
+/// How a time-to-answer column runs: the command, its scheme flags and its timestep.
+struct Way {
+    label: &'static str,
+    command: &'static str,
+    flags: Vec<String>,
+    dt: f64,
+}
+
+fn ways() -> Vec<Way> {
+    let fast = springnet::scene::FAST_SCHEME;
+    let fast_flags = vec!["--integrator".to_string(), "gjf".to_string(), "--dt".to_string(), fast.dt.to_string()];
+    vec![
+        Way { label: "LAMMPS, paper's scheme (dt 0.001)", command: "lammps", flags: vec!["--scheme".into(), "paper".into()], dt: springnet::scene::PAPER_SCHEME.dt },
+        Way { label: "LAMMPS gjf vhalf at the fast dt", command: "lammps", flags: fast_flags, dt: fast.dt },
+        Way { label: "native mirror (paper's scheme)", command: "run", flags: vec!["--scheme".into(), "paper".into()], dt: springnet::scene::PAPER_SCHEME.dt },
+        Way { label: "native fast path (--scheme fast)", command: "run", flags: vec!["--scheme".into(), "fast".into()], dt: fast.dt },
+    ]
+}
+
+/// The time-to-answer table: wall seconds per simulated tau for each way, measured side by
+/// side at each size, with the ratios of LAMMPS's to the fast path's.
+fn time_to_answer(args: &BenchArgs, tmp: &Path, have_lammps: bool) -> Result<(String, Vec<(usize, Vec<f64>)>), Failure> {
+    let ways = ways();
+    let mut table = String::from("| L | ");
+    for w in &ways {
+        let _ = write!(table, "{} (s/tau) | ", w.label);
+    }
+    table += "paper LAMMPS / fast native | LAMMPS gjf / fast native | native mirror / fast native |\n|---|";
+    table += &"---|".repeat(ways.len() + 3);
+    table += "\n";
+    let mut rates = Vec::new();
+    for &size in &args.answer_sizes {
+        let atoms = (size * size) as f64;
+        let mut row = Vec::new();
+        for (k, w) in ways.iter().enumerate() {
+            if w.command == "lammps" && !have_lammps {
+                row.push(f64::NAN);
+                continue;
+            }
+            // Enough steps for a steady rate (LAMMPS's Loop time), at least 0.5 tau.
+            let steps = ((args.atom_steps / 4.0 / atoms) as u64).max((0.5 / w.dt) as u64).max(200).div_ceil(100) * 100;
+            let mut a = vec![w.command.to_string()];
+            a.extend(scene_args_at(size, steps, w.dt));
+            a.extend(w.flags.iter().cloned());
+            let out = tmp.join(format!("answer{size}_{k}"));
+            let t = timed_run(&a, &out).with_context(|| format!("time to answer, L = {size}, {}", w.label)).map_err(Failure::input)?;
+            row.push(t.ns * 1e-9 * atoms / w.dt);
+        }
+        println!("L = {size}: s/tau {:?}", row);
+        let _ = write!(table, "| {size} | ");
+        for r in &row {
+            let _ = write!(table, "{} | ", springnet::report::sig(*r));
+        }
+        let _ = writeln!(table, "{:.0}x | {:.0}x | {:.1}x |", row[0] / row[3], row[1] / row[3], row[2] / row[3]);
+        rates.push((size, row));
+    }
+    Ok((table, rates))
+}
+
+/// The whole figure-1(b) run (L = 128, to failure) natively both ways; LAMMPS's from its rate.
+fn figure_run(tmp: &Path, rates: &[(usize, Vec<f64>)]) -> Result<String, Failure> {
+    let mut text = String::from("| way | simulated tau | wall s | source |\n|---|---|---|---|\n");
+    let mut simulated = f64::NAN;
+    for (k, scheme) in ["paper", "fast"].iter().enumerate() {
+        let out = tmp.join(format!("figure1b_{scheme}"));
+        let a: Vec<String> = ["run", "--scheme", scheme, "--quiet"].iter().map(|s| s.to_string()).collect();
+        timed_run(&a, &out).with_context(|| format!("figure 1(b) run, --scheme {scheme}")).map_err(Failure::input)?;
+        let summary = Summary::read(&out).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+        let dt = [springnet::scene::PAPER_SCHEME.dt, springnet::scene::FAST_SCHEME.dt][k];
+        simulated = summary.steps as f64 * dt;
+        let wall = summary.ns_per_atom_step * 1e-9 * summary.steps as f64 * (128.0 * 128.0);
+        let _ = writeln!(text, "| native --scheme {scheme} | {simulated:.1} | {wall:.1} | measured (whole run) |");
+    }
+    if let Some((_, row)) = rates.iter().find(|(size, _)| *size == 128) {
+        for (label, rate) in [("LAMMPS, paper's scheme", row[0]), ("LAMMPS gjf at the fast dt", row[1])] {
+            let _ = writeln!(text, "| {label} | {simulated:.1} | {:.0} | its measured s/tau at L = 128 times the simulated tau |", rate * simulated);
+        }
+    }
+    Ok(text)
 }
 
 /// `springnet bench`.
@@ -109,11 +204,21 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let date = Command::new("date").arg("-u").arg("+%Y-%m-%d %H:%M UTC").output().ok().map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string()).unwrap_or_default();
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    let (answer_table, rates) = if args.answer_sizes.is_empty() { (String::new(), Vec::new()) } else { time_to_answer(&args, tmp.path(), have_lammps)? };
+    let figure = if args.figure_run { Some(figure_run(tmp.path(), &rates)?) } else { None };
     let mut doc = String::new();
     let _ = writeln!(doc, "# Performance: native against LAMMPS (measured by `springnet bench`)\n");
     let _ = writeln!(doc, "Machine: {cpu}, {cores} cores. Date: {date}. Load average at the end: {}.\n", load.split_whitespace().take(3).collect::<Vec<_>>().join(" "));
     let _ = writeln!(doc, "Scene: p = 0.65, T* = 1e-4, lambda = 0.03, erate 0.001, deformation and rupture checks on, no equilibration; the same deck for both engines. ns per atom-step: native from its step loop, LAMMPS from its own Loop time. Ratios are LAMMPS time over native time (higher is better).\n");
     doc += &table;
+    if !answer_table.is_empty() {
+        let _ = writeln!(doc, "\n## Time to the answer\n\nWall seconds per simulated tau on one thread, the same fracture scene (p = 0.65, T* = 1e-4, erate 0.001, rupture checks and trace rows every 0.1 tau) in each way; LAMMPS timed by its own Loop time, serial. The fast path is `--scheme fast` (GJF at dt = {}, validated in docs/accuracy.md). Ratios: the other way's time over the fast path's.\n", springnet::scene::FAST_SCHEME.dt);
+        doc += &answer_table;
+    }
+    if let Some(figure) = figure {
+        let _ = writeln!(doc, "\n### One whole figure-1(b) run (L = 128, to failure)\n");
+        doc += &figure;
+    }
     if let Some(dir) = args.report.parent() {
         let _ = std::fs::create_dir_all(dir);
     }

@@ -17,7 +17,7 @@ use std::io;
 use std::path::{Path, PathBuf};
 
 /// `x` with about four significant digits.
-fn sig(x: f64) -> String {
+pub fn sig(x: f64) -> String {
     if !x.is_finite() {
         return format!("{x}");
     }
