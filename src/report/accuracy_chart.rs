@@ -1,65 +1,111 @@
-//! The speed-accuracy chart: error (log) against cost (log), one line per integrator, points
-//! labelled by dt, the paper's dt = 0.001 ringed. Left: configurational error at rest; right:
-//! peak-stress error in units of the ensemble SEM.
+//! The speed-accuracy chart: |error| (log) with its standard error against the cost in wall
+//! seconds per simulated tau (log) measured on the runs that produced the error, one colour per
+//! integrator and one marker per timestep (legend), the noise floor (two standard errors of the
+//! difference: an error below it cannot be told from zero) as a grey band, the paper's dt =
+//! 0.001 and the fast path's dt ringed. Left: configurational error at rest (relative mean
+//! spring energy); right: peak-stress error relative to the reference (the LAMMPS scheme at the
+//! smallest dt).
 
 use crate::accuracy::AccuracyRow;
 use plotters::prelude::*;
 use std::io;
 use std::path::Path;
 
-const COLORS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
+static COLORS: [RGBColor; 4] = [RGBColor(31, 119, 180), RGBColor(255, 127, 14), RGBColor(44, 160, 44), RGBColor(214, 39, 40)];
 
-fn panel(area: &DrawingArea<SVGBackend, plotters::coord::Shift>, rows: &[AccuracyRow], title: &str, value: impl Fn(&AccuracyRow) -> f64) -> Result<(), String> {
-    let points: Vec<(&AccuracyRow, f64, f64)> = rows
-        .iter()
-        .filter(|r| r.stable && r.ns_per_atom_step.is_finite() && r.ns_per_atom_step > 0.0)
-        .map(|r| (r, r.ns_per_atom_step / r.dt, value(r).abs()))
-        // The reference points themselves (error exactly 0) have nothing to show on a log axis.
-        .filter(|p| p.2.is_finite() && p.2 > 0.0)
-        .collect();
-    if points.is_empty() {
+/// One plotted point: which run, its cost and its error with the error's standard error.
+struct Point {
+    integrator: String,
+    dt: f64,
+    /// Wall seconds per simulated tau.
+    cost: f64,
+    error: f64,
+    sem: f64,
+}
+
+/// A log-axis tick: 1e-4, 2e-4, 0.01 ... without float noise.
+fn tick(v: &f64) -> String {
+    let exponent = v.abs().log10().floor();
+    let mantissa = v / 10f64.powf(exponent);
+    let m = format!("{:.0}", mantissa);
+    if (-2.0..=3.0).contains(&exponent) {
+        let digits = (-exponent).max(0.0) as usize;
+        format!("{:.*}", digits, (mantissa.round()) * 10f64.powf(exponent))
+    } else {
+        format!("{m}e{exponent}")
+    }
+}
+
+/// The marker glyph of the k-th timestep.
+const GLYPHS: [&str; 9] = ["\u{25CF}", "\u{25B2}", "\u{25A0}", "\u{25C6}", "\u{25CB}", "\u{25B3}", "\u{25A1}", "\u{25C7}", "\u{2715}"];
+
+/// The marker of the k-th timestep, centred on `at`.
+fn marker<C>(k: usize, at: C, color: &'static RGBColor) -> Text<'static, C, &'static str> {
+    let style = TextStyle::from(("sans-serif", 14).into_font()).color(color).pos(plotters::style::text_anchor::Pos::new(plotters::style::text_anchor::HPos::Center, plotters::style::text_anchor::VPos::Center));
+    Text::new(GLYPHS[k % GLYPHS.len()], at, style)
+}
+
+fn panel(area: &DrawingArea<SVGBackend, plotters::coord::Shift>, points: &[Point], dts: &[f64], title: &str, ylabel: &str, fast_dt: f64) -> Result<(), String> {
+    let shown: Vec<&Point> = points.iter().filter(|p| p.cost.is_finite() && p.cost > 0.0 && p.error.is_finite()).collect();
+    if shown.is_empty() {
         return Ok(());
     }
-    let (xmin, xmax) = points.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
-    let (ymin, ymax) = points.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.2), b.max(p.2)));
+    let mut sems: Vec<f64> = shown.iter().map(|p| p.sem).filter(|s| s.is_finite() && *s > 0.0).collect();
+    sems.sort_by(f64::total_cmp);
+    let floor = 2.0 * sems.get(sems.len() / 2).copied().unwrap_or(0.0);
+    let (xmin, xmax) = shown.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.cost), b.max(p.cost)));
+    let ymax = shown.iter().map(|p| p.error.abs() + p.sem).fold(floor, f64::max) * 2.0;
+    let ymin = shown.iter().map(|p| p.error.abs()).filter(|e| *e > 0.0).fold(floor.max(f64::MIN_POSITIVE), f64::min) / 5.0;
     let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 18))
+        .caption(title, ("sans-serif", 17))
         .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(60)
-        .build_cartesian_2d((xmin / 1.5..xmax * 1.5).log_scale(), (ymin / 2.0..ymax * 2.0).log_scale())
+        .x_label_area_size(45)
+        .y_label_area_size(65)
+        .build_cartesian_2d((xmin / 1.5..xmax * 1.5).log_scale(), (ymin..ymax).log_scale())
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
-        .x_desc("cost: wall ns per atom per simulated tau")
-        .y_desc("|error|")
+        .x_desc("cost: wall seconds per simulated tau (the runs behind the error)")
+        .y_desc(ylabel)
+        .x_label_formatter(&tick)
+        .y_label_formatter(&tick)
         .draw()
         .map_err(|e| e.to_string())?;
-    let mut kinds: Vec<&str> = points.iter().map(|p| p.0.integrator.as_str()).collect();
+    if floor > ymin {
+        let band = Rectangle::new([(xmin / 1.5, ymin), (xmax * 1.5, floor)], RGBColor(200, 200, 200).mix(0.4).filled());
+        chart.draw_series(std::iter::once(band)).map_err(|e| e.to_string())?.label("noise floor (2 SEM of the difference)").legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], RGBColor(200, 200, 200).filled()));
+    }
+    let mut kinds: Vec<&str> = shown.iter().map(|p| p.integrator.as_str()).collect();
     kinds.dedup();
     for (c, kind) in kinds.iter().enumerate() {
-        let color = COLORS[c % COLORS.len()];
-        let mut line: Vec<(f64, f64, f64)> = points.iter().filter(|p| p.0.integrator == *kind).map(|p| (p.1, p.2, p.0.dt)).collect();
-        line.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart
-            .draw_series(LineSeries::new(line.iter().map(|p| (p.0, p.1)), color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
-            .label(*kind)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-        for &(x, y, dt) in &line {
-            chart.draw_series(std::iter::once(Circle::new((x, y), 4, color.filled()))).map_err(|e| e.to_string())?;
-            if (dt - 0.001).abs() < 1e-12 {
-                chart.draw_series(std::iter::once(Circle::new((x, y), 9, BLACK.stroke_width(2)))).map_err(|e| e.to_string())?;
-            }
+        let color_ref: &'static RGBColor = &COLORS[c % COLORS.len()];
+        let color = *color_ref;
+        let mut line: Vec<&&Point> = shown.iter().filter(|p| p.integrator == *kind).collect();
+        line.sort_by(|a, b| a.cost.total_cmp(&b.cost));
+        let at = |p: &Point| (p.cost, p.error.abs().max(ymin));
+        chart.draw_series(LineSeries::new(line.iter().map(|p| at(p)), color.mix(0.5).stroke_width(1))).map_err(|e| e.to_string())?;
+        for p in &line {
+            let (x, y) = at(p);
+            let (lo, hi) = ((p.error.abs() - p.sem).max(ymin), p.error.abs() + p.sem);
+            chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], color.stroke_width(1)))).map_err(|e| e.to_string())?;
+            let k = dts.iter().position(|d| (d - p.dt).abs() < 1e-12).unwrap_or(0);
+            let label = format!("{kind} dt {}", p.dt);
             chart
-                .draw_series(std::iter::once(Text::new(format!("{dt}"), (x, y), ("sans-serif", 11).into_font().color(&color))))
-                .map_err(|e| e.to_string())?;
+                .draw_series(std::iter::once(marker(k, (x, y), color_ref)))
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |at| marker(k, at, color_ref));
+            let ringed = (p.dt - 0.001).abs() < 1e-12 || (p.dt - fast_dt).abs() < 1e-12 && *kind == "gjf";
+            if ringed {
+                chart.draw_series(std::iter::once(Circle::new((x, y), 10, BLACK.stroke_width(2)))).map_err(|e| e.to_string())?;
+            }
         }
     }
     chart
         .configure_series_labels()
         .border_style(BLACK)
-        .background_style(WHITE.mix(0.8))
+        .background_style(WHITE.mix(0.9))
+        .label_font(("sans-serif", 11))
         .position(SeriesLabelPosition::UpperRight)
         .draw()
         .map_err(|e| e.to_string())?;
@@ -68,11 +114,37 @@ fn panel(area: &DrawingArea<SVGBackend, plotters::coord::Shift>, rows: &[Accurac
 
 /// Writes the chart to `path` (SVG).
 pub fn write_accuracy_chart(rows: &[AccuracyRow], path: &Path) -> io::Result<()> {
-    let root = SVGBackend::new(path, (1300, 560)).into_drawing_area();
+    let stable: Vec<&AccuracyRow> = rows.iter().filter(|r| r.stable).collect();
+    let mut dts: Vec<f64> = stable.iter().map(|r| r.dt).collect();
+    dts.sort_by(f64::total_cmp);
+    dts.dedup();
+    let reference = stable.iter().filter(|r| r.integrator == "lammps").min_by(|a, b| a.dt.total_cmp(&b.dt)).copied();
+    let config: Vec<Point> = stable
+        .iter()
+        .filter(|r| r.config_error != 0.0)
+        .map(|r| Point { integrator: r.integrator.clone(), dt: r.dt, cost: r.seconds_per_tau, error: r.config_error, sem: r.config_error_sem })
+        .collect();
+    let peak: Vec<Point> = match reference {
+        Some(reference) if reference.peak_stress > 0.0 => stable
+            .iter()
+            .filter(|r| !std::ptr::eq(**r, reference))
+            .map(|r| Point {
+                integrator: r.integrator.clone(),
+                dt: r.dt,
+                cost: r.seconds_per_tau,
+                error: (r.peak_stress - reference.peak_stress) / reference.peak_stress,
+                sem: (r.peak_stress_sem.powi(2) + reference.peak_stress_sem.powi(2)).sqrt() / reference.peak_stress,
+            })
+            .collect(),
+        _ => Vec::new(),
+    };
+    let fast_dt = crate::scene::FAST_SCHEME.dt;
+    let root = SVGBackend::new(path, (1500, 650)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| io::Error::other(e.to_string()))?;
-    let (left, right) = root.split_horizontally(650);
-    panel(&left, rows, "configurational error at rest (ringed: dt = 0.001)", |r| r.config_error).map_err(io::Error::other)?;
-    panel(&right, rows, "peak-stress error / ensemble SEM (ringed: dt = 0.001)", |r| r.peak_stress_error).map_err(io::Error::other)?;
+    let (left, right) = root.split_horizontally(750);
+    let ringed = format!("ringed: dt = 0.001 and the fast path's gjf dt = {fast_dt}");
+    panel(&left, &config, &dts, &format!("spring energy at rest ({ringed})"), "|relative error| of the mean spring energy", fast_dt).map_err(io::Error::other)?;
+    panel(&right, &peak, &dts, &format!("peak stress ({ringed})"), "|relative difference| of the mean peak stress", fast_dt).map_err(io::Error::other)?;
     root.present().map_err(|e| io::Error::other(e.to_string()))
 }
 
