@@ -45,7 +45,9 @@ pub struct AccuracyArgs {
     /// Instead of the ladder, validate the scene's scheme (say --scheme fast, or --integrator gjf
     /// --dt 0.005) against the paper's (lammps at dt = 0.001, times kept in tau) on peak stress,
     /// phi_p and failure strain, over --tstars x --p-values with --seeds networks each, paired by
-    /// network: grid.csv and grid.md; exit 1 if any row differs (Holm, --alpha).
+    /// network, each grid point with networks of its own. Runs stop at failure, at the latest at
+    /// --max-strain (give 1.0 so that every network fails). Writes grid.csv and grid.md; exit 1
+    /// if a row or an observable's combined z over the grid differs (Holm, --alpha).
     #[arg(long, conflicts_with_all = ["scan", "stability"])]
     pub grid: bool,
     /// Bond probabilities of the grid, comma-separated.
