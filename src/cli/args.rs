@@ -54,10 +54,12 @@ pub struct SceneArgs {
     #[arg(long, value_name = "TAU", allow_hyphen_values = true, conflicts_with = "thermo")]
     pub thermo_interval: Option<f64>,
     /// Steps between rupture checks, as LAMMPS's bond/break Nevery: an explicit override of
-    /// --break-interval that does not follow --dt (LAMMPS-literal scenes).
+    /// --break-interval that does not follow --dt (LAMMPS-literal scenes); not together with
+    /// --break-interval (over a scene file's break_interval it replaces it, and vice versa).
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub break_every: Option<u64>,
-    /// Steps between trace rows: an explicit override of --thermo-interval that does not follow --dt.
+    /// Steps between trace rows: an explicit override of --thermo-interval that does not follow
+    /// --dt; not together with --thermo-interval.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub thermo: Option<u64>,
     /// Network seed [default: 1].
