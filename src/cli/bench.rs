@@ -101,8 +101,8 @@ fn time_to_answer(args: &BenchArgs, tmp: &Path, have_lammps: bool) -> Result<(St
     for w in &ways {
         let _ = write!(table, "{} (s/tau) | ", w.label);
     }
-    table += "paper LAMMPS / fast native | LAMMPS gjf / fast native | native mirror / fast native |\n|---|";
-    table += &"---|".repeat(ways.len() + 3);
+    table += "paper LAMMPS / fast native | LAMMPS gjf / fast native | native mirror / fast native | native GJF step / mirror step |\n|---|";
+    table += &"---|".repeat(ways.len() + 4);
     table += "\n";
     let mut rates = Vec::new();
     for &size in &args.answer_sizes {
@@ -127,7 +127,8 @@ fn time_to_answer(args: &BenchArgs, tmp: &Path, have_lammps: bool) -> Result<(St
         for r in &row {
             let _ = write!(table, "{} | ", springnet::report::sig(*r));
         }
-        let _ = writeln!(table, "{:.0}x | {:.0}x | {:.1}x |", row[0] / row[3], row[1] / row[3], row[2] / row[3]);
+        let step_ratio = (row[3] * ways[3].dt) / (row[2] * ways[2].dt);
+        let _ = writeln!(table, "{:.0}x | {:.0}x | {:.1}x | {:.2}x |", row[0] / row[3], row[1] / row[3], row[2] / row[3], step_ratio);
         rates.push((size, row));
     }
     Ok((table, rates))
