@@ -93,7 +93,44 @@ fn main() {
         let deform = Deform::new(&engine.cell, 0.001, 0.001, 10_000_000);
         time(&format!("whole GJF step (no output), {t} thread(s)"), n, reps, || engine.step(Some(&deform), false));
     }
+    normal_tails();
     let verlet = VelocityVerlet::new(0.001);
     time("verlet first half", n, reps, || verlet.first_half(&mut nodes, &Threads::new(1)));
     time("verlet second half", n, reps, || verlet.second_half(&mut nodes, &Threads::new(1)));
+}
+
+/// The tails of the counter-based normals against the exact Gaussian: observed and expected
+/// counts of |z| > t over 4e8 normals, and the cost per normal pair.
+fn normal_tails() {
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let mut noise = CounterNoise::new(17);
+    let thresholds = [1.0, 2.0, 3.0, 4.0, 4.5, 5.0, 5.5, 6.0];
+    let (mut beyond, mut libm_beyond) = ([0u64; 8], [0u64; 8]);
+    let (calls, nodes) = (200u64, 1_000_000usize);
+    let start = Instant::now();
+    for _ in 0..calls {
+        springnet::noise::Noise::begin_call(&mut noise);
+        for node in 0..nodes {
+            let bits = noise.bits(node);
+            let (a, b) = springnet::noise::normal::normal_pair_from_bits(bits);
+            // The same word through double-precision libm Box-Muller, for reference.
+            let u1 = ((bits >> 32) as f64 + 0.5) / 4_294_967_296.0;
+            let c2 = ((bits as u32 as i32) as f64 + 0.5) / 4_294_967_296.0;
+            let r = (-2.0 * u1.ln()).sqrt();
+            let angle = std::f64::consts::TAU * c2;
+            for (z, zl) in [(a, r * angle.cos()), (b, r * angle.sin())] {
+                for ((count, lc), t) in beyond.iter_mut().zip(libm_beyond.iter_mut()).zip(thresholds) {
+                    *count += (z.abs() > t) as u64;
+                    *lc += (zl.abs() > t) as u64;
+                }
+            }
+        }
+    }
+    let draws = 2 * calls * nodes as u64;
+    println!("normal tails over {draws} counter-based normals ({:.1} s with the counting):", start.elapsed().as_secs_f64());
+    let normal = Normal::new(0.0, 1.0).unwrap();
+    for ((count, lc), t) in beyond.iter().zip(libm_beyond).zip(thresholds) {
+        let expected = 2.0 * normal.sf(t) * draws as f64;
+        println!("  |z| > {t}: {count} observed ({lc} by libm from the same words), {expected:.1} expected, ratio {:.4} +- {:.4}", *count as f64 / expected, expected.sqrt() / expected);
+    }
 }

@@ -353,15 +353,30 @@ crate::simd::multiversion! {
 
 #[inline(always)]
 fn thermostat_counter_generic(c: &GjfConsts, noise: &CounterNoise, first: usize, v: [&[f64]; 2], f: Columns, prev: Columns, reported: Columns) {
+    use crate::noise::normal::{normal_pair_of_uniforms, uniforms_of_bits};
     let ([vx, vy], [fx, fy], [px, py], [ux, uy]) = (v, f, prev, reported);
     let m = vx.len().min(vy.len()).min(fx.len()).min(fy.len()).min(px.len()).min(py.len()).min(ux.len()).min(uy.len());
+    // In chunks of nodes: the hash into two uniforms, Box-Muller in a loop of single-precision
+    // arithmetic only (twice as many lanes as a loop that also holds doubles), then the update.
+    // The same numbers as `normal_pair_from_bits` node by node.
+    const CHUNK: usize = 64;
+    let (mut a, mut b) = ([0.0f32; CHUNK], [0.0f32; CHUNK]);
     let mut counter = noise.counter(first);
-    for k in 0..m {
-        // = the normal pair of node first + k, the counter stepped by addition.
-        let (zx, zy) = crate::noise::normal::normal_pair_from_bits(CounterNoise::word_of_counter(counter));
-        counter = counter.wrapping_add(CounterNoise::NODE_STRIDE);
-        c.thermostat(zx, vx[k], &mut fx[k], &mut px[k], &mut ux[k]);
-        c.thermostat(zy, vy[k], &mut fy[k], &mut py[k], &mut uy[k]);
+    for lo in (0..m).step_by(CHUNK) {
+        let len = CHUNK.min(m - lo);
+        for (a, b) in a[..len].iter_mut().zip(&mut b[..len]) {
+            // The word of node first + lo + j, the counter stepped by addition.
+            (*a, *b) = uniforms_of_bits(CounterNoise::word_of_counter(counter));
+            counter = counter.wrapping_add(CounterNoise::NODE_STRIDE);
+        }
+        for (a, b) in a[..len].iter_mut().zip(&mut b[..len]) {
+            (*a, *b) = normal_pair_of_uniforms(*a, *b);
+        }
+        for j in 0..len {
+            let k = lo + j;
+            c.thermostat(a[j] as f64, vx[k], &mut fx[k], &mut px[k], &mut ux[k]);
+            c.thermostat(b[j] as f64, vy[k], &mut fy[k], &mut py[k], &mut uy[k]);
+        }
     }
 }
 

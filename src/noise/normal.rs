@@ -15,6 +15,7 @@
 //! docs/performance.md and the tests).
 
 /// 2^-32.
+#[cfg(test)]
 const SCALE: f64 = 1.0 / 4_294_967_296.0;
 
 /// ln x for a normal positive single-precision x, to a few ulp of f32.
@@ -74,22 +75,36 @@ pub fn cos_sin_turns(c: f32) -> (f32, f32) {
     (cos_sign * a, sin_sign * b)
 }
 
-/// Two independent standard normal numbers from a 64-bit word: Box-Muller on its two 32-bit
-/// halves, U1 = (k1 + 1/2) / 2^32 in (0, 1) for the radius and the centred U2 for the angle.
-/// The transcendental part runs in single precision (its divider and square root are several
-/// times faster than double's); the normals are good to ~1e-7 relative, which no ensemble
-/// statistic can see, and exact in their tails' probabilities to the same order.
+/// The two uniforms of a 64-bit word in single precision: U1 = (k1 + 1/2) / 2^32 in (0, 1] from
+/// its high half (exact where it matters, near 0: the radius's tail) and the centred
+/// C2 = (k2 + 1/2) / 2^32 in [-1/2, 1/2] from its low half (k2 signed).
 #[inline(always)]
-pub fn normal_pair_from_bits(bits: u64) -> (f64, f64) {
-    // Halves read as signed 32-bit (which converts to double in vector registers everywhere);
-    // the uniforms are formed exactly in double, then rounded once to single.
-    let k1 = ((bits >> 32) as u32 as i32) as f64;
-    let k2 = (bits as u32 as i32) as f64;
-    let u1 = ((k1 + 2_147_483_648.5) * SCALE) as f32;
-    let c2 = ((k2 + 0.5) * SCALE) as f32;
+pub fn uniforms_of_bits(bits: u64) -> (f32, f32) {
+    const SCALE_F32: f32 = 1.0 / 4_294_967_296.0;
+    let k1 = (bits >> 32) as u32;
+    let k2 = bits as u32 as i32;
+    ((k1 as f32 + 0.5) * SCALE_F32, (k2 as f32 + 0.5) * SCALE_F32)
+}
+
+/// Box-Muller on two single-precision uniforms from [`uniforms_of_bits`]: the radius
+/// sqrt(-2 ln U1) and the angle 2 pi C2.
+#[inline(always)]
+pub fn normal_pair_of_uniforms(u1: f32, c2: f32) -> (f32, f32) {
     let radius = (-2.0 * ln_poly(u1)).sqrt();
     let (cos, sin) = cos_sin_turns(c2);
-    ((radius * cos) as f64, (radius * sin) as f64)
+    (radius * cos, radius * sin)
+}
+
+/// Two independent standard normal numbers from a 64-bit word: Box-Muller on its two 32-bit
+/// halves ([`uniforms_of_bits`], [`normal_pair_of_uniforms`]). The transcendental part runs in
+/// single precision (its divider and square root are several times faster than double's, and
+/// a pure single-precision loop runs 16 lanes wide on AVX-512); the normals are good to ~1e-7
+/// relative, which no ensemble statistic can see.
+#[inline(always)]
+pub fn normal_pair_from_bits(bits: u64) -> (f64, f64) {
+    let (u1, c2) = uniforms_of_bits(bits);
+    let (a, b) = normal_pair_of_uniforms(u1, c2);
+    (a as f64, b as f64)
 }
 
 #[cfg(test)]
