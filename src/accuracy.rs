@@ -201,7 +201,7 @@ pub fn run_ladder(base: &RunConfig, opts: &LadderOptions) -> Vec<LadderPoint> {
 }
 
 /// One row of `accuracy.csv`: a ladder point with its errors.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, serde::Deserialize)]
 pub struct AccuracyRow {
     pub integrator: String,
     pub dt: f64,

@@ -63,10 +63,27 @@ pub struct AccuracyArgs {
     /// Output folder for accuracy.csv and accuracy.svg (scan.csv and scan.svg with --scan).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Instead of running, redraw DIR/accuracy.svg from the ladder's DIR/accuracy.csv (--out DIR).
+    #[arg(long, conflicts_with_all = ["scan", "stability", "grid"])]
+    pub replot: bool,
 }
 
 /// `springnet accuracy`.
 pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
+    if args.replot {
+        let csv_path = args.out.join("accuracy.csv");
+        let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("reading {}", csv_path.display())).map_err(Failure::input)?;
+        let rows: Vec<springnet::accuracy::AccuracyRow> = reader
+            .deserialize()
+            .enumerate()
+            .map(|(k, r)| r.with_context(|| format!("{}:{}: not an accuracy.csv row", csv_path.display(), k + 2)))
+            .collect::<Result<_, _>>()
+            .map_err(Failure::input)?;
+        let svg = args.out.join("accuracy.svg");
+        springnet::report::accuracy_chart::write_accuracy_chart(&rows, &svg).map_err(Failure::input)?;
+        println!("wrote {}", svg.display());
+        return Ok(());
+    }
     let base = args.scene.scene().map_err(Failure::input)?.validate().map_err(Failure::input)?;
     if base.tstar <= 0.0 {
         return Err(Failure::input(anyhow::anyhow!("--tstar {}: the equilibrium errors need T* > 0", base.tstar)));

@@ -37,7 +37,7 @@ fn tick(v: &f64) -> String {
 }
 
 /// The marker glyph of the k-th timestep.
-const GLYPHS: [&str; 9] = ["\u{25CF}", "\u{25B2}", "\u{25A0}", "\u{25C6}", "\u{25CB}", "\u{25B3}", "\u{25A1}", "\u{25C7}", "\u{2715}"];
+const GLYPHS: [&str; 12] = ["\u{25CF}", "\u{25B2}", "\u{25A0}", "\u{25C6}", "\u{25CB}", "\u{25B3}", "\u{25A1}", "\u{25C7}", "\u{2715}", "\u{25BC}", "\u{2605}", "\u{25BD}"];
 
 /// The marker of the k-th timestep, centred on `at`.
 fn marker<C>(k: usize, at: C, color: &'static RGBColor) -> Text<'static, C, &'static str> {
@@ -54,7 +54,8 @@ fn panel(area: &DrawingArea<SVGBackend, plotters::coord::Shift>, points: &[Point
     sems.sort_by(f64::total_cmp);
     let floor = 2.0 * sems.get(sems.len() / 2).copied().unwrap_or(0.0);
     let (xmin, xmax) = shown.iter().fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.cost), b.max(p.cost)));
-    let ymax = shown.iter().map(|p| p.error.abs() + p.sem).fold(floor, f64::max) * 2.0;
+    // Headroom above the data for the legend.
+    let ymax = shown.iter().map(|p| p.error.abs() + p.sem).fold(floor, f64::max) * 15.0;
     let ymin = shown.iter().map(|p| p.error.abs()).filter(|e| *e > 0.0).fold(floor.max(f64::MIN_POSITIVE), f64::min) / 5.0;
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 17))
@@ -67,6 +68,8 @@ fn panel(area: &DrawingArea<SVGBackend, plotters::coord::Shift>, points: &[Point
         .configure_mesh()
         .x_desc("cost: wall seconds per simulated tau (the runs behind the error)")
         .y_desc(ylabel)
+        .x_labels(6)
+        .y_labels(8)
         .x_label_formatter(&tick)
         .y_label_formatter(&tick)
         .draw()
@@ -89,23 +92,26 @@ fn panel(area: &DrawingArea<SVGBackend, plotters::coord::Shift>, points: &[Point
             let (lo, hi) = ((p.error.abs() - p.sem).max(ymin), p.error.abs() + p.sem);
             chart.draw_series(std::iter::once(PathElement::new(vec![(x, lo), (x, hi)], color.stroke_width(1)))).map_err(|e| e.to_string())?;
             let k = dts.iter().position(|d| (d - p.dt).abs() < 1e-12).unwrap_or(0);
-            let label = format!("{kind} dt {}", p.dt);
-            chart
-                .draw_series(std::iter::once(marker(k, (x, y), color_ref)))
-                .map_err(|e| e.to_string())?
-                .label(label)
-                .legend(move |at| marker(k, at, color_ref));
+            chart.draw_series(std::iter::once(marker(k, (x, y), color_ref))).map_err(|e| e.to_string())?;
             let ringed = (p.dt - 0.001).abs() < 1e-12 || (p.dt - fast_dt).abs() < 1e-12 && *kind == "gjf";
             if ringed {
                 chart.draw_series(std::iter::once(Circle::new((x, y), 10, BLACK.stroke_width(2)))).map_err(|e| e.to_string())?;
             }
         }
     }
+    // The legend: a colour per integrator, a marker per timestep (each point is one of each).
+    for (c, kind) in kinds.iter().enumerate() {
+        let color = COLORS[c % COLORS.len()];
+        chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>()).map_err(|e| e.to_string())?.label(*kind).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+    }
+    for (k, dt) in dts.iter().enumerate() {
+        chart.draw_series(std::iter::empty::<Circle<(f64, f64), i32>>()).map_err(|e| e.to_string())?.label(format!("dt = {dt}")).legend(move |(x, y)| marker(k, (x + 10, y), &BLACK));
+    }
     chart
         .configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.9))
-        .label_font(("sans-serif", 11))
+        .label_font(("sans-serif", 12))
         .position(SeriesLabelPosition::UpperRight)
         .draw()
         .map_err(|e| e.to_string())?;
@@ -205,4 +211,42 @@ fn scan_panel(
     }
     chart.configure_series_labels().border_style(BLACK).background_style(WHITE.mix(0.8)).draw().map_err(|e| e.to_string())?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(integrator: &str, dt: f64, error: f64, peak: f64) -> AccuracyRow {
+        AccuracyRow {
+            integrator: integrator.into(),
+            dt,
+            ns_per_atom_step: 6.0,
+            seconds_per_tau: 1e-3 / dt,
+            temperature_error: 0.0,
+            temperature_error_sem: 1e-3,
+            config_error: error,
+            config_error_sem: 1e-3,
+            peak_stress_error: 0.0,
+            peak_strain_error: 0.0,
+            broken_fraction_error: 0.0,
+            peak_stress: peak,
+            peak_stress_sem: 1e-4,
+            stable: true,
+        }
+    }
+
+    #[test]
+    fn the_chart_shows_errors_with_bars_the_noise_floor_and_a_legend_of_integrators_and_timesteps() {
+        let rows = vec![row("lammps", 0.001, 1e-3, 0.01), row("lammps", 0.01, 0.05, 0.011), row("gjf", 0.001, 2e-3, 0.0101), row("gjf", 0.01, 1.5e-3, 0.0102)];
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("accuracy.svg");
+        write_accuracy_chart(&rows, &path).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        for text in ["noise floor", "dt = 0.001", "dt = 0.01", "lammps", "gjf", "wall seconds per simulated tau", "peak stress"] {
+            assert!(svg.contains(text), "the chart lacks {text:?}");
+        }
+        // No float noise in the tick labels.
+        assert!(!svg.contains("99999"), "a tick label carries float noise");
+    }
 }
