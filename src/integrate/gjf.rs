@@ -240,13 +240,7 @@ impl Integrator for Gjf {
 
     fn first_half_watching<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads, watch: Option<&Watch>) -> Option<bool> {
         self.drift_z();
-        match watch {
-            Some(watch) => Some(self.verlet.first_half_watching(nodes, threads, watch)),
-            None => {
-                self.verlet.first_half(nodes, threads);
-                None
-            }
-        }
+        self.verlet.first_half_if_watched(nodes, threads, watch)
     }
 
     fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {

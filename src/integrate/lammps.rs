@@ -57,6 +57,18 @@ impl VelocityVerlet {
         beyond.into_inner()
     }
 
+    /// [`VelocityVerlet::first_half_watching`] when there is a watch, else the plain first half
+    /// (what [`super::Integrator::first_half_watching`] answers).
+    pub fn first_half_if_watched(&self, nodes: &mut Nodes, threads: &Threads, watch: Option<&Watch>) -> Option<bool> {
+        match watch {
+            Some(watch) => Some(self.first_half_watching(nodes, threads, watch)),
+            None => {
+                self.first_half(nodes, threads);
+                None
+            }
+        }
+    }
+
     /// final_integrate: the second half kick.
     #[inline(never)]
     pub fn second_half(&self, nodes: &mut Nodes, threads: &Threads) {
@@ -242,13 +254,7 @@ impl super::Integrator for LammpsScheme {
     }
 
     fn first_half_watching<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads, watch: Option<&Watch>) -> Option<bool> {
-        match watch {
-            Some(watch) => Some(self.verlet.first_half_watching(nodes, threads, watch)),
-            None => {
-                self.verlet.first_half(nodes, threads);
-                None
-            }
-        }
+        self.verlet.first_half_if_watched(nodes, threads, watch)
     }
 
     fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
