@@ -147,6 +147,15 @@ pub enum SceneError {
         line: usize,
         message: String,
     },
+    #[error("--size {size}: the network of {nodes} nodes needs about {} of memory, more than this machine has available ({}); use a smaller --size", gigabytes(*needed), gigabytes(*available))]
+    Memory {
+        size: usize,
+        nodes: u128,
+        /// Estimated bytes of one run.
+        needed: f64,
+        /// MemAvailable + SwapFree of /proc/meminfo (bytes).
+        available: f64,
+    },
     #[error("{flag} {value}: {why}")]
     Value {
         flag: &'static str,
@@ -168,6 +177,46 @@ pub enum SceneError {
     },
     #[error("{first} and {second} set the same thing; give one of them")]
     Conflict { first: &'static str, second: &'static str },
+}
+
+/// Bytes as "12.3 GB".
+fn gigabytes(bytes: f64) -> String {
+    format!("{:.3} GB", bytes / 1e9)
+}
+
+/// Estimated peak memory of one native run on an L x L lattice at bond probability p (bytes):
+/// the node columns, the network it is built from, the bond list and the lattice kernel's slots,
+/// with the run's scratch (measured: 124-141 B per node at p = 0.65 from L = 512, docs/performance.md)
+/// and a margin for the output buffers.
+pub fn estimated_run_bytes(size: usize, p: f64) -> f64 {
+    let nodes = size as f64 * size as f64;
+    let bonds = 3.0 * p * nodes;
+    const PER_NODE: f64 = 160.0;
+    const PER_BOND: f64 = 40.0;
+    const FIXED: f64 = 64e6;
+    nodes * PER_NODE + bonds * PER_BOND + FIXED
+}
+
+/// What this machine can still give a process (bytes): MemAvailable plus SwapFree of
+/// /proc/meminfo; `None` where that cannot be read.
+pub fn available_memory() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let field = |name: &str| text.lines().find(|l| l.starts_with(name)).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse::<f64>().ok());
+    Some((field("MemAvailable:")? + field("SwapFree:").unwrap_or(0.0)) * 1024.0)
+}
+
+/// Refuses a lattice that cannot fit: more nodes than the 32-bit node index holds, or more
+/// memory than `available` (bytes; `None`: not known, only the index limit applies).
+pub fn check_lattice_fits(size: usize, p: f64, available: Option<f64>) -> Result<(), SceneError> {
+    let nodes = size as u128 * size as u128;
+    let needed = estimated_run_bytes(size, p);
+    if nodes > u32::MAX as u128 {
+        return Err(SceneError::Memory { size, nodes, needed, available: available.unwrap_or(f64::NAN) });
+    }
+    match available {
+        Some(available) if needed > available => Err(SceneError::Memory { size, nodes, needed, available }),
+        _ => Ok(()),
+    }
 }
 
 fn bad(flag: &'static str, value: impl ToString, why: &'static str) -> SceneError {
@@ -291,6 +340,8 @@ impl Scene {
         if !(0.0..=1.0).contains(&p) {
             return Err(bad("--p", p, "the bond probability must lie in [0, 1]"));
         }
+        // Before anything is allocated or written: a network that cannot fit is refused.
+        check_lattice_fits(size, p, available_memory())?;
         let tstar = self.tstar.unwrap_or(1e-4);
         if !(tstar >= 0.0 && tstar.is_finite()) {
             return Err(bad(
@@ -723,6 +774,17 @@ mod tests {
         assert_eq!((old.break_every, old.break_interval, old.scheme), (100, 0.0, None));
         // A config read that way still moves to another dt by its steps.
         assert_eq!(old.at_timestep(crate::integrate::IntegratorKind::Gjf, 0.01).unwrap().break_every, 10);
+    }
+
+    #[test]
+    fn a_lattice_too_large_for_the_machine_is_refused_with_the_estimate() {
+        let err = check_lattice_fits(20_000, 0.65, Some(24e9)).unwrap_err();
+        let text = err.to_string();
+        assert!(text.contains("--size 20000") && text.contains("GB") && text.contains("24.000 GB"), "{text}");
+        // More nodes than a 32-bit index: refused whatever the memory.
+        assert!(check_lattice_fits(1_000_000, 0.65, None).is_err());
+        assert!(check_lattice_fits(1024, 0.65, Some(24e9)).is_ok());
+        assert!(check_lattice_fits(1024, 0.65, None).is_ok());
     }
 
     #[test]

@@ -219,3 +219,20 @@ fn bad_flag_values_exit_2_naming_the_flag() {
     }
     assert_all(failures);
 }
+
+#[test]
+fn a_lattice_that_cannot_fit_exits_2_with_the_estimate_and_writes_nothing_in_every_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    // 1e12 nodes (beyond the 32-bit node index) and 3.6e9 nodes (hundreds of GB): both refused
+    // before anything is allocated.
+    for size in ["1000000", "60000"] {
+        for command in ["run", "deck", "lammps"] {
+            let out = tmp.path().join(format!("{command}-{size}"));
+            let o = Command::new(BIN).args([command, "--size", size, "--quiet", "--out"]).arg(&out).output().expect("springnet runs");
+            let stderr = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{command} --size {size}: {stderr}");
+            assert!(stderr.contains("GB of memory") && stderr.contains(&format!("--size {size}")), "{command} --size {size}: {stderr}");
+            assert!(!stderr.contains("panicked") && !out.exists(), "{command} --size {size}: {stderr}");
+        }
+    }
+}
