@@ -367,11 +367,13 @@ impl Scene {
             }
         };
         let erate = self.erate.unwrap_or(0.001);
-        if !(erate >= 0.0 && erate.is_finite()) {
+        if !(erate > 0.0 && erate.is_finite()) {
+            // At 0 the deformation would have no steps and the run would end after the
+            // equilibration with an empty trace; holding the box is what --equilibrate is for.
             return Err(bad(
                 "--erate",
                 erate,
-                "the strain rate must be finite and >= 0",
+                "the strain rate must be finite and > 0 (to hold the box at rest, use --equilibrate TAU)",
             ));
         }
         let max_strain = self.max_strain.unwrap_or(1.0);
@@ -785,6 +787,12 @@ mod tests {
         assert!(check_lattice_fits(1_000_000, 0.65, None).is_err());
         assert!(check_lattice_fits(1024, 0.65, Some(24e9)).is_ok());
         assert!(check_lattice_fits(1024, 0.65, None).is_ok());
+    }
+
+    #[test]
+    fn a_zero_strain_rate_is_refused_rather_than_running_no_deformation() {
+        let err = Scene { erate: Some(0.0), ..Default::default() }.validate().unwrap_err();
+        assert!(err.to_string().starts_with("--erate 0:") && err.to_string().contains("--equilibrate"), "{err}");
     }
 
     #[test]

@@ -94,3 +94,21 @@ fn the_scheme_grid_passes_the_fast_path_and_catches_brownian_dynamics_near_melti
     assert_eq!(code, Some(1), "{text}");
     assert!(text.contains("differs"), "{text}");
 }
+
+#[test]
+fn accuracy_and_bench_take_quiet() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("ladder");
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["accuracy", "--scene", "scenes/small.toml", "--integrators", "lammps", "--dt-ladder", "0.001,0.002", "--seeds", "2", "--rest-tau", "1", "--max-strain", "0.02", "--full-strain", "--quiet", "--out"])
+        .arg(&out)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(stdout.lines().count(), 1, "--quiet prints only the files written: {stdout}");
+    assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    let help = std::process::Command::new(env!("CARGO_BIN_EXE_springnet")).args(["bench", "--help"]).output().unwrap();
+    assert!(String::from_utf8_lossy(&help.stdout).contains("--quiet"));
+}

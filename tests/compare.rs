@@ -280,3 +280,16 @@ fn deterministic_sets_without_spread_agree_when_identical_and_differ_otherwise()
         |r| r.outcome.test == TestKind::Exact || r.outcome.test == TestKind::KolmogorovSmirnov
     ));
 }
+
+#[test]
+fn compare_without_out_prints_the_verdict_and_writes_the_report_beside_the_first_set() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
+    make_set(&a, 1..4, 100, 0.03);
+    make_set(&b, 1..4, 200, 0.03);
+    let o = springnet(&[&a, &b, Path::new("--quiet")]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.to_lowercase().contains("agree") || stdout.to_lowercase().contains("differ"), "no verdict: {stdout}");
+    assert!(tmp.path().join("compare-a-vs-b").join("report.md").exists(), "{stdout}");
+}

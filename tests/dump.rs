@@ -52,3 +52,13 @@ fn dump_interval_off_the_trace_grid_is_bad_input() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("multiple of --thermo"));
     assert!(!out.exists(), "nothing is written on bad input");
 }
+
+#[test]
+fn no_equilibration_leaves_no_empty_equilibration_dump() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = springnet(&["run", "--size", "8", "--erate", "0.01", "--max-strain", "0.005", "--equilibrate", "0", "--dump", "100", "--quiet", "--out", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.join("dump.lammpstrj").exists());
+    assert!(!out.join("dump.equilibrate.lammpstrj").exists(), "an equilibration dump of a run without equilibration");
+}

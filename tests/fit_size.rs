@@ -71,3 +71,19 @@ fn fit_size_command_fits_each_group_and_finds_l_min() {
     let p06 = fits.iter().find(|f| f["p"] == 0.6).unwrap();
     assert!((p06["alpha"].as_f64().unwrap() - 3.0).abs() < 1e-5, "{p06}");
 }
+
+#[test]
+fn fit_size_prints_group_parameters_as_numbers_not_options() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("points.csv");
+    let mut text = String::from("size,p,tstar,peak_stress,peak_stress_sem\n");
+    for &l in &SIZES {
+        text += &format!("{l},0.65,0.0001,{},0\n", size_law(l, TRUE.0, TRUE.1, TRUE.2));
+    }
+    std::fs::write(&csv, text).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["fit-size", csv.to_str().unwrap()]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("p 0.65 T* 0.0001 lambda -:"), "{stdout}");
+    assert!(!stdout.contains("Some("), "{stdout}");
+}

@@ -63,6 +63,9 @@ pub struct AccuracyArgs {
     /// Output folder for accuracy.csv and accuracy.svg (scan.csv and scan.svg with --scan).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Print only errors and the files written (no tables, no progress line).
+    #[arg(long)]
+    pub quiet: bool,
     /// Instead of running, redraw DIR/accuracy.svg from the ladder's DIR/accuracy.csv (--out DIR).
     #[arg(long, conflicts_with_all = ["scan", "stability", "grid"])]
     pub replot: bool,
@@ -98,9 +101,11 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
         let rows = springnet::accuracy::stability_limits(&base, &args.integrators, args.rest_tau);
         std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
         write_atomic(&args.out.join("stability.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
-        println!("{:<8} {:>5} {:>12} {:>12} {:>12} {:>7}", "method", "p", "stable dt", "unstable dt", "analytic", "ratio");
-        for r in &rows {
-            println!("{:<8} {:>5} {:>12.5} {:>12.5} {:>12.5} {:>7.3}", r.integrator, r.p, r.largest_stable_dt, r.smallest_unstable_dt, r.analytic_limit, r.ratio);
+        if !args.quiet {
+            println!("{:<8} {:>5} {:>12} {:>12} {:>12} {:>7}", "method", "p", "stable dt", "unstable dt", "analytic", "ratio");
+            for r in &rows {
+                println!("{:<8} {:>5} {:>12.5} {:>12.5} {:>12.5} {:>7.3}", r.integrator, r.p, r.largest_stable_dt, r.smallest_unstable_dt, r.analytic_limit, r.ratio);
+            }
         }
         println!("wrote {}", args.out.join("stability.csv").display());
         return Ok(());
@@ -119,19 +124,23 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
         return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2 and --rest-tau > 0")));
     }
     let opts = LadderOptions { integrators: args.integrators.clone(), dts, seeds: args.seeds, rest_tau: args.rest_tau, broken_at: args.broken_at.clone() };
-    eprintln!("running {} integrators x {} timesteps x {} networks x 2 runs ...", opts.integrators.len(), opts.dts.len(), opts.seeds);
+    if !args.quiet {
+        eprintln!("running {} integrators x {} timesteps x {} networks x 2 runs ...", opts.integrators.len(), opts.dts.len(), opts.seeds);
+    }
     let points = run_ladder(&base, &opts);
     let rows = accuracy_rows(&points);
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
     let csv_path = args.out.join("accuracy.csv");
     write_atomic(&csv_path, &csv_bytes(&rows)?).map_err(Failure::input)?;
     springnet::report::accuracy_chart::write_accuracy_chart(&rows, &args.out.join("accuracy.svg")).map_err(Failure::input)?;
-    println!("{:<8} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}", "method", "dt", "ns/a-s", "T_err", "conf_err", "peak/SEM", "stable");
-    for r in &rows {
-        println!(
-            "{:<8} {:>9} {:>8.2} {:>10.4} {:>10.4} {:>10.2} {:>8}",
-            r.integrator, r.dt, r.ns_per_atom_step, r.temperature_error, r.config_error, r.peak_stress_error, r.stable
-        );
+    if !args.quiet {
+        println!("{:<8} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}", "method", "dt", "ns/a-s", "T_err", "conf_err", "peak/SEM", "stable");
+        for r in &rows {
+            println!(
+                "{:<8} {:>9} {:>8.2} {:>10.4} {:>10.4} {:>10.2} {:>8}",
+                r.integrator, r.dt, r.ns_per_atom_step, r.temperature_error, r.config_error, r.peak_stress_error, r.stable
+            );
+        }
     }
     println!("wrote {} and {}", csv_path.display(), args.out.join("accuracy.svg").display());
     Ok(())
@@ -160,9 +169,11 @@ fn scan(base: &springnet::scene::RunConfig, parameter: springnet::accuracy::Scan
         ScanParameter::Erate => "strain rate (1/tau)",
     };
     springnet::report::accuracy_chart::write_scan_chart(&rows, xlabel, &args.out.join("scan.svg")).map_err(Failure::input)?;
-    println!("{:>10} {:>9} {:>12} {:>10} {:>10}", "value", "T*", "peak", "sem", "broken");
-    for r in &rows {
-        println!("{:>10} {:>9.1e} {:>12.6} {:>10.2e} {:>10.4}", r.value, r.tstar, r.peak_stress, r.peak_stress_sem, r.broken_fraction_final);
+    if !args.quiet {
+        println!("{:>10} {:>9} {:>12} {:>10} {:>10}", "value", "T*", "peak", "sem", "broken");
+        for r in &rows {
+            println!("{:>10} {:>9.1e} {:>12.6} {:>10.2e} {:>10.4}", r.value, r.tstar, r.peak_stress, r.peak_stress_sem, r.broken_fraction_final);
+        }
     }
     println!("wrote {} and {}", args.out.join("scan.csv").display(), args.out.join("scan.svg").display());
     Ok(())
@@ -183,13 +194,15 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
         None => format!("{:?} at dt = {}", scheme.integrator, scheme.dt).to_lowercase(),
     };
     let opts = GridOptions { tstars, p_values: args.p_values.clone(), seeds: args.seeds };
-    eprintln!(
-        "running {name} and the paper's scheme on {} x {} grid points x {} networks (rupture checks every {} tau) ...",
-        opts.tstars.len(),
-        opts.p_values.len(),
-        opts.seeds,
-        scheme.break_interval
-    );
+    if !args.quiet {
+        eprintln!(
+            "running {name} and the paper's scheme on {} x {} grid points x {} networks (rupture checks every {} tau) ...",
+            opts.tstars.len(),
+            opts.p_values.len(),
+            opts.seeds,
+            scheme.break_interval
+        );
+    }
     let rows = run_scheme_grid(scheme, &opts).map_err(Failure::input)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
     let verdict = grid_verdict(&rows, args.alpha);

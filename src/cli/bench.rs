@@ -32,6 +32,9 @@ pub struct BenchArgs {
     /// path), comma-separated; empty to skip it.
     #[arg(long, value_delimiter = ',', default_value = "64,128,256,512")]
     pub answer_sizes: Vec<usize>,
+    /// Print only the file written (the tables go to the report all the same).
+    #[arg(long)]
+    pub quiet: bool,
     /// Also time the whole figure-1(b) fracture run (L = 128 to failure) natively both ways
     /// (minutes); LAMMPS's time for it is the measured rate times the same simulated time.
     #[arg(long)]
@@ -122,7 +125,9 @@ fn time_to_answer(args: &BenchArgs, tmp: &Path, have_lammps: bool) -> Result<(St
             let t = timed_run(&a, &out).with_context(|| format!("time to answer, L = {size}, {}", w.label)).map_err(Failure::input)?;
             row.push(t.ns * 1e-9 * atoms / w.dt);
         }
-        println!("L = {size}: s/tau {:?}", row);
+        if !args.quiet {
+            println!("L = {size}: s/tau {:?}", row);
+        }
         let _ = write!(table, "| {size} | ");
         for r in &row {
             let _ = write!(table, "{} | ", springnet::report::sig(*r));
@@ -164,7 +169,9 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
     let mut table = String::new();
     let header = "| L | atoms | steps | native 1T fast | native 2T fast | native 1T lammps-noise | LAMMPS 1 rank | LAMMPS 2 ranks | 1T vs LAMMPS | 2T vs LAMMPS 2 ranks | lammps-noise vs LAMMPS | 2T speed-up | peak RSS native 1T (B/node) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     table += header;
-    println!("{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}", "L", "atoms", "steps", "nat1T", "nat2T", "natLmp", "lmp1", "lmp2", "1T/x", "2T/x", "exact/x", "2T/1T", "B/node");
+    if !args.quiet {
+        println!("{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}", "L", "atoms", "steps", "nat1T", "nat2T", "natLmp", "lmp1", "lmp2", "1T/x", "2T/x", "exact/x", "2T/1T", "B/node");
+    }
     for &size in &args.sizes {
         let atoms = size * size;
         let steps = ((args.atom_steps / atoms as f64) as u64).max(200).div_ceil(100) * 100;
@@ -191,10 +198,12 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
             if have_mpi { lammps_ns(2)? } else { f64::NAN },
         );
         let bytes_per_node = fast1.peak_rss as f64 / atoms as f64;
-        println!(
-            "{size:>5} {atoms:>8} {steps:>7} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1} {:>7.1} {:>7.1} {:>6.2} {:>8.0}",
-            fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
-        );
+        if !args.quiet {
+            println!(
+                "{size:>5} {atoms:>8} {steps:>7} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1} {:>7.1} {:>7.1} {:>6.2} {:>8.0}",
+                fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
+            );
+        }
         let _ = writeln!(
             table,
             "| {size} | {atoms} | {steps} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1}x | {:.1}x | {:.1}x | {:.2}x | {:.0} |",

@@ -17,9 +17,13 @@ pub struct CompareArgs {
     /// same seeds.
     #[arg(value_name = "SET_B")]
     pub set_b: PathBuf,
-    /// Output folder for report.md, comparison.csv and the SVG charts.
+    /// Output folder for report.md, comparison.csv and the SVG charts [default: compare-A-vs-B
+    /// beside SET_A, A and B the two sets' folder names].
     #[arg(long, value_name = "DIR")]
-    pub out: PathBuf,
+    pub out: Option<PathBuf>,
+    /// Print only the verdict line (the report is written all the same).
+    #[arg(long)]
+    pub quiet: bool,
     /// Family-wise error rate over all tests (Holm).
     #[arg(long, value_name = "A", default_value_t = 0.05)]
     pub alpha: f64,
@@ -38,6 +42,12 @@ fn set_name(path: &Path) -> String {
         .unwrap_or_else(|| path.display().to_string())
 }
 
+/// Where the report goes without --out: `compare-A-vs-B` beside set A.
+fn default_out(set_a: &Path, a_name: &str, b_name: &str) -> PathBuf {
+    let parent = set_a.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    parent.join(format!("compare-{a_name}-vs-{b_name}"))
+}
+
 /// `springnet compare`.
 pub fn main(args: CompareArgs) -> Result<(), Failure> {
     let options = CompareOptions {
@@ -48,12 +58,15 @@ pub fn main(args: CompareArgs) -> Result<(), Failure> {
     let cmp = report::compare_sets(&args.set_a, &args.set_b, &options)
         .map_err(|e: CompareError| Failure::input(e))?;
     let (a_name, b_name) = (set_name(&args.set_a), set_name(&args.set_b));
-    print!("{}", report::text_table(&cmp));
+    let out = args.out.clone().unwrap_or_else(|| default_out(&args.set_a, &a_name, &b_name));
+    if !args.quiet {
+        print!("{}", report::text_table(&cmp));
+    }
     print!("{}", report::verdict_text(&cmp));
-    report::write_report(&cmp, &a_name, &b_name, &args.out)
-        .with_context(|| format!("writing the report into {}", args.out.display()))
+    report::write_report(&cmp, &a_name, &b_name, &out)
+        .with_context(|| format!("writing the report into {}", out.display()))
         .map_err(Failure::input)?;
-    println!("report: {}", args.out.join("report.md").display());
+    println!("report: {}", out.join("report.md").display());
     if cmp.agree() {
         Ok(())
     } else {

@@ -77,12 +77,15 @@ pub fn main(args: FitSizeArgs) -> Result<(), Failure> {
             Err(e) => (None, Some(e.to_string())),
         };
         if !args.quiet {
+            // A group's parameters as given (a column the CSV lacks shows as "-").
+            let shown = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| v.to_string());
+            let group_name = format!("p {} T* {} lambda {}", shown(group[0].p), shown(group[0].tstar), shown(group[0].lambda));
             match &fit {
                 Some(f) => println!(
-                    "p {:?} T* {:?} lambda {:?}: alpha = {:.4} +- {:.4}, beta = {:.4} +- {:.4}, sigma_inf = {:.6} +- {:.6} (reduced chi2 {:.2})",
-                    group[0].p, group[0].tstar, group[0].lambda, f.alpha, f.alpha_se, f.beta, f.beta_se, f.sigma_inf, f.sigma_inf_se, f.reduced_chi2
+                    "{group_name}: alpha = {:.4} +- {:.4}, beta = {:.4} +- {:.4}, sigma_inf = {:.6} +- {:.6} (reduced chi2 {:.2})",
+                    f.alpha, f.alpha_se, f.beta, f.beta_se, f.sigma_inf, f.sigma_inf_se, f.reduced_chi2
                 ),
-                None => println!("p {:?} T* {:?} lambda {:?}: no fit: {}", group[0].p, group[0].tstar, group[0].lambda, error.as_deref().unwrap_or("")),
+                None => println!("{group_name}: no fit: {}", error.as_deref().unwrap_or("")),
             }
         }
         fits.push(GroupFit { p: group[0].p, tstar: group[0].tstar, lambda: group[0].lambda, sizes: points.iter().map(|p| p.size).collect(), fit, error, l_min: size_of_smallest_drop(&drops) });

@@ -235,7 +235,7 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
             let label = format!("L={} p={} T*={}", network_size(&network), cfg.p, cfg.tstar);
             let control = signals.control(every);
             let summary = execute(&cfg, &out, sink, args.quiet, &label, Some(&signals), |sink| match args.dump {
-                Some(n) => springnet::observe::dump::with_dump(&out, n, sink, |tap| fracture::run_controlled(&cfg, network, control, tap)),
+                Some(n) => springnet::observe::dump::with_dump(&out, n, cfg.equilibrate_steps > 0, sink, |tap| fracture::run_controlled(&cfg, network, control, tap)),
                 None => fracture::run_controlled(&cfg, network, control, sink),
             })?;
             (summary, out)

@@ -109,37 +109,39 @@ pub fn read_frames(path: &Path) -> Result<Vec<Frame>, String> {
 pub struct DumpWriter {
     every: u64,
     deform: BufWriter<File>,
-    equilibrate: BufWriter<File>,
+    /// None when the run has no equilibration (no empty file is left behind).
+    equilibrate: Option<BufWriter<File>>,
 }
 
 /// A run sink that also writes dumps.
 pub type DumpSink<'a> = Tap<'a, DumpWriter>;
 
 impl DumpWriter {
-    /// Creates the two dump files in `dir`.
-    pub fn create(dir: &Path, every: u64) -> io::Result<Self> {
-        Ok(DumpWriter {
-            every: every.max(1),
-            deform: BufWriter::new(File::create(dir.join(DUMP_FILE))?),
-            equilibrate: BufWriter::new(File::create(dir.join(EQUILIBRATE_DUMP_FILE))?),
-        })
+    /// Creates the dump files in `dir`: the deformation's, and the equilibration's if the run
+    /// `equilibrates`.
+    pub fn create(dir: &Path, every: u64, equilibrates: bool) -> io::Result<Self> {
+        let equilibrate = if equilibrates { Some(BufWriter::new(File::create(dir.join(EQUILIBRATE_DUMP_FILE))?)) } else { None };
+        Ok(DumpWriter { every: every.max(1), deform: BufWriter::new(File::create(dir.join(DUMP_FILE))?), equilibrate })
     }
 
-    /// Flushes both files.
+    /// Flushes the files.
     pub fn finish(&mut self) -> io::Result<()> {
         self.deform.flush()?;
-        self.equilibrate.flush()
+        self.equilibrate.as_mut().map_or(Ok(()), |f| f.flush())
     }
 }
 
 impl SnapshotObserver for DumpWriter {
-    fn wants(&self, _phase: Phase, step: u64) -> bool {
-        step % self.every == 0
+    fn wants(&self, phase: Phase, step: u64) -> bool {
+        step % self.every == 0 && (phase == Phase::Deform || self.equilibrate.is_some())
     }
     fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
         let out = match s.phase {
             Phase::Deform => &mut self.deform,
-            Phase::Equilibrate => &mut self.equilibrate,
+            Phase::Equilibrate => match self.equilibrate.as_mut() {
+                Some(file) => file,
+                None => return Ok(()),
+            },
         };
         write_frame(out, s.step, s.cell, s.tags, s.x, s.y)?;
         out.flush()
@@ -154,9 +156,10 @@ pub fn check_every(every: u64, thermo: u64) -> Result<(), String> {
     Ok(())
 }
 
-/// Runs `run` with a [`DumpWriter`] of every `every` steps in front of `sink`, writing into `dir`.
-pub fn with_dump<T, E: From<io::Error>>(dir: &Path, every: u64, sink: &mut dyn crate::protocol::fracture::RunSink, run: impl FnOnce(&mut dyn crate::protocol::fracture::RunSink) -> Result<T, E>) -> Result<T, E> {
-    let mut tap = Tap::new(sink, DumpWriter::create(dir, every)?);
+/// Runs `run` with a [`DumpWriter`] of every `every` steps in front of `sink`, writing into `dir`
+/// (an equilibration dump only if the run `equilibrates`).
+pub fn with_dump<T, E: From<io::Error>>(dir: &Path, every: u64, equilibrates: bool, sink: &mut dyn crate::protocol::fracture::RunSink, run: impl FnOnce(&mut dyn crate::protocol::fracture::RunSink) -> Result<T, E>) -> Result<T, E> {
+    let mut tap = Tap::new(sink, DumpWriter::create(dir, every, equilibrates)?);
     let result = run(&mut tap);
     tap.observer.finish()?;
     result
