@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/springnet
 OUT ?= runs/default
 
-.PHONY: all build run test lammps reference bench clean
+.PHONY: all build run test lammps slurm reference bench clean
 
 all: build
 
@@ -15,8 +15,9 @@ run: build
 	$(BIN) run --out $(OUT)
 	@echo "outputs: $(OUT)/trace.csv, $(OUT)/broken.csv, $(OUT)/summary.json"
 
-# Every test, the LAMMPS ones included: installs Debian's lammps first when lmp is missing.
-test: lammps
+# Every test, the LAMMPS and Slurm ones included: installs Debian's lammps, slurm-wlm and munge
+# first when they are missing (tests/slurm.rs brings up a one-node cluster of its own).
+test: lammps slurm
 	$(CARGO) test --release
 
 # Debian's LAMMPS (lmp, with Open MPI's mpirun), only if it is not there yet.
@@ -26,6 +27,15 @@ lammps:
 	else \
 	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
 	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq lammps openmpi-bin; \
+	fi
+
+# Debian's Slurm (slurmctld, slurmd, sbatch) and munge, only if they are not there yet.
+slurm:
+	@if command -v sbatch >/dev/null 2>&1 && command -v slurmd >/dev/null 2>&1 && command -v munged >/dev/null 2>&1; then \
+	  echo "sbatch: $$(command -v sbatch)"; \
+	else \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq slurm-wlm munge; \
 	fi
 
 # Regenerates reference_data/ from LAMMPS (see reference_data/README.md).

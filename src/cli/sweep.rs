@@ -101,6 +101,10 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
         let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
         let exe = std::env::current_exe().map_err(Failure::input)?;
         let script = slurm_script(&plan, &absolute(&exe), &absolute(&dir));
+        // Slurm opens each task's --output file before the script runs: its folder must exist
+        // when the array is submitted, not only once a task's own mkdir has run.
+        let logs = dir.join("slurm");
+        std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display())).map_err(Failure::input)?;
         let path = dir.join(SLURM_FILE);
         springnet::observe::files::write_atomic(&path, script.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(Failure::input)?;
         set_executable(&path);
