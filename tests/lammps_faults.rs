@@ -74,3 +74,15 @@ fn integrators_lammps_lacks_are_refused_before_anything_is_written() {
     assert!(err.contains("--integrator baoab"), "{err}");
     assert!(!out.exists());
 }
+
+#[test]
+fn an_unreadable_bond_dump_is_an_error_not_a_run_without_breaks() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Its bond dump (the path after `-var bondfile`) stops inside the first frame.
+    let lmp = fake(tmp.path(), "lmp-bonds", "printf 'ITEM: TIMESTEP\\n0\\nITEM: NUMBER OF ENTRIES\\n3\\nITEM: ENTRIES c_bl[1] c_bl[2]\\n1 2\\n' > \"$7\"; exit 0");
+    let out = tmp.path().join("run");
+    let (code, err) = lammps_with(&lmp, &out);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("broken-bond dump cannot be read") && err.contains("1 of its 3 entries"), "{err}");
+    assert!(!out.join("summary.json").exists());
+}

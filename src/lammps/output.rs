@@ -32,14 +32,31 @@ pub struct BondFrames {
 }
 
 impl BondFrames {
-    /// Streams a `dump local` of (batom1, batom2), keeping only two frames in memory.
+    /// Streams a `dump local` of (batom1, batom2), keeping only two frames in memory. A frame
+    /// whose entries do not match its NUMBER OF ENTRIES (a truncated last frame, say) or an
+    /// entry line that is not two ids is an error, never data: a missing entry would read as a
+    /// broken bond.
     pub fn read(reader: impl BufRead) -> std::io::Result<BondFrames> {
+        let bad = |message: String| std::io::Error::new(std::io::ErrorKind::InvalidData, message);
         let mut out = BondFrames::default();
         let mut previous: Option<HashSet<(u64, u64)>> = None;
         let mut current: HashSet<(u64, u64)> = HashSet::new();
-        let mut step = 0u64;
-        let mut state = 0u8; // 0 header, 1 timestep value, 2 entries
-        let finish = |previous: &mut Option<HashSet<(u64, u64)>>, current: &mut HashSet<(u64, u64)>, step: u64, out: &mut BondFrames| {
+        let (mut step, mut declared, mut seen) = (0u64, None::<usize>, 0usize);
+        #[derive(PartialEq)]
+        enum State {
+            Header,
+            Timestep,
+            Count,
+            Entries,
+        }
+        let mut state = State::Header;
+        let mut in_frame = false;
+        let finish = |previous: &mut Option<HashSet<(u64, u64)>>, current: &mut HashSet<(u64, u64)>, step: u64, declared: Option<usize>, seen: usize, out: &mut BondFrames| -> std::io::Result<()> {
+            match declared {
+                Some(n) if n == seen => {}
+                Some(n) => return Err(bad(format!("the frame of step {step} has {seen} of its {n} entries (truncated?)"))),
+                None => return Err(bad(format!("the frame of step {step} has no NUMBER OF ENTRIES"))),
+            }
             if let Some(prev) = previous.as_ref() {
                 let mut gone: Vec<(u64, u64)> = prev.difference(current).copied().collect();
                 gone.sort_unstable();
@@ -47,42 +64,53 @@ impl BondFrames {
             }
             out.frames += 1;
             *previous = Some(std::mem::take(current));
+            Ok(())
         };
-        let mut in_frame = false;
-        for line in reader.lines() {
+        for (number, line) in reader.lines().enumerate() {
             let line = line?;
             if line.starts_with("ITEM: TIMESTEP") {
                 if in_frame {
-                    finish(&mut previous, &mut current, step, &mut out);
+                    finish(&mut previous, &mut current, step, declared, seen, &mut out)?;
                 }
-                state = 1;
-                in_frame = true;
+                (state, in_frame, declared, seen) = (State::Timestep, true, None, 0);
+                continue;
+            }
+            if line.starts_with("ITEM: NUMBER OF ENTRIES") {
+                state = State::Count;
                 continue;
             }
             if line.starts_with("ITEM: ENTRIES") {
-                state = 2;
+                state = State::Entries;
                 continue;
             }
             if line.starts_with("ITEM:") {
-                state = 0;
+                state = State::Header;
                 continue;
             }
             match state {
-                1 => {
-                    step = line.trim().parse().map_err(|_| std::io::Error::other(format!("bad dump timestep '{line}'")))?;
-                    state = 0;
+                State::Timestep => {
+                    step = line.trim().parse().map_err(|_| bad(format!("line {}: bad dump timestep '{line}'", number + 1)))?;
+                    state = State::Header;
                 }
-                2 => {
-                    let mut w = line.split_whitespace().map(|t| t.parse::<f64>().map(|v| v as u64));
-                    if let (Some(Ok(a)), Some(Ok(b))) = (w.next(), w.next()) {
-                        current.insert((a.min(b), a.max(b)));
+                State::Count => {
+                    declared = Some(line.trim().parse().map_err(|_| bad(format!("line {}: bad NUMBER OF ENTRIES '{line}'", number + 1)))?);
+                    state = State::Header;
+                }
+                State::Entries => {
+                    let mut w = line.split_whitespace().map(|t| t.parse::<f64>().ok().filter(|v| v.fract() == 0.0 && *v >= 1.0).map(|v| v as u64));
+                    match (w.next(), w.next()) {
+                        (Some(Some(a)), Some(Some(b))) => {
+                            current.insert((a.min(b), a.max(b)));
+                            seen += 1;
+                        }
+                        _ => return Err(bad(format!("line {}: '{line}' is not a pair of atom ids", number + 1))),
                     }
                 }
-                _ => {}
+                State::Header => {}
             }
         }
         if in_frame {
-            finish(&mut previous, &mut current, step, &mut out);
+            finish(&mut previous, &mut current, step, declared, seen, &mut out)?;
         }
         Ok(out)
     }
@@ -176,4 +204,39 @@ pub fn to_run_files(cfg: &RunConfig, network: &Network, mut rows: Vec<TraceRow>,
         broken.retain(|b| rows.last().is_some_and(|r| b.step <= r.step));
     }
     Ok((rows, broken, failure.map(|(_, strain)| strain)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `dump local` frame of `pairs` at `step`, with `declared` as its NUMBER OF ENTRIES.
+    fn frame(step: u64, declared: usize, pairs: &[(u64, u64)]) -> String {
+        let mut s = format!("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{declared}\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n-0.5 0.5\nITEM: ENTRIES c_bl[1] c_bl[2]\n");
+        for (a, b) in pairs {
+            s += &format!("{a} {b}\n");
+        }
+        s
+    }
+
+    #[test]
+    fn bonds_gone_between_frames_are_the_broken_ones() {
+        let text = frame(0, 3, &[(1, 2), (2, 3), (3, 4)]) + &frame(100, 2, &[(2, 1), (3, 4)]);
+        let frames = BondFrames::read(text.as_bytes()).unwrap();
+        assert_eq!((frames.frames, frames.broken), (2, vec![(100, 2, 3)]));
+    }
+
+    #[test]
+    fn a_truncated_last_frame_is_an_error_not_broken_bonds() {
+        let text = frame(0, 3, &[(1, 2), (2, 3), (3, 4)]) + &frame(100, 3, &[(1, 2)]);
+        let err = BondFrames::read(text.as_bytes()).unwrap_err();
+        assert!(err.to_string().contains("step 100 has 1 of its 3 entries"), "{err}");
+    }
+
+    #[test]
+    fn an_entry_that_is_not_two_atom_ids_is_an_error() {
+        let text = frame(0, 2, &[(1, 2)]) + "3 x\n";
+        let err = BondFrames::read(text.as_bytes()).unwrap_err();
+        assert!(err.to_string().contains("is not a pair of atom ids"), "{err}");
+    }
 }

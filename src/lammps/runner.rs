@@ -31,6 +31,9 @@ pub enum RunnerError {
     Crashed { status: String, log: String },
     #[error("starting LAMMPS: {0}")]
     Io(#[from] std::io::Error),
+    /// The broken-bond dump could not be read: never taken for "no bond broke".
+    #[error("{file}: the broken-bond dump cannot be read: {message}")]
+    BondDump { file: String, message: String },
 }
 
 /// Timing that LAMMPS reports.
@@ -135,7 +138,7 @@ impl Lammps {
             .lines()
             .filter_map(|l| l.strip_prefix("Loop time of ")?.split_whitespace().next()?.parse::<f64>().ok())
             .sum();
-        let frames = frames.unwrap_or_default();
+        let frames = frames.map_err(|e| RunnerError::BondDump { file: dir.join(if have_fifo { "bonds.fifo" } else { BONDS_FILE }).display().to_string(), message: e.to_string() })?;
         Ok((LammpsTiming { loop_seconds, wall_seconds: started.elapsed().as_secs_f64() }, frames))
     }
 
