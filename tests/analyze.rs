@@ -85,7 +85,7 @@ fn live_series_and_dump_series_agree_and_sample_every_percent() {
     assert_eq!(every, 1000);
     let mut folder = FolderSink::create(&dir).unwrap();
     let (outcome, live) = {
-        let mut dump = Tap::new(&mut folder, DumpWriter::create(&dir, every).unwrap());
+        let mut dump = Tap::new(&mut folder, DumpWriter::create(&dir, every, cfg.equilibrate_steps > 0).unwrap());
         let (outcome, live) = {
             let mut sink = Tap::new(&mut dump, DescriptorSampler::new(every, every));
             let outcome = fracture::run(&cfg, &net, &mut sink).unwrap();
