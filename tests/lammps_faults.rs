@@ -86,3 +86,42 @@ fn an_unreadable_bond_dump_is_an_error_not_a_run_without_breaks() {
     assert!(err.contains("broken-bond dump cannot be read") && err.contains("1 of its 3 entries"), "{err}");
     assert!(!out.join("summary.json").exists());
 }
+
+/// Processes whose working directory is `dir` (LAMMPS runs in its run folder).
+fn processes_in(dir: &Path) -> Vec<String> {
+    let dir = dir.canonicalize().unwrap();
+    std::fs::read_dir("/proc")
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().chars().all(|c| c.is_ascii_digit()))
+        .filter(|e| std::fs::read_link(e.path().join("cwd")).is_ok_and(|cwd| cwd == dir))
+        .map(|e| std::fs::read_to_string(e.path().join("comm")).unwrap_or_default().trim().to_string())
+        .collect()
+}
+
+#[test]
+fn sigterm_stops_lammps_too_records_interrupted_and_a_rerun_completes() {
+    assert!(springnet::lammps::runner::which("lmp").is_some(), "lmp is not installed: run `make lammps`");
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    // A real LAMMPS run of several seconds (L = 32, 50000 steps).
+    let args = ["lammps", "--size", "32", "--erate", "0.01", "--max-strain", "0.5", "--equilibrate", "0", "--full-strain", "--quiet", "--out"];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).arg(&out).spawn().unwrap();
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+    while !(out.exists() && processes_in(&out).iter().any(|p| p.contains("lmp"))) {
+        assert!(std::time::Instant::now() < deadline, "LAMMPS did not start");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // SAFETY: signalling our own child.
+    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(143), "exit code after SIGTERM");
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    assert!(processes_in(&out).is_empty(), "left running: {:?}", processes_in(&out));
+    let recorded = std::fs::read_to_string(out.join("status.json")).unwrap();
+    assert!(recorded.contains("interrupted"), "{recorded}");
+    assert!(!out.join("summary.json").exists());
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read_to_string(out.join("status.json")).unwrap().contains("finished"));
+}

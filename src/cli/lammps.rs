@@ -4,12 +4,13 @@
 use super::args::SceneArgs;
 use super::deck::write_deck;
 use super::run::prepare;
-use super::Failure;
+use super::signals::Signals;
+use super::{Exit, Failure};
 use anyhow::Context;
 use clap::Args;
 use springnet::lammps::deck::TRACE_FILE;
 use springnet::lammps::output::{read_trace_txt, to_run_files};
-use springnet::lammps::runner::Lammps;
+use springnet::lammps::runner::{Lammps, RunnerError};
 use springnet::network::Network;
 use springnet::observe::files::CsvLog;
 use springnet::rundir::{self, Status, Summary};
@@ -43,13 +44,27 @@ pub struct LammpsArgs {
 
 /// Runs a prepared scene through LAMMPS into `out`.
 pub fn run_lammps(cfg: &RunConfig, network: &Network, lammps: &Lammps, out: &Path) -> Result<Summary, Failure> {
+    run_lammps_until(cfg, network, lammps, out, None)
+}
+
+/// [`run_lammps`] that stops LAMMPS when `signals` reports SIGINT or SIGTERM: status.json then
+/// says interrupted (rerunning the command starts the run again), and the exit code is 130 / 143.
+pub fn run_lammps_until(cfg: &RunConfig, network: &Network, lammps: &Lammps, out: &Path, signals: Option<&Signals>) -> Result<Summary, Failure> {
     write_deck(cfg, network, out)?;
     rundir::write_status(out, &Status::Running).map_err(Failure::input)?;
     let fail = |e: anyhow::Error| {
         let _ = rundir::write_status(out, &Status::Failed { reason: format!("{e:#}") });
         Failure::input(e)
     };
-    let (timing, frames) = lammps.run(out).map_err(|e| fail(e.into()))?;
+    let (timing, frames) = match lammps.run_until(out, signals.map(Signals::stop)) {
+        Ok(done) => done,
+        Err(RunnerError::Interrupted { .. }) => {
+            let signal = signals.map_or("a signal", Signals::name);
+            let _ = rundir::write_status(out, &Status::Interrupted { reason: format!("stopped by {signal}; LAMMPS was stopped too"), resume: "run the same command again".into() });
+            return Err(Failure { exit: signals.map_or(Exit::Interrupted, Signals::exit), error: anyhow::anyhow!("stopped by {signal}: LAMMPS was stopped; {} says interrupted", out.join("status.json").display()) });
+        }
+        Err(e) => return Err(fail(e.into())),
+    };
     let rows = read_trace_txt(&out.join(TRACE_FILE), cfg).map_err(|e| fail(e.into()))?;
     let (rows, broken, failure) = to_run_files(cfg, network, rows, &frames).map_err(|e| fail(anyhow::anyhow!(e)))?;
     let write = || -> anyhow::Result<()> {
@@ -82,7 +97,8 @@ pub fn run_lammps(cfg: &RunConfig, network: &Network, lammps: &Lammps, out: &Pat
 pub fn main(args: LammpsArgs) -> Result<(), Failure> {
     let (cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
-    let summary = run_lammps(&cfg, &network, &lammps, &args.out)?;
+    let signals = Signals::install().map_err(Failure::input)?;
+    let summary = run_lammps_until(&cfg, &network, &lammps, &args.out, Some(&signals))?;
     if args.quiet {
         return Ok(());
     }

@@ -12,6 +12,7 @@ pub mod lammps;
 pub mod modulus;
 pub mod plot;
 pub mod run;
+pub mod signals;
 pub mod sweep;
 
 use std::fmt;

@@ -1,5 +1,6 @@
 //! `springnet run`: one native simulation into a run folder.
 
+use super::signals::Signals;
 use super::args::SceneArgs;
 use super::{progress_bar, Exit, Failure};
 use anyhow::Context;
@@ -10,8 +11,6 @@ use springnet::protocol::fracture::{self, RunError};
 use springnet::rundir::{self, FolderSink, Status};
 use springnet::scene::RunConfig;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
 
 /// Flags of `springnet run`.
 #[derive(Args, Debug)]
@@ -166,38 +165,6 @@ fn execute(
                 other => Failure::input(other),
             })
         }
-    }
-}
-
-/// SIGINT and SIGTERM: the first sets the stop flag the run looks at once per step; a second
-/// one while the checkpoint is written ends the process at once.
-struct Signals {
-    stop: Arc<AtomicBool>,
-    terminate: Arc<AtomicBool>,
-}
-
-impl Signals {
-    fn install() -> std::io::Result<Signals> {
-        use signal_hook::consts::{SIGINT, SIGTERM};
-        let signals = Signals { stop: Arc::new(AtomicBool::new(false)), terminate: Arc::new(AtomicBool::new(false)) };
-        for signal in [SIGINT, SIGTERM] {
-            signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&signals.stop))?;
-            signal_hook::flag::register(signal, Arc::clone(&signals.stop))?;
-        }
-        signal_hook::flag::register(SIGTERM, Arc::clone(&signals.terminate))?;
-        Ok(signals)
-    }
-
-    fn control(&self, checkpoint_every: Option<u64>) -> fracture::Control<'_> {
-        fracture::Control { checkpoint_every, stop: Some(&self.stop) }
-    }
-
-    fn name(&self) -> &'static str {
-        if self.terminate.load(Ordering::Relaxed) { "SIGTERM" } else { "SIGINT" }
-    }
-
-    fn exit(&self) -> Exit {
-        if self.terminate.load(Ordering::Relaxed) { Exit::Terminated } else { Exit::Interrupted }
     }
 }
 

@@ -5,6 +5,7 @@
 use super::deck::{BONDS_FILE, INPUT_FILE};
 use super::output::BondFrames;
 use std::io::{BufRead, BufReader};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use thiserror::Error;
@@ -31,6 +32,9 @@ pub enum RunnerError {
     Crashed { status: String, log: String },
     #[error("starting LAMMPS: {0}")]
     Io(#[from] std::io::Error),
+    /// Stopped by a signal: LAMMPS (and everything it started) was stopped too.
+    #[error("stopped by a signal; LAMMPS was stopped too (log: {log})")]
+    Interrupted { log: String },
     /// The broken-bond dump could not be read: never taken for "no bond broke".
     #[error("{file}: the broken-bond dump cannot be read: {message}")]
     BondDump { file: String, message: String },
@@ -69,6 +73,12 @@ impl Lammps {
     /// Runs the deck in `dir` (`in.springnet` there), logging to `dir/log.lammps` and
     /// `dir/lmp.out`. Returns LAMMPS's timing and the broken-bond frames.
     pub fn run(&self, dir: &Path) -> Result<(LammpsTiming, BondFrames), RunnerError> {
+        self.run_until(dir, None)
+    }
+
+    /// [`Lammps::run`] that stops LAMMPS, its MPI launcher and its ranks (one process group)
+    /// as soon as `stop` is set, and then answers [`RunnerError::Interrupted`].
+    pub fn run_until(&self, dir: &Path, stop: Option<&AtomicBool>) -> Result<(LammpsTiming, BondFrames), RunnerError> {
         let started = std::time::Instant::now();
         let fifo = dir.join("bonds.fifo");
         let _ = std::fs::remove_file(&fifo);
@@ -84,6 +94,11 @@ impl Lammps {
             Command::new(&self.lmp)
         };
         let out = std::fs::File::create(dir.join("lmp.out"))?;
+        if stop.is_some() {
+            // Its own process group, so that a stop reaches mpirun's ranks too (without a stop
+            // flag it stays in ours, and a terminal's Ctrl-C reaches it directly).
+            std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
+        }
         cmd.current_dir(dir)
             .args(["-in", INPUT_FILE, "-log", "log.lammps", "-var", "bondfile", bond_path])
             .env("OMP_NUM_THREADS", "1")
@@ -100,8 +115,21 @@ impl Lammps {
         let status = cmd.spawn().map_err(|e| {
             if e.kind() == std::io::ErrorKind::NotFound { RunnerError::Missing(self.lmp.display().to_string()) } else { RunnerError::Io(e) }
         });
+        let mut interrupted = false;
         let status = match status {
-            Ok(mut child) => child.wait(),
+            Ok(mut child) => loop {
+                match child.try_wait() {
+                    Ok(Some(status)) => break Ok(status),
+                    Ok(None) => {}
+                    Err(e) => break Err(e),
+                }
+                if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+                    interrupted = true;
+                    stop_group(&mut child);
+                    break child.wait();
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
+            },
             Err(e) => {
                 if let Some(handle) = reader {
                     while !handle.is_finished() {
@@ -127,6 +155,9 @@ impl Lammps {
         let _ = std::fs::remove_file(&fifo);
         let status = status?;
         let log = dir.join("log.lammps");
+        if interrupted {
+            return Err(RunnerError::Interrupted { log: log.display().to_string() });
+        }
         let output = std::fs::read_to_string(dir.join("lmp.out")).unwrap_or_default();
         if let Some(line) = output.lines().find(|l| l.starts_with("ERROR")) {
             return Err(RunnerError::LammpsError { line: line.to_string(), log: log.display().to_string() });
@@ -147,6 +178,24 @@ impl Lammps {
         let out = Command::new(&self.lmp).arg("-h").stdin(Stdio::null()).output().ok()?;
         BufReader::new(&out.stdout[..]).lines().map_while(Result::ok).find(|l| l.starts_with("Large-scale") || l.contains("LAMMPS ("))
     }
+}
+
+/// SIGTERM to the child's process group, SIGKILL after two seconds if it is still there.
+fn stop_group(child: &mut std::process::Child) {
+    let group = child.id() as libc::pid_t;
+    // SAFETY: signalling a process group we created; errors (already gone) are harmless.
+    unsafe { libc::kill(-group, libc::SIGTERM) };
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(2);
+    while std::time::Instant::now() < deadline {
+        if let Ok(Some(_)) = child.try_wait() {
+            // The leader is gone; make sure no rank outlives it.
+            unsafe { libc::kill(-group, libc::SIGKILL) };
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    // SAFETY: as above.
+    unsafe { libc::kill(-group, libc::SIGKILL) };
 }
 
 fn make_fifo(path: &Path) -> bool {
