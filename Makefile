@@ -41,7 +41,7 @@ lammps-pypi:
 	else \
 	  python3 -m venv $(LAMMPS_VENV) && \
 	  $(LAMMPS_VENV)/bin/pip install --quiet --disable-pip-version-check '$(LAMMPS_WHEEL)' '$(MPICH_WHEEL)' && \
-	  echo "" | $(LAMMPS_VENV)/bin/lmp | head -1; \
+	  echo "" | $(LAMMPS_VENV)/bin/lmp -log none | head -1; \
 	fi
 
 # Debian's Slurm (slurmctld, slurmd, sbatch) and munge, only if they are not there yet.

@@ -65,14 +65,14 @@ pub struct SchemeNote {
     pub thermo_interval: f64,
     pub thermo: u64,
     /// Whether this is the validated fast path: the fast scheme with rupture checks every
-    /// 0.1 tau, as validated.
+    /// 0.1 tau at mu = 1000, as validated.
     pub validated_fast_path: bool,
     /// What validated the scheme (or why it is the reference); empty for a custom one.
     pub validated_by: String,
 }
 
 impl SchemeNote {
-    /// "gjf, dt = 0.01": for chart legends and titles.
+    /// "gjf, dt = 0.02": for chart legends and titles.
     pub fn short(&self) -> String {
         format!("{}, dt = {}", format!("{:?}", self.integrator).to_lowercase(), self.dt)
     }
@@ -93,8 +93,10 @@ impl SchemeNote {
 
     /// The note of a scene.
     pub fn of(cfg: &RunConfig) -> SchemeNote {
-        use crate::scene::{Scheme, DEFAULT_BREAK_INTERVAL};
-        let fast = cfg.scheme == Some(Scheme::Fast) && (cfg.break_interval / DEFAULT_BREAK_INTERVAL - 1.0).abs() < 1e-9;
+        use crate::scene::{Scheme, DEFAULT_BREAK_INTERVAL, FAST_SCHEME_MU};
+        let fast = cfg.scheme == Some(Scheme::Fast)
+            && (cfg.break_interval / DEFAULT_BREAK_INTERVAL - 1.0).abs() < 1e-9
+            && cfg.mu == FAST_SCHEME_MU;
         SchemeNote {
             name: cfg.scheme.map_or("custom", |s| s.spec().name).to_string(),
             integrator: cfg.integrator,

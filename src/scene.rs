@@ -25,7 +25,7 @@ pub enum NoiseKind {
 pub enum Scheme {
     /// The paper's scheme: LAMMPS's fix nve + fix langevin at dt = 0.001 tau (the mirror).
     Paper,
-    /// The validated fast path: GJF at dt = 0.01 tau ([`FAST_SCHEME`], docs/accuracy.md).
+    /// The validated fast path: GJF at dt = 0.02 tau ([`FAST_SCHEME`], docs/accuracy.md).
     Fast,
 }
 
@@ -40,8 +40,9 @@ pub struct SchemeSpec {
     pub dt: f64,
     /// What validated it (or why it is the reference).
     pub validated_by: &'static str,
-    /// The highest T* at which it was validated (infinite for the reference): above it, GJF at
-    /// dt = 0.01 is not known to give the paper's answer, and at T* = 1e-2 it is unstable.
+    /// The highest T* at which it was validated (infinite for the reference): above it, the fast
+    /// path is not known to give the paper's answer (GJF is unstable at T* = 1e-2 already at
+    /// dt = 0.01).
     pub max_validated_tstar: f64,
 }
 
@@ -55,19 +56,44 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
     max_validated_tstar: f64::INFINITY,
 };
 
-/// The validated fast path: GJF at dt = 0.01 tau (10x fewer steps), rupture checks and trace rows
-/// every 0.1 tau as in the paper. Validated by `springnet accuracy --grid` against the paper's
-/// scheme at dt = 0.001 (peak stress, phi_p and failure strain over T* = 1e-7 ... 3e-4 and
-/// p = 0.55 ... 0.9 at L = 16: docs/accuracy.md, "The fast path"), and against LAMMPS's own
-/// default scheme in `springnet crosscheck --lammps-integrator lammps --lammps-dt 0.001`
-/// (docs/crosscheck.md). The one place these values live.
+/// The validated fast path: GJF at dt = 0.02 tau (20x fewer steps than the paper's scheme),
+/// rupture checks and trace rows every 0.1 tau (5 steps) as in the paper. Validated by
+/// `springnet accuracy --grid` against the paper's scheme at dt = 0.001 (peak stress, phi_p and
+/// failure strain over T* = 1e-7 ... 3e-4 and p = 0.55 ... 0.9 at L = 16, 32 networks per point:
+/// docs/accuracy.md, "The fast path"), and against LAMMPS's own default scheme in
+/// `springnet crosscheck --lammps-integrator lammps --lammps-dt 0.001` (docs/crosscheck.md,
+/// reference_data/crosscheck_L128_T1e-4). Stable on every network of the triangular lattice at
+/// mu = 1000 ([`stable_on_any_network`]). The one place these values live.
 pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
     name: "fast",
     integrator: crate::integrate::IntegratorKind::Gjf,
-    dt: 0.01,
-    validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = 0.55 ... 0.9, L = 16); docs/crosscheck.md against LAMMPS",
+    dt: 0.02,
+    validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = 0.55 ... 0.9, L = 16, 32 networks per point); docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4 against LAMMPS",
     max_validated_tstar: 3e-4,
 };
+
+/// The mu (energy / length^2) at which the fast path was validated; the physics in reduced units
+/// (T* = kT / (mu l0^2), tau_relax = zeta / mu) is that of this value.
+pub const FAST_SCHEME_MU: f64 = 1000.0;
+
+/// Whether GJF in LAMMPS's formulation is defined at `dt` and Langevin damping time `damp`
+/// (tau): it divides by a = (1 - g) / (1 + g), g = dt / (2 damp), so it needs a > 0, dt < 2 damp.
+pub fn gjf_defined(dt: f64, damp: f64) -> bool {
+    dt < 2.0 * damp
+}
+
+/// Whether a Verlet-type step (GJF, BAOAB, the LAMMPS scheme) of `dt` is linearly stable on every
+/// configuration of harmonic springs of constant `mu` on the triangular lattice, masses 1.
+///
+/// The Hessian of one spring is mu [u u^T + (1 - l0 / l) (1 - u u^T)] on its two ends, at most
+/// mu times the unit tensor whatever its stretch, so the whole Hessian is at most mu times the
+/// graph Laplacian of the bonds, which is at most that of the full lattice, whose largest
+/// eigenvalue is 9 (at the Brillouin zone's corner). omega_max^2 <= 9 mu, and these steps are
+/// stable for omega dt < 2 at any friction: dt < 2 / sqrt(9 mu) (0.0211 at mu = 1000). Near the
+/// rest length the bound is 6 mu (dt < 0.0258, the measured ladder in docs/accuracy.md).
+pub fn stable_on_any_network(dt: f64, mu: f64) -> bool {
+    dt * (9.0 * mu).sqrt() < 2.0
+}
 
 impl Scheme {
     /// The integrator and timestep it selects.
@@ -402,7 +428,21 @@ impl Scene {
             ));
         }
         let damp = positive("--damp", self.damp.unwrap_or(0.1))?;
+        if integrator == crate::integrate::IntegratorKind::Gjf && !gjf_defined(dt, damp) {
+            return Err(bad(
+                "--damp",
+                damp,
+                "too small for GJF at this dt: LAMMPS's GJF divides by a = (1 - dt/(2 damp)) / (1 + dt/(2 damp)), so it needs dt < 2 damp; give a smaller --dt, or --integrator lammps (--scheme paper)",
+            ));
+        }
         let mu = positive("--mu", self.mu.unwrap_or(1000.0))?;
+        if self.scheme == Some(Scheme::Fast) && !stable_on_any_network(dt, mu) {
+            return Err(bad(
+                "--mu",
+                mu,
+                "too stiff for the fast path's dt: dt < 2 / sqrt(9 mu) keeps it stable on every network (docs/accuracy.md); give --integrator gjf and a smaller --dt, or --scheme paper",
+            ));
+        }
         let break_interval = positive("--break-interval", self.break_interval.unwrap_or(DEFAULT_BREAK_INTERVAL))?;
         let thermo_interval = positive("--thermo-interval", self.thermo_interval.unwrap_or(DEFAULT_THERMO_INTERVAL))?;
         // The intervals whose step counts come from dt (and must therefore be whole).
@@ -791,19 +831,39 @@ mod tests {
         let c = scene("size = 8\nscheme = \"fast\"\n").overlay(&Scene { dt: Some(0.005), ..Default::default() }).validate().unwrap();
         assert_eq!((c.integrator, c.dt, c.scheme, c.break_every), (IntegratorKind::Gjf, 0.005, None, 20));
         // An integrator and dt that are a scheme's are named as that scheme.
-        let c = scene("size = 8\nintegrator = \"gjf\"\ndt = 0.01\n").validate().unwrap();
+        let c = scene(&format!("size = 8\nintegrator = \"gjf\"\ndt = {}\n", FAST_SCHEME.dt)).validate().unwrap();
         assert_eq!(c.scheme, Some(Scheme::Fast));
         let clash = Scene { scheme: Some(Scheme::Fast), integrator: Some(IntegratorKind::Baoab), ..Default::default() };
         assert!(matches!(clash.validate(), Err(SceneError::Conflict { first: "--scheme", second: "--integrator" })));
     }
 
     #[test]
+    fn gjf_needs_dt_below_twice_the_damping_time_and_the_fast_path_a_stable_mu() {
+        let err = scene("size = 8\nscheme = \"fast\"\ndamp = 0.01\n").validate().unwrap_err();
+        assert!(err.to_string().contains("--damp") && err.to_string().contains("dt < 2 damp"), "{err}");
+        assert!(scene("size = 8\nscheme = \"fast\"\ndamp = 0.03\n").validate().is_ok());
+        assert!(scene("size = 8\nintegrator = \"gjf\"\ndt = 0.005\ndamp = 0.01\n").validate().is_ok());
+        // The paper's scheme has no such limit.
+        assert!(scene("size = 8\ndamp = 0.0004\n").validate().is_ok());
+        // The fast path refuses a mu at which dt = 0.02 exceeds the bound of every network.
+        assert!(stable_on_any_network(FAST_SCHEME.dt, 1000.0) && !stable_on_any_network(FAST_SCHEME.dt, 1200.0));
+        let err = scene("size = 8\nscheme = \"fast\"\nmu = 1200.0\n").validate().unwrap_err();
+        assert!(err.to_string().contains("--mu"), "{err}");
+        assert!(scene("size = 8\nintegrator = \"gjf\"\ndt = 0.01\nmu = 1200.0\n").validate().is_ok());
+    }
+
+    #[test]
     fn at_timestep_keeps_every_time_in_tau() {
         use crate::integrate::IntegratorKind;
         let paper = scene("size = 8\nequilibrate = 2.0\nerate = 0.01\nmax_strain = 0.1\n").validate().unwrap();
-        let fast = paper.at_timestep(IntegratorKind::Gjf, 0.01).unwrap();
-        assert_eq!((fast.break_every, fast.thermo, fast.equilibrate_steps, fast.deform_steps), (10, 10, 200, 1000));
-        assert_eq!((fast.break_interval, fast.thermo_interval, fast.scheme), (0.1, 0.1, Some(Scheme::Fast)));
+        let gjf = paper.at_timestep(IntegratorKind::Gjf, 0.01).unwrap();
+        assert_eq!((gjf.break_every, gjf.thermo, gjf.equilibrate_steps, gjf.deform_steps), (10, 10, 200, 1000));
+        assert_eq!((gjf.break_interval, gjf.thermo_interval, gjf.scheme), (0.1, 0.1, None));
+        // At the fast path's integrator and dt the scene is named the fast scheme.
+        let fast = paper.at_timestep(FAST_SCHEME.integrator, FAST_SCHEME.dt).unwrap();
+        let steps = |tau: f64| (tau / FAST_SCHEME.dt).round() as u64;
+        assert_eq!((fast.break_every, fast.thermo, fast.equilibrate_steps, fast.deform_steps), (steps(0.1), steps(0.1), steps(2.0), steps(10.0)));
+        assert_eq!(fast.scheme, Some(Scheme::Fast));
         assert_eq!(fast.at_timestep(IntegratorKind::Lammps, 0.001).unwrap(), paper);
         assert!(matches!(paper.at_timestep(IntegratorKind::Gjf, 0.03), Err(SceneError::Indivisible { .. })));
         // Explicit steps become their time, which then follows dt.

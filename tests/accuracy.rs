@@ -87,7 +87,7 @@ fn the_scheme_grid_passes_the_fast_path_and_catches_brownian_dynamics_near_melti
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
     assert_eq!(rows.len(), 2 * 3, "two grid points x peak stress, phi_p, failure strain");
     let md = std::fs::read_to_string(tmp.path().join("grid/grid.md")).unwrap();
-    assert!(md.contains("fast (gjf at dt = 0.01)") && md.contains("agrees with the paper's scheme"), "{md}");
+    assert!(md.contains(&format!("fast (gjf at dt = {})", springnet::scene::FAST_SCHEME.dt)) && md.contains("agrees with the paper's scheme"), "{md}");
     // Overdamped dynamics at dt = 0.002 near melting overstates the bond stretch: the
     // network fails far too early.
     let (code, text, _tmp) = grid(&["--integrator", "bd", "--dt", "0.002"], "3e-4", "0.9");

@@ -85,22 +85,23 @@ fn the_fast_path_agrees_with_lammps_default_scheme_and_the_report_names_both_sch
     let cc = tmp.path().join("cc");
     let sides: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(cc.join("crosscheck.json")).unwrap()).unwrap();
     let side = |name: &str| (sides[name]["integrator"].as_str().unwrap().to_string(), sides[name]["dt"].as_f64().unwrap(), sides[name]["break_every"].as_u64().unwrap(), sides[name]["break_interval"].as_f64().unwrap());
-    assert_eq!(side("native"), ("gjf".to_string(), 0.01, 10, 0.1), "{sides}");
+    let fast = springnet::scene::FAST_SCHEME;
+    assert_eq!(side("native"), ("gjf".to_string(), fast.dt, (0.1 / fast.dt).round() as u64, 0.1), "{sides}");
     assert_eq!(side("lammps"), ("lammps".to_string(), 0.001, 100, 0.1), "{sides}");
     assert_eq!(sides["native"]["validated_fast_path"], true);
     assert_eq!(sides["agree"], true);
     let report = std::fs::read_to_string(cc.join("report.md")).unwrap();
-    assert!(report.contains("## Schemes") && report.contains("gjf, dt = 0.01") && report.contains("lammps, dt = 0.001"), "{report}");
-    assert!(text.contains("native: scheme fast (gjf, dt = 0.01)") && text.contains("LAMMPS: scheme paper (lammps, dt = 0.001)"), "{text}");
+    assert!(report.contains("## Schemes") && report.contains(&format!("gjf, dt = {}", springnet::scene::FAST_SCHEME.dt)) && report.contains("lammps, dt = 0.001"), "{report}");
+    assert!(text.contains(&format!("native: scheme fast (gjf, dt = {})", springnet::scene::FAST_SCHEME.dt)) && text.contains("LAMMPS: scheme paper (lammps, dt = 0.001)"), "{text}");
     // LAMMPS really ran its default scheme at dt = 0.001 with checks every 100 steps.
     let deck = std::fs::read_to_string(cc.join("lammps/seed_0001/in.springnet")).unwrap();
     assert!(deck.contains("timestep        0.001") && deck.contains("bond/break 100 1") && !deck.contains("gjf"), "{deck}");
 }
 
 #[test]
-fn across_schemes_catches_rupture_checks_every_100_steps_at_dt_0_01() {
-    // The silent error that physical intervals remove: GJF at dt = 0.01 checking every 100
-    // steps (1 tau) against LAMMPS checking every 0.1 tau.
+fn across_schemes_catches_rupture_checks_every_100_steps_on_the_fast_path() {
+    // The silent error that physical intervals remove: the fast path's GJF checking every 100
+    // steps (2 tau at dt = 0.02) against LAMMPS checking every 0.1 tau.
     let (code, text, _tmp) = crosscheck_against_papers_lammps(&["--scheme", "fast", "--perturb-break-every", "100"]);
     assert_eq!(code, Some(1), "{text}");
 }

@@ -97,7 +97,7 @@ fn paper_size_lammps_set(dir: &Path) -> std::path::PathBuf {
     set
 }
 
-/// The fast path (GJF at dt = 0.01) on the same networks, with independent noise, as
+/// The fast path (GJF at dt = 0.02) on the same networks, with independent noise, as
 /// `springnet crosscheck --scheme fast` runs them.
 fn fast_path_set_like(lammps_set: &Path, dir: &Path, wrong: &springnet::protocol::fracture::Perturbation) -> std::path::PathBuf {
     let set = dir.join("native");

@@ -127,7 +127,7 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
         ("macro", &["stress_strain_p0.65.svg", "peak_stress_vs_tstar.svg", "peak_stress_ratio_vs_p.svg"]),
         ("damage", &["phi_vs_strain_p0.65.svg", "phi_p_vs_tstar.svg"]),
         ("patterns", &["L8_p0.65_T1e-7_lam0.03_s0001", "L8_p0.9_T3e-4_lam0.03_s0001"]),
-        ("heterogeneity", &["kurtosis_vs_strain_p0.65.svg", "kappa_vs_tstar.svg"]),
+        ("heterogeneity", &["kurtosis_vs_strain_p0.65.svg", "kappa_vs_tstar.svg", "L8_p0.65_T1e-7_lam0.03_s0001/network_extension.svg", "L8_p0.65_T5e-5_lam0.03_s0001/extension_histogram.svg"]),
         ("size", &["size_p0.65_lam0.03.svg", "size_p0.9_lam0.3.svg", "l_min_vs_tstar.svg"]),
         ("driving", &["part1/stress_strain_p0.65.svg", "part9/peak_stress_vs_tstar.svg"]),
     ];
@@ -139,6 +139,17 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
             assert!(tmp.path().join(figure).join("figures").join(f).exists(), "{figure}: no {f}");
         }
     }
+    // Figure 8(b, d): the extension histogram of the intact bonds is a probability density,
+    // and at T* = 1e-7 and 10 % strain the bonds are stretched on average (mean extension > 0).
+    let csv = std::fs::read_to_string(tmp.path().join("heterogeneity/figures/L8_p0.65_T1e-7_lam0.03_s0001/extension_histogram.csv")).unwrap();
+    let rows: Vec<(f64, u64, f64)> = csv.lines().skip(1).map(|l| {
+        let v: Vec<&str> = l.split(',').collect();
+        (v[0].parse().unwrap(), v[1].parse().unwrap(), v[2].parse().unwrap())
+    }).collect();
+    let width = rows[1].0 - rows[0].0;
+    let (count, mass): (u64, f64) = (rows.iter().map(|r| r.1).sum(), rows.iter().map(|r| r.2 * width).sum());
+    let mean = rows.iter().map(|r| r.0 * r.1 as f64).sum::<f64>() / count as f64;
+    assert!(count > 50 && (mass - 1.0).abs() < 1e-3 && mean > 0.0, "count {count}, mass {mass}, mean {mean}");
 }
 
 #[test]

@@ -406,5 +406,44 @@ pub(super) fn network_figures(dir: &Path, at_strain: Option<f64>, out: &Path) ->
         &y,
         &drawn,
     )?;
-    Ok(vec![first, second])
+    let extensions: Vec<f64> = lengths.iter().map(|l| (l - 1.0) / lambda).collect();
+    let (table, chart) = extension_histogram(&extensions, strain, cfg, out)?;
+    Ok(vec![first, second, table, chart])
+}
+
+/// Bins of the extension histogram: (l - l0) / lambda from -1 to 1.5 (values outside go to the
+/// end bins; a bond can sit beyond 1 between two rupture checks).
+const EXTENSION_BINS: (f64, f64, usize) = (-1.0, 1.5, 50);
+
+/// The distribution of bond extension (l - l0) / lambda over the intact bonds, as
+/// `extension_histogram.csv` (bin centre, count, probability density) and its chart (the
+/// histograms of the paper's figure 8(b, d)).
+fn extension_histogram(extensions: &[f64], strain: f64, cfg: &springnet::scene::RunConfig, out: &Path) -> anyhow::Result<(PathBuf, PathBuf)> {
+    let (lo, hi, n) = EXTENSION_BINS;
+    let width = (hi - lo) / n as f64;
+    let mut counts = vec![0u64; n];
+    for &e in extensions {
+        counts[(((e - lo) / width).floor().max(0.0) as usize).min(n - 1)] += 1;
+    }
+    let total = extensions.len().max(1) as f64;
+    let centre = |k: usize| lo + (k as f64 + 0.5) * width;
+    let table = out.join("extension_histogram.csv");
+    let mut w = csv::Writer::from_path(&table).with_context(|| format!("writing {}", table.display()))?;
+    w.write_record(["extension", "count", "density"])?;
+    for (k, &c) in counts.iter().enumerate() {
+        w.write_record([format!("{:.4}", centre(k)), c.to_string(), format!("{:.6}", c as f64 / total / width)])?;
+    }
+    w.flush()?;
+    let chart = LineChart {
+        title: format!("Bond extension at strain {strain:.3} (L = {}, p = {}, T* = {:e}, {} intact bonds)", cfg.size, cfg.p, cfg.tstar, extensions.len()),
+        x_label: "(l - l0) / lambda".into(),
+        y_label: "probability density".into(),
+        log_x: false,
+        log_y: false,
+        markers: true,
+        series: vec![Series { label: "intact bonds".into(), points: counts.iter().enumerate().map(|(k, &c)| (centre(k), c as f64 / total / width, 0.0)).collect() }],
+    };
+    let path = out.join("extension_histogram.svg");
+    chart.write(&path)?;
+    Ok((table, path))
 }

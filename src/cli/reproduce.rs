@@ -35,7 +35,7 @@ pub struct ReproduceArgs {
     /// Lattice sizes instead of the paper's, comma-separated; the figures say so.
     #[arg(long, value_delimiter = ',', value_name = "L,...")]
     pub sizes: Vec<usize>,
-    /// fast: GJF at dt = 0.01, validated against the paper's scheme (docs/accuracy.md);
+    /// fast: GJF at dt = 0.02, validated against the paper's scheme (docs/accuracy.md);
     /// paper: LAMMPS's scheme at dt = 0.001.
     #[arg(long, value_enum, default_value = "fast")]
     pub scheme: Scheme,
@@ -331,7 +331,12 @@ fn draw(figure: Figure, fig_dir: &Path, parts: &[(Part, Scheme)], note: &str, ar
                 std::fs::copy(dir.join(springnet::study::sweep::RESULTS_FILE), tables.join(format!("part{}_results.csv", k + 1)))?;
                 std::fs::create_dir_all(&out)?;
                 match figure {
-                    Figure::Patterns => written.extend(pattern_pictures(&dir, &out)?),
+                    Figure::Patterns => written.extend(pattern_pictures(&dir, &out, |_| true, None)?),
+                    Figure::Heterogeneity => {
+                        written.extend(super::plot::sweep_figures(&dir, None, &out)?);
+                        let (tstars, strain) = Figure::HETEROGENEITY_MAPS;
+                        written.extend(pattern_pictures(&dir, &out, |t| tstars.contains(&t), Some(strain))?);
+                    }
                     Figure::Size => {}
                     _ => written.extend(super::plot::sweep_figures(&dir, None, &out)?),
                 }
@@ -349,16 +354,22 @@ fn draw(figure: Figure, fig_dir: &Path, parts: &[(Part, Scheme)], note: &str, ar
     Ok(written)
 }
 
-/// Figure 6: the broken bonds of the first network of every (p, T*) of the part.
-fn pattern_pictures(dir: &Path, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+/// The network pictures of the first network of every (p, T*) of the part whose T* `pick`s:
+/// broken bonds, and bond extension (map and histogram) at `at_strain` (default: the peak).
+/// Figure 6 takes every T* at the peak; figure 8(a-d) two T* at 10 % strain.
+fn pattern_pictures(dir: &Path, out: &Path, pick: impl Fn(f64) -> bool, at_strain: Option<f64>) -> anyhow::Result<Vec<PathBuf>> {
     let plan = springnet::study::sweep::Plan::read(dir)?;
     let mut written = Vec::new();
-    for run in plan.runs.iter().filter(|r| r.scene.seed == 1) {
+    for run in plan.runs.iter().filter(|r| r.scene.seed == 1 && pick(r.scene.tstar)) {
         let run_dir = springnet::study::sweep::run_dir(dir, run);
         if springnet::study::sweep::is_finished(&run_dir) {
             let o = out.join(&run.name);
             std::fs::create_dir_all(&o)?;
-            written.extend(super::plot::network_figures(&run_dir, None, &o)?);
+            // A network that failed before the strain asked for is drawn at its peak (the
+            // picture's title gives the strain).
+            let failed_before = |s: f64| springnet::rundir::Summary::read(&run_dir).ok().and_then(|m| m.failure_strain).is_some_and(|f| f < s);
+            let strain = at_strain.filter(|&s| !failed_before(s));
+            written.extend(super::plot::network_figures(&run_dir, strain, &o)?);
         }
     }
     Ok(written)

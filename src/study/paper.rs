@@ -119,6 +119,10 @@ impl Figure {
         }
     }
 
+    /// The bond-extension maps and histograms of figure 8(a-d): the first network at these T*,
+    /// at this strain (the caption's 10 %).
+    pub const HETEROGENEITY_MAPS: ([f64; 2], f64) = ([1e-7, 5e-5], 0.1);
+
     /// Its number in the paper ("S4" in the supplement).
     pub fn number(self) -> &'static str {
         match self {
@@ -331,10 +335,18 @@ impl Part {
 /// for the temperatures above its validated range (a part is split in two there), and the note
 /// that says so ("" when nothing was moved).
 pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, String) {
-    let limit = wanted.spec().max_validated_tstar;
+    let spec = wanted.spec();
+    let limit = spec.max_validated_tstar;
     let mut out = Vec::new();
     let mut moved = Vec::new();
+    let mut too_damped = Vec::new();
     for part in parts {
+        // GJF is not defined at dt >= 2 damp: such a part runs wholly on the paper's scheme.
+        if spec.integrator == crate::integrate::IntegratorKind::Gjf && !crate::scene::gjf_defined(spec.dt, part.damp) {
+            too_damped.push(format!("{}", part.damp));
+            out.push((part.clone(), Scheme::Paper));
+            continue;
+        }
         let (inside, outside): (Vec<f64>, Vec<f64>) = part.tstar.iter().partition(|&&t| t <= limit);
         if !inside.is_empty() {
             out.push((Part { tstar: inside, ..part.clone() }, wanted));
@@ -346,17 +358,33 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
     }
     moved.sort();
     moved.dedup();
-    let note = if moved.is_empty() {
-        String::new()
-    } else {
-        format!("T* = {} run on the paper's scheme (above {limit:e}, the {} scheme's validated range)", moved.join(", "), wanted.spec().name)
-    };
-    (out, note)
+    too_damped.sort();
+    too_damped.dedup();
+    let mut notes = Vec::new();
+    if !moved.is_empty() {
+        notes.push(format!("T* = {} run on the paper's scheme (above {limit:e}, the {} scheme's validated range)", moved.join(", "), spec.name));
+    }
+    if !too_damped.is_empty() {
+        notes.push(format!("damp = {} run on the paper's scheme (GJF at dt = {} needs damp > dt / 2)", too_damped.join(", "), spec.dt));
+    }
+    (out, notes.join("; "))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parts_too_damped_for_the_fast_paths_gjf_run_on_the_papers_scheme() {
+        let (parts, note) = with_schemes(&Figure::Driving.parts(), Scheme::Fast);
+        let fast_dt = Scheme::Fast.spec().dt;
+        for (part, scheme) in &parts {
+            let gjf_ok = crate::scene::gjf_defined(fast_dt, part.damp);
+            assert!(gjf_ok || *scheme == Scheme::Paper, "damp {} on {scheme:?}", part.damp);
+        }
+        assert!(parts.iter().any(|(p, s)| *s == Scheme::Paper && !crate::scene::gjf_defined(fast_dt, p.damp)), "the grid has a damp of 0.01");
+        assert!(note.contains("damp = 0.01 run on the paper's scheme"), "{note}");
+    }
 
     #[test]
     fn a_scale_merges_the_size_groups_and_says_what_it_changed() {
