@@ -113,3 +113,62 @@ fn lammps_modulus_deck_gives_the_native_modulus() {
         assert!((native.youngs_modulus - e_lammps).abs() < 1e-6 * native.youngs_modulus.abs(), "native {} vs {} LAMMPS {e_lammps}", native.youngs_modulus, build.name);
     }
 }
+
+fn modulus_runs(dir: &std::path::Path) -> (serde_json::Value, Vec<serde_json::Value>) {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("modulus.json")).unwrap()).unwrap();
+    let runs = v["runs"].as_array().unwrap().clone();
+    (v, runs)
+}
+
+#[test]
+fn modulus_in_lammps_follows_the_native_mirror_at_finite_temperature() {
+    // Two networks at T* = 1e-4 on the paper's scheme: `modulus --engine lammps` runs the deck
+    // of each in LAMMPS and reads it back; the native protocol with LAMMPS's noise follows the
+    // same trajectory through all four runs and the affine step, so every number agrees to
+    // rounding.
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = ["modulus", "--size", "8", "--p", "0.9", "--tstar", "1e-4", "--seeds", "2", "--equilibrate", "0.5", "--average", "1", "--strain", "0.01", "--scheme", "paper", "--quiet"];
+    let native = tmp.path().join("native");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(scene).args(["--noise", "lammps", "--out", native.to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (_, native_runs) = modulus_runs(&native);
+    for build in lammps_builds::all() {
+        let out = tmp.path().join(build.name);
+        let run = || Command::new(env!("CARGO_BIN_EXE_springnet")).args(scene).args(["--engine", "lammps", "--lmp", build.lmp.to_str().unwrap(), "--out", out.to_str().unwrap()]).output().unwrap();
+        let o = run();
+        assert!(o.status.success(), "{} LAMMPS: {}", build.name, String::from_utf8_lossy(&o.stderr));
+        let (report, runs) = modulus_runs(&out);
+        assert_eq!(report["engine"], "lammps");
+        assert!(build.version.is_none_or(|v| report["lammps_version"].as_str().unwrap().contains(v)), "{report}");
+        for (n, l) in native_runs.iter().zip(&runs) {
+            for key in ["stress_rest", "stress_strained", "youngs_modulus", "gamma_mech", "dr_fluc", "rest_displacement"] {
+                let (a, b) = (n[key].as_f64().unwrap(), l[key].as_f64().unwrap());
+                assert!((a - b).abs() <= 1e-9 * a.abs().max(b.abs()), "{} LAMMPS, seed {}, {key}: native {a}, LAMMPS {b}", build.name, n["seed"]);
+            }
+            assert!(n["dr_fluc"].as_f64().unwrap() > 1e-3, "thermal motion is measured: {n}");
+        }
+        // Run again: the finished decks are read back, LAMMPS is not started.
+        let log = out.join("lammps/seed_0001/log.lammps");
+        let before = std::fs::metadata(&log).unwrap().modified().unwrap();
+        assert!(run().status.success());
+        assert_eq!(std::fs::metadata(&log).unwrap().modified().unwrap(), before, "{} LAMMPS ran again", build.name);
+        assert_eq!(modulus_runs(&out).1, runs);
+    }
+}
+
+#[test]
+fn modulus_in_lammps_reports_a_failed_lammps_with_its_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    // An executable that is not LAMMPS: it exits at once with status 1 and writes nothing.
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["modulus", "--size", "8", "--p", "0.9", "--tstar", "1e-4", "--equilibrate", "0.1", "--average", "0.1", "--engine", "lammps", "--lmp", "/bin/false", "--quiet", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert!(err.contains("seed_0001") && err.contains("exited with status"), "{err}");
+    assert!(!out.join("modulus.json").exists(), "nothing half-written");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["modulus", "--size", "8", "--engine", "lammps", "--lmp", "/no/such/lmp", "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+}

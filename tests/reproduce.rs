@@ -160,8 +160,14 @@ fn the_linear_figure_runs_the_modulus_protocol_and_draws_e_against_p_and_t() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let figures: Vec<String> = std::fs::read_dir(tmp.path().join("linear/figures")).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
     assert!(figures.len() >= 2, "{figures:?}");
-    let lammps = springnet(&["reproduce", "linear", "--engine", "lammps", "--out", out]);
-    assert_eq!(lammps.status.code(), Some(2), "the modulus protocol has no LAMMPS runner: refused, not faked");
+    // In LAMMPS every point is `springnet modulus --engine lammps` (tests/modulus.rs runs one
+    // against the native protocol), in a pool of its own.
+    let lammps = springnet(&["reproduce", "linear", "--engine", "lammps", "--np", "2", "--dry-run", "--out", out]);
+    assert!(lammps.status.success(), "{}", String::from_utf8_lossy(&lammps.stderr));
+    let plan = String::from_utf8_lossy(&lammps.stdout);
+    for (what, count) in [("modulus --size 128 ", 77), ("--engine lammps --np 2 --out ", 77), ("_lammps/L128_p", 77), ("_native/", 0)] {
+        assert_eq!(plan.matches(what).count(), count, "{what}: {plan}");
+    }
 }
 
 #[test]

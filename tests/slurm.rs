@@ -156,7 +156,17 @@ fn emitted_arrays_run_under_a_real_slurm_and_collect() {
         assert!(log.contains("2 by 1 by 1 MPI processor grid"), "{} ran on two ranks:\n{log}", run.path().display());
     }
     reproduce_through_slurm(&cluster, &tmp.path().join("paper"));
+    linear_through_slurm(&cluster, &tmp.path().join("linear"));
     eprintln!("slurm test: {:.1} s", started.elapsed().as_secs_f64());
+}
+
+/// Waits until nothing is queued or running, at most `seconds`.
+fn wait_for_empty_queue(cluster: &Cluster, seconds: u64, what: &str) {
+    let deadline = Instant::now() + Duration::from_secs(seconds);
+    while !output(cluster.command("squeue").args(["-h"])).trim().is_empty() {
+        assert!(Instant::now() < deadline, "{what} still queued or running after {seconds} s\n{}", cluster.logs());
+        std::thread::sleep(Duration::from_millis(500));
+    }
 }
 
 /// `reproduce --emit slurm` for a scaled-down figure, its submit.sh run against the cluster,
@@ -167,14 +177,34 @@ fn reproduce_through_slurm(cluster: &Cluster, out: &Path) {
     assert!(o.status.success(), "emit: {}", String::from_utf8_lossy(&o.stderr));
     let submitted = output(cluster.command("bash").arg(out.join("nonlinear/submit.sh")));
     assert_eq!(submitted.matches("Submitted batch job").count(), 4, "submit.sh: {submitted}\n{}", cluster.logs());
-    let deadline = Instant::now() + Duration::from_secs(300);
-    while !output(cluster.command("squeue").args(["-h"])).trim().is_empty() {
-        assert!(Instant::now() < deadline, "the figure's arrays still queued or running after 300 s\n{}", cluster.logs());
-        std::thread::sleep(Duration::from_millis(500));
-    }
+    wait_for_empty_queue(cluster, 300, "the figure's arrays");
     let o = Command::new(BIN).args(quick).arg("--plot-only").output().unwrap();
     assert!(o.status.success(), "plot-only: {}", String::from_utf8_lossy(&o.stderr));
     for panel in ["part1/stress_strain_p0.56.svg", "part3/stress_strain_p0.9.svg"] {
         assert!(out.join("nonlinear/figures").join(panel).exists(), "no {panel}");
+    }
+}
+
+/// `reproduce linear --emit slurm`: one array task per modulus point, each point's modulus.json
+/// written by the task, and `--plot-only` draws E against p and T* from them. L = 4 keeps the
+/// paper's 2000 tau per strain cheap.
+fn linear_through_slurm(cluster: &Cluster, out: &Path) {
+    let quick = ["reproduce", "linear", "--seeds", "1", "--sizes", "4", "--quiet", "--out", out.to_str().unwrap()];
+    let o = Command::new(BIN).args(quick).args(["--emit", "slurm"]).output().unwrap();
+    assert!(o.status.success(), "emit: {}", String::from_utf8_lossy(&o.stderr));
+    let script = std::fs::read_to_string(out.join("linear/part1/modulus.slurm")).unwrap();
+    assert!(script.contains("#SBATCH --array=0-54"), "{script}");
+    let submitted = output(cluster.command("bash").arg(out.join("linear/submit.sh")));
+    assert_eq!(submitted.matches("Submitted batch job").count(), 2, "submit.sh: {submitted}\n{}", cluster.logs());
+    wait_for_empty_queue(cluster, 600, "the linear arrays");
+    let pool = |scheme: &str| out.join(format!("pool/modulus_unbreakable_rate0.001_damp0.1_{scheme}_native"));
+    let points: usize = ["fast", "paper"].iter().map(|s| std::fs::read_dir(pool(s)).unwrap().flatten().filter(|e| e.path().join("modulus.json").exists()).count()).sum();
+    let logs = std::fs::read_to_string(out.join("linear/part1/slurm/task_0.out")).unwrap_or_default();
+    assert_eq!(points, 77, "every point of the grid ran under Slurm; task 0 says: {logs}\n{}", cluster.logs());
+    let o = Command::new(BIN).args(quick).arg("--plot-only").output().unwrap();
+    assert!(o.status.success(), "plot-only: {}", String::from_utf8_lossy(&o.stderr));
+    for part in ["part1", "part2"] {
+        let svgs = std::fs::read_dir(out.join("linear/figures").join(part)).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "svg")).count();
+        assert!(svgs >= 2, "{part}: {svgs} panels");
     }
 }

@@ -1,5 +1,5 @@
 //! `springnet modulus`: the linear protocol (Young's modulus, Gamma_mech, dr_fluc) on the pruned
-//! network, over one or more network seeds, into `DIR/modulus.json`.
+//! network, over one or more network seeds, into `DIR/modulus.json`, natively or in LAMMPS.
 
 use super::args::SceneArgs;
 use super::run::prepare;
@@ -12,6 +12,9 @@ use springnet::network::Network;
 use springnet::observe::files::write_atomic;
 use springnet::lammps::deck::{DATA_FILE, INPUT_FILE};
 use springnet::lammps::modulus_deck::render_modulus;
+use springnet::lammps::modulus_output::read_modulus_run;
+use springnet::lammps::runner::{version_of_output, Lammps};
+use springnet::study::sweep::SweepEngine;
 use springnet::protocol::modulus::{measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun};
 use springnet::scene::{derived_noise_seed, RunConfig};
 use springnet::compare::stats::mean_sem;
@@ -41,9 +44,19 @@ pub struct ModulusArgs {
     /// Steps between samples: an explicit override of --sample-interval that does not follow --dt.
     #[arg(long, value_name = "N")]
     pub sample_every: Option<u64>,
-    /// Networks at once [default: the number of cores].
+    /// Networks at once [default: the number of cores, divided by --np with --engine lammps].
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
+    /// Solver: the native protocol, or LAMMPS on the protocol's deck (one deck per network
+    /// under DIR/lammps/seed_NNNN, kept with LAMMPS's outputs and reused when run again).
+    #[arg(long, value_enum, default_value = "native")]
+    pub engine: SweepEngine,
+    /// The LAMMPS executable (--engine lammps) [default: lmp on the PATH].
+    #[arg(long, value_name = "PATH")]
+    pub lmp: Option<PathBuf>,
+    /// MPI ranks of each LAMMPS run (--engine lammps).
+    #[arg(long, default_value_t = 1, value_name = "N")]
+    pub np: usize,
     /// Run even with a timestep far above the stability limit.
     #[arg(long)]
     pub force: bool,
@@ -64,6 +77,11 @@ pub struct ModulusArgs {
 struct ModulusReport {
     scene: RunConfig,
     protocol: ModulusProtocol,
+    /// The solver that ran the protocol.
+    engine: SweepEngine,
+    /// LAMMPS's version line (--engine lammps).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    lammps_version: Option<String>,
     n_seeds: usize,
     /// Mean E over all seeds (a network with nothing percolating counts as E = 0).
     youngs_modulus: f64,
@@ -113,11 +131,19 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         return write_decks(&base, file_network, args.seeds, &protocol, dir, args.quiet);
     }
     let out = args.out.clone().expect("clap requires --out without --deck");
+    let lammps = match args.engine {
+        SweepEngine::Lammps => Some(Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?),
+        SweepEngine::Native if args.np > 1 || args.lmp.is_some() => {
+            return Err(Failure::input(anyhow::anyhow!("--np and --lmp are for --engine lammps")));
+        }
+        SweepEngine::Native => None,
+    };
     let explicit_noise_seed = args.scene.noise_seed.is_some() && args.seeds == 1;
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
+    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let jobs = args.jobs.unwrap_or(cores / lammps.as_ref().map_or(1, |l| l.np)).max(1);
     let bar = progress_bar(args.quiet, args.seeds, "networks");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(Failure::input)?;
-    let results: Vec<Result<ModulusRun, ModulusError>> = pool.install(|| {
+    let results: Vec<Result<ModulusRun, SeedFailure>> = pool.install(|| {
         (0..args.seeds)
             .into_par_iter()
             .map(|k| {
@@ -130,7 +156,10 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                     (net, 0) => net.clone(),
                     _ => Network::triangular(cfg.size, cfg.p, cfg.seed).expect("validated lattice"),
                 };
-                let r = measure(&cfg, &network, &protocol);
+                let r = match &lammps {
+                    Some(lammps) => measure_in_lammps(&cfg, &network, &protocol, lammps, &out),
+                    None => measure(&cfg, &network, &protocol).map_err(SeedFailure::Protocol),
+                };
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
@@ -146,9 +175,11 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     for r in results {
         match r {
             Ok(run) => runs.push(run),
-            Err(ModulusError::NothingPercolates { seed, .. }) => non_percolating.push(seed),
-            Err(e @ ModulusError::Unstable { .. }) => return Err(Failure::numerical(e)),
-            Err(e) => return Err(Failure::input(e)),
+            Err(SeedFailure::Protocol(ModulusError::NothingPercolates { seed, .. })) => non_percolating.push(seed),
+            Err(SeedFailure::Protocol(e @ ModulusError::Unstable { .. })) => return Err(Failure::numerical(e)),
+            Err(SeedFailure::Protocol(e)) => return Err(Failure::input(e)),
+            Err(SeedFailure::Lammps(e)) => return Err(Failure::numerical(e)),
+            Err(SeedFailure::Input(e)) => return Err(Failure::input(e)),
         }
     }
     let mut moduli: Vec<f64> = runs.iter().map(|r| r.youngs_modulus).collect();
@@ -159,6 +190,8 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     let report = ModulusReport {
         scene: base.clone(),
         protocol,
+        engine: args.engine,
+        lammps_version: lammps.as_ref().and(runs.first()).and_then(|r| lammps_version_in(&lammps_folder(&out, r.seed))),
         n_seeds: args.seeds as usize,
         youngs_modulus: e.mean,
         youngs_modulus_sem: e.sem,
@@ -185,6 +218,54 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         );
     }
     Ok(())
+}
+
+/// Why one network gave no [`ModulusRun`].
+enum SeedFailure {
+    /// The protocol itself refused or failed (either engine).
+    Protocol(ModulusError),
+    /// LAMMPS failed on the deck, or its output cannot be read.
+    Lammps(anyhow::Error),
+    /// The scene has no LAMMPS deck (an integrator LAMMPS does not have).
+    Input(anyhow::Error),
+}
+
+/// The protocol of `cfg` on `network` run by LAMMPS: the deck of the pruned network in
+/// `out/lammps/seed_NNNN`, run there unless that folder already holds the outputs of the same
+/// deck, then read back.
+fn measure_in_lammps(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, lammps: &Lammps, out: &Path) -> Result<ModulusRun, SeedFailure> {
+    let pruned = pruned_network(network);
+    if pruned.bonds.is_empty() {
+        return Err(SeedFailure::Protocol(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p }));
+    }
+    let deck = render_modulus(cfg, &pruned, protocol).map_err(|e| SeedFailure::Input(e.into()))?;
+    let folder = lammps_folder(out, cfg.seed);
+    let read_back = || read_modulus_run(&folder, cfg.seed, &pruned, protocol, cfg.mu);
+    let same_deck = [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)].iter().all(|(name, text)| std::fs::read_to_string(folder.join(name)).is_ok_and(|t| &t == *text));
+    if same_deck {
+        if let Ok(run) = read_back() {
+            return Ok(run);
+        }
+    }
+    let failed = |e: anyhow::Error| SeedFailure::Lammps(e.context(format!("network seed {} (LAMMPS in {})", cfg.seed, folder.display())));
+    let _ = std::fs::remove_dir_all(&folder);
+    std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display())).map_err(failed)?;
+    for (name, text) in [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)] {
+        let path = folder.join(name);
+        write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(failed)?;
+    }
+    lammps.run_deck(&folder, None).map_err(|e| failed(e.into()))?;
+    read_back().map_err(|e| failed(e.into()))
+}
+
+/// Where `--engine lammps` runs the deck of network `seed`.
+fn lammps_folder(out: &Path, seed: u64) -> PathBuf {
+    out.join("lammps").join(format!("seed_{seed:04}"))
+}
+
+/// The version LAMMPS printed when it ran the deck in `folder` ("29 Sep 2021 - Update 2").
+fn lammps_version_in(folder: &Path) -> Option<String> {
+    version_of_output(&std::fs::read_to_string(folder.join("lmp.out")).ok()?)
 }
 
 /// The LAMMPS decks of the protocol, one per seed, on the pruned networks.

@@ -101,12 +101,6 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
     let (scaled, scale_note) = scale.apply(&args.figure.parts());
     let (parts, scheme_note) = with_schemes(&scaled, args.scheme);
     let note = [scale_note, scheme_note].into_iter().filter(|n| !n.is_empty()).collect::<Vec<_>>().join("; ");
-    if args.engine == SweepEngine::Lammps && parts.iter().any(|(p, _)| p.protocol == Protocol::Modulus) {
-        return Err(Failure::input(anyhow!(
-            "reproduce {} --engine lammps: the linear-modulus protocol runs natively only (`springnet modulus --deck DIR` writes its LAMMPS decks)",
-            args.figure.name()
-        )));
-    }
     let fig_dir = args.out.join(args.figure.name());
     let commands = commands(&args, &parts, &fig_dir);
     let total: u64 = parts.iter().map(|(p, _)| p.runs()).sum();
@@ -123,11 +117,14 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         let signals = Signals::install().map_err(Failure::input)?;
         for (k, ((part, scheme), part_commands)) in parts.iter().zip(&commands).enumerate() {
             link_pool(&args, part, *scheme, &part_dir(&fig_dir, k)).map_err(Failure::input)?;
-            for c in part_commands.split(|a| a == "&&") {
+            let points: Vec<&[String]> = part_commands.split(|a| a == "&&").collect();
+            if args.emit.is_some() && part.protocol == Protocol::Modulus {
+                all_commands.extend(points.iter().map(|c| c.join(" ")));
+                write_modulus_array(&args, &part_dir(&fig_dir, k), &points).map_err(Failure::input)?;
+                continue;
+            }
+            for c in points {
                 all_commands.push(c.join(" "));
-                if args.emit.is_some() && part.protocol == Protocol::Modulus {
-                    continue;
-                }
                 if part.protocol == Protocol::Modulus && modulus_done(c) {
                     continue;
                 }
@@ -213,6 +210,14 @@ fn commands(args: &ReproduceArgs, parts: &[(Part, Scheme)], fig_dir: &Path) -> V
                     c.extend([s("--jobs"), j.to_string()]);
                 }
             };
+            let engine = |c: &mut Vec<String>| {
+                if args.engine == SweepEngine::Lammps {
+                    c.extend([s("--engine"), s("lammps"), s("--np"), args.np.to_string()]);
+                    if let Some(lmp) = &args.lmp {
+                        c.extend([s("--lmp"), lmp.display().to_string()]);
+                    }
+                }
+            };
             match part.protocol {
                 Protocol::Modulus => {
                     let mut all = Vec::new();
@@ -226,6 +231,7 @@ fn commands(args: &ReproduceArgs, parts: &[(Part, Scheme)], fig_dir: &Path) -> V
                                 all.extend([s("modulus"), s("--size"), size.to_string(), s("--p"), p.to_string(), s("--tstar"), format!("{t:e}"), s("--seeds"), part.seeds.to_string()]);
                                 all.extend([s("--equilibrate"), s("100"), s("--average"), s("1900"), s("--strain"), s("0.015")]);
                                 common(&mut all);
+                                engine(&mut all);
                                 all.extend([s("--out"), out.display().to_string()]);
                             }
                         }
@@ -240,12 +246,7 @@ fn commands(args: &ReproduceArgs, parts: &[(Part, Scheme)], fig_dir: &Path) -> V
                     }
                     c.extend([s("--seeds"), part.seeds.to_string()]);
                     common(&mut c);
-                    if args.engine == SweepEngine::Lammps {
-                        c.extend([s("--engine"), s("lammps"), s("--np"), args.np.to_string()]);
-                        if let Some(lmp) = &args.lmp {
-                            c.extend([s("--lmp"), lmp.display().to_string()]);
-                        }
-                    }
+                    engine(&mut c);
                     if args.emit.is_some() {
                         c.extend([s("--emit"), s("slurm")]);
                     }
@@ -294,13 +295,58 @@ fn run_child(command: &[String], signals: &Signals) -> Result<(), Failure> {
 }
 
 /// FIGURE/submit.sh: sbatch of every part's array, and one array over the modulus points.
+/// The Slurm array of a modulus part, in its part folder.
+const MODULUS_SLURM_FILE: &str = "modulus.slurm";
+
+/// A Slurm job array with one task per modulus point of a part (`springnet modulus` over the
+/// point's networks), run from the folder `reproduce` was started in so the pool paths hold.
+/// A point whose modulus.json exists is skipped.
+fn write_modulus_array(args: &ReproduceArgs, dir: &Path, points: &[&[String]]) -> anyhow::Result<PathBuf> {
+    let exe = std::path::absolute(std::env::current_exe()?)?;
+    let cwd = std::env::current_dir()?;
+    let logs = std::path::absolute(dir.join("slurm"))?;
+    // Slurm opens each task's --output file before the script runs.
+    std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
+    let ranks = if args.engine == SweepEngine::Lammps { args.np.max(1) } else { 1 };
+    let cpus = if args.engine == SweepEngine::Lammps { 1 } else { args.jobs.unwrap_or(1).max(1) };
+    let mut script = format!(
+        "#!/bin/bash\n\
+         # springnet reproduce {figure}: {n} linear-modulus points as a Slurm job array (one task per\n\
+         # point, its networks in turn). Submit with: sbatch {this}\n\
+         # A finished point (its modulus.json) is skipped; draw afterwards with reproduce --plot-only.\n\
+         #SBATCH --job-name=springnet-modulus\n\
+         #SBATCH --array=0-{last}\n\
+         #SBATCH --ntasks={ranks}\n\
+         #SBATCH --cpus-per-task={cpus}\n\
+         #SBATCH --output={logs}/task_%a.out\n\
+         set -euo pipefail\n\
+         cd {cwd}\n\
+         case \"${{SLURM_ARRAY_TASK_ID:?run under sbatch or set SLURM_ARRAY_TASK_ID}}\" in\n",
+        figure = args.figure.name(),
+        n = points.len(),
+        this = shell_quote(&std::path::absolute(dir.join(MODULUS_SLURM_FILE))?),
+        last = points.len().saturating_sub(1),
+        logs = shell_quote(&logs),
+        cwd = shell_quote(&cwd),
+    );
+    for (k, words) in points.iter().enumerate() {
+        let quoted = |w: &String| shell_quote(Path::new(w));
+        let out = words.iter().position(|a| a == "--out").map(|i| quoted(&words[i + 1])).expect("every modulus command has --out");
+        let command = words.iter().map(quoted).collect::<Vec<_>>().join(" ");
+        script += &format!("  {k}) [ -e {out}/modulus.json ] || exec {} {command} ;;\n", shell_quote(&exe));
+    }
+    script += "  *) echo \"no task $SLURM_ARRAY_TASK_ID in this array\" >&2; exit 2 ;;\nesac\n";
+    let path = dir.join(MODULUS_SLURM_FILE);
+    springnet::observe::files::write_atomic(&path, script.as_bytes())?;
+    Ok(path)
+}
+
 fn write_submit(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<PathBuf> {
     let mut script = String::from("#!/bin/bash\n# Submits every Slurm array of this figure; afterwards draw it with reproduce --plot-only.\nset -euo pipefail\n");
     for (k, (part, _)) in parts.iter().enumerate() {
         let dir = part_dir(fig_dir, k);
-        if part.protocol != Protocol::Modulus {
-            script += &format!("sbatch {}\n", shell_quote(&std::path::absolute(dir.join("sweep.slurm"))?));
-        }
+        let array = if part.protocol == Protocol::Modulus { MODULUS_SLURM_FILE } else { springnet::study::sweep::SLURM_FILE };
+        script += &format!("sbatch {}\n", shell_quote(&std::path::absolute(dir.join(array))?));
     }
     let path = fig_dir.join("submit.sh");
     springnet::observe::files::write_atomic(&path, script.as_bytes())?;

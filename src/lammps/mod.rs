@@ -4,5 +4,6 @@
 pub mod data;
 pub mod deck;
 pub mod modulus_deck;
+pub mod modulus_output;
 pub mod output;
 pub mod runner;

@@ -36,7 +36,8 @@ pub fn render_modulus(cfg: &RunConfig, pruned: &Network, protocol: &ModulusProto
     fields.extend([
         ("header", header),
         ("thermo_screen", (protocol.average_steps / 20).max(1).to_string()),
-        ("equilibrate_steps", protocol.equilibrate_steps.max(1).to_string()),
+        // `run 0` (no equilibration) is only the setup, as the native protocol does.
+        ("equilibrate_steps", protocol.equilibrate_steps.to_string()),
         ("average_steps", (samples * every).to_string()),
         ("sample_every", every.to_string()),
         ("samples", samples.to_string()),

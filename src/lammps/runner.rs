@@ -83,10 +83,23 @@ impl Lammps {
     /// [`Lammps::run`] that stops LAMMPS, its MPI launcher and its ranks (one process group)
     /// as soon as `stop` is set, and then answers [`RunnerError::Interrupted`].
     pub fn run_until(&self, dir: &Path, stop: Option<&AtomicBool>) -> Result<(LammpsTiming, BondFrames), RunnerError> {
+        let (timing, frames) = self.launch(dir, stop, true)?;
+        Ok((timing, frames.unwrap_or_default()))
+    }
+
+    /// Runs a deck that writes no broken-bond dump (the modulus protocol's), with the same
+    /// logs, errors and stop handling as [`Lammps::run_until`].
+    pub fn run_deck(&self, dir: &Path, stop: Option<&AtomicBool>) -> Result<LammpsTiming, RunnerError> {
+        Ok(self.launch(dir, stop, false)?.0)
+    }
+
+    /// Starts LAMMPS in `dir` and waits for it; with `bonds`, reads the broken-bond frames
+    /// from a named pipe (or the dump file where no pipe can be made).
+    fn launch(&self, dir: &Path, stop: Option<&AtomicBool>, bonds: bool) -> Result<(LammpsTiming, Option<BondFrames>), RunnerError> {
         let started = std::time::Instant::now();
         let fifo = dir.join("bonds.fifo");
         let _ = std::fs::remove_file(&fifo);
-        let have_fifo = make_fifo(&fifo);
+        let have_fifo = bonds && make_fifo(&fifo);
         let bond_path = if have_fifo { "bonds.fifo" } else { BONDS_FILE };
         let mut cmd = if self.np > 1 {
             let mut c = Command::new(self.mpirun.as_deref().unwrap_or(Path::new("mpirun")));
@@ -152,9 +165,10 @@ impl Lammps {
                     unblock_reader(&fifo);
                     std::thread::sleep(std::time::Duration::from_millis(5));
                 }
-                handle.join().unwrap_or_else(|_| Err(std::io::Error::other("bond-frame reader panicked")))
+                handle.join().unwrap_or_else(|_| Err(std::io::Error::other("bond-frame reader panicked"))).map(Some)
             }
-            None => std::fs::File::open(dir.join(BONDS_FILE)).and_then(|f| BondFrames::read(BufReader::new(f))),
+            None if bonds => std::fs::File::open(dir.join(BONDS_FILE)).and_then(|f| BondFrames::read(BufReader::new(f))).map(Some),
+            None => Ok(None),
         };
         let _ = std::fs::remove_file(&fifo);
         let status = status?;

@@ -3,13 +3,14 @@
 //! (one affine step of box and positions, then held) equilibrate and average the stress.
 //! E = (<sigma>_strain - <sigma>_0) / strain, in units of mu.
 //!
-//! As LAMMPS would run it: one trajectory, `run` at the rest box (equilibrate + average), an
-//! affine `change_box y ... remap`, and a second `run` (equilibrate + average); every run starts
-//! with the engine's setup. Nothing breaks.
+//! As LAMMPS runs its deck: one trajectory; at the rest box `run` (equilibrate) and `run`
+//! (average), an affine `change_box y ... remap`, then `run` (equilibrate) and `run` (average)
+//! again; every run starts at step 0 with the engine's setup. Nothing breaks.
 
 use super::deform::Deform;
 use super::engine::Engine;
 use super::fracture::engine_for;
+use crate::cell::Cell;
 use crate::network::{prune, Bond, Network};
 use crate::noise::{CounterNoise, IsSilent, Noise, RanMars, RanMarsError, RanMarsNoise, Silent};
 use crate::observe::nonaffinity::{affine_image, mean_deviation, mean_squared_deviation, PositionAverage};
@@ -114,12 +115,18 @@ struct Held {
     positions: PositionAverage,
 }
 
+/// One held strain as the deck runs it: `run` (equilibrate), `reset_timestep 0`, `run`
+/// (average). Each `run` starts with the engine's setup (a neighbour rebuild and, in LAMMPS, an
+/// atom sort and the thermostat's setup forces, which draw noise), so the averaging window gets
+/// a setup of its own.
 fn hold<N: Noise + IsSilent>(engine: &mut Engine<N>, protocol: &ModulusProtocol, seed: u64) -> Result<Held, ModulusError> {
     engine.step = 0;
     engine.setup();
     for _ in 0..protocol.equilibrate_steps {
         engine.step(None, false);
     }
+    engine.step = 0;
+    engine.setup();
     let mut positions = PositionAverage::new(&engine.nodes.x, &engine.nodes.y);
     let (mut sum, mut samples) = (0.0, 0u64);
     let every = protocol.sample_every.max(1);
@@ -153,21 +160,59 @@ fn measure_with<N: Noise + IsSilent>(
     Deform::new(&engine.cell, protocol.strain / cfg.dt, cfg.dt, 1).apply(1, &mut engine.cell, &mut engine.nodes);
     let strained = hold(&mut engine, protocol, cfg.seed)?;
 
-    let (rx, ry) = rest.positions.mean();
-    let (sx, sy) = strained.positions.mean();
-    let (ax, ay) = affine_image(&rest_cell, &engine.cell, &rx, &ry);
-    let gamma_mech = mean_squared_deviation(&engine.cell, &sx, &sy, &ax, &ay) / protocol.strain.powi(2);
-    Ok(ModulusRun {
-        seed: cfg.seed,
-        n_nodes_pruned: pruned.n_nodes(),
-        n_bonds_pruned: pruned.bonds.len(),
-        stress_rest: rest.stress,
-        stress_strained: strained.stress,
-        youngs_modulus: (strained.stress - rest.stress) / protocol.strain,
-        gamma_mech,
+    let (rest_x, rest_y) = rest.positions.mean();
+    let (strained_x, strained_y) = strained.positions.mean();
+    let averages = HeldAverages {
+        rest_stress: rest.stress,
+        strained_stress: strained.stress,
+        rest_x,
+        rest_y,
+        strained_x,
+        strained_y,
         dr_fluc: rest.positions.fluctuation(),
-        rest_displacement: mean_deviation(&rest_cell, &rx, &ry, &pruned.x, &pruned.y),
-    })
+    };
+    Ok(ModulusRun::from_averages(cfg.seed, pruned, &rest_cell, &engine.cell, protocol.strain, &averages))
+}
+
+/// The time averages of the two held strains, whichever engine took them (this protocol, or
+/// LAMMPS on the deck of [`crate::lammps::modulus_deck`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct HeldAverages {
+    /// <sigma> at strain 0 (stress / mu, kinetic part included).
+    pub rest_stress: f64,
+    /// <sigma> at the applied strain.
+    pub strained_stress: f64,
+    /// Time-averaged unwrapped positions at rest (length), in the rest box.
+    pub rest_x: Vec<f64>,
+    /// Time-averaged unwrapped positions at rest (length).
+    pub rest_y: Vec<f64>,
+    /// Time-averaged unwrapped positions at the applied strain (length), in the strained box.
+    pub strained_x: Vec<f64>,
+    /// Time-averaged unwrapped positions at the applied strain (length).
+    pub strained_y: Vec<f64>,
+    /// dr_fluc at rest (length): see [`PositionAverage::fluctuation`].
+    pub dr_fluc: f64,
+}
+
+impl ModulusRun {
+    /// E, Gamma_mech and the rest displacement of network `seed` (pruned to `pruned`, whose
+    /// positions are the lattice sites) from the averages of its two held strains, in boxes
+    /// `rest_cell` and `strained_cell`.
+    pub fn from_averages(seed: u64, pruned: &Network, rest_cell: &Cell, strained_cell: &Cell, strain: f64, a: &HeldAverages) -> ModulusRun {
+        let (ax, ay) = affine_image(rest_cell, strained_cell, &a.rest_x, &a.rest_y);
+        let gamma_mech = mean_squared_deviation(strained_cell, &a.strained_x, &a.strained_y, &ax, &ay) / strain.powi(2);
+        ModulusRun {
+            seed,
+            n_nodes_pruned: pruned.n_nodes(),
+            n_bonds_pruned: pruned.bonds.len(),
+            stress_rest: a.rest_stress,
+            stress_strained: a.strained_stress,
+            youngs_modulus: (a.strained_stress - a.rest_stress) / strain,
+            gamma_mech,
+            dr_fluc: a.dr_fluc,
+            rest_displacement: mean_deviation(rest_cell, &a.rest_x, &a.rest_y, &pruned.x, &pruned.y),
+        }
+    }
 }
 
 #[cfg(test)]
