@@ -172,3 +172,22 @@ fn modulus_in_lammps_reports_a_failed_lammps_with_its_folder() {
     let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["modulus", "--size", "8", "--engine", "lammps", "--lmp", "/no/such/lmp", "--out", out.to_str().unwrap()]).output().unwrap();
     assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
 }
+
+#[test]
+fn reuse_keeps_a_report_of_the_same_protocol_only() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("out");
+    let run = |seeds: &str| {
+        let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+            .args(["modulus", "--size", "8", "--p", "0.9", "--tstar", "1e-5", "--equilibrate", "0.1", "--average", "0.5", "--reuse", "--quiet", "--seeds", seeds, "--out", out.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let (v, _) = modulus_runs(&out);
+        (v["n_seeds"].as_u64().unwrap(), std::fs::metadata(out.join("modulus.json")).unwrap().modified().unwrap())
+    };
+    let (n1, t1) = run("1");
+    assert_eq!(run("1"), (n1, t1), "the same protocol is kept");
+    let (n2, _) = run("2");
+    assert_eq!((n1, n2), (1, 2), "another number of networks is run, not reused");
+}

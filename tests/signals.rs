@@ -1,4 +1,4 @@
-//! SIGTERM during `sweep` and `crosscheck`: the runs under way stop (LAMMPS and its ranks with
+//! SIGTERM during `sweep`, `crosscheck` and `modulus --engine lammps`: the runs under way stop (LAMMPS and its ranks with
 //! them: no process is left), their status.json says interrupted, the command exits 143, and
 //! running it again completes it with the same tables as an uninterrupted run.
 
@@ -112,4 +112,24 @@ fn sigterm_stops_a_crosscheck_with_its_lammps_runs_and_a_rerun_keeps_the_finishe
     for (run, summary) in finished {
         assert_eq!(std::fs::read_to_string(run.join("summary.json")).unwrap(), summary, "{} was run again", run.display());
     }
+}
+
+#[test]
+fn sigterm_stops_modulus_in_lammps_with_its_lammps_runs_and_a_rerun_gives_the_same_moduli() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = ["modulus", "--engine", "lammps", "--size", "16", "--p", "0.9", "--tstar", "1e-4", "--seeds", "2", "--jobs", "2", "--equilibrate", "1", "--average", "20", "--quiet", "--out"];
+    let reference = tmp.path().join("reference");
+    let o = springnet().args(scene).arg(&reference).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = tmp.path().join("stopped");
+    let child = springnet().args(scene).arg(&dir).stderr(Stdio::null()).spawn().unwrap();
+    let started = || dir.exists() && processes::under(&dir).iter().filter(|p| p.contains("lmp")).count() == 2;
+    assert_eq!(terminate_when(child, started), Some(143), "exit code after SIGTERM");
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(processes::under(&dir).is_empty(), "left running: {:?}", processes::under(&dir));
+    assert!(!dir.join("modulus.json").exists(), "no report from a stopped run");
+    let o = springnet().args(scene).arg(&dir).output().unwrap();
+    assert!(o.status.success(), "rerun: {}", String::from_utf8_lossy(&o.stderr));
+    let runs = |d: &Path| serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(d.join("modulus.json")).unwrap()).unwrap()["runs"].clone();
+    assert_eq!(runs(&dir), runs(&reference), "the rerun's moduli");
 }

@@ -13,7 +13,8 @@ use springnet::observe::files::write_atomic;
 use springnet::lammps::deck::{DATA_FILE, INPUT_FILE};
 use springnet::lammps::modulus_deck::render_modulus;
 use springnet::lammps::modulus_output::read_modulus_run;
-use springnet::lammps::runner::{version_of_output, Lammps};
+use springnet::lammps::runner::{version_of_output, Lammps, RunnerError};
+use super::signals::Signals;
 use springnet::study::sweep::SweepEngine;
 use springnet::protocol::modulus::{measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun};
 use springnet::scene::{derived_noise_seed, RunConfig};
@@ -63,6 +64,10 @@ pub struct ModulusArgs {
     /// No progress bar or summary line.
     #[arg(long)]
     pub quiet: bool,
+    /// Keep DIR/modulus.json and run nothing if it already holds this scene, protocol, engine
+    /// and number of networks (how `reproduce` resumes a figure).
+    #[arg(long)]
+    pub reuse: bool,
     /// Write the LAMMPS deck of the protocol (pruned network.data + in.springnet) into DIR
     /// instead of running (one deck per seed, in DIR/seed_NNNN, with --seeds above 1).
     #[arg(long, value_name = "DIR", conflicts_with = "out")]
@@ -131,6 +136,12 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         return write_decks(&base, file_network, args.seeds, &protocol, dir, args.quiet);
     }
     let out = args.out.clone().expect("clap requires --out without --deck");
+    if args.reuse && holds(&out.join("modulus.json"), &base, &protocol, args.engine, args.seeds) {
+        if !args.quiet {
+            eprintln!("{} already holds this protocol over {} network(s): kept (--reuse)", out.join("modulus.json").display(), args.seeds);
+        }
+        return Ok(());
+    }
     let lammps = match args.engine {
         SweepEngine::Lammps => Some(Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?),
         SweepEngine::Native if args.np > 1 || args.lmp.is_some() => {
@@ -138,6 +149,8 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         }
         SweepEngine::Native => None,
     };
+    // LAMMPS runs are stopped with their MPI ranks on SIGINT / SIGTERM; a native run just ends.
+    let signals = lammps.as_ref().map(|_| Signals::install()).transpose().map_err(Failure::input)?;
     let explicit_noise_seed = args.scene.noise_seed.is_some() && args.seeds == 1;
     let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
     let jobs = args.jobs.unwrap_or(cores / lammps.as_ref().map_or(1, |l| l.np)).max(1);
@@ -157,7 +170,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                     _ => Network::triangular(cfg.size, cfg.p, cfg.seed).expect("validated lattice"),
                 };
                 let r = match &lammps {
-                    Some(lammps) => measure_in_lammps(&cfg, &network, &protocol, lammps, &out),
+                    Some(lammps) => measure_in_lammps(&cfg, &network, &protocol, lammps, &out, signals.as_ref().expect("installed with --engine lammps")),
                     None => measure(&cfg, &network, &protocol).map_err(SeedFailure::Protocol),
                 };
                 if let Some(b) = &bar {
@@ -180,6 +193,10 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
             Err(SeedFailure::Protocol(e)) => return Err(Failure::input(e)),
             Err(SeedFailure::Lammps(e)) => return Err(Failure::numerical(e)),
             Err(SeedFailure::Input(e)) => return Err(Failure::input(e)),
+            Err(SeedFailure::Interrupted(what)) => {
+                let signals = signals.as_ref().expect("only LAMMPS runs are interrupted");
+                return Err(Failure { exit: signals.exit(), error: anyhow::anyhow!("{what}: stopped by {}; LAMMPS was stopped too; run the same command again (finished networks are reused)", signals.name()) });
+            }
         }
     }
     let mut moduli: Vec<f64> = runs.iter().map(|r| r.youngs_modulus).collect();
@@ -220,20 +237,30 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Whether the report at `path` is of exactly this scene, protocol, engine and seed count.
+fn holds(path: &Path, scene: &RunConfig, protocol: &ModulusProtocol, engine: SweepEngine, seeds: u64) -> bool {
+    let Some(v) = std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) else { return false };
+    let same = |key: &str, value: serde_json::Result<serde_json::Value>| value.is_ok_and(|x| v.get(key) == Some(&x));
+    same("scene", serde_json::to_value(scene)) && same("protocol", serde_json::to_value(protocol)) && same("engine", serde_json::to_value(engine)) && v.get("n_seeds").and_then(|n| n.as_u64()) == Some(seeds)
+}
+
 /// Why one network gave no [`ModulusRun`].
 enum SeedFailure {
     /// The protocol itself refused or failed (either engine).
     Protocol(ModulusError),
     /// LAMMPS failed on the deck, or its output cannot be read.
     Lammps(anyhow::Error),
-    /// The scene has no LAMMPS deck (an integrator LAMMPS does not have).
+    /// The scene has no LAMMPS deck (an integrator LAMMPS does not have), or its folder
+    /// cannot be written.
     Input(anyhow::Error),
+    /// Stopped by SIGINT or SIGTERM, LAMMPS (and its MPI ranks) with it.
+    Interrupted(String),
 }
 
 /// The protocol of `cfg` on `network` run by LAMMPS: the deck of the pruned network in
 /// `out/lammps/seed_NNNN`, run there unless that folder already holds the outputs of the same
 /// deck, then read back.
-fn measure_in_lammps(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, lammps: &Lammps, out: &Path) -> Result<ModulusRun, SeedFailure> {
+fn measure_in_lammps(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, lammps: &Lammps, out: &Path, signals: &Signals) -> Result<ModulusRun, SeedFailure> {
     let pruned = pruned_network(network);
     if pruned.bonds.is_empty() {
         return Err(SeedFailure::Protocol(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p }));
@@ -242,20 +269,29 @@ fn measure_in_lammps(cfg: &RunConfig, network: &Network, protocol: &ModulusProto
     let folder = lammps_folder(out, cfg.seed);
     let read_back = || read_modulus_run(&folder, cfg.seed, &pruned, protocol, cfg.mu);
     let same_deck = [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)].iter().all(|(name, text)| std::fs::read_to_string(folder.join(name)).is_ok_and(|t| &t == *text));
-    if same_deck {
+    // LAMMPS writes its total wall time last: without it the run did not finish.
+    let finished = std::fs::read_to_string(folder.join("log.lammps")).is_ok_and(|log| log.contains("Total wall time"));
+    if same_deck && finished {
         if let Ok(run) = read_back() {
             return Ok(run);
         }
     }
-    let failed = |e: anyhow::Error| SeedFailure::Lammps(e.context(format!("network seed {} (LAMMPS in {})", cfg.seed, folder.display())));
+    let context = format!("network seed {} (LAMMPS in {})", cfg.seed, folder.display());
+    if signals.stop().load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(SeedFailure::Interrupted(context));
+    }
+    let failed = |e: anyhow::Error| SeedFailure::Lammps(e.context(context.clone()));
     let _ = std::fs::remove_dir_all(&folder);
-    std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display())).map_err(failed)?;
+    std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display())).map_err(SeedFailure::Input)?;
     for (name, text) in [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)] {
         let path = folder.join(name);
-        write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(failed)?;
+        write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(SeedFailure::Input)?;
     }
-    lammps.run_deck(&folder, None).map_err(|e| failed(e.into()))?;
-    read_back().map_err(|e| failed(e.into()))
+    match lammps.run_deck(&folder, Some(signals.stop())) {
+        Ok(_) => read_back().map_err(|e| failed(e.into())),
+        Err(RunnerError::Interrupted { .. }) => Err(SeedFailure::Interrupted(context)),
+        Err(e) => Err(failed(e.into())),
+    }
 }
 
 /// Where `--engine lammps` runs the deck of network `seed`.

@@ -17,7 +17,7 @@ use clap::Args;
 use springnet::compare::report::figures::{LineChart, Series};
 use springnet::scene::Scheme;
 use springnet::study::paper::{with_schemes, Figure, Part, Protocol, Scale};
-use springnet::study::sweep::{shell_quote, SweepEngine};
+use springnet::study::sweep::{sbatch_output, shell_quote, SweepEngine};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::atomic::Ordering;
@@ -125,9 +125,6 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
             }
             for c in points {
                 all_commands.push(c.join(" "));
-                if part.protocol == Protocol::Modulus && modulus_done(c) {
-                    continue;
-                }
                 say(&args, &format!("part {} of {}: {}", k + 1, parts.len(), part.source));
                 run_child(c, &signals)?;
             }
@@ -229,7 +226,7 @@ fn commands(args: &ReproduceArgs, parts: &[(Part, Scheme)], fig_dir: &Path) -> V
                                 }
                                 let out = pool_dir(args, part, *part_scheme).join(format!("L{size}_p{p}_T{t:e}"));
                                 all.extend([s("modulus"), s("--size"), size.to_string(), s("--p"), p.to_string(), s("--tstar"), format!("{t:e}"), s("--seeds"), part.seeds.to_string()]);
-                                all.extend([s("--equilibrate"), s("100"), s("--average"), s("1900"), s("--strain"), s("0.015")]);
+                                all.extend([s("--equilibrate"), s("100"), s("--average"), s("1900"), s("--strain"), s("0.015"), s("--reuse")]);
                                 common(&mut all);
                                 engine(&mut all);
                                 all.extend([s("--out"), out.display().to_string()]);
@@ -256,10 +253,6 @@ fn commands(args: &ReproduceArgs, parts: &[(Part, Scheme)], fig_dir: &Path) -> V
             }
         })
         .collect()
-}
-
-fn modulus_done(command: &[String]) -> bool {
-    command.iter().position(|a| a == "--out").is_some_and(|k| Path::new(&command[k + 1]).join("modulus.json").exists())
 }
 
 /// Runs one springnet command as a child; SIGINT / SIGTERM stop it too (it records interrupted
@@ -294,31 +287,32 @@ fn run_child(command: &[String], signals: &Signals) -> Result<(), Failure> {
     }
 }
 
-/// FIGURE/submit.sh: sbatch of every part's array, and one array over the modulus points.
 /// The Slurm array of a modulus part, in its part folder.
 const MODULUS_SLURM_FILE: &str = "modulus.slurm";
 
 /// A Slurm job array with one task per modulus point of a part (`springnet modulus` over the
 /// point's networks), run from the folder `reproduce` was started in so the pool paths hold.
-/// A point whose modulus.json exists is skipped.
+/// A finished point is kept (`modulus --reuse`).
 fn write_modulus_array(args: &ReproduceArgs, dir: &Path, points: &[&[String]]) -> anyhow::Result<PathBuf> {
     let exe = std::path::absolute(std::env::current_exe()?)?;
     let cwd = std::env::current_dir()?;
     let logs = std::path::absolute(dir.join("slurm"))?;
     // Slurm opens each task's --output file before the script runs.
     std::fs::create_dir_all(&logs).with_context(|| format!("creating {}", logs.display()))?;
-    let ranks = if args.engine == SweepEngine::Lammps { args.np.max(1) } else { 1 };
-    let cpus = if args.engine == SweepEngine::Lammps { 1 } else { args.jobs.unwrap_or(1).max(1) };
+    // Each task runs --jobs networks at once (one without --jobs: the task's single CPU); in
+    // LAMMPS each of them takes --np ranks, one Slurm task per rank.
+    let jobs = args.jobs.unwrap_or(1).max(1);
+    let (ranks, cpus) = if args.engine == SweepEngine::Lammps { (args.np.max(1) * jobs, 1) } else { (1, jobs) };
     let mut script = format!(
         "#!/bin/bash\n\
          # springnet reproduce {figure}: {n} linear-modulus points as a Slurm job array (one task per\n\
          # point, its networks in turn). Submit with: sbatch {this}\n\
-         # A finished point (its modulus.json) is skipped; draw afterwards with reproduce --plot-only.\n\
+         # A finished point is kept (modulus --reuse); draw afterwards with reproduce --plot-only.\n\
          #SBATCH --job-name=springnet-modulus\n\
          #SBATCH --array=0-{last}\n\
          #SBATCH --ntasks={ranks}\n\
          #SBATCH --cpus-per-task={cpus}\n\
-         #SBATCH --output={logs}/task_%a.out\n\
+         #SBATCH --output={output}\n\
          set -euo pipefail\n\
          cd {cwd}\n\
          case \"${{SLURM_ARRAY_TASK_ID:?run under sbatch or set SLURM_ARRAY_TASK_ID}}\" in\n",
@@ -326,14 +320,13 @@ fn write_modulus_array(args: &ReproduceArgs, dir: &Path, points: &[&[String]]) -
         n = points.len(),
         this = shell_quote(&std::path::absolute(dir.join(MODULUS_SLURM_FILE))?),
         last = points.len().saturating_sub(1),
-        logs = shell_quote(&logs),
+        output = sbatch_output(&logs, "task_%a.out"),
         cwd = shell_quote(&cwd),
     );
     for (k, words) in points.iter().enumerate() {
         let quoted = |w: &String| shell_quote(Path::new(w));
-        let out = words.iter().position(|a| a == "--out").map(|i| quoted(&words[i + 1])).expect("every modulus command has --out");
         let command = words.iter().map(quoted).collect::<Vec<_>>().join(" ");
-        script += &format!("  {k}) [ -e {out}/modulus.json ] || exec {} {command} ;;\n", shell_quote(&exe));
+        script += &format!("  {k}) exec {} {command} ;;\n", shell_quote(&exe));
     }
     script += "  *) echo \"no task $SLURM_ARRAY_TASK_ID in this array\" >&2; exit 2 ;;\nesac\n";
     let path = dir.join(MODULUS_SLURM_FILE);
@@ -341,6 +334,7 @@ fn write_modulus_array(args: &ReproduceArgs, dir: &Path, points: &[&[String]]) -
     Ok(path)
 }
 
+/// FIGURE/submit.sh: sbatch of every part's array (a sweep's, or a modulus part's).
 fn write_submit(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<PathBuf> {
     let mut script = String::from("#!/bin/bash\n# Submits every Slurm array of this figure; afterwards draw it with reproduce --plot-only.\nset -euo pipefail\n");
     for (k, (part, _)) in parts.iter().enumerate() {

@@ -65,12 +65,21 @@ fn read_stress_average(path: &Path, last_step: u64) -> Result<f64, ModulusOutput
     }
 }
 
-/// The last frame of a `dump custom id c1 c2 ...` of `n_atoms` atoms with `n_columns` values each.
-fn read_atom_averages(path: &Path, n_atoms: usize, n_columns: usize) -> Result<AtomAverages, ModulusOutputError> {
+/// The last frame of a `dump custom id c1 c2 ...` of `n_atoms` atoms with `n_columns` values
+/// each, which must be of step `last_step` (the end of the averaging window).
+fn read_atom_averages(path: &Path, n_atoms: usize, n_columns: usize, last_step: u64) -> Result<AtomAverages, ModulusOutputError> {
     let text = read(path)?;
     let lines: Vec<&str> = text.lines().collect();
     let start = lines.iter().rposition(|l| l.starts_with("ITEM: TIMESTEP")).ok_or_else(|| malformed(path, 1, "no 'ITEM: TIMESTEP' frame"))?;
     let at = |k: usize| lines.get(start + k).copied().ok_or_else(|| malformed(path, start + k + 1, "the frame ends early"));
+    for (k, item) in [(2, "ITEM: NUMBER OF ATOMS"), (4, "ITEM: BOX BOUNDS"), (8, "ITEM: ATOMS id")] {
+        if !at(k)?.starts_with(item) {
+            return Err(malformed(path, start + k + 1, format!("expected '{item}' (a dump custom frame)")));
+        }
+    }
+    if at(1)?.trim().parse::<u64>().ok() != Some(last_step) {
+        return Err(malformed(path, start + 2, format!("the frame is of step '{}', the window ends at step {last_step}", at(1)?.trim())));
+    }
     let count: usize = at(3)?.trim().parse().map_err(|_| malformed(path, start + 4, "expected the number of atoms"))?;
     if count != n_atoms {
         return Err(malformed(path, start + 4, format!("{count} atoms; the pruned network has {n_atoms}")));
@@ -108,8 +117,8 @@ pub fn read_modulus_run(dir: &Path, seed: u64, pruned: &Network, protocol: &Modu
     let sigma = |file: &str| read_stress_average(&dir.join(file), last_step).map(|pyy| -pyy / mu);
     let (rest_stress, strained_stress) = (sigma(STRESS_REST_FILE)?, sigma(STRESS_STRAINED_FILE)?);
     let n = pruned.n_nodes();
-    let rest = read_atom_averages(&dir.join(POSITIONS_REST_FILE), n, 5)?;
-    let strained = read_atom_averages(&dir.join(POSITIONS_STRAINED_FILE), n, 2)?;
+    let rest = read_atom_averages(&dir.join(POSITIONS_REST_FILE), n, 5, last_step)?;
+    let strained = read_atom_averages(&dir.join(POSITIONS_STRAINED_FILE), n, 2, last_step)?;
     let column = |a: &AtomAverages, c: usize| a.columns.iter().map(|v| v[c]).collect::<Vec<f64>>();
     // dr_fluc^2 = node average of <d^2> - <dx>^2 - <dy>^2, d the displacement from the start of
     // the window (as PositionAverage::fluctuation).

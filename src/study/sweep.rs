@@ -383,17 +383,31 @@ pub fn slurm_script(plan: &Plan, exe: &Path, dir: &Path) -> String {
          #SBATCH --array=0-{last}\n\
          #SBATCH --ntasks={ranks}\n\
          #SBATCH --cpus-per-task=1\n\
-         #SBATCH --output={dir}/slurm/task_%a.out\n\
+         #SBATCH --output={output}\n\
          set -euo pipefail\n\
          mkdir -p {dir}/slurm\n\
          exec {exe} sweep --quiet --task \"${{SLURM_ARRAY_TASK_ID:?run under sbatch or set SLURM_ARRAY_TASK_ID}}\" {dir}\n",
         script = dir.join(SLURM_FILE).display(),
         exe = shell_quote(exe),
         dir = shell_quote(dir),
+        output = sbatch_output(&dir.join("slurm"), "task_%a.out"),
         last = n.saturating_sub(1),
         // A LAMMPS run under mpirun takes one Slurm task per rank.
         ranks = if plan.engine == SweepEngine::Lammps { plan.np.max(1) } else { 1 },
     )
+}
+
+/// The `#SBATCH --output` value for files `pattern` (a Slurm filename pattern such as
+/// `task_%a.out`) in folder `dir`: a `%` in the folder's name is doubled so that Slurm takes it
+/// literally, and a name with spaces or other shell characters is double-quoted, the only quoting
+/// Slurm reads on `#SBATCH` lines.
+pub fn sbatch_output(dir: &Path, pattern: &str) -> String {
+    let s = format!("{}/{pattern}", dir.display().to_string().replace('%', "%%"));
+    if s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+=%".contains(c)) {
+        s
+    } else {
+        format!("\"{s}\"")
+    }
 }
 
 /// `p` as one shell word.
@@ -413,6 +427,12 @@ mod tests {
 
     fn base() -> RunConfig {
         Scene::default_scene().validate().unwrap()
+    }
+
+    #[test]
+    fn sbatch_output_quotes_spaces_and_keeps_only_the_pattern_percent() {
+        assert_eq!(sbatch_output(Path::new("/a/b"), "task_%a.out"), "/a/b/task_%a.out");
+        assert_eq!(sbatch_output(Path::new("/my runs/50%"), "task_%a.out"), "\"/my runs/50%%/task_%a.out\"");
     }
 
     #[test]
