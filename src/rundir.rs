@@ -65,7 +65,7 @@ pub struct SchemeNote {
     pub thermo_interval: f64,
     pub thermo: u64,
     /// Whether this is the validated fast path: the fast scheme with rupture checks every
-    /// 0.1 tau at mu = 1000, as validated.
+    /// 0.1 tau at mu = 1000 and a T* in its validated range, as validated.
     pub validated_fast_path: bool,
     /// What validated the scheme (or why it is the reference); empty for a custom one.
     pub validated_by: String,
@@ -93,10 +93,11 @@ impl SchemeNote {
 
     /// The note of a scene.
     pub fn of(cfg: &RunConfig) -> SchemeNote {
-        use crate::scene::{Scheme, DEFAULT_BREAK_INTERVAL, FAST_SCHEME_MU};
+        use crate::scene::{RunKind, Scheme, DEFAULT_BREAK_INTERVAL, FAST_SCHEME_MU};
         let fast = cfg.scheme == Some(Scheme::Fast)
             && (cfg.break_interval / DEFAULT_BREAK_INTERVAL - 1.0).abs() < 1e-9
-            && cfg.mu == FAST_SCHEME_MU;
+            && cfg.mu == FAST_SCHEME_MU
+            && cfg.tstar <= Scheme::Fast.spec().validated_up_to(cfg.break_stretch.map_or(RunKind::Unbreakable, |lambda| RunKind::Fracture { lambda }));
         SchemeNote {
             name: cfg.scheme.map_or("custom", |s| s.spec().name).to_string(),
             integrator: cfg.integrator,

@@ -40,10 +40,43 @@ pub struct SchemeSpec {
     pub dt: f64,
     /// What validated it (or why it is the reference).
     pub validated_by: &'static str,
-    /// The highest T* at which it was validated (infinite for the reference): above it, the fast
-    /// path is not known to give the paper's answer (GJF is unstable at T* = 1e-2 already at
-    /// dt = 0.01).
-    pub max_validated_tstar: f64,
+    /// The highest T* at which it was validated for the linear modulus protocol (infinite for
+    /// the reference): above it, the scheme is not known to give the paper's answer.
+    pub max_validated_tstar_modulus: f64,
+    /// For runs whose bonds break: the highest validated T* as a fraction of the melting
+    /// temperature lambda^2 / 2 (where kT equals a bond's energy at rupture), and the largest
+    /// lambda validated; a larger lambda is held to that lambda's T*.
+    pub max_validated_melting_fraction: f64,
+    pub max_validated_lambda: f64,
+    /// The highest validated T* for unbreakable runs (no rupture statistics to get right).
+    pub max_validated_tstar_unbreakable: f64,
+}
+
+/// What a scheme's validated range depends on: the kind of run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RunKind {
+    /// Bonds break beyond l0 + lambda (length).
+    Fracture { lambda: f64 },
+    /// No rupture.
+    Unbreakable,
+    /// The linear modulus protocol (`springnet modulus`).
+    Modulus,
+}
+
+impl SchemeSpec {
+    /// The highest T* at which this scheme is validated for `kind`.
+    pub fn validated_up_to(&self, kind: RunKind) -> f64 {
+        match kind {
+            RunKind::Fracture { lambda } => {
+                let lambda = lambda.min(self.max_validated_lambda);
+                // One part in 1e9 of slack: the grid's own points (3e-4 at lambda = 0.03)
+                // stay inside whatever the last bit of the product.
+                self.max_validated_melting_fraction * lambda * lambda / 2.0 * (1.0 + 1e-9)
+            }
+            RunKind::Unbreakable => self.max_validated_tstar_unbreakable,
+            RunKind::Modulus => self.max_validated_tstar_modulus,
+        }
+    }
 }
 
 /// The paper's scheme, the default: fix nve + fix langevin at dt = 0.001 tau. Serial LAMMPS on
@@ -53,14 +86,18 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
     integrator: crate::integrate::IntegratorKind::Lammps,
     dt: 0.001,
     validated_by: "the reference: the paper's settings; serial LAMMPS follows it to 1e-8 (tests/lammps_mirror.rs)",
-    max_validated_tstar: f64::INFINITY,
+    max_validated_tstar_modulus: f64::INFINITY,
+    max_validated_melting_fraction: f64::INFINITY,
+    max_validated_lambda: f64::INFINITY,
+    max_validated_tstar_unbreakable: f64::INFINITY,
 };
 
 /// The validated fast path: GJF at dt = 0.02 tau (20x fewer steps than the paper's scheme),
 /// rupture checks and trace rows every 0.1 tau (5 steps) as in the paper. Validated by
 /// `springnet accuracy --grid` against the paper's scheme at dt = 0.001 (peak stress, phi_p and
 /// failure strain over T* = 1e-7 ... 3e-4 and p = 0.55 ... 0.9 at L = 16, 32 networks per point:
-/// docs/accuracy.md, "The fast path"), and against LAMMPS's own default scheme in
+/// docs/accuracy.md, "The fast path"; unbreakable: the stress at 10 to 100 % strain over
+/// T* = 1e-8 ... 1e-2 and p = 0.56 ... 0.9, "Unbreakable networks"), and against LAMMPS's own default scheme in
 /// `springnet crosscheck --lammps-integrator lammps --lammps-dt 0.001` (docs/crosscheck.md,
 /// reference_data/crosscheck_L128_T1e-4). Stable on every network of the triangular lattice at
 /// mu = 1000 ([`stable_on_any_network`]). The one place these values live.
@@ -68,8 +105,13 @@ pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
     name: "fast",
     integrator: crate::integrate::IntegratorKind::Gjf,
     dt: 0.02,
-    validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = 0.55 ... 0.9, L = 16, 32 networks per point); docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4, crosscheck_L128_T1e-5 against LAMMPS",
-    max_validated_tstar: 3e-4,
+    validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = 0.55 ... 0.9, L = 16, 32 networks per point; lambda = 0.1, 0.15, 0.3 up to 2/3 of lambda^2 / 2; unbreakable: the stress along the curve, T* = 1e-8 ... 1e-2); docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4, crosscheck_L128_T1e-5 against LAMMPS",
+    max_validated_tstar_modulus: 3e-4,
+    // T* = 3e-4 at lambda = 0.03 (2/3 of lambda^2 / 2), and the same fraction at lambda = 0.1,
+    // 0.15 and 0.3 (docs/accuracy.md, "Other rupture stretches").
+    max_validated_melting_fraction: 2.0 / 3.0,
+    max_validated_lambda: 0.3,
+    max_validated_tstar_unbreakable: 1e-2,
 };
 
 /// The mu (energy / length^2) at which the fast path was validated; the physics in reduced units
@@ -726,6 +768,21 @@ impl RunConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_fast_paths_validated_range_follows_the_kind_of_run() {
+        let fast = Scheme::Fast.spec();
+        let at = |lambda: f64| fast.validated_up_to(RunKind::Fracture { lambda });
+        // The grid's top point at lambda = 0.03 is inside, the next decade's 4.5e-4 is not.
+        assert!(at(0.03) >= 3e-4 && at(0.03) < 3.001e-4);
+        // 2/3 of lambda^2 / 2 at the other validated stretches, held at lambda = 0.3 above.
+        approx::assert_relative_eq!(at(0.3), 0.03, max_relative = 1e-8);
+        assert_eq!(at(1.0), at(0.3));
+        assert!(at(0.3) >= 2.7e-2 && at(0.1) >= 3e-3 && at(0.15) >= 6.75e-3, "figure 7's T* / (lambda^2 / 2) = 0.6");
+        assert_eq!(fast.validated_up_to(RunKind::Unbreakable), 1e-2);
+        assert_eq!(fast.validated_up_to(RunKind::Modulus), 3e-4);
+        assert_eq!(Scheme::Paper.spec().validated_up_to(RunKind::Modulus), f64::INFINITY);
+    }
 
     #[test]
     fn embedded_default_is_the_papers_figure_1b() {

@@ -64,12 +64,18 @@ fn bisected_stability_limits_match_the_analytic_ones() {
 
 /// `springnet accuracy --grid` on one grid point of scenes/small.toml: (code, stdout, folder).
 fn grid(scheme: &[&str], tstar: &str, p: &str) -> (Option<i32>, String, tempfile::TempDir) {
+    grid_with(scheme, tstar, p, &[])
+}
+
+/// The same with more flags (`--unbreakable`, another `--max-strain`).
+fn grid_with(scheme: &[&str], tstar: &str, p: &str, more: &[&str]) -> (Option<i32>, String, tempfile::TempDir) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/small.toml");
     let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
         .args(["accuracy", "--scene", scene, "--grid", "--tstars", tstar, "--p-values", p, "--seeds", "6", "--out"])
         .arg(tmp.path().join("grid"))
         .args(scheme)
+        .args(more)
         .output()
         .unwrap();
     (o.status.code(), format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)), tmp)
@@ -93,6 +99,34 @@ fn the_scheme_grid_passes_the_fast_path_and_catches_brownian_dynamics_near_melti
     let (code, text, _tmp) = grid(&["--integrator", "bd", "--dt", "0.002"], "3e-4", "0.9");
     assert_eq!(code, Some(1), "{text}");
     assert!(text.contains("differs"), "{text}");
+}
+
+#[test]
+fn the_unbreakable_grid_compares_the_stress_along_the_curve_and_can_fail() {
+    // Figure 3's hottest point: a floppy network at T* = 1e-2 (the fast path's thermal reach
+    // per neighbour-list delay is beyond one rest length there; it must run, not trip the jump
+    // detector).
+    let unbreakable = ["--unbreakable", "--max-strain", "0.5"];
+    let (code, text, tmp) = grid_with(&["--scheme", "fast"], "1e-2", "0.56", &unbreakable);
+    assert_eq!(code, Some(0), "{text}");
+    let mut reader = csv::Reader::from_path(tmp.path().join("grid/grid.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    let names: Vec<&str> = rows.iter().map(|r| r.get(2).unwrap()).collect();
+    assert_eq!(names, ["stress_at_0.05", "stress_at_0.15", "stress_at_0.3", "stress_at_0.5"], "{text}");
+    assert!(rows.iter().all(|r| r.get(r.len() - 1) == Some("6")), "six pairs in every row: {text}");
+    // The paper's integrator at the fast path's step (velocity Verlet with LAMMPS's drag at
+    // dt = 0.02) runs hot: its stress differs.
+    let (code, text, _tmp) = grid_with(&["--integrator", "lammps", "--dt", "0.02"], "1e-2", "0.56", &unbreakable);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(text.contains("differs"), "{text}");
+}
+
+#[test]
+fn a_grid_row_without_pairs_is_untested_not_agreed() {
+    // At 0.1 % strain no network fails, so failure strain has nothing to compare.
+    let (code, text, _tmp) = grid_with(&["--scheme", "fast"], "1e-5", "0.9", &["--max-strain", "0.001"]);
+    assert_eq!(code, Some(1), "{text}");
+    assert!(text.contains("untested") && !text.contains("agrees with the paper's scheme everywhere"), "{text}");
 }
 
 #[test]

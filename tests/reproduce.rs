@@ -123,7 +123,7 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().to_str().unwrap();
     let panels: [(&str, &[&str]); 7] = [
-        ("nonlinear", &["part1/stress_strain_p0.56.svg", "part1/gamma_vs_strain_p0.56.svg", "part3/stress_strain_p0.9.svg"]),
+        ("nonlinear", &["part1/stress_strain_p0.56.svg", "part1/gamma_vs_strain_p0.56.svg", "part2/stress_strain_p0.9.svg"]),
         ("macro", &["stress_strain_p0.65.svg", "peak_stress_vs_tstar.svg", "peak_stress_ratio_vs_p.svg"]),
         ("damage", &["phi_vs_strain_p0.65.svg", "phi_p_vs_tstar.svg"]),
         ("patterns", &["L8_p0.65_T1e-7_lam0.03_s0001", "L8_p0.9_T3e-4_lam0.03_s0001"]),
@@ -171,17 +171,45 @@ fn the_linear_figure_runs_the_modulus_protocol_and_draws_e_against_p_and_t() {
 }
 
 #[test]
+fn p_values_and_sizes_pick_part_of_a_figure_with_the_papers_network_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().to_str().unwrap();
+    let o = springnet(&["reproduce", "size", "--p-values", "0.65", "--sizes", "8,256", "--seeds", "40", "--dry-run", "--out", out]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan = String::from_utf8_lossy(&o.stdout);
+    // L = 8 with 40 of the 60 networks of L <= 128, L = 256 with the 30 of its group; only
+    // the (0.65, 0.03) pair.
+    assert!(plan.contains("--sizes 8 --p-values 0.65") && plan.contains("--lambdas 0.03 --seeds 40"), "{plan}");
+    assert!(plan.contains("--sizes 256 --p-values 0.65") && plan.contains("--lambdas 0.03 --seeds 30"), "{plan}");
+    assert_eq!(plan.matches("\n    sweep ").count(), 2, "{plan}");
+    assert!(plan.contains("p = 0.65 of 0.56,0.65,0.8,0.9"), "{plan}");
+    // A p the figure does not have: exit 2, naming it.
+    let o = springnet(&["reproduce", "size", "--p-values", "0.61", "--dry-run", "--out", out]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("--p-values") && err.contains("0.61"), "{err}");
+}
+
+#[test]
 fn emitting_slurm_writes_an_array_per_part_and_a_submit_script() {
     let tmp = tempfile::tempdir().unwrap();
     let o = springnet(&["reproduce", "nonlinear", "--seeds", "1", "--sizes", "8", "--emit", "slurm", "--quiet", "--out", tmp.path().to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let fig = tmp.path().join("nonlinear");
     let submit = std::fs::read_to_string(fig.join("submit.sh")).unwrap();
-    // Four parts: p = 0.56 and the p list of panel (e), each split where T* leaves the fast
-    // path's validated range.
-    for k in 1..=4 {
+    // Two parts: p = 0.56 and the p list of panel (e), both on the fast path (validated for
+    // unbreakable networks up to T* = 1e-2).
+    for k in 1..=2 {
         let script = fig.join(format!("part{k}/sweep.slurm"));
         assert!(script.exists() && submit.contains(&script.display().to_string()), "part {k}: {submit}");
     }
+    assert!(!fig.join("part3").exists() && submit.matches("sbatch").count() == 2, "{submit}");
+    // A figure whose T* leave the validated range splits its parts there: the linear modulus
+    // protocol above 3e-4.
+    let o = springnet(&["reproduce", "linear", "--seeds", "1", "--sizes", "4", "--emit", "slurm", "--quiet", "--out", tmp.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let arrays: Vec<String> = (1..=2).map(|k| std::fs::read_to_string(tmp.path().join(format!("linear/part{k}/modulus.slurm"))).unwrap()).collect();
+    assert!(arrays[0].contains("--scheme fast") && !arrays[0].contains("--scheme paper"), "{}", arrays[0]);
+    assert!(arrays[1].contains("--scheme paper") && arrays[1].contains("--tstar 1e-2"), "{}", arrays[1]);
     assert!(!fig.join("figures").exists(), "nothing drawn before the arrays ran");
 }

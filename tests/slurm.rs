@@ -176,11 +176,11 @@ fn reproduce_through_slurm(cluster: &Cluster, out: &Path) {
     let o = Command::new(BIN).args(quick).args(["--emit", "slurm"]).output().unwrap();
     assert!(o.status.success(), "emit: {}", String::from_utf8_lossy(&o.stderr));
     let submitted = output(cluster.command("bash").arg(out.join("nonlinear/submit.sh")));
-    assert_eq!(submitted.matches("Submitted batch job").count(), 4, "submit.sh: {submitted}\n{}", cluster.logs());
+    assert_eq!(submitted.matches("Submitted batch job").count(), 2, "submit.sh: {submitted}\n{}", cluster.logs());
     wait_for_empty_queue(cluster, 300, "the figure's arrays");
     let o = Command::new(BIN).args(quick).arg("--plot-only").output().unwrap();
     assert!(o.status.success(), "plot-only: {}", String::from_utf8_lossy(&o.stderr));
-    for panel in ["part1/stress_strain_p0.56.svg", "part3/stress_strain_p0.9.svg"] {
+    for panel in ["part1/stress_strain_p0.56.svg", "part2/stress_strain_p0.9.svg"] {
         assert!(out.join("nonlinear/figures").join(panel).exists(), "no {panel}");
     }
 }

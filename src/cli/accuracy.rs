@@ -39,15 +39,18 @@ pub struct AccuracyArgs {
     #[arg(long, value_delimiter = ',')]
     pub values: Vec<f64>,
     /// Temperatures of the scan or the grid, comma-separated (melting is lambda^2/2 = 4.5e-4 at
-    /// lambda 0.03) [default: 1e-6,1e-5,1e-4,4.5e-4 for --scan; 1e-7,1e-6,1e-5,1e-4,3e-4 for --grid].
+    /// lambda 0.03) [default: 1e-6,1e-5,1e-4,4.5e-4 for --scan; 1e-7,1e-6,1e-5,1e-4,3e-4 for --grid;
+    /// 1e-8,1e-6,1e-4,1e-3,1e-2 for --grid --unbreakable].
     #[arg(long, value_delimiter = ',')]
     pub tstars: Vec<f64>,
     /// Instead of the ladder, validate the scene's scheme (say --scheme fast, or --integrator gjf
     /// --dt 0.005) against the paper's (lammps at dt = 0.001, times kept in tau) on peak stress,
     /// phi_p and failure strain, over --tstars x --p-values with --seeds networks each, paired by
     /// network, each grid point with networks of its own. Runs stop at failure, at the latest at
-    /// --max-strain (give 1.0 so that every network fails). Writes grid.csv and grid.md; exit 1
-    /// if a row or an observable's combined z over the grid differs (Holm, --alpha).
+    /// --max-strain (give 1.0 so that every network fails). With --unbreakable: the stress at
+    /// 10, 30, 60 and 100 % of --max-strain instead (each averaged over +-1 % of it). Writes
+    /// grid.csv and grid.md; exit 1 if a row or an observable's combined z over the grid differs
+    /// (Holm, --alpha) by more than --margin, or if a row has fewer than two pairs to compare.
     #[arg(long, conflicts_with_all = ["scan", "stability"])]
     pub grid: bool,
     /// Bond probabilities of the grid, comma-separated.
@@ -56,6 +59,10 @@ pub struct AccuracyArgs {
     /// Family-wise error rate of the grid's verdict.
     #[arg(long, default_value_t = 0.05, value_name = "A")]
     pub alpha: f64,
+    /// Equivalence margin of the grid, in standard deviations of the paper's ensemble (network
+    /// to network): a difference the grid finds but shows to be smaller does not fail it.
+    #[arg(long, default_value_t = springnet::study::accuracy::GRID_MARGIN_SD, value_name = "SD")]
+    pub margin: f64,
     /// Instead of the ladder, bisect each integrator's largest stable dt on the full lattice and
     /// on the scene's diluted network (stability.csv), against the analytic limits.
     #[arg(long, conflicts_with = "scan")]
@@ -181,13 +188,17 @@ fn scan(base: &springnet::scene::RunConfig, parameter: springnet::study::accurac
 
 /// `springnet accuracy --grid`.
 fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(), Failure> {
-    use springnet::study::accuracy::{grid_markdown, grid_verdict, run_scheme_grid, GridOptions};
-    let tstars = if args.tstars.is_empty() { vec![1e-7, 1e-6, 1e-5, 1e-4, 3e-4] } else { args.tstars.clone() };
+    use springnet::study::accuracy::{grid_markdown, judge_grid, run_scheme_grid, GridOptions};
+    let tstars = match (args.tstars.is_empty(), scheme.break_stretch) {
+        (false, _) => args.tstars.clone(),
+        (true, Some(_)) => vec![1e-7, 1e-6, 1e-5, 1e-4, 3e-4],
+        (true, None) => vec![1e-8, 1e-6, 1e-4, 1e-3, 1e-2],
+    };
     if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0)) || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p)) {
         return Err(Failure::input(anyhow::anyhow!("--tstars must be finite and >= 0, --p-values in [0, 1]")));
     }
-    if args.seeds < 2 || !(args.alpha > 0.0 && args.alpha < 1.0) {
-        return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2 and --alpha in (0, 1)")));
+    if args.seeds < 2 || !(args.alpha > 0.0 && args.alpha < 1.0) || !(args.margin >= 0.0 && args.margin.is_finite()) {
+        return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2, --alpha in (0, 1) and --margin finite and >= 0")));
     }
     let name = match scheme.scheme {
         Some(s) => format!("{} ({:?} at dt = {})", s.spec().name, scheme.integrator, scheme.dt).to_lowercase(),
@@ -196,16 +207,19 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
     let opts = GridOptions { tstars, p_values: args.p_values.clone(), seeds: args.seeds };
     if !args.quiet {
         eprintln!(
-            "running {name} and the paper's scheme on {} x {} grid points x {} networks (rupture checks every {} tau) ...",
+            "running {name} and the paper's scheme on {} x {} grid points x {} networks ({}) ...",
             opts.tstars.len(),
             opts.p_values.len(),
             opts.seeds,
-            scheme.break_interval
+            match scheme.break_stretch {
+                Some(_) => format!("rupture checks every {} tau", scheme.break_interval),
+                None => format!("unbreakable, the stress at {:?} of strain {}", springnet::study::accuracy::UNBREAKABLE_STRAIN_FRACTIONS, scheme.max_strain),
+            }
         );
     }
-    let rows = run_scheme_grid(scheme, &opts).map_err(Failure::input)?;
+    let mut rows = run_scheme_grid(scheme, &opts).map_err(Failure::input)?;
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
-    let verdict = grid_verdict(&rows, args.alpha);
+    let verdict = judge_grid(&mut rows, args.alpha, args.margin);
     let md = grid_markdown(&rows, &name, &verdict);
     write_atomic(&args.out.join("grid.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
     write_atomic(&args.out.join("grid.md"), md.as_bytes()).map_err(Failure::input)?;

@@ -32,9 +32,14 @@ pub struct ReproduceArgs {
     /// Networks per point, at most [default: the paper's]; the figures say so when fewer.
     #[arg(long, value_name = "N")]
     pub seeds: Option<u64>,
-    /// Lattice sizes instead of the paper's, comma-separated; the figures say so.
+    /// Lattice sizes instead of the paper's, comma-separated; the figures say so. Each size
+    /// keeps the network count the paper gives its size range (figure 7).
     #[arg(long, value_delimiter = ',', value_name = "L,...")]
     pub sizes: Vec<usize>,
+    /// Only these bond probabilities of the figure's grid, comma-separated (figure 7: one
+    /// (p, lambda) pair each); the figures say so.
+    #[arg(long, value_delimiter = ',', value_name = "P,...")]
+    pub p_values: Vec<f64>,
     /// fast: GJF at dt = 0.02, validated against the paper's scheme (docs/accuracy.md);
     /// paper: LAMMPS's scheme at dt = 0.001.
     #[arg(long, value_enum, default_value = "fast")]
@@ -94,11 +99,11 @@ struct PartRecord {
 /// `springnet reproduce`.
 pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
     let started = std::time::Instant::now();
-    let scale = Scale { seeds: args.seeds, sizes: (!args.sizes.is_empty()).then(|| args.sizes.clone()) };
+    let scale = Scale { seeds: args.seeds, sizes: nonempty(&args.sizes), p: nonempty(&args.p_values) };
     if args.seeds == Some(0) || args.sizes.iter().any(|&l| l < 4 || l % 2 != 0) {
         return Err(Failure::input(anyhow!("--seeds must be at least 1 and --sizes even and at least 4")));
     }
-    let (scaled, scale_note) = scale.apply(&args.figure.parts());
+    let (scaled, scale_note) = scale.apply(&args.figure.parts()).map_err(Failure::input)?;
     let (parts, scheme_note) = with_schemes(&scaled, args.scheme);
     let note = [scale_note, scheme_note].into_iter().filter(|n| !n.is_empty()).collect::<Vec<_>>().join("; ");
     let fig_dir = args.out.join(args.figure.name());
@@ -158,6 +163,11 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// `None` for a flag not given (an empty list).
+fn nonempty<T: Clone>(v: &[T]) -> Option<Vec<T>> {
+    (!v.is_empty()).then(|| v.to_vec())
+}
+
 fn say(args: &ReproduceArgs, message: &str) {
     if !args.quiet {
         eprintln!("{message}");
@@ -177,15 +187,21 @@ fn pool_dir(args: &ReproduceArgs, part: &Part, scheme: Scheme) -> PathBuf {
     args.out.join("pool").join(part.pool(scheme, engine))
 }
 
-/// The part's folder, with its `runs` a link into the pool (made once).
+/// The part's folder, with its `runs` a link into the pool. A link into another pool (the part
+/// ran on another scheme or engine before, say before its T* entered the fast path's validated
+/// range) is pointed at this one; the other pool's runs stay where they are.
 fn link_pool(args: &ReproduceArgs, part: &Part, scheme: Scheme, dir: &Path) -> anyhow::Result<()> {
-    let runs = pool_dir(args, part, scheme).join("runs");
+    let runs = std::path::absolute(pool_dir(args, part, scheme).join("runs"))?;
     std::fs::create_dir_all(&runs).with_context(|| format!("creating {}", runs.display()))?;
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let link = dir.join("runs");
-    if std::fs::symlink_metadata(&link).is_err() {
-        std::os::unix::fs::symlink(std::path::absolute(&runs)?, &link).with_context(|| format!("linking {}", link.display()))?;
+    match std::fs::read_link(&link) {
+        Ok(target) if target == runs => return Ok(()),
+        Ok(_) => std::fs::remove_file(&link).with_context(|| format!("replacing {}", link.display()))?,
+        Err(_) if std::fs::symlink_metadata(&link).is_ok() => anyhow::bail!("{} is not a link into the pool", link.display()),
+        Err(_) => {}
     }
+    std::os::unix::fs::symlink(&runs, &link).with_context(|| format!("linking {}", link.display()))?;
     Ok(())
 }
 

@@ -330,7 +330,7 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
     let started = Instant::now();
     let total = cfg.equilibrate_steps + cfg.deform_steps;
     let progress_every = (total / 200).max(1000);
-    let limit = cfg.integrator.stability_limit(cfg.mu, crate::units::friction_from_damp(cfg.damp));
+    let limit = Limits { dt: cfg.integrator.stability_limit(cfg.mu, crate::units::friction_from_damp(cfg.damp)), jump: jump_limit(cfg, engine.rebuild.delay) };
     let steer = Steer { cfg, tags, control, started, wall_before: at.wall_seconds };
 
     if at.phase == Phase::Equilibrate {
@@ -518,11 +518,30 @@ fn trace_row<N: Noise + IsSilent, I: Integrator>(
     }
 }
 
+/// What [`check_stable`] holds a run to: the integrator's stability limit on dt (for the
+/// message) and the largest move between two neighbour-list builds ([`jump_limit`]).
+#[derive(Clone, Copy)]
+struct Limits {
+    dt: f64,
+    jump: f64,
+}
+
+/// The largest move of a node between two neighbour-list builds that the jump detector lets
+/// pass (length). One rest length; or, where thermal motion alone can carry a node further in
+/// the builds' `delay` (a hot, floppy network on a large step: T* = 1e-2 at dt = 0.02), 8
+/// thermal speeds sqrt(kT / m) travelled straight for delay + 1 steps. Friction and springs
+/// keep a stable node well inside that; it is passed with probability about exp(-32) per node
+/// and window.
+fn jump_limit(cfg: &RunConfig, delay: u64) -> f64 {
+    let thermal_speed = (cfg.kt() / crate::units::MASS).sqrt();
+    (8.0 * thermal_speed * (delay + 1) as f64 * cfg.dt).max(crate::units::REST_LENGTH)
+}
+
 fn check_stable<N: Noise + IsSilent, I: Integrator>(
     engine: &Engine<N, I>,
     step: u64,
     strain: f64,
-    limit: f64,
+    limits: Limits,
 ) -> Result<(), RunError> {
     let t = engine.tally;
     let half_box = 0.5 * engine.cell.len[0].min(engine.cell.len[1]);
@@ -533,10 +552,11 @@ fn check_stable<N: Noise + IsSilent, I: Integrator>(
         "positions or velocities are no longer finite"
     } else if max_length > half_box {
         "a bond is longer than half the box"
-    } else if engine.rebuild.largest_move_sq(&engine.nodes) > 1.0 {
-        // Stable dynamics move a node less than the skin (0.3) between list rebuilds; an
-        // unstable map can stay bounded (springs folding through each other) but jumps.
-        "a node jumped by more than one rest length within a few steps"
+    } else if engine.rebuild.largest_move_sq(&engine.nodes) > limits.jump * limits.jump {
+        // Stable dynamics move a node less than the skin (0.3) between list rebuilds (hot
+        // ones: less than the thermal reach); an unstable map can stay bounded (springs
+        // folding through each other) but jumps.
+        "a node jumped by more than one rest length (or its thermal reach) within a few steps"
     } else {
         return Ok(());
     };
@@ -545,6 +565,26 @@ fn check_stable<N: Noise + IsSilent, I: Integrator>(
         strain,
         max_length,
         why,
-        limit,
+        limit: limits.dt,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    #[test]
+    fn the_jump_limit_is_one_rest_length_unless_thermal_motion_reaches_further() {
+        let mut cfg = Scene::default_scene().validate().unwrap();
+        let at = |cfg: &mut RunConfig, tstar: f64, dt: f64| {
+            (cfg.tstar, cfg.dt) = (tstar, dt);
+            jump_limit(cfg, 10)
+        };
+        // The paper's scheme at any T* of the paper, the fast path up to T* = 1e-4: one l0.
+        assert_eq!(at(&mut cfg, 1e-2, 0.001), 1.0);
+        assert_eq!(at(&mut cfg, 1e-4, 0.02), 1.0);
+        // The fast path at T* = 1e-2: kT = 10, 8 sqrt(10) x 11 x 0.02 = 5.57 l0.
+        approx::assert_relative_eq!(at(&mut cfg, 1e-2, 0.02), 8.0 * 10f64.sqrt() * 0.22, max_relative = 1e-12);
+    }
 }

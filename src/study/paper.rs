@@ -262,42 +262,96 @@ fn driving_parts() -> Vec<Part> {
     parts
 }
 
-/// A grid made smaller for a quick look: fewer networks per point and other sizes.
+/// A grid made smaller for a quick look: fewer networks per point, other sizes, fewer p.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Scale {
     /// Networks per point, at most (the paper's count where smaller).
     pub seeds: Option<u64>,
-    /// Lattice sizes instead of the paper's.
+    /// Lattice sizes instead of the paper's. A figure whose sizes come in groups with their own
+    /// network counts (figure 7: 60 up to L = 128, 30 up to 256, ...) gives each size the count
+    /// of the group whose range holds it; sizes above the largest group take its count.
     pub sizes: Option<Vec<usize>>,
+    /// Only these bond probabilities of the figure's grid.
+    pub p: Option<Vec<f64>>,
 }
 
 impl Scale {
-    /// The parts of a figure at this scale, with identical parts (the size groups under one
-    /// `--sizes`) merged, and the note that says what was scaled ("" at the paper's scale).
-    pub fn apply(&self, parts: &[Part]) -> (Vec<Part>, String) {
+    /// The parts of a figure at this scale, with identical parts merged, and the note that says
+    /// what was scaled ("" at the paper's scale). A p that the figure's grid does not have is an
+    /// error that names it and the grid's p.
+    pub fn apply(&self, parts: &[Part]) -> anyhow::Result<(Vec<Part>, String)> {
+        let (mut notes, mut scope_notes) = (Vec::new(), Vec::new());
+        let grid_p = unique_f64(parts.iter().flat_map(|part| part.p.iter().copied()));
+        let mut chosen: Vec<Part> = parts.to_vec();
+        if let Some(wanted) = &self.p {
+            let has = |v: &[f64], x: f64| v.iter().any(|&y| (x - y).abs() < 1e-9);
+            if let Some(&missing) = wanted.iter().find(|&&x| !has(&grid_p, x)) {
+                anyhow::bail!("--p-values: p = {missing} is not in this figure's grid (p = {})", join(&grid_p));
+            }
+            for part in &mut chosen {
+                part.p.retain(|&x| has(wanted, x));
+            }
+            chosen.retain(|part| !part.p.is_empty());
+            let kept = unique_f64(chosen.iter().flat_map(|part| part.p.iter().copied()));
+            if kept != grid_p {
+                scope_notes.push(format!("p = {} of {}", join(&kept), join(&grid_p)));
+            }
+        }
+        if let Some(sizes) = &self.sizes {
+            let paper = unique_sizes(chosen.iter().flat_map(|part| part.sizes.iter().copied()));
+            let given = unique_sizes(sizes.iter().copied());
+            if given != paper {
+                scope_notes.push(format!("L = {} instead of {}", join(&given), join(&paper)));
+            }
+            chosen = chosen.iter().filter_map(|part| with_sizes(part, &chosen, &given)).collect();
+        }
         let mut out: Vec<Part> = Vec::new();
-        let mut notes = Vec::new();
-        for part in parts {
+        for part in chosen {
             let mut p = part.clone();
             if let Some(n) = self.seeds.filter(|&n| n < part.seeds) {
                 notes.push(format!("{n} of {} networks per point", part.seeds));
                 p.seeds = n;
             }
-            if let Some(sizes) = self.sizes.as_ref().filter(|s| **s != part.sizes) {
-                notes.push(format!("L = {} instead of {}", join(sizes), join(&part.sizes)));
-                p.sizes = sizes.clone();
-            }
             if !out.contains(&p) {
                 out.push(p);
             }
         }
-        notes.dedup();
+        // Network counts first, then sizes, then p.
+        notes.extend(scope_notes.into_iter().rev());
         let note = if notes.is_empty() { String::new() } else { format!("scaled down from the paper: {}", unique(notes).join("; ")) };
-        (out, note)
+        Ok((out, note))
     }
 }
 
-fn join(v: &[usize]) -> String {
+/// `part` with the sizes of `given` that fall in its range among its size groups (the parts of
+/// `all` that differ from it only in sizes and network count): above the largest size of the
+/// next smaller group, up to its own largest (the largest group takes every size above).
+/// `None` when no size falls there.
+fn with_sizes(part: &Part, all: &[Part], given: &[usize]) -> Option<Part> {
+    let same_grid = |other: &Part| Part { sizes: part.sizes.clone(), seeds: part.seeds, source: part.source.clone(), ..other.clone() } == *part;
+    let top = |p: &Part| p.sizes.iter().copied().max().unwrap_or(0);
+    let groups: Vec<usize> = all.iter().filter(|other| same_grid(other)).map(top).collect();
+    let below = groups.iter().copied().filter(|&t| t < top(part)).max().unwrap_or(0);
+    let largest = groups.iter().all(|&t| t <= top(part));
+    let sizes: Vec<usize> = given.iter().copied().filter(|&l| l > below && (l <= top(part) || largest)).collect();
+    (!sizes.is_empty()).then(|| Part { sizes, ..part.clone() })
+}
+
+fn unique_sizes(v: impl Iterator<Item = usize>) -> Vec<usize> {
+    let mut out: Vec<usize> = v.collect();
+    out.sort_unstable();
+    out.dedup();
+    out
+}
+
+fn unique_f64(v: impl Iterator<Item = f64>) -> Vec<f64> {
+    let mut out: Vec<f64> = v.collect();
+    out.sort_by(f64::total_cmp);
+    out.dedup();
+    out
+}
+
+fn join<T: ToString>(v: &[T]) -> String {
     v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
 }
 
@@ -325,6 +379,16 @@ impl Part {
         format!("{protocol}_{lambda}_rate{}_damp{}_{scheme}_{engine}", self.strain_rate, self.damp)
     }
 
+    /// The kind of its runs, as a scheme's validated range sees it.
+    pub fn kind(&self) -> crate::scene::RunKind {
+        use crate::scene::RunKind;
+        match (self.protocol, self.lambda) {
+            (Protocol::Modulus, _) => RunKind::Modulus,
+            (Protocol::Fracture, Some(lambda)) => RunKind::Fracture { lambda },
+            (Protocol::Fracture, None) | (Protocol::Unbreakable, _) => RunKind::Unbreakable,
+        }
+    }
+
     /// Runs in the part.
     pub fn runs(&self) -> u64 {
         (self.sizes.len() * self.p.len() * self.tstar.len()) as u64 * self.seeds
@@ -336,7 +400,6 @@ impl Part {
 /// that says so ("" when nothing was moved).
 pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, String) {
     let spec = wanted.spec();
-    let limit = spec.max_validated_tstar;
     let mut out = Vec::new();
     let mut moved = Vec::new();
     let mut too_damped = Vec::new();
@@ -347,22 +410,29 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
             out.push((part.clone(), Scheme::Paper));
             continue;
         }
+        let limit = spec.validated_up_to(part.kind());
         let (inside, outside): (Vec<f64>, Vec<f64>) = part.tstar.iter().partition(|&&t| t <= limit);
         if !inside.is_empty() {
             out.push((Part { tstar: inside, ..part.clone() }, wanted));
         }
         if !outside.is_empty() {
-            moved.extend(outside.iter().map(|t| format!("{t:e}")));
+            moved.extend(outside.iter().map(|t| (*t, limit)));
             out.push((Part { tstar: outside, ..part.clone() }, Scheme::Paper));
         }
     }
-    moved.sort();
+    moved.sort_by(|a, b| a.0.total_cmp(&b.0));
     moved.dedup();
     too_damped.sort();
     too_damped.dedup();
     let mut notes = Vec::new();
     if !moved.is_empty() {
-        notes.push(format!("T* = {} run on the paper's scheme (above {limit:e}, the {} scheme's validated range)", moved.join(", "), spec.name));
+        let mut limits: Vec<f64> = moved.iter().map(|m| m.1).collect();
+        limits.sort_by(f64::total_cmp);
+        limits.dedup();
+        let tstars: Vec<String> = moved.iter().map(|m| format!("{:e}", m.0)).collect();
+        // Four significant digits (the limit carries a part in 1e9 of slack).
+        let limits: Vec<String> = limits.iter().map(|l| format!("{:e}", format!("{l:.4e}").parse::<f64>().unwrap_or(*l))).collect();
+        notes.push(format!("T* = {} run on the paper's scheme (above {}, the {} scheme's validated range)", tstars.join(", "), limits.join(" / "), spec.name));
     }
     if !too_damped.is_empty() {
         notes.push(format!("damp = {} run on the paper's scheme (GJF at dt = {} needs damp > dt / 2)", too_damped.join(", "), spec.dt));
@@ -388,25 +458,60 @@ mod tests {
 
     #[test]
     fn a_scale_merges_the_size_groups_and_says_what_it_changed() {
-        let (parts, note) = Scale { seeds: Some(2), sizes: Some(vec![16]) }.apply(&Figure::Size.parts());
+        let (parts, note) = Scale { seeds: Some(2), sizes: Some(vec![16]), p: None }.apply(&Figure::Size.parts()).unwrap();
         assert_eq!(parts.len(), 4, "one part per (p, lambda)");
         assert!(parts.iter().all(|p| p.seeds == 2 && p.sizes == [16]));
-        assert!(note.contains("2 of 60 networks") && note.contains("L = 16 instead of 8,16,32,64,128"), "{note}");
-        let (same, note) = Scale::default().apply(&Figure::Macro.parts());
+        assert!(note.contains("2 of 60 networks") && note.contains("L = 16 instead of 8,16,32,64,128,192,256,512,1024"), "{note}");
+        let (same, note) = Scale::default().apply(&Figure::Macro.parts()).unwrap();
         assert_eq!(same, Figure::Macro.parts());
         assert!(note.is_empty());
     }
 
     #[test]
+    fn other_sizes_keep_the_network_count_of_the_paper_group_that_holds_them() {
+        let scale = Scale { seeds: Some(20), sizes: Some(vec![8, 64, 256, 2048]), p: Some(vec![0.65]) };
+        let (parts, note) = scale.apply(&Figure::Size.parts()).unwrap();
+        let got: Vec<(Vec<usize>, u64)> = parts.iter().map(|p| (p.sizes.clone(), p.seeds)).collect();
+        // 8 and 64 in the 60-network group (capped at 20), 256 in the 30-network group (capped),
+        // 2048 above the largest group (1024, 5 networks) with its count; no size twice.
+        assert_eq!(got, vec![(vec![8, 64], 20), (vec![256], 20), (vec![2048], 5)]);
+        assert!(parts.iter().all(|p| p.p == [0.65] && p.lambda == Some(0.03)));
+        assert!(note.contains("p = 0.65 of 0.56,0.65,0.8,0.9") && note.contains("L = 8,64,256,2048 instead of"), "{note}");
+        let (one, _) = Scale { sizes: Some(vec![8]), ..Scale::default() }.apply(&Figure::Macro.parts()).unwrap();
+        assert!(one.iter().all(|p| p.sizes == [8]) && !one.is_empty());
+    }
+
+    #[test]
+    fn a_p_the_figure_does_not_have_is_refused_by_name() {
+        let err = Scale { p: Some(vec![0.65, 0.61]), ..Scale::default() }.apply(&Figure::Size.parts()).unwrap_err().to_string();
+        assert!(err.contains("p = 0.61") && err.contains("0.56,0.65,0.8,0.9"), "{err}");
+        let (macro_p, note) = Scale { p: Some(vec![0.9, 0.65]), ..Scale::default() }.apply(&Figure::Macro.parts()).unwrap();
+        assert!(macro_p.iter().all(|p| p.p == [0.65, 0.9]), "{macro_p:?}");
+        assert!(note.contains("p = 0.65,0.9 of 0.5,"), "{note}");
+    }
+
+    #[test]
     fn temperatures_beyond_the_fast_paths_validated_range_run_on_the_papers_scheme() {
-        let (split, note) = with_schemes(&Figure::Nonlinear.parts()[..1], Scheme::Fast);
+        // Fracture at lambda = 0.03 above 2/3 of melting (3e-4) goes to the paper's scheme.
+        let hotter = Part { tstar: vec![1e-4, 3e-4, 4e-4], ..Figure::Macro.parts()[0].clone() };
+        let (split, note) = with_schemes(&[hotter], Scheme::Fast);
         assert_eq!(split.len(), 2);
-        assert_eq!(split[0].1, Scheme::Fast);
-        assert!(split[0].0.tstar.iter().all(|&t| t <= 3e-4));
-        assert_eq!((split[1].0.tstar.clone(), split[1].1), (vec![1e-3, 1e-2], Scheme::Paper));
-        assert!(note.contains("1e-3") && note.contains("1e-2"), "{note}");
+        assert_eq!((split[0].0.tstar.clone(), split[0].1), (vec![1e-4, 3e-4], Scheme::Fast));
+        assert_eq!((split[1].0.tstar.clone(), split[1].1), (vec![4e-4], Scheme::Paper));
+        assert!(note.contains("T* = 4e-4") && note.contains("above 3e-4"), "{note}");
         let (all, note) = with_schemes(&Figure::Macro.parts(), Scheme::Fast);
         assert_eq!(all.len(), 1);
         assert!(note.is_empty());
+        // Figure 7's larger rupture stretches are validated to the same fraction of their
+        // melting point: every part on the fast path.
+        let (size, note) = with_schemes(&Figure::Size.parts(), Scheme::Fast);
+        assert!(size.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
+        // The linear modulus protocol stays at 3e-4: T* = 1e-3, 1e-2 on the paper's scheme.
+        let (linear, _) = with_schemes(&Figure::Linear.parts(), Scheme::Fast);
+        assert_eq!(linear.iter().map(|(p, s)| (p.tstar.iter().all(|&t| t > 3e-4), *s)).collect::<Vec<_>>(), [(false, Scheme::Fast), (true, Scheme::Paper)]);
+        // Unbreakable runs are validated up to 1e-2: all of figure 3 runs on the fast path.
+        let (nonlinear, note) = with_schemes(&Figure::Nonlinear.parts(), Scheme::Fast);
+        assert!(nonlinear.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
+        assert!(Figure::Nonlinear.parts().iter().flat_map(|p| p.tstar.clone()).any(|t| t == 1e-2));
     }
 }
