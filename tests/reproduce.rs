@@ -123,7 +123,7 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().to_str().unwrap();
     let panels: [(&str, &[&str]); 7] = [
-        ("nonlinear", &["part1/stress_strain_p0.56.svg", "part1/gamma_vs_strain_p0.56.svg", "part2/stress_strain_p0.9.svg"]),
+        ("nonlinear", &["part1/stress_strain_p0.56.svg", "part1/gamma_vs_strain_p0.56.svg", "part1/stress_ratio_vs_strain_p0.56.svg", "part2/stress_strain_p0.9.svg", "part2/stress_ratio_vs_strain_T1e-3.svg"]),
         ("macro", &["stress_strain_p0.65.svg", "peak_stress_vs_tstar.svg", "peak_stress_ratio_vs_p.svg"]),
         ("damage", &["phi_vs_strain_p0.65.svg", "phi_p_vs_tstar.svg"]),
         ("patterns", &["L8_p0.65_T1e-7_lam0.03_s0001", "L8_p0.9_T3e-4_lam0.03_s0001"]),
@@ -133,12 +133,22 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
     ];
     for (figure, files) in panels {
         let sizes = if figure == "size" { "8,16" } else { "8" };
-        let o = springnet(&["reproduce", figure, "--seeds", "1", "--sizes", sizes, "--quiet", "--out", out]);
+        // The stress ratio's SEM needs two networks.
+        let seeds = if figure == "nonlinear" { "2" } else { "1" };
+        let o = springnet(&["reproduce", figure, "--seeds", seeds, "--sizes", sizes, "--quiet", "--out", out]);
         assert!(o.status.success(), "{figure}: {}", String::from_utf8_lossy(&o.stderr));
         for f in files {
             assert!(tmp.path().join(figure).join("figures").join(f).exists(), "{figure}: no {f}");
         }
     }
+    // Figure 3(c): at T* = 1e-2 the floppy network's stress at 0.1 % strain is several times
+    // the athermal one (entropic stress); no fracture panel is drawn for unbreakable networks.
+    let ratio = std::fs::read_to_string(tmp.path().join("nonlinear/tables/part1_stress_ratio.csv")).unwrap();
+    let mut reader = csv::Reader::from_reader(ratio.as_bytes());
+    let first_at_1e2 = reader.deserialize::<std::collections::HashMap<String, f64>>().map(Result::unwrap).find(|r| r["tstar"] == 1e-2).expect("a ratio at T* = 1e-2");
+    assert!(first_at_1e2["strain"] < 2e-3 && first_at_1e2["ratio"] > 2.0 && first_at_1e2["n"] == 2.0, "{first_at_1e2:?}");
+    assert!(tmp.path().join("nonlinear/tables/part1_transition_strain.csv").exists());
+    assert!(!tmp.path().join("nonlinear/figures/part1/phi_vs_strain_p0.56.svg").exists() && !tmp.path().join("nonlinear/figures/part1/peak_stress_ratio_vs_p.svg").exists());
     // Figure 8(b, d): the extension histogram of the intact bonds is a probability density,
     // and at T* = 1e-7 and 10 % strain the bonds are stretched on average (mean extension > 0).
     let csv = std::fs::read_to_string(tmp.path().join("heterogeneity/figures/L8_p0.65_T1e-7_lam0.03_s0001/extension_histogram.csv")).unwrap();

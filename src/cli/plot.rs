@@ -1,6 +1,8 @@
 //! `springnet plot`: the paper's figures as SVG. From a sweep folder: mean stress-strain
 //! curves, phi and kappa_e against strain per T* (one figure per p), sigma_p, phi_p, kappa_max /
-//! kappa_min against T* and sigma_p / sigma_p,ath against p. From `--modulus` folders: E against
+//! kappa_min against T* and sigma_p / sigma_p,ath against p; for an unbreakable sweep, instead of
+//! the fracture panels, sigma / sigma_ath against strain and the transition strain (figure 3(c-f))
+//! with their CSV tables. From `--modulus` folders: E against
 //! p per T*. From a run folder (`--run`): the rest network with broken bonds coloured before /
 //! after the peak, and bonds coloured by extension at `--at-strain` (the run is replayed to that
 //! strain: same scene and seeds give the same trajectory).
@@ -78,6 +80,7 @@ pub fn main(args: PlotArgs) -> Result<(), Failure> {
 /// One finished run of a sweep.
 struct Loaded {
     p: f64,
+    seed: u64,
     tstar: f64,
     summary: Summary,
     trace: Vec<TraceRow>,
@@ -141,7 +144,7 @@ pub(super) fn sweep_figures(dir: &Path, size: Option<usize>, out: &Path) -> anyh
         };
         let analysis: Option<springnet::study::folder_analysis::Analysis> = std::fs::read_to_string(folder.join(springnet::study::folder_analysis::ANALYSIS_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok());
         let kappa = analysis.map_or((None, None), |a| (a.kappa_max, a.kappa_min));
-        runs.push(Loaded { p: run.scene.p, tstar: run.scene.tstar, summary, trace, descriptors, kappa });
+        runs.push(Loaded { p: run.scene.p, seed: run.scene.seed, tstar: run.scene.tstar, summary, trace, descriptors, kappa });
     }
     if runs.is_empty() {
         return Err(anyhow!("{}: no finished runs at L = {size}", dir.display()));
@@ -170,22 +173,24 @@ pub(super) fn sweep_figures(dir: &Path, size: Option<usize>, out: &Path) -> anyh
         let path = out.join(format!("stress_strain_p{p}.svg"));
         stress.write(&path)?;
         written.push(path);
-        let phi = LineChart {
-            title: format!("Broken fraction, L = {size}, p = {p}"),
-            x_label: "strain".into(),
-            y_label: "broken fraction phi".into(),
-            log_x: false,
-            log_y: false,
-            markers: false,
-            series: per_t(&|g| {
-                let bonds: Vec<f64> = g.iter().map(|r| r.summary.n_bonds.max(1) as f64).collect();
-                let runs: Vec<Vec<(f64, f64)>> = g.iter().zip(&bonds).map(|(r, b)| r.trace.iter().map(|t| (t.strain, t.broken as f64 / b)).collect()).collect();
-                mean_curve(&runs.iter().map(|r| r.as_slice()).collect::<Vec<_>>(), |p| p.0, |p| Some(p.1))
-            }),
-        };
-        let path = out.join(format!("phi_vs_strain_p{p}.svg"));
-        phi.write(&path)?;
-        written.push(path);
+        if lambda.is_some() {
+            let phi = LineChart {
+                title: format!("Broken fraction, L = {size}, p = {p}"),
+                x_label: "strain".into(),
+                y_label: "broken fraction phi".into(),
+                log_x: false,
+                log_y: false,
+                markers: false,
+                series: per_t(&|g| {
+                    let bonds: Vec<f64> = g.iter().map(|r| r.summary.n_bonds.max(1) as f64).collect();
+                    let runs: Vec<Vec<(f64, f64)>> = g.iter().zip(&bonds).map(|(r, b)| r.trace.iter().map(|t| (t.strain, t.broken as f64 / b)).collect()).collect();
+                    mean_curve(&runs.iter().map(|r| r.as_slice()).collect::<Vec<_>>(), |p| p.0, |p| Some(p.1))
+                }),
+            };
+            let path = out.join(format!("phi_vs_strain_p{p}.svg"));
+            phi.write(&path)?;
+            written.push(path);
+        }
         if t_groups.iter().any(|(_, g)| g.iter().any(|r| !r.descriptors.is_empty())) {
             let kappa = LineChart {
                 title: format!("Excess kurtosis of bond lengths, L = {size}, p = {p}"),
@@ -212,6 +217,11 @@ pub(super) fn sweep_figures(dir: &Path, size: Option<usize>, out: &Path) -> anyh
             gamma.write(&path)?;
             written.push(path);
         }
+    }
+    if lambda.is_none() {
+        // Unbreakable networks have no peak, no broken bonds and no fracture descriptors.
+        written.extend(stress_ratio_figures(&by_p, size, out)?);
+        return Ok(written);
     }
     // Descriptors against T*, one series per p.
     let stat = |f: &dyn Fn(&Loaded) -> Option<f64>| -> Vec<Series> {
@@ -263,6 +273,108 @@ pub(super) fn sweep_figures(dir: &Path, size: Option<usize>, out: &Path) -> anyh
     let path = out.join("peak_stress_ratio_vs_p.svg");
     ratio.write(&path)?;
     written.push(path);
+    Ok(written)
+}
+
+/// The (seed, trace) of each network of a group.
+fn seeded_traces<'a>(g: &[&'a Loaded]) -> Vec<(u64, &'a [TraceRow])> {
+    g.iter().map(|r| (r.seed, r.trace.as_slice())).collect()
+}
+
+/// Figure 3(c, e, f) for unbreakable networks: sigma / sigma_ath against strain, one chart per p
+/// (a series per T*) and, when the grid has several p, one per T* (a series per p); the
+/// transition strain against T* (3(d)); and the tables behind them, stress_ratio.csv and
+/// transition_strain.csv. sigma_ath is the p's lowest T* (springnet::study::stress_ratio).
+fn stress_ratio_figures(by_p: &BTreeMap<String, BTreeMap<String, Vec<&Loaded>>>, size: usize, out: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    use springnet::study::stress_ratio::{ratio_curve, strain_grid, transition_strain, RatioPoint, TOLERANCE};
+    // (p, T*, reference T*, curve) for every T* above the p's lowest.
+    let mut curves: Vec<(f64, f64, f64, Vec<RatioPoint>)> = Vec::new();
+    for groups in by_p.values() {
+        let t_groups = sorted_t(groups);
+        let Some((t_ref, reference)) = t_groups.first() else { continue };
+        let last = reference.iter().filter_map(|r| r.trace.last()).map(|t| t.strain).fold(f64::INFINITY, f64::min);
+        let grid = strain_grid(last);
+        for (t, g) in &t_groups[1..] {
+            curves.push((g[0].p, *t, *t_ref, ratio_curve(&seeded_traces(g), &seeded_traces(reference), &grid)));
+        }
+    }
+    let mut written = Vec::new();
+    let table = out.join("stress_ratio.csv");
+    let mut w = csv::Writer::from_path(&table)?;
+    w.write_record(["p", "tstar", "tstar_ath", "strain", "n", "stress", "stress_sem", "stress_ath", "stress_ath_sem", "ratio", "ratio_sem"])?;
+    for (p, t, t_ref, curve) in &curves {
+        for q in curve {
+            w.write_record([p, t, t_ref, &q.strain, &(q.n as f64), &q.stress, &q.stress_sem, &q.stress_ath, &q.stress_ath_sem, &q.ratio, &q.ratio_sem].map(|v| v.to_string()))?;
+        }
+    }
+    w.flush()?;
+    written.push(table);
+    let table = out.join("transition_strain.csv");
+    let mut w = csv::Writer::from_path(&table)?;
+    w.write_record(["p", "tstar", "tstar_ath", "tolerance", "transition_strain", "status"])?;
+    // (p, T*, transition strain) where the curve crossed.
+    let mut transitions: Vec<(f64, f64, f64)> = Vec::new();
+    for (p, t, t_ref, curve) in &curves {
+        let x = transition_strain(curve);
+        let status = match x {
+            Some(_) => "crossed",
+            None if curve.iter().all(|q| q.ratio <= 1.0 + TOLERANCE) => "athermal at every strain",
+            None => "not reached",
+        };
+        w.write_record([p.to_string(), t.to_string(), t_ref.to_string(), TOLERANCE.to_string(), x.map_or(String::new(), |v| v.to_string()), status.to_string()])?;
+        if let Some(x) = x {
+            transitions.push((*p, *t, x));
+        }
+    }
+    w.flush()?;
+    written.push(table);
+    let ratio_chart = |title: String, series: Vec<Series>, name: String| -> anyhow::Result<PathBuf> {
+        let chart = LineChart { title, x_label: "strain".into(), y_label: "sigma / sigma_ath (mean ± SEM over networks)".into(), log_x: true, log_y: true, markers: true, series };
+        let path = out.join(name);
+        chart.write(&path)?;
+        Ok(path)
+    };
+    let points = |c: &[RatioPoint]| -> Vec<(f64, f64, f64)> { c.iter().map(|q| (q.strain, q.ratio, q.ratio_sem)).collect() };
+    for groups in by_p.values() {
+        let p = groups.values().next().expect("non-empty")[0].p;
+        let here: Vec<&(f64, f64, f64, Vec<RatioPoint>)> = curves.iter().filter(|c| c.0 == p).collect();
+        if let Some(t_ref) = here.first().map(|c| c.2) {
+            let series = here.iter().map(|c| Series { label: label_tstar(c.1), points: points(&c.3) }).collect();
+            written.push(ratio_chart(format!("Stress over its value at {}, L = {size}, p = {p}", label_tstar(t_ref)), series, format!("stress_ratio_vs_strain_p{p}.svg"))?);
+        }
+    }
+    if by_p.len() > 1 {
+        let mut temps: Vec<f64> = curves.iter().map(|c| c.1).collect();
+        temps.sort_by(f64::total_cmp);
+        temps.dedup();
+        for t in temps {
+            let series = curves.iter().filter(|c| c.1 == t).map(|c| Series { label: format!("p = {}", c.0), points: points(&c.3) }).collect();
+            written.push(ratio_chart(format!("Stress at {} over its athermal value, L = {size}", label_tstar(t)), series, format!("stress_ratio_vs_strain_T{t:e}.svg"))?);
+        }
+    }
+    // The transition strain against T* (a series per p) and, when several p share a T*, against
+    // p (a series per T*): the boundary of the mechanical phase diagram, figure 3(d).
+    for (against_p, name) in [(false, "transition_strain_vs_tstar.svg"), (true, "transition_strain_vs_p.svg")] {
+        let mut series: BTreeMap<String, Series> = BTreeMap::new();
+        for &(p, t, x) in &transitions {
+            let (group, at, label) = if against_p { (t, p, label_tstar(t)) } else { (p, t, format!("p = {p}")) };
+            series.entry(key(group)).or_insert(Series { label, points: Vec::new() }).points.push((at, x, 0.0));
+        }
+        if series.values().any(|s| s.points.len() > 1) {
+            let chart = LineChart {
+                title: format!("Strain beyond which sigma / sigma_ath <= {}, L = {size}", 1.0 + TOLERANCE),
+                x_label: if against_p { "p" } else { "T*" }.into(),
+                y_label: "transition strain".into(),
+                log_x: !against_p,
+                log_y: true,
+                markers: true,
+                series: series.into_values().collect(),
+            };
+            let path = out.join(name);
+            chart.write(&path)?;
+            written.push(path);
+        }
+    }
     Ok(written)
 }
 

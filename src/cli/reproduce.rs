@@ -83,7 +83,14 @@ struct Record<'a> {
     scaled: &'a str,
     parts: &'a [PartRecord],
     commands: Vec<String>,
+    /// Wall time of this invocation (a resumed or --plot-only call counts only its own part).
     wall_seconds: f64,
+    /// What the figure's finished runs cost, whenever they ran: the sum of their summaries'
+    /// wall_seconds, each run on one core (fracture and unbreakable parts; modulus points
+    /// record no cost).
+    run_core_seconds: f64,
+    /// The finished runs that sum counts.
+    runs_finished: usize,
     cores: usize,
     figures: Vec<String>,
 }
@@ -117,19 +124,18 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         return Ok(());
     }
     std::fs::create_dir_all(&fig_dir).with_context(|| format!("creating {}", fig_dir.display())).map_err(Failure::input)?;
-    let mut all_commands = Vec::new();
+    // The commands that run the figure's points (recorded by --plot-only too).
+    let all_commands: Vec<String> = commands.iter().flat_map(|c| c.split(|a| a == "&&").map(|point| point.join(" "))).collect();
     if !args.plot_only {
         let signals = Signals::install().map_err(Failure::input)?;
         for (k, ((part, scheme), part_commands)) in parts.iter().zip(&commands).enumerate() {
             link_pool(&args, part, *scheme, &part_dir(&fig_dir, k)).map_err(Failure::input)?;
             let points: Vec<&[String]> = part_commands.split(|a| a == "&&").collect();
             if args.emit.is_some() && part.protocol == Protocol::Modulus {
-                all_commands.extend(points.iter().map(|c| c.join(" ")));
                 write_modulus_array(&args, &part_dir(&fig_dir, k), &points).map_err(Failure::input)?;
                 continue;
             }
             for c in points {
-                all_commands.push(c.join(" "));
                 say(&args, &format!("part {} of {}: {}", k + 1, parts.len(), part.source));
                 run_child(c, &signals)?;
             }
@@ -141,6 +147,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         }
     }
     let figures = draw(args.figure, &fig_dir, &parts, &note, &args).map_err(Failure::input)?;
+    let (run_core_seconds, runs_finished) = run_cost(&fig_dir, &parts).map_err(Failure::input)?;
     let record = Record {
         figure: args.figure.name(),
         paper_figure: args.figure.number(),
@@ -150,6 +157,8 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         parts: &parts.iter().map(|(p, s)| PartRecord { part: p.clone(), scheme: *s }).collect::<Vec<_>>(),
         commands: all_commands,
         wall_seconds: started.elapsed().as_secs_f64(),
+        run_core_seconds,
+        runs_finished,
         cores: std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1),
         figures: figures.iter().map(|f| f.display().to_string()).collect(),
     };
@@ -363,6 +372,23 @@ fn write_submit(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<Path
     Ok(path)
 }
 
+/// The summed wall_seconds and the count of the finished runs of the figure's sweep parts (a run
+/// two parts share counts once).
+fn run_cost(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<(f64, usize)> {
+    let mut seen = std::collections::BTreeMap::new();
+    for (k, _) in parts.iter().enumerate().filter(|(_, (p, _))| p.protocol != Protocol::Modulus) {
+        let dir = part_dir(fig_dir, k);
+        for run in springnet::study::sweep::Plan::read(&dir)?.runs {
+            let folder = springnet::study::sweep::run_dir(&dir, &run);
+            if springnet::study::sweep::is_finished(&folder) {
+                let cost = springnet::rundir::Summary::read(&folder).map(|s| s.wall_seconds).unwrap_or(0.0);
+                seen.insert(std::fs::canonicalize(&folder).unwrap_or(folder), cost);
+            }
+        }
+    }
+    Ok((seen.values().sum(), seen.len()))
+}
+
 /// Draws the figure's panels into FIGURE/figures and its tables into FIGURE/tables.
 fn draw(figure: Figure, fig_dir: &Path, parts: &[(Part, Scheme)], note: &str, args: &ReproduceArgs) -> anyhow::Result<Vec<PathBuf>> {
     let (figs, tables) = (fig_dir.join("figures"), fig_dir.join("tables"));
@@ -394,7 +420,18 @@ fn draw(figure: Figure, fig_dir: &Path, parts: &[(Part, Scheme)], note: &str, ar
                         written.extend(pattern_pictures(&dir, &out, |t| tstars.contains(&t), Some(strain))?);
                     }
                     Figure::Size => {}
-                    _ => written.extend(super::plot::sweep_figures(&dir, None, &out)?),
+                    _ => {
+                        // The tables behind the panels (figure 3's stress ratio) go with the others.
+                        for f in super::plot::sweep_figures(&dir, None, &out)? {
+                            if f.extension().is_some_and(|e| e == "csv") {
+                                let to = tables.join(format!("part{}_{}", k + 1, f.file_name().expect("a file").to_string_lossy()));
+                                std::fs::rename(&f, &to)?;
+                                written.push(to);
+                            } else {
+                                written.push(f);
+                            }
+                        }
+                    }
                 }
             }
         }
