@@ -113,12 +113,35 @@ fn the_unbreakable_grid_compares_the_stress_along_the_curve_and_can_fail() {
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
     let names: Vec<&str> = rows.iter().map(|r| r.get(2).unwrap()).collect();
     assert_eq!(names, ["stress_at_0.05", "stress_at_0.15", "stress_at_0.3", "stress_at_0.5"], "{text}");
-    assert!(rows.iter().all(|r| r.get(r.len() - 1) == Some("6")), "six pairs in every row: {text}");
+    let pairs = reader.headers().unwrap().iter().position(|h| h == "pairs").unwrap();
+    let stopped = reader.headers().unwrap().iter().position(|h| h == "scheme_errors").unwrap();
+    assert!(rows.iter().all(|r| r.get(pairs) == Some("6") && r.get(stopped) == Some("0")), "six pairs in every row, no run stopped: {text}");
     // The paper's integrator at the fast path's step (velocity Verlet with LAMMPS's drag at
     // dt = 0.02) runs hot: its stress differs.
     let (code, text, _tmp) = grid_with(&["--integrator", "lammps", "--dt", "0.02"], "1e-2", "0.56", &unbreakable);
     assert_eq!(code, Some(1), "{text}");
     assert!(text.contains("differs"), "{text}");
+}
+
+#[test]
+fn the_modulus_grid_compares_e_and_gamma_mech_of_the_linear_protocol() {
+    // The linear protocol at 100 + 20 tau per strain, on a rigid network at T* = 1e-2 (figure
+    // 2's hottest decade): E and Gamma_mech, six pairs each.
+    let (code, text, tmp) = grid_with(&["--scheme", "fast"], "1e-2", "0.9", &["--modulus", "--modulus-average", "20"]);
+    assert_eq!(code, Some(0), "{text}");
+    let mut reader = csv::Reader::from_path(tmp.path().join("grid/grid.csv")).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    let names: Vec<&str> = rows.iter().map(|r| r.get(2).unwrap()).collect();
+    assert_eq!(names, ["youngs_modulus", "gamma_mech"], "{text}");
+    let pairs = reader.headers().unwrap().iter().position(|h| h == "pairs").unwrap();
+    let stopped = reader.headers().unwrap().iter().position(|h| h == "scheme_errors").unwrap();
+    assert!(rows.iter().all(|r| r.get(pairs) == Some("6") && r.get(stopped) == Some("0")), "six pairs in every row, no run stopped: {text}");
+    // E of the p = 0.9 network is near the full lattice's 3 sqrt(3) / 4 = 1.30, well above 0.
+    let e: f64 = rows[0].get(3).unwrap().parse().unwrap();
+    assert!(e > 0.7 && e < 1.3, "E = {e}: {text}");
+    // --modulus-average needs --modulus, and --modulus needs --grid: exit 2.
+    let (code, text, _tmp) = grid_with(&["--scheme", "fast"], "1e-2", "0.9", &["--modulus-average", "20"]);
+    assert_eq!(code, Some(2), "{text}");
 }
 
 #[test]

@@ -107,7 +107,8 @@ fn rupture_in_a_run_never_takes_two_bonds_of_one_node_per_check_or_a_short_bond(
     let scene = Scene { size: Some(16), tstar: Some(1e-4), erate: Some(0.01), max_strain: Some(0.3), equilibrate: Some(0.0), ..Default::default() };
     let cfg = scene.validate().unwrap();
     let net = Network::triangular(16, 0.65, 3).unwrap();
-    let mut engine = springnet::protocol::fracture::engine_for(&cfg, &net, CounterNoise::new(9));
+    let scheme = springnet::integrate::lammps::LammpsScheme { verlet: springnet::integrate::lammps::VelocityVerlet::new(cfg.dt), langevin: springnet::integrate::lammps::Langevin::new(cfg.kt(), cfg.damp, cfg.dt) };
+    let mut engine = springnet::protocol::fracture::engine_for(&cfg, &net, CounterNoise::new(9), scheme);
     engine.breaker = Some(springnet::protocol::breaking::Breaker::new(100, 1.03));
     let deform = springnet::protocol::deform::Deform::new(&engine.cell, cfg.strain_rate, cfg.dt, cfg.deform_steps);
     engine.setup();

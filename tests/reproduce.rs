@@ -128,11 +128,12 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
         ("damage", &["phi_vs_strain_p0.65.svg", "phi_p_vs_tstar.svg"]),
         ("patterns", &["L8_p0.65_T1e-7_lam0.03_s0001", "L8_p0.9_T3e-4_lam0.03_s0001"]),
         ("heterogeneity", &["kurtosis_vs_strain_p0.65.svg", "kappa_vs_tstar.svg", "L8_p0.65_T1e-7_lam0.03_s0001/network_extension.svg", "L8_p0.65_T5e-5_lam0.03_s0001/extension_histogram.svg"]),
-        ("size", &["size_p0.65_lam0.03.svg", "size_p0.9_lam0.3.svg", "l_min_vs_tstar.svg"]),
+        ("size", &["size_p0.65_lam0.03.svg", "size_p0.9_lam0.3.svg", "l_min_vs_tstar.svg", "sigma_inf_ratio_vs_tstar.svg"]),
         ("driving", &["part1/stress_strain_p0.65.svg", "part9/peak_stress_vs_tstar.svg"]),
     ];
     for (figure, files) in panels {
-        let sizes = if figure == "size" { "8,16" } else { "8" };
+        // Figure 7's fit needs four sizes.
+        let sizes = if figure == "size" { "8,16,24,32" } else { "8" };
         // The stress ratio's SEM needs two networks.
         let seeds = if figure == "nonlinear" { "2" } else { "1" };
         let o = springnet(&["reproduce", figure, "--seeds", seeds, "--sizes", sizes, "--quiet", "--out", out]);
@@ -214,12 +215,20 @@ fn emitting_slurm_writes_an_array_per_part_and_a_submit_script() {
         assert!(script.exists() && submit.contains(&script.display().to_string()), "part {k}: {submit}");
     }
     assert!(!fig.join("part3").exists() && submit.matches("sbatch").count() == 2, "{submit}");
-    // A figure whose T* leave the validated range splits its parts there: the linear modulus
-    // protocol above 3e-4.
+    // The linear modulus protocol is validated on the fast path up to T* = 1e-2: one array, every
+    // point on it.
     let o = springnet(&["reproduce", "linear", "--seeds", "1", "--sizes", "4", "--emit", "slurm", "--quiet", "--out", tmp.path().to_str().unwrap()]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let arrays: Vec<String> = (1..=2).map(|k| std::fs::read_to_string(tmp.path().join(format!("linear/part{k}/modulus.slurm"))).unwrap()).collect();
-    assert!(arrays[0].contains("--scheme fast") && !arrays[0].contains("--scheme paper"), "{}", arrays[0]);
-    assert!(arrays[1].contains("--scheme paper") && arrays[1].contains("--tstar 1e-2"), "{}", arrays[1]);
+    let array = std::fs::read_to_string(tmp.path().join("linear/part1/modulus.slurm")).unwrap();
+    assert!(array.contains("--scheme fast") && !array.contains("--scheme paper") && array.contains("--tstar 1e-2"), "{array}");
+    assert!(!tmp.path().join("linear/part2").exists());
+    // A part the fast path is not defined for goes to the paper's scheme: the supplement's
+    // friction damp = 0.01 (GJF needs dt < 2 damp).
+    let o = springnet(&["reproduce", "driving", "--seeds", "1", "--sizes", "8", "--dry-run", "--out", tmp.path().to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plan = String::from_utf8_lossy(&o.stdout);
+    let sweeps: Vec<&str> = plan.lines().filter(|l| l.trim_start().starts_with("sweep ")).collect();
+    assert!(sweeps.iter().any(|c| c.contains("--damp 0.01 ") && c.contains("--scheme paper")), "{plan}");
+    assert!(sweeps.iter().filter(|c| !c.contains("--damp 0.01 ")).all(|c| c.contains("--scheme fast")), "{plan}");
     assert!(!fig.join("figures").exists(), "nothing drawn before the arrays ran");
 }

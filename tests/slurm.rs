@@ -193,18 +193,17 @@ fn linear_through_slurm(cluster: &Cluster, out: &Path) {
     let o = Command::new(BIN).args(quick).args(["--emit", "slurm"]).output().unwrap();
     assert!(o.status.success(), "emit: {}", String::from_utf8_lossy(&o.stderr));
     let script = std::fs::read_to_string(out.join("linear/part1/modulus.slurm")).unwrap();
-    assert!(script.contains("#SBATCH --array=0-54"), "{script}");
+    // 11 p x 7 T*, all on the fast path (validated for the modulus protocol up to T* = 1e-2).
+    assert!(script.contains("#SBATCH --array=0-76"), "{script}");
     let submitted = output(cluster.command("bash").arg(out.join("linear/submit.sh")));
-    assert_eq!(submitted.matches("Submitted batch job").count(), 2, "submit.sh: {submitted}\n{}", cluster.logs());
+    assert_eq!(submitted.matches("Submitted batch job").count(), 1, "submit.sh: {submitted}\n{}", cluster.logs());
     wait_for_empty_queue(cluster, 600, "the linear arrays");
     let pool = |scheme: &str| out.join(format!("pool/modulus_unbreakable_rate0.001_damp0.1_{scheme}_native"));
-    let points: usize = ["fast", "paper"].iter().map(|s| std::fs::read_dir(pool(s)).unwrap().flatten().filter(|e| e.path().join("modulus.json").exists()).count()).sum();
+    let points: usize = std::fs::read_dir(pool("fast")).unwrap().flatten().filter(|e| e.path().join("modulus.json").exists()).count();
     let logs = std::fs::read_to_string(out.join("linear/part1/slurm/task_0.out")).unwrap_or_default();
     assert_eq!(points, 77, "every point of the grid ran under Slurm; task 0 says: {logs}\n{}", cluster.logs());
     let o = Command::new(BIN).args(quick).arg("--plot-only").output().unwrap();
     assert!(o.status.success(), "plot-only: {}", String::from_utf8_lossy(&o.stderr));
-    for part in ["part1", "part2"] {
-        let svgs = std::fs::read_dir(out.join("linear/figures").join(part)).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "svg")).count();
-        assert!(svgs >= 2, "{part}: {svgs} panels");
-    }
+    let svgs = std::fs::read_dir(out.join("linear/figures")).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "svg")).count();
+    assert!(svgs >= 2, "{svgs} panels");
 }

@@ -40,7 +40,7 @@ pub struct AccuracyArgs {
     pub values: Vec<f64>,
     /// Temperatures of the scan or the grid, comma-separated (melting is lambda^2/2 = 4.5e-4 at
     /// lambda 0.03) [default: 1e-6,1e-5,1e-4,4.5e-4 for --scan; 1e-7,1e-6,1e-5,1e-4,3e-4 for --grid;
-    /// 1e-8,1e-6,1e-4,1e-3,1e-2 for --grid --unbreakable].
+    /// 1e-8,1e-6,1e-4,1e-3,1e-2 for --grid --unbreakable and --grid --modulus].
     #[arg(long, value_delimiter = ',')]
     pub tstars: Vec<f64>,
     /// Instead of the ladder, validate the scene's scheme (say --scheme fast, or --integrator gjf
@@ -53,6 +53,15 @@ pub struct AccuracyArgs {
     /// (Holm, --alpha) by more than --margin, or if a row has fewer than two pairs to compare.
     #[arg(long, conflicts_with_all = ["scan", "stability"])]
     pub grid: bool,
+    /// With --grid: run the linear modulus protocol (`springnet modulus`: 100 tau to equilibrate,
+    /// --modulus-average to average, at strain 0 and at 0.015) instead of the deformation, and
+    /// compare Young's modulus E and Gamma_mech. Bonds do not break in it.
+    #[arg(long, requires = "grid")]
+    pub modulus: bool,
+    /// Averaging time of --modulus at each strain, tau (the paper's 1900 by default; the
+    /// comparison of two schemes holds at any length both share).
+    #[arg(long, default_value_t = 1900.0, value_name = "TAU", requires = "modulus")]
+    pub modulus_average: f64,
     /// Bond probabilities of the grid, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0.55,0.65,0.75,0.9")]
     pub p_values: Vec<f64>,
@@ -191,9 +200,19 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
     use springnet::study::accuracy::{grid_markdown, judge_grid, run_scheme_grid, GridOptions};
     let tstars = match (args.tstars.is_empty(), scheme.break_stretch) {
         (false, _) => args.tstars.clone(),
+        (true, _) if args.modulus => vec![1e-8, 1e-6, 1e-4, 1e-3, 1e-2],
         (true, Some(_)) => vec![1e-7, 1e-6, 1e-5, 1e-4, 3e-4],
         (true, None) => vec![1e-8, 1e-6, 1e-4, 1e-3, 1e-2],
     };
+    if args.modulus && !(args.modulus_average > 0.0 && args.modulus_average.is_finite()) {
+        return Err(Failure::input(anyhow::anyhow!("--modulus-average {}: must be a positive time in tau", args.modulus_average)));
+    }
+    let modulus = args.modulus.then(|| springnet::study::accuracy::ModulusTimes {
+        equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
+        average_tau: args.modulus_average,
+        strain: 0.015,
+        sample_interval_tau: 0.01,
+    });
     if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0)) || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p)) {
         return Err(Failure::input(anyhow::anyhow!("--tstars must be finite and >= 0, --p-values in [0, 1]")));
     }
@@ -204,16 +223,17 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
         Some(s) => format!("{} ({:?} at dt = {})", s.spec().name, scheme.integrator, scheme.dt).to_lowercase(),
         None => format!("{:?} at dt = {}", scheme.integrator, scheme.dt).to_lowercase(),
     };
-    let opts = GridOptions { tstars, p_values: args.p_values.clone(), seeds: args.seeds };
+    let opts = GridOptions { tstars, p_values: args.p_values.clone(), seeds: args.seeds, modulus };
     if !args.quiet {
         eprintln!(
             "running {name} and the paper's scheme on {} x {} grid points x {} networks ({}) ...",
             opts.tstars.len(),
             opts.p_values.len(),
             opts.seeds,
-            match scheme.break_stretch {
-                Some(_) => format!("rupture checks every {} tau", scheme.break_interval),
-                None => format!("unbreakable, the stress at {:?} of strain {}", springnet::study::accuracy::UNBREAKABLE_STRAIN_FRACTIONS, scheme.max_strain),
+            match (modulus, scheme.break_stretch) {
+                (Some(m), _) => format!("the modulus protocol, {} + {} tau at each strain, E and Gamma_mech", m.equilibrate_tau, m.average_tau),
+                (None, Some(_)) => format!("rupture checks every {} tau", scheme.break_interval),
+                (None, None) => format!("unbreakable, the stress at {:?} of strain {}", springnet::study::accuracy::UNBREAKABLE_STRAIN_FRACTIONS, scheme.max_strain),
             }
         );
     }

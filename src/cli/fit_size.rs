@@ -54,6 +54,9 @@ struct GroupFit {
     error: Option<String>,
     /// The size where the mean maximum stress drop is smallest.
     l_min: Option<f64>,
+    /// That size is the largest of the group: the drop may fall further beyond it, so L_min is
+    /// only bounded from below.
+    l_min_is_lower_bound: bool,
 }
 
 /// `springnet fit-size`.
@@ -88,7 +91,7 @@ pub fn main(args: FitSizeArgs) -> Result<(), Failure> {
                 None => println!("{group_name}: no fit: {}", error.as_deref().unwrap_or("")),
             }
         }
-        fits.push(GroupFit { p: group[0].p, tstar: group[0].tstar, lambda: group[0].lambda, sizes: points.iter().map(|p| p.size).collect(), fit, error, l_min: size_of_smallest_drop(&drops) });
+        fits.push(GroupFit { p: group[0].p, tstar: group[0].tstar, lambda: group[0].lambda, sizes: points.iter().map(|p| p.size).collect(), fit, error, l_min: size_of_smallest_drop(&drops), l_min_is_lower_bound: size_of_smallest_drop(&drops).is_some_and(|l| drops.iter().all(|d| d.0 <= l)) });
     }
     let out = args.out.clone().unwrap_or_else(|| path.with_file_name("fit.json"));
     let text = serde_json::to_string_pretty(&fits).expect("fits serialise") + "\n";

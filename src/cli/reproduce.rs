@@ -532,18 +532,25 @@ fn size_panels(fig_dir: &Path, parts: &[(Part, Scheme)], figs: &Path, tables: &P
     // each pair's lowest T*; (f) L_min against T*.
     let (mut ratio, mut l_min) = (Vec::new(), Vec::new());
     for (p, lam, groups) in &fits {
-        let points: Vec<(f64, f64, f64, Option<f64>)> = groups
+        // (T*, sigma_inf, its SE, L_min, whether L_min is only a lower bound)
+        let mut points: Vec<(f64, f64, f64, Option<f64>, bool)> = groups
             .as_array()
             .into_iter()
             .flatten()
-            .filter_map(|g| Some((g["tstar"].as_f64()?, g["fit"]["sigma_inf"].as_f64().unwrap_or(f64::NAN), g["fit"]["sigma_inf_se"].as_f64().unwrap_or(0.0), g["l_min"].as_f64())))
+            .filter_map(|g| {
+                let num = |k: &str| g[k].as_f64();
+                Some((num("tstar")?, num("sigma_inf").unwrap_or(f64::NAN), num("sigma_inf_se").unwrap_or(0.0), num("l_min"), g["l_min_is_lower_bound"].as_bool().unwrap_or(false)))
+            })
             .collect();
+        points.sort_by(|a, b| a.0.total_cmp(&b.0));
         let label = format!("p = {p}, lambda = {lam}");
-        if let Some(&(_, reference, _, _)) = points.iter().filter(|q| q.1.is_finite()).min_by(|a, b| a.0.total_cmp(&b.0)) {
+        if let Some(&(_, reference, ..)) = points.iter().find(|q| q.1.is_finite()) {
             let melting = lam * lam / 2.0;
             ratio.push(Series { label: label.clone(), points: points.iter().filter(|q| q.1.is_finite()).map(|q| (q.0 / melting, q.1 / reference, q.2 / reference)).collect() });
         }
-        l_min.push(Series { label, points: points.iter().filter_map(|q| Some((q.0, q.3?, 0.0))).collect() });
+        // An L_min at the largest size is a lower bound: drawn as a series of its own.
+        let l_min_of = |bound: bool| points.iter().filter(|q| q.4 == bound).filter_map(|q| Some((q.0, q.3?, 0.0))).collect();
+        l_min.extend([Series { label: label.clone(), points: l_min_of(false) }, Series { label: format!("{label}: at least (the largest L)"), points: l_min_of(true) }].into_iter().filter(|s| !s.points.is_empty()));
     }
     for (name, chart) in [
         ("sigma_inf_ratio_vs_tstar.svg", LineChart { title: "Peak stress of the infinite network over its athermal value".into(), x_label: "T* / (lambda^2 / 2)".into(), y_label: "sigma_p_inf / sigma_p_inf,ath".into(), log_x: true, log_y: false, markers: true, series: ratio }),

@@ -9,11 +9,7 @@ use super::deform::Deform;
 use super::engine::Engine;
 use crate::cell::Cell;
 use crate::forces::Spring;
-use crate::integrate::baoab::Baoab;
-use crate::integrate::brownian::Brownian;
-use crate::integrate::gjf::Gjf;
-use crate::integrate::lammps::{Langevin, LammpsScheme, VelocityVerlet};
-use crate::integrate::{Integrator, IntegratorKind};
+use crate::integrate::Integrator;
 use crate::network::{percolates_y, Network};
 use std::borrow::Cow;
 use crate::noise::{CounterNoise, IsSilent, Noise, NoiseState, RanMars, RanMarsError, RanMarsNoise, Silent};
@@ -193,30 +189,33 @@ pub fn run_controlled(cfg: &RunConfig, network: Network, control: Control, sink:
 }
 
 /// Binds `$integrator` to the integrator `$cfg` names (damping time `$damp`) and evaluates
-/// `$body` with it: the one place where the integrator type is chosen.
+/// `$body` with it: the one place where the integrator type is chosen (fracture and modulus
+/// protocols both).
 macro_rules! with_integrator {
     ($cfg:expr, $damp:expr, $integrator:ident => $body:expr) => {{
+        use $crate::integrate::IntegratorKind;
         let (dt, damp, kt) = ($cfg.dt, $damp, $cfg.kt());
         match $cfg.integrator {
             IntegratorKind::Lammps => {
-                let $integrator = LammpsScheme { verlet: VelocityVerlet::new(dt), langevin: Langevin::new(kt, damp, dt) };
+                let $integrator = $crate::integrate::lammps::LammpsScheme { verlet: $crate::integrate::lammps::VelocityVerlet::new(dt), langevin: $crate::integrate::lammps::Langevin::new(kt, damp, dt) };
                 $body
             }
             IntegratorKind::Gjf => {
-                let $integrator = Gjf::new(dt, damp, kt);
+                let $integrator = $crate::integrate::gjf::Gjf::new(dt, damp, kt);
                 $body
             }
             IntegratorKind::Baoab => {
-                let $integrator = Baoab::new(dt, damp, kt);
+                let $integrator = $crate::integrate::baoab::Baoab::new(dt, damp, kt);
                 $body
             }
             IntegratorKind::Bd => {
-                let $integrator = Brownian::new(dt, damp, kt);
+                let $integrator = $crate::integrate::brownian::Brownian::new(dt, damp, kt);
                 $body
             }
         }
     }};
 }
+pub(crate) use with_integrator;
 
 fn start(cfg: &RunConfig, network: Given, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
     with_integrator!(cfg, cfg.damp * wrong.damp_factor, integrator => with_noise(cfg, network, integrator, wrong, control, sink))
@@ -245,10 +244,10 @@ pub struct Control<'a> {
     pub stop: Option<&'a AtomicBool>,
 }
 
-/// The engine a scene describes, before any step.
-pub fn engine_for<N: Noise + IsSilent>(cfg: &RunConfig, network: &Network, noise: N) -> Engine<N> {
-    let scheme = LammpsScheme { verlet: VelocityVerlet::new(cfg.dt), langevin: Langevin::new(cfg.kt(), cfg.damp, cfg.dt) };
-    perturbed_engine(cfg, network.clone(), noise, scheme, &Perturbation::default()).0
+/// The engine of a scene on `network` with `integrator` (the one `with_integrator!` chose from
+/// the scene), before any step.
+pub fn engine_for<N: Noise + IsSilent, I: Integrator>(cfg: &RunConfig, network: &Network, noise: N, integrator: I) -> Engine<N, I> {
+    perturbed_engine(cfg, network.clone(), noise, integrator, &Perturbation::default()).0
 }
 
 /// The engine of a scene on `network`, and the network's atom tags (what the run keeps of it).
@@ -527,14 +526,23 @@ struct Limits {
 }
 
 /// The largest move of a node between two neighbour-list builds that the jump detector lets
-/// pass (length). One rest length; or, where thermal motion alone can carry a node further in
-/// the builds' `delay` (a hot, floppy network on a large step: T* = 1e-2 at dt = 0.02), 8
-/// thermal speeds sqrt(kT / m) travelled straight for delay + 1 steps. Friction and springs
-/// keep a stable node well inside that; it is passed with probability about exp(-32) per node
-/// and window.
+/// pass (length): the furthest of one rest length and two physical reaches, each a speed
+/// travelled straight for the builds' `delay` + 1 steps.
+/// - Thermal motion (a hot, floppy network on a large step: T* = 1e-2 at dt = 0.02): 8 thermal
+///   speeds sqrt(kT / m). Friction and springs keep a stable node well inside that; it is
+///   passed with probability about exp(-32) per node and window.
+/// - Rupture (a large lambda on a large step: lambda = 0.3 at dt = 0.02): a bond that snaps
+///   frees its stored energy mu lambda^2 / 2, and a node whose six bonds all snap can take at
+///   most six of them, a speed of sqrt(6 mu / m) lambda (9.5 l0 / tau for one bond at 0.3).
+///   Such a node, freed at the end of an avalanche, flies; it is not unstable.
+///
+/// On the paper's scheme (dt = 0.001) and on the fast path at lambda = 0.03 and T* <= 1e-4 both
+/// reaches are below one rest length.
 fn jump_limit(cfg: &RunConfig, delay: u64) -> f64 {
+    let window = (delay + 1) as f64 * cfg.dt;
     let thermal_speed = (cfg.kt() / crate::units::MASS).sqrt();
-    (8.0 * thermal_speed * (delay + 1) as f64 * cfg.dt).max(crate::units::REST_LENGTH)
+    let rupture_speed = cfg.break_stretch.map_or(0.0, |lambda| (6.0 * cfg.mu / crate::units::MASS).sqrt() * lambda);
+    (8.0 * thermal_speed * window).max(rupture_speed * window).max(crate::units::REST_LENGTH)
 }
 
 fn check_stable<N: Noise + IsSilent, I: Integrator>(
@@ -556,7 +564,7 @@ fn check_stable<N: Noise + IsSilent, I: Integrator>(
         // Stable dynamics move a node less than the skin (0.3) between list rebuilds (hot
         // ones: less than the thermal reach); an unstable map can stay bounded (springs
         // folding through each other) but jumps.
-        "a node jumped by more than one rest length (or its thermal reach) within a few steps"
+        "a node jumped further than one rest length (and its thermal and rupture reach) within a few steps"
     } else {
         return Ok(());
     };
@@ -586,5 +594,14 @@ mod tests {
         assert_eq!(at(&mut cfg, 1e-4, 0.02), 1.0);
         // The fast path at T* = 1e-2: kT = 10, 8 sqrt(10) x 11 x 0.02 = 5.57 l0.
         approx::assert_relative_eq!(at(&mut cfg, 1e-2, 0.02), 8.0 * 10f64.sqrt() * 0.22, max_relative = 1e-12);
+        // Rupture at lambda = 0.3 on the fast path, cold: sqrt(6000) x 0.3 x 0.22 = 5.11 l0;
+        // at the default lambda = 0.03 it stays one l0, and an unbreakable scene has none.
+        cfg.break_stretch = Some(0.3);
+        approx::assert_relative_eq!(at(&mut cfg, 1e-8, 0.02), 6000f64.sqrt() * 0.3 * 0.22, max_relative = 1e-12);
+        assert_eq!(at(&mut cfg, 1e-8, 0.001), 1.0);
+        cfg.break_stretch = Some(0.03);
+        assert_eq!(at(&mut cfg, 1e-4, 0.02), 1.0);
+        cfg.break_stretch = None;
+        assert_eq!(at(&mut cfg, 1e-8, 0.02), 1.0);
     }
 }

@@ -9,7 +9,8 @@
 
 use super::deform::Deform;
 use super::engine::Engine;
-use super::fracture::engine_for;
+use super::fracture::{engine_for, with_integrator};
+use crate::integrate::Integrator;
 use crate::cell::Cell;
 use crate::network::{prune, Bond, Network};
 use crate::noise::{CounterNoise, IsSilent, Noise, RanMars, RanMarsError, RanMarsNoise, Silent};
@@ -94,7 +95,8 @@ pub fn pruned_network(network: &Network) -> Network {
     }
 }
 
-/// Runs the linear protocol of `protocol` on the pruned `network` with the thermostat of `cfg`.
+/// Runs the linear protocol of `protocol` on the pruned `network` with the integrator, noise
+/// and thermostat of `cfg`.
 pub fn measure(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
     let pruned = pruned_network(network);
     if pruned.bonds.is_empty() {
@@ -119,7 +121,7 @@ struct Held {
 /// (average). Each `run` starts with the engine's setup (a neighbour rebuild and, in LAMMPS, an
 /// atom sort and the thermostat's setup forces, which draw noise), so the averaging window gets
 /// a setup of its own.
-fn hold<N: Noise + IsSilent>(engine: &mut Engine<N>, protocol: &ModulusProtocol, seed: u64) -> Result<Held, ModulusError> {
+fn hold<N: Noise + IsSilent, I: Integrator>(engine: &mut Engine<N, I>, protocol: &ModulusProtocol, seed: u64) -> Result<Held, ModulusError> {
     engine.step = 0;
     engine.setup();
     for _ in 0..protocol.equilibrate_steps {
@@ -146,13 +148,12 @@ fn hold<N: Noise + IsSilent>(engine: &mut Engine<N>, protocol: &ModulusProtocol,
     Ok(Held { stress: sum / samples.max(1) as f64, positions })
 }
 
-fn measure_with<N: Noise + IsSilent>(
-    cfg: &RunConfig,
-    pruned: &Network,
-    noise: N,
-    protocol: &ModulusProtocol,
-) -> Result<ModulusRun, ModulusError> {
-    let mut engine = engine_for(cfg, pruned, noise);
+/// The integrator is chosen once per run, like the noise.
+fn measure_with<N: Noise + IsSilent>(cfg: &RunConfig, pruned: &Network, noise: N, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
+    with_integrator!(cfg, cfg.damp, integrator => measure_on(engine_for(cfg, pruned, noise, integrator), cfg, pruned, protocol))
+}
+
+fn measure_on<N: Noise + IsSilent, I: Integrator>(mut engine: Engine<N, I>, cfg: &RunConfig, pruned: &Network, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
     let rest = hold(&mut engine, protocol, cfg.seed)?;
     let rest_cell = engine.cell.clone();
 
@@ -232,5 +233,20 @@ mod tests {
         }
         // No dangling node is left.
         assert!(pruned.degrees().iter().all(|&d| d >= 2));
+    }
+
+    #[test]
+    fn the_protocol_runs_the_scenes_integrator() {
+        // The same scene, network, noise and dt with two integrators gives two trajectories,
+        // hence two moduli: the protocol does not fall back to one integrator (it once ran
+        // LAMMPS's for every scheme, the fast path's GJF included).
+        let cfg = crate::scene::Scene { size: Some(8), p: Some(0.9), tstar: Some(1e-4), ..Default::default() }.validate().unwrap();
+        let protocol = ModulusProtocol { equilibrate_steps: 200, average_steps: 400, strain: 0.015, sample_every: 1 };
+        let network = Network::triangular(8, 0.9, 1).unwrap();
+        let on = |kind| measure(&cfg.at_timestep(kind, 0.01).unwrap(), &network, &protocol).unwrap();
+        let (lammps, gjf) = (on(crate::integrate::IntegratorKind::Lammps), on(crate::integrate::IntegratorKind::Gjf));
+        assert_ne!(lammps.stress_strained, gjf.stress_strained);
+        // Both are still the modulus of the same rigid network.
+        assert!((lammps.youngs_modulus - gjf.youngs_modulus).abs() < 0.2, "{} against {}", lammps.youngs_modulus, gjf.youngs_modulus);
     }
 }

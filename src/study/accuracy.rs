@@ -434,7 +434,40 @@ pub struct GridOptions {
     /// Networks per grid point (each point its own seeds, from base.seed on), each run once
     /// by either scheme.
     pub seeds: u64,
+    /// Run the linear modulus protocol instead of the deformation, and compare E and
+    /// Gamma_mech ([`MODULUS_OBSERVABLES`]).
+    pub modulus: Option<ModulusTimes>,
 }
+
+/// The linear modulus protocol of a grid (`springnet modulus`'s, model.md "Linear modulus"), in
+/// tau so that each scheme runs the same times at its own dt.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModulusTimes {
+    /// Equilibration at each strain (tau; paper 100).
+    pub equilibrate_tau: f64,
+    /// Averaging at each strain (tau; paper 1900).
+    pub average_tau: f64,
+    /// The applied strain (paper 0.015).
+    pub strain: f64,
+    /// Time between samples of stress and positions (tau; at least one step).
+    pub sample_interval_tau: f64,
+}
+
+impl ModulusTimes {
+    /// The protocol in steps of `dt`.
+    pub fn protocol(&self, dt: f64) -> crate::protocol::modulus::ModulusProtocol {
+        crate::protocol::modulus::ModulusProtocol {
+            equilibrate_steps: (self.equilibrate_tau / dt).round() as u64,
+            average_steps: crate::scene::steps_of(self.average_tau, dt),
+            strain: self.strain,
+            sample_every: crate::scene::steps_of(self.sample_interval_tau, dt),
+        }
+    }
+}
+
+/// What a modulus grid compares: Young's modulus E (units of mu) and Gamma_mech (length^2 /
+/// strain^2) of each network, in table order.
+pub const MODULUS_OBSERVABLES: [&str; 2] = ["youngs_modulus", "gamma_mech"];
 
 /// The observables of the grid comparison of fracture runs, in table order.
 pub const GRID_OBSERVABLES: [&str; 3] = ["peak_stress", "phi_p", "failure_strain"];
@@ -451,8 +484,11 @@ const UNBREAKABLE_WINDOW: f64 = 0.01;
 
 /// The observables a grid compares on `scheme`'s scene: peak stress, phi_p and failure strain of
 /// fracture runs; the stress at [`UNBREAKABLE_STRAIN_FRACTIONS`] of the final strain of
-/// unbreakable ones (named `stress_at_STRAIN`).
-pub fn grid_observables(scheme: &RunConfig) -> Vec<String> {
+/// unbreakable ones (named `stress_at_STRAIN`); E and Gamma_mech of the modulus protocol.
+pub fn grid_observables(scheme: &RunConfig, opts: &GridOptions) -> Vec<String> {
+    if opts.modulus.is_some() {
+        return MODULUS_OBSERVABLES.iter().map(|o| o.to_string()).collect();
+    }
     match scheme.break_stretch {
         Some(_) => GRID_OBSERVABLES.iter().map(|o| o.to_string()).collect(),
         None => UNBREAKABLE_STRAIN_FRACTIONS.iter().map(|f| format!("stress_at_{}", round_strain(f * scheme.max_strain))).collect(),
@@ -505,22 +541,35 @@ pub struct GridRow {
     /// The difference is shown to lie inside +-margin: |difference| + q SEM < margin, q the
     /// normal quantile of alpha / 2 shared over the rows (Bonferroni; set by [`judge_grid`]).
     pub within_margin: bool,
-    /// agrees (no difference found), differs within the margin, differs, or untested (fewer
-    /// than two pairs); set by [`judge_grid`].
+    /// agrees (no difference found), differs within the margin, differs, untested (fewer
+    /// than two pairs), or runs stopped (a run of the row stopped with an error); set by
+    /// [`judge_grid`].
     pub verdict: &'static str,
     /// Networks where both runs have the observable (failure strain: both failed).
     pub pairs: usize,
+    /// Networks whose run stopped with an error (numerical failure, the jump detector) on the
+    /// paper's side and on the scheme's. Either fails the grid: the pairs left are a selection.
+    pub reference_errors: usize,
+    pub scheme_errors: usize,
 }
 
 /// The grid's observables of one run, in [`grid_observables`] order (None where a run has
-/// none; the whole run None if it could not run).
-type GridObservables = Vec<Option<f64>>;
+/// none); Err if the run stopped with an error.
+type GridObservables = Result<Vec<Option<f64>>, ()>;
 
-fn grid_run(cfg: &RunConfig) -> Option<GridObservables> {
-    let network = Network::triangular(cfg.size, cfg.p, cfg.seed).ok()?;
+fn grid_run(cfg: &RunConfig, modulus: Option<&ModulusTimes>) -> GridObservables {
+    let network = Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(|_| ())?;
+    if let Some(times) = modulus {
+        return match crate::protocol::modulus::measure(cfg, &network, &times.protocol(cfg.dt)) {
+            Ok(m) => Ok(vec![Some(m.youngs_modulus), Some(m.gamma_mech)]),
+            // Nothing percolates: no modulus on either side, no pair (not an error).
+            Err(crate::protocol::modulus::ModulusError::NothingPercolates { .. }) => Ok(vec![None, None]),
+            Err(_) => Err(()),
+        };
+    }
     let mut sink = MemorySink::default();
-    let outcome = run(cfg, &network, &mut sink).ok()?;
-    Some(match cfg.break_stretch {
+    let outcome = run(cfg, &network, &mut sink).map_err(|_| ())?;
+    Ok(match cfg.break_stretch {
         Some(_) => {
             let d = describe(&sink.rows, outcome.n_bonds);
             vec![d.peak_stress, d.broken_fraction_at_peak, outcome.failure_strain]
@@ -553,12 +602,15 @@ pub fn run_scheme_grid(scheme: &RunConfig, opts: &GridOptions) -> Result<Vec<Gri
             point += 1;
         }
     }
-    let results: Vec<Option<GridObservables>> = tasks.par_iter().map(|t| grid_run(&t.4)).collect();
-    let observables = grid_observables(scheme);
+    let results: Vec<GridObservables> = tasks.par_iter().map(|t| grid_run(&t.4, opts.modulus.as_ref())).collect();
+    let observables = grid_observables(scheme, opts);
     let mut rows = Vec::new();
     for &tstar in &opts.tstars {
         for &p in &opts.p_values {
-            let side = |s: usize, k: u64| tasks.iter().zip(&results).find(|(t, _)| t.0 == tstar && t.1 == p && t.2 == k && t.3 == s).and_then(|(_, r)| r.clone());
+            let result = |s: usize, k: u64| tasks.iter().zip(&results).find(|(t, _)| t.0 == tstar && t.1 == p && t.2 == k && t.3 == s).map(|(_, r)| r.clone());
+            let side = |s: usize, k: u64| result(s, k).and_then(|r| r.ok());
+            let errors = |s: usize| (0..opts.seeds).filter(|&k| matches!(result(s, k), Some(Err(())))).count();
+            let (reference_errors, scheme_errors) = (errors(0), errors(1));
             for (o, observable) in observables.iter().enumerate() {
                 let pairs: Vec<(f64, f64)> = (0..opts.seeds).filter_map(|k| Some((side(0, k)?[o]?, side(1, k)?[o]?))).collect();
                 let (a, b): (Vec<f64>, Vec<f64>) = pairs.iter().copied().unzip();
@@ -583,6 +635,8 @@ pub fn run_scheme_grid(scheme: &RunConfig, opts: &GridOptions) -> Result<Vec<Gri
                     within_margin: false,
                     verdict: "",
                     pairs: pairs.len(),
+                    reference_errors,
+                    scheme_errors,
                 });
             }
         }
@@ -606,6 +660,10 @@ pub struct GridVerdict {
     pub alpha: f64,
     /// Rows with fewer than two pairs (nothing to compare).
     pub untested: usize,
+    /// Runs that stopped with an error, over the grid's points (counted once per point, not
+    /// per observable): on the paper's side and on the scheme's.
+    pub reference_errors: usize,
+    pub scheme_errors: usize,
     /// The equivalence margin in standard deviations of the paper's ensemble (network to
     /// network): a difference shown to be smaller is too small to change an answer.
     pub margin_sd: f64,
@@ -659,6 +717,7 @@ pub fn judge_grid(rows: &mut [GridRow], alpha: f64, margin_sd: f64) -> GridVerdi
         r.margin = margin_sd * r.reference_sem * (r.pairs as f64).sqrt();
         r.within_margin = r.pairs >= 2 && r.difference.abs() + q * r.difference_sem < r.margin;
         r.verdict = match (r.pairs >= 2, r.p_holm < half, r.within_margin) {
+            _ if r.reference_errors + r.scheme_errors > 0 => "runs stopped",
             (false, ..) => "untested",
             (true, false, _) => "agrees",
             (true, true, true) => "differs within the margin",
@@ -683,8 +742,12 @@ pub fn judge_grid(rows: &mut [GridRow], alpha: f64, margin_sd: f64) -> GridVerdi
     let rows_ok = rows.iter().all(|r| r.verdict == "agrees" || r.verdict == "differs within the margin");
     let combined_ok = combined.iter().all(|c| c.3 >= half || mean_within(&c.0));
     let found = rows.iter().any(|r| r.p_holm < half) || combined.iter().any(|c| c.3 < half);
-    let agree = untested == 0 && rows_ok && combined_ok;
-    GridVerdict { combined, alpha, untested, margin_sd, within_margin: agree && found, agree }
+    // A stopped run leaves a selection of networks behind: the grid cannot say it agrees.
+    let per_point = observables.len().max(1);
+    let reference_errors = rows.iter().step_by(per_point).map(|r| r.reference_errors).sum();
+    let scheme_errors = rows.iter().step_by(per_point).map(|r| r.scheme_errors).sum();
+    let agree = untested == 0 && reference_errors + scheme_errors == 0 && rows_ok && combined_ok;
+    GridVerdict { combined, alpha, untested, reference_errors, scheme_errors, margin_sd, within_margin: agree && found, agree }
 }
 
 /// The grid as a Markdown table: one line per (T*, p), each observable as reference, scheme
@@ -737,11 +800,19 @@ pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> S
             verdict.margin_sd
         );
     }
-    let text = match (verdict.agree, verdict.within_margin, verdict.untested) {
-        (true, false, _) => "agrees with the paper's scheme everywhere",
-        (true, true, _) => "agrees with the paper's scheme within the margin everywhere (differences found, each smaller)",
-        (false, _, 0) => "differs from the paper's scheme",
-        (false, _, _) => "is not shown to agree (untested rows)",
+    if verdict.reference_errors + verdict.scheme_errors > 0 {
+        let _ = writeln!(
+            md,
+            "Runs that stopped with an error (numerical failure or the jump detector): {} of the scheme's, {} of the paper's. The pairs left are a selection of the networks.",
+            verdict.scheme_errors, verdict.reference_errors
+        );
+    }
+    let text = match (verdict.agree, verdict.within_margin, verdict.untested, verdict.reference_errors + verdict.scheme_errors) {
+        (true, false, ..) => "agrees with the paper's scheme everywhere",
+        (true, true, ..) => "agrees with the paper's scheme within the margin everywhere (differences found, each smaller)",
+        (false, _, _, stopped) if stopped > 0 => "is not shown to agree (runs stopped with an error)",
+        (false, _, 0, _) => "differs from the paper's scheme",
+        (false, ..) => "is not shown to agree (untested rows)",
     };
     let _ = writeln!(
         md,
@@ -781,6 +852,8 @@ mod tests {
             within_margin: false,
             verdict: "",
             pairs,
+            reference_errors: 0,
+            scheme_errors: 0,
         }
     }
 
@@ -811,5 +884,18 @@ mod tests {
         let mut rows = vec![row("failure_strain", 0.0, 1.0, 1)];
         let v = judge_grid(&mut rows, 0.05, GRID_MARGIN_SD);
         assert_eq!((rows[0].verdict, v.untested, v.agree), ("untested", 1, false));
+    }
+
+    #[test]
+    fn a_run_that_stopped_fails_the_grid_even_when_the_pairs_left_agree() {
+        // 31 pairs that agree, and one network whose run on the scheme stopped.
+        let mut rows = vec![row("peak_stress", 0.0, 0.01, 31), row("phi_p", 0.0, 0.01, 31)];
+        assert!(judge_grid(&mut rows, 0.05, GRID_MARGIN_SD).agree);
+        for r in &mut rows {
+            r.scheme_errors = 1;
+        }
+        let v = judge_grid(&mut rows, 0.05, GRID_MARGIN_SD);
+        assert_eq!((rows[0].verdict, v.scheme_errors, v.agree), ("runs stopped", 1, false));
+        assert!(grid_markdown(&rows, "test", &v).contains("runs stopped with an error"));
     }
 }

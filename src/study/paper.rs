@@ -506,9 +506,10 @@ mod tests {
         // melting point: every part on the fast path.
         let (size, note) = with_schemes(&Figure::Size.parts(), Scheme::Fast);
         assert!(size.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
-        // The linear modulus protocol stays at 3e-4: T* = 1e-3, 1e-2 on the paper's scheme.
-        let (linear, _) = with_schemes(&Figure::Linear.parts(), Scheme::Fast);
-        assert_eq!(linear.iter().map(|(p, s)| (p.tstar.iter().all(|&t| t > 3e-4), *s)).collect::<Vec<_>>(), [(false, Scheme::Fast), (true, Scheme::Paper)]);
+        // The linear modulus protocol is validated up to 1e-2: all of figure 2 on the fast path.
+        let (linear, note) = with_schemes(&Figure::Linear.parts(), Scheme::Fast);
+        assert!(linear.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
+        assert!(Figure::Linear.parts().iter().flat_map(|p| p.tstar.clone()).any(|t| t == 1e-2));
         // Unbreakable runs are validated up to 1e-2: all of figure 3 runs on the fast path.
         let (nonlinear, note) = with_schemes(&Figure::Nonlinear.parts(), Scheme::Fast);
         assert!(nonlinear.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
