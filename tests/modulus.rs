@@ -101,7 +101,9 @@ fn lammps_modulus_deck_gives_the_native_modulus() {
     // The same protocol natively: T* = 0, so both follow the same deterministic relaxation.
     let mut c = cfg(0.0);
     c.p = 0.9;
-    let protocol = ModulusProtocol { equilibrate_steps: 1000, average_steps: 1000, strain: 0.01, sample_every: 10 };
+    // The deck samples every SAMPLE_INTERVAL_TAU, as the command's default.
+    let sample_every = springnet::scene::steps_of(springnet::protocol::modulus::SAMPLE_INTERVAL_TAU, c.dt);
+    let protocol = ModulusProtocol { equilibrate_steps: 1000, average_steps: 1000, strain: 0.01, sample_every };
     let native = measure(&c, &Network::triangular(8, 0.9, c.seed).unwrap(), &protocol).unwrap();
     for build in lammps_builds::all() {
         let o = Command::new(&build.lmp).args(["-in", "in.springnet", "-log", "log.lammps"]).current_dir(&deck).output().unwrap();
@@ -188,6 +190,22 @@ fn reuse_keeps_a_report_of_the_same_protocol_only() {
     };
     let (n1, t1) = run("1");
     assert_eq!(run("1"), (n1, t1), "the same protocol is kept");
-    let (n2, _) = run("2");
+    let (n2, t2) = run("2");
     assert_eq!((n1, n2), (1, 2), "another number of networks is run, not reused");
+    // A report of an older revision of the protocol (dr_fluc with the centre of mass's
+    // wandering) is measured again.
+    let path = out.join("modulus.json");
+    let old = std::fs::read_to_string(&path).unwrap().replacen("\"revision\": 2", "\"revision\": 1", 1);
+    assert!(old.contains("\"revision\": 1"), "the report states its revision");
+    std::fs::write(&path, old).unwrap();
+    let (_, t3) = run("2");
+    assert_ne!(t3, t2, "an older revision is not reused");
+    assert_eq!(modulus_runs(&out).0["revision"], 2);
+    // An average shorter than one sample would average nothing: exit 2, naming the flag.
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["modulus", "--size", "8", "--average", "0.05", "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--average 0.05"));
+    // --reuse cannot vouch for a data file's contents.
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["modulus", "--network", "x.data", "--reuse", "--out", out.to_str().unwrap()]).output().unwrap();
+    assert_eq!(o.status.code(), Some(2));
 }

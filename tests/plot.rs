@@ -34,6 +34,9 @@ fn plot_writes_the_paper_figures() {
         "peak_stress_ratio_vs_p.svg",
         "modulus_vs_p.svg",
         "modulus_vs_tstar.svg",
+        "modulus_rescaled.svg",
+        "gamma_mech_vs_p.svg",
+        "dr_fluc_vs_p.svg",
         "network_broken.svg",
         "network_extension.svg",
     ] {
@@ -42,4 +45,14 @@ fn plot_writes_the_paper_figures() {
     }
     assert!(std::fs::read_to_string(fig.join("network_extension.svg")).unwrap().contains("at strain 0.050"));
     assert_eq!(springnet(&["plot", "--out", fig.to_str().unwrap()]).status.code(), Some(2));
+    // The table of the four points, one row each.
+    let table = std::fs::read_to_string(fig.join("modulus.csv")).unwrap();
+    assert_eq!(table.lines().count(), 5, "{table}");
+    // Points of two sizes are not drawn on one panel.
+    let other = tmp.path().join("mod_L12");
+    let o = springnet(&["modulus", "--size", "12", "--p", "0.9", "--tstar", "1e-5", "--equilibrate", "0.2", "--average", "0.5", "--quiet", "--out", other.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = springnet(&["plot", "--modulus", &format!("{},{}", moduli[0], other.display()), "--out", tmp.path().join("mixed").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.code() == Some(2) && err.contains("several sizes") && err.contains("8, 12"), "{err}");
 }

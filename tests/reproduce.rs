@@ -164,13 +164,41 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
 }
 
 #[test]
-fn the_linear_figure_runs_the_modulus_protocol_and_draws_e_against_p_and_t() {
+fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().to_str().unwrap();
-    let o = springnet(&["reproduce", "linear", "--seeds", "1", "--sizes", "8", "--quiet", "--out", out]);
+    // An earlier, other scaled-down grid leaves its points in the same pool: p = 0.9.
+    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8", "--p-values", "0.9", "--quiet", "--out", out]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let figures: Vec<String> = std::fs::read_dir(tmp.path().join("linear/figures")).unwrap().flatten().map(|e| e.file_name().to_string_lossy().into_owned()).collect();
-    assert!(figures.len() >= 2, "{figures:?}");
+    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8", "--p-values", "0.55,0.62,0.7", "--quiet", "--out", out]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fig = tmp.path().join("linear");
+    for name in ["modulus_vs_p.svg", "modulus_vs_tstar.svg", "modulus_rescaled.svg", "gamma_mech_vs_p.svg", "dr_fluc_vs_p.svg"] {
+        let text = std::fs::read_to_string(fig.join("figures").join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(text.contains("<svg") && text.len() > 2000, "{name} looks empty");
+    }
+    // Panel (b) names each p's exponent (or that it has none).
+    let b = std::fs::read_to_string(fig.join("figures/modulus_vs_tstar.svg")).unwrap();
+    assert_eq!(b.matches("alpha = ").count() + b.matches("no fit").count(), 3, "one legend entry per p of (b)");
+    // The table holds this grid's 3 p x 7 T* points and nothing of the p = 0.9 grid.
+    let mut table = csv::Reader::from_path(fig.join("tables/modulus.csv")).unwrap();
+    let header = table.headers().unwrap().clone();
+    for column in ["L", "p", "tstar", "networks", "percolating", "E_over_mu", "E_sem_over_mu", "gamma_mech", "gamma_mech_sem", "dr_fluc_l0", "revision"] {
+        assert!(header.iter().any(|h| h == column), "{column} in {header:?}");
+    }
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = table.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 21);
+    for r in &rows {
+        assert!(["0.55", "0.62", "0.7"].contains(&&r[col("p")]) && &r[col("L")] == "8" && &r[col("networks")] == "2" && &r[col("revision")] == "2", "{r:?}");
+    }
+    let fits = std::fs::read_to_string(fig.join("tables/modulus_power_law.csv")).unwrap_or_default();
+    assert!(fits.is_empty() || fits.starts_with("p,alpha,alpha_se,prefactor,tstar_min,tstar_max,points,left_out,reduced_chi2"), "{fits}");
+    assert!(fig.join("tables/modulus_local_exponent.csv").exists());
+    // reproduce.json counts the networks of this grid's 21 points and what they cost.
+    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fig.join("reproduce.json")).unwrap()).unwrap();
+    assert_eq!(record["runs_finished"], 42, "{record}");
+    assert!(record["run_core_seconds"].as_f64().unwrap() > 0.0, "{record}");
     // In LAMMPS every point is `springnet modulus --engine lammps` (tests/modulus.rs runs one
     // against the native protocol), in a pool of its own.
     let lammps = springnet(&["reproduce", "linear", "--engine", "lammps", "--np", "2", "--dry-run", "--out", out]);

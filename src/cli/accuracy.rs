@@ -204,14 +204,14 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
         (true, Some(_)) => vec![1e-7, 1e-6, 1e-5, 1e-4, 3e-4],
         (true, None) => vec![1e-8, 1e-6, 1e-4, 1e-3, 1e-2],
     };
-    if args.modulus && !(args.modulus_average > 0.0 && args.modulus_average.is_finite()) {
-        return Err(Failure::input(anyhow::anyhow!("--modulus-average {}: must be a positive time in tau", args.modulus_average)));
+    if args.modulus && !(args.modulus_average >= springnet::protocol::modulus::SAMPLE_INTERVAL_TAU && args.modulus_average.is_finite()) {
+        return Err(Failure::input(anyhow::anyhow!("--modulus-average {}: must be a time in tau of at least one sample interval ({} tau)", args.modulus_average, springnet::protocol::modulus::SAMPLE_INTERVAL_TAU)));
     }
     let modulus = args.modulus.then(|| springnet::study::accuracy::ModulusTimes {
         equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
         average_tau: args.modulus_average,
         strain: 0.015,
-        sample_interval_tau: 0.01,
+        sample_interval_tau: springnet::protocol::modulus::SAMPLE_INTERVAL_TAU,
     });
     if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0)) || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p)) {
         return Err(Failure::input(anyhow::anyhow!("--tstars must be finite and >= 0, --p-values in [0, 1]")));

@@ -22,7 +22,7 @@ pub struct DeckArgs {
     pub force: bool,
     /// Which protocol's deck: fracture or unbreakable (default: as the scene says) or modulus
     /// (the linear protocol on the pruned network, with the paper's 100 tau of equilibration
-    /// unless --equilibrate is given, 1900 tau of averaging, strain 0.015, samples every 0.01 tau).
+    /// unless --equilibrate is given, 1900 tau of averaging, strain 0.015, samples every 0.1 tau).
     #[arg(long, value_enum)]
     pub protocol: Option<DeckProtocol>,
     /// No progress or summary message.
@@ -73,7 +73,7 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
                 equilibrate_steps: steps(args.scene.equilibrate.unwrap_or(100.0)),
                 average_steps: steps(1900.0).max(1),
                 strain: 0.015,
-                sample_every: springnet::scene::steps_of(0.01, cfg.dt),
+                sample_every: springnet::scene::steps_of(springnet::protocol::modulus::SAMPLE_INTERVAL_TAU, cfg.dt),
             };
             cfg.equilibrate_steps = protocol.equilibrate_steps;
             return super::modulus::write_decks(&cfg, network, 1, &protocol, &args.out, args.quiet);

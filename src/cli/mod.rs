@@ -9,6 +9,7 @@ pub mod crosscheck;
 pub mod deck;
 pub mod fit_size;
 pub mod lammps;
+pub mod linear_figures;
 pub mod modulus;
 pub mod plot;
 pub mod reproduce;

@@ -16,7 +16,7 @@ use springnet::lammps::modulus_output::read_modulus_run;
 use springnet::lammps::runner::{version_of_output, Lammps, RunnerError};
 use super::signals::Signals;
 use springnet::study::sweep::SweepEngine;
-use springnet::protocol::modulus::{measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun};
+use springnet::protocol::modulus::{measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun, MODULUS_REVISION};
 use springnet::scene::{derived_noise_seed, RunConfig};
 use springnet::compare::stats::mean_sem;
 use std::path::{Path, PathBuf};
@@ -40,7 +40,7 @@ pub struct ModulusArgs {
     #[arg(long, default_value_t = 1, value_name = "N")]
     pub seeds: u64,
     /// Time between samples of stress and positions, tau (the step count, rounded, follows --dt).
-    #[arg(long, default_value_t = 0.01, value_name = "TAU", conflicts_with = "sample_every")]
+    #[arg(long, default_value_t = springnet::protocol::modulus::SAMPLE_INTERVAL_TAU, value_name = "TAU", conflicts_with = "sample_every")]
     pub sample_interval: f64,
     /// Steps between samples: an explicit override of --sample-interval that does not follow --dt.
     #[arg(long, value_name = "N")]
@@ -64,9 +64,10 @@ pub struct ModulusArgs {
     /// No progress bar or summary line.
     #[arg(long)]
     pub quiet: bool,
-    /// Keep DIR/modulus.json and run nothing if it already holds this scene, protocol, engine
-    /// and number of networks (how `reproduce` resumes a figure).
-    #[arg(long)]
+    /// Keep DIR/modulus.json and run nothing if it already holds this scene, protocol (and its
+    /// revision), engine and number of networks (how `reproduce` resumes a figure). Generated
+    /// networks only: a data file's contents are not compared.
+    #[arg(long, conflicts_with = "network")]
     pub reuse: bool,
     /// Write the LAMMPS deck of the protocol (pruned network.data + in.springnet) into DIR
     /// instead of running (one deck per seed, in DIR/seed_NNNN, with --seeds above 1).
@@ -82,6 +83,8 @@ pub struct ModulusArgs {
 struct ModulusReport {
     scene: RunConfig,
     protocol: ModulusProtocol,
+    /// [`MODULUS_REVISION`] of the code that measured it.
+    revision: u32,
     /// The solver that ran the protocol.
     engine: SweepEngine,
     /// LAMMPS's version line (--engine lammps).
@@ -101,13 +104,22 @@ struct ModulusReport {
     n_nodes_pruned: f64,
     n_bonds_pruned: f64,
     non_percolating_seeds: Vec<u64>,
+    /// The wall seconds of the networks' measurements, summed (core-seconds: each network runs
+    /// on one core; a LAMMPS network counts its own run, or nothing when its outputs were
+    /// reused).
+    network_seconds: f64,
     runs: Vec<ModulusRun>,
     springnet_version: &'static str,
 }
 
 /// `springnet modulus`.
 pub fn main(args: ModulusArgs) -> Result<(), Failure> {
-    let (mut base, file_network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    if let Some(lambda) = args.scene.lambda {
+        return Err(Failure::input(anyhow::anyhow!("--lambda {lambda}: the linear protocol breaks no bond (its scene is unbreakable)")));
+    }
+    // Nothing breaks here, whatever the scene file says: no melting warning, no break checks.
+    let scene = SceneArgs { unbreakable: true, ..args.scene.clone() };
+    let (mut base, file_network) = prepare(&scene, args.network.as_deref(), args.force)?;
     if args.seeds == 0 || (args.network.is_some() && args.seeds > 1) {
         return Err(Failure::input(anyhow::anyhow!(
             "--seeds {}: give at least 1, and only 1 with --network (a data file is one network)",
@@ -131,6 +143,12 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         strain: args.strain,
         sample_every: args.sample_every.unwrap_or_else(|| springnet::scene::steps_of(args.sample_interval, base.dt)).max(1),
     };
+    if protocol.average_steps < protocol.sample_every {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--average {} tau is shorter than one sample interval ({} steps of dt = {}): nothing would be averaged; give a longer --average or a shorter --sample-interval",
+            args.average, protocol.sample_every, base.dt
+        )));
+    }
     base.equilibrate_steps = protocol.equilibrate_steps;
     if let Some(dir) = &args.deck {
         return write_decks(&base, file_network, args.seeds, &protocol, dir, args.quiet);
@@ -156,7 +174,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     let jobs = args.jobs.unwrap_or(cores / lammps.as_ref().map_or(1, |l| l.np)).max(1);
     let bar = progress_bar(args.quiet, args.seeds, "networks");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(Failure::input)?;
-    let results: Vec<Result<ModulusRun, SeedFailure>> = pool.install(|| {
+    let results: Vec<Result<(ModulusRun, f64), SeedFailure>> = pool.install(|| {
         (0..args.seeds)
             .into_par_iter()
             .map(|k| {
@@ -169,6 +187,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                     (net, 0) => net.clone(),
                     _ => Network::triangular(cfg.size, cfg.p, cfg.seed).expect("validated lattice"),
                 };
+                let started = std::time::Instant::now();
                 let r = match &lammps {
                     Some(lammps) => measure_in_lammps(&cfg, &network, &protocol, lammps, &out, signals.as_ref().expect("installed with --engine lammps")),
                     None => measure(&cfg, &network, &protocol).map_err(SeedFailure::Protocol),
@@ -176,7 +195,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
-                r
+                r.map(|run| (run, started.elapsed().as_secs_f64()))
             })
             .collect()
     });
@@ -185,9 +204,13 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     }
     let mut runs = Vec::new();
     let mut non_percolating = Vec::new();
+    let mut network_seconds = 0.0;
     for r in results {
         match r {
-            Ok(run) => runs.push(run),
+            Ok((run, seconds)) => {
+                runs.push(run);
+                network_seconds += seconds;
+            }
             Err(SeedFailure::Protocol(ModulusError::NothingPercolates { seed, .. })) => non_percolating.push(seed),
             Err(SeedFailure::Protocol(e @ ModulusError::Unstable { .. })) => return Err(Failure::numerical(e)),
             Err(SeedFailure::Protocol(e)) => return Err(Failure::input(e)),
@@ -207,6 +230,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     let report = ModulusReport {
         scene: base.clone(),
         protocol,
+        revision: MODULUS_REVISION,
         engine: args.engine,
         lammps_version: lammps.as_ref().and(runs.first()).and_then(|r| lammps_version_in(&lammps_folder(&out, r.seed))),
         n_seeds: args.seeds as usize,
@@ -221,6 +245,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         n_nodes_pruned: of(|r| r.n_nodes_pruned as f64).mean,
         n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
         non_percolating_seeds: non_percolating,
+        network_seconds,
         runs,
         springnet_version: env!("CARGO_PKG_VERSION"),
     };
@@ -237,11 +262,12 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Whether the report at `path` is of exactly this scene, protocol, engine and seed count.
+/// Whether the report at `path` is of exactly this scene, protocol, revision, engine and seed
+/// count.
 fn holds(path: &Path, scene: &RunConfig, protocol: &ModulusProtocol, engine: SweepEngine, seeds: u64) -> bool {
     let Some(v) = std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) else { return false };
     let same = |key: &str, value: serde_json::Result<serde_json::Value>| value.is_ok_and(|x| v.get(key) == Some(&x));
-    same("scene", serde_json::to_value(scene)) && same("protocol", serde_json::to_value(protocol)) && same("engine", serde_json::to_value(engine)) && v.get("n_seeds").and_then(|n| n.as_u64()) == Some(seeds)
+    same("scene", serde_json::to_value(scene)) && same("revision", serde_json::to_value(MODULUS_REVISION)) && same("protocol", serde_json::to_value(protocol)) && same("engine", serde_json::to_value(engine)) && v.get("n_seeds").and_then(|n| n.as_u64()) == Some(seeds)
 }
 
 /// Why one network gave no [`ModulusRun`].

@@ -2,8 +2,7 @@
 //! curves, phi and kappa_e against strain per T* (one figure per p), sigma_p, phi_p, kappa_max /
 //! kappa_min against T* and sigma_p / sigma_p,ath against p; for an unbreakable sweep, instead of
 //! the fracture panels, sigma / sigma_ath against strain and the transition strain (figure 3(c-f))
-//! with their CSV tables. From `--modulus` folders: E against
-//! p per T*. From a run folder (`--run`): the rest network with broken bonds coloured before /
+//! with their CSV tables. From `--modulus` folders: figure 2 ([`super::linear_figures`]). From a run folder (`--run`): the rest network with broken bonds coloured before /
 //! after the peak, and bonds coloured by extension at `--at-strain` (the run is replayed to that
 //! strain: same scene and seeds give the same trajectory).
 
@@ -36,7 +35,9 @@ pub struct PlotArgs {
     /// Only this lattice size of the sweep [default: its first].
     #[arg(long, value_name = "L")]
     pub size: Option<usize>,
-    /// Folders of `springnet modulus` runs (comma-separated): E against p per T*.
+    /// Folders of `springnet modulus` runs of one size (comma-separated): figure 2's panels
+    /// (E against p and T* with power-law fits, the rescaling, Gamma_mech and dr_fluc against p)
+    /// and their tables (modulus.csv, modulus_power_law.csv, modulus_local_exponent.csv).
     #[arg(long, value_delimiter = ',', value_name = "DIR,...")]
     pub modulus: Vec<PathBuf>,
     /// A run folder: network pictures.
@@ -64,7 +65,7 @@ pub fn main(args: PlotArgs) -> Result<(), Failure> {
         written.extend(sweep_figures(sweep, args.size, &args.out).map_err(Failure::input)?);
     }
     if !args.modulus.is_empty() {
-        written.extend(modulus_figures(&args.modulus, &args.out).map_err(Failure::input)?);
+        written.extend(super::linear_figures::modulus_figures(&args.modulus, &args.out, &args.out, None).map_err(Failure::input)?);
     }
     if let Some(run) = &args.run {
         written.extend(network_figures(run, args.at_strain, &args.out).map_err(Failure::input)?);
@@ -94,7 +95,8 @@ fn key(v: f64) -> String {
     format!("{v:030.18}")
 }
 
-fn label_tstar(t: f64) -> String {
+/// The legend text of a temperature: "T* = 1e-4".
+pub(super) fn label_tstar(t: f64) -> String {
     if t == 0.0 { "T* = 0".into() } else { format!("T* = {t:.0e}") }
 }
 
@@ -376,56 +378,6 @@ fn stress_ratio_figures(by_p: &BTreeMap<String, BTreeMap<String, Vec<&Loaded>>>,
         }
     }
     Ok(written)
-}
-
-pub(super) fn modulus_figures(dirs: &[PathBuf], out: &Path) -> anyhow::Result<Vec<PathBuf>> {
-    // (T*, p, E, SEM) of every folder.
-    let mut points = Vec::new();
-    for d in dirs {
-        let path = d.join("modulus.json");
-        let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?)?;
-        let num = |k: &str| v.pointer(k).and_then(|x| x.as_f64()).ok_or_else(|| anyhow!("{}: no number at {k}", path.display()));
-        points.push((num("/scene/tstar")?, num("/scene/p")?, num("/youngs_modulus")?, num("/youngs_modulus_sem")?));
-    }
-    // One series per value of `group` (0: T*, 1: p), x the other parameter, sorted.
-    let series = |group: usize, label: &dyn Fn(f64) -> String| -> Vec<Series> {
-        let mut keys: Vec<f64> = points.iter().map(|p| if group == 0 { p.0 } else { p.1 }).collect();
-        keys.sort_by(f64::total_cmp);
-        keys.dedup();
-        keys.iter()
-            .map(|&k| {
-                let mut pts: Vec<(f64, f64, f64)> = points
-                    .iter()
-                    .filter(|p| (if group == 0 { p.0 } else { p.1 }) == k)
-                    .map(|p| (if group == 0 { p.1 } else { p.0 }, p.2, p.3))
-                    .collect();
-                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-                Series { label: label(k), points: pts }
-            })
-            .collect()
-    };
-    let by_p = LineChart {
-        title: "Young's modulus of the pruned network (mean ± SEM over seeds)".into(),
-        x_label: "p".into(),
-        y_label: "E / mu".into(),
-        log_x: false,
-        log_y: false,
-        markers: true,
-        series: series(0, &label_tstar),
-    };
-    let by_t = LineChart {
-        title: "Young's modulus against temperature (log-log; E <= 0 not shown)".into(),
-        x_label: "T*".into(),
-        y_label: "E / mu".into(),
-        log_x: true,
-        log_y: true,
-        markers: true,
-        series: series(1, &|p| format!("p = {p}")),
-    };
-    let (first, second) = (out.join("modulus_vs_p.svg"), out.join("modulus_vs_tstar.svg"));
-    by_p.write(&first)?;
-    by_t.write(&second)?;
-    Ok(vec![first, second])
 }
 
 /// Captures the state at one deformation step, then stops the run (it has what it needs).

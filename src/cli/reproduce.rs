@@ -86,10 +86,11 @@ struct Record<'a> {
     /// Wall time of this invocation (a resumed or --plot-only call counts only its own part).
     wall_seconds: f64,
     /// What the figure's finished runs cost, whenever they ran: the sum of their summaries'
-    /// wall_seconds, each run on one core (fracture and unbreakable parts; modulus points
-    /// record no cost).
+    /// wall_seconds, each run on one core (fracture and unbreakable parts), and of the modulus
+    /// points' network_seconds (one network on one core; points written before 2026-12-17's
+    /// third stop count 0).
     run_core_seconds: f64,
-    /// The finished runs that sum counts.
+    /// The finished runs (a modulus point: its networks) that sum counts.
     runs_finished: usize,
     cores: usize,
     figures: Vec<String>,
@@ -147,7 +148,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         }
     }
     let figures = draw(args.figure, &fig_dir, &parts, &note, &args).map_err(Failure::input)?;
-    let (run_core_seconds, runs_finished) = run_cost(&fig_dir, &parts).map_err(Failure::input)?;
+    let (run_core_seconds, runs_finished) = run_cost(&args, &fig_dir, &parts).map_err(Failure::input)?;
     let record = Record {
         figure: args.figure.name(),
         paper_figure: args.figure.number(),
@@ -185,6 +186,26 @@ fn say(args: &ReproduceArgs, message: &str) {
 
 fn part_dir(fig_dir: &Path, k: usize) -> PathBuf {
     fig_dir.join(format!("part{}", k + 1))
+}
+
+/// The folder of one point (L, p, T*) of a modulus part, in its pool.
+fn modulus_point_dir(args: &ReproduceArgs, part: &Part, scheme: Scheme, size: usize, p: f64, tstar: f64) -> PathBuf {
+    pool_dir(args, part, scheme).join(format!("L{size}_p{p}_T{tstar:e}"))
+}
+
+/// The finished points of a modulus part's grid (the pool may hold other sizes and p of
+/// earlier, scaled-down invocations; they are not this figure's).
+fn finished_modulus_points(args: &ReproduceArgs, part: &Part, scheme: Scheme) -> Vec<PathBuf> {
+    let mut dirs = Vec::new();
+    for &size in &part.sizes {
+        for &p in &part.p {
+            for &t in &part.tstar {
+                dirs.push(modulus_point_dir(args, part, scheme, size, p, t));
+            }
+        }
+    }
+    dirs.retain(|d| d.join("modulus.json").exists());
+    dirs
 }
 
 fn pool_dir(args: &ReproduceArgs, part: &Part, scheme: Scheme) -> PathBuf {
@@ -249,7 +270,7 @@ fn commands(args: &ReproduceArgs, parts: &[(Part, Scheme)], fig_dir: &Path) -> V
                                 if !all.is_empty() {
                                     all.push(s("&&"));
                                 }
-                                let out = pool_dir(args, part, *part_scheme).join(format!("L{size}_p{p}_T{t:e}"));
+                                let out = modulus_point_dir(args, part, *part_scheme, size, p, t);
                                 all.extend([s("modulus"), s("--size"), size.to_string(), s("--p"), p.to_string(), s("--tstar"), format!("{t:e}"), s("--seeds"), part.seeds.to_string()]);
                                 all.extend([s("--equilibrate"), s("100"), s("--average"), s("1900"), s("--strain"), s("0.015"), s("--reuse")]);
                                 common(&mut all);
@@ -374,7 +395,17 @@ fn write_submit(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<Path
 
 /// The summed wall_seconds and the count of the finished runs of the figure's sweep parts (a run
 /// two parts share counts once).
-fn run_cost(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<(f64, usize)> {
+fn run_cost(args: &ReproduceArgs, fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<(f64, usize)> {
+    // A modulus point counts its networks and their summed seconds (0 in reports older than
+    // the field).
+    let (mut modulus_seconds, mut modulus_networks) = (0.0, 0);
+    for (part, scheme) in parts.iter().filter(|(p, _)| p.protocol == Protocol::Modulus) {
+        for point in finished_modulus_points(args, part, *scheme) {
+            let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(point.join("modulus.json"))?)?;
+            modulus_networks += v.get("runs").and_then(|r| r.as_array()).map_or(0, |r| r.len());
+            modulus_seconds += v.get("network_seconds").and_then(|s| s.as_f64()).unwrap_or(0.0);
+        }
+    }
     let mut seen = std::collections::BTreeMap::new();
     for (k, _) in parts.iter().enumerate().filter(|(_, (p, _))| p.protocol != Protocol::Modulus) {
         let dir = part_dir(fig_dir, k);
@@ -386,7 +417,7 @@ fn run_cost(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<(f64, us
             }
         }
     }
-    Ok((seen.values().sum(), seen.len()))
+    Ok((modulus_seconds + seen.values().sum::<f64>(), modulus_networks + seen.len()))
 }
 
 /// Draws the figure's panels into FIGURE/figures and its tables into FIGURE/tables.
@@ -401,11 +432,10 @@ fn draw(figure: Figure, fig_dir: &Path, parts: &[(Part, Scheme)], note: &str, ar
         let out = if parts.len() > 1 && figure != Figure::Size { figs.join(format!("part{}", k + 1)) } else { figs.clone() };
         match part.protocol {
             Protocol::Modulus => {
-                let pool = pool_dir(args, part, *scheme);
-                let points: Vec<PathBuf> = std::fs::read_dir(&pool)?.flatten().map(|e| e.path()).filter(|p| p.join("modulus.json").exists()).collect();
-                anyhow::ensure!(!points.is_empty(), "no finished modulus point in {}", pool.display());
+                let points = finished_modulus_points(args, part, *scheme);
+                anyhow::ensure!(!points.is_empty(), "no finished point of this grid in {}", pool_dir(args, part, *scheme).display());
                 std::fs::create_dir_all(&out)?;
-                written.extend(super::plot::modulus_figures(&points, &out)?);
+                written.extend(super::linear_figures::modulus_figures(&points, &out, &tables, Some(&Figure::LINEAR_PANEL_B))?);
             }
             Protocol::Fracture | Protocol::Unbreakable => {
                 springnet::study::sweep::write_tables(&dir, &springnet::study::sweep::Plan::read(&dir)?)?;

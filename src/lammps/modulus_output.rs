@@ -8,6 +8,7 @@
 
 use crate::cell::Cell;
 use crate::network::Network;
+use crate::observe::nonaffinity::fluctuation_of;
 use crate::protocol::modulus::{HeldAverages, ModulusProtocol, ModulusRun};
 use std::path::Path;
 use thiserror::Error;
@@ -18,6 +19,8 @@ pub const STRESS_REST_FILE: &str = "stress_rest.txt";
 pub const STRESS_STRAINED_FILE: &str = "stress_strained.txt";
 /// Time-averaged positions at rest, with the displacement moments for dr_fluc.
 pub const POSITIONS_REST_FILE: &str = "positions_rest.dump";
+/// The time averages of the mean displacement over nodes at rest (x, y, squared length).
+pub const COM_REST_FILE: &str = "com_rest.txt";
 /// Time-averaged positions at the applied strain.
 pub const POSITIONS_STRAINED_FILE: &str = "positions_strained.dump";
 
@@ -45,9 +48,9 @@ fn malformed(path: &Path, line: usize, message: impl Into<String>) -> ModulusOut
     ModulusOutputError::Malformed { file: path.display().to_string(), line, message: message.into() }
 }
 
-/// The average in a `fix ave/time` file whose window ends at step `last_step`: its last data
-/// line, "step value".
-fn read_stress_average(path: &Path, last_step: u64) -> Result<f64, ModulusOutputError> {
+/// The `n_values` averages in a `fix ave/time` file whose window ends at step `last_step`: its
+/// last data line, "step value ...".
+fn read_time_averages(path: &Path, last_step: u64, n_values: usize) -> Result<Vec<f64>, ModulusOutputError> {
     let text = read(path)?;
     let (n, line) = text
         .lines()
@@ -57,11 +60,11 @@ fn read_stress_average(path: &Path, last_step: u64) -> Result<f64, ModulusOutput
         .ok_or_else(|| malformed(path, 1, format!("no averaged value (the window ends at step {last_step})")))?;
     let mut fields = line.split_whitespace();
     let step: Option<u64> = fields.next().and_then(|f| f.parse().ok());
-    let value: Option<f64> = fields.next().and_then(|f| f.parse().ok());
-    match (step, value) {
-        (Some(s), Some(v)) if s == last_step && v.is_finite() => Ok(v),
-        (Some(s), Some(_)) if s != last_step => Err(malformed(path, n + 1, format!("the average is of step {s}, the window ends at step {last_step}"))),
-        _ => Err(malformed(path, n + 1, format!("expected 'step value', found '{line}'"))),
+    let values: Vec<f64> = fields.filter_map(|f| f.parse().ok()).filter(|v: &f64| v.is_finite()).collect();
+    match step {
+        Some(s) if s != last_step => Err(malformed(path, n + 1, format!("the average is of step {s}, the window ends at step {last_step}"))),
+        Some(_) if values.len() == n_values && line.split_whitespace().count() == n_values + 1 => Ok(values),
+        _ => Err(malformed(path, n + 1, format!("expected 'step' and {n_values} finite value(s), found '{line}'"))),
     }
 }
 
@@ -114,15 +117,17 @@ fn read_atom_averages(path: &Path, n_atoms: usize, n_columns: usize, last_step: 
 pub fn read_modulus_run(dir: &Path, seed: u64, pruned: &Network, protocol: &ModulusProtocol, mu: f64) -> Result<ModulusRun, ModulusOutputError> {
     let every = protocol.sample_every.max(1);
     let last_step = (protocol.average_steps / every).max(1) * every;
-    let sigma = |file: &str| read_stress_average(&dir.join(file), last_step).map(|pyy| -pyy / mu);
+    let sigma = |file: &str| read_time_averages(&dir.join(file), last_step, 1).map(|pyy| -pyy[0] / mu);
     let (rest_stress, strained_stress) = (sigma(STRESS_REST_FILE)?, sigma(STRESS_STRAINED_FILE)?);
     let n = pruned.n_nodes();
     let rest = read_atom_averages(&dir.join(POSITIONS_REST_FILE), n, 5, last_step)?;
     let strained = read_atom_averages(&dir.join(POSITIONS_STRAINED_FILE), n, 2, last_step)?;
     let column = |a: &AtomAverages, c: usize| a.columns.iter().map(|v| v[c]).collect::<Vec<f64>>();
     // dr_fluc^2 = node average of <d^2> - <dx>^2 - <dy>^2, d the displacement from the start of
-    // the window (as PositionAverage::fluctuation).
-    let variance: f64 = rest.columns.iter().map(|v| (v[4] - v[2] * v[2] - v[3] * v[3]).max(0.0)).sum();
+    // the window, less the same variance of the centre of mass (as PositionAverage::fluctuation).
+    let variance: f64 = rest.columns.iter().map(|v| v[4] - v[2] * v[2] - v[3] * v[3]).sum();
+    let com = read_time_averages(&dir.join(COM_REST_FILE), last_step, 3)?;
+    let com_variance = com[2] - com[0] * com[0] - com[1] * com[1];
     let averages = HeldAverages {
         rest_stress,
         strained_stress,
@@ -130,7 +135,7 @@ pub fn read_modulus_run(dir: &Path, seed: u64, pruned: &Network, protocol: &Modu
         rest_y: column(&rest, 1),
         strained_x: column(&strained, 0),
         strained_y: column(&strained, 1),
-        dr_fluc: (variance / n.max(1) as f64).sqrt(),
+        dr_fluc: fluctuation_of(variance / n.max(1) as f64, com_variance),
     };
     Ok(ModulusRun::from_averages(seed, pruned, &rest.cell, &strained.cell, protocol.strain, &averages))
 }
@@ -162,12 +167,18 @@ mod tests {
         // Atom 2 first, as LAMMPS's sorted atom order may put it; atom 1 fluctuates by 0.1 in x.
         write(dir, POSITIONS_REST_FILE, &dump(&[2, 1], &["1 1 0 0 0", "0 0 0 0 0.01"], 0.0, 2.0));
         write(dir, POSITIONS_STRAINED_FILE, &dump(&[1, 2], &["0 -0.1", "1 1"], -0.1, 2.1));
+        // The centre of mass wandered by a variance of 0.0011 - 0.01^2 = 0.001.
+        write(dir, COM_REST_FILE, "# TimeStep c_com0[1] c_com0[2] v_com0sq\n100 0.01 0 0.0011\n");
         let run = read_modulus_run(dir, 7, &net, &protocol, 1.0).unwrap();
         assert_eq!((run.stress_rest, run.stress_strained), (1.0, 3.0));
         assert!((run.youngs_modulus - 20.0).abs() < 1e-12);
         // Affine motion about the box centre: no non-affinity.
         assert!(run.gamma_mech < 1e-20, "{}", run.gamma_mech);
-        assert!((run.dr_fluc - (0.01f64 / 2.0).sqrt()).abs() < 1e-15);
+        assert!((run.dr_fluc - (0.01f64 / 2.0 - 0.001).sqrt()).abs() < 1e-15, "{}", run.dr_fluc);
+        write(dir, COM_REST_FILE, "100 0.01 0\n");
+        let e = read_modulus_run(dir, 7, &net, &protocol, 1.0).unwrap_err();
+        assert!(e.to_string().contains("com_rest.txt, line 1") && e.to_string().contains("3 finite value(s)"), "{e}");
+        write(dir, COM_REST_FILE, "100 0.01 0 0.0011\n");
 
         write(dir, STRESS_STRAINED_FILE, "# TimeStep c_pp[2]\n90 -3\n");
         let e = read_modulus_run(dir, 7, &net, &protocol, 1.0).unwrap_err();

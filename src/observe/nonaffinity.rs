@@ -26,6 +26,9 @@ pub struct PositionAverage {
     sum_x: Vec<f64>,
     sum_y: Vec<f64>,
     sum_sq: Vec<f64>,
+    /// Running sums of the node-mean displacement (the centre of mass's, all masses 1): its x,
+    /// its y and its squared length.
+    com: [f64; 3],
     /// Samples taken.
     pub samples: u64,
 }
@@ -44,12 +47,14 @@ impl PositionAverage {
             sum_x: vec![0.0; n],
             sum_y: vec![0.0; n],
             sum_sq: vec![0.0; n],
+            com: [0.0; 3],
             samples: 0,
         }
     }
 
     /// Adds one sample of the positions in box `cell`.
     pub fn sample(&mut self, cell: &Cell, x: &[f64], y: &[f64]) {
+        let (mut cx, mut cy) = (0.0, 0.0);
         for k in 0..x.len() {
             let (dx, dy) = cell.displacement(x[k], y[k], self.prev_x[k], self.prev_y[k]);
             self.ux[k] += dx;
@@ -59,7 +64,14 @@ impl PositionAverage {
             self.sum_x[k] += self.ux[k];
             self.sum_y[k] += self.uy[k];
             self.sum_sq[k] += self.ux[k] * self.ux[k] + self.uy[k] * self.uy[k];
+            cx += self.ux[k];
+            cy += self.uy[k];
         }
+        let n = x.len().max(1) as f64;
+        let (cx, cy) = (cx / n, cy / n);
+        self.com[0] += cx;
+        self.com[1] += cy;
+        self.com[2] += cx * cx + cy * cy;
         self.samples += 1;
     }
 
@@ -73,18 +85,33 @@ impl PositionAverage {
     }
 
     /// dr_fluc = sqrt of the node- and time-averaged squared displacement from each node's
-    /// average position (length).
+    /// average position (length), the centre of mass's own wandering removed: under the
+    /// thermostat the whole network diffuses (by about 2 kT t / (N m gamma) per axis in a window
+    /// t), which is not a fluctuation about the nodes' equilibrium positions.
+    ///
+    /// With u_k a node's displacement and U = mean_k u_k the centre of mass's, the node average
+    /// of the time variance of u_k - U is the node average of Var(u_k) minus Var(U), so only the
+    /// moments of U need keeping.
     pub fn fluctuation(&self) -> f64 {
         let s = self.samples.max(1) as f64;
         let n = self.ref_x.len().max(1) as f64;
         let var: f64 = (0..self.ref_x.len())
             .map(|k| {
                 let (mx, my) = (self.sum_x[k] / s, self.sum_y[k] / s);
-                (self.sum_sq[k] / s - mx * mx - my * my).max(0.0)
+                self.sum_sq[k] / s - mx * mx - my * my
             })
             .sum();
-        (var / n).sqrt()
+        let (cx, cy) = (self.com[0] / s, self.com[1] / s);
+        let com_var = self.com[2] / s - cx * cx - cy * cy;
+        fluctuation_of(var / n, com_var)
     }
+}
+
+/// dr_fluc (length) from the node average of the displacement variances and the centre of
+/// mass's displacement variance (length^2), as [`PositionAverage::fluctuation`] defines it;
+/// rounding cannot make it imaginary.
+pub fn fluctuation_of(node_variance: f64, com_variance: f64) -> f64 {
+    (node_variance - com_variance).max(0.0).sqrt()
 }
 
 /// The affine image, in box `to`, of positions given in box `from` (fractional coordinates kept).
@@ -159,13 +186,34 @@ mod tests {
     #[test]
     fn averages_unwrap_across_the_boundary() {
         let cell = Cell::new(4.0, 4.0);
-        let mut avg = PositionAverage::new(&[3.95], &[1.0]);
-        // The node oscillates by +-0.1 around x = 3.95 (wrapped to 0.05 when beyond 4).
+        let mut avg = PositionAverage::new(&[3.95, 2.0], &[1.0, 1.0]);
+        // Node 0 oscillates by +-0.1 around x = 3.95 (wrapped to 0.05 when beyond 4); node 1
+        // stays. About their centre of mass each moves by +-0.05.
         for &x in &[0.05, 3.85, 0.05, 3.85] {
-            avg.sample(&cell, &[x], &[1.0]);
+            avg.sample(&cell, &[x, 2.0], &[1.0, 1.0]);
         }
         let (mx, _) = avg.mean();
         assert!((mx[0] - 3.95).abs() < 1e-12);
+        assert!((avg.fluctuation() - 0.05).abs() < 1e-12, "{}", avg.fluctuation());
+    }
+
+    #[test]
+    fn a_wandering_centre_of_mass_is_not_a_fluctuation() {
+        // Two nodes that move together along a random walk: their spread about their own
+        // averages is the walk's, but nothing moves relative to the centre of mass.
+        let cell = Cell::new(10.0, 10.0);
+        let (mut x, y) = (vec![2.0, 5.0], vec![1.0, 1.0]);
+        let mut avg = PositionAverage::new(&x, &y);
+        for step in [0.3, -0.1, 0.4, 0.2, -0.5] {
+            x.iter_mut().for_each(|v| *v += step);
+            avg.sample(&cell, &x, &y);
+        }
+        assert!(avg.fluctuation() < 1e-7, "{}", avg.fluctuation());
+        // Opposite motions of the two nodes leave the centre of mass still: counted in full.
+        let mut avg = PositionAverage::new(&[2.0, 5.0], &[1.0, 1.0]);
+        for d in [0.1, -0.1, 0.1, -0.1] {
+            avg.sample(&cell, &[2.0 + d, 5.0 - d], &[1.0, 1.0]);
+        }
         assert!((avg.fluctuation() - 0.1).abs() < 1e-12);
     }
 }

@@ -309,11 +309,23 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     pub fn stress(&self) -> (f64, f64) {
         let (vx, vy) = self.reported_velocities();
         let (_, kyy) = crate::integrate::kinetic_tensor_of(vx, vy);
+        (self.tensile(kyy + self.tally.virial_yy), self.tensile(self.tally.virial_yy))
+    }
+
+    /// [`Engine::stress`] with the kinetic part of `nodes` only: the other nodes are bond-free
+    /// bystanders that belong to no network (the whole-lattice layout of the modulus
+    /// protocol), so neither their motion nor their count enters P_yy.
+    pub fn stress_of(&self, nodes: &[usize]) -> f64 {
+        let (_, vy) = self.reported_velocities();
+        let m = crate::units::MASS;
+        let kyy = nodes.iter().fold(0.0, |s, &k| s + m * vy[k] * vy[k]);
+        self.tensile(kyy + self.tally.virial_yy)
+    }
+
+    /// -P_yy / mu of P_yy Lx Ly = `pyy_area` (energy).
+    fn tensile(&self, pyy_area: f64) -> f64 {
         let inv_area = 1.0 / (self.cell.len[0] * self.cell.len[1]);
-        let mu = self.stress_unit;
-        let pyy = (kyy + self.tally.virial_yy) * inv_area;
-        let pyy_virial = self.tally.virial_yy * inv_area;
-        (-pyy / mu, -pyy_virial / mu)
+        -(pyy_area * inv_area) / self.stress_unit
     }
 }
 
@@ -363,5 +375,23 @@ mod tests {
         assert!(fused.2 > 100, "the run should break bonds, broke {}", fused.2);
         assert!(fused == run(gjf(), false, 1), "fusing changed the GJF trajectory");
         assert!(fused == run(gjf(), true, 2), "two threads changed the GJF trajectory");
+    }
+
+    #[test]
+    fn the_stress_of_some_nodes_leaves_out_only_the_others_kinetic_part() {
+        let net = Network::triangular(8, 0.8, 1).unwrap();
+        let mut e = Engine::with_integrator(&net, Spring { k: 500.0, rest_length: 1.0 }, lammps_scheme(), CounterNoise::new(3));
+        e.stress_unit = 1000.0;
+        e.setup();
+        for n in 1..=20 {
+            e.step(None, n == 20);
+        }
+        let all: Vec<usize> = (0..e.nodes.len()).collect();
+        assert_eq!(e.stress_of(&all), e.stress().0, "all nodes: the same number, bit for bit");
+        let (_, vy) = e.reported_velocities();
+        let area = e.cell.len[0] * e.cell.len[1];
+        let without_first = e.stress_of(&all[1..]);
+        let expected = e.stress().0 + crate::units::MASS * vy[0] * vy[0] / area / 1000.0;
+        assert!((without_first - expected).abs() < 1e-15 * expected.abs().max(1e-12), "{without_first} against {expected}");
     }
 }

@@ -12,12 +12,24 @@ use super::engine::Engine;
 use super::fracture::{engine_for, with_integrator};
 use crate::integrate::Integrator;
 use crate::cell::Cell;
-use crate::network::{prune, Bond, Network};
+use crate::network::{prune, Bond, Network, Pruned};
 use crate::noise::{CounterNoise, IsSilent, Noise, RanMars, RanMarsError, RanMarsNoise, Silent};
 use crate::observe::nonaffinity::{affine_image, mean_deviation, mean_squared_deviation, PositionAverage};
 use crate::scene::{NoiseKind, RunConfig};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+/// What the protocol measures, numbered: a result of another revision is not reused
+/// (`springnet modulus --reuse`). 1: until 2026-12-17; 2: dr_fluc leaves out the centre of
+/// mass's wandering ([`PositionAverage::fluctuation`]).
+pub const MODULUS_REVISION: u32 = 2;
+
+/// Time between samples of stress and positions, tau *(ours; the paper does not say)*. Longer
+/// than a bond's vibration period (2 pi / sqrt(6 mu / m) = 0.08 tau), shorter than the network's
+/// slow modes, which with the spread from network to network set the averages' error: denser
+/// samples add nothing. (Until 2026-12-17, 0.01 tau: every step of the fast path, each a
+/// tallying force pass, a quarter of its time.)
+pub const SAMPLE_INTERVAL_TAU: f64 = 0.1;
 
 /// Lengths of the linear protocol, in steps.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,7 +71,7 @@ pub struct ModulusRun {
 /// Why the protocol cannot run on a network.
 #[derive(Debug, Error)]
 pub enum ModulusError {
-    #[error("seed {seed}: after pruning nothing percolates in y (p = {p} is below rigidity percolation for this size); E = 0 and there is nothing to simulate")]
+    #[error("seed {seed}: after pruning nothing percolates in y (p = {p} is below connectivity percolation for this network); E = 0 and there is nothing to simulate")]
     NothingPercolates { seed: u64, p: f64 },
     #[error("seed {seed}: the integration became unstable ({what}); use a smaller --dt")]
     Unstable { seed: u64, what: String },
@@ -70,7 +82,10 @@ pub enum ModulusError {
 /// The network restricted to the nodes and bonds kept by [`prune`], renumbered: nodes 0.. (tags
 /// 1..) in original order, bonds with ids 1.. in original order.
 pub fn pruned_network(network: &Network) -> Network {
-    let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
+    renumbered(network, &prune(&network.cell, &network.x, &network.y, &network.bonds))
+}
+
+fn renumbered(network: &Network, kept: &Pruned) -> Network {
     let mut new_index = vec![u32::MAX; network.n_nodes()];
     for (k, &a) in kept.nodes.iter().enumerate() {
         new_index[a] = k as u32;
@@ -95,20 +110,65 @@ pub fn pruned_network(network: &Network) -> Network {
     }
 }
 
+/// Which of the engine's nodes make up the pruned network, in its order.
+enum Members {
+    /// All: the engine runs the renumbered pruned network, as LAMMPS runs the deck (the
+    /// exact mirror keeps its atom order and noise stream).
+    All,
+    /// These nodes of the whole lattice, which the engine runs with only the pruned network's
+    /// bonds, so that the lattice kernel serves (a quarter of the gather kernel's cost per
+    /// node). The other nodes are bond-free: they feel only the thermostat and enter no force,
+    /// stress or average. With counter-based noise every node draws its own numbers, so the
+    /// members move as they would alone (in law; the numbers are other draws).
+    Lattice(Vec<usize>),
+}
+
+impl Members {
+    fn stress<N: Noise + IsSilent, I: Integrator>(&self, engine: &Engine<N, I>) -> f64 {
+        match self {
+            Members::All => engine.stress().0,
+            Members::Lattice(nodes) => engine.stress_of(nodes),
+        }
+    }
+
+    /// The members' coordinates `v`.
+    fn pick<'a>(&self, v: &'a [f64]) -> std::borrow::Cow<'a, [f64]> {
+        match self {
+            Members::All => v.into(),
+            Members::Lattice(nodes) => nodes.iter().map(|&k| v[k]).collect::<Vec<f64>>().into(),
+        }
+    }
+}
+
 /// Runs the linear protocol of `protocol` on the pruned `network` with the integrator, noise
 /// and thermostat of `cfg`.
 pub fn measure(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
-    let pruned = pruned_network(network);
+    let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
+    let pruned = renumbered(network, &kept);
     if pruned.bonds.is_empty() {
         return Err(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p });
     }
+    // The fast kernels serve only the fast noise (the mirror keeps LAMMPS's summation order).
+    let (engine_network, members) = match cfg.noise {
+        NoiseKind::Fast => (Network { bonds: kept.bonds.iter().map(|&b| network.bonds[b]).collect(), ..network.clone() }, Members::Lattice(kept.nodes)),
+        NoiseKind::Lammps => (pruned.clone(), Members::All),
+    };
+    let layout = Layout { engine_network: &engine_network, pruned: &pruned, members: &members };
     if cfg.tstar == 0.0 {
-        return measure_with(cfg, &pruned, Silent, protocol);
+        return measure_with(cfg, layout, Silent, protocol);
     }
     match cfg.noise {
-        NoiseKind::Fast => measure_with(cfg, &pruned, CounterNoise::new(cfg.noise_seed), protocol),
-        NoiseKind::Lammps => measure_with(cfg, &pruned, RanMarsNoise(RanMars::new(cfg.noise_seed)?), protocol),
+        NoiseKind::Fast => measure_with(cfg, layout, CounterNoise::new(cfg.noise_seed), protocol),
+        NoiseKind::Lammps => measure_with(cfg, layout, RanMarsNoise(RanMars::new(cfg.noise_seed)?), protocol),
     }
+}
+
+/// The network the engine runs, the pruned network it stands for, and which nodes are whose.
+#[derive(Clone, Copy)]
+struct Layout<'a> {
+    engine_network: &'a Network,
+    pruned: &'a Network,
+    members: &'a Members,
 }
 
 /// Averages of one held strain.
@@ -121,7 +181,7 @@ struct Held {
 /// (average). Each `run` starts with the engine's setup (a neighbour rebuild and, in LAMMPS, an
 /// atom sort and the thermostat's setup forces, which draw noise), so the averaging window gets
 /// a setup of its own.
-fn hold<N: Noise + IsSilent, I: Integrator>(engine: &mut Engine<N, I>, protocol: &ModulusProtocol, seed: u64) -> Result<Held, ModulusError> {
+fn hold<N: Noise + IsSilent, I: Integrator>(engine: &mut Engine<N, I>, members: &Members, protocol: &ModulusProtocol, seed: u64) -> Result<Held, ModulusError> {
     engine.step = 0;
     engine.setup();
     for _ in 0..protocol.equilibrate_steps {
@@ -129,37 +189,37 @@ fn hold<N: Noise + IsSilent, I: Integrator>(engine: &mut Engine<N, I>, protocol:
     }
     engine.step = 0;
     engine.setup();
-    let mut positions = PositionAverage::new(&engine.nodes.x, &engine.nodes.y);
+    let mut positions = PositionAverage::new(&members.pick(&engine.nodes.x), &members.pick(&engine.nodes.y));
     let (mut sum, mut samples) = (0.0, 0u64);
     let every = protocol.sample_every.max(1);
     for n in 1..=protocol.average_steps {
         let sample = n % every == 0;
         engine.step(None, sample);
         if sample {
-            let (stress, _) = engine.stress();
+            let stress = members.stress(engine);
             if !stress.is_finite() {
                 return Err(ModulusError::Unstable { seed, what: format!("stress {stress} at step {n}") });
             }
             sum += stress;
             samples += 1;
-            positions.sample(&engine.cell, &engine.nodes.x, &engine.nodes.y);
+            positions.sample(&engine.cell, &members.pick(&engine.nodes.x), &members.pick(&engine.nodes.y));
         }
     }
     Ok(Held { stress: sum / samples.max(1) as f64, positions })
 }
 
 /// The integrator is chosen once per run, like the noise.
-fn measure_with<N: Noise + IsSilent>(cfg: &RunConfig, pruned: &Network, noise: N, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
-    with_integrator!(cfg, cfg.damp, integrator => measure_on(engine_for(cfg, pruned, noise, integrator), cfg, pruned, protocol))
+fn measure_with<N: Noise + IsSilent>(cfg: &RunConfig, layout: Layout, noise: N, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
+    with_integrator!(cfg, cfg.damp, integrator => measure_on(engine_for(cfg, layout.engine_network, noise, integrator), cfg, layout, protocol))
 }
 
-fn measure_on<N: Noise + IsSilent, I: Integrator>(mut engine: Engine<N, I>, cfg: &RunConfig, pruned: &Network, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
-    let rest = hold(&mut engine, protocol, cfg.seed)?;
+fn measure_on<N: Noise + IsSilent, I: Integrator>(mut engine: Engine<N, I>, cfg: &RunConfig, layout: Layout, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
+    let rest = hold(&mut engine, layout.members, protocol, cfg.seed)?;
     let rest_cell = engine.cell.clone();
 
     // The affine step: one deformation step of the whole strain, the same remap as fix deform.
     Deform::new(&engine.cell, protocol.strain / cfg.dt, cfg.dt, 1).apply(1, &mut engine.cell, &mut engine.nodes);
-    let strained = hold(&mut engine, protocol, cfg.seed)?;
+    let strained = hold(&mut engine, layout.members, protocol, cfg.seed)?;
 
     let (rest_x, rest_y) = rest.positions.mean();
     let (strained_x, strained_y) = strained.positions.mean();
@@ -172,7 +232,7 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(mut engine: Engine<N, I>, cfg:
         strained_y,
         dr_fluc: rest.positions.fluctuation(),
     };
-    Ok(ModulusRun::from_averages(cfg.seed, pruned, &rest_cell, &engine.cell, protocol.strain, &averages))
+    Ok(ModulusRun::from_averages(cfg.seed, layout.pruned, &rest_cell, &engine.cell, protocol.strain, &averages))
 }
 
 /// The time averages of the two held strains, whichever engine took them (this protocol, or
@@ -219,6 +279,7 @@ impl ModulusRun {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::{NoiseKind, RunConfig};
 
     #[test]
     fn pruned_network_is_renumbered_and_keeps_bond_geometry() {
@@ -233,6 +294,26 @@ mod tests {
         }
         // No dangling node is left.
         assert!(pruned.degrees().iter().all(|&d| d >= 2));
+    }
+
+    #[test]
+    fn the_whole_lattice_layout_measures_what_the_pruned_network_does() {
+        // At T* = 0 nothing is random: on the fast noise the pruned network's nodes run inside
+        // the whole lattice (lattice kernel, bond-free bystanders), on LAMMPS's noise as the
+        // renumbered network of the deck (gather order); both give the same numbers to
+        // rounding.
+        let network = Network::triangular(16, 0.7, 2).unwrap();
+        let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
+        assert!(kept.nodes.len() < network.n_nodes(), "the test needs bystanders");
+        let base = crate::scene::Scene { size: Some(16), p: Some(0.7), tstar: Some(0.0), ..Default::default() }.validate().unwrap();
+        let protocol = ModulusProtocol { equilibrate_steps: 200, average_steps: 400, strain: 0.015, sample_every: 1 };
+        let on = |noise| measure(&RunConfig { noise, ..base.clone() }, &network, &protocol).unwrap();
+        let (fast, mirror) = (on(NoiseKind::Fast), on(NoiseKind::Lammps));
+        assert_eq!((fast.n_nodes_pruned, fast.n_bonds_pruned), (mirror.n_nodes_pruned, mirror.n_bonds_pruned));
+        assert!(mirror.youngs_modulus > 0.1, "{mirror:?}");
+        for (a, b) in [(fast.youngs_modulus, mirror.youngs_modulus), (fast.stress_strained, mirror.stress_strained), (fast.gamma_mech, mirror.gamma_mech), (fast.rest_displacement, mirror.rest_displacement)] {
+            assert!((a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-12, "fast layout {a}, mirror layout {b}");
+        }
     }
 
     #[test]

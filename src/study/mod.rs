@@ -1,9 +1,11 @@
 //! The studies built on runs: parameter sweeps ([`sweep`]), the speed-accuracy ladder of the
 //! integrators ([`accuracy`]), finite-size fits ([`fit_size`]) and the descriptors of a finished
 //! run folder recomputed from its files ([`folder_analysis`]); the stress ratio sigma / sigma_ath
-//! of unbreakable networks ([`stress_ratio`]); the paper's figure grids ([`paper`]).
+//! of unbreakable networks ([`stress_ratio`]); figure 2's table, power-law fits and rescaling
+//! over a grid of modulus points ([`elasticity`]); the paper's figure grids ([`paper`]).
 
 pub mod accuracy;
+pub mod elasticity;
 pub mod fit_size;
 pub mod folder_analysis;
 pub mod paper;

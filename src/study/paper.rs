@@ -123,6 +123,10 @@ impl Figure {
     /// at this strain (the caption's 10 %).
     pub const HETEROGENEITY_MAPS: ([f64; 2], f64) = ([1e-7, 5e-5], 0.1);
 
+    /// The p of figure 2(b), E against T* with its power laws: "below, around, and above the
+    /// isostatic point" (the legend's 0.55, 0.62, 0.70, as the text quotes them).
+    pub const LINEAR_PANEL_B: [f64; 3] = [0.55, 0.62, 0.70];
+
     /// Its number in the paper ("S4" in the supplement).
     pub fn number(self) -> &'static str {
         match self {

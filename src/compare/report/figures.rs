@@ -86,6 +86,12 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
 impl LineChart {
     /// Writes the chart to the SVG file `path`.
     pub fn write(&self, path: &Path) -> io::Result<()> {
+        self.write_with_fits(path, &[])
+    }
+
+    /// Writes the chart with fitted curves: `fits[k]` (x, y), if not empty, is drawn dashed in
+    /// the colour of series k, without markers or a legend entry of its own.
+    pub fn write_with_fits(&self, path: &Path, fits: &[Vec<(f64, f64)>]) -> io::Result<()> {
         let (log_x, log_y) = (self.log_x, self.log_y);
         let keep = move |x: f64, y: f64| (!log_x || x > 0.0) && (!log_y || y > 0.0) && y.is_finite();
         let (x0, x1) = range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), log_x);
@@ -100,7 +106,7 @@ impl LineChart {
             ($chart:expr, $x_fmt:expr, $y_fmt:expr) => {{
                 let mut chart = $chart.map_err(to_io)?;
                 chart.configure_mesh().x_desc(&self.x_label).y_desc(&self.y_label).x_label_formatter($x_fmt).y_label_formatter($y_fmt).label_style(("sans-serif", 15)).draw().map_err(to_io)?;
-                self.draw_series(&mut chart, keep)?;
+                self.draw_series(&mut chart, keep, fits)?;
             }};
         }
         let plain = |v: &f64| tick_label(*v);
@@ -113,7 +119,7 @@ impl LineChart {
         root.present().map_err(to_io)
     }
 
-    fn draw_series<'a, X, Y>(&self, chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>, keep: impl Fn(f64, f64) -> bool) -> io::Result<()>
+    fn draw_series<'a, X, Y>(&self, chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>, keep: impl Fn(f64, f64) -> bool, fits: &[Vec<(f64, f64)>]) -> io::Result<()>
     where
         X: Ranged<ValueType = f64>,
         Y: Ranged<ValueType = f64>,
@@ -132,6 +138,10 @@ impl LineChart {
                 .map_err(to_io)?;
             if self.markers {
                 chart.draw_series(pts.iter().map(|p| Circle::new((p.0, p.1), 4, color.filled()))).map_err(to_io)?;
+            }
+            if let Some(fit) = fits.get(k).filter(|f| !f.is_empty()) {
+                let line: Vec<(f64, f64)> = fit.iter().copied().filter(|q| keep(q.0, q.1)).collect();
+                chart.draw_series(DashedLineSeries::new(line, 8, 5, color.stroke_width(1))).map_err(to_io)?;
             }
         }
         chart

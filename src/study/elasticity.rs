@@ -1,0 +1,298 @@
+//! The linear elasticity of figure 2 from a grid of `springnet modulus` points (one
+//! `modulus.json` per (L, p, T*)): the table of E, Gamma_mech and dr_fluc per point, the power
+//! law E ~ T*^alpha fitted per p (panel b), the local exponent between neighbouring T*, and the
+//! critical rescaling of Dennison et al. (panel c).
+//!
+//! Units: E in units of mu (stress / mu per strain, kinetic part of the stress included, as
+//! model.md), Gamma_mech in l0^2 per strain^2, dr_fluc in l0, T* = kT / (mu l0^2).
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use thiserror::Error;
+
+/// One point of the grid: the means and SEMs over its networks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModulusPoint {
+    /// Lattice size L.
+    #[serde(rename = "L")]
+    pub size: usize,
+    /// Bond probability p.
+    pub p: f64,
+    /// Reduced temperature T*.
+    pub tstar: f64,
+    /// Networks asked for.
+    pub networks: usize,
+    /// Networks whose pruned network percolates (the others count as E = 0).
+    pub percolating: usize,
+    /// Mean Young's modulus E / mu over all networks.
+    #[serde(rename = "E_over_mu")]
+    pub youngs_modulus: f64,
+    /// Its SEM (NaN with fewer than two networks).
+    #[serde(rename = "E_sem_over_mu")]
+    pub youngs_modulus_sem: f64,
+    /// Mean Gamma_mech over the percolating networks (l0^2 / strain^2).
+    pub gamma_mech: f64,
+    /// Its SEM.
+    pub gamma_mech_sem: f64,
+    /// Mean dr_fluc over the percolating networks (l0).
+    #[serde(rename = "dr_fluc_l0")]
+    pub dr_fluc: f64,
+    /// Its SEM.
+    #[serde(rename = "dr_fluc_sem_l0")]
+    pub dr_fluc_sem: f64,
+    /// Revision of the protocol that measured it ([`crate::protocol::modulus::MODULUS_REVISION`];
+    /// 1 for reports older than the field).
+    pub revision: u32,
+}
+
+/// Why a point cannot be read.
+#[derive(Debug, Error)]
+pub enum ElasticityError {
+    #[error("{file}: {message}")]
+    Point { file: String, message: String },
+}
+
+impl ModulusPoint {
+    /// The point of the `modulus.json` in `dir`.
+    pub fn read(dir: &Path) -> Result<ModulusPoint, ElasticityError> {
+        let path = dir.join("modulus.json");
+        let fail = |message: String| ElasticityError::Point { file: path.display().to_string(), message };
+        let text = std::fs::read_to_string(&path).map_err(|e| fail(format!("cannot read it: {e}")))?;
+        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
+        let num = |k: &str| v.pointer(k).and_then(|x| x.as_f64()).ok_or_else(|| fail(format!("no number at {k}")));
+        let networks = num("/n_seeds")? as usize;
+        let non_percolating = v.get("non_percolating_seeds").and_then(|s| s.as_array()).map_or(0, |s| s.len());
+        let percolating = networks.saturating_sub(non_percolating);
+        // A mean over one network has no standard error.
+        let sem = |k: &str, n: usize| -> Result<f64, ElasticityError> { Ok(if n < 2 { f64::NAN } else { num(k)? }) };
+        Ok(ModulusPoint {
+            size: num("/scene/size")? as usize,
+            p: num("/scene/p")?,
+            tstar: num("/scene/tstar")?,
+            networks,
+            percolating,
+            youngs_modulus: num("/youngs_modulus")?,
+            youngs_modulus_sem: sem("/youngs_modulus_sem", networks)?,
+            gamma_mech: if percolating > 0 { num("/gamma_mech")? } else { f64::NAN },
+            gamma_mech_sem: sem("/gamma_mech_sem", percolating)?,
+            dr_fluc: if percolating > 0 { num("/dr_fluc")? } else { f64::NAN },
+            dr_fluc_sem: sem("/dr_fluc_sem", percolating)?,
+            revision: v.get("revision").and_then(|r| r.as_u64()).unwrap_or(1) as u32,
+        })
+    }
+}
+
+/// The largest relative SEM of E that enters a power-law fit: beyond it ln E's error is no
+/// longer SEM / E, and E may be at the noise (zero within two SEM).
+pub const MAX_RELATIVE_SEM: f64 = 0.5;
+
+/// E = prefactor T*^alpha fitted to the points of one p.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PowerLaw {
+    /// Bond probability p.
+    pub p: f64,
+    /// The exponent alpha.
+    pub alpha: f64,
+    /// Its standard error, scaled by the reduced chi-square as in [`crate::study::fit_size`]
+    /// (errors grow with the scatter about the line, so curvature shows in them).
+    pub alpha_se: f64,
+    /// E / mu at T* = 1 on the fitted line.
+    pub prefactor: f64,
+    /// Lowest T* fitted.
+    pub tstar_min: f64,
+    /// Highest T* fitted.
+    pub tstar_max: f64,
+    /// Points fitted.
+    pub points: usize,
+    /// Points left out (E <= 0, relative SEM above [`MAX_RELATIVE_SEM`], or fewer than two
+    /// networks).
+    pub left_out: usize,
+    /// Weighted residual sum of squares per degree of freedom (1 for a straight line within the
+    /// SEMs; well above 1: E(T*) is not one power law over the range).
+    pub reduced_chi2: f64,
+}
+
+/// Whether a point's E can enter a fit on log axes.
+fn fittable(e: f64, sem: f64) -> bool {
+    e > 0.0 && sem.is_finite() && sem > 0.0 && sem / e <= MAX_RELATIVE_SEM
+}
+
+/// The weighted least-squares line ln E = ln prefactor + alpha ln T* through the (T*, E, SEM)
+/// points of one p, each weighted by (E / SEM)^2 (the variance of ln E is (SEM / E)^2). `None`
+/// with fewer than three usable points (no error estimate).
+pub fn fit_power_law(p: f64, points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
+    let kept: Vec<&(f64, f64, f64)> = points.iter().filter(|q| q.0 > 0.0 && fittable(q.1, q.2)).collect();
+    let used: Vec<(f64, f64, f64)> = kept.iter().map(|q| (q.0.ln(), q.1.ln(), (q.1 / q.2).powi(2))).collect();
+    if used.len() < 3 {
+        return None;
+    }
+    let (s, sx, sy) = used.iter().fold((0.0, 0.0, 0.0), |a, q| (a.0 + q.2, a.1 + q.2 * q.0, a.2 + q.2 * q.1));
+    let (mx, my) = (sx / s, sy / s);
+    let sxx: f64 = used.iter().map(|q| q.2 * (q.0 - mx).powi(2)).sum();
+    if sxx <= 0.0 {
+        return None;
+    }
+    let alpha = used.iter().map(|q| q.2 * (q.0 - mx) * (q.1 - my)).sum::<f64>() / sxx;
+    let intercept = my - alpha * mx;
+    let chi2: f64 = used.iter().map(|q| q.2 * (q.1 - intercept - alpha * q.0).powi(2)).sum();
+    let reduced_chi2 = chi2 / (used.len() - 2) as f64;
+    let tstars = kept.iter().map(|q| q.0);
+    Some(PowerLaw {
+        p,
+        alpha,
+        alpha_se: (reduced_chi2 / sxx).sqrt(),
+        prefactor: intercept.exp(),
+        tstar_min: tstars.clone().fold(f64::INFINITY, f64::min),
+        tstar_max: tstars.fold(f64::NEG_INFINITY, f64::max),
+        points: used.len(),
+        left_out: points.len() - used.len(),
+        reduced_chi2,
+    })
+}
+
+/// The slope d ln E / d ln T* between two neighbouring temperatures of one p.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LocalExponent {
+    /// Bond probability p.
+    pub p: f64,
+    /// The lower T*.
+    pub tstar_low: f64,
+    /// The higher T*.
+    pub tstar_high: f64,
+    /// ln(E_high / E_low) / ln(T*_high / T*_low).
+    pub alpha_local: f64,
+    /// Its standard error from the two SEMs taken as independent. The grid runs the same
+    /// network seeds at every T*, so where the two E correlate positively this is an upper
+    /// bound.
+    pub alpha_local_se: f64,
+}
+
+/// The local exponents between consecutive T* of one p's (T*, E, SEM) points (sorted by T*),
+/// over the pairs whose both points could enter a fit.
+pub fn local_exponents(p: f64, points: &[(f64, f64, f64)]) -> Vec<LocalExponent> {
+    let mut sorted: Vec<(f64, f64, f64)> = points.iter().copied().filter(|q| q.0 > 0.0).collect();
+    sorted.sort_by(|a, b| a.0.total_cmp(&b.0));
+    sorted
+        .windows(2)
+        .filter(|w| fittable(w[0].1, w[0].2) && fittable(w[1].1, w[1].2))
+        .map(|w| {
+            let span = (w[1].0 / w[0].0).ln();
+            LocalExponent {
+                p,
+                tstar_low: w[0].0,
+                tstar_high: w[1].0,
+                alpha_local: (w[1].1 / w[0].1).ln() / span,
+                alpha_local_se: ((w[0].2 / w[0].1).powi(2) + (w[1].2 / w[1].1).powi(2)).sqrt() / span,
+            }
+        })
+        .collect()
+}
+
+/// The critical rescaling of figure 2(c) (Dennison et al. 2013): E / |dz|^a against
+/// T* / |dz|^b, dz = z - z_c with z = 6 p the mean coordination of the diluted triangular
+/// lattice (our reading: the paper does not say whether z is counted before or after pruning).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CriticalScaling {
+    /// Exponent of |dz| dividing E.
+    pub a: f64,
+    /// Exponent of |dz| dividing T*.
+    pub b: f64,
+    /// The critical coordination z_c.
+    pub z_c: f64,
+}
+
+impl CriticalScaling {
+    /// The paper's values: a = 1.4, b = 2.8, z_c = 3.78 (figure 2(c)).
+    pub const PAPER: CriticalScaling = CriticalScaling { a: 1.4, b: 2.8, z_c: 3.78 };
+
+    /// dz = 6 p - z_c.
+    pub fn dz(&self, p: f64) -> f64 {
+        6.0 * p - self.z_c
+    }
+
+    /// (T* / |dz|^b, E / |dz|^a, SEM / |dz|^a) of a point of bond probability p; `None` at
+    /// dz = 0, where the rescaling is undefined.
+    pub fn rescale(&self, p: f64, tstar: f64, e: f64, sem: f64) -> Option<(f64, f64, f64)> {
+        let dz = self.dz(p).abs();
+        (dz > 1e-12).then(|| (tstar / dz.powf(self.b), e / dz.powf(self.a), sem / dz.powf(self.a)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn an_exact_power_law_is_recovered_with_no_scatter() {
+        let points: Vec<(f64, f64, f64)> = [1e-8, 1e-6, 1e-4, 1e-2].iter().map(|&t: &f64| (t, 3.0 * t.powf(0.84), 0.05 * 3.0 * t.powf(0.84))).collect();
+        let fit = fit_power_law(0.55, &points).unwrap();
+        assert_relative_eq!(fit.alpha, 0.84, epsilon = 1e-12);
+        assert_relative_eq!(fit.prefactor, 3.0, epsilon = 1e-9);
+        assert!(fit.alpha_se < 1e-9 && fit.reduced_chi2 < 1e-18, "{fit:?}");
+        assert_eq!((fit.points, fit.left_out, fit.tstar_min, fit.tstar_max), (4, 0, 1e-8, 1e-2));
+    }
+
+    #[test]
+    fn the_slope_error_grows_with_the_scatter_and_noisy_points_are_left_out() {
+        // A known weighted fit: equal weights, ln E = 0, 1, 0 at ln T* = -1, 0, 1: slope 0, and
+        // residuals 1/3, -2/3, 1/3 in units of ln E; chi2 = w (1/9 + 4/9 + 1/9), w = (1/0.1)^2.
+        let e = std::f64::consts::E;
+        let points = [(1.0 / e, 1.0, 0.1), (1.0, e, 0.1 * e), (e, 1.0, 0.1), (1e-3, -1.0, 0.1), (1e-2, 1e-3, 1e-3), (0.5, 2.0, f64::NAN)];
+        let fit = fit_power_law(0.7, &points).unwrap();
+        assert!(fit.alpha.abs() < 1e-12, "{fit:?}");
+        let reduced_chi2 = 100.0 * (6.0 / 9.0) / 1.0;
+        assert_relative_eq!(fit.reduced_chi2, reduced_chi2, epsilon = 1e-9);
+        // sxx = w * 2 (ln T* = -1, 1 about the mean 0).
+        assert_relative_eq!(fit.alpha_se, (reduced_chi2 / 200.0).sqrt(), epsilon = 1e-9);
+        // E <= 0, E at its own SEM, and a point without SEM are left out.
+        assert_eq!((fit.points, fit.left_out), (3, 3));
+        assert!(fit_power_law(0.7, &points[..2]).is_none(), "two points give no error estimate");
+    }
+
+    #[test]
+    fn local_exponents_follow_the_curve() {
+        let points = [(1e-4, 0.5, 0.01), (1e-6, 0.5, 0.01), (1e-2, 5.0, 0.1), (1e-3, 0.0, 0.01)];
+        let local = local_exponents(0.7, &points);
+        // 1e-6 -> 1e-4 flat; 1e-4 -> 1e-3 has E = 0 (left out); 1e-3 -> 1e-2 likewise.
+        assert_eq!(local.len(), 1);
+        assert_eq!((local[0].tstar_low, local[0].tstar_high), (1e-6, 1e-4));
+        assert!(local[0].alpha_local.abs() < 1e-12);
+        assert_relative_eq!(local[0].alpha_local_se, (2.0f64 * 0.02f64.powi(2)).sqrt() / 100f64.ln(), epsilon = 1e-12);
+    }
+
+    #[test]
+    fn the_rescaling_divides_by_powers_of_the_distance_to_z_c() {
+        let s = CriticalScaling::PAPER;
+        assert_relative_eq!(s.dz(0.55), 3.3 - 3.78, epsilon = 1e-12);
+        let (x, y, e) = s.rescale(0.55, 1e-4, 0.01, 0.001).unwrap();
+        let dz: f64 = 0.48;
+        assert_relative_eq!(x, 1e-4 / dz.powf(2.8), epsilon = 1e-9);
+        assert_relative_eq!(y, 0.01 / dz.powf(1.4), epsilon = 1e-9);
+        assert_relative_eq!(e, 0.001 / dz.powf(1.4), epsilon = 1e-9);
+        assert!(s.rescale(0.63, 1e-4, 0.01, 0.001).is_none());
+    }
+
+    #[test]
+    fn a_point_is_read_with_its_counts_and_an_old_report_is_revision_one() {
+        let tmp = tempfile::tempdir().unwrap();
+        let report = serde_json::json!({
+            "scene": {"size": 16, "p": 0.6, "tstar": 1e-4},
+            "n_seeds": 3, "non_percolating_seeds": [2],
+            "youngs_modulus": 0.1, "youngs_modulus_sem": 0.05,
+            "gamma_mech": 2.0, "gamma_mech_sem": 0.5, "dr_fluc": 0.01, "dr_fluc_sem": 0.001,
+        });
+        std::fs::write(tmp.path().join("modulus.json"), report.to_string()).unwrap();
+        let point = ModulusPoint::read(tmp.path()).unwrap();
+        assert_eq!((point.size, point.networks, point.percolating, point.revision), (16, 3, 2, 1));
+        assert_eq!(point.gamma_mech_sem, 0.5);
+        let mut one = report.clone();
+        one["n_seeds"] = 2.into();
+        std::fs::write(tmp.path().join("modulus.json"), one.to_string()).unwrap();
+        let point = ModulusPoint::read(tmp.path()).unwrap();
+        assert!(point.gamma_mech_sem.is_nan() && point.dr_fluc_sem.is_nan(), "one percolating network has no SEM");
+        std::fs::write(tmp.path().join("modulus.json"), "{}").unwrap();
+        let e = ModulusPoint::read(tmp.path()).unwrap_err().to_string();
+        assert!(e.contains("modulus.json") && e.contains("/n_seeds"), "{e}");
+    }
+}
