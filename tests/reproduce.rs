@@ -167,9 +167,16 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
 fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().to_str().unwrap();
-    // An earlier, other scaled-down grid leaves its points in the same pool: p = 0.9.
-    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8", "--p-values", "0.9", "--quiet", "--out", out]);
+    // An earlier, other scaled-down grid leaves its points in the same pool: p = 0.9 at two
+    // sizes, each drawn on its own.
+    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8,12", "--p-values", "0.9", "--quiet", "--out", out]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for size in ["L8", "L12"] {
+        let fig = tmp.path().join("linear");
+        assert!(fig.join("figures").join(size).join("modulus_vs_p.svg").exists(), "{size}");
+        let table = std::fs::read_to_string(fig.join("tables").join(size).join("modulus.csv")).unwrap();
+        assert_eq!(table.lines().count(), 8, "{size}: a header and 7 T*: {table}");
+    }
     let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8", "--p-values", "0.55,0.62,0.7", "--quiet", "--out", out]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let fig = tmp.path().join("linear");
@@ -192,8 +199,9 @@ fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
     for r in &rows {
         assert!(["0.55", "0.62", "0.7"].contains(&&r[col("p")]) && &r[col("L")] == "8" && &r[col("networks")] == "2" && &r[col("revision")] == "2", "{r:?}");
     }
-    let fits = std::fs::read_to_string(fig.join("tables/modulus_power_law.csv")).unwrap_or_default();
-    assert!(fits.is_empty() || fits.starts_with("p,alpha,alpha_se,prefactor,tstar_min,tstar_max,points,left_out,reduced_chi2"), "{fits}");
+    // The fit table has its header even when no p has three usable points.
+    let fits = std::fs::read_to_string(fig.join("tables/modulus_power_law.csv")).unwrap();
+    assert!(fits.starts_with("p,alpha,alpha_se,prefactor,tstar_min,tstar_max,points,left_out,reduced_chi2\n"), "{fits}");
     assert!(fig.join("tables/modulus_local_exponent.csv").exists());
     // reproduce.json counts the networks of this grid's 21 points and what they cost.
     let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fig.join("reproduce.json")).unwrap()).unwrap();

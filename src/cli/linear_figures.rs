@@ -6,7 +6,7 @@
 use super::plot::label_tstar;
 use anyhow::{bail, Context};
 use springnet::compare::report::figures::{LineChart, Series};
-use springnet::study::elasticity::{fit_power_law, local_exponents, CriticalScaling, ModulusPoint, PowerLaw, MAX_RELATIVE_SEM};
+use springnet::study::elasticity::{fit_power_law, local_exponents, CriticalScaling, LocalExponent, ModulusPoint, PowerLaw, MAX_RELATIVE_SEM};
 use std::path::{Path, PathBuf};
 
 /// Table of every point.
@@ -36,8 +36,11 @@ fn series_by(points: &[ModulusPoint], group: impl Fn(&ModulusPoint) -> f64, labe
         .collect()
 }
 
-fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<()> {
-    let mut w = csv::Writer::from_path(path).with_context(|| format!("writing {}", path.display()))?;
+/// Writes `rows` under the header `columns` (written even without rows, so that an empty
+/// table still reads as one).
+fn write_csv<T: serde::Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> anyhow::Result<()> {
+    let mut w = csv::WriterBuilder::new().has_headers(false).from_path(path).with_context(|| format!("writing {}", path.display()))?;
+    w.write_record(columns)?;
     for r in rows {
         w.serialize(r)?;
     }
@@ -45,17 +48,25 @@ fn write_csv<T: serde::Serialize>(path: &Path, rows: &[T]) -> anyhow::Result<()>
     Ok(())
 }
 
-/// The panels of the points in `dirs` into `out` and their tables into `tables`. Panel (b)
-/// draws the p of `panel_b` that the points have (all p when none or no list is given); the
-/// fits and local exponents cover every p.
+/// The panels of the points in `dirs` (one size, one protocol revision, each (p, T*) once)
+/// into `out` and their tables into `tables`. Panel (b) draws the p of `panel_b` that the
+/// points have (all p when none or no list is given); the fits and local exponents cover
+/// every p.
 pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Option<&[f64]>) -> anyhow::Result<Vec<PathBuf>> {
     let mut points = dirs.iter().map(|d| ModulusPoint::read(d)).collect::<Result<Vec<_>, _>>()?;
-    points.sort_by(|a, b| (a.p, a.tstar).partial_cmp(&(b.p, b.tstar)).unwrap_or(std::cmp::Ordering::Equal));
+    points.sort_by(|a, b| a.p.total_cmp(&b.p).then(a.tstar.total_cmp(&b.tstar)));
     let sizes = distinct(&points, |q| q.size as f64);
     match sizes[..] {
         [] => bail!("no modulus point to draw"),
         [_] => {}
         _ => bail!("modulus points of several sizes (L = {}): draw one size at a time", sizes.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")),
+    }
+    let revisions = distinct(&points, |q| q.revision as f64);
+    if revisions.len() > 1 {
+        bail!("modulus points of several protocol revisions ({}): measure the older ones again (`springnet modulus --reuse` does)", revisions.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(", "));
+    }
+    if let Some(w) = points.windows(2).find(|w| w[0].p == w[1].p && w[0].tstar == w[1].tstar) {
+        bail!("the point p = {}, T* = {} is given twice", w[0].p, w[0].tstar);
     }
     let size = sizes[0];
     let mut written = Vec::new();
@@ -67,13 +78,13 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
         .collect();
     let local: Vec<_> = distinct(&points, |q| q.p).into_iter().flat_map(|p| local_exponents(p, &points.iter().filter(|q| q.p == p).map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem)).collect::<Vec<_>>())).collect();
     let table = tables.join(POINTS_TABLE);
-    write_csv(&table, &points)?;
+    write_csv(&table, &ModulusPoint::COLUMNS, &points)?;
     written.push(table);
     let table = tables.join(POWER_LAW_TABLE);
-    write_csv(&table, &fits)?;
+    write_csv(&table, &PowerLaw::COLUMNS, &fits)?;
     written.push(table);
     let table = tables.join(LOCAL_EXPONENT_TABLE);
-    write_csv(&table, &local)?;
+    write_csv(&table, &LocalExponent::COLUMNS, &local)?;
     written.push(table);
 
     let mut chart = |name: &str, title: String, x_label: &str, y_label: &str, log_x: bool, series: Vec<Series>, fit_lines: &[Vec<(f64, f64)>]| -> anyhow::Result<()> {

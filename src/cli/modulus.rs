@@ -104,9 +104,9 @@ struct ModulusReport {
     n_nodes_pruned: f64,
     n_bonds_pruned: f64,
     non_percolating_seeds: Vec<u64>,
-    /// The wall seconds of the networks' measurements, summed (core-seconds: each network runs
-    /// on one core; a LAMMPS network counts its own run, or nothing when its outputs were
-    /// reused).
+    /// Core-seconds of the networks' measurements: each network's wall seconds times the
+    /// cores it used (its threads, or LAMMPS's MPI ranks), summed. A LAMMPS network whose
+    /// outputs were reused counts only the reading.
     network_seconds: f64,
     runs: Vec<ModulusRun>,
     springnet_version: &'static str,
@@ -195,7 +195,8 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
-                r.map(|run| (run, started.elapsed().as_secs_f64()))
+                let cores = lammps.as_ref().map_or(cfg.threads.max(1), |l| l.np);
+                r.map(|run| (run, started.elapsed().as_secs_f64() * cores as f64))
             })
             .collect()
     });

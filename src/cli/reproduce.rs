@@ -90,7 +90,7 @@ struct Record<'a> {
     /// points' network_seconds (one network on one core; points written before 2026-12-17's
     /// third stop count 0).
     run_core_seconds: f64,
-    /// The finished runs (a modulus point: its networks) that sum counts.
+    /// The finished runs (a modulus point: its percolating networks) that sum counts.
     runs_finished: usize,
     cores: usize,
     figures: Vec<String>,
@@ -396,12 +396,13 @@ fn write_submit(fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<Path
 /// The summed wall_seconds and the count of the finished runs of the figure's sweep parts (a run
 /// two parts share counts once).
 fn run_cost(args: &ReproduceArgs, fig_dir: &Path, parts: &[(Part, Scheme)]) -> anyhow::Result<(f64, usize)> {
-    // A modulus point counts its networks and their summed seconds (0 in reports older than
-    // the field).
+    // A modulus point counts its percolating networks and their core-seconds (0 in reports
+    // older than the field).
     let (mut modulus_seconds, mut modulus_networks) = (0.0, 0);
     for (part, scheme) in parts.iter().filter(|(p, _)| p.protocol == Protocol::Modulus) {
         for point in finished_modulus_points(args, part, *scheme) {
-            let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(point.join("modulus.json"))?)?;
+            // A report that cannot be read counts nothing here; drawing names it.
+            let Some(v) = std::fs::read_to_string(point.join("modulus.json")).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) else { continue };
             modulus_networks += v.get("runs").and_then(|r| r.as_array()).map_or(0, |r| r.len());
             modulus_seconds += v.get("network_seconds").and_then(|s| s.as_f64()).unwrap_or(0.0);
         }
@@ -432,10 +433,18 @@ fn draw(figure: Figure, fig_dir: &Path, parts: &[(Part, Scheme)], note: &str, ar
         let out = if parts.len() > 1 && figure != Figure::Size { figs.join(format!("part{}", k + 1)) } else { figs.clone() };
         match part.protocol {
             Protocol::Modulus => {
-                let points = finished_modulus_points(args, part, *scheme);
-                anyhow::ensure!(!points.is_empty(), "no finished point of this grid in {}", pool_dir(args, part, *scheme).display());
-                std::fs::create_dir_all(&out)?;
-                written.extend(super::linear_figures::modulus_figures(&points, &out, &tables, Some(&Figure::LINEAR_PANEL_B))?);
+                // One set of panels and tables per size (figures/L64/, tables/L64/ when there
+                // are several).
+                for &size in &part.sizes {
+                    let one = Part { sizes: vec![size], ..part.clone() };
+                    let points = finished_modulus_points(args, &one, *scheme);
+                    anyhow::ensure!(!points.is_empty(), "no finished point of L = {size} of this grid in {}", pool_dir(args, part, *scheme).display());
+                    let (out, tables) = if part.sizes.len() > 1 { (out.join(format!("L{size}")), tables.join(format!("L{size}"))) } else { (out.clone(), tables.clone()) };
+                    for d in [&out, &tables] {
+                        std::fs::create_dir_all(d)?;
+                    }
+                    written.extend(super::linear_figures::modulus_figures(&points, &out, &tables, Some(&Figure::LINEAR_PANEL_B))?);
+                }
             }
             Protocol::Fracture | Protocol::Unbreakable => {
                 springnet::study::sweep::write_tables(&dir, &springnet::study::sweep::Plan::read(&dir)?)?;

@@ -317,6 +317,24 @@ mod tests {
     }
 
     #[test]
+    fn bystanders_stay_out_of_the_kinetic_stress() {
+        // At T* = 1e-2 the kinetic part of the stress is large: the bond-free bystanders of the
+        // whole-lattice layout, were their motion counted, would raise the rest stress by
+        // about n_bystanders T* / area. Both layouts give the same rest stress well within that.
+        let network = Network::triangular(16, 0.6, 4).unwrap();
+        let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
+        let bystanders = (network.n_nodes() - kept.nodes.len()) as f64;
+        let base = crate::scene::Scene { size: Some(16), p: Some(0.6), tstar: Some(1e-2), unbreakable: Some(true), ..Default::default() }.validate().unwrap();
+        let cfg = base.at_timestep(crate::integrate::IntegratorKind::Gjf, 0.02).unwrap();
+        let protocol = ModulusProtocol { equilibrate_steps: 1000, average_steps: 10_000, strain: 0.015, sample_every: 5 };
+        let on = |noise| measure(&RunConfig { noise, ..cfg.clone() }, &network, &protocol).unwrap().stress_rest;
+        let (fast, mirror) = (on(NoiseKind::Fast), on(NoiseKind::Lammps));
+        let leak = bystanders * 1e-2 / (network.cell.len[0] * network.cell.len[1]);
+        assert!(leak > 5e-4, "the test needs bystanders enough to show: {bystanders}");
+        assert!((fast - mirror).abs() < leak / 3.0, "whole lattice {fast}, pruned network {mirror}, a leak would be {leak}");
+    }
+
+    #[test]
     fn the_protocol_runs_the_scenes_integrator() {
         // The same scene, network, noise and dt with two integrators gives two trajectories,
         // hence two moduli: the protocol does not fall back to one integrator (it once ran

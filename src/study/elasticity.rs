@@ -53,6 +53,9 @@ pub enum ElasticityError {
 }
 
 impl ModulusPoint {
+    /// The CSV header of a table of points (the serialised field names).
+    pub const COLUMNS: [&'static str; 12] = ["L", "p", "tstar", "networks", "percolating", "E_over_mu", "E_sem_over_mu", "gamma_mech", "gamma_mech_sem", "dr_fluc_l0", "dr_fluc_sem_l0", "revision"];
+
     /// The point of the `modulus.json` in `dir`.
     pub fn read(dir: &Path) -> Result<ModulusPoint, ElasticityError> {
         let path = dir.join("modulus.json");
@@ -104,12 +107,22 @@ pub struct PowerLaw {
     pub tstar_max: f64,
     /// Points fitted.
     pub points: usize,
-    /// Points left out (E <= 0, relative SEM above [`MAX_RELATIVE_SEM`], or fewer than two
-    /// networks).
+    /// Points left out (T* <= 0, E <= 0, relative SEM above [`MAX_RELATIVE_SEM`], or fewer
+    /// than two networks).
     pub left_out: usize,
     /// Weighted residual sum of squares per degree of freedom (1 for a straight line within the
     /// SEMs; well above 1: E(T*) is not one power law over the range).
     pub reduced_chi2: f64,
+}
+
+impl PowerLaw {
+    /// The CSV header of a table of fits (the serialised field names).
+    pub const COLUMNS: [&'static str; 9] = ["p", "alpha", "alpha_se", "prefactor", "tstar_min", "tstar_max", "points", "left_out", "reduced_chi2"];
+}
+
+impl LocalExponent {
+    /// The CSV header of a table of local exponents (the serialised field names).
+    pub const COLUMNS: [&'static str; 5] = ["p", "tstar_low", "tstar_high", "alpha_local", "alpha_local_se"];
 }
 
 /// Whether a point's E can enter a fit on log axes.
@@ -271,6 +284,20 @@ mod tests {
         assert_relative_eq!(y, 0.01 / dz.powf(1.4), epsilon = 1e-9);
         assert_relative_eq!(e, 0.001 / dz.powf(1.4), epsilon = 1e-9);
         assert!(s.rescale(0.63, 1e-4, 0.01, 0.001).is_none());
+    }
+
+    #[test]
+    fn the_table_headers_are_the_serialised_field_names() {
+        fn header<T: Serialize>(row: &T) -> Vec<String> {
+            let mut w = csv::Writer::from_writer(Vec::new());
+            w.serialize(row).unwrap();
+            String::from_utf8(w.into_inner().unwrap()).unwrap().lines().next().unwrap().split(',').map(String::from).collect()
+        }
+        let point = ModulusPoint { size: 8, p: 0.6, tstar: 1e-4, networks: 2, percolating: 2, youngs_modulus: 0.1, youngs_modulus_sem: 0.01, gamma_mech: 1.0, gamma_mech_sem: 0.1, dr_fluc: 0.01, dr_fluc_sem: 0.001, revision: 2 };
+        assert_eq!(header(&point), ModulusPoint::COLUMNS);
+        let points: Vec<(f64, f64, f64)> = [1e-6, 1e-4, 1e-2].iter().map(|&t: &f64| (t, t.sqrt(), 0.1 * t.sqrt())).collect();
+        assert_eq!(header(&fit_power_law(0.6, &points).unwrap()), PowerLaw::COLUMNS);
+        assert_eq!(header(&local_exponents(0.6, &points)[0]), LocalExponent::COLUMNS);
     }
 
     #[test]
