@@ -107,7 +107,7 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
     let in_b: Vec<ModulusPoint> = points.iter().filter(|q| shown.contains(&q.p)).cloned().collect();
     let fit_of = |p: f64| fits.iter().find(|f| f.p == p);
     let label = |p: f64| match fit_of(p) {
-        Some(f) => format!("p = {p}: alpha = {:.2} ± {:.2}", f.alpha, f.alpha_se),
+        Some(f) => format!("p = {p}: alpha = {:.2} ± {:.2} (chi2/dof {:.1}; equal weights {:.2} ± {:.2})", f.alpha, f.alpha_se, f.reduced_chi2, f.alpha_equal_weights, f.alpha_equal_weights_se),
         None => format!("p = {p}: no fit"),
     };
     let lines: Vec<Vec<(f64, f64)>> = shown

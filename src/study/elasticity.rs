@@ -113,11 +113,18 @@ pub struct PowerLaw {
     /// Weighted residual sum of squares per degree of freedom (1 for a straight line within the
     /// SEMs; well above 1: E(T*) is not one power law over the range).
     pub reduced_chi2: f64,
+    /// The exponent of the same points fitted with equal weights (ordinary least squares of
+    /// ln E on ln T*, each decade counting alike: the usual fit to a log-log plot, which the
+    /// paper does not specify). Where E(T*) bends, the weighted fit follows the most precise
+    /// points (the highest T*) and the two differ.
+    pub alpha_equal_weights: f64,
+    /// Its standard error from the scatter about that line.
+    pub alpha_equal_weights_se: f64,
 }
 
 impl PowerLaw {
     /// The CSV header of a table of fits (the serialised field names).
-    pub const COLUMNS: [&'static str; 9] = ["p", "alpha", "alpha_se", "prefactor", "tstar_min", "tstar_max", "points", "left_out", "reduced_chi2"];
+    pub const COLUMNS: [&'static str; 11] = ["p", "alpha", "alpha_se", "prefactor", "tstar_min", "tstar_max", "points", "left_out", "reduced_chi2", "alpha_equal_weights", "alpha_equal_weights_se"];
 }
 
 impl LocalExponent {
@@ -130,36 +137,56 @@ fn fittable(e: f64, sem: f64) -> bool {
     e > 0.0 && sem.is_finite() && sem > 0.0 && sem / e <= MAX_RELATIVE_SEM
 }
 
-/// The weighted least-squares line ln E = ln prefactor + alpha ln T* through the (T*, E, SEM)
-/// points of one p, each weighted by (E / SEM)^2 (the variance of ln E is (SEM / E)^2). `None`
-/// with fewer than three usable points (no error estimate).
-pub fn fit_power_law(p: f64, points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
-    let kept: Vec<&(f64, f64, f64)> = points.iter().filter(|q| q.0 > 0.0 && fittable(q.1, q.2)).collect();
-    let used: Vec<(f64, f64, f64)> = kept.iter().map(|q| (q.0.ln(), q.1.ln(), (q.1 / q.2).powi(2))).collect();
-    if used.len() < 3 {
+/// A straight line y = intercept + slope x fitted to (x, y, weight) points by weighted least
+/// squares, with the weighted residual sum of squares per degree of freedom.
+struct Line {
+    slope: f64,
+    intercept: f64,
+    reduced_chi2: f64,
+    /// The slope's standard error, scaled by the reduced chi-square.
+    slope_se: f64,
+}
+
+/// `None` with fewer than three points (no error estimate) or a single x.
+fn least_squares(points: &[(f64, f64, f64)]) -> Option<Line> {
+    if points.len() < 3 {
         return None;
     }
-    let (s, sx, sy) = used.iter().fold((0.0, 0.0, 0.0), |a, q| (a.0 + q.2, a.1 + q.2 * q.0, a.2 + q.2 * q.1));
+    let (s, sx, sy) = points.iter().fold((0.0, 0.0, 0.0), |a, q| (a.0 + q.2, a.1 + q.2 * q.0, a.2 + q.2 * q.1));
     let (mx, my) = (sx / s, sy / s);
-    let sxx: f64 = used.iter().map(|q| q.2 * (q.0 - mx).powi(2)).sum();
+    let sxx: f64 = points.iter().map(|q| q.2 * (q.0 - mx).powi(2)).sum();
     if sxx <= 0.0 {
         return None;
     }
-    let alpha = used.iter().map(|q| q.2 * (q.0 - mx) * (q.1 - my)).sum::<f64>() / sxx;
-    let intercept = my - alpha * mx;
-    let chi2: f64 = used.iter().map(|q| q.2 * (q.1 - intercept - alpha * q.0).powi(2)).sum();
-    let reduced_chi2 = chi2 / (used.len() - 2) as f64;
+    let slope = points.iter().map(|q| q.2 * (q.0 - mx) * (q.1 - my)).sum::<f64>() / sxx;
+    let intercept = my - slope * mx;
+    let chi2: f64 = points.iter().map(|q| q.2 * (q.1 - intercept - slope * q.0).powi(2)).sum();
+    let reduced_chi2 = chi2 / (points.len() - 2) as f64;
+    Some(Line { slope, intercept, reduced_chi2, slope_se: (reduced_chi2 / sxx).sqrt() })
+}
+
+/// The weighted least-squares line ln E = ln prefactor + alpha ln T* through the (T*, E, SEM)
+/// points of one p, each weighted by (E / SEM)^2 (the variance of ln E is (SEM / E)^2), and the
+/// same points with equal weights. `None` with fewer than three usable points (no error
+/// estimate).
+pub fn fit_power_law(p: f64, points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
+    let kept: Vec<&(f64, f64, f64)> = points.iter().filter(|q| q.0 > 0.0 && fittable(q.1, q.2)).collect();
+    let weighted: Vec<(f64, f64, f64)> = kept.iter().map(|q| (q.0.ln(), q.1.ln(), (q.1 / q.2).powi(2))).collect();
+    let equal: Vec<(f64, f64, f64)> = weighted.iter().map(|q| (q.0, q.1, 1.0)).collect();
+    let (line, plain) = (least_squares(&weighted)?, least_squares(&equal)?);
     let tstars = kept.iter().map(|q| q.0);
     Some(PowerLaw {
         p,
-        alpha,
-        alpha_se: (reduced_chi2 / sxx).sqrt(),
-        prefactor: intercept.exp(),
+        alpha: line.slope,
+        alpha_se: line.slope_se,
+        prefactor: line.intercept.exp(),
         tstar_min: tstars.clone().fold(f64::INFINITY, f64::min),
         tstar_max: tstars.fold(f64::NEG_INFINITY, f64::max),
-        points: used.len(),
-        left_out: points.len() - used.len(),
-        reduced_chi2,
+        points: weighted.len(),
+        left_out: points.len() - weighted.len(),
+        reduced_chi2: line.reduced_chi2,
+        alpha_equal_weights: plain.slope,
+        alpha_equal_weights_se: plain.slope_se,
     })
 }
 
@@ -243,7 +270,23 @@ mod tests {
         assert_relative_eq!(fit.alpha, 0.84, epsilon = 1e-12);
         assert_relative_eq!(fit.prefactor, 3.0, epsilon = 1e-9);
         assert!(fit.alpha_se < 1e-9 && fit.reduced_chi2 < 1e-18, "{fit:?}");
+        assert_relative_eq!(fit.alpha_equal_weights, 0.84, epsilon = 1e-12);
         assert_eq!((fit.points, fit.left_out, fit.tstar_min, fit.tstar_max), (4, 0, 1e-8, 1e-2));
+    }
+
+    #[test]
+    fn on_a_bent_curve_the_weighted_fit_follows_the_precise_points_and_equal_weights_do_not() {
+        // ln E = 0, 1, 3, 5 at ln T* = 0, 1, 2, 3: slope 1, then 2. With the last two points
+        // 100 times more precise the weighted slope is nearly the last segments' 2; equal
+        // weights give the ordinary least-squares slope 1.7 about -0.3 + 1.7 x, residuals
+        // 0.3, -0.4, -0.1, 0.2: rss = 0.3 over 2 dof, sxx = 5.
+        let e = std::f64::consts::E;
+        let points = [(1.0, 1.0, 0.1), (e, e, 0.1 * e), (e.powi(2), e.powi(3), 0.001 * e.powi(3)), (e.powi(3), e.powi(5), 0.001 * e.powi(5))];
+        let fit = fit_power_law(0.55, &points).unwrap();
+        assert_relative_eq!(fit.alpha_equal_weights, 1.7, epsilon = 1e-12);
+        assert_relative_eq!(fit.alpha_equal_weights_se, (0.15f64 / 5.0).sqrt(), epsilon = 1e-12);
+        assert!(fit.alpha > 1.99 && fit.alpha < 2.0, "{fit:?}");
+        assert!(fit.reduced_chi2 > 10.0, "{fit:?}");
     }
 
     #[test]

@@ -55,13 +55,14 @@ pub fn viridis(t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// A tick label without binary-to-decimal noise (0.15, not 0.15000000000000002).
+/// A tick label without binary-to-decimal noise (0.15, not 0.15000000000000002), and with
+/// small and large values as the T* legends write them (1e-4, 2.5e-6).
 fn tick_label(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }
     if v.abs() < 1e-3 || v.abs() >= 1e5 {
-        return format!("{v:.1e}");
+        return format!("{v:.1e}").replace(".0e", "e");
     }
     let s = format!("{v:.6}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -106,7 +107,7 @@ impl LineChart {
             ($chart:expr, $x_fmt:expr, $y_fmt:expr) => {{
                 let mut chart = $chart.map_err(to_io)?;
                 chart.configure_mesh().x_desc(&self.x_label).y_desc(&self.y_label).x_label_formatter($x_fmt).y_label_formatter($y_fmt).label_style(("sans-serif", 15)).draw().map_err(to_io)?;
-                self.draw_series(&mut chart, keep, fits)?;
+                self.draw_series(&mut chart, keep, fits, self.legend_corner(keep, (x0, x1), (y0, y1)))?;
             }};
         }
         let plain = |v: &f64| tick_label(*v);
@@ -119,7 +120,20 @@ impl LineChart {
         root.present().map_err(to_io)
     }
 
-    fn draw_series<'a, X, Y>(&self, chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>, keep: impl Fn(f64, f64) -> bool, fits: &[Vec<(f64, f64)>]) -> io::Result<()>
+    /// The corner of the plot that holds the fewest data points (upper right on a tie), so that
+    /// the legend hides as little as it can: a rising curve on log axes fills the upper right.
+    fn legend_corner(&self, keep: impl Fn(f64, f64) -> bool, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+        let fraction = |v: f64, lo: f64, hi: f64, log: bool| if log { (v / lo).ln() / (hi / lo).ln() } else { (v - lo) / (hi - lo) };
+        let spots: Vec<(f64, f64)> = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| keep(p.0, p.1)).map(|p| (fraction(p.0, x0, x1, self.log_x), fraction(p.1, y0, y1, self.log_y))).collect();
+        let inside = |right: bool, upper: bool| spots.iter().filter(|(fx, fy)| (*fx > 0.5) == right && if upper { *fy > 0.6 } else { *fy < 0.4 }).count();
+        [(true, true, SeriesLabelPosition::UpperRight), (false, true, SeriesLabelPosition::UpperLeft), (true, false, SeriesLabelPosition::LowerRight), (false, false, SeriesLabelPosition::LowerLeft)]
+            .into_iter()
+            .min_by_key(|(right, upper, _)| inside(*right, *upper))
+            .map(|c| c.2)
+            .unwrap_or(SeriesLabelPosition::UpperRight)
+    }
+
+    fn draw_series<'a, X, Y>(&self, chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>, keep: impl Fn(f64, f64) -> bool, fits: &[Vec<(f64, f64)>], corner: SeriesLabelPosition) -> io::Result<()>
     where
         X: Ranged<ValueType = f64>,
         Y: Ranged<ValueType = f64>,
@@ -146,7 +160,7 @@ impl LineChart {
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
+            .position(corner)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
@@ -198,4 +212,31 @@ pub fn network_picture(path: &Path, title: &str, legend: &[(String, RGBColor)], 
         }))
         .map_err(to_io)?;
     root.present().map_err(to_io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_legend_goes_to_the_emptiest_corner() {
+        let chart = |points: Vec<(f64, f64, f64)>, log: bool| LineChart { title: String::new(), x_label: String::new(), y_label: String::new(), log_x: log, log_y: log, markers: true, series: vec![Series { label: "a".into(), points }] };
+        let keep = |_: f64, _: f64| true;
+        // A rising power law on log axes fills the lower left and the upper right.
+        let rising = chart((0..7).map(|k| (10f64.powi(k - 8), 10f64.powi(k - 8).powf(0.8), 0.0)).collect(), true);
+        assert!(matches!(rising.legend_corner(keep, (1e-8 / 1.5, 1e-2 * 1.5), (1e-6 / 1.5, 0.05)), SeriesLabelPosition::UpperLeft));
+        // A falling line leaves the upper right free, the default.
+        let falling = chart((0..5).map(|k| (k as f64, 4.0 - k as f64, 0.0)).collect(), false);
+        assert!(matches!(falling.legend_corner(keep, (-0.2, 4.2), (-0.2, 4.2)), SeriesLabelPosition::UpperRight));
+    }
+
+    #[test]
+    fn tick_labels_carry_no_float_noise_and_no_empty_decimals() {
+        assert_eq!(tick_label(0.1 + 0.2), "0.3");
+        assert_eq!(tick_label(0.001), "0.001");
+        assert_eq!(tick_label(1e-4), "1e-4");
+        assert_eq!(tick_label(2.5e-6), "2.5e-6");
+        assert_eq!(tick_label(-3e5), "-3e5");
+        assert_eq!(tick_label(0.0), "0");
+    }
 }
