@@ -201,7 +201,7 @@ fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
     }
     // The fit table has its header even when no p has three usable points.
     let fits = std::fs::read_to_string(fig.join("tables/modulus_power_law.csv")).unwrap();
-    assert!(fits.starts_with("p,alpha,alpha_se,prefactor,tstar_min,tstar_max,points,left_out,reduced_chi2,alpha_equal_weights,alpha_equal_weights_se\n"), "{fits}");
+    assert!(fits.starts_with("p,alpha,alpha_se,prefactor,tstar_min,tstar_max,points,left_out,reduced_chi2,alpha_equal_weights,alpha_equal_weights_se,alpha_se_networks,alpha_equal_weights_se_networks\n"), "{fits}");
     assert!(fig.join("tables/modulus_local_exponent.csv").exists());
     // reproduce.json counts the networks of this grid's 21 points and what they cost.
     let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fig.join("reproduce.json")).unwrap()).unwrap();

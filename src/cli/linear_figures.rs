@@ -6,7 +6,7 @@
 use super::plot::label_tstar;
 use anyhow::{bail, Context};
 use springnet::compare::report::figures::{LineChart, Series};
-use springnet::study::elasticity::{fit_power_law, local_exponents, CriticalScaling, LocalExponent, ModulusPoint, PowerLaw, MAX_RELATIVE_SEM};
+use springnet::study::elasticity::{fit_points, local_exponents, CriticalScaling, LocalExponent, ModulusPoint, PowerLaw};
 use std::path::{Path, PathBuf};
 
 /// Table of every point.
@@ -34,6 +34,17 @@ fn series_by(points: &[ModulusPoint], group: impl Fn(&ModulusPoint) -> f64, labe
             Series { label: label(g), points: pts }
         })
         .collect()
+}
+
+/// The error of alpha in the legend: the larger of the networks' (where the jackknife could
+/// run) and the fit's own. The first sees the correlation of points run on the same networks,
+/// the second a curve that is not one power law.
+fn larger_error(networks: f64, fit: f64) -> f64 {
+    if networks.is_finite() {
+        networks.max(fit)
+    } else {
+        fit
+    }
 }
 
 /// Writes `rows` under the header `columns` (written even without rows, so that an empty
@@ -74,7 +85,7 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
     let e = |q: &ModulusPoint| (q.youngs_modulus, q.youngs_modulus_sem);
     let fits: Vec<PowerLaw> = distinct(&points, |q| q.p)
         .into_iter()
-        .filter_map(|p| fit_power_law(p, &points.iter().filter(|q| q.p == p).map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem)).collect::<Vec<_>>()))
+        .filter_map(|p| fit_points(p, &points.iter().filter(|q| q.p == p).collect::<Vec<_>>()))
         .collect();
     let local: Vec<_> = distinct(&points, |q| q.p).into_iter().flat_map(|p| local_exponents(p, &points.iter().filter(|q| q.p == p).map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem)).collect::<Vec<_>>())).collect();
     let table = tables.join(POINTS_TABLE);
@@ -107,7 +118,7 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
     let in_b: Vec<ModulusPoint> = points.iter().filter(|q| shown.contains(&q.p)).cloned().collect();
     let fit_of = |p: f64| fits.iter().find(|f| f.p == p);
     let label = |p: f64| match fit_of(p) {
-        Some(f) => format!("p = {p}: alpha = {:.2} ± {:.2} (chi2/dof {:.1}; equal weights {:.2} ± {:.2})", f.alpha, f.alpha_se, f.reduced_chi2, f.alpha_equal_weights, f.alpha_equal_weights_se),
+        Some(f) => format!("p = {p}: alpha = {:.2} ± {:.2}, chi2/dof {:.1}; OLS {:.2}", f.alpha, larger_error(f.alpha_se_networks, f.alpha_se), f.reduced_chi2, f.alpha_equal_weights),
         None => format!("p = {p}: no fit"),
     };
     let lines: Vec<Vec<(f64, f64)>> = shown
@@ -116,7 +127,7 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
         .collect();
     chart(
         "modulus_vs_tstar.svg",
-        format!("(b) E against T*, L = {size}; dashed: E ~ T*^alpha (weighted, SEM / E <= {MAX_RELATIVE_SEM})"),
+        format!("(b) E against T*, L = {size}; dashed: weighted fit E ~ T*^alpha"),
         "T*",
         "E / mu",
         true,

@@ -43,6 +43,10 @@ pub struct ModulusPoint {
     /// Revision of the protocol that measured it ([`crate::protocol::modulus::MODULUS_REVISION`];
     /// 1 for reports older than the field).
     pub revision: u32,
+    /// E / mu of each network, by network seed (0 for a network that does not percolate). Not
+    /// a column of the table: the fits resample it ([`fit_points`]).
+    #[serde(skip)]
+    pub per_network: Vec<(u64, f64)>,
 }
 
 /// Why a point cannot be read.
@@ -64,8 +68,10 @@ impl ModulusPoint {
         let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
         let num = |k: &str| v.pointer(k).and_then(|x| x.as_f64()).ok_or_else(|| fail(format!("no number at {k}")));
         let networks = num("/n_seeds")? as usize;
-        let non_percolating = v.get("non_percolating_seeds").and_then(|s| s.as_array()).map_or(0, |s| s.len());
-        let percolating = networks.saturating_sub(non_percolating);
+        let non_percolating: Vec<u64> = v.get("non_percolating_seeds").and_then(|s| s.as_array()).map_or(Vec::new(), |s| s.iter().filter_map(|x| x.as_u64()).collect());
+        let percolating = networks.saturating_sub(non_percolating.len());
+        let measured = v.get("runs").and_then(|r| r.as_array()).map_or(Vec::new(), |runs| runs.iter().filter_map(|r| Some((r.get("seed")?.as_u64()?, r.get("youngs_modulus")?.as_f64()?))).collect());
+        let per_network: Vec<(u64, f64)> = measured.into_iter().chain(non_percolating.iter().map(|&s| (s, 0.0))).collect();
         // A mean over one network has no standard error.
         let sem = |k: &str, n: usize| -> Result<f64, ElasticityError> { Ok(if n < 2 { f64::NAN } else { num(k)? }) };
         Ok(ModulusPoint {
@@ -81,6 +87,7 @@ impl ModulusPoint {
             dr_fluc: if percolating > 0 { num("/dr_fluc")? } else { f64::NAN },
             dr_fluc_sem: sem("/dr_fluc_sem", percolating)?,
             revision: v.get("revision").and_then(|r| r.as_u64()).unwrap_or(1) as u32,
+            per_network,
         })
     }
 }
@@ -120,11 +127,18 @@ pub struct PowerLaw {
     pub alpha_equal_weights: f64,
     /// Its standard error from the scatter about that line.
     pub alpha_equal_weights_se: f64,
+    /// The standard error of `alpha` from the networks: a jackknife that leaves out one network
+    /// seed at a time from every point and fits again. The grid runs the same seeds at every T*,
+    /// so the points are correlated and the two errors above, which take them as independent,
+    /// are too small. NaN unless every point fitted has the same three or more seeds.
+    pub alpha_se_networks: f64,
+    /// The same jackknife for `alpha_equal_weights`.
+    pub alpha_equal_weights_se_networks: f64,
 }
 
 impl PowerLaw {
     /// The CSV header of a table of fits (the serialised field names).
-    pub const COLUMNS: [&'static str; 11] = ["p", "alpha", "alpha_se", "prefactor", "tstar_min", "tstar_max", "points", "left_out", "reduced_chi2", "alpha_equal_weights", "alpha_equal_weights_se"];
+    pub const COLUMNS: [&'static str; 13] = ["p", "alpha", "alpha_se", "prefactor", "tstar_min", "tstar_max", "points", "left_out", "reduced_chi2", "alpha_equal_weights", "alpha_equal_weights_se", "alpha_se_networks", "alpha_equal_weights_se_networks"];
 }
 
 impl LocalExponent {
@@ -187,7 +201,48 @@ pub fn fit_power_law(p: f64, points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
         reduced_chi2: line.reduced_chi2,
         alpha_equal_weights: plain.slope,
         alpha_equal_weights_se: plain.slope_se,
+        alpha_se_networks: f64::NAN,
+        alpha_equal_weights_se_networks: f64::NAN,
     })
+}
+
+/// [`fit_power_law`] of the points of one p, with the errors of both exponents from the
+/// networks (`alpha_se_networks`): each network seed in turn is left out of every point's mean
+/// E, the weights are kept, and both lines are fitted again; the jackknife error is
+/// sqrt((n - 1) / n sum (alpha_i - mean)^2) over the n seeds.
+pub fn fit_points(p: f64, points: &[&ModulusPoint]) -> Option<PowerLaw> {
+    let triples: Vec<(f64, f64, f64)> = points.iter().map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem)).collect();
+    let mut fit = fit_power_law(p, &triples)?;
+    let kept: Vec<&&ModulusPoint> = points.iter().filter(|q| q.tstar > 0.0 && fittable(q.youngs_modulus, q.youngs_modulus_sem)).collect();
+    let seeds = |q: &ModulusPoint| {
+        let mut s: Vec<u64> = q.per_network.iter().map(|n| n.0).collect();
+        s.sort_unstable();
+        s
+    };
+    let common = seeds(kept[0]);
+    if common.len() < 3 || kept.iter().any(|q| seeds(q) != common || q.per_network.len() != common.len()) {
+        return Some(fit);
+    }
+    let n = common.len() as f64;
+    let mut slopes: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for &out in &common {
+        let without = |q: &ModulusPoint| q.per_network.iter().filter(|r| r.0 != out).map(|r| r.1).sum::<f64>() / (n - 1.0);
+        let weighted: Vec<(f64, f64, f64)> = kept.iter().map(|q| (q.tstar.ln(), without(q), (q.youngs_modulus / q.youngs_modulus_sem).powi(2))).filter(|r| r.1 > 0.0).map(|r| (r.0, r.1.ln(), r.2)).collect();
+        if weighted.len() != kept.len() {
+            return Some(fit); // a mean without this network is not positive: no log to fit
+        }
+        let equal: Vec<(f64, f64, f64)> = weighted.iter().map(|r| (r.0, r.1, 1.0)).collect();
+        let (Some(a), Some(b)) = (least_squares(&weighted), least_squares(&equal)) else { return Some(fit) };
+        slopes.0.push(a.slope);
+        slopes.1.push(b.slope);
+    }
+    let jackknife = |v: &[f64]| {
+        let mean = v.iter().sum::<f64>() / n;
+        ((n - 1.0) / n * v.iter().map(|a| (a - mean).powi(2)).sum::<f64>()).sqrt()
+    };
+    fit.alpha_se_networks = jackknife(&slopes.0);
+    fit.alpha_equal_weights_se_networks = jackknife(&slopes.1);
+    Some(fit)
 }
 
 /// The slope d ln E / d ln T* between two neighbouring temperatures of one p.
@@ -306,6 +361,40 @@ mod tests {
         assert!(fit_power_law(0.7, &points[..2]).is_none(), "two points give no error estimate");
     }
 
+    /// A point whose networks have E = c T*^alpha_k, with its mean and SEM.
+    fn point_of(tstar: f64, networks: &[(u64, f64, f64)]) -> ModulusPoint {
+        let per_network: Vec<(u64, f64)> = networks.iter().map(|&(seed, c, a)| (seed, c * tstar.powf(a))).collect();
+        let n = per_network.len() as f64;
+        let mean = per_network.iter().map(|r| r.1).sum::<f64>() / n;
+        let sd = (per_network.iter().map(|r| (r.1 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+        ModulusPoint { size: 16, p: 0.55, tstar, networks: networks.len(), percolating: networks.len(), youngs_modulus: mean, youngs_modulus_sem: sd / n.sqrt(), gamma_mech: 1.0, gamma_mech_sem: 0.1, dr_fluc: 0.1, dr_fluc_sem: 0.01, revision: 2, per_network }
+    }
+
+    #[test]
+    fn the_network_jackknife_sees_the_spread_of_exponents_that_correlated_points_hide() {
+        // Four networks, each an exact power law of its own exponent, run at every T*. The
+        // mean curve is almost straight, so the independent-point errors are small; the
+        // exponent is uncertain by the networks' spread, SD(alpha_k) / sqrt(4) = 0.0129 (the
+        // jackknife gives 0.0131; the independent-point error is 3.5e-4).
+        let networks = [(1, 1.0, 0.82), (2, 1.0, 0.84), (3, 1.0, 0.86), (4, 1.0, 0.88)];
+        let points: Vec<ModulusPoint> = [1e-6, 1e-5, 1e-4, 1e-3].iter().map(|&t| point_of(t, &networks)).collect();
+        let fit = fit_points(0.55, &points.iter().collect::<Vec<_>>()).unwrap();
+        assert!(fit.alpha_se_networks > 0.01 && fit.alpha_se_networks < 0.016, "{fit:?}");
+        assert!(fit.alpha_equal_weights_se_networks > 0.01 && fit.alpha_equal_weights_se_networks < 0.016, "{fit:?}");
+        assert!(fit.alpha_se_networks > 3.0 * fit.alpha_se && fit.alpha_equal_weights_se_networks > 3.0 * fit.alpha_equal_weights_se, "{fit:?}");
+        // Networks of one exponent and different prefactors: every refit gives it exactly.
+        let same = [(1, 1.0, 0.84), (2, 2.0, 0.84), (3, 0.5, 0.84)];
+        let points: Vec<ModulusPoint> = [1e-6, 1e-4, 1e-2].iter().map(|&t| point_of(t, &same)).collect();
+        let fit = fit_points(0.55, &points.iter().collect::<Vec<_>>()).unwrap();
+        assert_relative_eq!(fit.alpha, 0.84, epsilon = 1e-12);
+        assert!(fit.alpha_se_networks < 1e-9 && fit.alpha_equal_weights_se_networks < 1e-9, "{fit:?}");
+        // Points of different seeds cannot be resampled together.
+        let mut other = points.clone();
+        other[1] = point_of(1e-4, &[(1, 1.0, 0.84), (2, 2.0, 0.84), (9, 0.5, 0.84)]);
+        let fit = fit_points(0.55, &other.iter().collect::<Vec<_>>()).unwrap();
+        assert!(fit.alpha_se_networks.is_nan() && fit.alpha_equal_weights_se_networks.is_nan(), "{fit:?}");
+    }
+
     #[test]
     fn local_exponents_follow_the_curve() {
         let points = [(1e-4, 0.5, 0.01), (1e-6, 0.5, 0.01), (1e-2, 5.0, 0.1), (1e-3, 0.0, 0.01)];
@@ -336,7 +425,7 @@ mod tests {
             w.serialize(row).unwrap();
             String::from_utf8(w.into_inner().unwrap()).unwrap().lines().next().unwrap().split(',').map(String::from).collect()
         }
-        let point = ModulusPoint { size: 8, p: 0.6, tstar: 1e-4, networks: 2, percolating: 2, youngs_modulus: 0.1, youngs_modulus_sem: 0.01, gamma_mech: 1.0, gamma_mech_sem: 0.1, dr_fluc: 0.01, dr_fluc_sem: 0.001, revision: 2 };
+        let point = ModulusPoint { size: 8, p: 0.6, tstar: 1e-4, networks: 2, percolating: 2, youngs_modulus: 0.1, youngs_modulus_sem: 0.01, gamma_mech: 1.0, gamma_mech_sem: 0.1, dr_fluc: 0.01, dr_fluc_sem: 0.001, revision: 2, per_network: vec![(1, 0.09), (2, 0.11)] };
         assert_eq!(header(&point), ModulusPoint::COLUMNS);
         let points: Vec<(f64, f64, f64)> = [1e-6, 1e-4, 1e-2].iter().map(|&t: &f64| (t, t.sqrt(), 0.1 * t.sqrt())).collect();
         assert_eq!(header(&fit_power_law(0.6, &points).unwrap()), PowerLaw::COLUMNS);
@@ -351,10 +440,12 @@ mod tests {
             "n_seeds": 3, "non_percolating_seeds": [2],
             "youngs_modulus": 0.1, "youngs_modulus_sem": 0.05,
             "gamma_mech": 2.0, "gamma_mech_sem": 0.5, "dr_fluc": 0.01, "dr_fluc_sem": 0.001,
+            "runs": [{"seed": 1, "youngs_modulus": 0.1}, {"seed": 3, "youngs_modulus": 0.2}],
         });
         std::fs::write(tmp.path().join("modulus.json"), report.to_string()).unwrap();
         let point = ModulusPoint::read(tmp.path()).unwrap();
         assert_eq!((point.size, point.networks, point.percolating, point.revision), (16, 3, 2, 1));
+        assert_eq!(point.per_network, vec![(1, 0.1), (3, 0.2), (2, 0.0)], "the network that does not percolate counts as E = 0");
         assert_eq!(point.gamma_mech_sem, 0.5);
         let mut one = report.clone();
         one["n_seeds"] = 2.into();

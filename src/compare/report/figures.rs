@@ -94,7 +94,7 @@ impl LineChart {
     /// the colour of series k, without markers or a legend entry of its own.
     pub fn write_with_fits(&self, path: &Path, fits: &[Vec<(f64, f64)>]) -> io::Result<()> {
         let (log_x, log_y) = (self.log_x, self.log_y);
-        let keep = move |x: f64, y: f64| (!log_x || x > 0.0) && (!log_y || y > 0.0) && y.is_finite();
+        let keep = move |x: f64, y: f64| (!log_x || x > 0.0) && (!log_y || y > 0.0) && x.is_finite() && y.is_finite();
         let (x0, x1) = range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), log_x);
         let bars = self.series.iter().flat_map(|s| s.points.iter().filter(|p| keep(p.0, p.1)).flat_map(|p| [p.1 - p.2, p.1 + p.2]));
         let (y0, y1) = range(bars, log_y);
