@@ -198,9 +198,18 @@ fn reuse_keeps_a_report_of_the_same_protocol_only() {
     let old = std::fs::read_to_string(&path).unwrap().replacen("\"revision\": 2", "\"revision\": 1", 1);
     assert!(old.contains("\"revision\": 1"), "the report states its revision");
     std::fs::write(&path, old).unwrap();
+    // Each network's result is kept on its own: a network of an older revision is measured
+    // again, the other read back.
+    let network = |seed: u64| out.join("native").join(format!("seed_{seed:04}.json"));
+    let second = std::fs::read_to_string(network(2)).unwrap();
+    let first = std::fs::read_to_string(network(1)).unwrap();
+    assert!(first.contains("\"revision\": 2") && first.contains("\"youngs_modulus\""), "{first}");
+    std::fs::write(network(1), first.replacen("\"revision\": 2", "\"revision\": 1", 1)).unwrap();
     let (_, t3) = run("2");
     assert_ne!(t3, t2, "an older revision is not reused");
     assert_eq!(modulus_runs(&out).0["revision"], 2);
+    assert!(std::fs::read_to_string(network(1)).unwrap().contains("\"revision\": 2"), "measured again");
+    assert_eq!(std::fs::read_to_string(network(2)).unwrap(), second, "the current network is read back");
     // An average shorter than one sample would average nothing: exit 2, naming the flag.
     let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["modulus", "--size", "8", "--average", "0.05", "--out", out.to_str().unwrap()]).output().unwrap();
     assert_eq!(o.status.code(), Some(2));

@@ -133,3 +133,33 @@ fn sigterm_stops_modulus_in_lammps_with_its_lammps_runs_and_a_rerun_gives_the_sa
     let runs = |d: &Path| serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(d.join("modulus.json")).unwrap()).unwrap()["runs"].clone();
     assert_eq!(runs(&dir), runs(&reference), "the rerun's moduli");
 }
+
+#[test]
+fn a_native_modulus_run_killed_part_way_keeps_its_finished_networks_and_the_rerun_reuses_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = ["modulus", "--size", "16", "--p", "0.9", "--tstar", "1e-4", "--seeds", "3", "--jobs", "1", "--equilibrate", "1", "--average", "100", "--quiet", "--reuse", "--out"];
+    let reference = tmp.path().join("reference");
+    let o = springnet().args(scene).arg(&reference).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let dir = tmp.path().join("stopped");
+    // The networks written in full (a kill may leave a seed_NNNN.json.tmp behind).
+    let kept = |d: &Path| -> Vec<(std::path::PathBuf, String)> {
+        let mut v: Vec<_> = std::fs::read_dir(d.join("native")).into_iter().flatten().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "json")).map(|e| (e.path(), std::fs::read_to_string(e.path()).unwrap())).collect();
+        v.sort();
+        v
+    };
+    let child = springnet().args(scene).arg(&dir).stderr(Stdio::null()).spawn().unwrap();
+    let code = terminate_when(child, || !kept(&dir).is_empty());
+    assert_ne!(code, Some(0), "stopped before the end");
+    assert!(!dir.join("modulus.json").exists(), "no report from a stopped run");
+    let finished = kept(&dir);
+    assert!((1..3).contains(&finished.len()), "{} networks kept", finished.len());
+    let o = springnet().args(scene).arg(&dir).output().unwrap();
+    assert!(o.status.success(), "rerun: {}", String::from_utf8_lossy(&o.stderr));
+    for (path, text) in &finished {
+        assert_eq!(&std::fs::read_to_string(path).unwrap(), text, "{} was measured again", path.display());
+    }
+    assert_eq!(kept(&dir).len(), 3);
+    let runs = |d: &Path| serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(d.join("modulus.json")).unwrap()).unwrap()["runs"].clone();
+    assert_eq!(runs(&dir), runs(&reference), "the rerun's moduli");
+}

@@ -65,15 +65,18 @@ pub struct ModulusArgs {
     #[arg(long)]
     pub quiet: bool,
     /// Keep DIR/modulus.json and run nothing if it already holds this scene, protocol (and its
-    /// revision), engine and number of networks (how `reproduce` resumes a figure). Generated
-    /// networks only: a data file's contents are not compared.
+    /// revision), engine and number of networks (how `reproduce` resumes a figure); else reuse
+    /// the networks of this scene and protocol already finished (native: DIR/native/seed_NNNN.json,
+    /// written as each network finishes; LAMMPS: its outputs, reused with or without this flag).
+    /// Generated networks only: a data file's contents are not compared.
     #[arg(long, conflicts_with = "network")]
     pub reuse: bool,
     /// Write the LAMMPS deck of the protocol (pruned network.data + in.springnet) into DIR
     /// instead of running (one deck per seed, in DIR/seed_NNNN, with --seeds above 1).
     #[arg(long, value_name = "DIR", conflicts_with = "out")]
     pub deck: Option<PathBuf>,
-    /// Output folder (modulus.json).
+    /// Output folder: modulus.json, and each generated network's result in native/seed_NNNN.json
+    /// (--engine native) or its LAMMPS run in lammps/seed_NNNN/.
     #[arg(long, value_name = "DIR", required_unless_present = "deck")]
     pub out: Option<PathBuf>,
 }
@@ -105,8 +108,9 @@ struct ModulusReport {
     n_bonds_pruned: f64,
     non_percolating_seeds: Vec<u64>,
     /// Core-seconds of the networks' measurements: each network's wall seconds times the
-    /// cores it used (its threads, or LAMMPS's MPI ranks), summed. A LAMMPS network whose
-    /// outputs were reused counts only the reading.
+    /// cores it used (its threads, or LAMMPS's MPI ranks), summed. A native network read back
+    /// from native/ counts the core-seconds it was measured in; a LAMMPS network whose outputs
+    /// were reused counts only the reading.
     network_seconds: f64,
     runs: Vec<ModulusRun>,
     springnet_version: &'static str,
@@ -187,16 +191,16 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                     (net, 0) => net.clone(),
                     _ => Network::triangular(cfg.size, cfg.p, cfg.seed).expect("validated lattice"),
                 };
-                let started = std::time::Instant::now();
                 let r = match &lammps {
-                    Some(lammps) => measure_in_lammps(&cfg, &network, &protocol, lammps, &out, signals.as_ref().expect("installed with --engine lammps")),
-                    None => measure(&cfg, &network, &protocol).map_err(SeedFailure::Protocol),
+                    Some(lammps) => timed(lammps.np, || measure_in_lammps(&cfg, &network, &protocol, lammps, &out, signals.as_ref().expect("installed with --engine lammps"))),
+                    // A data file's contents are not compared, so its network is not kept.
+                    None if args.network.is_some() => timed(cfg.threads.max(1), || measure(&cfg, &network, &protocol).map_err(SeedFailure::Protocol)),
+                    None => measure_kept(&cfg, &network, &protocol, &out, args.reuse),
                 };
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
-                let cores = lammps.as_ref().map_or(cfg.threads.max(1), |l| l.np);
-                r.map(|run| (run, started.elapsed().as_secs_f64() * cores as f64))
+                r
             })
             .collect()
     });
@@ -269,6 +273,68 @@ fn holds(path: &Path, scene: &RunConfig, protocol: &ModulusProtocol, engine: Swe
     let Some(v) = std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) else { return false };
     let same = |key: &str, value: serde_json::Result<serde_json::Value>| value.is_ok_and(|x| v.get(key) == Some(&x));
     same("scene", serde_json::to_value(scene)) && same("revision", serde_json::to_value(MODULUS_REVISION)) && same("protocol", serde_json::to_value(protocol)) && same("engine", serde_json::to_value(engine)) && v.get("n_seeds").and_then(|n| n.as_u64()) == Some(seeds)
+}
+
+/// `f`'s result with its core-seconds: wall seconds times `cores`.
+fn timed(cores: usize, f: impl FnOnce() -> Result<ModulusRun, SeedFailure>) -> Result<(ModulusRun, f64), SeedFailure> {
+    let started = std::time::Instant::now();
+    f().map(|run| (run, started.elapsed().as_secs_f64() * cores as f64))
+}
+
+/// Where the native protocol keeps network `seed`'s result.
+fn native_file(out: &Path, seed: u64) -> PathBuf {
+    out.join("native").join(format!("seed_{seed:04}.json"))
+}
+
+/// `DIR/native/seed_NNNN.json`: one generated network's result, written as soon as it is
+/// measured, so that a run stopped part-way loses no finished network.
+#[derive(Serialize)]
+struct KeptNetwork<'a> {
+    /// The network's own scene (its seed and noise seed).
+    scene: &'a RunConfig,
+    protocol: &'a ModulusProtocol,
+    revision: u32,
+    /// The measurement's core-seconds.
+    core_seconds: f64,
+    /// None: nothing percolates after pruning (E = 0).
+    run: Option<&'a ModulusRun>,
+}
+
+/// The native protocol on generated network `cfg.seed`, kept in [`native_file`]; under `reuse`
+/// a kept result of the same scene, protocol and revision is read back instead of measured
+/// again (with its core-seconds, the cost of the answer).
+fn measure_kept(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, out: &Path, reuse: bool) -> Result<(ModulusRun, f64), SeedFailure> {
+    let path = native_file(out, cfg.seed);
+    let percolates = |run: Option<ModulusRun>| run.ok_or(SeedFailure::Protocol(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p }));
+    if reuse {
+        if let Some((run, seconds)) = kept(&path, cfg, protocol) {
+            return percolates(run).map(|run| (run, seconds));
+        }
+    }
+    let started = std::time::Instant::now();
+    let run = match measure(cfg, network, protocol) {
+        Ok(run) => Some(run),
+        Err(ModulusError::NothingPercolates { .. }) => None,
+        Err(e) => return Err(SeedFailure::Protocol(e)),
+    };
+    let core_seconds = started.elapsed().as_secs_f64() * cfg.threads.max(1) as f64;
+    let record = KeptNetwork { scene: cfg, protocol, revision: MODULUS_REVISION, core_seconds, run: run.as_ref() };
+    let text = serde_json::to_string_pretty(&record).expect("a kept network serialises") + "\n";
+    std::fs::create_dir_all(path.parent().expect("under out"))
+        .and_then(|_| write_atomic(&path, text.as_bytes()))
+        .with_context(|| format!("writing {}", path.display()))
+        .map_err(SeedFailure::Input)?;
+    percolates(run).map(|run| (run, core_seconds))
+}
+
+/// The result and core-seconds kept at `path` if it is of exactly this scene, protocol and
+/// revision (None: anything else, or no such file).
+fn kept(path: &Path, cfg: &RunConfig, protocol: &ModulusProtocol) -> Option<(Option<ModulusRun>, f64)> {
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
+    let same = |key: &str, value: serde_json::Value| v.get(key) == Some(&value);
+    let matches = same("scene", serde_json::to_value(cfg).ok()?) && same("protocol", serde_json::to_value(protocol).ok()?) && same("revision", MODULUS_REVISION.into());
+    matches.then_some(())?;
+    Some((serde_json::from_value(v.get("run")?.clone()).ok()?, v.get("core_seconds")?.as_f64()?))
 }
 
 /// Why one network gave no [`ModulusRun`].
