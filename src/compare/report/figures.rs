@@ -78,7 +78,13 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
         return if log { (1e-3, 1.0) } else { (0.0, 1.0) };
     }
     if log {
-        return (lo / 1.5, hi * 1.5);
+        // Log ticks sit on powers of ten (with 2, 3, ... between them): a range with none
+        // inside, such as a modulus flat at 0.18, would get no tick at all, so it reaches down
+        // to just under the power of ten below (just under: plotters puts its first tick on
+        // 10^ceil(log10(lo)), which rounding can lift past an exact 0.1).
+        let (lo, hi) = (lo / 1.5, hi * 1.5);
+        let below = 10f64.powf(lo.log10().floor());
+        return (if below * 10.0 > hi { below / 1.01 } else { lo }, hi);
     }
     let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
     (lo - pad, hi + pad)
@@ -228,6 +234,21 @@ mod tests {
         // A falling line leaves the upper right free, the default.
         let falling = chart((0..5).map(|k| (k as f64, 4.0 - k as f64, 0.0)).collect(), false);
         assert!(matches!(falling.legend_corner(keep, (-0.2, 4.2), (-0.2, 4.2)), SeriesLabelPosition::UpperRight));
+    }
+
+    #[test]
+    fn a_log_range_holds_a_power_of_ten_to_put_a_tick_on() {
+        let holds_a_decade = |(lo, hi): (f64, f64)| (lo.log10().ceil()) <= hi.log10();
+        // Less than a decade, between two powers of ten: reaches down to 0.1.
+        let lo = range([0.17, 0.25].into_iter(), true).0;
+        assert!(lo < 0.1 && lo > 0.098, "{lo}");
+        assert_eq!(10f64.powf(lo.log10().ceil()), 0.1, "where plotters puts its first tick");
+        assert!(holds_a_decade(range([0.17, 0.25].into_iter(), true)));
+        // Several decades: the usual margin of a factor 1.5 each side, nothing snapped.
+        let (lo, hi) = range([1e-6, 3e-3].into_iter(), true);
+        assert!((lo - 1e-6 / 1.5).abs() < 1e-18 && (hi - 4.5e-3).abs() < 1e-15, "{lo} {hi}");
+        // A linear axis is not touched.
+        assert!(range([0.17, 0.25].into_iter(), false).0 > 0.16);
     }
 
     #[test]
