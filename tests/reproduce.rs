@@ -129,7 +129,7 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
         ("patterns", &["L8_p0.65_T1e-7_lam0.03_s0001", "L8_p0.9_T3e-4_lam0.03_s0001"]),
         ("heterogeneity", &["kurtosis_vs_strain_p0.65.svg", "kappa_vs_tstar.svg", "L8_p0.65_T1e-7_lam0.03_s0001/network_extension.svg", "L8_p0.65_T5e-5_lam0.03_s0001/extension_histogram.svg"]),
         ("size", &["size_p0.65_lam0.03.svg", "size_p0.9_lam0.3.svg", "l_min_vs_tstar.svg", "sigma_inf_ratio_vs_tstar.svg"]),
-        ("driving", &["part1/stress_strain_p0.65.svg", "part9/peak_stress_vs_tstar.svg"]),
+        ("driving", &["part1/stress_strain_p0.65.svg", "part9/peak_stress_vs_tstar.svg", "peak_stress_vs_rate.svg", "peak_stress_vs_friction.svg"]),
     ];
     for (figure, files) in panels {
         // Figure 7's fit needs four sizes.
@@ -150,6 +150,17 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
     assert!(first_at_1e2["strain"] < 2e-3 && first_at_1e2["ratio"] > 2.0 && first_at_1e2["n"] == 2.0, "{first_at_1e2:?}");
     assert!(tmp.path().join("nonlinear/tables/part1_transition_strain.csv").exists());
     assert!(!tmp.path().join("nonlinear/figures/part1/phi_vs_strain_p0.56.svg").exists() && !tmp.path().join("nonlinear/figures/part1/peak_stress_ratio_vs_p.svg").exists());
+    // Figure S4(c, f): every (p, T*) at the 5 rates (zeta = 10) and the 5 frictions (rate
+    // 0.001), the paper's own point once, where sigma_p over itself is 1.
+    let mut reader = csv::Reader::from_path(tmp.path().join("driving/tables/driving_peak_stress.csv")).unwrap();
+    let rows: Vec<std::collections::HashMap<String, f64>> = reader.deserialize().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 4 * 9, "2 p x 2 T* x 9 (rate, friction) points");
+    for r in &rows {
+        assert!((r["zeta"] - 1.0 / r["damp"]).abs() < 1e-12, "{r:?}");
+        let paper = r["strain_rate"] == 0.001 && r["damp"] == 0.1;
+        assert_eq!(r["peak_stress_over_paper"] == 1.0, paper, "{r:?}");
+        assert!(r["peak_stress"] > 0.0 && r["n"] == 1.0, "{r:?}");
+    }
     // Figure 8(b, d): the extension histogram of the intact bonds is a probability density,
     // and at T* = 1e-7 and 10 % strain the bonds are stretched on average (mean extension > 0).
     let csv = std::fs::read_to_string(tmp.path().join("heterogeneity/figures/L8_p0.65_T1e-7_lam0.03_s0001/extension_histogram.csv")).unwrap();

@@ -7,6 +7,7 @@ pub mod bench;
 pub mod compare;
 pub mod crosscheck;
 pub mod deck;
+pub mod driving_figures;
 pub mod fit_size;
 pub mod lammps;
 pub mod linear_figures;

@@ -478,6 +478,10 @@ fn draw(figure: Figure, fig_dir: &Path, parts: &[(Part, Scheme)], note: &str, ar
     if figure == Figure::Size {
         written.extend(size_panels(fig_dir, parts, &figs, &tables)?);
     }
+    if figure == Figure::Driving {
+        let summaries: Vec<(&Part, PathBuf)> = parts.iter().enumerate().map(|(k, (part, _))| (part, part_dir(fig_dir, k).join(springnet::study::sweep::SUMMARY_FILE))).collect();
+        written.extend(super::driving_figures::driving_panels(&summaries, &figs, &tables)?);
+    }
     if !note.is_empty() {
         for f in written.iter().filter(|f| f.extension().is_some_and(|e| e == "svg")) {
             stamp(f, note)?;

@@ -69,9 +69,10 @@ pub struct Part {
     pub source: String,
 }
 
-/// The paper's strain rate (1 / tau) and damping time (tau).
-const RATE: f64 = 0.001;
-const DAMP: f64 = 0.1;
+/// The paper's strain rate (1 / tau) and damping time (tau), those of every figure but the
+/// supplement's driving one.
+pub const RATE: f64 = 0.001;
+pub const DAMP: f64 = 0.1;
 
 /// T* of the fracture figures at lambda = 0.03, from the athermal plateau to near melting
 /// (lambda^2 / 2 = 4.5e-4); the paper names 1e-7, 5e-5 and 1e-4 and the plateau below 1e-6.
