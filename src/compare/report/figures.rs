@@ -3,6 +3,7 @@
 //! between their nodes, each in its own colour).
 
 use crate::cell::Cell;
+use plotters::coord::combinators::{LogCoord, WithKeyPoints};
 use plotters::prelude::*;
 use std::io;
 use std::path::Path;
@@ -78,16 +79,36 @@ fn range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
         return if log { (1e-3, 1.0) } else { (0.0, 1.0) };
     }
     if log {
-        // Log ticks sit on powers of ten (with 2, 3, ... between them): a range with none
-        // inside, such as a modulus flat at 0.18, would get no tick at all, so it reaches down
-        // to just under the power of ten below (just under: plotters puts its first tick on
-        // 10^ceil(log10(lo)), which rounding can lift past an exact 0.1).
-        let (lo, hi) = (lo / 1.5, hi * 1.5);
-        let below = 10f64.powf(lo.log10().floor());
-        return (if below * 10.0 > hi { below / 1.01 } else { lo }, hi);
+        return (lo / 1.5, hi * 1.5);
     }
     let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5 * lo.abs().max(1e-12) };
     (lo - pad, hi + pad)
+}
+
+/// The labelled ticks of a log axis over [lo, hi]: the powers of ten, with 2 and 5 between them
+/// when the axis spans three decades or less, and every digit when it spans less than one.
+/// (Plotters' own start at the first power of ten inside the axis, so an axis such as a modulus
+/// flat at 0.18 got no tick at all, and one from 0.002 to 0.03 none below 0.01.)
+fn log_ticks(lo: f64, hi: f64) -> Vec<f64> {
+    let span = (hi / lo).log10();
+    let digits: &[f64] = if span < 1.0 { &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0] } else if span <= 3.0 { &[1.0, 2.0, 5.0] } else { &[1.0] };
+    log_points(lo, hi, digits)
+}
+
+/// The grid lines of a log axis: every digit of every decade.
+fn log_grid(lo: f64, hi: f64) -> Vec<f64> {
+    log_points(lo, hi, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0])
+}
+
+fn log_points(lo: f64, hi: f64, digits: &[f64]) -> Vec<f64> {
+    let (first, last) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    // Written as digit "e" decade and parsed, so that 3e-3 is the double nearest 0.003.
+    (first..=last).flat_map(|d| digits.iter().map(move |m| format!("{m}e{d}").parse::<f64>().expect("a number"))).filter(|v| *v >= lo && *v <= hi).collect()
+}
+
+/// A log axis over [lo, hi] with the ticks of [`log_ticks`] and the grid of [`log_grid`].
+fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
+    (lo..hi).log_scale().with_key_points(log_ticks(lo, hi)).with_light_points(log_grid(lo, hi))
 }
 
 impl LineChart {
@@ -118,9 +139,9 @@ impl LineChart {
         }
         let plain = |v: &f64| tick_label(*v);
         match (log_x, log_y) {
-            (true, true) => finish!(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()), &sci, &plain),
-            (true, false) => finish!(builder.build_cartesian_2d((x0..x1).log_scale(), y0..y1), &sci, &plain),
-            (false, true) => finish!(builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale()), &plain, &plain),
+            (true, true) => finish!(builder.build_cartesian_2d(log_axis(x0, x1), log_axis(y0, y1)), &sci, &plain),
+            (true, false) => finish!(builder.build_cartesian_2d(log_axis(x0, x1), y0..y1), &sci, &plain),
+            (false, true) => finish!(builder.build_cartesian_2d(x0..x1, log_axis(y0, y1)), &plain, &plain),
             (false, false) => finish!(builder.build_cartesian_2d(x0..x1, y0..y1), &plain, &plain),
         }
         root.present().map_err(to_io)
@@ -237,18 +258,17 @@ mod tests {
     }
 
     #[test]
-    fn a_log_range_holds_a_power_of_ten_to_put_a_tick_on() {
-        let holds_a_decade = |(lo, hi): (f64, f64)| (lo.log10().ceil()) <= hi.log10();
-        // Less than a decade, between two powers of ten: reaches down to 0.1.
-        let lo = range([0.17, 0.25].into_iter(), true).0;
-        assert!(lo < 0.1 && lo > 0.098, "{lo}");
-        assert_eq!(10f64.powf(lo.log10().ceil()), 0.1, "where plotters puts its first tick");
-        assert!(holds_a_decade(range([0.17, 0.25].into_iter(), true)));
-        // Several decades: the usual margin of a factor 1.5 each side, nothing snapped.
-        let (lo, hi) = range([1e-6, 3e-3].into_iter(), true);
-        assert!((lo - 1e-6 / 1.5).abs() < 1e-18 && (hi - 4.5e-3).abs() < 1e-15, "{lo} {hi}");
-        // A linear axis is not touched.
-        assert!(range([0.17, 0.25].into_iter(), false).0 > 0.16);
+    fn a_log_axis_gets_ticks_however_narrow_it_is() {
+        // Less than a decade, between two powers of ten (a modulus flat at 0.18).
+        assert_eq!(log_ticks(0.116, 0.367), [0.2, 0.3]);
+        // One to three decades: 1, 2 and 5, below the first power of ten too.
+        assert_eq!(log_ticks(0.0023, 0.031), [0.005, 0.01, 0.02]);
+        // More: the powers of ten only.
+        assert_eq!(log_ticks(6e-9, 1.5e-2), [1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2]);
+        // The grid has every digit, the ticks among them.
+        let grid = log_grid(0.0023, 0.031);
+        assert_eq!((grid.first(), grid.last(), grid.len()), (Some(&0.003), Some(&0.03), 10), "0.003 ... 0.009, 0.01, 0.02, 0.03");
+        assert!(log_ticks(0.0023, 0.031).iter().all(|t| grid.contains(t)));
     }
 
     #[test]
