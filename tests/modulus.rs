@@ -72,6 +72,8 @@ fn modulus_command_writes_the_ensemble_file() {
         assert!(v[key].is_number(), "modulus.json lacks a number {key}: {v}");
     }
     assert_eq!(v["n_seeds"], 3);
+    let unit = v["vector_unit"].as_str().expect("a native report names its vector unit");
+    assert!(["avx512", "avx2", "portable"].contains(&unit), "{unit}");
     assert!(v["youngs_modulus"].as_f64().unwrap() < P_WAVE, "a diluted network is softer than the full lattice");
     // Bad input: exit 2, nothing written.
     let o = Command::new(env!("CARGO_BIN_EXE_springnet"))

@@ -112,6 +112,11 @@ struct ModulusReport {
     /// from native/ counts the core-seconds it was measured in; a LAMMPS network whose outputs
     /// were reused counts only the reading.
     network_seconds: f64,
+    /// The vector unit of the native spring kernels ("avx2", ...; --engine native). Their last
+    /// bits depend on it, so the same seeds on another one give other draws of the same
+    /// ensemble: at T* >= 1e-4 figure 2's points then differ within their SEMs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vector_unit: Option<&'static str>,
     runs: Vec<ModulusRun>,
     springnet_version: &'static str,
 }
@@ -251,6 +256,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
         non_percolating_seeds: non_percolating,
         network_seconds,
+        vector_unit: (args.engine == SweepEngine::Native).then(|| springnet::forces::bond_pass::Isa::detect().name()),
         runs,
         springnet_version: env!("CARGO_PKG_VERSION"),
     };
