@@ -111,6 +111,21 @@ fn log_axis(lo: f64, hi: f64) -> WithKeyPoints<LogCoord<f64>> {
     (lo..hi).log_scale().with_key_points(log_ticks(lo, hi)).with_light_points(log_grid(lo, hi))
 }
 
+/// The size in pixels of a line chart's plot (a legend beside it widens the picture).
+const CHART_SIZE: (u32, u32) = (820, 560);
+
+/// The width in pixels of a legend's colour swatch with its gap.
+const LEGEND_SWATCH: u32 = 34;
+
+/// Where a chart's legend is drawn.
+#[derive(Clone, Debug)]
+enum LegendPlace {
+    /// In this corner of the plot, which holds no data point.
+    Inside(SeriesLabelPosition),
+    /// Right of the plot: every corner holds data.
+    Beside,
+}
+
 impl LineChart {
     /// Writes the chart to the SVG file `path`.
     pub fn write(&self, path: &Path) -> io::Result<()> {
@@ -125,16 +140,24 @@ impl LineChart {
         let (x0, x1) = range(self.series.iter().flat_map(|s| s.points.iter().map(|p| p.0)), log_x);
         let bars = self.series.iter().flat_map(|s| s.points.iter().filter(|p| keep(p.0, p.1)).flat_map(|p| [p.1 - p.2, p.1 + p.2]));
         let (y0, y1) = range(bars, log_y);
-        let root = SVGBackend::new(path, (820, 560)).into_drawing_area();
+        let place = self.legend_place(keep, (x0, x1), (y0, y1));
+        let beside = match place {
+            LegendPlace::Beside => self.legend_width(),
+            LegendPlace::Inside(_) => 0,
+        };
+        let root = SVGBackend::new(path, (CHART_SIZE.0 + beside, CHART_SIZE.1)).into_drawing_area();
         root.fill(&WHITE).map_err(to_io)?;
-        let mut builder = ChartBuilder::on(&root);
+        let (plot, legend_area) = root.split_horizontally(CHART_SIZE.0);
+        let mut builder = ChartBuilder::on(&plot);
         builder.caption(&self.title, ("sans-serif", 22)).margin(18).x_label_area_size(50).y_label_area_size(85);
-        let sci = |v: &f64| format!("{v:.0e}");
+        // A log x axis reads in powers of ten (1e-8 ... 1e-2) unless all of it is plain (friction 1 ... 100).
+        let x_plain = x0 >= 1e-3 && x1 < 1e5;
+        let sci = move |v: &f64| if x_plain { tick_label(*v) } else { format!("{v:.0e}") };
         macro_rules! finish {
             ($chart:expr, $x_fmt:expr, $y_fmt:expr) => {{
                 let mut chart = $chart.map_err(to_io)?;
                 chart.configure_mesh().x_desc(&self.x_label).y_desc(&self.y_label).x_label_formatter($x_fmt).y_label_formatter($y_fmt).label_style(("sans-serif", 15)).draw().map_err(to_io)?;
-                self.draw_series(&mut chart, keep, fits, self.legend_corner(keep, (x0, x1), (y0, y1)))?;
+                self.draw_series(&mut chart, keep, fits, place.clone())?;
             }};
         }
         let plain = |v: &f64| tick_label(*v);
@@ -144,23 +167,45 @@ impl LineChart {
             (false, true) => finish!(builder.build_cartesian_2d(x0..x1, log_axis(y0, y1)), &plain, &plain),
             (false, false) => finish!(builder.build_cartesian_2d(x0..x1, y0..y1), &plain, &plain),
         }
+        if let LegendPlace::Beside = place {
+            self.draw_legend_beside(&legend_area)?;
+        }
         root.present().map_err(to_io)
     }
 
-    /// The corner of the plot that holds the fewest data points (upper right on a tie), so that
-    /// the legend hides as little as it can: a rising curve on log axes fills the upper right.
-    fn legend_corner(&self, keep: impl Fn(f64, f64) -> bool, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> SeriesLabelPosition {
+    /// Where the legend goes: the corner of the plot that holds no data point (upper right
+    /// first; a rising curve on log axes fills the upper right), or beside the plot when every
+    /// corner holds some, so that it never hides a point.
+    fn legend_place(&self, keep: impl Fn(f64, f64) -> bool, (x0, x1): (f64, f64), (y0, y1): (f64, f64)) -> LegendPlace {
         let fraction = |v: f64, lo: f64, hi: f64, log: bool| if log { (v / lo).ln() / (hi / lo).ln() } else { (v - lo) / (hi - lo) };
         let spots: Vec<(f64, f64)> = self.series.iter().flat_map(|s| s.points.iter()).filter(|p| keep(p.0, p.1)).map(|p| (fraction(p.0, x0, x1, self.log_x), fraction(p.1, y0, y1, self.log_y))).collect();
         let inside = |right: bool, upper: bool| spots.iter().filter(|(fx, fy)| (*fx > 0.5) == right && if upper { *fy > 0.6 } else { *fy < 0.4 }).count();
         [(true, true, SeriesLabelPosition::UpperRight), (false, true, SeriesLabelPosition::UpperLeft), (true, false, SeriesLabelPosition::LowerRight), (false, false, SeriesLabelPosition::LowerLeft)]
             .into_iter()
-            .min_by_key(|(right, upper, _)| inside(*right, *upper))
-            .map(|c| c.2)
-            .unwrap_or(SeriesLabelPosition::UpperRight)
+            .find(|(right, upper, _)| inside(*right, *upper) == 0)
+            .map_or(LegendPlace::Beside, |c| LegendPlace::Inside(c.2))
     }
 
-    fn draw_series<'a, X, Y>(&self, chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>, keep: impl Fn(f64, f64) -> bool, fits: &[Vec<(f64, f64)>], corner: SeriesLabelPosition) -> io::Result<()>
+    /// The width in pixels of a legend drawn beside the plot: its longest label at the legend's
+    /// font (about 8 px a character at 14 px) after the colour swatch.
+    fn legend_width(&self) -> u32 {
+        let longest = self.series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0) as u32;
+        LEGEND_SWATCH + 8 * longest + 24
+    }
+
+    /// The legend in its own area right of the plot, top-aligned with the plot's area.
+    fn draw_legend_beside(&self, area: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>) -> io::Result<()> {
+        let n = self.series.len();
+        let top = 60;
+        for (k, s) in self.series.iter().enumerate() {
+            let (color, y) = (ordered_color(k, n), top + 22 * k as i32);
+            area.draw(&PathElement::new(vec![(4, y), (4 + 22, y)], color.stroke_width(3))).map_err(to_io)?;
+            area.draw(&Text::new(s.label.clone(), (LEGEND_SWATCH as i32, y - 8), ("sans-serif", 14))).map_err(to_io)?;
+        }
+        Ok(())
+    }
+
+    fn draw_series<'a, X, Y>(&self, chart: &mut ChartContext<'a, SVGBackend<'a>, Cartesian2d<X, Y>>, keep: impl Fn(f64, f64) -> bool, fits: &[Vec<(f64, f64)>], place: LegendPlace) -> io::Result<()>
     where
         X: Ranged<ValueType = f64>,
         Y: Ranged<ValueType = f64>,
@@ -185,6 +230,7 @@ impl LineChart {
                 chart.draw_series(DashedLineSeries::new(line, 8, 5, color.stroke_width(1))).map_err(to_io)?;
             }
         }
+        let LegendPlace::Inside(corner) = place else { return Ok(()) };
         chart
             .configure_series_labels()
             .position(corner)
@@ -246,15 +292,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_legend_goes_to_the_emptiest_corner() {
+    fn the_legend_goes_to_an_empty_corner_or_beside_the_plot() {
         let chart = |points: Vec<(f64, f64, f64)>, log: bool| LineChart { title: String::new(), x_label: String::new(), y_label: String::new(), log_x: log, log_y: log, markers: true, series: vec![Series { label: "a".into(), points }] };
         let keep = |_: f64, _: f64| true;
         // A rising power law on log axes fills the lower left and the upper right.
         let rising = chart((0..7).map(|k| (10f64.powi(k - 8), 10f64.powi(k - 8).powf(0.8), 0.0)).collect(), true);
-        assert!(matches!(rising.legend_corner(keep, (1e-8 / 1.5, 1e-2 * 1.5), (1e-6 / 1.5, 0.05)), SeriesLabelPosition::UpperLeft));
-        // A falling line leaves the upper right free, the default.
+        assert!(matches!(rising.legend_place(keep, (1e-8 / 1.5, 1e-2 * 1.5), (1e-6 / 1.5, 0.05)), LegendPlace::Inside(SeriesLabelPosition::UpperLeft)));
+        // A falling line leaves the upper right free, the first choice.
         let falling = chart((0..5).map(|k| (k as f64, 4.0 - k as f64, 0.0)).collect(), false);
-        assert!(matches!(falling.legend_corner(keep, (-0.2, 4.2), (-0.2, 4.2)), SeriesLabelPosition::UpperRight));
+        assert!(matches!(falling.legend_place(keep, (-0.2, 4.2), (-0.2, 4.2)), LegendPlace::Inside(SeriesLabelPosition::UpperRight)));
+        // A point in every corner: beside the plot, which widens the picture.
+        let everywhere = chart(vec![(0.0, 0.0, 0.0), (0.0, 4.0, 0.0), (4.0, 0.0, 0.0), (4.0, 4.0, 0.0)], false);
+        assert!(matches!(everywhere.legend_place(keep, (-0.2, 4.2), (-0.2, 4.2)), LegendPlace::Beside));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("beside.svg");
+        everywhere.write(&path).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains(&format!("width=\"{}\"", CHART_SIZE.0 + everywhere.legend_width())), "the picture is widened by the legend");
+        assert!(svg.contains(">\na\n</text>"), "the legend's label is drawn");
     }
 
     #[test]
