@@ -180,8 +180,14 @@ fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
     let out = tmp.path().to_str().unwrap();
     // An earlier, other scaled-down grid leaves its points in the same pool: p = 0.9 at two
     // sizes, each drawn on its own.
-    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8,12", "--p-values", "0.9", "--quiet", "--out", out]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8,12", "--p-values", "0.9", "--out", out]);
+    let log = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{log}");
+    // Without a terminal (a batch job's log) each point says when it starts and what it found.
+    assert_eq!(log.matches("part 1 of 1: ").count(), 1, "{log}");
+    assert!(log.contains("point 1 of 14: L8_p0.9_T1e-8") && log.contains("point 14 of 14: L12_p0.9_T1e-2"), "{log}");
+    assert_eq!(log.matches("E / mu = ").count(), 14, "{log}");
+    assert_eq!(log.matches(", 2 networks (2 percolating), ").count(), 14, "{log}");
     for size in ["L8", "L12"] {
         let fig = tmp.path().join("linear");
         assert!(fig.join("figures").join(size).join("modulus_vs_p.svg").exists(), "{size}");

@@ -15,6 +15,7 @@ use super::{Exit, Failure};
 use anyhow::{anyhow, Context};
 use clap::Args;
 use springnet::compare::report::figures::{LineChart, Series};
+use springnet::compare::report::sig;
 use springnet::scene::Scheme;
 use springnet::study::paper::{with_schemes, Figure, Part, Protocol, Scale};
 use springnet::study::sweep::{sbatch_output, shell_quote, SweepEngine};
@@ -136,9 +137,17 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
                 write_modulus_array(&args, &part_dir(&fig_dir, k), &points).map_err(Failure::input)?;
                 continue;
             }
-            for c in points {
-                say(&args, &format!("part {} of {}: {}", k + 1, parts.len(), part.source));
+            say(&args, &format!("part {} of {}: {}", k + 1, parts.len(), part.source));
+            for (i, c) in points.iter().enumerate() {
+                let point = (part.protocol == Protocol::Modulus).then(|| point_out(c)).flatten();
+                if let Some(dir) = &point {
+                    say(&args, &format!("  point {} of {}: {}", i + 1, points.len(), dir.file_name().map_or(String::new(), |n| n.to_string_lossy().into_owned())));
+                }
+                let began = std::time::Instant::now();
                 run_child(c, &signals)?;
+                if let Some(dir) = &point {
+                    say(&args, &point_summary(dir, began.elapsed()));
+                }
             }
         }
         if args.emit.is_some() {
@@ -171,6 +180,29 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// The `--out` folder of one child command.
+fn point_out(command: &[String]) -> Option<PathBuf> {
+    command.iter().position(|w| w == "--out").and_then(|k| command.get(k + 1)).map(PathBuf::from)
+}
+
+/// One line on a finished modulus point, for a log that has no progress bar (a batch job's):
+/// E, Gamma_mech, its networks and the wall time it took here (near zero when kept from before).
+fn point_summary(dir: &Path, wall: std::time::Duration) -> String {
+    match springnet::study::elasticity::ModulusPoint::read(dir) {
+        Ok(q) => format!(
+            "    E / mu = {} ± {}, Gamma_mech = {} ± {}, {} networks ({} percolating), {:.0} s",
+            sig(q.youngs_modulus),
+            sig(q.youngs_modulus_sem),
+            sig(q.gamma_mech),
+            sig(q.gamma_mech_sem),
+            q.networks,
+            q.percolating,
+            wall.as_secs_f64()
+        ),
+        Err(e) => format!("    {e}"),
+    }
 }
 
 /// `None` for a flag not given (an empty list).
