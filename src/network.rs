@@ -66,7 +66,7 @@ impl Network {
     /// independently with probability `p`, drawn from ChaCha8 seeded with `seed` (one uniform per
     /// candidate bond, in bond order), so the same seed gives the same network on every machine.
     pub fn triangular(size: usize, p: f64, seed: u64) -> Result<Network, LatticeError> {
-        if size < 4 || size % 2 != 0 {
+        if size < 4 || !size.is_multiple_of(2) {
             return Err(LatticeError::BadSize(size));
         }
         if !(0.0..=1.0).contains(&p) {
@@ -143,7 +143,10 @@ fn image_shift_of(cell: &Cell, x: &[f64], y: &[f64], i: usize, j: usize) -> (i64
     // The nearest integer, half away from zero (as f64::round, without a libm call: the
     // values are within rounding of an integer).
     let nearest = |v: f64| (v + 0.5f64.copysign(v)) as i64;
-    (nearest(((x[i] - x[j]) - dx) * cell.inv[0]), nearest(((y[i] - y[j]) - dy) * cell.inv[1]))
+    (
+        nearest(((x[i] - x[j]) - dx) * cell.inv[0]),
+        nearest(((y[i] - y[j]) - dy) * cell.inv[1]),
+    )
 }
 
 /// Connected clusters and their periodic wrapping.
@@ -341,10 +344,21 @@ mod tests {
             }
             let bonds = crate::forces::BondList::from_bonds(&net.bonds);
             let want = clusters(&net.cell, &net.x, &net.y, &net.bonds).percolates_y();
-            assert_eq!(percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j), want, "seed {seed}, p {p}");
-            if want { yes += 1 } else { no += 1 }
+            assert_eq!(
+                percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j),
+                want,
+                "seed {seed}, p {p}"
+            );
+            if want {
+                yes += 1
+            } else {
+                no += 1
+            }
         }
-        assert!(yes > 5 && no > 5, "both outcomes should occur: {yes} percolating, {no} not");
+        assert!(
+            yes > 5 && no > 5,
+            "both outcomes should occur: {yes} percolating, {no} not"
+        );
     }
 
     #[test]

@@ -94,7 +94,10 @@ fn helper(board: Arc<Board>, index: usize) {
         // SAFETY: published before the epoch; the caller keeps it alive until `pending` is 0.
         let job = unsafe { (*board.job.get()).expect("a job is published with its epoch") };
         if index < job.parts {
-            let (lo, hi) = (job.len * index / job.parts, job.len * (index + 1) / job.parts);
+            let (lo, hi) = (
+                job.len * index / job.parts,
+                job.len * (index + 1) / job.parts,
+            );
             // SAFETY: the caller waits for this call to finish before its borrow ends.
             let f = unsafe { &*job.f };
             if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(lo, hi))).is_err() {
@@ -110,7 +113,11 @@ impl Threads {
     pub fn new(count: usize) -> Self {
         let count = count.max(1);
         if count == 1 {
-            return Threads { count, board: None, helpers: Vec::new() };
+            return Threads {
+                count,
+                board: None,
+                helpers: Vec::new(),
+            };
         }
         let board = Arc::new(Board {
             epoch: AtomicU64::new(0),
@@ -124,10 +131,17 @@ impl Threads {
         let helpers = (1..count)
             .map(|index| {
                 let board = Arc::clone(&board);
-                std::thread::Builder::new().name(format!("springnet-{index}")).spawn(move || helper(board, index)).expect("spawning a helper thread")
+                std::thread::Builder::new()
+                    .name(format!("springnet-{index}"))
+                    .spawn(move || helper(board, index))
+                    .expect("spawning a helper thread")
             })
             .collect();
-        Threads { count, board: Some(board), helpers }
+        Threads {
+            count,
+            board: Some(board),
+            helpers,
+        }
     }
 
     /// Number of threads.
@@ -216,7 +230,10 @@ unsafe impl<T: Send> Send for Shared<T> {}
 impl<T> Shared<T> {
     /// Wraps `data` for the duration of the borrow.
     pub fn new(data: &mut [T]) -> Self {
-        Shared { ptr: data.as_mut_ptr(), len: data.len() }
+        Shared {
+            ptr: data.as_mut_ptr(),
+            len: data.len(),
+        }
     }
 
     /// The elements lo..hi.
@@ -278,7 +295,8 @@ mod tests {
                         let total = AtomicU64::new(0);
                         for _ in 0..200 {
                             threads.for_ranges(len, |lo, hi| {
-                                total.fetch_add((lo..hi).map(|k| k as u64).sum(), Ordering::Relaxed);
+                                total
+                                    .fetch_add((lo..hi).map(|k| k as u64).sum(), Ordering::Relaxed);
                             });
                         }
                         total.into_inner()

@@ -1,8 +1,8 @@
 //! A run folder, as `springnet run` and `springnet lammps` write it: `trace.csv`, `broken.csv`,
 //! `summary.json` (written last, atomically) and `status.json` (running / finished / failed).
 
-use crate::observe::trace_descriptors::{describe, Descriptors};
 use crate::observe::files::{write_atomic, CsvLog};
+use crate::observe::trace_descriptors::{describe, Descriptors};
 use crate::observe::{BrokenRow, TraceRow};
 use crate::protocol::checkpoint::{Checkpoint, OutputMarks};
 use crate::protocol::fracture::RunSink;
@@ -74,7 +74,11 @@ pub struct SchemeNote {
 impl SchemeNote {
     /// "gjf, dt = 0.02": for chart legends and titles.
     pub fn short(&self) -> String {
-        format!("{}, dt = {}", format!("{:?}", self.integrator).to_lowercase(), self.dt)
+        format!(
+            "{}, dt = {}",
+            format!("{:?}", self.integrator).to_lowercase(),
+            self.dt
+        )
     }
 
     /// One line: scheme, integrator, dt and the rupture-check and trace intervals.
@@ -97,7 +101,11 @@ impl SchemeNote {
         let fast = cfg.scheme == Some(Scheme::Fast)
             && (cfg.break_interval / DEFAULT_BREAK_INTERVAL - 1.0).abs() < 1e-9
             && cfg.mu == FAST_SCHEME_MU
-            && cfg.tstar <= Scheme::Fast.spec().validated_up_to(cfg.break_stretch.map_or(RunKind::Unbreakable, |lambda| RunKind::Fracture { lambda }));
+            && cfg.tstar
+                <= Scheme::Fast.spec().validated_up_to(
+                    cfg.break_stretch
+                        .map_or(RunKind::Unbreakable, |lambda| RunKind::Fracture { lambda }),
+                );
         SchemeNote {
             name: cfg.scheme.map_or("custom", |s| s.spec().name).to_string(),
             integrator: cfg.integrator,
@@ -118,8 +126,12 @@ impl Summary {
         let path = dir.join("summary.json");
         let text =
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let summary: Summary = serde_json::from_str(&text).map_err(|e| format!("{}:{}: {e}", path.display(), e.line()))?;
-        summary.scene.check().map_err(|e| format!("{}: scene: {e}", path.display()))?;
+        let summary: Summary = serde_json::from_str(&text)
+            .map_err(|e| format!("{}:{}: {e}", path.display(), e.line()))?;
+        summary
+            .scene
+            .check()
+            .map_err(|e| format!("{}: scene: {e}", path.display()))?;
         Ok(summary)
     }
 }
@@ -178,6 +190,7 @@ pub fn write_summary(dir: &Path, summary: &Summary) -> io::Result<()> {
 }
 
 /// Builds the summary of a finished trace.
+#[allow(clippy::too_many_arguments)]
 pub fn summarise(
     engine: &str,
     scene: &RunConfig,
@@ -200,7 +213,8 @@ pub fn summarise(
         ns_per_atom_step: wall_seconds * 1e9 / (steps.max(1) as f64 * n_nodes.max(1) as f64),
         steps,
         springnet_version: env!("CARGO_PKG_VERSION").into(),
-        vector_unit: (engine == "native").then(|| crate::forces::bond_pass::Isa::detect().name().to_string()),
+        vector_unit: (engine == "native")
+            .then(|| crate::forces::bond_pass::Isa::detect().name().to_string()),
         lammps_version: None,
     }
 }
@@ -251,7 +265,11 @@ impl FolderSink {
             file.set_len(bytes)?;
             file.sync_all()?;
             // An empty file still needs its header, which the CSV writer adds with the first row.
-            if bytes == 0 { CsvLog::create(&path) } else { CsvLog::append(&path) }
+            if bytes == 0 {
+                CsvLog::create(&path)
+            } else {
+                CsvLog::append(&path)
+            }
         };
         let trace = reopen("trace.csv", marks.trace_bytes)?;
         let broken = reopen("broken.csv", marks.broken_bytes)?;
@@ -339,18 +357,38 @@ pub fn run_native_into(
     let mut sink = FolderSink::create(out)?;
     sink.on_progress = on_progress;
     write_status(out, &Status::Running)?;
-    let result = crate::protocol::fracture::run_perturbed(cfg, network, wrong, Default::default(), &mut sink);
+    let result = crate::protocol::fracture::run_perturbed(
+        cfg,
+        network,
+        wrong,
+        Default::default(),
+        &mut sink,
+    );
     let any_broken = sink.rows.last().is_some_and(|r| r.broken > 0);
     let _ = sink.finish(any_broken);
     match result {
         Ok(outcome) => {
-            let summary = summarise("native", cfg, outcome.n_nodes, outcome.n_bonds, &sink.rows, outcome.failure_strain, outcome.wall_seconds, outcome.steps);
+            let summary = summarise(
+                "native",
+                cfg,
+                outcome.n_nodes,
+                outcome.n_bonds,
+                &sink.rows,
+                outcome.failure_strain,
+                outcome.wall_seconds,
+                outcome.steps,
+            );
             write_summary(out, &summary)?;
             write_status(out, &Status::Finished)?;
             Ok(summary)
         }
         Err(e) => {
-            let _ = write_status(out, &Status::Failed { reason: e.to_string() });
+            let _ = write_status(
+                out,
+                &Status::Failed {
+                    reason: e.to_string(),
+                },
+            );
             Err(e)
         }
     }

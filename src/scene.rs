@@ -151,7 +151,9 @@ impl Scheme {
 
     /// The named scheme that `integrator` at `dt` is, if any.
     pub fn matching(integrator: crate::integrate::IntegratorKind, dt: f64) -> Option<Scheme> {
-        [Scheme::Paper, Scheme::Fast].into_iter().find(|s| s.spec().integrator == integrator && s.spec().dt == dt)
+        [Scheme::Paper, Scheme::Fast]
+            .into_iter()
+            .find(|s| s.spec().integrator == integrator && s.spec().dt == dt)
     }
 }
 
@@ -252,7 +254,10 @@ pub enum SceneError {
         fits: String,
     },
     #[error("{first} and {second} set the same thing; give one of them")]
-    Conflict { first: &'static str, second: &'static str },
+    Conflict {
+        first: &'static str,
+        second: &'static str,
+    },
 }
 
 /// Bytes as "12.3 GB".
@@ -277,7 +282,12 @@ pub fn estimated_run_bytes(size: usize, p: f64) -> f64 {
 /// /proc/meminfo; `None` where that cannot be read.
 pub fn available_memory() -> Option<f64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let field = |name: &str| text.lines().find(|l| l.starts_with(name)).and_then(|l| l.split_whitespace().nth(1)).and_then(|v| v.parse::<f64>().ok());
+    let field = |name: &str| {
+        text.lines()
+            .find(|l| l.starts_with(name))
+            .and_then(|l| l.split_whitespace().nth(1))
+            .and_then(|v| v.parse::<f64>().ok())
+    };
     Some((field("MemAvailable:")? + field("SwapFree:").unwrap_or(0.0)) * 1024.0)
 }
 
@@ -287,10 +297,20 @@ pub fn check_lattice_fits(size: usize, p: f64, available: Option<f64>) -> Result
     let nodes = size as u128 * size as u128;
     let needed = estimated_run_bytes(size, p);
     if nodes > u32::MAX as u128 {
-        return Err(SceneError::Memory { size, nodes, needed, available: available.unwrap_or(f64::NAN) });
+        return Err(SceneError::Memory {
+            size,
+            nodes,
+            needed,
+            available: available.unwrap_or(f64::NAN),
+        });
     }
     match available {
-        Some(available) if needed > available => Err(SceneError::Memory { size, nodes, needed, available }),
+        Some(available) if needed > available => Err(SceneError::Memory {
+            size,
+            nodes,
+            needed,
+            available,
+        }),
         _ => Ok(()),
     }
 }
@@ -322,9 +342,17 @@ impl Scene {
             let (a, b) = (key(first), key(second));
             let line = text
                 .lines()
-                .position(|l| l.trim_start().strip_prefix(b.as_str()).is_some_and(|rest| rest.trim_start().starts_with('=')))
+                .position(|l| {
+                    l.trim_start()
+                        .strip_prefix(b.as_str())
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+                })
                 .map_or(1, |k| k + 1);
-            return Err(SceneError::File { file: file.to_string(), line, message: format!("{b} and {a} set the same thing; keep one of them") });
+            return Err(SceneError::File {
+                file: file.to_string(),
+                line,
+                message: format!("{b} and {a} set the same thing; keep one of them"),
+            });
         }
         Ok(scene)
     }
@@ -379,7 +407,9 @@ impl Scene {
         // scheme refines it (the scheme's other value stays).
         if over.scheme.is_some() {
             (s.integrator, s.dt) = (over.integrator, over.dt);
-        } else if let (Some(lower), true) = (self.scheme, over.integrator.is_some() || over.dt.is_some()) {
+        } else if let (Some(lower), true) =
+            (self.scheme, over.integrator.is_some() || over.dt.is_some())
+        {
             s.scheme = None;
             s.integrator = over.integrator.or(Some(lower.spec().integrator));
             s.dt = over.dt.or(Some(lower.spec().dt));
@@ -405,7 +435,7 @@ impl Scene {
     /// Checks every value and fills the built-in defaults.
     pub fn validate(&self) -> Result<RunConfig, SceneError> {
         let size = self.size.unwrap_or(128);
-        if size < 4 || size % 2 != 0 {
+        if size < 4 || !size.is_multiple_of(2) {
             return Err(bad(
                 "--size",
                 size,
@@ -461,7 +491,10 @@ impl Scene {
         }
         let (integrator, dt) = match self.scheme {
             Some(scheme) => (scheme.spec().integrator, scheme.spec().dt),
-            None => (self.integrator.unwrap_or_default(), self.dt.unwrap_or(PAPER_SCHEME.dt)),
+            None => (
+                self.integrator.unwrap_or_default(),
+                self.dt.unwrap_or(PAPER_SCHEME.dt),
+            ),
         };
         let dt = positive("--dt", dt)?;
         let equilibrate = self.equilibrate.unwrap_or(50.0);
@@ -488,8 +521,14 @@ impl Scene {
                 "too stiff for the fast path's dt: dt < 2 / sqrt(9 mu) keeps it stable on every network (docs/accuracy.md); give --integrator gjf and a smaller --dt, or --scheme paper",
             ));
         }
-        let break_interval = positive("--break-interval", self.break_interval.unwrap_or(DEFAULT_BREAK_INTERVAL))?;
-        let thermo_interval = positive("--thermo-interval", self.thermo_interval.unwrap_or(DEFAULT_THERMO_INTERVAL))?;
+        let break_interval = positive(
+            "--break-interval",
+            self.break_interval.unwrap_or(DEFAULT_BREAK_INTERVAL),
+        )?;
+        let thermo_interval = positive(
+            "--thermo-interval",
+            self.thermo_interval.unwrap_or(DEFAULT_THERMO_INTERVAL),
+        )?;
         // The intervals whose step counts come from dt (and must therefore be whole).
         let mut derived = Vec::new();
         if self.break_every.is_none() && !unbreakable {
@@ -552,8 +591,16 @@ impl Scene {
             mu,
             break_every,
             thermo,
-            break_interval: if self.break_every.is_some() { break_every as f64 * dt } else { break_interval },
-            thermo_interval: if self.thermo.is_some() { thermo as f64 * dt } else { thermo_interval },
+            break_interval: if self.break_every.is_some() {
+                break_every as f64 * dt
+            } else {
+                break_interval
+            },
+            thermo_interval: if self.thermo.is_some() {
+                thermo as f64 * dt
+            } else {
+                thermo_interval
+            },
             seed,
             noise_seed,
             noise: self.noise.unwrap_or(NoiseKind::Fast),
@@ -572,15 +619,28 @@ struct IntervalKind {
     what: &'static str,
 }
 
-const BREAK: IntervalKind = IntervalKind { flag: "--break-interval", steps_flag: "--break-every", what: "every rupture check" };
-const THERMO: IntervalKind = IntervalKind { flag: "--thermo-interval", steps_flag: "--thermo", what: "every trace row" };
+const BREAK: IntervalKind = IntervalKind {
+    flag: "--break-interval",
+    steps_flag: "--break-every",
+    what: "every rupture check",
+};
+const THERMO: IntervalKind = IntervalKind {
+    flag: "--thermo-interval",
+    steps_flag: "--thermo",
+    what: "every trace row",
+};
 
 /// Refuses a `dt` that does not divide every interval (tau) of `derived`, listing the
 /// timesteps near it that divide them all.
 fn check_whole_steps(dt: f64, derived: &[(&IntervalKind, f64)]) -> Result<(), SceneError> {
-    let Some(&(kind, interval)) = derived.iter().find(|(_, i)| !divides(dt, *i)) else { return Ok(()) };
+    let Some(&(kind, interval)) = derived.iter().find(|(_, i)| !divides(dt, *i)) else {
+        return Ok(());
+    };
     let values: Vec<f64> = derived.iter().map(|&(_, i)| i).collect();
-    let fits: Vec<String> = fitting_timesteps(&values, dt).iter().map(|d| format!("{}", (d * 1e12).round() / 1e12)).collect();
+    let fits: Vec<String> = fitting_timesteps(&values, dt)
+        .iter()
+        .map(|d| format!("{}", (d * 1e12).round() / 1e12))
+        .collect();
     Err(SceneError::Indivisible {
         flag: kind.flag,
         steps_flag: kind.steps_flag,
@@ -607,18 +667,29 @@ pub fn steps_of(interval: f64, dt: f64) -> u64 {
 /// Steps of the deformation to `max_strain` at `strain_rate` (1/tau) and `dt` (0 without a
 /// rate), rounded to the nearest: the last step lands within dt / 2 of the intended time.
 fn deformation_steps(max_strain: f64, strain_rate: f64, dt: f64) -> f64 {
-    if strain_rate > 0.0 { (max_strain / (strain_rate * dt)).round() } else { 0.0 }
+    if strain_rate > 0.0 {
+        (max_strain / (strain_rate * dt)).round()
+    } else {
+        0.0
+    }
 }
 
 /// Up to two timesteps below `dt` and two above it that divide every one of `intervals` (the
 /// divisors interval / k of the first one, k = 1, 2, ..., that divide the others too).
 fn fitting_timesteps(intervals: &[f64], dt: f64) -> Vec<f64> {
-    let fits: Vec<f64> = (1..=100_000u32).map(|k| intervals[0] / k as f64).filter(|&d| intervals.iter().all(|&i| divides(d, i))).collect();
+    let fits: Vec<f64> = (1..=100_000u32)
+        .map(|k| intervals[0] / k as f64)
+        .filter(|&d| intervals.iter().all(|&i| divides(d, i)))
+        .collect();
     // `fits` decreases: the smallest two above dt end its first part, the largest two below
     // begin its second.
     let above: Vec<f64> = fits.iter().copied().filter(|&d| d > dt).collect();
     let below = fits.iter().copied().filter(|&d| d < dt).take(2);
-    let mut out: Vec<f64> = above[above.len().saturating_sub(2)..].iter().copied().chain(below).collect();
+    let mut out: Vec<f64> = above[above.len().saturating_sub(2)..]
+        .iter()
+        .copied()
+        .chain(below)
+        .collect();
     out.sort_by(f64::total_cmp);
     out
 }
@@ -702,21 +773,40 @@ impl RunConfig {
     /// summary.json), which an edit may have broken: every value [`Scene::validate`] would have
     /// refused is refused here too, naming the key, before anything divides by it.
     pub fn check(&self) -> Result<(), SceneError> {
-        let fail = |flag: &'static str, value: &dyn std::fmt::Display, why: &'static str| Err(bad(flag, value, why));
+        let fail = |flag: &'static str, value: &dyn std::fmt::Display, why: &'static str| {
+            Err(bad(flag, value, why))
+        };
         let positive = |v: f64| v > 0.0 && v.is_finite();
-        if self.size < 4 || self.size % 2 != 0 {
-            return fail("size", &self.size, "the periodic triangular lattice needs an even L of at least 4");
+        if self.size < 4 || !self.size.is_multiple_of(2) {
+            return fail(
+                "size",
+                &self.size,
+                "the periodic triangular lattice needs an even L of at least 4",
+            );
         }
         if !(0.0..=1.0).contains(&self.p) {
             return fail("p", &self.p, "the bond probability must lie in [0, 1]");
         }
         if !(self.tstar >= 0.0 && self.tstar.is_finite()) {
-            return fail("tstar", &self.tstar, "the reduced temperature must be finite and >= 0");
+            return fail(
+                "tstar",
+                &self.tstar,
+                "the reduced temperature must be finite and >= 0",
+            );
         }
         if let Some(lambda) = self.break_stretch.filter(|&l| !positive(l)) {
-            return fail("break_stretch", &lambda, "the rupture stretch must be finite and > 0");
+            return fail(
+                "break_stretch",
+                &lambda,
+                "the rupture stretch must be finite and > 0",
+            );
         }
-        for (key, v) in [("strain_rate", self.strain_rate), ("dt", self.dt), ("damp", self.damp), ("mu", self.mu)] {
+        for (key, v) in [
+            ("strain_rate", self.strain_rate),
+            ("dt", self.dt),
+            ("damp", self.damp),
+            ("mu", self.mu),
+        ] {
             if !positive(v) {
                 return fail(key, &v, "must be finite and > 0");
             }
@@ -724,16 +814,28 @@ impl RunConfig {
         if !(self.max_strain >= 0.0 && self.max_strain.is_finite()) {
             return fail("max_strain", &self.max_strain, "must be finite and >= 0");
         }
-        for (key, v) in [("break_every", self.break_every), ("thermo", self.thermo), ("threads", self.threads as u64)] {
+        for (key, v) in [
+            ("break_every", self.break_every),
+            ("thermo", self.thermo),
+            ("threads", self.threads as u64),
+        ] {
             if v == 0 {
                 return fail(key, &v, "must be at least 1");
             }
         }
         if !(1..=900_000_000).contains(&self.noise_seed) {
-            return fail("noise_seed", &self.noise_seed, "must lie in 1..=900000000 (LAMMPS's RanMars range)");
+            return fail(
+                "noise_seed",
+                &self.noise_seed,
+                "must lie in 1..=900000000 (LAMMPS's RanMars range)",
+            );
         }
         if self.deform_steps > 10u64.pow(13) || self.equilibrate_steps > 10u64.pow(13) {
-            return fail("deform_steps", &self.deform_steps.max(self.equilibrate_steps), "more than 1e13 steps");
+            return fail(
+                "deform_steps",
+                &self.deform_steps.max(self.equilibrate_steps),
+                "more than 1e13 steps",
+            );
         }
         check_lattice_fits(self.size, self.p, available_memory())
     }
@@ -742,12 +844,25 @@ impl RunConfig {
     /// intervals, equilibration, deformation) stays in tau and its step count is derived again,
     /// so the physics does not change. A `dt` that does not divide the intervals is refused as
     /// in [`Scene::validate`].
-    pub fn at_timestep(&self, integrator: crate::integrate::IntegratorKind, dt: f64) -> Result<RunConfig, SceneError> {
+    pub fn at_timestep(
+        &self,
+        integrator: crate::integrate::IntegratorKind,
+        dt: f64,
+    ) -> Result<RunConfig, SceneError> {
         if !(dt > 0.0 && dt.is_finite()) {
             return Err(bad("--dt", dt, "must be finite and > 0"));
         }
-        let tau = |recorded: f64, steps: u64| if recorded > 0.0 { recorded } else { steps as f64 * self.dt };
-        let (break_interval, thermo_interval) = (tau(self.break_interval, self.break_every), tau(self.thermo_interval, self.thermo));
+        let tau = |recorded: f64, steps: u64| {
+            if recorded > 0.0 {
+                recorded
+            } else {
+                steps as f64 * self.dt
+            }
+        };
+        let (break_interval, thermo_interval) = (
+            tau(self.break_interval, self.break_every),
+            tau(self.thermo_interval, self.thermo),
+        );
         let mut derived = vec![(&THERMO, thermo_interval)];
         if self.break_stretch.is_some() {
             derived.insert(0, (&BREAK, break_interval));
@@ -781,10 +896,16 @@ mod tests {
         // 2/3 of lambda^2 / 2 at the other validated stretches, held at lambda = 0.3 above.
         approx::assert_relative_eq!(at(0.3), 0.03, max_relative = 1e-8);
         assert_eq!(at(1.0), at(0.3));
-        assert!(at(0.3) >= 2.7e-2 && at(0.1) >= 3e-3 && at(0.15) >= 6.75e-3, "figure 7's T* / (lambda^2 / 2) = 0.6");
+        assert!(
+            at(0.3) >= 2.7e-2 && at(0.1) >= 3e-3 && at(0.15) >= 6.75e-3,
+            "figure 7's T* / (lambda^2 / 2) = 0.6"
+        );
         assert_eq!(fast.validated_up_to(RunKind::Unbreakable), 1e-2);
         assert_eq!(fast.validated_up_to(RunKind::Modulus), 1e-2);
-        assert_eq!(Scheme::Paper.spec().validated_up_to(RunKind::Modulus), f64::INFINITY);
+        assert_eq!(
+            Scheme::Paper.spec().validated_up_to(RunKind::Modulus),
+            f64::INFINITY
+        );
     }
 
     #[test]
@@ -826,12 +947,24 @@ mod tests {
         for (dt, steps) in [(0.001, 100), (0.002, 50), (0.005, 20), (0.01, 10), (0.1, 1)] {
             let c = scene(&format!("size = 8\ndt = {dt}\n")).validate().unwrap();
             assert_eq!((c.break_every, c.thermo), (steps, steps), "dt = {dt}");
-            assert_eq!((c.break_interval, c.thermo_interval), (0.1, 0.1), "dt = {dt}");
+            assert_eq!(
+                (c.break_interval, c.thermo_interval),
+                (0.1, 0.1),
+                "dt = {dt}"
+            );
         }
-        let c = scene("size = 8\ndt = 0.01\nbreak_interval = 0.5\nthermo_interval = 0.2\n").validate().unwrap();
+        let c = scene("size = 8\ndt = 0.01\nbreak_interval = 0.5\nthermo_interval = 0.2\n")
+            .validate()
+            .unwrap();
         assert_eq!((c.break_every, c.thermo), (50, 20));
         // The embedded scene too: --dt alone keeps 0.1 tau.
-        let c = Scene::default_scene().overlay(&Scene { dt: Some(0.01), ..Default::default() }).validate().unwrap();
+        let c = Scene::default_scene()
+            .overlay(&Scene {
+                dt: Some(0.01),
+                ..Default::default()
+            })
+            .validate()
+            .unwrap();
         assert_eq!((c.break_every, c.thermo, c.break_interval), (10, 10, 0.1));
     }
 
@@ -839,17 +972,45 @@ mod tests {
     fn a_dt_that_does_not_divide_an_interval_is_refused_with_the_dts_that_fit() {
         let err = scene("size = 8\ndt = 0.03\n").validate().unwrap_err();
         let text = err.to_string();
-        assert!(matches!(err, SceneError::Indivisible { flag: "--break-interval", .. }), "{text}");
+        assert!(
+            matches!(
+                err,
+                SceneError::Indivisible {
+                    flag: "--break-interval",
+                    ..
+                }
+            ),
+            "{text}"
+        );
         for fit in ["0.025", "0.033333333333", "0.05", "0.02"] {
             assert!(text.contains(fit), "{text} lacks {fit}");
         }
-        assert!(text.contains("--dt 0.03") && text.contains("--break-every N"), "{text}");
+        assert!(
+            text.contains("--dt 0.03") && text.contains("--break-every N"),
+            "{text}"
+        );
         // The trace interval too, and only intervals whose steps are derived.
-        let err = scene("size = 8\nunbreakable = true\ndt = 0.03\n").validate().unwrap_err();
-        assert!(matches!(err, SceneError::Indivisible { flag: "--thermo-interval", .. }), "{err}");
-        scene("size = 8\nunbreakable = true\ndt = 0.03\nthermo = 7\n").validate().unwrap();
+        let err = scene("size = 8\nunbreakable = true\ndt = 0.03\n")
+            .validate()
+            .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                SceneError::Indivisible {
+                    flag: "--thermo-interval",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        scene("size = 8\nunbreakable = true\ndt = 0.03\nthermo = 7\n")
+            .validate()
+            .unwrap();
         // With a trace every 0.15 tau the fits divide both intervals: 0.05 / k, not 0.02.
-        let err = scene("size = 8\ndt = 0.04\nthermo_interval = 0.15\n").validate().unwrap_err().to_string();
+        let err = scene("size = 8\ndt = 0.04\nthermo_interval = 0.15\n")
+            .validate()
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("fit: 0.016666666667, 0.025, 0.05;"), "{err}");
         // A dt above the interval.
         assert!(scene("size = 8\ndt = 0.2\n").validate().is_err());
@@ -857,78 +1018,206 @@ mod tests {
 
     #[test]
     fn explicit_steps_override_the_interval_and_do_not_follow_dt() {
-        let c = scene("size = 8\ndt = 0.01\nbreak_every = 100\nthermo = 5\n").validate().unwrap();
+        let c = scene("size = 8\ndt = 0.01\nbreak_every = 100\nthermo = 5\n")
+            .validate()
+            .unwrap();
         assert_eq!((c.break_every, c.thermo), (100, 5));
         assert!((c.break_interval - 1.0).abs() < 1e-12 && (c.thermo_interval - 0.05).abs() < 1e-12);
         // Flags over a file: the upper layer's form wins, whichever it is.
         let file = scene("size = 8\nbreak_every = 100\n");
-        let c = file.clone().overlay(&Scene { break_interval: Some(0.2), ..Default::default() }).validate().unwrap();
+        let c = file
+            .clone()
+            .overlay(&Scene {
+                break_interval: Some(0.2),
+                ..Default::default()
+            })
+            .validate()
+            .unwrap();
         assert_eq!(c.break_every, 200);
         let file = scene("size = 8\nbreak_interval = 0.2\n");
-        let c = file.overlay(&Scene { break_every: Some(7), ..Default::default() }).validate().unwrap();
+        let c = file
+            .overlay(&Scene {
+                break_every: Some(7),
+                ..Default::default()
+            })
+            .validate()
+            .unwrap();
         assert_eq!(c.break_every, 7);
     }
 
     #[test]
     fn a_step_count_and_an_interval_of_one_thing_in_one_file_are_refused() {
-        let err = Scene::from_toml("size = 8\nbreak_every = 100\nbreak_interval = 0.1\n", "s.toml").unwrap_err();
+        let err = Scene::from_toml(
+            "size = 8\nbreak_every = 100\nbreak_interval = 0.1\n",
+            "s.toml",
+        )
+        .unwrap_err();
         assert!(matches!(err, SceneError::File { line: 3, .. }), "{err}");
-        let err = Scene::from_toml("size = 8\nscheme = \"fast\"\ndt = 0.001\n", "s.toml").unwrap_err();
-        assert!(matches!(err, SceneError::File { line: 3, .. }) && err.to_string().contains("dt and scheme"), "{err}");
-        let both = Scene { thermo: Some(10), thermo_interval: Some(0.1), ..Default::default() };
-        assert!(matches!(both.validate(), Err(SceneError::Conflict { first: "--thermo", .. })));
+        let err =
+            Scene::from_toml("size = 8\nscheme = \"fast\"\ndt = 0.001\n", "s.toml").unwrap_err();
+        assert!(
+            matches!(err, SceneError::File { line: 3, .. })
+                && err.to_string().contains("dt and scheme"),
+            "{err}"
+        );
+        let both = Scene {
+            thermo: Some(10),
+            thermo_interval: Some(0.1),
+            ..Default::default()
+        };
+        assert!(matches!(
+            both.validate(),
+            Err(SceneError::Conflict {
+                first: "--thermo",
+                ..
+            })
+        ));
     }
 
     #[test]
     fn schemes_select_integrator_and_dt_and_a_lower_layers_scheme_can_be_refined() {
         use crate::integrate::IntegratorKind;
-        let c = Scene::default_scene().overlay(&Scene { scheme: Some(Scheme::Fast), ..Default::default() }).validate().unwrap();
-        assert_eq!((c.integrator, c.dt, c.scheme), (FAST_SCHEME.integrator, FAST_SCHEME.dt, Some(Scheme::Fast)));
-        assert_eq!(c.break_every, (DEFAULT_BREAK_INTERVAL / FAST_SCHEME.dt).round() as u64);
+        let c = Scene::default_scene()
+            .overlay(&Scene {
+                scheme: Some(Scheme::Fast),
+                ..Default::default()
+            })
+            .validate()
+            .unwrap();
+        assert_eq!(
+            (c.integrator, c.dt, c.scheme),
+            (FAST_SCHEME.integrator, FAST_SCHEME.dt, Some(Scheme::Fast))
+        );
+        assert_eq!(
+            c.break_every,
+            (DEFAULT_BREAK_INTERVAL / FAST_SCHEME.dt).round() as u64
+        );
         let c = Scene::default_scene().validate().unwrap();
-        assert_eq!((c.integrator, c.dt, c.scheme), (IntegratorKind::Lammps, 0.001, Some(Scheme::Paper)));
+        assert_eq!(
+            (c.integrator, c.dt, c.scheme),
+            (IntegratorKind::Lammps, 0.001, Some(Scheme::Paper))
+        );
         // A file's scheme, refined by a flag: the scheme's integrator at the flag's dt, unnamed.
-        let c = scene("size = 8\nscheme = \"fast\"\n").overlay(&Scene { dt: Some(0.005), ..Default::default() }).validate().unwrap();
-        assert_eq!((c.integrator, c.dt, c.scheme, c.break_every), (IntegratorKind::Gjf, 0.005, None, 20));
+        let c = scene("size = 8\nscheme = \"fast\"\n")
+            .overlay(&Scene {
+                dt: Some(0.005),
+                ..Default::default()
+            })
+            .validate()
+            .unwrap();
+        assert_eq!(
+            (c.integrator, c.dt, c.scheme, c.break_every),
+            (IntegratorKind::Gjf, 0.005, None, 20)
+        );
         // An integrator and dt that are a scheme's are named as that scheme.
-        let c = scene(&format!("size = 8\nintegrator = \"gjf\"\ndt = {}\n", FAST_SCHEME.dt)).validate().unwrap();
+        let c = scene(&format!(
+            "size = 8\nintegrator = \"gjf\"\ndt = {}\n",
+            FAST_SCHEME.dt
+        ))
+        .validate()
+        .unwrap();
         assert_eq!(c.scheme, Some(Scheme::Fast));
-        let clash = Scene { scheme: Some(Scheme::Fast), integrator: Some(IntegratorKind::Baoab), ..Default::default() };
-        assert!(matches!(clash.validate(), Err(SceneError::Conflict { first: "--scheme", second: "--integrator" })));
+        let clash = Scene {
+            scheme: Some(Scheme::Fast),
+            integrator: Some(IntegratorKind::Baoab),
+            ..Default::default()
+        };
+        assert!(matches!(
+            clash.validate(),
+            Err(SceneError::Conflict {
+                first: "--scheme",
+                second: "--integrator"
+            })
+        ));
     }
 
     #[test]
     fn gjf_needs_dt_below_twice_the_damping_time_and_the_fast_path_a_stable_mu() {
-        let err = scene("size = 8\nscheme = \"fast\"\ndamp = 0.01\n").validate().unwrap_err();
-        assert!(err.to_string().contains("--damp") && err.to_string().contains("dt < 2 damp"), "{err}");
-        assert!(scene("size = 8\nscheme = \"fast\"\ndamp = 0.03\n").validate().is_ok());
-        assert!(scene("size = 8\nintegrator = \"gjf\"\ndt = 0.005\ndamp = 0.01\n").validate().is_ok());
+        let err = scene("size = 8\nscheme = \"fast\"\ndamp = 0.01\n")
+            .validate()
+            .unwrap_err();
+        assert!(
+            err.to_string().contains("--damp") && err.to_string().contains("dt < 2 damp"),
+            "{err}"
+        );
+        assert!(scene("size = 8\nscheme = \"fast\"\ndamp = 0.03\n")
+            .validate()
+            .is_ok());
+        assert!(
+            scene("size = 8\nintegrator = \"gjf\"\ndt = 0.005\ndamp = 0.01\n")
+                .validate()
+                .is_ok()
+        );
         // The paper's scheme has no such limit.
         assert!(scene("size = 8\ndamp = 0.0004\n").validate().is_ok());
         // The fast path refuses a mu at which dt = 0.02 exceeds the bound of every network.
-        assert!(stable_on_any_network(FAST_SCHEME.dt, 1000.0) && !stable_on_any_network(FAST_SCHEME.dt, 1200.0));
-        let err = scene("size = 8\nscheme = \"fast\"\nmu = 1200.0\n").validate().unwrap_err();
+        assert!(
+            stable_on_any_network(FAST_SCHEME.dt, 1000.0)
+                && !stable_on_any_network(FAST_SCHEME.dt, 1200.0)
+        );
+        let err = scene("size = 8\nscheme = \"fast\"\nmu = 1200.0\n")
+            .validate()
+            .unwrap_err();
         assert!(err.to_string().contains("--mu"), "{err}");
-        assert!(scene("size = 8\nintegrator = \"gjf\"\ndt = 0.01\nmu = 1200.0\n").validate().is_ok());
+        assert!(
+            scene("size = 8\nintegrator = \"gjf\"\ndt = 0.01\nmu = 1200.0\n")
+                .validate()
+                .is_ok()
+        );
     }
 
     #[test]
     fn at_timestep_keeps_every_time_in_tau() {
         use crate::integrate::IntegratorKind;
-        let paper = scene("size = 8\nequilibrate = 2.0\nerate = 0.01\nmax_strain = 0.1\n").validate().unwrap();
+        let paper = scene("size = 8\nequilibrate = 2.0\nerate = 0.01\nmax_strain = 0.1\n")
+            .validate()
+            .unwrap();
         let gjf = paper.at_timestep(IntegratorKind::Gjf, 0.01).unwrap();
-        assert_eq!((gjf.break_every, gjf.thermo, gjf.equilibrate_steps, gjf.deform_steps), (10, 10, 200, 1000));
-        assert_eq!((gjf.break_interval, gjf.thermo_interval, gjf.scheme), (0.1, 0.1, None));
+        assert_eq!(
+            (
+                gjf.break_every,
+                gjf.thermo,
+                gjf.equilibrate_steps,
+                gjf.deform_steps
+            ),
+            (10, 10, 200, 1000)
+        );
+        assert_eq!(
+            (gjf.break_interval, gjf.thermo_interval, gjf.scheme),
+            (0.1, 0.1, None)
+        );
         // At the fast path's integrator and dt the scene is named the fast scheme.
-        let fast = paper.at_timestep(FAST_SCHEME.integrator, FAST_SCHEME.dt).unwrap();
+        let fast = paper
+            .at_timestep(FAST_SCHEME.integrator, FAST_SCHEME.dt)
+            .unwrap();
         let steps = |tau: f64| (tau / FAST_SCHEME.dt).round() as u64;
-        assert_eq!((fast.break_every, fast.thermo, fast.equilibrate_steps, fast.deform_steps), (steps(0.1), steps(0.1), steps(2.0), steps(10.0)));
+        assert_eq!(
+            (
+                fast.break_every,
+                fast.thermo,
+                fast.equilibrate_steps,
+                fast.deform_steps
+            ),
+            (steps(0.1), steps(0.1), steps(2.0), steps(10.0))
+        );
         assert_eq!(fast.scheme, Some(Scheme::Fast));
-        assert_eq!(fast.at_timestep(IntegratorKind::Lammps, 0.001).unwrap(), paper);
-        assert!(matches!(paper.at_timestep(IntegratorKind::Gjf, 0.03), Err(SceneError::Indivisible { .. })));
+        assert_eq!(
+            fast.at_timestep(IntegratorKind::Lammps, 0.001).unwrap(),
+            paper
+        );
+        assert!(matches!(
+            paper.at_timestep(IntegratorKind::Gjf, 0.03),
+            Err(SceneError::Indivisible { .. })
+        ));
         // Explicit steps become their time, which then follows dt.
         let literal = scene("size = 8\nbreak_every = 50\n").validate().unwrap();
-        assert_eq!(literal.at_timestep(IntegratorKind::Gjf, 0.01).unwrap().break_every, 5);
+        assert_eq!(
+            literal
+                .at_timestep(IntegratorKind::Gjf, 0.01)
+                .unwrap()
+                .break_every,
+            5
+        );
     }
 
     #[test]
@@ -938,16 +1227,27 @@ mod tests {
             json.as_object_mut().unwrap().remove(key);
         }
         let old: RunConfig = serde_json::from_value(json).unwrap();
-        assert_eq!((old.break_every, old.break_interval, old.scheme), (100, 0.0, None));
+        assert_eq!(
+            (old.break_every, old.break_interval, old.scheme),
+            (100, 0.0, None)
+        );
         // A config read that way still moves to another dt by its steps.
-        assert_eq!(old.at_timestep(crate::integrate::IntegratorKind::Gjf, 0.01).unwrap().break_every, 10);
+        assert_eq!(
+            old.at_timestep(crate::integrate::IntegratorKind::Gjf, 0.01)
+                .unwrap()
+                .break_every,
+            10
+        );
     }
 
     #[test]
     fn a_lattice_too_large_for_the_machine_is_refused_with_the_estimate() {
         let err = check_lattice_fits(20_000, 0.65, Some(24e9)).unwrap_err();
         let text = err.to_string();
-        assert!(text.contains("--size 20000") && text.contains("GB") && text.contains("24.000 GB"), "{text}");
+        assert!(
+            text.contains("--size 20000") && text.contains("GB") && text.contains("24.000 GB"),
+            "{text}"
+        );
         // More nodes than a 32-bit index: refused whatever the memory.
         assert!(check_lattice_fits(1_000_000, 0.65, None).is_err());
         assert!(check_lattice_fits(1024, 0.65, Some(24e9)).is_ok());
@@ -956,8 +1256,16 @@ mod tests {
 
     #[test]
     fn a_zero_strain_rate_is_refused_rather_than_running_no_deformation() {
-        let err = Scene { erate: Some(0.0), ..Default::default() }.validate().unwrap_err();
-        assert!(err.to_string().starts_with("--erate 0:") && err.to_string().contains("--equilibrate"), "{err}");
+        let err = Scene {
+            erate: Some(0.0),
+            ..Default::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(
+            err.to_string().starts_with("--erate 0:") && err.to_string().contains("--equilibrate"),
+            "{err}"
+        );
     }
 
     #[test]

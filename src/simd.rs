@@ -19,8 +19,12 @@ pub fn forced() -> Option<Isa> {
 /// [`Isa::force`]). Forcing the same unit twice is fine; another one is refused.
 pub(crate) fn force(isa: Isa) -> Result<(), String> {
     match FORCED.get_or_init(|| isa) {
-        &set if set == isa => Ok(()),
-        &set => Err(format!("--isa {}: {} was already forced in this process", isa.name(), set.name())),
+        set if *set == isa => Ok(()),
+        set => Err(format!(
+            "--isa {}: {} was already forced in this process",
+            isa.name(),
+            set.name()
+        )),
     }
 }
 
@@ -33,13 +37,18 @@ fn allowed(isa: Isa) -> bool {
 /// multiplies and conversions, VL), and no narrower unit was forced.
 #[cfg(target_arch = "x86_64")]
 pub fn has_avx512() -> bool {
-    allowed(Isa::Avx512) && std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx512dq") && std::arch::is_x86_feature_detected!("avx512vl")
+    allowed(Isa::Avx512)
+        && std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512dq")
+        && std::arch::is_x86_feature_detected!("avx512vl")
 }
 
 /// Whether this CPU has AVX2 and FMA, and the baseline was not forced.
 #[cfg(target_arch = "x86_64")]
 pub fn has_avx2() -> bool {
-    allowed(Isa::Avx2) && std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    allowed(Isa::Avx2)
+        && std::arch::is_x86_feature_detected!("avx2")
+        && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// `multiversion!(pub fn name(args...) -> R => generic);` defines `name`, which calls the

@@ -10,8 +10,28 @@ fn accuracy_ladder_shows_where_brownian_dynamics_fails() {
     let out = tmp.path().join("acc");
     let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
         .args([
-            "accuracy", "--size", "8", "--p", "0.8", "--tstar", "1e-4", "--erate", "0.01", "--max-strain", "0.1", "--equilibrate", "0",
-            "--integrators", "lammps,bd", "--dt-ladder", "0.0005,0.001,0.004", "--seeds", "3", "--rest-tau", "20", "--out",
+            "accuracy",
+            "--size",
+            "8",
+            "--p",
+            "0.8",
+            "--tstar",
+            "1e-4",
+            "--erate",
+            "0.01",
+            "--max-strain",
+            "0.1",
+            "--equilibrate",
+            "0",
+            "--integrators",
+            "lammps,bd",
+            "--dt-ladder",
+            "0.0005,0.001,0.004",
+            "--seeds",
+            "3",
+            "--rest-tau",
+            "20",
+            "--out",
         ])
         .arg(&out)
         .output()
@@ -20,21 +40,39 @@ fn accuracy_ladder_shows_where_brownian_dynamics_fails() {
     assert!(out.join("accuracy.svg").exists());
     let mut reader = csv::Reader::from_path(out.join("accuracy.csv")).unwrap();
     let header = reader.headers().unwrap().clone();
-    for col in ["integrator", "dt", "ns_per_atom_step", "seconds_per_tau", "temperature_error", "config_error", "peak_stress_error", "stable"] {
+    for col in [
+        "integrator",
+        "dt",
+        "ns_per_atom_step",
+        "seconds_per_tau",
+        "temperature_error",
+        "config_error",
+        "peak_stress_error",
+        "stable",
+    ] {
         assert!(header.iter().any(|h| h == col), "accuracy.csv lacks {col}");
     }
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
     let get = |integrator: &str, dt: &str, col: &str| -> String {
         let c = header.iter().position(|h| h == col).unwrap();
-        rows.iter().find(|r| &r[0] == integrator && &r[1] == dt).unwrap()[c].to_string()
+        rows.iter()
+            .find(|r| &r[0] == integrator && &r[1] == dt)
+            .unwrap()[c]
+            .to_string()
     };
     assert_eq!(get("lammps", "0.004", "stable"), "true");
     assert_eq!(get("bd", "0.001", "stable"), "true");
     assert_eq!(get("bd", "0.004", "stable"), "false");
     let bd_config: f64 = get("bd", "0.001", "config_error").parse().unwrap();
     let lammps_config: f64 = get("lammps", "0.001", "config_error").parse().unwrap();
-    assert!(bd_config > 0.05, "Euler-Maruyama should overstate the spring energy: {bd_config}");
-    assert!(lammps_config.abs() < 0.03, "the LAMMPS scheme at dt = 0.001: {lammps_config}");
+    assert!(
+        bd_config > 0.05,
+        "Euler-Maruyama should overstate the spring energy: {bd_config}"
+    );
+    assert!(
+        lammps_config.abs() < 0.03,
+        "the LAMMPS scheme at dt = 0.001: {lammps_config}"
+    );
 }
 
 #[test]
@@ -42,7 +80,27 @@ fn bisected_stability_limits_match_the_analytic_ones() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("stab");
     let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(["accuracy", "--size", "16", "--p", "0.65", "--tstar", "1e-4", "--erate", "0.01", "--max-strain", "0.05", "--equilibrate", "0", "--stability", "--integrators", "lammps,bd", "--rest-tau", "5", "--out"])
+        .args([
+            "accuracy",
+            "--size",
+            "16",
+            "--p",
+            "0.65",
+            "--tstar",
+            "1e-4",
+            "--erate",
+            "0.01",
+            "--max-strain",
+            "0.05",
+            "--equilibrate",
+            "0",
+            "--stability",
+            "--integrators",
+            "lammps,bd",
+            "--rest-tau",
+            "5",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
@@ -54,9 +112,17 @@ fn bisected_stability_limits_match_the_analytic_ones() {
         // Full lattice: the analytic limit of its stiffest mode, within 10 %. Diluted: never
         // below it (dilution cannot raise omega_max), and not far above.
         if p == 1.0 {
-            assert!((0.9..1.1).contains(&ratio), "{:?}: full-lattice limit ratio {ratio}", r);
+            assert!(
+                (0.9..1.1).contains(&ratio),
+                "{:?}: full-lattice limit ratio {ratio}",
+                r
+            );
         } else {
-            assert!((0.95..1.5).contains(&ratio), "{:?}: diluted limit ratio {ratio}", r);
+            assert!(
+                (0.95..1.5).contains(&ratio),
+                "{:?}: diluted limit ratio {ratio}",
+                r
+            );
         }
     }
     assert_eq!(rows.len(), 4);
@@ -68,17 +134,42 @@ fn grid(scheme: &[&str], tstar: &str, p: &str) -> (Option<i32>, String, tempfile
 }
 
 /// The same with more flags (`--unbreakable`, another `--max-strain`).
-fn grid_with(scheme: &[&str], tstar: &str, p: &str, more: &[&str]) -> (Option<i32>, String, tempfile::TempDir) {
+fn grid_with(
+    scheme: &[&str],
+    tstar: &str,
+    p: &str,
+    more: &[&str],
+) -> (Option<i32>, String, tempfile::TempDir) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/small.toml");
     let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(["accuracy", "--scene", scene, "--grid", "--tstars", tstar, "--p-values", p, "--seeds", "6", "--out"])
+        .args([
+            "accuracy",
+            "--scene",
+            scene,
+            "--grid",
+            "--tstars",
+            tstar,
+            "--p-values",
+            p,
+            "--seeds",
+            "6",
+            "--out",
+        ])
         .arg(tmp.path().join("grid"))
         .args(scheme)
         .args(more)
         .output()
         .unwrap();
-    (o.status.code(), format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr)), tmp)
+    (
+        o.status.code(),
+        format!(
+            "{}{}",
+            String::from_utf8_lossy(&o.stdout),
+            String::from_utf8_lossy(&o.stderr)
+        ),
+        tmp,
+    )
 }
 
 #[test]
@@ -87,13 +178,35 @@ fn the_scheme_grid_passes_the_fast_path_and_catches_brownian_dynamics_near_melti
     assert_eq!(code, Some(0), "{text}");
     let mut reader = csv::Reader::from_path(tmp.path().join("grid/grid.csv")).unwrap();
     let header = reader.headers().unwrap().clone();
-    for col in ["tstar", "p", "observable", "reference", "reference_sem", "scheme", "scheme_sem", "z", "p_holm", "within_one_sem", "pairs"] {
+    for col in [
+        "tstar",
+        "p",
+        "observable",
+        "reference",
+        "reference_sem",
+        "scheme",
+        "scheme_sem",
+        "z",
+        "p_holm",
+        "within_one_sem",
+        "pairs",
+    ] {
         assert!(header.iter().any(|h| h == col), "grid.csv lacks {col}");
     }
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
-    assert_eq!(rows.len(), 2 * 3, "two grid points x peak stress, phi_p, failure strain");
+    assert_eq!(
+        rows.len(),
+        2 * 3,
+        "two grid points x peak stress, phi_p, failure strain"
+    );
     let md = std::fs::read_to_string(tmp.path().join("grid/grid.md")).unwrap();
-    assert!(md.contains(&format!("fast (gjf at dt = {})", springnet::scene::FAST_SCHEME.dt)) && md.contains("agrees with the paper's scheme"), "{md}");
+    assert!(
+        md.contains(&format!(
+            "fast (gjf at dt = {})",
+            springnet::scene::FAST_SCHEME.dt
+        )) && md.contains("agrees with the paper's scheme"),
+        "{md}"
+    );
     // Overdamped dynamics at dt = 0.002 near melting overstates the bond stretch: the
     // network fails far too early.
     let (code, text, _tmp) = grid(&["--integrator", "bd", "--dt", "0.002"], "3e-4", "0.9");
@@ -112,13 +225,41 @@ fn the_unbreakable_grid_compares_the_stress_along_the_curve_and_can_fail() {
     let mut reader = csv::Reader::from_path(tmp.path().join("grid/grid.csv")).unwrap();
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
     let names: Vec<&str> = rows.iter().map(|r| r.get(2).unwrap()).collect();
-    assert_eq!(names, ["stress_at_0.05", "stress_at_0.15", "stress_at_0.3", "stress_at_0.5"], "{text}");
-    let pairs = reader.headers().unwrap().iter().position(|h| h == "pairs").unwrap();
-    let stopped = reader.headers().unwrap().iter().position(|h| h == "scheme_errors").unwrap();
-    assert!(rows.iter().all(|r| r.get(pairs) == Some("6") && r.get(stopped) == Some("0")), "six pairs in every row, no run stopped: {text}");
+    assert_eq!(
+        names,
+        [
+            "stress_at_0.05",
+            "stress_at_0.15",
+            "stress_at_0.3",
+            "stress_at_0.5"
+        ],
+        "{text}"
+    );
+    let pairs = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "pairs")
+        .unwrap();
+    let stopped = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "scheme_errors")
+        .unwrap();
+    assert!(
+        rows.iter()
+            .all(|r| r.get(pairs) == Some("6") && r.get(stopped) == Some("0")),
+        "six pairs in every row, no run stopped: {text}"
+    );
     // The paper's integrator at the fast path's step (velocity Verlet with LAMMPS's drag at
     // dt = 0.02) runs hot: its stress differs.
-    let (code, text, _tmp) = grid_with(&["--integrator", "lammps", "--dt", "0.02"], "1e-2", "0.56", &unbreakable);
+    let (code, text, _tmp) = grid_with(
+        &["--integrator", "lammps", "--dt", "0.02"],
+        "1e-2",
+        "0.56",
+        &unbreakable,
+    );
     assert_eq!(code, Some(1), "{text}");
     assert!(text.contains("differs"), "{text}");
 }
@@ -127,29 +268,61 @@ fn the_unbreakable_grid_compares_the_stress_along_the_curve_and_can_fail() {
 fn the_modulus_grid_compares_e_and_gamma_mech_of_the_linear_protocol() {
     // The linear protocol at 100 + 20 tau per strain, on a rigid network at T* = 1e-2 (figure
     // 2's hottest decade): E and Gamma_mech, six pairs each.
-    let (code, text, tmp) = grid_with(&["--scheme", "fast"], "1e-2", "0.9", &["--modulus", "--modulus-average", "20"]);
+    let (code, text, tmp) = grid_with(
+        &["--scheme", "fast"],
+        "1e-2",
+        "0.9",
+        &["--modulus", "--modulus-average", "20"],
+    );
     assert_eq!(code, Some(0), "{text}");
     let mut reader = csv::Reader::from_path(tmp.path().join("grid/grid.csv")).unwrap();
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
     let names: Vec<&str> = rows.iter().map(|r| r.get(2).unwrap()).collect();
     assert_eq!(names, ["youngs_modulus", "gamma_mech"], "{text}");
-    let pairs = reader.headers().unwrap().iter().position(|h| h == "pairs").unwrap();
-    let stopped = reader.headers().unwrap().iter().position(|h| h == "scheme_errors").unwrap();
-    assert!(rows.iter().all(|r| r.get(pairs) == Some("6") && r.get(stopped) == Some("0")), "six pairs in every row, no run stopped: {text}");
+    let pairs = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "pairs")
+        .unwrap();
+    let stopped = reader
+        .headers()
+        .unwrap()
+        .iter()
+        .position(|h| h == "scheme_errors")
+        .unwrap();
+    assert!(
+        rows.iter()
+            .all(|r| r.get(pairs) == Some("6") && r.get(stopped) == Some("0")),
+        "six pairs in every row, no run stopped: {text}"
+    );
     // E of the p = 0.9 network is near the full lattice's 3 sqrt(3) / 4 = 1.30, well above 0.
     let e: f64 = rows[0].get(3).unwrap().parse().unwrap();
     assert!(e > 0.7 && e < 1.3, "E = {e}: {text}");
     // --modulus-average needs --modulus, and --modulus needs --grid: exit 2.
-    let (code, text, _tmp) = grid_with(&["--scheme", "fast"], "1e-2", "0.9", &["--modulus-average", "20"]);
+    let (code, text, _tmp) = grid_with(
+        &["--scheme", "fast"],
+        "1e-2",
+        "0.9",
+        &["--modulus-average", "20"],
+    );
     assert_eq!(code, Some(2), "{text}");
 }
 
 #[test]
 fn a_grid_row_without_pairs_is_untested_not_agreed() {
     // At 0.1 % strain no network fails, so failure strain has nothing to compare.
-    let (code, text, _tmp) = grid_with(&["--scheme", "fast"], "1e-5", "0.9", &["--max-strain", "0.001"]);
+    let (code, text, _tmp) = grid_with(
+        &["--scheme", "fast"],
+        "1e-5",
+        "0.9",
+        &["--max-strain", "0.001"],
+    );
     assert_eq!(code, Some(1), "{text}");
-    assert!(text.contains("untested") && !text.contains("agrees with the paper's scheme everywhere"), "{text}");
+    assert!(
+        text.contains("untested") && !text.contains("agrees with the paper's scheme everywhere"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -157,15 +330,43 @@ fn accuracy_and_bench_take_quiet() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("ladder");
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(["accuracy", "--scene", "scenes/small.toml", "--integrators", "lammps", "--dt-ladder", "0.001,0.002", "--seeds", "2", "--rest-tau", "1", "--max-strain", "0.02", "--full-strain", "--quiet", "--out"])
+        .args([
+            "accuracy",
+            "--scene",
+            "scenes/small.toml",
+            "--integrators",
+            "lammps",
+            "--dt-ladder",
+            "0.001,0.002",
+            "--seeds",
+            "2",
+            "--rest-tau",
+            "1",
+            "--max-strain",
+            "0.02",
+            "--full-strain",
+            "--quiet",
+            "--out",
+        ])
         .arg(&out)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert_eq!(stdout.lines().count(), 1, "--quiet prints only the files written: {stdout}");
-    assert!(o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
-    let help = std::process::Command::new(env!("CARGO_BIN_EXE_springnet")).args(["bench", "--help"]).output().unwrap();
+    assert_eq!(
+        stdout.lines().count(),
+        1,
+        "--quiet prints only the files written: {stdout}"
+    );
+    assert!(
+        o.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let help = std::process::Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["bench", "--help"])
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&help.stdout).contains("--quiet"));
 }

@@ -1,7 +1,6 @@
 //! Descriptors of run folders: hand-made traces with known answers, and the position-based
 //! series (kurtosis, non-affinity) computed live and from dump files agreeing exactly.
 
-use springnet::study::folder_analysis::{analyse, analyze_folder, stress_ratio, AnalyzeOptions};
 use springnet::network::Network;
 use springnet::observe::descriptors::{sample_steps, DescriptorRow, DescriptorSampler};
 use springnet::observe::dump::DumpWriter;
@@ -10,6 +9,7 @@ use springnet::observe::TraceRow;
 use springnet::protocol::fracture;
 use springnet::rundir::{self, FolderSink};
 use springnet::scene::Scene;
+use springnet::study::folder_analysis::{analyse, analyze_folder, stress_ratio, AnalyzeOptions};
 use std::process::Command;
 
 fn rows(stress: &[f64], broken: &[u64]) -> Vec<TraceRow> {
@@ -17,7 +17,17 @@ fn rows(stress: &[f64], broken: &[u64]) -> Vec<TraceRow> {
         .iter()
         .zip(broken)
         .enumerate()
-        .map(|(k, (&s, &b))| TraceRow { step: k as u64 * 100, time: k as f64 * 0.1, strain: k as f64 * 0.01, stress: s, temperature: 0.0, broken: b, stress_virial: s, ly: 1.0, bonds: 100 - b })
+        .map(|(k, (&s, &b))| TraceRow {
+            step: k as u64 * 100,
+            time: k as f64 * 0.1,
+            strain: k as f64 * 0.01,
+            stress: s,
+            temperature: 0.0,
+            broken: b,
+            stress_virial: s,
+            ly: 1.0,
+            bonds: 100 - b,
+        })
         .collect()
 }
 
@@ -25,38 +35,81 @@ fn rows(stress: &[f64], broken: &[u64]) -> Vec<TraceRow> {
 fn hand_made_folder_with_two_drops_gives_known_descriptors() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
-    let trace = rows(&[0.0, 0.2, 0.5, 0.4, 0.3, 0.45, 0.3, 0.05, 0.05], &[0, 0, 0, 2, 5, 5, 20, 40, 40]);
+    let trace = rows(
+        &[0.0, 0.2, 0.5, 0.4, 0.3, 0.45, 0.3, 0.05, 0.05],
+        &[0, 0, 0, 2, 5, 5, 20, 40, 40],
+    );
     let mut w = csv::Writer::from_path(dir.join("trace.csv")).unwrap();
     for r in &trace {
         w.serialize(r).unwrap();
     }
     w.flush().unwrap();
-    std::fs::write(dir.join("broken.csv"), "step,strain,bond,i,j\n300,0.03,7,1,2\n").unwrap();
+    std::fs::write(
+        dir.join("broken.csv"),
+        "step,strain,bond,i,j\n300,0.03,7,1,2\n",
+    )
+    .unwrap();
     // A kurtosis series: rises to 3 before the peak (0.02), smallest near it is 1 at 0.03.
-    let series = [(0.0, 0.5), (0.01, 3.0), (0.02, 2.0), (0.03, 1.0), (0.06, -1.0)];
-    let desc: Vec<DescriptorRow> = series.iter().enumerate().map(|(k, &(e, kap))| DescriptorRow { step: k as u64, strain: e, bonds: 100, kurtosis: Some(kap), gamma: (e > 0.0).then_some(10.0 * e) }).collect();
+    let series = [
+        (0.0, 0.5),
+        (0.01, 3.0),
+        (0.02, 2.0),
+        (0.03, 1.0),
+        (0.06, -1.0),
+    ];
+    let desc: Vec<DescriptorRow> = series
+        .iter()
+        .enumerate()
+        .map(|(k, &(e, kap))| DescriptorRow {
+            step: k as u64,
+            strain: e,
+            bonds: 100,
+            kurtosis: Some(kap),
+            gamma: (e > 0.0).then_some(10.0 * e),
+        })
+        .collect();
     let mut w = csv::Writer::from_path(dir.join("descriptors.csv")).unwrap();
     for r in &desc {
         w.serialize(r).unwrap();
     }
     w.flush().unwrap();
 
-    let out = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["analyze", dir.to_str().unwrap(), "--kappa-window", "0.01", "--quiet"]).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let a: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("analysis.json")).unwrap()).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args([
+            "analyze",
+            dir.to_str().unwrap(),
+            "--kappa-window",
+            "0.01",
+            "--quiet",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let a: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("analysis.json")).unwrap()).unwrap();
     assert_eq!(a["peak_stress"], 0.5);
     assert_eq!(a["peak_strain"], 0.02);
     assert!((a["max_stress_drop"].as_f64().unwrap() - 0.4).abs() < 1e-12);
     assert_eq!(a["broken_fraction_at_peak"], 0.05);
     assert!((a["broken_fraction_post_peak"].as_f64().unwrap() - 0.35).abs() < 1e-12);
     assert_eq!(a["kappa_max"], 3.0);
-    assert_eq!(a["kappa_min"], 1.0, "0.5 at strain 0 and -1 at 0.06 lie outside the +-0.01 window");
+    assert_eq!(
+        a["kappa_min"], 1.0,
+        "0.5 at strain 0 and -1 at 0.06 lie outside the +-0.01 window"
+    );
     assert_eq!(a["positions_from"], "descriptors.csv");
     assert!((a["gamma_at_peak"].as_f64().unwrap() - 0.2).abs() < 1e-12);
     // Without a trace: exit 2.
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["analyze", empty.to_str().unwrap()]).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["analyze", empty.to_str().unwrap()])
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
 
@@ -71,12 +124,23 @@ fn stress_ratio_interpolates_the_athermal_curve() {
     assert_eq!(ratio.len(), 2);
     assert!((ratio[0].ratio - 0.5).abs() < 1e-12);
     assert!((ratio[1].ratio - 0.75).abs() < 1e-12);
-    assert!(analyse(&thermal, 10, &[], &AnalyzeOptions::default()).kappa_max.is_none());
+    assert!(analyse(&thermal, 10, &[], &AnalyzeOptions::default())
+        .kappa_max
+        .is_none());
 }
 
 #[test]
 fn live_series_and_dump_series_agree_and_sample_every_percent() {
-    let over = Scene { size: Some(16), p: Some(0.8), tstar: Some(1e-5), erate: Some(0.01), max_strain: Some(0.08), equilibrate: Some(1.0), until_failure: Some(false), ..Scene::default() };
+    let over = Scene {
+        size: Some(16),
+        p: Some(0.8),
+        tstar: Some(1e-5),
+        erate: Some(0.01),
+        max_strain: Some(0.08),
+        equilibrate: Some(1.0),
+        until_failure: Some(false),
+        ..Scene::default()
+    };
     let cfg = Scene::default_scene().overlay(&over).validate().unwrap();
     let net = Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
     let tmp = tempfile::tempdir().unwrap();
@@ -85,7 +149,10 @@ fn live_series_and_dump_series_agree_and_sample_every_percent() {
     assert_eq!(every, 1000);
     let mut folder = FolderSink::create(&dir).unwrap();
     let (outcome, live) = {
-        let mut dump = Tap::new(&mut folder, DumpWriter::create(&dir, every, cfg.equilibrate_steps > 0).unwrap());
+        let mut dump = Tap::new(
+            &mut folder,
+            DumpWriter::create(&dir, every, cfg.equilibrate_steps > 0).unwrap(),
+        );
         let (outcome, live) = {
             let mut sink = Tap::new(&mut dump, DescriptorSampler::new(every, every));
             let outcome = fracture::run(&cfg, &net, &mut sink).unwrap();
@@ -96,7 +163,16 @@ fn live_series_and_dump_series_agree_and_sample_every_percent() {
     };
     let any = folder.rows.last().unwrap().broken > 0;
     folder.finish(any).unwrap();
-    let summary = rundir::summarise("native", &cfg, outcome.n_nodes, outcome.n_bonds, &folder.rows, outcome.failure_strain, 0.0, outcome.steps);
+    let summary = rundir::summarise(
+        "native",
+        &cfg,
+        outcome.n_nodes,
+        outcome.n_bonds,
+        &folder.rows,
+        outcome.failure_strain,
+        0.0,
+        outcome.steps,
+    );
     rundir::write_summary(&dir, &summary).unwrap();
 
     // One sample at every percent of strain, 0 included; kurtosis defined, Gamma from 1 % on.
@@ -118,7 +194,10 @@ fn live_series_and_dump_series_agree_and_sample_every_percent() {
             (None, None) => true,
             _ => false,
         };
-        assert!(close(a.kurtosis, b.kurtosis) && close(a.gamma, b.gamma), "{a:?} vs {b:?}");
+        assert!(
+            close(a.kurtosis, b.kurtosis) && close(a.gamma, b.gamma),
+            "{a:?} vs {b:?}"
+        );
     }
     assert!(analysis.kappa_max.is_some() && analysis.kappa_min.is_some());
 }

@@ -11,8 +11,20 @@ const BIN: &str = env!("CARGO_BIN_EXE_springnet");
 /// A small scene that breaks bonds early and often: about 250 trace rows, a second or so.
 fn scene(noise: &str) -> Vec<String> {
     [
-        "--size", "16", "--p", "0.8", "--erate", "0.01", "--max-strain", "0.25", "--equilibrate", "2",
-        "--full-strain", "--quiet", "--noise", noise,
+        "--size",
+        "16",
+        "--p",
+        "0.8",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.25",
+        "--equilibrate",
+        "2",
+        "--full-strain",
+        "--quiet",
+        "--noise",
+        noise,
     ]
     .iter()
     .map(|s| s.to_string())
@@ -20,11 +32,19 @@ fn scene(noise: &str) -> Vec<String> {
 }
 
 fn springnet(args: &[String]) -> Output {
-    Command::new(BIN).args(args).output().expect("springnet runs")
+    Command::new(BIN)
+        .args(args)
+        .output()
+        .expect("springnet runs")
 }
 
 fn spawn(args: &[String]) -> Child {
-    Command::new(BIN).args(args).stdout(Stdio::null()).stderr(Stdio::piped()).spawn().expect("springnet starts")
+    Command::new(BIN)
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("springnet starts")
 }
 
 fn run_args(noise: &str, out: &Path, extra: &[&str]) -> Vec<String> {
@@ -36,11 +56,18 @@ fn run_args(noise: &str, out: &Path, extra: &[&str]) -> Vec<String> {
 }
 
 fn resume(dir: &Path) -> Output {
-    springnet(&["run".into(), "--resume".into(), dir.display().to_string(), "--quiet".into()])
+    springnet(&[
+        "run".into(),
+        "--resume".into(),
+        dir.display().to_string(),
+        "--quiet".into(),
+    ])
 }
 
 fn rows(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("trace.csv")).map(|t| t.lines().count()).unwrap_or(0)
+    std::fs::read_to_string(dir.join("trace.csv"))
+        .map(|t| t.lines().count())
+        .unwrap_or(0)
 }
 
 /// Waits until the run has written `min_rows` trace lines (or has ended).
@@ -57,34 +84,65 @@ fn uninterrupted(noise: &str, root: &Path) -> std::path::PathBuf {
 
 fn uninterrupted_with(noise: &str, root: &Path, extra: &[&str]) -> std::path::PathBuf {
     let out = root.join(format!("full-{noise}"));
-    let o = springnet(&run_args(noise, &out, &[extra, &["--checkpoint-every", "0"]].concat()));
+    let o = springnet(&run_args(
+        noise,
+        &out,
+        &[extra, &["--checkpoint-every", "0"]].concat(),
+    ));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(!out.join("checkpoint.bin").exists(), "a finished run keeps no checkpoint");
+    assert!(
+        !out.join("checkpoint.bin").exists(),
+        "a finished run keeps no checkpoint"
+    );
     out
 }
 
 fn assert_same_outputs(full: &Path, resumed: &Path, what: &str) {
     for file in ["trace.csv", "broken.csv"] {
-        let (a, b) = (std::fs::read(full.join(file)).unwrap(), std::fs::read(resumed.join(file)).unwrap());
-        assert!(a == b, "{what}: {file} differs from the uninterrupted run ({} vs {} bytes)", a.len(), b.len());
+        let (a, b) = (
+            std::fs::read(full.join(file)).unwrap(),
+            std::fs::read(resumed.join(file)).unwrap(),
+        );
+        assert!(
+            a == b,
+            "{what}: {file} differs from the uninterrupted run ({} vs {} bytes)",
+            a.len(),
+            b.len()
+        );
     }
     let summary = |dir: &Path| -> serde_json::Value {
-        let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
+                .unwrap();
         for volatile in ["wall_seconds", "ns_per_atom_step"] {
             v.as_object_mut().unwrap().remove(volatile);
         }
         v
     };
-    assert_eq!(summary(full), summary(resumed), "{what}: summary.json differs beyond wall time");
-    assert!(std::fs::read_to_string(resumed.join("status.json")).unwrap().contains("finished"), "{what}");
+    assert_eq!(
+        summary(full),
+        summary(resumed),
+        "{what}: summary.json differs beyond wall time"
+    );
+    assert!(
+        std::fs::read_to_string(resumed.join("status.json"))
+            .unwrap()
+            .contains("finished"),
+        "{what}"
+    );
 }
 
 /// Kill points in trace rows: pseudo-random per test run (printed on failure), early to late.
 fn kill_points(count: usize) -> Vec<usize> {
-    let mut z = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).unwrap().subsec_nanos() as u64;
+    let mut z = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .subsec_nanos() as u64;
     (0..count)
         .map(|k| {
-            z = z.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             // Rows 2..200 of about 250, spread over the run.
             2 + (k * 200 / count) + (z >> 33) as usize % (200 / count)
         })
@@ -101,20 +159,38 @@ fn kill_and_resume_with(noise: &str, points: &[usize], extra: &[&str]) {
     let mut mid_run = 0;
     for &at in points {
         let dir = tmp.path().join(format!("killed-{noise}-{at}"));
-        let mut child = spawn(&run_args(noise, &dir, &[extra, &["--checkpoint-every", "0.5"]].concat()));
+        let mut child = spawn(&run_args(
+            noise,
+            &dir,
+            &[extra, &["--checkpoint-every", "0.5"]].concat(),
+        ));
         wait_for_rows(&mut child, &dir, at);
         let finished_first = child.try_wait().unwrap().is_some();
         child.kill().unwrap(); // SIGKILL
         child.wait().unwrap();
         if !finished_first {
             mid_run += 1;
-            assert!(dir.join("checkpoint.bin").exists(), "killed at row {at}: no checkpoint");
+            assert!(
+                dir.join("checkpoint.bin").exists(),
+                "killed at row {at}: no checkpoint"
+            );
             let o = resume(&dir);
-            assert!(o.status.success(), "resume after SIGKILL at row {at}: {}", String::from_utf8_lossy(&o.stderr));
+            assert!(
+                o.status.success(),
+                "resume after SIGKILL at row {at}: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
         }
-        assert_same_outputs(&full, &dir, &format!("{noise} noise, SIGKILL at trace row {at}"));
+        assert_same_outputs(
+            &full,
+            &dir,
+            &format!("{noise} noise, SIGKILL at trace row {at}"),
+        );
     }
-    assert!(2 * mid_run >= points.len(), "only {mid_run} of the kills at rows {points:?} hit a running process");
+    assert!(
+        2 * mid_run >= points.len(),
+        "only {mid_run} of the kills at rows {points:?} hit a running process"
+    );
 }
 
 #[test]
@@ -143,7 +219,12 @@ fn killed_twice_and_resumed_twice_is_byte_identical() {
     child.kill().unwrap();
     child.wait().unwrap();
     // The resumed run is killed too, after it appended rows beyond its first checkpoint.
-    let mut child = spawn(&["run".into(), "--resume".into(), dir.display().to_string(), "--quiet".into()]);
+    let mut child = spawn(&[
+        "run".into(),
+        "--resume".into(),
+        dir.display().to_string(),
+        "--quiet".into(),
+    ]);
     wait_for_rows(&mut child, &dir, 120);
     child.kill().unwrap();
     child.wait().unwrap();
@@ -159,16 +240,25 @@ fn signal_and_resume(noise: &str, signal: i32, code: i32, name: &str) {
     // No periodic checkpoints: the one written on the signal is all there is.
     let mut child = spawn(&run_args(noise, &dir, &["--checkpoint-every", "0"]));
     wait_for_rows(&mut child, &dir, 30);
-    assert!(child.try_wait().unwrap().is_none(), "the run ended before the signal");
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before the signal"
+    );
     // SAFETY: kill(2) on our own child's pid.
     assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
     let o = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(code), "{name}: {stderr}");
     let resume_hint = format!("springnet run --resume {}", dir.display());
-    assert!(stderr.contains(&resume_hint) && stderr.contains(name), "{name}: {stderr}");
+    assert!(
+        stderr.contains(&resume_hint) && stderr.contains(name),
+        "{name}: {stderr}"
+    );
     let status = std::fs::read_to_string(dir.join("status.json")).unwrap();
-    assert!(status.contains("interrupted") && status.contains(&resume_hint), "{status}");
+    assert!(
+        status.contains("interrupted") && status.contains(&resume_hint),
+        "{status}"
+    );
     assert!(!dir.join("summary.json").exists());
     let o = resume(&dir);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -190,12 +280,33 @@ fn sigterm_writes_a_checkpoint_exits_143_and_resumes_byte_identical() {
 fn a_run_on_a_data_file_resumes_without_the_file() {
     let tmp = tempfile::tempdir().unwrap();
     let deck = tmp.path().join("deck");
-    let o = springnet(&["deck".into(), "--size".into(), "16".into(), "--p".into(), "0.8".into(), "--seed".into(), "5".into(), "--out".into(), deck.display().to_string()]);
+    let o = springnet(&[
+        "deck".into(),
+        "--size".into(),
+        "16".into(),
+        "--p".into(),
+        "0.8".into(),
+        "--seed".into(),
+        "5".into(),
+        "--out".into(),
+        deck.display().to_string(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     // The data file moves away after the start: the checkpoint holds the whole network.
     let data = tmp.path().join("moved.data");
     std::fs::rename(deck.join("network.data"), &data).unwrap();
-    let on_file = |out: &Path, every: &str| run_args("fast", out, &["--network", data.to_str().unwrap(), "--checkpoint-every", every]);
+    let on_file = |out: &Path, every: &str| {
+        run_args(
+            "fast",
+            out,
+            &[
+                "--network",
+                data.to_str().unwrap(),
+                "--checkpoint-every",
+                every,
+            ],
+        )
+    };
     let full = tmp.path().join("full");
     let o = springnet(&on_file(&full, "0"));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -217,7 +328,10 @@ fn resume_refuses_what_it_cannot_continue() {
     let expect_2 = |o: Output, fragment: &str| {
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{fragment}: {stderr}");
-        assert!(stderr.contains(fragment), "expected '{fragment}' in: {stderr}");
+        assert!(
+            stderr.contains(fragment),
+            "expected '{fragment}' in: {stderr}"
+        );
         assert!(!stderr.contains("panicked"), "{stderr}");
     };
     expect_2(resume(&full), "already finished");
@@ -228,7 +342,13 @@ fn resume_refuses_what_it_cannot_continue() {
     wait_for_rows(&mut child, &dir, 20);
     child.kill().unwrap();
     child.wait().unwrap();
-    let mut with_flags = vec!["run".to_string(), "--resume".into(), dir.display().to_string(), "--size".into(), "32".into()];
+    let mut with_flags = vec![
+        "run".to_string(),
+        "--resume".into(),
+        dir.display().to_string(),
+        "--size".into(),
+        "32".into(),
+    ];
     expect_2(springnet(&with_flags), "drop the scene flags");
     with_flags.truncate(3);
     with_flags.extend(["--checkpoint-every".into(), "-1".into()]);
@@ -250,8 +370,16 @@ fn bad_checkpoint_interval_exits_2_and_writes_nothing() {
         let out = tmp.path().join(format!("out-{bad}"));
         let o = springnet(&run_args("fast", &out, &["--checkpoint-every", bad]));
         let stderr = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "--checkpoint-every {bad}: {stderr}");
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "--checkpoint-every {bad}: {stderr}"
+        );
         assert!(stderr.contains("--checkpoint-every"), "{stderr}");
-        assert!(!out.exists(), "--checkpoint-every {bad} created {}", out.display());
+        assert!(
+            !out.exists(),
+            "--checkpoint-every {bad} created {}",
+            out.display()
+        );
     }
 }

@@ -5,10 +5,23 @@ use std::path::Path;
 use std::process::Command;
 
 fn springnet(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).output().expect("binary runs")
+    Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(args)
+        .output()
+        .expect("binary runs")
 }
 
-const SMALL: &[&str] = &["--size", "8", "--erate", "0.01", "--max-strain", "0.05", "--equilibrate", "0.1", "--quiet"];
+const SMALL: &[&str] = &[
+    "--size",
+    "8",
+    "--erate",
+    "0.01",
+    "--max-strain",
+    "0.05",
+    "--equilibrate",
+    "0.1",
+    "--quiet",
+];
 
 fn run_into(dir: &Path, extra: &[&str]) -> std::process::Output {
     let mut args = vec!["run"];
@@ -26,25 +39,55 @@ fn run_writes_trace_broken_and_summary() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
     assert!(trace.starts_with("step,time,strain,stress,temperature,broken"));
-    assert_eq!(trace.lines().count(), 1 + 51, "rows at steps 0, 100, ..., 5000");
+    assert_eq!(
+        trace.lines().count(),
+        1 + 51,
+        "rows at steps 0, 100, ..., 5000"
+    );
     let broken = std::fs::read_to_string(out.join("broken.csv")).unwrap();
     assert!(broken.starts_with("step,strain,bond,i,j"));
-    let summary: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    for key in ["scene", "n_nodes", "n_bonds", "peak_stress", "peak_strain", "max_stress_drop", "broken_fraction_at_peak", "failure_strain", "wall_seconds", "ns_per_atom_step"] {
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "scene",
+        "n_nodes",
+        "n_bonds",
+        "peak_stress",
+        "peak_strain",
+        "max_stress_drop",
+        "broken_fraction_at_peak",
+        "failure_strain",
+        "wall_seconds",
+        "ns_per_atom_step",
+    ] {
         assert!(summary.get(key).is_some(), "summary.json lacks {key}");
     }
     assert_eq!(summary["n_nodes"], 64);
-    assert!(std::fs::read_to_string(out.join("status.json")).unwrap().contains("finished"));
+    assert!(std::fs::read_to_string(out.join("status.json"))
+        .unwrap()
+        .contains("finished"));
 }
 
 #[test]
 fn same_seed_gives_byte_identical_traces_and_another_seed_does_not() {
     let tmp = tempfile::tempdir().unwrap();
     for noise in ["fast", "lammps"] {
-        let (a, b, c) = (tmp.path().join(format!("a{noise}")), tmp.path().join(format!("b{noise}")), tmp.path().join(format!("c{noise}")));
-        assert!(run_into(&a, &["--noise", noise, "--seed", "4"]).status.success());
-        assert!(run_into(&b, &["--noise", noise, "--seed", "4"]).status.success());
-        assert!(run_into(&c, &["--noise", noise, "--seed", "4", "--noise-seed", "77"]).status.success());
+        let (a, b, c) = (
+            tmp.path().join(format!("a{noise}")),
+            tmp.path().join(format!("b{noise}")),
+            tmp.path().join(format!("c{noise}")),
+        );
+        assert!(run_into(&a, &["--noise", noise, "--seed", "4"])
+            .status
+            .success());
+        assert!(run_into(&b, &["--noise", noise, "--seed", "4"])
+            .status
+            .success());
+        assert!(
+            run_into(&c, &["--noise", noise, "--seed", "4", "--noise-seed", "77"])
+                .status
+                .success()
+        );
         let read = |d: &Path| std::fs::read(d.join("trace.csv")).unwrap();
         assert_eq!(read(&a), read(&b));
         assert_ne!(read(&a), read(&c));
@@ -69,9 +112,18 @@ fn invalid_input_exits_2_and_writes_nothing() {
         (vec!["--lambda".into(), "-0.03".into()], "--lambda"),
         (vec!["--dt".into(), "0.05".into()], "stability limit"),
         (vec!["--size".into(), "big".into()], "--size"),
-        (vec!["--scene".into(), bad_scene.display().to_string()], "bad.toml:2"),
-        (vec!["--scene".into(), unreadable.display().to_string()], "missing.toml"),
-        (vec!["--network".into(), unreadable.display().to_string()], "missing.toml"),
+        (
+            vec!["--scene".into(), bad_scene.display().to_string()],
+            "bad.toml:2",
+        ),
+        (
+            vec!["--scene".into(), unreadable.display().to_string()],
+            "missing.toml",
+        ),
+        (
+            vec!["--network".into(), unreadable.display().to_string()],
+            "missing.toml",
+        ),
         (vec!["--noise-seed".into(), "0".into()], "--noise-seed 0"),
     ];
     for (k, (flags, fragment)) in cases.iter().enumerate() {
@@ -83,7 +135,10 @@ fn invalid_input_exits_2_and_writes_nothing() {
         let o = springnet(&args);
         let stderr = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{flags:?}: {stderr}");
-        assert!(stderr.contains(fragment), "{flags:?}: message '{stderr}' lacks '{fragment}'");
+        assert!(
+            stderr.contains(fragment),
+            "{flags:?}: message '{stderr}' lacks '{fragment}'"
+        );
         assert!(!stderr.contains("panicked"), "{flags:?}: {stderr}");
         assert!(!out.exists(), "{flags:?} wrote {}", out.display());
     }
@@ -96,9 +151,14 @@ fn unstable_integration_exits_3_and_keeps_the_trace() {
     let o = run_into(&out, &["--dt", "0.05", "--force", "--tstar", "1e-4"]);
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{stderr}");
-    assert!(stderr.contains("unstable at step") && stderr.contains("smaller --dt"), "{stderr}");
+    assert!(
+        stderr.contains("unstable at step") && stderr.contains("smaller --dt"),
+        "{stderr}"
+    );
     assert!(out.join("trace.csv").exists());
-    assert!(std::fs::read_to_string(out.join("status.json")).unwrap().contains("failed"));
+    assert!(std::fs::read_to_string(out.join("status.json"))
+        .unwrap()
+        .contains("failed"));
     assert!(!out.join("summary.json").exists());
 }
 
@@ -120,14 +180,33 @@ fn one_and_two_threads_give_byte_identical_traces() {
     for threads in ["1", "2"] {
         let out = tmp.path().join(format!("t{threads}"));
         let o = springnet(&[
-            "run", "--size", "96", "--erate", "0.01", "--max-strain", "0.02", "--equilibrate", "0.2", "--full-strain", "--quiet",
-            "--threads", threads, "--out", out.to_str().unwrap(),
+            "run",
+            "--size",
+            "96",
+            "--erate",
+            "0.01",
+            "--max-strain",
+            "0.02",
+            "--equilibrate",
+            "0.2",
+            "--full-strain",
+            "--quiet",
+            "--threads",
+            threads,
+            "--out",
+            out.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        outputs.push((std::fs::read(out.join("trace.csv")).unwrap(), std::fs::read(out.join("broken.csv")).unwrap()));
+        outputs.push((
+            std::fs::read(out.join("trace.csv")).unwrap(),
+            std::fs::read(out.join("broken.csv")).unwrap(),
+        ));
     }
     assert!(outputs[0].1.len() > 30, "the run should break bonds");
-    assert!(outputs[0] == outputs[1], "the thread count changed the trace");
+    assert!(
+        outputs[0] == outputs[1],
+        "the thread count changed the trace"
+    );
 }
 
 #[test]
@@ -136,12 +215,31 @@ fn deck_writes_each_protocols_template() {
     let mut inputs = Vec::new();
     for protocol in ["fracture", "unbreakable", "modulus"] {
         let out = tmp.path().join(protocol);
-        let o = springnet(&["deck", "--size", "8", "--p", "0.8", "--protocol", protocol, "--quiet", "--out", out.to_str().unwrap()]);
-        assert!(o.status.success(), "{protocol}: {}", String::from_utf8_lossy(&o.stderr));
+        let o = springnet(&[
+            "deck",
+            "--size",
+            "8",
+            "--p",
+            "0.8",
+            "--protocol",
+            protocol,
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "{protocol}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         assert!(out.join("network.data").exists());
         inputs.push(std::fs::read_to_string(out.join("in.springnet")).unwrap());
     }
     assert!(inputs[0].contains("fix             5 all bond/break"));
     assert!(!inputs[1].contains("bond/break"));
-    assert!(inputs[2].contains("linear modulus") && !inputs[2].contains("bond/break"), "{}", &inputs[2][..200]);
+    assert!(
+        inputs[2].contains("linear modulus") && !inputs[2].contains("bond/break"),
+        "{}",
+        &inputs[2][..200]
+    );
 }

@@ -2,16 +2,16 @@
 //! same model with different noise (agree), a perturbed model (differs), and bad input (exit 2).
 //! Every run uses fixed network and noise seeds, so the verdicts are deterministic.
 
-use springnet::network::Network;
-use springnet::protocol::fracture;
 use springnet::compare::report::{compare_sets, write_report};
+use springnet::compare::stats::{
+    compare, holm, kolmogorov_sf, ks_two_sample, paired_t, welch_t, CompareOptions, Design,
+    RunData, TestKind, Verdict,
+};
+use springnet::network::Network;
+use springnet::observe::TraceRow;
+use springnet::protocol::fracture;
 use springnet::rundir::{self, FolderSink, Status};
 use springnet::scene::Scene;
-use springnet::compare::stats::{
-    compare, holm, kolmogorov_sf, ks_two_sample, paired_t, welch_t, CompareOptions, Design, RunData,
-    TestKind, Verdict,
-};
-use springnet::observe::TraceRow;
 use std::path::Path;
 use std::process::Command;
 
@@ -276,7 +276,11 @@ fn deterministic_sets_without_spread_agree_when_identical_and_differ_otherwise()
         .filter(|r| r.margin.is_some())
         .all(|r| r.outcome.test == TestKind::Exact && r.outcome.p_value == 1.0));
     let other = compare_sets(&a, &c, &options).unwrap();
-    assert!(!other.agree(), "{}", springnet::compare::report::text_table(&other));
+    assert!(
+        !other.agree(),
+        "{}",
+        springnet::compare::report::text_table(&other)
+    );
     assert!(other.differing().all(
         |r| r.outcome.test == TestKind::Exact || r.outcome.test == TestKind::KolmogorovSmirnov
     ));
@@ -290,9 +294,19 @@ fn compare_without_out_prints_the_verdict_and_writes_the_report_beside_the_first
     make_set(&b, 1..4, 200, 0.03);
     let o = springnet(&[&a, &b, Path::new("--quiet")]);
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.code() == Some(0) || o.status.code() == Some(1), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(stdout.to_lowercase().contains("agree") || stdout.to_lowercase().contains("differ"), "no verdict: {stdout}");
-    assert!(tmp.path().join("compare-a-vs-b").join("report.md").exists(), "{stdout}");
+    assert!(
+        o.status.code() == Some(0) || o.status.code() == Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        stdout.to_lowercase().contains("agree") || stdout.to_lowercase().contains("differ"),
+        "no verdict: {stdout}"
+    );
+    assert!(
+        tmp.path().join("compare-a-vs-b").join("report.md").exists(),
+        "{stdout}"
+    );
 }
 
 /// Eight synthetic runs (network seeds 1..=8) of one stress curve, with a per-seed spread;
@@ -304,28 +318,77 @@ fn synthetic_set(dt_offset: f64, noise_sign: f64) -> Vec<RunData> {
             let trace = (0..=20)
                 .map(|k| {
                     let strain = k as f64 * 0.001;
-                    let stress = strain * (0.1 + 1e-3 * jitter) + noise_sign * 1e-6 * (k as f64 * 1.7 + seed as f64 * 2.3).sin();
-                    TraceRow { step: k * 100, time: k as f64 * 0.1, strain, stress, temperature: 0.01 + dt_offset + 1e-6 * jitter + noise_sign * 2e-7 * (seed as f64).cos(), broken: 0, stress_virial: stress, ly: 1.0, bonds: 100 }
+                    let stress = strain * (0.1 + 1e-3 * jitter)
+                        + noise_sign * 1e-6 * (k as f64 * 1.7 + seed as f64 * 2.3).sin();
+                    TraceRow {
+                        step: k * 100,
+                        time: k as f64 * 0.1,
+                        strain,
+                        stress,
+                        temperature: 0.01
+                            + dt_offset
+                            + 1e-6 * jitter
+                            + noise_sign * 2e-7 * (seed as f64).cos(),
+                        broken: 0,
+                        stress_virial: stress,
+                        ly: 1.0,
+                        bonds: 100,
+                    }
                 })
                 .collect();
-            RunData { name: format!("s{seed}"), seed, n_bonds: 100, trace, broken: Vec::new() }
+            RunData {
+                name: format!("s{seed}"),
+                seed,
+                n_bonds: 100,
+                trace,
+                broken: Vec::new(),
+            }
         })
         .collect()
 }
 
 #[test]
 fn a_detected_difference_smaller_than_the_margin_is_named_but_does_not_disagree() {
-    let options = CompareOptions { bin: 0.01, ..Default::default() };
-    let verdict = |cmp: &springnet::compare::stats::Comparison| cmp.rows.iter().find(|r| r.quantity == "mean_temperature").unwrap().verdict;
+    let options = CompareOptions {
+        bin: 0.01,
+        ..Default::default()
+    };
+    let verdict = |cmp: &springnet::compare::stats::Comparison| {
+        cmp.rows
+            .iter()
+            .find(|r| r.quantity == "mean_temperature")
+            .unwrap()
+            .verdict
+    };
     // 0.16 % hotter at an SEM of about 0.004 %: detected, and far inside the 5 % margin.
-    let small = compare(synthetic_set(0.0, 1.0), synthetic_set(1.6e-5, -1.0), &options).unwrap();
-    assert_eq!(verdict(&small), Verdict::DiffersWithinMargin, "{}", springnet::compare::report::text_table(&small));
+    let small = compare(
+        synthetic_set(0.0, 1.0),
+        synthetic_set(1.6e-5, -1.0),
+        &options,
+    )
+    .unwrap();
+    assert_eq!(
+        verdict(&small),
+        Verdict::DiffersWithinMargin,
+        "{}",
+        springnet::compare::report::text_table(&small)
+    );
     assert!(small.agree() && small.different_within_margin().count() == 1);
     let text = springnet::compare::report::verdict_text(&small);
-    assert!(text.contains("VERDICT: AGREE") && text.contains("Detected but within the margin: mean_temperature"), "{text}");
+    assert!(
+        text.contains("VERDICT: AGREE")
+            && text.contains("Detected but within the margin: mean_temperature"),
+        "{text}"
+    );
     // 8 % hotter: beyond the margin, so the sets differ.
     let large = compare(synthetic_set(0.0, 1.0), synthetic_set(8e-4, -1.0), &options).unwrap();
     assert_eq!(verdict(&large), Verdict::Differs);
     assert!(!large.agree());
-    assert_eq!(large.differing().map(|r| r.quantity.as_str()).collect::<Vec<_>>(), ["mean_temperature"]);
+    assert_eq!(
+        large
+            .differing()
+            .map(|r| r.quantity.as_str())
+            .collect::<Vec<_>>(),
+        ["mean_temperature"]
+    );
 }

@@ -5,18 +5,56 @@
 use std::process::Command;
 
 fn crosscheck(extra: &[&str]) -> (Option<i32>, String) {
-    assert!(springnet::lammps::runner::which("lmp").is_some(), "lmp is not installed: run `make lammps` first");
+    assert!(
+        springnet::lammps::runner::which("lmp").is_some(),
+        "lmp is not installed: run `make lammps` first"
+    );
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("cc");
-    let mut args = vec!["crosscheck", "--size", "16", "--p", "0.65", "--lambda", "0.03", "--erate", "0.01", "--max-strain", "0.3", "--equilibrate", "0", "--full-strain", "--seeds", "16", "--quiet"];
+    let mut args = vec![
+        "crosscheck",
+        "--size",
+        "16",
+        "--p",
+        "0.65",
+        "--lambda",
+        "0.03",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.3",
+        "--equilibrate",
+        "0",
+        "--full-strain",
+        "--seeds",
+        "16",
+        "--quiet",
+    ];
     args.extend_from_slice(extra);
     let out_s = out.display().to_string();
     args.extend_from_slice(&["--out", &out_s]);
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(&args).output().unwrap();
-    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    assert!(out.join("report.md").exists(), "{extra:?}: no report\n{text}");
-    let svgs = std::fs::read_dir(&out).unwrap().filter_map(|e| e.ok()).filter(|e| e.path().extension().is_some_and(|x| x == "svg")).count();
-    assert!(svgs >= 3, "{extra:?}: expected the stress, broken-fraction and difference charts");
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(&args)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        out.join("report.md").exists(),
+        "{extra:?}: no report\n{text}"
+    );
+    let svgs = std::fs::read_dir(&out)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.path().extension().is_some_and(|x| x == "svg"))
+        .count();
+    assert!(
+        svgs >= 3,
+        "{extra:?}: expected the stress, broken-fraction and difference charts"
+    );
     (o.status.code(), text)
 }
 
@@ -67,14 +105,49 @@ fn gjf_agrees_with_lammps_gjf() {
 /// dt = 0.001 (8 networks, L = 16, strain 0.15: a few seconds). Returns the exit code, the
 /// output and the folder.
 fn crosscheck_against_papers_lammps(extra: &[&str]) -> (Option<i32>, String, tempfile::TempDir) {
-    assert!(springnet::lammps::runner::which("lmp").is_some(), "lmp is not installed: run `make lammps` first");
+    assert!(
+        springnet::lammps::runner::which("lmp").is_some(),
+        "lmp is not installed: run `make lammps` first"
+    );
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("cc").display().to_string();
-    let mut args = vec!["crosscheck", "--size", "16", "--p", "0.65", "--erate", "0.01", "--max-strain", "0.15", "--equilibrate", "0", "--full-strain", "--seeds", "8", "--tstar", "1e-4"];
-    args.extend_from_slice(&["--lammps-integrator", "lammps", "--lammps-dt", "0.001", "--quiet", "--out", &out]);
+    let mut args = vec![
+        "crosscheck",
+        "--size",
+        "16",
+        "--p",
+        "0.65",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.15",
+        "--equilibrate",
+        "0",
+        "--full-strain",
+        "--seeds",
+        "8",
+        "--tstar",
+        "1e-4",
+    ];
+    args.extend_from_slice(&[
+        "--lammps-integrator",
+        "lammps",
+        "--lammps-dt",
+        "0.001",
+        "--quiet",
+        "--out",
+        &out,
+    ]);
     args.extend_from_slice(extra);
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(&args).output().unwrap();
-    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(&args)
+        .output()
+        .unwrap();
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
     (o.status.code(), text, tmp)
 }
 
@@ -83,25 +156,64 @@ fn the_fast_path_agrees_with_lammps_default_scheme_and_the_report_names_both_sch
     let (code, text, tmp) = crosscheck_against_papers_lammps(&["--scheme", "fast"]);
     assert_eq!(code, Some(0), "{text}");
     let cc = tmp.path().join("cc");
-    let sides: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(cc.join("crosscheck.json")).unwrap()).unwrap();
-    let side = |name: &str| (sides[name]["integrator"].as_str().unwrap().to_string(), sides[name]["dt"].as_f64().unwrap(), sides[name]["break_every"].as_u64().unwrap(), sides[name]["break_interval"].as_f64().unwrap());
+    let sides: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(cc.join("crosscheck.json")).unwrap())
+            .unwrap();
+    let side = |name: &str| {
+        (
+            sides[name]["integrator"].as_str().unwrap().to_string(),
+            sides[name]["dt"].as_f64().unwrap(),
+            sides[name]["break_every"].as_u64().unwrap(),
+            sides[name]["break_interval"].as_f64().unwrap(),
+        )
+    };
     let fast = springnet::scene::FAST_SCHEME;
-    assert_eq!(side("native"), ("gjf".to_string(), fast.dt, (0.1 / fast.dt).round() as u64, 0.1), "{sides}");
-    assert_eq!(side("lammps"), ("lammps".to_string(), 0.001, 100, 0.1), "{sides}");
+    assert_eq!(
+        side("native"),
+        (
+            "gjf".to_string(),
+            fast.dt,
+            (0.1 / fast.dt).round() as u64,
+            0.1
+        ),
+        "{sides}"
+    );
+    assert_eq!(
+        side("lammps"),
+        ("lammps".to_string(), 0.001, 100, 0.1),
+        "{sides}"
+    );
     assert_eq!(sides["native"]["validated_fast_path"], true);
     assert_eq!(sides["agree"], true);
     let report = std::fs::read_to_string(cc.join("report.md")).unwrap();
-    assert!(report.contains("## Schemes") && report.contains(&format!("gjf, dt = {}", springnet::scene::FAST_SCHEME.dt)) && report.contains("lammps, dt = 0.001"), "{report}");
-    assert!(text.contains(&format!("native: scheme fast (gjf, dt = {})", springnet::scene::FAST_SCHEME.dt)) && text.contains("LAMMPS: scheme paper (lammps, dt = 0.001)"), "{text}");
+    assert!(
+        report.contains("## Schemes")
+            && report.contains(&format!("gjf, dt = {}", springnet::scene::FAST_SCHEME.dt))
+            && report.contains("lammps, dt = 0.001"),
+        "{report}"
+    );
+    assert!(
+        text.contains(&format!(
+            "native: scheme fast (gjf, dt = {})",
+            springnet::scene::FAST_SCHEME.dt
+        )) && text.contains("LAMMPS: scheme paper (lammps, dt = 0.001)"),
+        "{text}"
+    );
     // LAMMPS really ran its default scheme at dt = 0.001 with checks every 100 steps.
     let deck = std::fs::read_to_string(cc.join("lammps/seed_0001/in.springnet")).unwrap();
-    assert!(deck.contains("timestep        0.001") && deck.contains("bond/break 100 1") && !deck.contains("gjf"), "{deck}");
+    assert!(
+        deck.contains("timestep        0.001")
+            && deck.contains("bond/break 100 1")
+            && !deck.contains("gjf"),
+        "{deck}"
+    );
 }
 
 #[test]
 fn across_schemes_catches_rupture_checks_every_100_steps_on_the_fast_path() {
     // The silent error that physical intervals remove: the fast path's GJF checking every 100
     // steps (2 tau at dt = 0.02) against LAMMPS checking every 0.1 tau.
-    let (code, text, _tmp) = crosscheck_against_papers_lammps(&["--scheme", "fast", "--perturb-break-every", "100"]);
+    let (code, text, _tmp) =
+        crosscheck_against_papers_lammps(&["--scheme", "fast", "--perturb-break-every", "100"]);
     assert_eq!(code, Some(1), "{text}");
 }

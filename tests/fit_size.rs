@@ -15,7 +15,11 @@ fn noisy(rng: &mut rand_chacha::ChaCha8Rng, sem: f64) -> Vec<SizePoint> {
             // Box-Muller normal deviate.
             let (u1, u2): (f64, f64) = (rng.gen::<f64>().max(1e-300), rng.gen());
             let z = (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos();
-            SizePoint { size: l, peak_stress: size_law(l, TRUE.0, TRUE.1, TRUE.2) + sem * z, peak_stress_sem: sem }
+            SizePoint {
+                size: l,
+                peak_stress: size_law(l, TRUE.0, TRUE.1, TRUE.2) + sem * z,
+                peak_stress_sem: sem,
+            }
         })
         .collect()
 }
@@ -25,8 +29,15 @@ fn recovers_known_parameters_within_standard_errors() {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let fit = fit_size_law(&noisy(&mut rng, 2e-4)).unwrap();
     assert!(fit.weighted);
-    for (name, est, se, truth) in [("alpha", fit.alpha, fit.alpha_se, TRUE.0), ("beta", fit.beta, fit.beta_se, TRUE.1), ("sigma_inf", fit.sigma_inf, fit.sigma_inf_se, TRUE.2)] {
-        assert!(se > 0.0 && (est - truth).abs() < 3.0 * se, "{name} = {est} +- {se}, true {truth}");
+    for (name, est, se, truth) in [
+        ("alpha", fit.alpha, fit.alpha_se, TRUE.0),
+        ("beta", fit.beta, fit.beta_se, TRUE.1),
+        ("sigma_inf", fit.sigma_inf, fit.sigma_inf_se, TRUE.2),
+    ] {
+        assert!(
+            se > 0.0 && (est - truth).abs() < 3.0 * se,
+            "{name} = {est} +- {se}, true {truth}"
+        );
     }
 }
 
@@ -45,7 +56,10 @@ fn standard_errors_are_calibrated() {
     // binomial spread over 300 trials is 0.03, so 0.5..0.8 rejects only badly wrong errors.
     for (k, &n) in inside.iter().enumerate() {
         let coverage = n as f64 / trials as f64;
-        assert!((0.5..0.8).contains(&coverage), "parameter {k}: coverage {coverage}");
+        assert!(
+            (0.5..0.8).contains(&coverage),
+            "parameter {k}: coverage {coverage}"
+        );
     }
 }
 
@@ -56,13 +70,21 @@ fn fit_size_command_fits_each_group_and_finds_l_min() {
     let mut text = String::from("size,p,tstar,peak_stress,peak_stress_sem,max_stress_drop\n");
     for (k, &l) in SIZES.iter().enumerate() {
         let drop = [0.3, 0.2, 0.1, 0.15, 0.2, 0.25, 0.3][k];
-        text += &format!("{l},0.7,1e-5,{},0,{drop}\n", size_law(l, TRUE.0, TRUE.1, TRUE.2));
+        text += &format!(
+            "{l},0.7,1e-5,{},0,{drop}\n",
+            size_law(l, TRUE.0, TRUE.1, TRUE.2)
+        );
         text += &format!("{l},0.6,1e-5,{},0,{drop}\n", size_law(l, 3.0, 0.5, 0.01));
     }
     std::fs::write(&csv, text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["fit-size", csv.to_str().unwrap(), "--quiet"]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["fit-size", csv.to_str().unwrap(), "--quiet"])
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(tmp.path().join("fit.json")).unwrap()).unwrap();
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("fit.json")).unwrap())
+            .unwrap();
     let fits = v.as_array().unwrap();
     assert_eq!(fits.len(), 2);
     let p07 = fits.iter().find(|f| f["p"] == 0.7).unwrap();
@@ -78,10 +100,16 @@ fn fit_size_prints_group_parameters_as_numbers_not_options() {
     let csv = tmp.path().join("points.csv");
     let mut text = String::from("size,p,tstar,peak_stress,peak_stress_sem\n");
     for &l in &SIZES {
-        text += &format!("{l},0.65,0.0001,{},0\n", size_law(l, TRUE.0, TRUE.1, TRUE.2));
+        text += &format!(
+            "{l},0.65,0.0001,{},0\n",
+            size_law(l, TRUE.0, TRUE.1, TRUE.2)
+        );
     }
     std::fs::write(&csv, text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(["fit-size", csv.to_str().unwrap()]).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(["fit-size", csv.to_str().unwrap()])
+        .output()
+        .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(stdout.contains("p 0.65 T* 0.0001 lambda -:"), "{stdout}");

@@ -9,16 +9,32 @@ use std::process::Command;
 const BIN: &str = env!("CARGO_BIN_EXE_springnet");
 
 /// A quick scene around any network file.
-const QUICK: &[&str] = &["--erate", "0.01", "--max-strain", "0.01", "--equilibrate", "0.1", "--quiet"];
+const QUICK: &[&str] = &[
+    "--erate",
+    "0.01",
+    "--max-strain",
+    "0.01",
+    "--equilibrate",
+    "0.1",
+    "--quiet",
+];
 
 fn corpus(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/hostile").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/hostile")
+        .join(name)
 }
 
 /// Runs `springnet run ARGS --out DIR` and returns the problems (empty when the case behaves).
 fn check(case: &str, args: &[String], fragment: &str, out_root: &Path) -> Vec<String> {
     let out = out_root.join(format!("out-{case}"));
-    let o = Command::new(BIN).arg("run").args(args).arg("--out").arg(&out).output().expect("springnet runs");
+    let o = Command::new(BIN)
+        .arg("run")
+        .args(args)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("springnet runs");
     let stderr = String::from_utf8_lossy(&o.stderr);
     let mut problems = Vec::new();
     if o.status.code() != Some(2) {
@@ -36,49 +52,142 @@ fn check(case: &str, args: &[String], fragment: &str, out_root: &Path) -> Vec<St
     if problems.is_empty() {
         return problems;
     }
-    vec![format!("{case}: {}; stderr: {}", problems.join(", "), stderr.trim())]
+    vec![format!(
+        "{case}: {}; stderr: {}",
+        problems.join(", "),
+        stderr.trim()
+    )]
 }
 
 fn assert_all(failures: Vec<String>) {
-    assert!(failures.is_empty(), "{} case(s) misbehave:\n{}", failures.len(), failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "{} case(s) misbehave:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
 }
 
 /// Each corpus file and the fragment its error must contain (file:line where a line is at fault).
 const DATA_CASES: &[(&str, &str)] = &[
     ("empty", "empty.data:1: empty file"),
     ("blank", "blank.data:1: empty file"),
-    ("truncated_section", "the header says 3 atoms, the Atoms section has 2"),
-    ("truncated_mid_line", "truncated_mid_line.data:15: an Atoms line (atom_style bond) has 6 or 9 fields"),
-    ("too_many_atoms", "too_many_atoms.data:16: more lines than the 2"),
+    (
+        "truncated_section",
+        "the header says 3 atoms, the Atoms section has 2",
+    ),
+    (
+        "truncated_mid_line",
+        "truncated_mid_line.data:15: an Atoms line (atom_style bond) has 6 or 9 fields",
+    ),
+    (
+        "too_many_atoms",
+        "too_many_atoms.data:16: more lines than the 2",
+    ),
     ("too_few_bonds", "the header says 3 bonds, the file has 2"),
-    ("no_atoms_section", "no_atoms_section.data:16: no Atoms section"),
-    ("no_atom_count", "no_atom_count.data:11: the header has no 'N atoms' line"),
-    ("no_y_bounds", "no_y_bounds.data:11: the header has no 'ylo yhi' line"),
-    ("non_numeric_x", "non_numeric_x.data:15: 'two' is not a number (x)"),
-    ("non_numeric_count", "non_numeric_count.data:3: 'three' is not a whole number of atoms"),
-    ("negative_count", "negative_count.data:3: '-3' is not a whole number of atoms"),
-    ("bond_to_unknown_atom", "bond_to_unknown_atom.data:21: bond 2 names atom 9"),
-    ("bond_to_itself", "bond_to_itself.data:21: bond from atom 2 to itself"),
-    ("duplicate_atom_id", "duplicate_atom_id.data:15: atom id 1 appears twice"),
-    ("duplicate_bond_id", "duplicate_bond_id.data:21: bond id 1 appears twice"),
-    ("atom_outside_box", "atom_outside_box.data:16: atom 3 at y = 100 lies more than a box length outside"),
-    ("huge_coordinate", "huge_coordinate.data:15: x = 1e300 is not a usable finite value"),
-    ("nan_coordinate", "nan_coordinate.data:15: x = nan is not a usable finite value"),
-    ("huge_count", "huge_count.data:3: '99999999999999999999999' is not a whole number of atoms"),
-    ("count_beyond_limit", "count_beyond_limit.data:3: 1099511627776 atoms is more than this tool supports"),
-    ("huge_atom_id", "huge_atom_id.data:15: '18446744073709551615' is not a valid atom id"),
+    (
+        "no_atoms_section",
+        "no_atoms_section.data:16: no Atoms section",
+    ),
+    (
+        "no_atom_count",
+        "no_atom_count.data:11: the header has no 'N atoms' line",
+    ),
+    (
+        "no_y_bounds",
+        "no_y_bounds.data:11: the header has no 'ylo yhi' line",
+    ),
+    (
+        "non_numeric_x",
+        "non_numeric_x.data:15: 'two' is not a number (x)",
+    ),
+    (
+        "non_numeric_count",
+        "non_numeric_count.data:3: 'three' is not a whole number of atoms",
+    ),
+    (
+        "negative_count",
+        "negative_count.data:3: '-3' is not a whole number of atoms",
+    ),
+    (
+        "bond_to_unknown_atom",
+        "bond_to_unknown_atom.data:21: bond 2 names atom 9",
+    ),
+    (
+        "bond_to_itself",
+        "bond_to_itself.data:21: bond from atom 2 to itself",
+    ),
+    (
+        "duplicate_atom_id",
+        "duplicate_atom_id.data:15: atom id 1 appears twice",
+    ),
+    (
+        "duplicate_bond_id",
+        "duplicate_bond_id.data:21: bond id 1 appears twice",
+    ),
+    (
+        "atom_outside_box",
+        "atom_outside_box.data:16: atom 3 at y = 100 lies more than a box length outside",
+    ),
+    (
+        "huge_coordinate",
+        "huge_coordinate.data:15: x = 1e300 is not a usable finite value",
+    ),
+    (
+        "nan_coordinate",
+        "nan_coordinate.data:15: x = nan is not a usable finite value",
+    ),
+    (
+        "huge_count",
+        "huge_count.data:3: '99999999999999999999999' is not a whole number of atoms",
+    ),
+    (
+        "count_beyond_limit",
+        "count_beyond_limit.data:3: 1099511627776 atoms is more than this tool supports",
+    ),
+    (
+        "huge_atom_id",
+        "huge_atom_id.data:15: '18446744073709551615' is not a valid atom id",
+    ),
     ("nonzero_z", "nonzero_z.data:14: z = 0.5: the network is 2D"),
-    ("bonds_line_short", "bonds_line_short.data:20: a Bonds line has 4 fields"),
-    ("second_bond_type", "second_bond_type.data:20: bond type '2'"),
-    ("bond_longer_than_half_box", "bond_longer_than_half_box.data:21: bond 2 (1-3) is longer than half the box"),
-    ("triclinic", "triclinic.data:11: tilted (triclinic) boxes are not supported"),
+    (
+        "bonds_line_short",
+        "bonds_line_short.data:20: a Bonds line has 4 fields",
+    ),
+    (
+        "second_bond_type",
+        "second_bond_type.data:20: bond type '2'",
+    ),
+    (
+        "bond_longer_than_half_box",
+        "bond_longer_than_half_box.data:21: bond 2 (1-3) is longer than half the box",
+    ),
+    (
+        "triclinic",
+        "triclinic.data:11: tilted (triclinic) boxes are not supported",
+    ),
     ("inverted_box", "inverted_box.data:8: box bounds 4 0"),
-    ("angles_section", "angles_section.data:23: unsupported section 'Angles'"),
-    ("second_atoms_section", "second_atoms_section.data:23: a second Atoms section"),
+    (
+        "angles_section",
+        "angles_section.data:23: unsupported section 'Angles'",
+    ),
+    (
+        "second_atoms_section",
+        "second_atoms_section.data:23: a second Atoms section",
+    ),
     ("mass_not_one", "mass_not_one.data:14: mass 2"),
-    ("unknown_header", "unknown_header.data:5: unknown header line '1 atom kinds'"),
-    ("atom_style_full", "atom_style_full.data:12: Atoms section of style 'full'"),
-    ("binary_garbage", "binary_garbage.data:1: not a text file (invalid UTF-8)"),
+    (
+        "unknown_header",
+        "unknown_header.data:5: unknown header line '1 atom kinds'",
+    ),
+    (
+        "atom_style_full",
+        "atom_style_full.data:12: Atoms section of style 'full'",
+    ),
+    (
+        "binary_garbage",
+        "binary_garbage.data:1: not a text file (invalid UTF-8)",
+    ),
     ("nul_bytes", "nul_bytes.data:16: binary data (NUL byte)"),
     ("latin1", "latin1.data:1: not a text file (invalid UTF-8)"),
 ];
@@ -100,9 +209,19 @@ fn the_valid_corpus_base_runs() {
 
 #[test]
 fn every_corpus_file_is_listed() {
-    let listed: std::collections::BTreeSet<String> = DATA_CASES.iter().map(|(n, _)| format!("{n}.data")).chain(["valid.data".to_string()]).collect();
-    let present: std::collections::BTreeSet<String> = std::fs::read_dir(corpus("")).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
-    assert_eq!(listed, present, "tests/hostile/ and DATA_CASES must list the same files");
+    let listed: std::collections::BTreeSet<String> = DATA_CASES
+        .iter()
+        .map(|(n, _)| format!("{n}.data"))
+        .chain(["valid.data".to_string()])
+        .collect();
+    let present: std::collections::BTreeSet<String> = std::fs::read_dir(corpus(""))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(
+        listed, present,
+        "tests/hostile/ and DATA_CASES must list the same files"
+    );
 }
 
 #[test]
@@ -110,7 +229,10 @@ fn malformed_data_files_exit_2_naming_file_and_line() {
     let tmp = tempfile::tempdir().unwrap();
     let mut failures = Vec::new();
     for (name, fragment) in DATA_CASES {
-        let mut args = vec!["--network".to_string(), corpus(&format!("{name}.data")).display().to_string()];
+        let mut args = vec![
+            "--network".to_string(),
+            corpus(&format!("{name}.data")).display().to_string(),
+        ];
         args.extend(QUICK.iter().map(|s| s.to_string()));
         failures.extend(check(name, &args, fragment, tmp.path()));
     }
@@ -138,7 +260,12 @@ fn a_100_mb_data_file_is_refused_with_its_line() {
     let mut args = vec!["--network".to_string(), path.display().to_string()];
     args.extend(QUICK.iter().map(|s| s.to_string()));
     // The header promises 3 atoms; line 17 is the fourth.
-    assert_all(check("100 MB", &args, "huge.data:17: more lines than the 3", tmp.path()));
+    assert_all(check(
+        "100 MB",
+        &args,
+        "huge.data:17: more lines than the 3",
+        tmp.path(),
+    ));
 }
 
 #[test]
@@ -146,7 +273,11 @@ fn unreadable_network_paths_exit_2() {
     let tmp = tempfile::tempdir().unwrap();
     let mut failures = Vec::new();
     for (case, path, fragment) in [
-        ("missing file", tmp.path().join("nope.data"), "nope.data:0: cannot read the data file"),
+        (
+            "missing file",
+            tmp.path().join("nope.data"),
+            "nope.data:0: cannot read the data file",
+        ),
         ("directory", tmp.path().to_path_buf(), "is a directory"),
     ] {
         let mut args = vec!["--network".to_string(), path.display().to_string()];
@@ -161,23 +292,55 @@ fn malformed_scene_files_exit_2_naming_file_and_line() {
     let tmp = tempfile::tempdir().unwrap();
     let cases: &[(&str, &[u8], &str)] = &[
         ("syntax", b"size = 16\np = \n", "syntax.toml:2:"),
-        ("unknown_key", b"size = 16\nbogus = 3\n", "unknown_key.toml:2: unknown field `bogus`"),
+        (
+            "unknown_key",
+            b"size = 16\nbogus = 3\n",
+            "unknown_key.toml:2: unknown field `bogus`",
+        ),
         ("wrong_type", b"size = \"big\"\n", "wrong_type.toml:1:"),
         ("negative_size", b"size = -16\n", "negative_size.toml:1:"),
-        ("bad_noise", b"noise = \"loud\"\n", "bad_noise.toml:1: unknown variant `loud`"),
-        ("binary", b"\xff\xfe\x00size", "binary.toml:0: cannot read the scene file"),
-        ("bad_value", b"size = 7\n", "--size 7: the periodic triangular lattice needs an even L"),
-        ("huge_number", b"max_strain = 1e400\n", "huge_number.toml:1:"),
+        (
+            "bad_noise",
+            b"noise = \"loud\"\n",
+            "bad_noise.toml:1: unknown variant `loud`",
+        ),
+        (
+            "binary",
+            b"\xff\xfe\x00size",
+            "binary.toml:0: cannot read the scene file",
+        ),
+        (
+            "bad_value",
+            b"size = 7\n",
+            "--size 7: the periodic triangular lattice needs an even L",
+        ),
+        (
+            "huge_number",
+            b"max_strain = 1e400\n",
+            "huge_number.toml:1:",
+        ),
     ];
     let mut failures = Vec::new();
     for (name, text, fragment) in cases {
         let path = tmp.path().join(format!("{name}.toml"));
         std::fs::write(&path, text).unwrap();
-        let args = vec!["--scene".to_string(), path.display().to_string(), "--quiet".into()];
+        let args = vec![
+            "--scene".to_string(),
+            path.display().to_string(),
+            "--quiet".into(),
+        ];
         failures.extend(check(name, &args, fragment, tmp.path()));
     }
-    let missing = vec!["--scene".to_string(), tmp.path().join("absent.toml").display().to_string()];
-    failures.extend(check("missing scene", &missing, "absent.toml:0: cannot read the scene file", tmp.path()));
+    let missing = vec![
+        "--scene".to_string(),
+        tmp.path().join("absent.toml").display().to_string(),
+    ];
+    failures.extend(check(
+        "missing scene",
+        &missing,
+        "absent.toml:0: cannot read the scene file",
+        tmp.path(),
+    ));
     assert_all(failures);
 }
 
@@ -215,7 +378,12 @@ fn bad_flag_values_exit_2_naming_the_flag() {
             args.extend(["--size".to_string(), "16".to_string()]);
         }
         args.push("--quiet".into());
-        failures.extend(check(&format!("flag case {k} {flags:?}"), &args, fragment, tmp.path()));
+        failures.extend(check(
+            &format!("flag case {k} {flags:?}"),
+            &args,
+            fragment,
+            tmp.path(),
+        ));
     }
     assert_all(failures);
 }
@@ -228,11 +396,25 @@ fn a_lattice_that_cannot_fit_exits_2_with_the_estimate_and_writes_nothing_in_eve
     for size in ["1000000", "60000"] {
         for command in ["run", "deck", "lammps"] {
             let out = tmp.path().join(format!("{command}-{size}"));
-            let o = Command::new(BIN).args([command, "--size", size, "--quiet", "--out"]).arg(&out).output().expect("springnet runs");
+            let o = Command::new(BIN)
+                .args([command, "--size", size, "--quiet", "--out"])
+                .arg(&out)
+                .output()
+                .expect("springnet runs");
             let stderr = String::from_utf8_lossy(&o.stderr);
-            assert_eq!(o.status.code(), Some(2), "{command} --size {size}: {stderr}");
-            assert!(stderr.contains("GB of memory") && stderr.contains(&format!("--size {size}")), "{command} --size {size}: {stderr}");
-            assert!(!stderr.contains("panicked") && !out.exists(), "{command} --size {size}: {stderr}");
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "{command} --size {size}: {stderr}"
+            );
+            assert!(
+                stderr.contains("GB of memory") && stderr.contains(&format!("--size {size}")),
+                "{command} --size {size}: {stderr}"
+            );
+            assert!(
+                !stderr.contains("panicked") && !out.exists(),
+                "{command} --size {size}: {stderr}"
+            );
         }
     }
 }

@@ -7,7 +7,7 @@ use springnet::forces::Spring;
 use springnet::integrate::baoab::Baoab;
 use springnet::integrate::brownian::Brownian;
 use springnet::integrate::gjf::Gjf;
-use springnet::integrate::lammps::{Langevin, LammpsScheme, VelocityVerlet};
+use springnet::integrate::lammps::{LammpsScheme, Langevin, VelocityVerlet};
 use springnet::integrate::{Integrator, IntegratorKind};
 use springnet::network::{Bond, Network};
 use springnet::noise::CounterNoise;
@@ -32,7 +32,15 @@ fn dimer() -> Network {
 
 /// Variance of the extension of one spring over `tau` of simulated time.
 fn extension_variance<I: Integrator>(integrator: I, tau: f64) -> f64 {
-    let mut engine = Engine::with_integrator(&dimer(), Spring { k: MU / 2.0, rest_length: 1.0 }, integrator, CounterNoise::new(3));
+    let mut engine = Engine::with_integrator(
+        &dimer(),
+        Spring {
+            k: MU / 2.0,
+            rest_length: 1.0,
+        },
+        integrator,
+        CounterNoise::new(3),
+    );
     engine.setup();
     for _ in 0..2000 {
         engine.step(None, false);
@@ -40,7 +48,12 @@ fn extension_variance<I: Integrator>(integrator: I, tau: f64) -> f64 {
     let (mut s1, mut s2, mut n) = (0.0, 0.0, 0.0);
     for _ in 0..(tau / DT) as usize {
         engine.step(None, false);
-        let (dx, dy) = engine.cell.displacement(engine.nodes.x[0], engine.nodes.y[0], engine.nodes.x[1], engine.nodes.y[1]);
+        let (dx, dy) = engine.cell.displacement(
+            engine.nodes.x[0],
+            engine.nodes.y[0],
+            engine.nodes.x[1],
+            engine.nodes.y[1],
+        );
         let e = (dx * dx + dy * dy).sqrt() - 1.0;
         s1 += e;
         s2 += e * e;
@@ -56,7 +69,13 @@ const EXACT: f64 = KT / MU;
 
 #[test]
 fn single_spring_variance_lammps_scheme() {
-    let v = extension_variance(LammpsScheme { verlet: VelocityVerlet::new(DT), langevin: Langevin::new(KT, DAMP, DT) }, 4000.0);
+    let v = extension_variance(
+        LammpsScheme {
+            verlet: VelocityVerlet::new(DT),
+            langevin: Langevin::new(KT, DAMP, DT),
+        },
+        4000.0,
+    );
     assert!((v / EXACT - 1.0).abs() < 0.05, "variance {v} vs {EXACT}");
 }
 
@@ -79,13 +98,24 @@ fn single_spring_variance_brownian_has_euler_maruyamas_bias() {
     let a = 2.0 * MU * DT / (1.0 / DAMP);
     let discrete = EXACT / (1.0 - a / 2.0);
     let v = extension_variance(Brownian::new(DT, DAMP, KT), 2000.0);
-    assert!((v / discrete - 1.0).abs() < 0.04, "variance {v} vs Euler-Maruyama {discrete}");
+    assert!(
+        (v / discrete - 1.0).abs() < 0.04,
+        "variance {v} vs Euler-Maruyama {discrete}"
+    );
     assert!(v / EXACT > 1.06, "the bias must show: {v} vs {EXACT}");
 }
 
 fn mean_kinetic_temperature<I: Integrator>(integrator: I, tau: f64, dt: f64) -> f64 {
     let net = Network::triangular(8, 1.0, 1).unwrap();
-    let mut engine = Engine::with_integrator(&net, Spring { k: MU / 2.0, rest_length: 1.0 }, integrator, CounterNoise::new(8));
+    let mut engine = Engine::with_integrator(
+        &net,
+        Spring {
+            k: MU / 2.0,
+            rest_length: 1.0,
+        },
+        integrator,
+        CounterNoise::new(8),
+    );
     engine.setup();
     for _ in 0..(2.0 / dt) as usize {
         engine.step(None, false);
@@ -107,12 +137,31 @@ fn equipartition_at_rest_for_the_inertial_integrators() {
     // (velocity correlation time 0.1 tau) average that to ~0.5 %.
     let dt = 0.0005;
     let schemes: [(&str, f64); 3] = [
-        ("lammps", mean_kinetic_temperature(LammpsScheme { verlet: VelocityVerlet::new(dt), langevin: Langevin::new(KT, DAMP, dt) }, 1000.0, dt)),
-        ("gjf", mean_kinetic_temperature(Gjf::new(dt, DAMP, KT), 1000.0, dt)),
-        ("baoab", mean_kinetic_temperature(Baoab::new(dt, DAMP, KT), 1000.0, dt)),
+        (
+            "lammps",
+            mean_kinetic_temperature(
+                LammpsScheme {
+                    verlet: VelocityVerlet::new(dt),
+                    langevin: Langevin::new(KT, DAMP, dt),
+                },
+                1000.0,
+                dt,
+            ),
+        ),
+        (
+            "gjf",
+            mean_kinetic_temperature(Gjf::new(dt, DAMP, KT), 1000.0, dt),
+        ),
+        (
+            "baoab",
+            mean_kinetic_temperature(Baoab::new(dt, DAMP, KT), 1000.0, dt),
+        ),
     ];
     for (name, t) in schemes {
-        assert!((t / KT - 1.0).abs() < 0.025, "{name}: kinetic temperature {t} vs kT {KT}");
+        assert!(
+            (t / KT - 1.0).abs() < 0.025,
+            "{name}: kinetic temperature {t} vs kT {KT}"
+        );
     }
 }
 
@@ -142,9 +191,19 @@ fn runs_stably(integrator: IntegratorKind, dt: f64) -> bool {
 
 #[test]
 fn blow_up_detector_fires_above_the_stability_limit_and_not_below() {
-    for kind in [IntegratorKind::Lammps, IntegratorKind::Baoab, IntegratorKind::Bd] {
+    for kind in [
+        IntegratorKind::Lammps,
+        IntegratorKind::Baoab,
+        IntegratorKind::Bd,
+    ] {
         let limit = kind.stability_limit(MU, 1.0 / DAMP);
-        assert!(runs_stably(kind, 0.8 * limit), "{kind:?} blew up at 0.8 x its limit {limit}");
-        assert!(!runs_stably(kind, 1.3 * limit), "{kind:?} survived 1.3 x its limit {limit}");
+        assert!(
+            runs_stably(kind, 0.8 * limit),
+            "{kind:?} blew up at 0.8 x its limit {limit}"
+        );
+        assert!(
+            !runs_stably(kind, 1.3 * limit),
+            "{kind:?} survived 1.3 x its limit {limit}"
+        );
     }
 }

@@ -16,7 +16,13 @@ use springnet::protocol::fracture::{self, MemorySink};
 use springnet::scene::{RunConfig, Scene, Scheme};
 
 fn scene(tstar: f64, scheme: Option<Scheme>, integrator: Option<(IntegratorKind, f64)>) -> Scene {
-    Scene { tstar: Some(tstar), scheme, integrator: integrator.map(|i| i.0), dt: integrator.map(|i| i.1), ..Default::default() }
+    Scene {
+        tstar: Some(tstar),
+        scheme,
+        integrator: integrator.map(|i| i.0),
+        dt: integrator.map(|i| i.1),
+        ..Default::default()
+    }
 }
 
 fn run(scene: Scene) -> (RunConfig, MemorySink, usize) {
@@ -45,14 +51,29 @@ fn drift_trace(integrator: Option<(IntegratorKind, f64)>) -> Vec<TraceRow> {
 fn gjf_counts_the_drift_kinetic_energy_one_plus_dt_over_two_damp_times() {
     let mirror = drift_trace(None);
     // After the start-up transient (1 tau), the drift carries a steady kinetic energy.
-    let window = |t: &[TraceRow]| t.iter().filter(|r| r.strain > 0.001).map(|r| r.temperature).sum::<f64>();
+    let window = |t: &[TraceRow]| {
+        t.iter()
+            .filter(|r| r.strain > 0.001)
+            .map(|r| r.temperature)
+            .sum::<f64>()
+    };
     let reference = window(&mirror);
-    assert!(reference > 0.0, "no drift kinetic energy at T* = 0: the test would be empty");
+    assert!(
+        reference > 0.0,
+        "no drift kinetic energy at T* = 0: the test would be empty"
+    );
     for dt in [0.01, 0.02] {
         let gjf = drift_trace(Some((IntegratorKind::Gjf, dt)));
-        assert_eq!(gjf.len(), mirror.len(), "trace rows are every 0.1 tau in both");
+        assert_eq!(
+            gjf.len(),
+            mirror.len(),
+            "trace rows are every 0.1 tau in both"
+        );
         let ratio = window(&gjf) / reference;
         let weight = reported_excess_weight(dt, 0.1);
-        assert!((ratio / weight - 1.0).abs() < 0.005, "dt = {dt}: GJF / mirror drift temperature {ratio}, expected {weight}");
+        assert!(
+            (ratio / weight - 1.0).abs() < 0.005,
+            "dt = {dt}: GJF / mirror drift temperature {ratio}, expected {weight}"
+        );
     }
 }

@@ -10,11 +10,28 @@ use std::process::Command;
 
 fn lammps_with(lmp: &str, out: &Path) -> (Option<i32>, String) {
     let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(["lammps", "--size", "8", "--erate", "0.01", "--max-strain", "0.01", "--equilibrate", "0", "--quiet", "--lmp", lmp, "--out"])
+        .args([
+            "lammps",
+            "--size",
+            "8",
+            "--erate",
+            "0.01",
+            "--max-strain",
+            "0.01",
+            "--equilibrate",
+            "0",
+            "--quiet",
+            "--lmp",
+            lmp,
+            "--out",
+        ])
         .arg(out)
         .output()
         .unwrap();
-    (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 fn fake(dir: &Path, name: &str, body: &str) -> String {
@@ -29,7 +46,10 @@ fn a_missing_lmp_says_how_to_install_it() {
     let tmp = tempfile::tempdir().unwrap();
     let (code, err) = lammps_with("/nonexistent/lmp", &tmp.path().join("run"));
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("not found") && err.contains("apt-get install lammps"), "{err}");
+    assert!(
+        err.contains("not found") && err.contains("apt-get install lammps"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -39,8 +59,13 @@ fn an_error_line_is_shown_with_the_log() {
     let out = tmp.path().join("run");
     let (code, err) = lammps_with(&lmp, &out);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("ERROR: Bond atoms missing at step 7") && err.contains("log.lammps"), "{err}");
-    assert!(std::fs::read_to_string(out.join("status.json")).unwrap().contains("failed"));
+    assert!(
+        err.contains("ERROR: Bond atoms missing at step 7") && err.contains("log.lammps"),
+        "{err}"
+    );
+    assert!(std::fs::read_to_string(out.join("status.json"))
+        .unwrap()
+        .contains("failed"));
     assert!(!out.join("summary.json").exists());
 }
 
@@ -86,19 +111,41 @@ fn an_unreadable_bond_dump_is_an_error_not_a_run_without_breaks() {
     let out = tmp.path().join("run");
     let (code, err) = lammps_with(&lmp, &out);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("broken-bond dump cannot be read") && err.contains("1 of its 3 entries"), "{err}");
+    assert!(
+        err.contains("broken-bond dump cannot be read") && err.contains("1 of its 3 entries"),
+        "{err}"
+    );
     assert!(!out.join("summary.json").exists());
 }
 
-
 #[test]
 fn sigterm_stops_lammps_too_records_interrupted_and_a_rerun_completes() {
-    assert!(springnet::lammps::runner::which("lmp").is_some(), "lmp is not installed: run `make lammps`");
+    assert!(
+        springnet::lammps::runner::which("lmp").is_some(),
+        "lmp is not installed: run `make lammps`"
+    );
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
     // A real LAMMPS run of several seconds (L = 32, 50000 steps).
-    let args = ["lammps", "--size", "32", "--erate", "0.01", "--max-strain", "0.5", "--equilibrate", "0", "--full-strain", "--quiet", "--out"];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).arg(&out).spawn().unwrap();
+    let args = [
+        "lammps",
+        "--size",
+        "32",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.5",
+        "--equilibrate",
+        "0",
+        "--full-strain",
+        "--quiet",
+        "--out",
+    ];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(args)
+        .arg(&out)
+        .spawn()
+        .unwrap();
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
     while !(out.exists() && processes::under(&out).iter().any(|p| p.contains("lmp"))) {
         assert!(std::time::Instant::now() < deadline, "LAMMPS did not start");
@@ -109,11 +156,21 @@ fn sigterm_stops_lammps_too_records_interrupted_and_a_rerun_completes() {
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(143), "exit code after SIGTERM");
     std::thread::sleep(std::time::Duration::from_millis(200));
-    assert!(processes::under(&out).is_empty(), "left running: {:?}", processes::under(&out));
+    assert!(
+        processes::under(&out).is_empty(),
+        "left running: {:?}",
+        processes::under(&out)
+    );
     let recorded = std::fs::read_to_string(out.join("status.json")).unwrap();
     assert!(recorded.contains("interrupted"), "{recorded}");
     assert!(!out.join("summary.json").exists());
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).arg(&out).output().unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(args)
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert!(std::fs::read_to_string(out.join("status.json")).unwrap().contains("finished"));
+    assert!(std::fs::read_to_string(out.join("status.json"))
+        .unwrap()
+        .contains("finished"));
 }

@@ -11,10 +11,24 @@ use std::path::Path;
 use std::process::Command;
 
 fn springnet(args: &[String]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).output().expect("binary runs")
+    Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(args)
+        .output()
+        .expect("binary runs")
 }
 
-const SCENE: &[&str] = &["--size", "16", "--p", "0.65", "--full-strain", "--erate", "0.01", "--max-strain", "0.3", "--quiet"];
+const SCENE: &[&str] = &[
+    "--size",
+    "16",
+    "--p",
+    "0.65",
+    "--full-strain",
+    "--erate",
+    "0.01",
+    "--max-strain",
+    "0.3",
+    "--quiet",
+];
 
 fn args(cmd: &str, extra: &[&str], out: &Path) -> Vec<String> {
     let mut v = vec![cmd.to_string()];
@@ -25,7 +39,11 @@ fn args(cmd: &str, extra: &[&str], out: &Path) -> Vec<String> {
 }
 
 fn read_csv(path: &Path) -> Vec<csv::StringRecord> {
-    csv::Reader::from_path(path).unwrap().records().map(|r| r.unwrap()).collect()
+    csv::Reader::from_path(path)
+        .unwrap()
+        .records()
+        .map(|r| r.unwrap())
+        .collect()
 }
 
 /// Runs the native mirror and every LAMMPS build on the same scene and asserts trajectory-level
@@ -36,49 +54,106 @@ fn assert_mirror(extra: &[&str]) {
     let mut native_extra = extra.to_vec();
     native_extra.extend(["--noise", "lammps"]);
     let o = springnet(&args("run", &native_extra, &nat_dir));
-    assert!(o.status.success(), "springnet run {extra:?}: {}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "springnet run {extra:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     for build in lammps_builds::all() {
         let lmp_dir = tmp.path().join(format!("lammps-{}", build.name));
         let mut with_lmp = extra.to_vec();
         let lmp = build.lmp.display().to_string();
         with_lmp.extend(["--lmp", &lmp]);
         let o = springnet(&args("lammps", &with_lmp, &lmp_dir));
-        assert!(o.status.success(), "springnet lammps ({} LAMMPS) {extra:?}: {}", build.name, String::from_utf8_lossy(&o.stderr));
-        let version = springnet::rundir::Summary::read(&lmp_dir).unwrap().lammps_version.expect("summary.json records the LAMMPS version");
-        assert!(build.version.is_none_or(|v| version.contains(v)), "{} LAMMPS ran version {version}", build.name);
-        assert_same_trajectory(extra, &format!("{} LAMMPS {version}", build.name), &lmp_dir, &nat_dir);
+        assert!(
+            o.status.success(),
+            "springnet lammps ({} LAMMPS) {extra:?}: {}",
+            build.name,
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let version = springnet::rundir::Summary::read(&lmp_dir)
+            .unwrap()
+            .lammps_version
+            .expect("summary.json records the LAMMPS version");
+        assert!(
+            build.version.is_none_or(|v| version.contains(v)),
+            "{} LAMMPS ran version {version}",
+            build.name
+        );
+        assert_same_trajectory(
+            extra,
+            &format!("{} LAMMPS {version}", build.name),
+            &lmp_dir,
+            &nat_dir,
+        );
     }
 }
 
 /// LAMMPS's run files in `lmp_dir` and the native mirror's in `nat_dir` agree row by row.
 fn assert_same_trajectory(extra: &[&str], build: &str, lmp_dir: &Path, nat_dir: &Path) {
-    let (lt, nt) = (read_csv(&lmp_dir.join("trace.csv")), read_csv(&nat_dir.join("trace.csv")));
+    let (lt, nt) = (
+        read_csv(&lmp_dir.join("trace.csv")),
+        read_csv(&nat_dir.join("trace.csv")),
+    );
     let what = format!("{build}, {extra:?}");
     assert_eq!(lt.len(), nt.len(), "{what}: trace lengths differ");
     assert_eq!(lt.len(), 301);
-    let close = |a: f64, b: f64| (a - b).abs() <= 1e-8 * a.abs().max(b.abs()) || (a - b).abs() <= 1e-12;
+    let close =
+        |a: f64, b: f64| (a - b).abs() <= 1e-8 * a.abs().max(b.abs()) || (a - b).abs() <= 1e-12;
     for (l, n) in lt.iter().zip(&nt) {
         assert_eq!(l[0], n[0], "step column");
-        assert_eq!(l[2], n[2], "strain at step {} (the box is the same double)", &l[0]);
+        assert_eq!(
+            l[2], n[2],
+            "strain at step {} (the box is the same double)",
+            &l[0]
+        );
         for (col, name) in [(3, "stress"), (4, "temperature"), (6, "stress_virial")] {
             let (a, b): (f64, f64) = (l[col].parse().unwrap(), n[col].parse().unwrap());
-            assert!(close(a, b), "{what}: {name} at step {}: LAMMPS {a} native {b}", &l[0]);
+            assert!(
+                close(a, b),
+                "{what}: {name} at step {}: LAMMPS {a} native {b}",
+                &l[0]
+            );
         }
-        assert_eq!(l[5], n[5], "{what}: cumulative broken bonds at step {}", &l[0]);
+        assert_eq!(
+            l[5], n[5],
+            "{what}: cumulative broken bonds at step {}",
+            &l[0]
+        );
     }
-    let (lb, nb) = (read_csv(&lmp_dir.join("broken.csv")), read_csv(&nat_dir.join("broken.csv")));
+    let (lb, nb) = (
+        read_csv(&lmp_dir.join("broken.csv")),
+        read_csv(&nat_dir.join("broken.csv")),
+    );
     assert_eq!(lb, nb, "{what}: broken-bond histories differ");
-    let tstar: f64 = extra.iter().position(|&a| a == "--tstar").map(|k| extra[k + 1].parse().unwrap()).unwrap_or(1e-4);
+    let tstar: f64 = extra
+        .iter()
+        .position(|&a| a == "--tstar")
+        .map(|k| extra[k + 1].parse().unwrap())
+        .unwrap_or(1e-4);
     let breakable = !extra.contains(&"--unbreakable");
-    assert!(!lb.is_empty() || tstar == 0.0 || !breakable, "{what}: the scene should break bonds");
-    assert!(lb.is_empty() || breakable, "{what}: an unbreakable scene broke bonds");
+    assert!(
+        !lb.is_empty() || tstar == 0.0 || !breakable,
+        "{what}: the scene should break bonds"
+    );
+    assert!(
+        lb.is_empty() || breakable,
+        "{what}: an unbreakable scene broke bonds"
+    );
 
     // Only the warnings the deck cannot avoid (LAMMPS 2025 also says that fix langevin's gjf
     // keyword is deprecated; it still runs the same trajectory).
     let log = std::fs::read_to_string(lmp_dir.join("lmp.out")).unwrap();
-    let expected = ["Inconsistent image flags", "Atom sorting therefore disabled", "GJF formulation in fix langevin is deprecated"];
+    let expected = [
+        "Inconsistent image flags",
+        "Atom sorting therefore disabled",
+        "GJF formulation in fix langevin is deprecated",
+    ];
     for line in log.lines().filter(|l| l.contains("WARNING")) {
-        assert!(expected.iter().any(|w| line.contains(w)), "{what}: unexpected warning: {line}");
+        assert!(
+            expected.iter().any(|w| line.contains(w)),
+            "{what}: unexpected warning: {line}"
+        );
     }
 }
 
@@ -104,7 +179,15 @@ fn equilibration_before_the_deformation_matches_lammps() {
 
 #[test]
 fn unbreakable_run_matches_lammps() {
-    assert_mirror(&["--tstar", "1e-4", "--equilibrate", "0", "--seed", "5", "--unbreakable"]);
+    assert_mirror(&[
+        "--tstar",
+        "1e-4",
+        "--equilibrate",
+        "0",
+        "--seed",
+        "5",
+        "--unbreakable",
+    ]);
 }
 
 /// A data file the deck writer did not make: atoms in another order with other ids, bonds
@@ -119,20 +202,37 @@ fn foreign_data_file(path: &Path) {
     order.shuffle(&mut rng);
     let tag = |k: usize| 1000 + 3 * k as u64; // new ids, not 1..N
     let mut s = String::from("LAMMPS data file written by hand for a springnet test\n\n");
-    s += &format!("{n} atoms\n{} bonds\n1 atom types\n1 bond types\n\n", net.bonds.len());
+    s += &format!(
+        "{n} atoms\n{} bonds\n1 atom types\n1 bond types\n\n",
+        net.bonds.len()
+    );
     s += &format!("0.0 {:?} xlo xhi\n0.0 {:?} ylo yhi\n-0.5 0.5 zlo zhi\n\nMasses\n\n1 1.0\n\nAtoms # bond\n\n", net.cell.hi[0], net.cell.hi[1]);
     for &k in &order {
-        s += &format!("{} 1 1 {:?} {:?} 0.0 0 0 0  # node {k}\n", tag(k), net.x[k], net.y[k]);
+        s += &format!(
+            "{} 1 1 {:?} {:?} 0.0 0 0 0  # node {k}\n",
+            tag(k),
+            net.x[k],
+            net.y[k]
+        );
     }
     s += "\nVelocities\n\n";
     for &k in &order {
-        s += &format!("{} {:?} {:?} 0.0\n", tag(k), rng.gen_range(-0.3..0.3), rng.gen_range(-0.3..0.3));
+        s += &format!(
+            "{} {:?} {:?} 0.0\n",
+            tag(k),
+            rng.gen_range(-0.3..0.3),
+            rng.gen_range(-0.3..0.3)
+        );
     }
     s += "\nBonds\n\n";
     let mut bonds = net.bonds.clone();
     bonds.shuffle(&mut rng);
     for (k, b) in bonds.iter().enumerate() {
-        let (a, c) = if rng.gen_bool(0.5) { (b.i, b.j) } else { (b.j, b.i) };
+        let (a, c) = if rng.gen_bool(0.5) {
+            (b.i, b.j)
+        } else {
+            (b.j, b.i)
+        };
         s += &format!("{} 1 {} {}\n", 5 + 2 * k, tag(a as usize), tag(c as usize));
     }
     std::fs::write(path, s).unwrap();
@@ -144,7 +244,16 @@ fn foreign_network_file_matches_lammps() {
     let file = tmp.path().join("foreign.data");
     foreign_data_file(&file);
     let f = file.display().to_string();
-    assert_mirror(&["--tstar", "1e-4", "--equilibrate", "1", "--seed", "6", "--network", &f]);
+    assert_mirror(&[
+        "--tstar",
+        "1e-4",
+        "--equilibrate",
+        "1",
+        "--seed",
+        "6",
+        "--network",
+        &f,
+    ]);
 }
 
 #[test]
@@ -153,15 +262,41 @@ fn deck_runs_under_mpirun_with_two_ranks() {
         let tmp = tempfile::tempdir().unwrap();
         let out = tmp.path().join("np2");
         let lmp = build.lmp.display().to_string();
-        let o = springnet(&args("lammps", &["--tstar", "1e-4", "--equilibrate", "1", "--np", "2", "--lmp", &lmp], &out));
-        assert!(o.status.success(), "{} LAMMPS: {}", build.name, String::from_utf8_lossy(&o.stderr));
+        let o = springnet(&args(
+            "lammps",
+            &[
+                "--tstar",
+                "1e-4",
+                "--equilibrate",
+                "1",
+                "--np",
+                "2",
+                "--lmp",
+                &lmp,
+            ],
+            &out,
+        ));
+        assert!(
+            o.status.success(),
+            "{} LAMMPS: {}",
+            build.name,
+            String::from_utf8_lossy(&o.stderr)
+        );
         let log = std::fs::read_to_string(out.join("lmp.out")).unwrap();
-        assert!(log.contains("2 by 1 by 1 MPI processor grid"), "{} LAMMPS ran on two ranks: {log}", build.name);
+        assert!(
+            log.contains("2 by 1 by 1 MPI processor grid"),
+            "{} LAMMPS ran on two ranks: {log}",
+            build.name
+        );
         let rows = read_csv(&out.join("trace.csv"));
         assert_eq!(rows.len(), 301);
         let broken: u64 = rows.last().unwrap()[5].parse().unwrap();
         assert!(broken > 0);
-        assert_eq!(read_csv(&out.join("broken.csv")).len() as u64, broken, "every break identified");
+        assert_eq!(
+            read_csv(&out.join("broken.csv")).len() as u64,
+            broken,
+            "every break identified"
+        );
     }
 }
 
@@ -169,7 +304,22 @@ fn deck_runs_under_mpirun_with_two_ranks() {
 /// checks and trace rows every 0.1 tau.
 fn assert_gjf_mirror(tstar: &str, dt: &str, seed: &str, equilibrate: &str) {
     let every = format!("{}", (0.1 / dt.parse::<f64>().unwrap()).round() as u64);
-    assert_mirror(&["--integrator", "gjf", "--dt", dt, "--thermo", &every, "--break-every", &every, "--tstar", tstar, "--equilibrate", equilibrate, "--seed", seed]);
+    assert_mirror(&[
+        "--integrator",
+        "gjf",
+        "--dt",
+        dt,
+        "--thermo",
+        &every,
+        "--break-every",
+        &every,
+        "--tstar",
+        tstar,
+        "--equilibrate",
+        equilibrate,
+        "--seed",
+        seed,
+    ]);
 }
 
 #[test]

@@ -7,7 +7,11 @@ use springnet::lammps::data::{parse_data, write_data};
 use springnet::network::Network;
 
 fn lattice() -> impl Strategy<Value = (usize, f64, u64)> {
-    ((2usize..=16).prop_map(|h| 2 * h), 0.0f64..=1.0, any::<u64>())
+    (
+        (2usize..=16).prop_map(|h| 2 * h),
+        0.0f64..=1.0,
+        any::<u64>(),
+    )
 }
 
 proptest! {

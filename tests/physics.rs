@@ -9,7 +9,10 @@ use springnet::protocol::engine::Engine;
 use springnet::protocol::fracture::{run, MemorySink};
 use springnet::scene::Scene;
 
-const SPRING: Spring = Spring { k: 500.0, rest_length: 1.0 };
+const SPRING: Spring = Spring {
+    k: 500.0,
+    rest_length: 1.0,
+};
 
 #[test]
 fn full_lattice_modulus_is_the_p_wave_modulus() {
@@ -31,7 +34,10 @@ fn full_lattice_modulus_is_the_p_wave_modulus() {
     let last = sink.rows.last().unwrap();
     let modulus = last.stress / last.strain;
     let expected = 3.0 * 3f64.sqrt() / 4.0;
-    assert!((modulus / expected - 1.0).abs() < 0.01, "modulus {modulus} vs {expected}");
+    assert!(
+        (modulus / expected - 1.0).abs() < 0.01,
+        "modulus {modulus} vs {expected}"
+    );
     // And the kinetic part is negligible at T = 0 in this quasi-static pull.
     assert!((last.stress - last.stress_virial).abs() < 1e-3 * last.stress);
 }
@@ -43,7 +49,13 @@ fn equipartition_at_rest() {
     // 0.05 tau (about the velocity correlation time 1/gamma = 0.1) bring that to ~0.15 %.
     let net = Network::triangular(16, 1.0, 1).unwrap();
     let kt = 0.1;
-    let mut engine = Engine::new(&net, SPRING, VelocityVerlet::new(0.001), Langevin::new(kt, 0.1, 0.001), CounterNoise::new(42));
+    let mut engine = Engine::new(
+        &net,
+        SPRING,
+        VelocityVerlet::new(0.001),
+        Langevin::new(kt, 0.1, 0.001),
+        CounterNoise::new(42),
+    );
     engine.setup();
     for _ in 0..5_000 {
         engine.step(None, false);
@@ -57,7 +69,10 @@ fn equipartition_at_rest() {
         }
     }
     let mean = sum / count;
-    assert!((mean / kt - 1.0).abs() < 0.01, "mean kinetic temperature {mean} vs kT {kt}");
+    assert!(
+        (mean / kt - 1.0).abs() < 0.01,
+        "mean kinetic temperature {mean} vs kT {kt}"
+    );
 }
 
 /// Total energy (kinetic + springs) along a frictionless, noiseless run from a jiggled lattice.
@@ -65,12 +80,19 @@ fn energy_history(dt: f64, steps: usize) -> Vec<f64> {
     let mut net = Network::triangular(8, 0.9, 5).unwrap();
     let mut s = 7u64;
     for k in 0..net.n_nodes() {
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         net.x[k] += 0.05 * (((s >> 33) as f64 / (1u64 << 31) as f64) - 0.5);
-        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         net.y[k] += 0.05 * (((s >> 33) as f64 / (1u64 << 31) as f64) - 0.5);
     }
-    let frictionless = Langevin { drag: 0.0, kick: 0.0 };
+    let frictionless = Langevin {
+        drag: 0.0,
+        kick: 0.0,
+    };
     let mut engine = Engine::new(&net, SPRING, VelocityVerlet::new(dt), frictionless, Silent);
     engine.setup();
     let mut energies = Vec::with_capacity(steps);
@@ -96,7 +118,12 @@ fn energy_is_conserved_without_friction_and_its_error_is_second_order() {
     };
     assert!(spread(&coarse) < 1e-2, "energy error {}", spread(&coarse));
     // No drift: the late-time mean equals the early-time mean far below the oscillation size.
-    assert!(drift(&fine) < 0.1 * spread(&fine), "drift {} vs fluctuation {}", drift(&fine), spread(&fine));
+    assert!(
+        drift(&fine) < 0.1 * spread(&fine),
+        "drift {} vs fluctuation {}",
+        drift(&fine),
+        spread(&fine)
+    );
     // Velocity Verlet's energy error is O(dt^2): halving dt cuts it about 4x.
     let ratio = spread(&coarse) / spread(&fine);
     assert!((3.0..5.5).contains(&ratio), "error ratio {ratio}");
@@ -104,21 +131,45 @@ fn energy_is_conserved_without_friction_and_its_error_is_second_order() {
 
 #[test]
 fn rupture_in_a_run_never_takes_two_bonds_of_one_node_per_check_or_a_short_bond() {
-    let scene = Scene { size: Some(16), tstar: Some(1e-4), erate: Some(0.01), max_strain: Some(0.3), equilibrate: Some(0.0), ..Default::default() };
+    let scene = Scene {
+        size: Some(16),
+        tstar: Some(1e-4),
+        erate: Some(0.01),
+        max_strain: Some(0.3),
+        equilibrate: Some(0.0),
+        ..Default::default()
+    };
     let cfg = scene.validate().unwrap();
     let net = Network::triangular(16, 0.65, 3).unwrap();
-    let scheme = springnet::integrate::lammps::LammpsScheme { verlet: springnet::integrate::lammps::VelocityVerlet::new(cfg.dt), langevin: springnet::integrate::lammps::Langevin::new(cfg.kt(), cfg.damp, cfg.dt) };
-    let mut engine = springnet::protocol::fracture::engine_for(&cfg, &net, CounterNoise::new(9), scheme);
+    let scheme = springnet::integrate::lammps::LammpsScheme {
+        verlet: springnet::integrate::lammps::VelocityVerlet::new(cfg.dt),
+        langevin: springnet::integrate::lammps::Langevin::new(cfg.kt(), cfg.damp, cfg.dt),
+    };
+    let mut engine =
+        springnet::protocol::fracture::engine_for(&cfg, &net, CounterNoise::new(9), scheme);
     engine.breaker = Some(springnet::protocol::breaking::Breaker::new(100, 1.03));
-    let deform = springnet::protocol::deform::Deform::new(&engine.cell, cfg.strain_rate, cfg.dt, cfg.deform_steps);
+    let deform = springnet::protocol::deform::Deform::new(
+        &engine.cell,
+        cfg.strain_rate,
+        cfg.dt,
+        cfg.deform_steps,
+    );
     engine.setup();
     let mut total = 0;
     for _ in 0..cfg.deform_steps {
         engine.step(Some(&deform), false);
         let mut seen = std::collections::HashSet::new();
         for b in &engine.broken_now {
-            assert!(b.length > 1.03, "bond {} broke at length {}", b.id, b.length);
-            assert!(seen.insert(b.i) && seen.insert(b.j), "a node lost two bonds in one check");
+            assert!(
+                b.length > 1.03,
+                "bond {} broke at length {}",
+                b.id,
+                b.length
+            );
+            assert!(
+                seen.insert(b.i) && seen.insert(b.j),
+                "a node lost two bonds in one check"
+            );
             total += 1;
         }
         if !engine.broken_now.is_empty() {
@@ -128,6 +179,14 @@ fn rupture_in_a_run_never_takes_two_bonds_of_one_node_per_check_or_a_short_bond(
     assert!(total > 10, "the test must see breaks ({total})");
     // Forces after all that are still a sum of pair forces: zero total.
     let (mut fx, mut fy) = (vec![0.0; net.n_nodes()], vec![0.0; net.n_nodes()]);
-    forces::springs::<false>(SPRING, &engine.cell, &engine.nodes.x, &engine.nodes.y, &engine.bonds, &mut fx, &mut fy);
+    forces::springs::<false>(
+        SPRING,
+        &engine.cell,
+        &engine.nodes.x,
+        &engine.nodes.y,
+        &engine.bonds,
+        &mut fx,
+        &mut fy,
+    );
     assert!(fx.iter().sum::<f64>().abs() < 1e-8);
 }

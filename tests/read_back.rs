@@ -8,7 +8,10 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn springnet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 fn text(o: &Output) -> String {
@@ -18,16 +21,49 @@ fn text(o: &Output) -> String {
 /// A run stopped by SIGTERM after a few trace rows: its folder holds checkpoint.bin.
 fn interrupted_run(root: &Path, extra: &[&str]) -> PathBuf {
     let dir = root.join("stopped");
-    let args = [&["run", "--size", "32", "--erate", "0.01", "--max-strain", "2", "--full-strain", "--equilibrate", "0", "--checkpoint-every", "0", "--quiet", "--out", dir.to_str().unwrap()], extra].concat();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_springnet")).args(&args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let args = [
+        &[
+            "run",
+            "--size",
+            "32",
+            "--erate",
+            "0.01",
+            "--max-strain",
+            "2",
+            "--full-strain",
+            "--equilibrate",
+            "0",
+            "--checkpoint-every",
+            "0",
+            "--quiet",
+            "--out",
+            dir.to_str().unwrap(),
+        ],
+        extra,
+    ]
+    .concat();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(&args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
     let deadline = Instant::now() + Duration::from_secs(60);
-    let rows = || std::fs::read_to_string(dir.join("trace.csv")).map(|t| t.lines().count()).unwrap_or(0);
+    let rows = || {
+        std::fs::read_to_string(dir.join("trace.csv"))
+            .map(|t| t.lines().count())
+            .unwrap_or(0)
+    };
     while rows() < 5 && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(2));
     }
     // SAFETY: kill(2) on our own child.
     assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
-    assert_eq!(child.wait().unwrap().code(), Some(143), "the run finished before the signal: make it longer");
+    assert_eq!(
+        child.wait().unwrap().code(),
+        Some(143),
+        "the run finished before the signal: make it longer"
+    );
     assert!(dir.join("checkpoint.bin").exists());
     dir
 }
@@ -55,7 +91,11 @@ fn an_edited_checkpoint_with_a_zero_interval_is_refused_naming_the_key() {
         edit_checkpoint(&dir, edit);
         let o = springnet(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
         assert_eq!(o.status.code(), Some(2), "{key}: {}", text(&o));
-        assert!(text(&o).contains("checkpoint.bin") && text(&o).contains(key), "{key}: {}", text(&o));
+        assert!(
+            text(&o).contains("checkpoint.bin") && text(&o).contains(key),
+            "{key}: {}",
+            text(&o)
+        );
     }
 }
 
@@ -63,28 +103,57 @@ fn an_edited_checkpoint_with_a_zero_interval_is_refused_naming_the_key() {
 fn a_resume_on_another_vector_unit_warns_and_forcing_the_recorded_one_does_not() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = interrupted_run(tmp.path(), &["--isa", "portable"]);
-    assert_eq!(springnet::rundir::read_checkpoint(&dir).unwrap().vector_unit.as_deref(), Some("portable"));
+    assert_eq!(
+        springnet::rundir::read_checkpoint(&dir)
+            .unwrap()
+            .vector_unit
+            .as_deref(),
+        Some("portable")
+    );
     let saved = std::fs::read(dir.join("checkpoint.bin")).unwrap();
     // This CPU's best unit is not the baseline (on a CPU without AVX2 the warning cannot show).
     let o = springnet(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", text(&o));
     let best = springnet::forces::bond_pass::Isa::best();
     if best.name() != "portable" {
-        assert!(text(&o).contains("written by kernels on portable") && text(&o).contains("--isa portable"), "{}", text(&o));
+        assert!(
+            text(&o).contains("written by kernels on portable")
+                && text(&o).contains("--isa portable"),
+            "{}",
+            text(&o)
+        );
     }
     let summary = springnet::rundir::Summary::read(&dir).unwrap();
     assert_eq!(summary.vector_unit.as_deref(), Some(best.name()));
     // Resuming with the recorded unit: no warning, and the summary says portable.
     std::fs::write(dir.join("checkpoint.bin"), &saved).unwrap();
-    std::fs::write(dir.join("status.json"), r#"{"status": "interrupted", "reason": "test", "resume": "test"}"#).unwrap();
-    let o = springnet(&["run", "--resume", dir.to_str().unwrap(), "--quiet", "--isa", "portable"]);
+    std::fs::write(
+        dir.join("status.json"),
+        r#"{"status": "interrupted", "reason": "test", "resume": "test"}"#,
+    )
+    .unwrap();
+    let o = springnet(&[
+        "run",
+        "--resume",
+        dir.to_str().unwrap(),
+        "--quiet",
+        "--isa",
+        "portable",
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(!text(&o).contains("warning"), "{}", text(&o));
-    assert_eq!(springnet::rundir::Summary::read(&dir).unwrap().vector_unit.as_deref(), Some("portable"));
+    assert_eq!(
+        springnet::rundir::Summary::read(&dir)
+            .unwrap()
+            .vector_unit
+            .as_deref(),
+        Some("portable")
+    );
 }
 
 fn edit_json(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     edit(&mut v);
     std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
 }
@@ -94,11 +163,27 @@ fn an_edited_plan_is_refused_naming_the_file() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("sweep");
     let d = dir.to_str().unwrap();
-    let o = springnet(&["sweep", "--size", "8", "--erate", "0.01", "--max-strain", "0.05", "--equilibrate", "0", "--seeds", "2", "--quiet", "--out", d]);
+    let o = springnet(&[
+        "sweep",
+        "--size",
+        "8",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.05",
+        "--equilibrate",
+        "0",
+        "--seeds",
+        "2",
+        "--quiet",
+        "--out",
+        d,
+    ]);
     assert!(o.status.success(), "{}", text(&o));
     let plan = dir.join("plan.json");
     let original = std::fs::read_to_string(&plan).unwrap();
-    let cases: [(&str, fn(&mut serde_json::Value)); 3] = [
+    type Edit = (&'static str, fn(&mut serde_json::Value));
+    let cases: [Edit; 3] = [
         ("thermo", |v| v["runs"][0]["scene"]["thermo"] = 0.into()),
         ("empty", |v| v["grid"]["sizes"] = serde_json::json!([])),
         ("empty", |v| v["runs"] = serde_json::json!([])),
@@ -106,10 +191,23 @@ fn an_edited_plan_is_refused_naming_the_file() {
     for (fragment, edit) in cases {
         std::fs::write(&plan, &original).unwrap();
         edit_json(&plan, edit);
-        for args in [vec!["sweep", "--collect", d], vec!["plot", d, "--out", tmp.path().join("fig").to_str().unwrap()], vec!["sweep", "--task", "0", d]] {
+        for args in [
+            vec!["sweep", "--collect", d],
+            vec!["plot", d, "--out", tmp.path().join("fig").to_str().unwrap()],
+            vec!["sweep", "--task", "0", d],
+        ] {
             let o = springnet(&args);
-            assert_eq!(o.status.code(), Some(2), "{args:?} after {fragment}: {}", text(&o));
-            assert!(text(&o).contains("plan.json") && text(&o).contains(fragment), "{args:?}: {}", text(&o));
+            assert_eq!(
+                o.status.code(),
+                Some(2),
+                "{args:?} after {fragment}: {}",
+                text(&o)
+            );
+            assert!(
+                text(&o).contains("plan.json") && text(&o).contains(fragment),
+                "{args:?}: {}",
+                text(&o)
+            );
         }
     }
 }
@@ -118,10 +216,35 @@ fn an_edited_plan_is_refused_naming_the_file() {
 fn an_edited_summary_is_refused_naming_the_file() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    let o = springnet(&["run", "--size", "8", "--erate", "0.01", "--max-strain", "0.05", "--equilibrate", "0", "--quiet", "--out", dir.to_str().unwrap()]);
+    let o = springnet(&[
+        "run",
+        "--size",
+        "8",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.05",
+        "--equilibrate",
+        "0",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", text(&o));
-    edit_json(&dir.join("summary.json"), |v| v["scene"]["break_every"] = 0.into());
-    let o = springnet(&["plot", "--run", dir.to_str().unwrap(), "--out", tmp.path().join("fig").to_str().unwrap()]);
+    edit_json(&dir.join("summary.json"), |v| {
+        v["scene"]["break_every"] = 0.into()
+    });
+    let o = springnet(&[
+        "plot",
+        "--run",
+        dir.to_str().unwrap(),
+        "--out",
+        tmp.path().join("fig").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2), "{}", text(&o));
-    assert!(text(&o).contains("summary.json") && text(&o).contains("break_every"), "{}", text(&o));
+    assert!(
+        text(&o).contains("summary.json") && text(&o).contains("break_every"),
+        "{}",
+        text(&o)
+    );
 }

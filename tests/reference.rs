@@ -26,25 +26,49 @@ fn native_runs_reproduce_the_committed_lammps_trajectories() {
         let reference = springnet::observe::files::read_trace(&dir.join("trace.csv")).unwrap();
         assert_eq!(reference.len(), sink.rows.len(), "{}", dir.display());
         for (r, n) in reference.iter().zip(&sink.rows) {
-            assert_eq!((r.step, r.strain, r.broken), (n.step, n.strain, n.broken), "{} step {}", dir.display(), r.step);
-            for (a, b, what) in [(r.stress, n.stress, "stress"), (r.temperature, n.temperature, "temperature")] {
+            assert_eq!(
+                (r.step, r.strain, r.broken),
+                (n.step, n.strain, n.broken),
+                "{} step {}",
+                dir.display(),
+                r.step
+            );
+            for (a, b, what) in [
+                (r.stress, n.stress, "stress"),
+                (r.temperature, n.temperature, "temperature"),
+            ] {
                 let ok = (a - b).abs() <= 1e-8 * a.abs().max(b.abs()) || (a - b).abs() <= 1e-12;
-                assert!(ok, "{} step {}: {what} LAMMPS {a} native {b}", dir.display(), r.step);
+                assert!(
+                    ok,
+                    "{} step {}: {what} LAMMPS {a} native {b}",
+                    dir.display(),
+                    r.step
+                );
             }
         }
         let broken = springnet::observe::files::read_broken(&dir.join("broken.csv")).unwrap();
         assert_eq!(broken, sink.broken, "{}", dir.display());
         checked += 1;
     }
-    assert!(checked >= 9, "only {checked} reference runs found in {}", root.display());
+    assert!(
+        checked >= 9,
+        "only {checked} reference runs found in {}",
+        root.display()
+    );
 }
 
 /// Fresh native runs of the reference ensemble's networks (independent noise, `--noise fast`)
 /// into a run set; `wrong` perturbs the native model.
-fn native_set_like_the_reference(dir: &Path, wrong: &springnet::protocol::fracture::Perturbation) -> std::path::PathBuf {
+fn native_set_like_the_reference(
+    dir: &Path,
+    wrong: &springnet::protocol::fracture::Perturbation,
+) -> std::path::PathBuf {
     let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/ensemble_T1e-4");
     let set = dir.join("native");
-    let mut runs: Vec<_> = std::fs::read_dir(&reference).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut runs: Vec<_> = std::fs::read_dir(&reference)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     runs.sort();
     for run_dir in runs {
         let summary = Summary::read(&run_dir).unwrap();
@@ -52,7 +76,11 @@ fn native_set_like_the_reference(dir: &Path, wrong: &springnet::protocol::fractu
         cfg.noise = springnet::scene::NoiseKind::Fast;
         cfg.noise_seed = springnet::scene::derived_noise_seed(cfg.seed + 5_000_000);
         let network = springnet::network::Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
-        assert_eq!(network.bonds.len(), summary.n_bonds, "the seed rebuilds the reference network");
+        assert_eq!(
+            network.bonds.len(),
+            summary.n_bonds,
+            "the seed rebuilds the reference network"
+        );
         let out = set.join(run_dir.file_name().unwrap());
         springnet::rundir::run_native_into(&cfg, &network, &out, wrong, None).unwrap();
     }
@@ -64,33 +92,54 @@ fn native_ensemble_agrees_statistically_with_the_committed_lammps_ensemble() {
     let tmp = tempfile::tempdir().unwrap();
     let native = native_set_like_the_reference(tmp.path(), &Default::default());
     let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/ensemble_T1e-4");
-    let cmp = springnet::compare::report::compare_sets(&reference, &native, &Default::default()).unwrap();
-    let differing: Vec<String> = cmp.differing().map(springnet::compare::report::quantity_label).collect();
-    assert!(cmp.agree(), "native differs from the LAMMPS reference in {differing:?}");
+    let cmp =
+        springnet::compare::report::compare_sets(&reference, &native, &Default::default()).unwrap();
+    let differing: Vec<String> = cmp
+        .differing()
+        .map(springnet::compare::report::quantity_label)
+        .collect();
+    assert!(
+        cmp.agree(),
+        "native differs from the LAMMPS reference in {differing:?}"
+    );
 }
 
 #[test]
 fn a_wrong_native_model_is_caught_against_the_committed_lammps_ensemble() {
     let tmp = tempfile::tempdir().unwrap();
-    let wrong = springnet::protocol::fracture::Perturbation { break_stretch: Some(0.035), ..Default::default() };
+    let wrong = springnet::protocol::fracture::Perturbation {
+        break_stretch: Some(0.035),
+        ..Default::default()
+    };
     let native = native_set_like_the_reference(tmp.path(), &wrong);
     let reference = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data/ensemble_T1e-4");
-    let cmp = springnet::compare::report::compare_sets(&reference, &native, &Default::default()).unwrap();
+    let cmp =
+        springnet::compare::report::compare_sets(&reference, &native, &Default::default()).unwrap();
     assert!(!cmp.agree(), "lambda = 0.035 went unnoticed");
 }
 
 /// The committed LAMMPS runs at the paper's size (reference_data/`name`/lammps: L = 128, the
 /// paper's scheme) in a temporary run set, their broken.csv unpacked.
 fn paper_size_lammps_set(name: &str, dir: &Path) -> std::path::PathBuf {
-    let committed = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data").join(name).join("lammps");
+    let committed = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("reference_data")
+        .join(name)
+        .join("lammps");
     let set = dir.join(name);
-    for run in std::fs::read_dir(&committed).unwrap().map(|e| e.unwrap().path()) {
+    for run in std::fs::read_dir(&committed)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+    {
         let to = set.join(run.file_name().unwrap());
         std::fs::create_dir_all(&to).unwrap();
         for f in ["trace.csv", "summary.json", "status.json"] {
             std::fs::copy(run.join(f), to.join(f)).unwrap();
         }
-        let unpacked = Command::new("gunzip").arg("-c").arg(run.join("broken.csv.gz")).output().unwrap();
+        let unpacked = Command::new("gunzip")
+            .arg("-c")
+            .arg(run.join("broken.csv.gz"))
+            .output()
+            .unwrap();
         assert!(unpacked.status.success(), "gunzip {}", run.display());
         std::fs::write(to.join("broken.csv"), unpacked.stdout).unwrap();
     }
@@ -99,34 +148,67 @@ fn paper_size_lammps_set(name: &str, dir: &Path) -> std::path::PathBuf {
 
 /// The fast path ([`springnet::scene::FAST_SCHEME`]) on the same networks, with independent noise, as
 /// `springnet crosscheck --scheme fast` runs them.
-fn fast_path_set_like(lammps_set: &Path, dir: &Path, wrong: &springnet::protocol::fracture::Perturbation) -> std::path::PathBuf {
+fn fast_path_set_like(
+    lammps_set: &Path,
+    dir: &Path,
+    wrong: &springnet::protocol::fracture::Perturbation,
+) -> std::path::PathBuf {
     let set = dir.join("native");
-    for run in std::fs::read_dir(lammps_set).unwrap().map(|e| e.unwrap().path()) {
+    for run in std::fs::read_dir(lammps_set)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+    {
         let summary = Summary::read(&run).unwrap();
         let fast = springnet::scene::FAST_SCHEME;
         let mut cfg = summary.scene.at_timestep(fast.integrator, fast.dt).unwrap();
         cfg.noise = springnet::scene::NoiseKind::Fast;
         cfg.noise_seed = springnet::scene::derived_noise_seed(cfg.seed ^ 0x0005_eed0_0000_0000);
         let network = springnet::network::Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
-        springnet::rundir::run_native_into(&cfg, &network, &set.join(run.file_name().unwrap()), wrong, None).unwrap();
+        springnet::rundir::run_native_into(
+            &cfg,
+            &network,
+            &set.join(run.file_name().unwrap()),
+            wrong,
+            None,
+        )
+        .unwrap();
     }
     set
 }
 
 #[test]
-fn the_fast_path_agrees_with_the_committed_lammps_runs_at_the_papers_size_and_a_wrong_model_does_not() {
+fn the_fast_path_agrees_with_the_committed_lammps_runs_at_the_papers_size_and_a_wrong_model_does_not(
+) {
     let tmp = tempfile::tempdir().unwrap();
     // T* = 1e-5 (to strain 0.15) and 1e-4 (to 0.12): the two cross-checks of reference_data/.
     for name in ["crosscheck_L128_T1e-5", "crosscheck_L128_T1e-4"] {
         let lammps = paper_size_lammps_set(name, tmp.path());
-        let native = fast_path_set_like(&lammps, &tmp.path().join(format!("{name}_fast")), &Default::default());
-        let cmp = springnet::compare::report::compare_sets(&lammps, &native, &Default::default()).unwrap();
-        let differing: Vec<String> = cmp.differing().map(springnet::compare::report::quantity_label).collect();
-        assert!(cmp.agree(), "{name}: the fast path differs from LAMMPS at L = 128 in {differing:?}");
+        let native = fast_path_set_like(
+            &lammps,
+            &tmp.path().join(format!("{name}_fast")),
+            &Default::default(),
+        );
+        let cmp = springnet::compare::report::compare_sets(&lammps, &native, &Default::default())
+            .unwrap();
+        let differing: Vec<String> = cmp
+            .differing()
+            .map(springnet::compare::report::quantity_label)
+            .collect();
+        assert!(
+            cmp.agree(),
+            "{name}: the fast path differs from LAMMPS at L = 128 in {differing:?}"
+        );
     }
     let lammps = tmp.path().join("crosscheck_L128_T1e-4");
-    let wrong = springnet::protocol::fracture::Perturbation { break_stretch: Some(0.033), ..Default::default() };
+    let wrong = springnet::protocol::fracture::Perturbation {
+        break_stretch: Some(0.033),
+        ..Default::default()
+    };
     let native = fast_path_set_like(&lammps, &tmp.path().join("wrong"), &wrong);
-    let cmp = springnet::compare::report::compare_sets(&lammps, &native, &Default::default()).unwrap();
-    assert!(!cmp.agree(), "lambda = 0.033 instead of 0.03 went unnoticed at L = 128");
+    let cmp =
+        springnet::compare::report::compare_sets(&lammps, &native, &Default::default()).unwrap();
+    assert!(
+        !cmp.agree(),
+        "lambda = 0.033 instead of 0.03 went unnoticed at L = 128"
+    );
 }

@@ -9,7 +9,10 @@ use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
 fn springnet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet")).args(args).output().unwrap()
+    Command::new(env!("CARGO_BIN_EXE_springnet"))
+        .args(args)
+        .output()
+        .unwrap()
 }
 
 #[test]
@@ -17,46 +20,112 @@ fn the_grids_follow_the_papers_captions() {
     let one = |f: Figure| f.parts();
     // Figure 2: L = 128, at least 10 networks, p = 0.55, 0.62, 0.70 in (b), the modulus protocol.
     let linear = &one(Figure::Linear)[0];
-    assert_eq!((linear.protocol, linear.sizes.as_slice(), linear.seeds), (Protocol::Modulus, &[128][..], 10));
+    assert_eq!(
+        (linear.protocol, linear.sizes.as_slice(), linear.seeds),
+        (Protocol::Modulus, &[128][..], 10)
+    );
     assert!([0.55, 0.62, 0.70].iter().all(|p| linear.p.contains(p)));
     assert!(linear.tstar.contains(&1e-8) && linear.tstar.contains(&1e-2));
     // Figure 3: unbreakable p = 0.56 with the athermal reference T* = 1e-8; (e) at T* = 1e-3.
     let nonlinear = one(Figure::Nonlinear);
-    assert!(nonlinear.iter().all(|p| p.protocol == Protocol::Unbreakable && p.sizes == [128] && p.seeds >= 10 && p.lambda.is_none()));
+    assert!(nonlinear.iter().all(|p| p.protocol == Protocol::Unbreakable
+        && p.sizes == [128]
+        && p.seeds >= 10
+        && p.lambda.is_none()));
     assert_eq!(nonlinear[0].p, [0.56]);
     assert!(nonlinear[0].tstar.contains(&1e-8));
     assert!(nonlinear[1].tstar.contains(&1e-3) && nonlinear[1].tstar.contains(&1e-8));
     // Figures 4, 5, 6, 8: the same L = 128, lambda = 0.03 fracture runs, at least 60 networks,
     // p = 0.50 ... 0.90 with 0.65 and 0.90, T* = 1e-7 and 5e-5 (figure 8) among them.
     let shared = one(Figure::Macro);
-    assert_eq!(one(Figure::Damage), shared, "figure 5 draws on the runs of figure 4");
+    assert_eq!(
+        one(Figure::Damage),
+        shared,
+        "figure 5 draws on the runs of figure 4"
+    );
     let fr = &shared[0];
-    for (f, p, seeds) in [(Figure::Patterns, vec![0.65, 0.90], 1), (Figure::Heterogeneity, vec![0.65], 10)] {
+    for (f, p, seeds) in [
+        (Figure::Patterns, vec![0.65, 0.90], 1),
+        (Figure::Heterogeneity, vec![0.65], 10),
+    ] {
         let part = &one(f)[0];
         assert_eq!((&part.p, part.seeds), (&p, seeds), "{f:?}");
-        assert_eq!((&part.sizes, part.lambda, &part.tstar, part.strain_rate, part.damp), (&fr.sizes, fr.lambda, &fr.tstar, fr.strain_rate, fr.damp), "{f:?} is a subset of figure 4's runs");
+        assert_eq!(
+            (
+                &part.sizes,
+                part.lambda,
+                &part.tstar,
+                part.strain_rate,
+                part.damp
+            ),
+            (&fr.sizes, fr.lambda, &fr.tstar, fr.strain_rate, fr.damp),
+            "{f:?} is a subset of figure 4's runs"
+        );
         assert!(part.p.iter().all(|p| fr.p.contains(p)) && part.seeds <= fr.seeds);
     }
     let hetero = &one(Figure::Heterogeneity)[0];
     assert!(hetero.tstar.contains(&1e-7) && hetero.tstar.contains(&5e-5));
-    assert_eq!((fr.protocol, fr.sizes.as_slice(), fr.lambda, fr.seeds), (Protocol::Fracture, &[128][..], Some(0.03), 60));
-    assert!(fr.p.contains(&0.65) && fr.p.contains(&0.90) && fr.p.first() == Some(&0.50) && fr.p.last() == Some(&0.90));
-    assert!(fr.tstar.iter().all(|&t| t < 4.5e-4), "below melting, lambda^2 / 2");
+    assert_eq!(
+        (fr.protocol, fr.sizes.as_slice(), fr.lambda, fr.seeds),
+        (Protocol::Fracture, &[128][..], Some(0.03), 60)
+    );
+    assert!(
+        fr.p.contains(&0.65)
+            && fr.p.contains(&0.90)
+            && fr.p.first() == Some(&0.50)
+            && fr.p.last() == Some(&0.90)
+    );
+    assert!(
+        fr.tstar.iter().all(|&t| t < 4.5e-4),
+        "below melting, lambda^2 / 2"
+    );
     // Figure 7: four (p, lambda) pairs, 60 / 30 / 10 / 5 networks for L = 8...128 / 192...256 /
     // 512 / 1024, T* below each pair's melting temperature.
     let size = one(Figure::Size);
     for (p, lambda) in [(0.56, 0.10), (0.65, 0.03), (0.80, 0.15), (0.90, 0.30)] {
-        let of_pair: Vec<_> = size.iter().filter(|q| q.p == [p] && q.lambda == Some(lambda)).collect();
-        let seeds: Vec<(usize, u64)> = of_pair.iter().flat_map(|q| q.sizes.iter().map(move |&l| (l, q.seeds))).collect();
-        assert_eq!(seeds, [(8, 60), (16, 60), (32, 60), (64, 60), (128, 60), (192, 30), (256, 30), (512, 10), (1024, 5)], "p = {p}");
-        assert!(of_pair.iter().all(|q| q.tstar.iter().all(|&t| t < lambda * lambda / 2.0)));
+        let of_pair: Vec<_> = size
+            .iter()
+            .filter(|q| q.p == [p] && q.lambda == Some(lambda))
+            .collect();
+        let seeds: Vec<(usize, u64)> = of_pair
+            .iter()
+            .flat_map(|q| q.sizes.iter().map(move |&l| (l, q.seeds)))
+            .collect();
+        assert_eq!(
+            seeds,
+            [
+                (8, 60),
+                (16, 60),
+                (32, 60),
+                (64, 60),
+                (128, 60),
+                (192, 30),
+                (256, 30),
+                (512, 10),
+                (1024, 5)
+            ],
+            "p = {p}"
+        );
+        assert!(of_pair
+            .iter()
+            .all(|q| q.tstar.iter().all(|&t| t < lambda * lambda / 2.0)));
     }
     // S4: L = 1024, p = 0.65 and 0.90, T* = 1e-9 and 1e-5, strain rates around 0.001 at
     // zeta = 10 and zeta around 10 at 0.001.
     let driving = one(Figure::Driving);
-    assert!(driving.iter().all(|q| q.sizes == [1024] && q.p == [0.65, 0.90] && q.tstar == [1e-9, 1e-5]));
-    let rates: Vec<f64> = driving.iter().filter(|q| q.damp == 0.1).map(|q| q.strain_rate).collect();
-    let damps: Vec<f64> = driving.iter().filter(|q| q.strain_rate == 0.001).map(|q| q.damp).collect();
+    assert!(driving
+        .iter()
+        .all(|q| q.sizes == [1024] && q.p == [0.65, 0.90] && q.tstar == [1e-9, 1e-5]));
+    let rates: Vec<f64> = driving
+        .iter()
+        .filter(|q| q.damp == 0.1)
+        .map(|q| q.strain_rate)
+        .collect();
+    let damps: Vec<f64> = driving
+        .iter()
+        .filter(|q| q.strain_rate == 0.001)
+        .map(|q| q.damp)
+        .collect();
     assert!(rates.len() >= 3 && rates.contains(&0.001) && damps.len() >= 3 && damps.contains(&0.1));
 }
 
@@ -69,7 +138,11 @@ fn tables(fig: &Path) -> Vec<String> {
             break;
         }
         let results = std::fs::read_to_string(part.join("results.csv")).unwrap();
-        out.extend(results.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()));
+        out.extend(
+            results
+                .lines()
+                .map(|l| l.rsplit_once(',').unwrap().0.to_string()),
+        );
         out.push(std::fs::read_to_string(part.join("summary.csv")).unwrap());
     }
     out
@@ -78,29 +151,69 @@ fn tables(fig: &Path) -> Vec<String> {
 #[test]
 fn a_scaled_down_figure_runs_resumes_after_a_kill_with_the_same_tables_and_says_it_is_scaled() {
     let tmp = tempfile::tempdir().unwrap();
-    let quick = ["reproduce", "macro", "--seeds", "2", "--sizes", "8", "--jobs", "1", "--quiet", "--out"];
+    let quick = [
+        "reproduce",
+        "macro",
+        "--seeds",
+        "2",
+        "--sizes",
+        "8",
+        "--jobs",
+        "1",
+        "--quiet",
+        "--out",
+    ];
     let reference = tmp.path().join("reference");
     let o = springnet(&[&quick[..], &[reference.to_str().unwrap()]].concat());
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let figures = reference.join("macro/figures");
-    for panel in ["stress_strain_p0.65.svg", "stress_strain_p0.9.svg", "peak_stress_vs_tstar.svg", "peak_stress_ratio_vs_p.svg"] {
-        let svg = std::fs::read_to_string(figures.join(panel)).unwrap_or_else(|e| panic!("{panel}: {e}"));
-        assert!(svg.contains("scaled down from the paper: 2 of 60 networks per point") && svg.contains("L = 8 instead of 128"), "{panel} does not say it is scaled");
+    for panel in [
+        "stress_strain_p0.65.svg",
+        "stress_strain_p0.9.svg",
+        "peak_stress_vs_tstar.svg",
+        "peak_stress_ratio_vs_p.svg",
+    ] {
+        let svg =
+            std::fs::read_to_string(figures.join(panel)).unwrap_or_else(|e| panic!("{panel}: {e}"));
+        assert!(
+            svg.contains("scaled down from the paper: 2 of 60 networks per point")
+                && svg.contains("L = 8 instead of 128"),
+            "{panel} does not say it is scaled"
+        );
     }
-    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(reference.join("macro/reproduce.json")).unwrap()).unwrap();
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(reference.join("macro/reproduce.json")).unwrap(),
+    )
+    .unwrap();
     assert_eq!(record["paper_figure"], "4");
-    assert!(record["wall_seconds"].as_f64().unwrap() > 0.0 && record["cores"].as_u64().unwrap() >= 1);
+    assert!(
+        record["wall_seconds"].as_f64().unwrap() > 0.0 && record["cores"].as_u64().unwrap() >= 1
+    );
 
     // Killed with its whole process group (a crash, a lost node), then run again.
     let dir = tmp.path().join("killed");
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_springnet"));
-    cmd.args(&quick).arg(&dir).stdout(Stdio::null()).stderr(Stdio::null());
+    cmd.args(quick)
+        .arg(&dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null());
     std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
     let mut child = cmd.spawn().unwrap();
-    let finished = || std::fs::read_dir(dir.join("macro/part1/runs")).map(|d| d.flatten().filter(|e| springnet::study::sweep::is_finished(&e.path())).count()).unwrap_or(0);
+    let finished = || {
+        std::fs::read_dir(dir.join("macro/part1/runs"))
+            .map(|d| {
+                d.flatten()
+                    .filter(|e| springnet::study::sweep::is_finished(&e.path()))
+                    .count()
+            })
+            .unwrap_or(0)
+    };
     let deadline = Instant::now() + Duration::from_secs(60);
     while finished() < 10 {
-        assert!(Instant::now() < deadline && child.try_wait().unwrap().is_none(), "the figure finished before it could be killed");
+        assert!(
+            Instant::now() < deadline && child.try_wait().unwrap().is_none(),
+            "the figure finished before it could be killed"
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
     // SAFETY: SIGKILL to the process group we created.
@@ -112,7 +225,17 @@ fn a_scaled_down_figure_runs_resumes_after_a_kill_with_the_same_tables_and_says_
 
     // Figure 5 draws on the same runs: nothing is run again.
     let started = Instant::now();
-    let o = springnet(&["reproduce", "damage", "--seeds", "2", "--sizes", "8", "--quiet", "--out", dir.to_str().unwrap()]);
+    let o = springnet(&[
+        "reproduce",
+        "damage",
+        "--seeds",
+        "2",
+        "--sizes",
+        "8",
+        "--quiet",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.join("damage/figures/phi_p_vs_tstar.svg").exists());
     assert!(started.elapsed() < Duration::from_secs(30));
@@ -123,37 +246,121 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().to_str().unwrap();
     let panels: [(&str, &[&str]); 7] = [
-        ("nonlinear", &["part1/stress_strain_p0.56.svg", "part1/gamma_vs_strain_p0.56.svg", "part1/stress_ratio_vs_strain_p0.56.svg", "part2/stress_strain_p0.9.svg", "part2/stress_ratio_vs_strain_T1e-3.svg"]),
-        ("macro", &["stress_strain_p0.65.svg", "peak_stress_vs_tstar.svg", "peak_stress_ratio_vs_p.svg"]),
+        (
+            "nonlinear",
+            &[
+                "part1/stress_strain_p0.56.svg",
+                "part1/gamma_vs_strain_p0.56.svg",
+                "part1/stress_ratio_vs_strain_p0.56.svg",
+                "part2/stress_strain_p0.9.svg",
+                "part2/stress_ratio_vs_strain_T1e-3.svg",
+            ],
+        ),
+        (
+            "macro",
+            &[
+                "stress_strain_p0.65.svg",
+                "peak_stress_vs_tstar.svg",
+                "peak_stress_ratio_vs_p.svg",
+            ],
+        ),
         ("damage", &["phi_vs_strain_p0.65.svg", "phi_p_vs_tstar.svg"]),
-        ("patterns", &["L8_p0.65_T1e-7_lam0.03_s0001", "L8_p0.9_T3e-4_lam0.03_s0001"]),
-        ("heterogeneity", &["kurtosis_vs_strain_p0.65.svg", "kappa_vs_tstar.svg", "L8_p0.65_T1e-7_lam0.03_s0001/network_extension.svg", "L8_p0.65_T5e-5_lam0.03_s0001/extension_histogram.svg"]),
-        ("size", &["size_p0.65_lam0.03.svg", "size_p0.9_lam0.3.svg", "l_min_vs_tstar.svg", "sigma_inf_ratio_vs_tstar.svg"]),
-        ("driving", &["part1/stress_strain_p0.65.svg", "part9/peak_stress_vs_tstar.svg", "peak_stress_vs_rate.svg", "peak_stress_vs_friction.svg"]),
+        (
+            "patterns",
+            &[
+                "L8_p0.65_T1e-7_lam0.03_s0001",
+                "L8_p0.9_T3e-4_lam0.03_s0001",
+            ],
+        ),
+        (
+            "heterogeneity",
+            &[
+                "kurtosis_vs_strain_p0.65.svg",
+                "kappa_vs_tstar.svg",
+                "L8_p0.65_T1e-7_lam0.03_s0001/network_extension.svg",
+                "L8_p0.65_T5e-5_lam0.03_s0001/extension_histogram.svg",
+            ],
+        ),
+        (
+            "size",
+            &[
+                "size_p0.65_lam0.03.svg",
+                "size_p0.9_lam0.3.svg",
+                "l_min_vs_tstar.svg",
+                "sigma_inf_ratio_vs_tstar.svg",
+            ],
+        ),
+        (
+            "driving",
+            &[
+                "part1/stress_strain_p0.65.svg",
+                "part9/peak_stress_vs_tstar.svg",
+                "peak_stress_vs_rate.svg",
+                "peak_stress_vs_friction.svg",
+            ],
+        ),
     ];
     for (figure, files) in panels {
         // Figure 7's fit needs four sizes.
         let sizes = if figure == "size" { "8,16,24,32" } else { "8" };
         // The stress ratio's SEM needs two networks.
         let seeds = if figure == "nonlinear" { "2" } else { "1" };
-        let o = springnet(&["reproduce", figure, "--seeds", seeds, "--sizes", sizes, "--quiet", "--out", out]);
-        assert!(o.status.success(), "{figure}: {}", String::from_utf8_lossy(&o.stderr));
+        let o = springnet(&[
+            "reproduce",
+            figure,
+            "--seeds",
+            seeds,
+            "--sizes",
+            sizes,
+            "--quiet",
+            "--out",
+            out,
+        ]);
+        assert!(
+            o.status.success(),
+            "{figure}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
         for f in files {
-            assert!(tmp.path().join(figure).join("figures").join(f).exists(), "{figure}: no {f}");
+            assert!(
+                tmp.path().join(figure).join("figures").join(f).exists(),
+                "{figure}: no {f}"
+            );
         }
     }
     // Figure 3(c): at T* = 1e-2 the floppy network's stress at 0.1 % strain is several times
     // the athermal one (entropic stress); no fracture panel is drawn for unbreakable networks.
-    let ratio = std::fs::read_to_string(tmp.path().join("nonlinear/tables/part1_stress_ratio.csv")).unwrap();
+    let ratio = std::fs::read_to_string(tmp.path().join("nonlinear/tables/part1_stress_ratio.csv"))
+        .unwrap();
     let mut reader = csv::Reader::from_reader(ratio.as_bytes());
-    let first_at_1e2 = reader.deserialize::<std::collections::HashMap<String, f64>>().map(Result::unwrap).find(|r| r["tstar"] == 1e-2).expect("a ratio at T* = 1e-2");
-    assert!(first_at_1e2["strain"] < 2e-3 && first_at_1e2["ratio"] > 2.0 && first_at_1e2["n"] == 2.0, "{first_at_1e2:?}");
-    assert!(tmp.path().join("nonlinear/tables/part1_transition_strain.csv").exists());
-    assert!(!tmp.path().join("nonlinear/figures/part1/phi_vs_strain_p0.56.svg").exists() && !tmp.path().join("nonlinear/figures/part1/peak_stress_ratio_vs_p.svg").exists());
+    let first_at_1e2 = reader
+        .deserialize::<std::collections::HashMap<String, f64>>()
+        .map(Result::unwrap)
+        .find(|r| r["tstar"] == 1e-2)
+        .expect("a ratio at T* = 1e-2");
+    assert!(
+        first_at_1e2["strain"] < 2e-3 && first_at_1e2["ratio"] > 2.0 && first_at_1e2["n"] == 2.0,
+        "{first_at_1e2:?}"
+    );
+    assert!(tmp
+        .path()
+        .join("nonlinear/tables/part1_transition_strain.csv")
+        .exists());
+    assert!(
+        !tmp.path()
+            .join("nonlinear/figures/part1/phi_vs_strain_p0.56.svg")
+            .exists()
+            && !tmp
+                .path()
+                .join("nonlinear/figures/part1/peak_stress_ratio_vs_p.svg")
+                .exists()
+    );
     // Figure S4(c, f): every (p, T*) at the 5 rates (zeta = 10) and the 5 frictions (rate
     // 0.001), the paper's own point once, where sigma_p over itself is 1.
-    let mut reader = csv::Reader::from_path(tmp.path().join("driving/tables/driving_peak_stress.csv")).unwrap();
-    let rows: Vec<std::collections::HashMap<String, f64>> = reader.deserialize().map(Result::unwrap).collect();
+    let mut reader =
+        csv::Reader::from_path(tmp.path().join("driving/tables/driving_peak_stress.csv")).unwrap();
+    let rows: Vec<std::collections::HashMap<String, f64>> =
+        reader.deserialize().map(Result::unwrap).collect();
     assert_eq!(rows.len(), 4 * 9, "2 p x 2 T* x 9 (rate, friction) points");
     for r in &rows {
         assert!((r["zeta"] - 1.0 / r["damp"]).abs() < 1e-12, "{r:?}");
@@ -163,15 +370,33 @@ fn every_figure_draws_its_panels_on_a_scaled_grid() {
     }
     // Figure 8(b, d): the extension histogram of the intact bonds is a probability density,
     // and at T* = 1e-7 and 10 % strain the bonds are stretched on average (mean extension > 0).
-    let csv = std::fs::read_to_string(tmp.path().join("heterogeneity/figures/L8_p0.65_T1e-7_lam0.03_s0001/extension_histogram.csv")).unwrap();
-    let rows: Vec<(f64, u64, f64)> = csv.lines().skip(1).map(|l| {
-        let v: Vec<&str> = l.split(',').collect();
-        (v[0].parse().unwrap(), v[1].parse().unwrap(), v[2].parse().unwrap())
-    }).collect();
+    let csv = std::fs::read_to_string(
+        tmp.path()
+            .join("heterogeneity/figures/L8_p0.65_T1e-7_lam0.03_s0001/extension_histogram.csv"),
+    )
+    .unwrap();
+    let rows: Vec<(f64, u64, f64)> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<&str> = l.split(',').collect();
+            (
+                v[0].parse().unwrap(),
+                v[1].parse().unwrap(),
+                v[2].parse().unwrap(),
+            )
+        })
+        .collect();
     let width = rows[1].0 - rows[0].0;
-    let (count, mass): (u64, f64) = (rows.iter().map(|r| r.1).sum(), rows.iter().map(|r| r.2 * width).sum());
+    let (count, mass): (u64, f64) = (
+        rows.iter().map(|r| r.1).sum(),
+        rows.iter().map(|r| r.2 * width).sum(),
+    );
     let mean = rows.iter().map(|r| r.0 * r.1 as f64).sum::<f64>() / count as f64;
-    assert!(count > 50 && (mass - 1.0).abs() < 1e-3 && mean > 0.0, "count {count}, mass {mass}, mean {mean}");
+    assert!(
+        count > 50 && (mass - 1.0).abs() < 1e-3 && mean > 0.0,
+        "count {count}, mass {mass}, mean {mean}"
+    );
 }
 
 #[test]
@@ -180,56 +405,154 @@ fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
     let out = tmp.path().to_str().unwrap();
     // An earlier, other scaled-down grid leaves its points in the same pool: p = 0.9 at two
     // sizes, each drawn on its own.
-    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8,12", "--p-values", "0.9", "--out", out]);
+    let o = springnet(&[
+        "reproduce",
+        "linear",
+        "--seeds",
+        "2",
+        "--sizes",
+        "8,12",
+        "--p-values",
+        "0.9",
+        "--out",
+        out,
+    ]);
     let log = String::from_utf8_lossy(&o.stderr);
     assert!(o.status.success(), "{log}");
     // Without a terminal (a batch job's log) each point says when it starts and what it found.
     assert_eq!(log.matches("part 1 of 1: ").count(), 1, "{log}");
-    assert!(log.contains("point 1 of 14: L8_p0.9_T1e-8") && log.contains("point 14 of 14: L12_p0.9_T1e-2"), "{log}");
+    assert!(
+        log.contains("point 1 of 14: L8_p0.9_T1e-8")
+            && log.contains("point 14 of 14: L12_p0.9_T1e-2"),
+        "{log}"
+    );
     assert_eq!(log.matches("E / mu = ").count(), 14, "{log}");
-    assert_eq!(log.matches(", 2 networks (2 percolating), ").count(), 14, "{log}");
+    assert_eq!(
+        log.matches(", 2 networks (2 percolating), ").count(),
+        14,
+        "{log}"
+    );
     for size in ["L8", "L12"] {
         let fig = tmp.path().join("linear");
-        assert!(fig.join("figures").join(size).join("modulus_vs_p.svg").exists(), "{size}");
-        let table = std::fs::read_to_string(fig.join("tables").join(size).join("modulus.csv")).unwrap();
-        assert_eq!(table.lines().count(), 8, "{size}: a header and 7 T*: {table}");
+        assert!(
+            fig.join("figures")
+                .join(size)
+                .join("modulus_vs_p.svg")
+                .exists(),
+            "{size}"
+        );
+        let table =
+            std::fs::read_to_string(fig.join("tables").join(size).join("modulus.csv")).unwrap();
+        assert_eq!(
+            table.lines().count(),
+            8,
+            "{size}: a header and 7 T*: {table}"
+        );
     }
-    let o = springnet(&["reproduce", "linear", "--seeds", "2", "--sizes", "8", "--p-values", "0.55,0.62,0.7", "--quiet", "--out", out]);
+    let o = springnet(&[
+        "reproduce",
+        "linear",
+        "--seeds",
+        "2",
+        "--sizes",
+        "8",
+        "--p-values",
+        "0.55,0.62,0.7",
+        "--quiet",
+        "--out",
+        out,
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let fig = tmp.path().join("linear");
-    for name in ["modulus_vs_p.svg", "modulus_vs_tstar.svg", "modulus_rescaled.svg", "gamma_mech_vs_p.svg", "dr_fluc_vs_p.svg"] {
-        let text = std::fs::read_to_string(fig.join("figures").join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(text.contains("<svg") && text.len() > 2000, "{name} looks empty");
+    for name in [
+        "modulus_vs_p.svg",
+        "modulus_vs_tstar.svg",
+        "modulus_rescaled.svg",
+        "gamma_mech_vs_p.svg",
+        "dr_fluc_vs_p.svg",
+    ] {
+        let text = std::fs::read_to_string(fig.join("figures").join(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            text.contains("<svg") && text.len() > 2000,
+            "{name} looks empty"
+        );
     }
     // Panel (b) names each p's exponent (or that it has none).
     let b = std::fs::read_to_string(fig.join("figures/modulus_vs_tstar.svg")).unwrap();
-    assert_eq!(b.matches("alpha = ").count() + b.matches("no fit").count(), 3, "one legend entry per p of (b)");
+    assert_eq!(
+        b.matches("alpha = ").count() + b.matches("no fit").count(),
+        3,
+        "one legend entry per p of (b)"
+    );
     // The table holds this grid's 3 p x 7 T* points and nothing of the p = 0.9 grid.
     let mut table = csv::Reader::from_path(fig.join("tables/modulus.csv")).unwrap();
     let header = table.headers().unwrap().clone();
-    for column in ["L", "p", "tstar", "networks", "percolating", "E_over_mu", "E_sem_over_mu", "gamma_mech", "gamma_mech_sem", "dr_fluc_l0", "revision"] {
+    for column in [
+        "L",
+        "p",
+        "tstar",
+        "networks",
+        "percolating",
+        "E_over_mu",
+        "E_sem_over_mu",
+        "gamma_mech",
+        "gamma_mech_sem",
+        "dr_fluc_l0",
+        "revision",
+    ] {
         assert!(header.iter().any(|h| h == column), "{column} in {header:?}");
     }
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     let rows: Vec<csv::StringRecord> = table.records().map(|r| r.unwrap()).collect();
     assert_eq!(rows.len(), 21);
     for r in &rows {
-        assert!(["0.55", "0.62", "0.7"].contains(&&r[col("p")]) && &r[col("L")] == "8" && &r[col("networks")] == "2" && &r[col("revision")] == "2", "{r:?}");
+        assert!(
+            ["0.55", "0.62", "0.7"].contains(&&r[col("p")])
+                && &r[col("L")] == "8"
+                && &r[col("networks")] == "2"
+                && &r[col("revision")] == "2",
+            "{r:?}"
+        );
     }
     // The fit table has its header even when no p has three usable points.
     let fits = std::fs::read_to_string(fig.join("tables/modulus_power_law.csv")).unwrap();
     assert!(fits.starts_with("p,alpha,alpha_se,prefactor,tstar_min,tstar_max,points,left_out,reduced_chi2,alpha_equal_weights,alpha_equal_weights_se,alpha_se_networks,alpha_equal_weights_se_networks\n"), "{fits}");
     assert!(fig.join("tables/modulus_local_exponent.csv").exists());
     // reproduce.json counts the networks of this grid's 21 points and what they cost.
-    let record: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(fig.join("reproduce.json")).unwrap()).unwrap();
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(fig.join("reproduce.json")).unwrap())
+            .unwrap();
     assert_eq!(record["runs_finished"], 42, "{record}");
-    assert!(record["run_core_seconds"].as_f64().unwrap() > 0.0, "{record}");
+    assert!(
+        record["run_core_seconds"].as_f64().unwrap() > 0.0,
+        "{record}"
+    );
     // In LAMMPS every point is `springnet modulus --engine lammps` (tests/modulus.rs runs one
     // against the native protocol), in a pool of its own.
-    let lammps = springnet(&["reproduce", "linear", "--engine", "lammps", "--np", "2", "--dry-run", "--out", out]);
-    assert!(lammps.status.success(), "{}", String::from_utf8_lossy(&lammps.stderr));
+    let lammps = springnet(&[
+        "reproduce",
+        "linear",
+        "--engine",
+        "lammps",
+        "--np",
+        "2",
+        "--dry-run",
+        "--out",
+        out,
+    ]);
+    assert!(
+        lammps.status.success(),
+        "{}",
+        String::from_utf8_lossy(&lammps.stderr)
+    );
     let plan = String::from_utf8_lossy(&lammps.stdout);
-    for (what, count) in [("modulus --size 128 ", 77), ("--engine lammps --np 2 --out ", 77), ("_lammps/L128_p", 77), ("_native/", 0)] {
+    for (what, count) in [
+        ("modulus --size 128 ", 77),
+        ("--engine lammps --np 2 --out ", 77),
+        ("_lammps/L128_p", 77),
+        ("_native/", 0),
+    ] {
         assert_eq!(plan.matches(what).count(), count, "{what}: {plan}");
     }
 }
@@ -238,17 +561,43 @@ fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
 fn p_values_and_sizes_pick_part_of_a_figure_with_the_papers_network_counts() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().to_str().unwrap();
-    let o = springnet(&["reproduce", "size", "--p-values", "0.65", "--sizes", "8,256", "--seeds", "40", "--dry-run", "--out", out]);
+    let o = springnet(&[
+        "reproduce",
+        "size",
+        "--p-values",
+        "0.65",
+        "--sizes",
+        "8,256",
+        "--seeds",
+        "40",
+        "--dry-run",
+        "--out",
+        out,
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let plan = String::from_utf8_lossy(&o.stdout);
     // L = 8 with 40 of the 60 networks of L <= 128, L = 256 with the 30 of its group; only
     // the (0.65, 0.03) pair.
-    assert!(plan.contains("--sizes 8 --p-values 0.65") && plan.contains("--lambdas 0.03 --seeds 40"), "{plan}");
-    assert!(plan.contains("--sizes 256 --p-values 0.65") && plan.contains("--lambdas 0.03 --seeds 30"), "{plan}");
+    assert!(
+        plan.contains("--sizes 8 --p-values 0.65") && plan.contains("--lambdas 0.03 --seeds 40"),
+        "{plan}"
+    );
+    assert!(
+        plan.contains("--sizes 256 --p-values 0.65") && plan.contains("--lambdas 0.03 --seeds 30"),
+        "{plan}"
+    );
     assert_eq!(plan.matches("\n    sweep ").count(), 2, "{plan}");
     assert!(plan.contains("p = 0.65 of 0.56,0.65,0.8,0.9"), "{plan}");
     // A p the figure does not have: exit 2, naming it.
-    let o = springnet(&["reproduce", "size", "--p-values", "0.61", "--dry-run", "--out", out]);
+    let o = springnet(&[
+        "reproduce",
+        "size",
+        "--p-values",
+        "0.61",
+        "--dry-run",
+        "--out",
+        out,
+    ]);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("--p-values") && err.contains("0.61"), "{err}");
@@ -257,7 +606,19 @@ fn p_values_and_sizes_pick_part_of_a_figure_with_the_papers_network_counts() {
 #[test]
 fn emitting_slurm_writes_an_array_per_part_and_a_submit_script() {
     let tmp = tempfile::tempdir().unwrap();
-    let o = springnet(&["reproduce", "nonlinear", "--seeds", "1", "--sizes", "8", "--emit", "slurm", "--quiet", "--out", tmp.path().to_str().unwrap()]);
+    let o = springnet(&[
+        "reproduce",
+        "nonlinear",
+        "--seeds",
+        "1",
+        "--sizes",
+        "8",
+        "--emit",
+        "slurm",
+        "--quiet",
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let fig = tmp.path().join("nonlinear");
     let submit = std::fs::read_to_string(fig.join("submit.sh")).unwrap();
@@ -265,23 +626,73 @@ fn emitting_slurm_writes_an_array_per_part_and_a_submit_script() {
     // unbreakable networks up to T* = 1e-2).
     for k in 1..=2 {
         let script = fig.join(format!("part{k}/sweep.slurm"));
-        assert!(script.exists() && submit.contains(&script.display().to_string()), "part {k}: {submit}");
+        assert!(
+            script.exists() && submit.contains(&script.display().to_string()),
+            "part {k}: {submit}"
+        );
     }
-    assert!(!fig.join("part3").exists() && submit.matches("sbatch").count() == 2, "{submit}");
+    assert!(
+        !fig.join("part3").exists() && submit.matches("sbatch").count() == 2,
+        "{submit}"
+    );
     // The linear modulus protocol is validated on the fast path up to T* = 1e-2: one array, every
     // point on it.
-    let o = springnet(&["reproduce", "linear", "--seeds", "1", "--sizes", "4", "--emit", "slurm", "--quiet", "--out", tmp.path().to_str().unwrap()]);
+    let o = springnet(&[
+        "reproduce",
+        "linear",
+        "--seeds",
+        "1",
+        "--sizes",
+        "4",
+        "--emit",
+        "slurm",
+        "--quiet",
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let array = std::fs::read_to_string(tmp.path().join("linear/part1/modulus.slurm")).unwrap();
-    assert!(array.contains("--scheme fast") && !array.contains("--scheme paper") && array.contains("--tstar 1e-2"), "{array}");
+    assert!(
+        array.contains("--scheme fast")
+            && !array.contains("--scheme paper")
+            && array.contains("--tstar 1e-2"),
+        "{array}"
+    );
     assert!(!tmp.path().join("linear/part2").exists());
     // A part the fast path is not defined for goes to the paper's scheme: the supplement's
     // friction damp = 0.01 (GJF needs dt < 2 damp).
-    let o = springnet(&["reproduce", "driving", "--seeds", "1", "--sizes", "8", "--dry-run", "--out", tmp.path().to_str().unwrap()]);
+    let o = springnet(&[
+        "reproduce",
+        "driving",
+        "--seeds",
+        "1",
+        "--sizes",
+        "8",
+        "--dry-run",
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let plan = String::from_utf8_lossy(&o.stdout);
-    let sweeps: Vec<&str> = plan.lines().filter(|l| l.trim_start().starts_with("sweep ")).collect();
-    assert!(sweeps.iter().any(|c| c.contains("--damp 0.01 ") && c.contains("--scheme paper")), "{plan}");
-    assert!(sweeps.iter().filter(|c| !c.contains("--damp 0.01 ")).all(|c| c.contains("--scheme fast")), "{plan}");
-    assert!(!fig.join("figures").exists(), "nothing drawn before the arrays ran");
+    let sweeps: Vec<&str> = plan
+        .lines()
+        .filter(|l| l.trim_start().starts_with("sweep "))
+        .collect();
+    assert!(
+        sweeps
+            .iter()
+            .any(|c| c.contains("--damp 0.01 ") && c.contains("--scheme paper")),
+        "{plan}"
+    );
+    assert!(
+        sweeps
+            .iter()
+            .filter(|c| !c.contains("--damp 0.01 "))
+            .all(|c| c.contains("--scheme fast")),
+        "{plan}"
+    );
+    assert!(
+        !fig.join("figures").exists(),
+        "nothing drawn before the arrays ran"
+    );
 }

@@ -26,9 +26,14 @@ impl RunSink for Capture {
         Ok(())
     }
     fn checkpoint(&mut self, checkpoint: &mut Checkpoint) -> io::Result<()> {
-        checkpoint.outputs = OutputMarks { trace_rows: self.rows.len() as u64, broken_rows: self.broken.len() as u64, ..Default::default() };
+        checkpoint.outputs = OutputMarks {
+            trace_rows: self.rows.len() as u64,
+            broken_rows: self.broken.len() as u64,
+            ..Default::default()
+        };
         // Through the bytes, as a resume from disk would see it.
-        self.checkpoints.push(Checkpoint::from_bytes(&checkpoint.to_bytes(), "memory").unwrap());
+        self.checkpoints
+            .push(Checkpoint::from_bytes(&checkpoint.to_bytes(), "memory").unwrap());
         Ok(())
     }
 }
@@ -48,13 +53,25 @@ fn check_every_resume(noise: NoiseKind, tstar: f64) {
     let cfg = scene.validate().unwrap();
     let network = Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
     let mut full = Capture::default();
-    let control = Control { checkpoint_every: Some(700), stop: None };
+    let control = Control {
+        checkpoint_every: Some(700),
+        stop: None,
+    };
     let outcome = fracture::run_controlled(&cfg, network.clone(), control, &mut full).unwrap();
-    assert!(full.checkpoints.iter().any(|c| c.progress.phase == Phase::Equilibrate));
-    assert!(full.checkpoints.iter().any(|c| c.progress.phase == Phase::Deform));
+    assert!(full
+        .checkpoints
+        .iter()
+        .any(|c| c.progress.phase == Phase::Equilibrate));
+    assert!(full
+        .checkpoints
+        .iter()
+        .any(|c| c.progress.phase == Phase::Deform));
     assert!(!full.broken.is_empty(), "the scene should break bonds");
     for cp in &full.checkpoints {
-        let what = format!("{noise:?} T* = {tstar}, from the {:?} step {}", cp.progress.phase, cp.progress.step);
+        let what = format!(
+            "{noise:?} T* = {tstar}, from the {:?} step {}",
+            cp.progress.phase, cp.progress.step
+        );
         let mut resumed = Capture {
             rows: full.rows[..cp.outputs.trace_rows as usize].to_vec(),
             broken: full.broken[..cp.outputs.broken_rows as usize].to_vec(),
@@ -63,7 +80,21 @@ fn check_every_resume(noise: NoiseKind, tstar: f64) {
         let again = fracture::resume(cp.clone(), Control::default(), &mut resumed).unwrap();
         assert!(resumed.rows == full.rows, "{what}: trace rows differ");
         assert!(resumed.broken == full.broken, "{what}: broken bonds differ");
-        assert_eq!((again.n_bonds, again.failure_strain, again.steps, again.rebuilds), (outcome.n_bonds, outcome.failure_strain, outcome.steps, outcome.rebuilds), "{what}");
+        assert_eq!(
+            (
+                again.n_bonds,
+                again.failure_strain,
+                again.steps,
+                again.rebuilds
+            ),
+            (
+                outcome.n_bonds,
+                outcome.failure_strain,
+                outcome.steps,
+                outcome.rebuilds
+            ),
+            "{what}"
+        );
     }
 }
 

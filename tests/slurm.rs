@@ -36,7 +36,15 @@ impl Cluster {
     }
 
     fn logs(&self) -> String {
-        ["slurmctld.log", "slurmd.log"].iter().map(|f| format!("--- {f}:\n{}", std::fs::read_to_string(self.dir.path().join(f)).unwrap_or_default())).collect()
+        ["slurmctld.log", "slurmd.log"]
+            .iter()
+            .map(|f| {
+                format!(
+                    "--- {f}:\n{}",
+                    std::fs::read_to_string(self.dir.path().join(f)).unwrap_or_default()
+                )
+            })
+            .collect()
     }
 
     fn command(&self, program: &str) -> Command {
@@ -57,31 +65,55 @@ fn output(c: &mut Command) -> String {
 
 /// munged running (reused if it answers, else started and later stopped).
 fn ensure_munge() -> Option<String> {
-    let works = || Command::new("sh").arg("-c").arg("munge -n | unmunge >/dev/null 2>&1").status().map(|s| s.success()).unwrap_or(false);
+    let works = || {
+        Command::new("sh")
+            .arg("-c")
+            .arg("munge -n | unmunge >/dev/null 2>&1")
+            .status()
+            .map(|s| s.success())
+            .unwrap_or(false)
+    };
     if works() {
         return None;
     }
     std::fs::create_dir_all("/run/munge").expect("creating /run/munge");
-    let _ = Command::new("chown").args(["munge:munge", "/run/munge"]).status();
-    let status = Command::new("munged").arg("--force").status().expect("munged runs");
+    let _ = Command::new("chown")
+        .args(["munge:munge", "/run/munge"])
+        .status();
+    let status = Command::new("munged")
+        .arg("--force")
+        .status()
+        .expect("munged runs");
     assert!(status.success(), "munged did not start");
     let deadline = Instant::now() + Duration::from_secs(10);
     while !works() {
-        assert!(Instant::now() < deadline, "munged started but does not answer");
+        assert!(
+            Instant::now() < deadline,
+            "munged started but does not answer"
+        );
         std::thread::sleep(Duration::from_millis(200));
     }
-    std::fs::read_to_string("/run/munge/munged.pid").ok().map(|p| p.trim().to_string())
+    std::fs::read_to_string("/run/munge/munged.pid")
+        .ok()
+        .map(|p| p.trim().to_string())
 }
 
 /// A one-node cluster: this host with its cores, ports chosen from the process id.
 fn start_cluster() -> Cluster {
     for program in ["slurmctld", "slurmd", "sbatch", "squeue", "sinfo", "munged"] {
-        assert!(which(program), "{program} is missing: `make test` installs Debian's slurm-wlm and munge");
+        assert!(
+            which(program),
+            "{program} is missing: `make test` installs Debian's slurm-wlm and munge"
+        );
     }
     let munged_pid = ensure_munge();
     let dir = tempfile::tempdir().unwrap();
-    let host = output(Command::new("hostname").arg("-s")).trim().to_string();
-    let cpus = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
+    let host = output(Command::new("hostname").arg("-s"))
+        .trim()
+        .to_string();
+    let cpus = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
     let port = 20_000 + (std::process::id() % 20_000) as u16;
     let d = dir.path().display();
     for sub in ["state", "spool"] {
@@ -97,10 +129,21 @@ fn start_cluster() -> Cluster {
         port + 1
     );
     std::fs::write(dir.path().join("slurm.conf"), conf).unwrap();
-    let mut cluster = Cluster { dir, daemons: Vec::new(), munged_pid };
+    let mut cluster = Cluster {
+        dir,
+        daemons: Vec::new(),
+        munged_pid,
+    };
     for daemon in ["slurmctld", "slurmd"] {
         // -D: in the foreground, so that the test owns the process and stops it.
-        let child = cluster.command(daemon).args(["-D", "-f"]).arg(cluster.conf()).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap_or_else(|e| panic!("{daemon} does not start: {e}"));
+        let child = cluster
+            .command(daemon)
+            .args(["-D", "-f"])
+            .arg(cluster.conf())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap_or_else(|e| panic!("{daemon} does not start: {e}"));
         cluster.daemons.push(child);
     }
     let deadline = Instant::now() + Duration::from_secs(60);
@@ -109,7 +152,11 @@ fn start_cluster() -> Cluster {
         if state.trim() == "idle" {
             break;
         }
-        assert!(Instant::now() < deadline, "the one-node Slurm cluster did not come up (sinfo says {state:?}):\n{}", cluster.logs());
+        assert!(
+            Instant::now() < deadline,
+            "the one-node Slurm cluster did not come up (sinfo says {state:?}):\n{}",
+            cluster.logs()
+        );
         std::thread::sleep(Duration::from_millis(500));
     }
     cluster
@@ -117,26 +164,83 @@ fn start_cluster() -> Cluster {
 
 /// Emits a small sweep as a Slurm array into `dir`, submits it, waits, and collects it.
 fn submit_and_collect(cluster: &Cluster, dir: &Path, extra: &[&str]) {
-    let mut args = vec!["sweep", "--sizes", "8", "--p-values", "0.65", "--tstars", "1e-4", "--seeds", "2", "--erate", "0.01", "--max-strain", "0.02", "--equilibrate", "0.5", "--emit", "slurm", "--quiet", "--out"];
+    let mut args = vec![
+        "sweep",
+        "--sizes",
+        "8",
+        "--p-values",
+        "0.65",
+        "--tstars",
+        "1e-4",
+        "--seeds",
+        "2",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.02",
+        "--equilibrate",
+        "0.5",
+        "--emit",
+        "slurm",
+        "--quiet",
+        "--out",
+    ];
     let d = dir.to_str().unwrap();
     args.push(d);
     args.extend(extra);
     let o = Command::new(BIN).args(&args).output().unwrap();
-    assert!(o.status.success(), "emit: {}", String::from_utf8_lossy(&o.stderr));
-    let submitted = output(cluster.command("sbatch").arg("--parsable").arg(dir.join("sweep.slurm")));
+    assert!(
+        o.status.success(),
+        "emit: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let submitted = output(
+        cluster
+            .command("sbatch")
+            .arg("--parsable")
+            .arg(dir.join("sweep.slurm")),
+    );
     let job = submitted.trim().split(';').next().unwrap_or("").to_string();
-    assert!(!job.is_empty() && job.chars().all(|c| c.is_ascii_digit()), "sbatch: {submitted}\n{}", cluster.logs());
+    assert!(
+        !job.is_empty() && job.chars().all(|c| c.is_ascii_digit()),
+        "sbatch: {submitted}\n{}",
+        cluster.logs()
+    );
     let deadline = Instant::now() + Duration::from_secs(300);
-    while !output(cluster.command("squeue").args(["-h", "-j", &job])).trim().is_empty() {
-        assert!(Instant::now() < deadline, "job {job} still queued or running after 300 s\n{}", cluster.logs());
+    while !output(cluster.command("squeue").args(["-h", "-j", &job]))
+        .trim()
+        .is_empty()
+    {
+        assert!(
+            Instant::now() < deadline,
+            "job {job} still queued or running after 300 s\n{}",
+            cluster.logs()
+        );
         std::thread::sleep(Duration::from_millis(500));
     }
-    let logs: String = (0..2).map(|k| std::fs::read_to_string(dir.join(format!("slurm/task_{k}.out"))).unwrap_or_else(|e| format!("task_{k}.out: {e}"))).collect();
-    let o = Command::new(BIN).args(["sweep", "--collect", d]).output().unwrap();
-    let collected = String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success() && collected.contains("2 of 2 runs finished"), "{extra:?}: --collect says {collected}\ntask logs: {logs}\n{}", cluster.logs());
+    let logs: String = (0..2)
+        .map(|k| {
+            std::fs::read_to_string(dir.join(format!("slurm/task_{k}.out")))
+                .unwrap_or_else(|e| format!("task_{k}.out: {e}"))
+        })
+        .collect();
+    let o = Command::new(BIN)
+        .args(["sweep", "--collect", d])
+        .output()
+        .unwrap();
+    let collected =
+        String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success() && collected.contains("2 of 2 runs finished"),
+        "{extra:?}: --collect says {collected}\ntask logs: {logs}\n{}",
+        cluster.logs()
+    );
     let results = std::fs::read_to_string(dir.join("results.csv")).expect("results.csv");
-    assert_eq!(results.lines().count(), 3, "{extra:?}: a header and one row per run:\n{results}");
+    assert_eq!(
+        results.lines().count(),
+        3,
+        "{extra:?}: a header and one row per run:\n{results}"
+    );
 }
 
 #[test]
@@ -146,14 +250,24 @@ fn emitted_arrays_run_under_a_real_slurm_and_collect() {
     let tmp = tempfile::tempdir().unwrap();
     submit_and_collect(&cluster, &tmp.path().join("native"), &[]);
     assert!(which("lmp"), "lmp is not installed: run `make lammps`");
-    submit_and_collect(&cluster, &tmp.path().join("lammps"), &["--engine", "lammps"]);
+    submit_and_collect(
+        &cluster,
+        &tmp.path().join("lammps"),
+        &["--engine", "lammps"],
+    );
     // Each LAMMPS run under mpirun on two ranks: the array asks Slurm for two tasks per run.
     let np2 = tmp.path().join("lammps-np2");
     submit_and_collect(&cluster, &np2, &["--engine", "lammps", "--np", "2"]);
-    assert!(std::fs::read_to_string(np2.join("sweep.slurm")).unwrap().contains("#SBATCH --ntasks=2"));
+    assert!(std::fs::read_to_string(np2.join("sweep.slurm"))
+        .unwrap()
+        .contains("#SBATCH --ntasks=2"));
     for run in std::fs::read_dir(np2.join("runs")).unwrap().flatten() {
         let log = std::fs::read_to_string(run.path().join("lmp.out")).unwrap();
-        assert!(log.contains("2 by 1 by 1 MPI processor grid"), "{} ran on two ranks:\n{log}", run.path().display());
+        assert!(
+            log.contains("2 by 1 by 1 MPI processor grid"),
+            "{} ran on two ranks:\n{log}",
+            run.path().display()
+        );
     }
     reproduce_through_slurm(&cluster, &tmp.path().join("paper"));
     linear_through_slurm(&cluster, &tmp.path().join("linear"));
@@ -163,8 +277,15 @@ fn emitted_arrays_run_under_a_real_slurm_and_collect() {
 /// Waits until nothing is queued or running, at most `seconds`.
 fn wait_for_empty_queue(cluster: &Cluster, seconds: u64, what: &str) {
     let deadline = Instant::now() + Duration::from_secs(seconds);
-    while !output(cluster.command("squeue").args(["-h"])).trim().is_empty() {
-        assert!(Instant::now() < deadline, "{what} still queued or running after {seconds} s\n{}", cluster.logs());
+    while !output(cluster.command("squeue").args(["-h"]))
+        .trim()
+        .is_empty()
+    {
+        assert!(
+            Instant::now() < deadline,
+            "{what} still queued or running after {seconds} s\n{}",
+            cluster.logs()
+        );
         std::thread::sleep(Duration::from_millis(500));
     }
 }
@@ -172,16 +293,53 @@ fn wait_for_empty_queue(cluster: &Cluster, seconds: u64, what: &str) {
 /// `reproduce --emit slurm` for a scaled-down figure, its submit.sh run against the cluster,
 /// then `--plot-only` draws the figure from what the arrays wrote.
 fn reproduce_through_slurm(cluster: &Cluster, out: &Path) {
-    let quick = ["reproduce", "nonlinear", "--seeds", "1", "--sizes", "8", "--quiet", "--out", out.to_str().unwrap()];
-    let o = Command::new(BIN).args(quick).args(["--emit", "slurm"]).output().unwrap();
-    assert!(o.status.success(), "emit: {}", String::from_utf8_lossy(&o.stderr));
+    let quick = [
+        "reproduce",
+        "nonlinear",
+        "--seeds",
+        "1",
+        "--sizes",
+        "8",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = Command::new(BIN)
+        .args(quick)
+        .args(["--emit", "slurm"])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "emit: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let submitted = output(cluster.command("bash").arg(out.join("nonlinear/submit.sh")));
-    assert_eq!(submitted.matches("Submitted batch job").count(), 2, "submit.sh: {submitted}\n{}", cluster.logs());
+    assert_eq!(
+        submitted.matches("Submitted batch job").count(),
+        2,
+        "submit.sh: {submitted}\n{}",
+        cluster.logs()
+    );
     wait_for_empty_queue(cluster, 300, "the figure's arrays");
-    let o = Command::new(BIN).args(quick).arg("--plot-only").output().unwrap();
-    assert!(o.status.success(), "plot-only: {}", String::from_utf8_lossy(&o.stderr));
-    for panel in ["part1/stress_strain_p0.56.svg", "part2/stress_strain_p0.9.svg"] {
-        assert!(out.join("nonlinear/figures").join(panel).exists(), "no {panel}");
+    let o = Command::new(BIN)
+        .args(quick)
+        .arg("--plot-only")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "plot-only: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for panel in [
+        "part1/stress_strain_p0.56.svg",
+        "part2/stress_strain_p0.9.svg",
+    ] {
+        assert!(
+            out.join("nonlinear/figures").join(panel).exists(),
+            "no {panel}"
+        );
     }
 }
 
@@ -189,21 +347,70 @@ fn reproduce_through_slurm(cluster: &Cluster, out: &Path) {
 /// written by the task, and `--plot-only` draws E against p and T* from them. L = 4 keeps the
 /// paper's 2000 tau per strain cheap.
 fn linear_through_slurm(cluster: &Cluster, out: &Path) {
-    let quick = ["reproduce", "linear", "--seeds", "1", "--sizes", "4", "--quiet", "--out", out.to_str().unwrap()];
-    let o = Command::new(BIN).args(quick).args(["--emit", "slurm"]).output().unwrap();
-    assert!(o.status.success(), "emit: {}", String::from_utf8_lossy(&o.stderr));
+    let quick = [
+        "reproduce",
+        "linear",
+        "--seeds",
+        "1",
+        "--sizes",
+        "4",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    let o = Command::new(BIN)
+        .args(quick)
+        .args(["--emit", "slurm"])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "emit: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     let script = std::fs::read_to_string(out.join("linear/part1/modulus.slurm")).unwrap();
     // 11 p x 7 T*, all on the fast path (validated for the modulus protocol up to T* = 1e-2).
     assert!(script.contains("#SBATCH --array=0-76"), "{script}");
     let submitted = output(cluster.command("bash").arg(out.join("linear/submit.sh")));
-    assert_eq!(submitted.matches("Submitted batch job").count(), 1, "submit.sh: {submitted}\n{}", cluster.logs());
+    assert_eq!(
+        submitted.matches("Submitted batch job").count(),
+        1,
+        "submit.sh: {submitted}\n{}",
+        cluster.logs()
+    );
     wait_for_empty_queue(cluster, 600, "the linear arrays");
-    let pool = |scheme: &str| out.join(format!("pool/modulus_unbreakable_rate0.001_damp0.1_{scheme}_native"));
-    let points: usize = std::fs::read_dir(pool("fast")).unwrap().flatten().filter(|e| e.path().join("modulus.json").exists()).count();
-    let logs = std::fs::read_to_string(out.join("linear/part1/slurm/task_0.out")).unwrap_or_default();
-    assert_eq!(points, 77, "every point of the grid ran under Slurm; task 0 says: {logs}\n{}", cluster.logs());
-    let o = Command::new(BIN).args(quick).arg("--plot-only").output().unwrap();
-    assert!(o.status.success(), "plot-only: {}", String::from_utf8_lossy(&o.stderr));
-    let svgs = std::fs::read_dir(out.join("linear/figures")).unwrap().flatten().filter(|e| e.path().extension().is_some_and(|x| x == "svg")).count();
+    let pool = |scheme: &str| {
+        out.join(format!(
+            "pool/modulus_unbreakable_rate0.001_damp0.1_{scheme}_native"
+        ))
+    };
+    let points: usize = std::fs::read_dir(pool("fast"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().join("modulus.json").exists())
+        .count();
+    let logs =
+        std::fs::read_to_string(out.join("linear/part1/slurm/task_0.out")).unwrap_or_default();
+    assert_eq!(
+        points,
+        77,
+        "every point of the grid ran under Slurm; task 0 says: {logs}\n{}",
+        cluster.logs()
+    );
+    let o = Command::new(BIN)
+        .args(quick)
+        .arg("--plot-only")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "plot-only: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let svgs = std::fs::read_dir(out.join("linear/figures"))
+        .unwrap()
+        .flatten()
+        .filter(|e| e.path().extension().is_some_and(|x| x == "svg"))
+        .count();
     assert!(svgs >= 2, "{svgs} panels");
 }

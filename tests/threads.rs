@@ -20,7 +20,10 @@ fn idle_helper_threads_park_and_wake_for_the_next_loop() {
     let work = |threads: &Threads| {
         let total = std::sync::atomic::AtomicU64::new(0);
         threads.for_ranges(1 << 16, |lo, hi| {
-            total.fetch_add((lo..hi).map(|k| k as u64).sum(), std::sync::atomic::Ordering::Relaxed);
+            total.fetch_add(
+                (lo..hi).map(|k| k as u64).sum(),
+                std::sync::atomic::Ordering::Relaxed,
+            );
         });
         total.into_inner()
     };
@@ -31,7 +34,10 @@ fn idle_helper_threads_park_and_wake_for_the_next_loop() {
     std::thread::sleep(Duration::from_millis(500));
     let idle_cpu = cpu_seconds() - cpu;
     assert!(wall.elapsed() >= Duration::from_millis(500));
-    assert!(idle_cpu < 0.1, "the idle helper used {idle_cpu:.3} s of CPU in 0.5 s");
+    assert!(
+        idle_cpu < 0.1,
+        "the idle helper used {idle_cpu:.3} s of CPU in 0.5 s"
+    );
     // And the parked helper still takes its share of the next loops.
     for _ in 0..100 {
         assert_eq!(work(&threads), expected);

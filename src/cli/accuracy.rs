@@ -4,9 +4,9 @@ use super::args::SceneArgs;
 use super::Failure;
 use anyhow::Context;
 use clap::Args;
-use springnet::study::accuracy::{accuracy_rows, run_ladder, LadderOptions};
 use springnet::integrate::IntegratorKind;
 use springnet::observe::files::write_atomic;
+use springnet::study::accuracy::{accuracy_rows, run_ladder, LadderOptions};
 use std::path::PathBuf;
 
 /// Flags of `springnet accuracy`.
@@ -15,11 +15,20 @@ pub struct AccuracyArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Integrators to compare.
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "lammps,gjf,baoab,bd")]
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "lammps,gjf,baoab,bd"
+    )]
     pub integrators: Vec<IntegratorKind>,
     /// Timesteps (tau), comma-separated; each must divide the scene's --break-interval and
     /// --thermo-interval (the runs keep those times in tau).
-    #[arg(long, value_delimiter = ',', default_value = "0.00025,0.0005,0.001,0.002,0.004,0.005,0.01,0.0125,0.02,0.025")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0.00025,0.0005,0.001,0.002,0.004,0.005,0.01,0.0125,0.02,0.025"
+    )]
     pub dt_ladder: Vec<f64>,
     /// Networks per point.
     #[arg(long, default_value_t = 4)]
@@ -60,7 +69,12 @@ pub struct AccuracyArgs {
     pub modulus: bool,
     /// Averaging time of --modulus at each strain, tau (the paper's 1900 by default; the
     /// comparison of two schemes holds at any length both share).
-    #[arg(long, default_value_t = 1900.0, value_name = "TAU", requires = "modulus")]
+    #[arg(
+        long,
+        default_value_t = 1900.0,
+        value_name = "TAU",
+        requires = "modulus"
+    )]
     pub modulus_average: f64,
     /// Bond probabilities of the grid, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0.55,0.65,0.75,0.9")]
@@ -91,21 +105,36 @@ pub struct AccuracyArgs {
 pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
     if args.replot {
         let csv_path = args.out.join("accuracy.csv");
-        let mut reader = csv::Reader::from_path(&csv_path).with_context(|| format!("reading {}", csv_path.display())).map_err(Failure::input)?;
+        let mut reader = csv::Reader::from_path(&csv_path)
+            .with_context(|| format!("reading {}", csv_path.display()))
+            .map_err(Failure::input)?;
         let rows: Vec<springnet::study::accuracy::AccuracyRow> = reader
             .deserialize()
             .enumerate()
-            .map(|(k, r)| r.with_context(|| format!("{}:{}: not an accuracy.csv row", csv_path.display(), k + 2)))
+            .map(|(k, r)| {
+                r.with_context(|| {
+                    format!("{}:{}: not an accuracy.csv row", csv_path.display(), k + 2)
+                })
+            })
             .collect::<Result<_, _>>()
             .map_err(Failure::input)?;
         let svg = args.out.join("accuracy.svg");
-        springnet::compare::report::accuracy_chart::write_accuracy_chart(&rows, &svg).map_err(Failure::input)?;
+        springnet::compare::report::accuracy_chart::write_accuracy_chart(&rows, &svg)
+            .map_err(Failure::input)?;
         println!("wrote {}", svg.display());
         return Ok(());
     }
-    let base = args.scene.scene().map_err(Failure::input)?.validate().map_err(Failure::input)?;
+    let base = args
+        .scene
+        .scene()
+        .map_err(Failure::input)?
+        .validate()
+        .map_err(Failure::input)?;
     if base.tstar <= 0.0 {
-        return Err(Failure::input(anyhow::anyhow!("--tstar {}: the equilibrium errors need T* > 0", base.tstar)));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--tstar {}: the equilibrium errors need T* > 0",
+            base.tstar
+        )));
     }
     if let Some(parameter) = args.scan {
         return scan(&base, parameter, &args);
@@ -114,13 +143,28 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
         return grid(&base, &args);
     }
     if args.stability {
-        let rows = springnet::study::accuracy::stability_limits(&base, &args.integrators, args.rest_tau);
-        std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
-        write_atomic(&args.out.join("stability.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
+        let rows =
+            springnet::study::accuracy::stability_limits(&base, &args.integrators, args.rest_tau);
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))
+            .map_err(Failure::input)?;
+        write_atomic(&args.out.join("stability.csv"), &csv_bytes(&rows)?)
+            .map_err(Failure::input)?;
         if !args.quiet {
-            println!("{:<8} {:>5} {:>12} {:>12} {:>12} {:>7}", "method", "p", "stable dt", "unstable dt", "analytic", "ratio");
+            println!(
+                "{:<8} {:>5} {:>12} {:>12} {:>12} {:>7}",
+                "method", "p", "stable dt", "unstable dt", "analytic", "ratio"
+            );
             for r in &rows {
-                println!("{:<8} {:>5} {:>12.5} {:>12.5} {:>12.5} {:>7.3}", r.integrator, r.p, r.largest_stable_dt, r.smallest_unstable_dt, r.analytic_limit, r.ratio);
+                println!(
+                    "{:<8} {:>5} {:>12.5} {:>12.5} {:>12.5} {:>7.3}",
+                    r.integrator,
+                    r.p,
+                    r.largest_stable_dt,
+                    r.smallest_unstable_dt,
+                    r.analytic_limit,
+                    r.ratio
+                );
             }
         }
         println!("wrote {}", args.out.join("stability.csv").display());
@@ -128,44 +172,87 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
     }
     let mut dts = args.dt_ladder.clone();
     if dts.iter().any(|&d| !(d > 0.0 && d.is_finite())) {
-        return Err(Failure::input(anyhow::anyhow!("--dt-ladder: every timestep must be finite and > 0")));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--dt-ladder: every timestep must be finite and > 0"
+        )));
     }
     dts.sort_by(f64::total_cmp);
     for &kind in &args.integrators {
         for &dt in &dts {
-            base.at_timestep(kind, dt).map_err(|e| Failure::input(anyhow::anyhow!("--dt-ladder {dt}: {e}")))?;
+            base.at_timestep(kind, dt)
+                .map_err(|e| Failure::input(anyhow::anyhow!("--dt-ladder {dt}: {e}")))?;
         }
     }
     if args.seeds < 2 || args.rest_tau <= 0.0 {
-        return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2 and --rest-tau > 0")));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--seeds must be >= 2 and --rest-tau > 0"
+        )));
     }
-    let opts = LadderOptions { integrators: args.integrators.clone(), dts, seeds: args.seeds, rest_tau: args.rest_tau, broken_at: args.broken_at.clone() };
+    let opts = LadderOptions {
+        integrators: args.integrators.clone(),
+        dts,
+        seeds: args.seeds,
+        rest_tau: args.rest_tau,
+        broken_at: args.broken_at.clone(),
+    };
     if !args.quiet {
-        eprintln!("running {} integrators x {} timesteps x {} networks x 2 runs ...", opts.integrators.len(), opts.dts.len(), opts.seeds);
+        eprintln!(
+            "running {} integrators x {} timesteps x {} networks x 2 runs ...",
+            opts.integrators.len(),
+            opts.dts.len(),
+            opts.seeds
+        );
     }
     let points = run_ladder(&base, &opts);
     let rows = accuracy_rows(&points);
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .map_err(Failure::input)?;
     let csv_path = args.out.join("accuracy.csv");
     write_atomic(&csv_path, &csv_bytes(&rows)?).map_err(Failure::input)?;
-    springnet::compare::report::accuracy_chart::write_accuracy_chart(&rows, &args.out.join("accuracy.svg")).map_err(Failure::input)?;
+    springnet::compare::report::accuracy_chart::write_accuracy_chart(
+        &rows,
+        &args.out.join("accuracy.svg"),
+    )
+    .map_err(Failure::input)?;
     if !args.quiet {
-        println!("{:<8} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}", "method", "dt", "ns/a-s", "T_err", "conf_err", "peak/SEM", "stable");
+        println!(
+            "{:<8} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}",
+            "method", "dt", "ns/a-s", "T_err", "conf_err", "peak/SEM", "stable"
+        );
         for r in &rows {
             println!(
                 "{:<8} {:>9} {:>8.2} {:>10.4} {:>10.4} {:>10.2} {:>8}",
-                r.integrator, r.dt, r.ns_per_atom_step, r.temperature_error, r.config_error, r.peak_stress_error, r.stable
+                r.integrator,
+                r.dt,
+                r.ns_per_atom_step,
+                r.temperature_error,
+                r.config_error,
+                r.peak_stress_error,
+                r.stable
             );
         }
     }
-    println!("wrote {} and {}", csv_path.display(), args.out.join("accuracy.svg").display());
+    println!(
+        "wrote {} and {}",
+        csv_path.display(),
+        args.out.join("accuracy.svg").display()
+    );
     Ok(())
 }
 
 /// `springnet accuracy --scan`.
-fn scan(base: &springnet::scene::RunConfig, parameter: springnet::study::accuracy::ScanParameter, args: &AccuracyArgs) -> Result<(), Failure> {
+fn scan(
+    base: &springnet::scene::RunConfig,
+    parameter: springnet::study::accuracy::ScanParameter,
+    args: &AccuracyArgs,
+) -> Result<(), Failure> {
     use springnet::study::accuracy::ScanParameter;
-    let tstars = if args.tstars.is_empty() { vec![1e-6, 1e-5, 1e-4, 4.5e-4] } else { args.tstars.clone() };
+    let tstars = if args.tstars.is_empty() {
+        vec![1e-6, 1e-5, 1e-4, 4.5e-4]
+    } else {
+        args.tstars.clone()
+    };
     let values = if !args.values.is_empty() {
         args.values.clone()
     } else {
@@ -174,24 +261,48 @@ fn scan(base: &springnet::scene::RunConfig, parameter: springnet::study::accurac
             ScanParameter::Erate => vec![0.0005, 0.001, 0.002, 0.005, 0.01],
         }
     };
-    if values.iter().chain(&tstars).any(|v| !(v.is_finite() && *v >= 0.0)) || values.iter().any(|&v| v <= 0.0) {
-        return Err(Failure::input(anyhow::anyhow!("--values and --tstars must be finite, values > 0 and temperatures >= 0")));
+    if values
+        .iter()
+        .chain(&tstars)
+        .any(|v| !(v.is_finite() && *v >= 0.0))
+        || values.iter().any(|&v| v <= 0.0)
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--values and --tstars must be finite, values > 0 and temperatures >= 0"
+        )));
     }
     let rows = springnet::study::accuracy::run_scan(base, parameter, &values, &tstars, args.seeds);
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .map_err(Failure::input)?;
     write_atomic(&args.out.join("scan.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
     let xlabel = match parameter {
         ScanParameter::BreakEvery => "steps between rupture checks",
         ScanParameter::Erate => "strain rate (1/tau)",
     };
-    springnet::compare::report::accuracy_chart::write_scan_chart(&rows, xlabel, &args.out.join("scan.svg")).map_err(Failure::input)?;
+    springnet::compare::report::accuracy_chart::write_scan_chart(
+        &rows,
+        xlabel,
+        &args.out.join("scan.svg"),
+    )
+    .map_err(Failure::input)?;
     if !args.quiet {
-        println!("{:>10} {:>9} {:>12} {:>10} {:>10}", "value", "T*", "peak", "sem", "broken");
+        println!(
+            "{:>10} {:>9} {:>12} {:>10} {:>10}",
+            "value", "T*", "peak", "sem", "broken"
+        );
         for r in &rows {
-            println!("{:>10} {:>9.1e} {:>12.6} {:>10.2e} {:>10.4}", r.value, r.tstar, r.peak_stress, r.peak_stress_sem, r.broken_fraction_final);
+            println!(
+                "{:>10} {:>9.1e} {:>12.6} {:>10.2e} {:>10.4}",
+                r.value, r.tstar, r.peak_stress, r.peak_stress_sem, r.broken_fraction_final
+            );
         }
     }
-    println!("wrote {} and {}", args.out.join("scan.csv").display(), args.out.join("scan.svg").display());
+    println!(
+        "wrote {} and {}",
+        args.out.join("scan.csv").display(),
+        args.out.join("scan.svg").display()
+    );
     Ok(())
 }
 
@@ -204,26 +315,55 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
         (true, Some(_)) => vec![1e-7, 1e-6, 1e-5, 1e-4, 3e-4],
         (true, None) => vec![1e-8, 1e-6, 1e-4, 1e-3, 1e-2],
     };
-    if args.modulus && !(args.modulus_average >= springnet::protocol::modulus::SAMPLE_INTERVAL_TAU && args.modulus_average.is_finite()) {
-        return Err(Failure::input(anyhow::anyhow!("--modulus-average {}: must be a time in tau of at least one sample interval ({} tau)", args.modulus_average, springnet::protocol::modulus::SAMPLE_INTERVAL_TAU)));
+    if args.modulus
+        && !(args.modulus_average >= springnet::protocol::modulus::SAMPLE_INTERVAL_TAU
+            && args.modulus_average.is_finite())
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--modulus-average {}: must be a time in tau of at least one sample interval ({} tau)",
+            args.modulus_average,
+            springnet::protocol::modulus::SAMPLE_INTERVAL_TAU
+        )));
     }
-    let modulus = args.modulus.then(|| springnet::study::accuracy::ModulusTimes {
-        equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
-        average_tau: args.modulus_average,
-        strain: 0.015,
-        sample_interval_tau: springnet::protocol::modulus::SAMPLE_INTERVAL_TAU,
-    });
-    if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0)) || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p)) {
-        return Err(Failure::input(anyhow::anyhow!("--tstars must be finite and >= 0, --p-values in [0, 1]")));
+    let modulus = args
+        .modulus
+        .then(|| springnet::study::accuracy::ModulusTimes {
+            equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
+            average_tau: args.modulus_average,
+            strain: 0.015,
+            sample_interval_tau: springnet::protocol::modulus::SAMPLE_INTERVAL_TAU,
+        });
+    if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0))
+        || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p))
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--tstars must be finite and >= 0, --p-values in [0, 1]"
+        )));
     }
-    if args.seeds < 2 || !(args.alpha > 0.0 && args.alpha < 1.0) || !(args.margin >= 0.0 && args.margin.is_finite()) {
-        return Err(Failure::input(anyhow::anyhow!("--seeds must be >= 2, --alpha in (0, 1) and --margin finite and >= 0")));
+    if args.seeds < 2
+        || !(args.alpha > 0.0 && args.alpha < 1.0)
+        || !(args.margin >= 0.0 && args.margin.is_finite())
+    {
+        return Err(Failure::input(anyhow::anyhow!(
+            "--seeds must be >= 2, --alpha in (0, 1) and --margin finite and >= 0"
+        )));
     }
     let name = match scheme.scheme {
-        Some(s) => format!("{} ({:?} at dt = {})", s.spec().name, scheme.integrator, scheme.dt).to_lowercase(),
+        Some(s) => format!(
+            "{} ({:?} at dt = {})",
+            s.spec().name,
+            scheme.integrator,
+            scheme.dt
+        )
+        .to_lowercase(),
         None => format!("{:?} at dt = {}", scheme.integrator, scheme.dt).to_lowercase(),
     };
-    let opts = GridOptions { tstars, p_values: args.p_values.clone(), seeds: args.seeds, modulus };
+    let opts = GridOptions {
+        tstars,
+        p_values: args.p_values.clone(),
+        seeds: args.seeds,
+        modulus,
+    };
     if !args.quiet {
         eprintln!(
             "running {name} and the paper's scheme on {} x {} grid points x {} networks ({}) ...",
@@ -231,24 +371,42 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
             opts.p_values.len(),
             opts.seeds,
             match (modulus, scheme.break_stretch) {
-                (Some(m), _) => format!("the modulus protocol, {} + {} tau at each strain, E and Gamma_mech", m.equilibrate_tau, m.average_tau),
+                (Some(m), _) => format!(
+                    "the modulus protocol, {} + {} tau at each strain, E and Gamma_mech",
+                    m.equilibrate_tau, m.average_tau
+                ),
                 (None, Some(_)) => format!("rupture checks every {} tau", scheme.break_interval),
-                (None, None) => format!("unbreakable, the stress at {:?} of strain {}", springnet::study::accuracy::UNBREAKABLE_STRAIN_FRACTIONS, scheme.max_strain),
+                (None, None) => format!(
+                    "unbreakable, the stress at {:?} of strain {}",
+                    springnet::study::accuracy::UNBREAKABLE_STRAIN_FRACTIONS,
+                    scheme.max_strain
+                ),
             }
         );
     }
     let mut rows = run_scheme_grid(scheme, &opts).map_err(Failure::input)?;
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display())).map_err(Failure::input)?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))
+        .map_err(Failure::input)?;
     let verdict = judge_grid(&mut rows, args.alpha, args.margin);
     let md = grid_markdown(&rows, &name, &verdict);
     write_atomic(&args.out.join("grid.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
     write_atomic(&args.out.join("grid.md"), md.as_bytes()).map_err(Failure::input)?;
     print!("{md}");
-    println!("wrote {} and {}", args.out.join("grid.csv").display(), args.out.join("grid.md").display());
+    println!(
+        "wrote {} and {}",
+        args.out.join("grid.csv").display(),
+        args.out.join("grid.md").display()
+    );
     if verdict.agree {
         Ok(())
     } else {
-        Err(Failure { exit: super::Exit::Differs, error: anyhow::anyhow!("{name} differs from the paper's scheme somewhere on the grid (grid.md)") })
+        Err(Failure {
+            exit: super::Exit::Differs,
+            error: anyhow::anyhow!(
+                "{name} differs from the paper's scheme somewhere on the grid (grid.md)"
+            ),
+        })
     }
 }
 
@@ -258,5 +416,7 @@ fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>, Failure> {
     for r in rows {
         writer.serialize(r).map_err(Failure::input)?;
     }
-    writer.into_inner().map_err(|e| Failure::input(anyhow::anyhow!("{e}")))
+    writer
+        .into_inner()
+        .map_err(|e| Failure::input(anyhow::anyhow!("{e}")))
 }

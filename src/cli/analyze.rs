@@ -3,8 +3,8 @@
 
 use super::Failure;
 use clap::Args;
-use springnet::study::folder_analysis::{analyze_folder, AnalyzeOptions};
 use springnet::lammps::data::read_data_file;
+use springnet::study::folder_analysis::{analyze_folder, AnalyzeOptions};
 use std::path::PathBuf;
 
 /// Flags of `springnet analyze`.
@@ -29,9 +29,22 @@ pub struct AnalyzeArgs {
 
 /// `springnet analyze`.
 pub fn main(args: AnalyzeArgs) -> Result<(), Failure> {
-    let network = args.network.as_deref().map(read_data_file).transpose().map_err(Failure::input)?;
-    let options = AnalyzeOptions { kappa_window: args.kappa_window };
-    let a = analyze_folder(&args.dir, network.as_ref(), args.athermal.as_deref(), &options).map_err(Failure::input)?;
+    let network = args
+        .network
+        .as_deref()
+        .map(read_data_file)
+        .transpose()
+        .map_err(Failure::input)?;
+    let options = AnalyzeOptions {
+        kappa_window: args.kappa_window,
+    };
+    let a = analyze_folder(
+        &args.dir,
+        network.as_ref(),
+        args.athermal.as_deref(),
+        &options,
+    )
+    .map_err(Failure::input)?;
     if !args.quiet {
         let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.5}"));
         println!(

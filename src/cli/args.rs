@@ -21,7 +21,12 @@ pub struct SceneArgs {
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub tstar: Option<f64>,
     /// Rupture stretch: bonds break beyond l0 + lambda [default: 0.03].
-    #[arg(long, value_name = "X", allow_hyphen_values = true, conflicts_with = "unbreakable")]
+    #[arg(
+        long,
+        value_name = "X",
+        allow_hyphen_values = true,
+        conflicts_with = "unbreakable"
+    )]
     pub lambda: Option<f64>,
     /// No rupture (non-linear elasticity).
     #[arg(long)]
@@ -48,10 +53,20 @@ pub struct SceneArgs {
     pub mu: Option<f64>,
     /// Time between rupture checks, tau [default: 0.1, the paper's 100 steps at dt = 0.001];
     /// the step count is interval / dt, and a --dt that does not divide it is refused.
-    #[arg(long, value_name = "TAU", allow_hyphen_values = true, conflicts_with = "break_every")]
+    #[arg(
+        long,
+        value_name = "TAU",
+        allow_hyphen_values = true,
+        conflicts_with = "break_every"
+    )]
     pub break_interval: Option<f64>,
     /// Time between trace rows, tau [default: 0.1]; the step count is interval / dt.
-    #[arg(long, value_name = "TAU", allow_hyphen_values = true, conflicts_with = "thermo")]
+    #[arg(
+        long,
+        value_name = "TAU",
+        allow_hyphen_values = true,
+        conflicts_with = "thermo"
+    )]
     pub thermo_interval: Option<f64>,
     /// Steps between rupture checks, as LAMMPS's bond/break Nevery: an explicit override of
     /// --break-interval that does not follow --dt (LAMMPS-literal scenes); not together with

@@ -52,15 +52,27 @@ struct Timed {
 /// peak RSS (from wait4's rusage).
 fn timed_run(args: &[String], out: &Path) -> anyhow::Result<Timed> {
     let exe = std::env::current_exe()?;
-    let child = Command::new(exe).args(args).arg("--out").arg(out).stdout(std::process::Stdio::null()).spawn()?;
+    let child = Command::new(exe)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .spawn()?;
     let pid = child.id() as libc::pid_t;
     let mut status = 0;
     // SAFETY: a zeroed rusage is a valid out-parameter; pid is our child.
     let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
     let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
-    anyhow::ensure!(waited == pid && libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0, "springnet {} failed", args.join(" "));
+    anyhow::ensure!(
+        waited == pid && libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "springnet {} failed",
+        args.join(" ")
+    );
     let summary = Summary::read(out).map_err(anyhow::Error::msg)?;
-    Ok(Timed { ns: summary.ns_per_atom_step, peak_rss: usage.ru_maxrss as u64 * 1024 })
+    Ok(Timed {
+        ns: summary.ns_per_atom_step,
+        peak_rss: usage.ru_maxrss as u64 * 1024,
+    })
 }
 
 fn scene_args(size: usize, steps: u64) -> Vec<String> {
@@ -71,10 +83,27 @@ fn scene_args(size: usize, steps: u64) -> Vec<String> {
 /// on, for `steps` steps of `dt`.
 fn scene_args_at(size: usize, steps: u64, dt: f64) -> Vec<String> {
     let strain = 0.001 * dt * steps as f64;
-    ["--size", &size.to_string(), "--p", "0.65", "--tstar", "1e-4", "--lambda", "0.03", "--erate", "0.001", "--max-strain", &format!("{strain}"), "--equilibrate", "0", "--full-strain", "--quiet"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect()
+    [
+        "--size",
+        &size.to_string(),
+        "--p",
+        "0.65",
+        "--tstar",
+        "1e-4",
+        "--lambda",
+        "0.03",
+        "--erate",
+        "0.001",
+        "--max-strain",
+        &format!("{strain}"),
+        "--equilibrate",
+        "0",
+        "--full-strain",
+        "--quiet",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
 }
 
 /// How a time-to-answer column runs: the command, its scheme flags and its timestep.
@@ -87,12 +116,37 @@ struct Way {
 
 fn ways() -> Vec<Way> {
     let fast = springnet::scene::FAST_SCHEME;
-    let fast_flags = vec!["--integrator".to_string(), "gjf".to_string(), "--dt".to_string(), fast.dt.to_string()];
+    let fast_flags = vec![
+        "--integrator".to_string(),
+        "gjf".to_string(),
+        "--dt".to_string(),
+        fast.dt.to_string(),
+    ];
     vec![
-        Way { label: "LAMMPS, paper's scheme (dt 0.001)", command: "lammps", flags: vec!["--scheme".into(), "paper".into()], dt: springnet::scene::PAPER_SCHEME.dt },
-        Way { label: "LAMMPS gjf vhalf at the fast dt", command: "lammps", flags: fast_flags, dt: fast.dt },
-        Way { label: "native mirror (paper's scheme)", command: "run", flags: vec!["--scheme".into(), "paper".into()], dt: springnet::scene::PAPER_SCHEME.dt },
-        Way { label: "native fast path (--scheme fast)", command: "run", flags: vec!["--scheme".into(), "fast".into()], dt: fast.dt },
+        Way {
+            label: "LAMMPS, paper's scheme (dt 0.001)",
+            command: "lammps",
+            flags: vec!["--scheme".into(), "paper".into()],
+            dt: springnet::scene::PAPER_SCHEME.dt,
+        },
+        Way {
+            label: "LAMMPS gjf vhalf at the fast dt",
+            command: "lammps",
+            flags: fast_flags,
+            dt: fast.dt,
+        },
+        Way {
+            label: "native mirror (paper's scheme)",
+            command: "run",
+            flags: vec!["--scheme".into(), "paper".into()],
+            dt: springnet::scene::PAPER_SCHEME.dt,
+        },
+        Way {
+            label: "native fast path (--scheme fast)",
+            command: "run",
+            flags: vec!["--scheme".into(), "fast".into()],
+            dt: fast.dt,
+        },
     ]
 }
 
@@ -103,13 +157,19 @@ fn ways() -> Vec<Way> {
 /// least 1 and at most 50 (half a figure-1(b) run; LAMMPS's paper scheme takes ~70 s for it at
 /// L = 128).
 fn answer_window(atom_steps: f64, atoms: f64) -> f64 {
-    (atom_steps / 4.0 / atoms * springnet::scene::FAST_SCHEME.dt).ceil().clamp(1.0, 50.0)
+    (atom_steps / 4.0 / atoms * springnet::scene::FAST_SCHEME.dt)
+        .ceil()
+        .clamp(1.0, 50.0)
 }
 
 /// The time-to-answer table: wall seconds per simulated tau for each way, measured side by
 /// side at each size over the same simulated window ([`answer_window`]), with the ratios of
 /// LAMMPS's to the fast path's.
-fn time_to_answer(args: &BenchArgs, tmp: &Path, have_lammps: bool) -> Result<(String, Vec<(usize, Vec<f64>)>), Failure> {
+fn time_to_answer(
+    args: &BenchArgs,
+    tmp: &Path,
+    have_lammps: bool,
+) -> Result<(String, Vec<(usize, Vec<f64>)>), Failure> {
     let ways = ways();
     let mut table = String::from("| L | simulated tau (every way) | ");
     for w in &ways {
@@ -133,7 +193,9 @@ fn time_to_answer(args: &BenchArgs, tmp: &Path, have_lammps: bool) -> Result<(St
             a.extend(scene_args_at(size, steps, w.dt));
             a.extend(w.flags.iter().cloned());
             let out = tmp.join(format!("answer{size}_{k}"));
-            let t = timed_run(&a, &out).with_context(|| format!("time to answer, L = {size}, {}", w.label)).map_err(Failure::input)?;
+            let t = timed_run(&a, &out)
+                .with_context(|| format!("time to answer, L = {size}, {}", w.label))
+                .map_err(Failure::input)?;
             row.push(t.ns * 1e-9 * atoms / w.dt);
         }
         if !args.quiet {
@@ -144,7 +206,14 @@ fn time_to_answer(args: &BenchArgs, tmp: &Path, have_lammps: bool) -> Result<(St
             let _ = write!(table, "{} | ", springnet::compare::report::sig(*r));
         }
         let step_ratio = (row[3] * ways[3].dt) / (row[2] * ways[2].dt);
-        let _ = writeln!(table, "{:.1}x | {:.1}x | {:.1}x | {:.2}x |", row[0] / row[3], row[1] / row[3], row[2] / row[3], step_ratio);
+        let _ = writeln!(
+            table,
+            "{:.1}x | {:.1}x | {:.1}x | {:.2}x |",
+            row[0] / row[3],
+            row[1] / row[3],
+            row[2] / row[3],
+            step_ratio
+        );
         rates.push((size, row));
     }
     Ok((table, rates))
@@ -156,16 +225,30 @@ fn figure_run(tmp: &Path, rates: &[(usize, Vec<f64>)]) -> Result<String, Failure
     let mut simulated = f64::NAN;
     for (k, scheme) in ["paper", "fast"].iter().enumerate() {
         let out = tmp.join(format!("figure1b_{scheme}"));
-        let a: Vec<String> = ["run", "--scheme", scheme, "--quiet"].iter().map(|s| s.to_string()).collect();
-        timed_run(&a, &out).with_context(|| format!("figure 1(b) run, --scheme {scheme}")).map_err(Failure::input)?;
+        let a: Vec<String> = ["run", "--scheme", scheme, "--quiet"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        timed_run(&a, &out)
+            .with_context(|| format!("figure 1(b) run, --scheme {scheme}"))
+            .map_err(Failure::input)?;
         let summary = Summary::read(&out).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
-        let dt = [springnet::scene::PAPER_SCHEME.dt, springnet::scene::FAST_SCHEME.dt][k];
+        let dt = [
+            springnet::scene::PAPER_SCHEME.dt,
+            springnet::scene::FAST_SCHEME.dt,
+        ][k];
         simulated = summary.steps as f64 * dt;
         let wall = summary.ns_per_atom_step * 1e-9 * summary.steps as f64 * (128.0 * 128.0);
-        let _ = writeln!(text, "| native --scheme {scheme} | {simulated:.1} | {wall:.1} | measured (whole run) |");
+        let _ = writeln!(
+            text,
+            "| native --scheme {scheme} | {simulated:.1} | {wall:.1} | measured (whole run) |"
+        );
     }
     if let Some((_, row)) = rates.iter().find(|(size, _)| *size == 128) {
-        for (label, rate) in [("LAMMPS, paper's scheme", row[0]), ("LAMMPS gjf at the fast dt", row[1])] {
+        for (label, rate) in [
+            ("LAMMPS, paper's scheme", row[0]),
+            ("LAMMPS gjf at the fast dt", row[1]),
+        ] {
             let _ = writeln!(text, "| {label} | {simulated:.1} | {:.0} | its measured s/tau at L = 128 times the simulated tau |", rate * simulated);
         }
     }
@@ -181,11 +264,29 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
     let header = "| L | atoms | steps | native 1T fast | native 2T fast | native 1T lammps-noise | LAMMPS 1 rank | LAMMPS 2 ranks | 1T vs LAMMPS | 2T vs LAMMPS 2 ranks | lammps-noise vs LAMMPS | 2T speed-up | peak RSS native 1T (B/node) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     table += header;
     if !args.quiet {
-        println!("{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}", "L", "atoms", "steps", "nat1T", "nat2T", "natLmp", "lmp1", "lmp2", "1T/x", "2T/x", "exact/x", "2T/1T", "B/node");
+        println!(
+            "{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}",
+            "L",
+            "atoms",
+            "steps",
+            "nat1T",
+            "nat2T",
+            "natLmp",
+            "lmp1",
+            "lmp2",
+            "1T/x",
+            "2T/x",
+            "exact/x",
+            "2T/1T",
+            "B/node"
+        );
     }
     for &size in &args.sizes {
         let atoms = size * size;
-        let steps = ((args.atom_steps / atoms as f64) as u64).max(200).div_ceil(100) * 100;
+        let steps = ((args.atom_steps / atoms as f64) as u64)
+            .max(200)
+            .div_ceil(100)
+            * 100;
         let base = scene_args(size, steps);
         let with = |extra: &[&str]| -> Vec<String> {
             let mut v = vec!["run".to_string()];
@@ -194,7 +295,11 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
             v
         };
         let dir = |name: &str| tmp.path().join(format!("{name}{size}"));
-        let run = |a: Vec<String>, name: &str| timed_run(&a, &dir(name)).with_context(|| format!("L = {size}, {name}")).map_err(Failure::input);
+        let run = |a: Vec<String>, name: &str| {
+            timed_run(&a, &dir(name))
+                .with_context(|| format!("L = {size}, {name}"))
+                .map_err(Failure::input)
+        };
         let fast1 = run(with(&[]), "fast1")?;
         let fast2 = run(with(&["--threads", "2"]), "fast2")?;
         let exact = run(with(&["--noise", "lammps"]), "exact")?;
@@ -221,15 +326,48 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
             fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
         );
     }
-    let cpu = std::fs::read_to_string("/proc/cpuinfo").ok().and_then(|c| c.lines().find(|l| l.starts_with("model name")).map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())).unwrap_or_default();
-    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    let date = Command::new("date").arg("-u").arg("+%Y-%m-%d %H:%M UTC").output().ok().map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string()).unwrap_or_default();
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_default();
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let date = Command::new("date")
+        .arg("-u")
+        .arg("+%Y-%m-%d %H:%M UTC")
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default();
     let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
-    let (answer_table, rates) = if args.answer_sizes.is_empty() { (String::new(), Vec::new()) } else { time_to_answer(&args, tmp.path(), have_lammps)? };
-    let figure = if args.figure_run { Some(figure_run(tmp.path(), &rates)?) } else { None };
+    let (answer_table, rates) = if args.answer_sizes.is_empty() {
+        (String::new(), Vec::new())
+    } else {
+        time_to_answer(&args, tmp.path(), have_lammps)?
+    };
+    let figure = if args.figure_run {
+        Some(figure_run(tmp.path(), &rates)?)
+    } else {
+        None
+    };
     let mut doc = String::new();
-    let _ = writeln!(doc, "# Performance: native against LAMMPS (measured by `springnet bench`)\n");
-    let _ = writeln!(doc, "Machine: {cpu}, {cores} cores. Date: {date}. Load average at the end: {}.\n", load.split_whitespace().take(3).collect::<Vec<_>>().join(" "));
+    let _ = writeln!(
+        doc,
+        "# Performance: native against LAMMPS (measured by `springnet bench`)\n"
+    );
+    let _ = writeln!(
+        doc,
+        "Machine: {cpu}, {cores} cores. Date: {date}. Load average at the end: {}.\n",
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
     let _ = writeln!(doc, "Scene: p = 0.65, T* = 1e-4, lambda = 0.03, erate 0.001, deformation and rupture checks on, no equilibration; the same deck for both engines. ns per atom-step: native from its step loop, LAMMPS from its own Loop time. Ratios are LAMMPS time over native time (higher is better).\n");
     doc += &table;
     if !answer_table.is_empty() {
@@ -237,7 +375,10 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
         doc += &answer_table;
     }
     if let Some(figure) = figure {
-        let _ = writeln!(doc, "\n### One whole figure-1(b) run (L = 128, to failure)\n");
+        let _ = writeln!(
+            doc,
+            "\n### One whole figure-1(b) run (L = 128, to failure)\n"
+        );
         doc += &figure;
     }
     if let Some(dir) = args.report.parent() {
@@ -250,7 +391,8 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
         doc += "\n";
         doc += &existing[pos..];
     }
-    springnet::observe::files::write_atomic(&args.report, doc.as_bytes()).map_err(Failure::input)?;
+    springnet::observe::files::write_atomic(&args.report, doc.as_bytes())
+        .map_err(Failure::input)?;
     println!("wrote {}", args.report.display());
     Ok(())
 }

@@ -44,7 +44,10 @@ fn set_name(path: &Path) -> String {
 
 /// Where the report goes without --out: `compare-A-vs-B` beside set A.
 fn default_out(set_a: &Path, a_name: &str, b_name: &str) -> PathBuf {
-    let parent = set_a.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let parent = set_a
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     parent.join(format!("compare-{a_name}-vs-{b_name}"))
 }
 
@@ -58,7 +61,10 @@ pub fn main(args: CompareArgs) -> Result<(), Failure> {
     let cmp = report::compare_sets(&args.set_a, &args.set_b, &options)
         .map_err(|e: CompareError| Failure::input(e))?;
     let (a_name, b_name) = (set_name(&args.set_a), set_name(&args.set_b));
-    let out = args.out.clone().unwrap_or_else(|| default_out(&args.set_a, &a_name, &b_name));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out(&args.set_a, &a_name, &b_name));
     if !args.quiet {
         print!("{}", report::text_table(&cmp));
     }

@@ -3,20 +3,20 @@
 
 use super::args::SceneArgs;
 use super::lammps::run_lammps_until;
+use super::run::run_native;
 use super::signals::Signals;
 use super::{progress_bar, Exit, Failure};
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
+use springnet::compare::report;
+use springnet::compare::stats::CompareOptions;
+use springnet::integrate::IntegratorKind;
 use springnet::lammps::runner::Lammps;
 use springnet::network::Network;
-use super::run::run_native;
 use springnet::protocol::fracture::Perturbation;
-use springnet::compare::report;
-use springnet::integrate::IntegratorKind;
 use springnet::rundir::SchemeNote;
 use springnet::scene::{derived_noise_seed, RunConfig};
-use springnet::compare::stats::CompareOptions;
 use std::path::{Path, PathBuf};
 
 /// Flags of `springnet crosscheck`.
@@ -83,9 +83,17 @@ enum Engine {
 
 /// `springnet crosscheck`.
 pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
-    let base = args.scene.scene().map_err(Failure::input)?.validate().map_err(Failure::input)?;
+    let base = args
+        .scene
+        .scene()
+        .map_err(Failure::input)?
+        .validate()
+        .map_err(Failure::input)?;
     let lammps_integrator = args.lammps_integrator.unwrap_or(base.integrator);
-    if !matches!(lammps_integrator, IntegratorKind::Lammps | IntegratorKind::Gjf) {
+    if !matches!(
+        lammps_integrator,
+        IntegratorKind::Lammps | IntegratorKind::Gjf
+    ) {
         return Err(Failure::input(anyhow::anyhow!(
             "--lammps-integrator {lammps_integrator:?}: LAMMPS has decks for lammps (fix nve + fix langevin) and gjf only; give --lammps-integrator lammps or gjf"
         )));
@@ -93,10 +101,21 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
     let lammps_dt = args.lammps_dt.unwrap_or(base.dt);
     let lammps_base = base
         .at_timestep(lammps_integrator, lammps_dt)
-        .map_err(|e| Failure::input(anyhow::anyhow!("{}", e.to_string().replace("--dt", "--lammps-dt"))))?;
-    let sides = Sides { native: SchemeNote::of(&base), lammps: SchemeNote::of(&lammps_base) };
+        .map_err(|e| {
+            Failure::input(anyhow::anyhow!(
+                "{}",
+                e.to_string().replace("--dt", "--lammps-dt")
+            ))
+        })?;
+    let sides = Sides {
+        native: SchemeNote::of(&base),
+        lammps: SchemeNote::of(&lammps_base),
+    };
     if args.seeds < 2 {
-        return Err(Failure::input(anyhow::anyhow!("--seeds {}: a statistical comparison needs at least 2 networks", args.seeds)));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--seeds {}: a statistical comparison needs at least 2 networks",
+            args.seeds
+        )));
     }
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
     let wrong = Perturbation {
@@ -105,18 +124,40 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
         damp_factor: args.perturb_damp,
         break_every: args.perturb_break_every,
     };
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1)).max(1);
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+        .max(1);
     let (native_set, lammps_set) = (args.out.join("native"), args.out.join("lammps"));
     for dir in [&native_set, &lammps_set] {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display())).map_err(Failure::input)?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("creating {}", dir.display()))
+            .map_err(Failure::input)?;
     }
-    let tasks: Vec<(u64, Engine)> = (0..args.seeds).flat_map(|k| [(base.seed + k, Engine::Lammps), (base.seed + k, Engine::Native)]).collect();
+    let tasks: Vec<(u64, Engine)> = (0..args.seeds)
+        .flat_map(|k| {
+            [
+                (base.seed + k, Engine::Lammps),
+                (base.seed + k, Engine::Native),
+            ]
+        })
+        .collect();
     // SIGINT / SIGTERM: the runs under way stop (LAMMPS with its ranks), say interrupted in
     // their status.json, and no new run starts; a rerun keeps the finished runs.
     let signals = Signals::install().map_err(Failure::input)?;
-    let sets = Sets { native: &native_set, lammps: &lammps_set };
+    let sets = Sets {
+        native: &native_set,
+        lammps: &lammps_set,
+    };
     let bar = progress_bar(args.quiet, tasks.len() as u64, "runs");
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(Failure::input)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(Failure::input)?;
     let failures: Vec<String> = pool.install(|| {
         tasks
             .par_iter()
@@ -132,7 +173,9 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
-                result.err().map(|e| format!("{engine:?} run of network seed {seed}: {e:#}"))
+                result
+                    .err()
+                    .map(|e| format!("{engine:?} run of network seed {seed}: {e:#}"))
             })
             .collect()
     });
@@ -140,7 +183,12 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
         b.finish_and_clear();
     }
     if signals.stop().load(std::sync::atomic::Ordering::Relaxed) {
-        let finished = tasks.iter().filter(|&&(seed, engine)| springnet::study::sweep::is_finished(&sets.dir(seed, engine))).count();
+        let finished = tasks
+            .iter()
+            .filter(|&&(seed, engine)| {
+                springnet::study::sweep::is_finished(&sets.dir(seed, engine))
+            })
+            .count();
         return Err(Failure {
             exit: signals.exit(),
             error: anyhow::anyhow!(
@@ -153,23 +201,42 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
     for f in &failures {
         eprintln!("springnet: failed: {f}");
     }
-    let options = CompareOptions { alpha: args.alpha, margin: args.margin, bin: args.bin };
+    let options = CompareOptions {
+        alpha: args.alpha,
+        margin: args.margin,
+        bin: args.bin,
+    };
     let cmp = report::compare_sets(&lammps_set, &native_set, &options).map_err(Failure::input)?;
     print!("{}", report::text_table(&cmp));
     print!("{}", report::verdict_text(&cmp));
-    println!("native: {}\nLAMMPS: {}", sides.native.describe(), sides.lammps.describe());
-    let (lammps_name, native_name) = (format!("LAMMPS ({})", sides.lammps.short()), format!("native ({})", sides.native.short()));
+    println!(
+        "native: {}\nLAMMPS: {}",
+        sides.native.describe(),
+        sides.lammps.describe()
+    );
+    let (lammps_name, native_name) = (
+        format!("LAMMPS ({})", sides.lammps.short()),
+        format!("native ({})", sides.native.short()),
+    );
     report::write_report(&cmp, &lammps_name, &native_name, &args.out).map_err(Failure::input)?;
     sides.write(&args.out, &cmp).map_err(Failure::input)?;
     println!("report: {}", args.out.join("report.md").display());
     if !failures.is_empty() {
-        return Err(Failure::input(anyhow::anyhow!("{} of {} runs failed (kept the others): {}", failures.len(), tasks.len(), failures.join("; "))));
+        return Err(Failure::input(anyhow::anyhow!(
+            "{} of {} runs failed (kept the others): {}",
+            failures.len(),
+            tasks.len(),
+            failures.join("; ")
+        )));
     }
     if cmp.agree() {
         Ok(())
     } else {
         let names: Vec<String> = cmp.differing().map(report::quantity_label).collect();
-        Err(Failure { exit: Exit::Differs, error: anyhow::anyhow!("native and LAMMPS differ in {}", names.join(", ")) })
+        Err(Failure {
+            exit: Exit::Differs,
+            error: anyhow::anyhow!("native and LAMMPS differ in {}", names.join(", ")),
+        })
     }
 }
 
@@ -184,8 +251,13 @@ impl Sides {
     /// Adds the two schemes to report.md and writes crosscheck.json (schemes and verdict).
     fn write(&self, out: &Path, cmp: &springnet::compare::stats::Comparison) -> anyhow::Result<()> {
         let report = out.join("report.md");
-        let mut md = std::fs::read_to_string(&report).with_context(|| format!("reading {}", report.display()))?;
-        md += &format!("## Schemes\n\n- native (B): {}\n- LAMMPS (A): {}\n", self.native.describe(), self.lammps.describe());
+        let mut md = std::fs::read_to_string(&report)
+            .with_context(|| format!("reading {}", report.display()))?;
+        md += &format!(
+            "## Schemes\n\n- native (B): {}\n- LAMMPS (A): {}\n",
+            self.native.describe(),
+            self.lammps.describe()
+        );
         springnet::observe::files::write_atomic(&report, md.as_bytes())?;
         let summary = serde_json::json!({
             "native": self.native,
@@ -223,7 +295,15 @@ impl Sets<'_> {
 
 /// One run into `SET/seed_NNNN`; the two engines get independent noise seeds. A run that
 /// finished before (an interrupted cross-check run again) with the same scene is kept.
-fn run_one(base: &RunConfig, seed: u64, engine: Engine, lammps: &Lammps, wrong: &Perturbation, sets: &Sets, signals: &Signals) -> anyhow::Result<()> {
+fn run_one(
+    base: &RunConfig,
+    seed: u64,
+    engine: Engine,
+    lammps: &Lammps,
+    wrong: &Perturbation,
+    sets: &Sets,
+    signals: &Signals,
+) -> anyhow::Result<()> {
     let mut cfg = base.clone();
     cfg.seed = seed;
     cfg.noise_seed = match engine {
@@ -235,20 +315,28 @@ fn run_one(base: &RunConfig, seed: u64, engine: Engine, lammps: &Lammps, wrong: 
     // true one (its summary's scene is the true scene).
     let perturbed = matches!(engine, Engine::Native) && *wrong != Perturbation::default();
     let marker = dir.join(PERTURBED_FILE);
-    let kept = !perturbed && !marker.exists() && springnet::study::sweep::is_finished(&dir) && springnet::rundir::Summary::read(&dir).is_ok_and(|s| s.scene == cfg);
+    let kept = !perturbed
+        && !marker.exists()
+        && springnet::study::sweep::is_finished(&dir)
+        && springnet::rundir::Summary::read(&dir).is_ok_and(|s| s.scene == cfg);
     if kept {
         return Ok(());
     }
     let network = Network::triangular(cfg.size, cfg.p, seed)?;
     if perturbed {
         std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        std::fs::write(&marker, format!("{wrong:?}\n")).with_context(|| format!("writing {}", marker.display()))?;
+        std::fs::write(&marker, format!("{wrong:?}\n"))
+            .with_context(|| format!("writing {}", marker.display()))?;
     } else {
         let _ = std::fs::remove_file(&marker);
     }
     match engine {
-        Engine::Lammps => run_lammps_until(&cfg, &network, lammps, &dir, Some(signals)).map_err(|f| f.error)?,
-        Engine::Native => run_native(&cfg, &network, &dir, true, wrong, Some(signals)).map_err(|f| f.error)?,
+        Engine::Lammps => {
+            run_lammps_until(&cfg, &network, lammps, &dir, Some(signals)).map_err(|f| f.error)?
+        }
+        Engine::Native => {
+            run_native(&cfg, &network, &dir, true, wrong, Some(signals)).map_err(|f| f.error)?
+        }
     };
     Ok(())
 }

@@ -73,12 +73,19 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
                 equilibrate_steps: steps(args.scene.equilibrate.unwrap_or(100.0)),
                 average_steps: steps(1900.0).max(1),
                 strain: 0.015,
-                sample_every: springnet::scene::steps_of(springnet::protocol::modulus::SAMPLE_INTERVAL_TAU, cfg.dt),
+                sample_every: springnet::scene::steps_of(
+                    springnet::protocol::modulus::SAMPLE_INTERVAL_TAU,
+                    cfg.dt,
+                ),
             };
             cfg.equilibrate_steps = protocol.equilibrate_steps;
             return super::modulus::write_decks(&cfg, network, 1, &protocol, &args.out, args.quiet);
         }
-        Some(DeckProtocol::Fracture) => cfg.break_stretch = cfg.break_stretch.or(Some(args.scene.lambda.unwrap_or(0.03))),
+        Some(DeckProtocol::Fracture) => {
+            cfg.break_stretch = cfg
+                .break_stretch
+                .or(Some(args.scene.lambda.unwrap_or(0.03)))
+        }
         Some(DeckProtocol::Unbreakable) => cfg.break_stretch = None,
         None => {}
     }

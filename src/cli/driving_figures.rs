@@ -49,23 +49,40 @@ struct DrivingRow {
 
 /// Reads every part's summary (the part that runs the paper's rate and friction appears once
 /// in each series), writes `tables/driving_peak_stress.csv` and the two panels.
-pub fn driving_panels(parts: &[(&Part, PathBuf)], figs: &Path, tables: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn driving_panels(
+    parts: &[(&Part, PathBuf)],
+    figs: &Path,
+    tables: &Path,
+) -> anyhow::Result<Vec<PathBuf>> {
     let mut rows: Vec<(f64, f64, f64, f64, SummaryRow)> = Vec::new();
     for (part, summary) in parts {
-        let mut reader = csv::Reader::from_path(summary).with_context(|| format!("reading {}", summary.display()))?;
+        let mut reader = csv::Reader::from_path(summary)
+            .with_context(|| format!("reading {}", summary.display()))?;
         for row in reader.deserialize::<SummaryRow>() {
             let row = row.with_context(|| format!("reading {}", summary.display()))?;
             rows.push((row.p, row.tstar, part.strain_rate, part.damp, row));
         }
     }
-    rows.sort_by(|a, b| (a.0, a.1, a.2, a.3).partial_cmp(&(b.0, b.1, b.2, b.3)).expect("finite grid values"));
+    rows.sort_by(|a, b| {
+        (a.0, a.1, a.2, a.3)
+            .partial_cmp(&(b.0, b.1, b.2, b.3))
+            .expect("finite grid values")
+    });
     rows.dedup_by(|a, b| (a.0, a.1, a.2, a.3) == (b.0, b.1, b.2, b.3));
-    let paper = |p: f64, tstar: f64| rows.iter().find(|r| r.0 == p && r.1 == tstar && r.2 == RATE && r.3 == DAMP).map(|r| (r.4.peak_stress, r.4.peak_stress_sem));
+    let paper = |p: f64, tstar: f64| {
+        rows.iter()
+            .find(|r| r.0 == p && r.1 == tstar && r.2 == RATE && r.3 == DAMP)
+            .map(|r| (r.4.peak_stress, r.4.peak_stress_sem))
+    };
     let table: Vec<DrivingRow> = rows
         .iter()
         .map(|(p, tstar, rate, damp, r)| {
             let (ratio, ratio_sem) = match paper(*p, *tstar) {
-                Some((s0, e0)) => (r.peak_stress / s0, r.peak_stress / s0 * ((r.peak_stress_sem / r.peak_stress).powi(2) + (e0 / s0).powi(2)).sqrt()),
+                Some((s0, e0)) => (
+                    r.peak_stress / s0,
+                    r.peak_stress / s0
+                        * ((r.peak_stress_sem / r.peak_stress).powi(2) + (e0 / s0).powi(2)).sqrt(),
+                ),
                 None => (f64::NAN, f64::NAN),
             };
             let same_run = *rate == RATE && *damp == DAMP;
@@ -88,7 +105,8 @@ pub fn driving_panels(parts: &[(&Part, PathBuf)], figs: &Path, tables: &Path) ->
         })
         .collect();
     let path = tables.join("driving_peak_stress.csv");
-    let mut w = csv::Writer::from_path(&path).with_context(|| format!("writing {}", path.display()))?;
+    let mut w =
+        csv::Writer::from_path(&path).with_context(|| format!("writing {}", path.display()))?;
     for r in &table {
         w.serialize(r)?;
     }
@@ -101,19 +119,41 @@ pub fn driving_panels(parts: &[(&Part, PathBuf)], figs: &Path, tables: &Path) ->
             .iter()
             .map(|&(p, t)| Series {
                 label: format!("p = {p}, T* = {t:e}"),
-                points: table.iter().filter(|r| r.p == p && r.tstar == t && on(r)).map(|r| (x(r), r.peak_stress, r.peak_stress_sem)).collect(),
+                points: table
+                    .iter()
+                    .filter(|r| r.p == p && r.tstar == t && on(r))
+                    .map(|r| (x(r), r.peak_stress, r.peak_stress_sem))
+                    .collect(),
             })
             .filter(|s| s.points.len() > 1)
             .collect()
     };
     for (name, title, x_label, chart_series) in [
-        ("peak_stress_vs_rate.svg", "(c, f) Peak stress against strain rate, zeta = 10", "strain rate (1 / tau)", series(|r| r.strain_rate, |r| r.damp == DAMP)),
-        ("peak_stress_vs_friction.svg", "Peak stress against friction, strain rate 0.001 / tau", "zeta = m / damp", series(|r| r.zeta, |r| r.strain_rate == RATE)),
+        (
+            "peak_stress_vs_rate.svg",
+            "(c, f) Peak stress against strain rate, zeta = 10",
+            "strain rate (1 / tau)",
+            series(|r| r.strain_rate, |r| r.damp == DAMP),
+        ),
+        (
+            "peak_stress_vs_friction.svg",
+            "Peak stress against friction, strain rate 0.001 / tau",
+            "zeta = m / damp",
+            series(|r| r.zeta, |r| r.strain_rate == RATE),
+        ),
     ] {
         if chart_series.is_empty() {
             continue;
         }
-        let chart = LineChart { title: title.into(), x_label: x_label.into(), y_label: "sigma_p / mu".into(), log_x: true, log_y: true, markers: true, series: chart_series };
+        let chart = LineChart {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: "sigma_p / mu".into(),
+            log_x: true,
+            log_y: true,
+            markers: true,
+            series: chart_series,
+        };
         let path = figs.join(name);
         chart.write(&path)?;
         written.push(path);

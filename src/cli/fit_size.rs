@@ -7,8 +7,10 @@ use super::Failure;
 use anyhow::Context;
 use clap::Args;
 use serde::{Deserialize, Serialize};
-use springnet::study::fit_size::{fit_size_law, size_of_smallest_drop, FitError, SizeFit, SizePoint};
 use springnet::observe::files::write_atomic;
+use springnet::study::fit_size::{
+    fit_size_law, size_of_smallest_drop, FitError, SizeFit, SizePoint,
+};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -61,18 +63,41 @@ struct GroupFit {
 
 /// `springnet fit-size`.
 pub fn main(args: FitSizeArgs) -> Result<(), Failure> {
-    let path = if args.input.is_dir() { args.input.join(springnet::study::sweep::SUMMARY_FILE) } else { args.input.clone() };
-    let mut reader = csv::Reader::from_path(&path).with_context(|| format!("reading {}", path.display())).map_err(Failure::input)?;
-    let rows: Vec<InputRow> = reader.deserialize().collect::<Result<_, _>>().with_context(|| format!("reading {}", path.display())).map_err(Failure::input)?;
+    let path = if args.input.is_dir() {
+        args.input.join(springnet::study::sweep::SUMMARY_FILE)
+    } else {
+        args.input.clone()
+    };
+    let mut reader = csv::Reader::from_path(&path)
+        .with_context(|| format!("reading {}", path.display()))
+        .map_err(Failure::input)?;
+    let rows: Vec<InputRow> = reader
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("reading {}", path.display()))
+        .map_err(Failure::input)?;
     let mut groups: BTreeMap<String, Vec<InputRow>> = BTreeMap::new();
     for r in rows {
-        groups.entry(format!("{:?}_{:?}_{:?}", r.p, r.tstar, r.lambda)).or_default().push(r);
+        groups
+            .entry(format!("{:?}_{:?}_{:?}", r.p, r.tstar, r.lambda))
+            .or_default()
+            .push(r);
     }
     let mut fits = Vec::new();
     let mut failed = 0;
     for group in groups.values() {
-        let points: Vec<SizePoint> = group.iter().map(|r| SizePoint { size: r.size, peak_stress: r.peak_stress, peak_stress_sem: r.peak_stress_sem.unwrap_or(0.0) }).collect();
-        let drops: Vec<(f64, f64)> = group.iter().filter_map(|r| r.max_stress_drop.map(|d| (r.size, d))).collect();
+        let points: Vec<SizePoint> = group
+            .iter()
+            .map(|r| SizePoint {
+                size: r.size,
+                peak_stress: r.peak_stress,
+                peak_stress_sem: r.peak_stress_sem.unwrap_or(0.0),
+            })
+            .collect();
+        let drops: Vec<(f64, f64)> = group
+            .iter()
+            .filter_map(|r| r.max_stress_drop.map(|d| (r.size, d)))
+            .collect();
         let result = fit_size_law(&points);
         failed += matches!(result, Err(FitError::NoConvergence(_) | FitError::Singular)) as usize;
         let (fit, error) = match result {
@@ -82,7 +107,12 @@ pub fn main(args: FitSizeArgs) -> Result<(), Failure> {
         if !args.quiet {
             // A group's parameters as given (a column the CSV lacks shows as "-").
             let shown = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| v.to_string());
-            let group_name = format!("p {} T* {} lambda {}", shown(group[0].p), shown(group[0].tstar), shown(group[0].lambda));
+            let group_name = format!(
+                "p {} T* {} lambda {}",
+                shown(group[0].p),
+                shown(group[0].tstar),
+                shown(group[0].lambda)
+            );
             match &fit {
                 Some(f) => println!(
                     "{group_name}: alpha = {:.4} +- {:.4}, beta = {:.4} +- {:.4}, sigma_inf = {:.6} +- {:.6} (reduced chi2 {:.2})",
@@ -91,13 +121,32 @@ pub fn main(args: FitSizeArgs) -> Result<(), Failure> {
                 None => println!("{group_name}: no fit: {}", error.as_deref().unwrap_or("")),
             }
         }
-        fits.push(GroupFit { p: group[0].p, tstar: group[0].tstar, lambda: group[0].lambda, sizes: points.iter().map(|p| p.size).collect(), fit, error, l_min: size_of_smallest_drop(&drops), l_min_is_lower_bound: size_of_smallest_drop(&drops).is_some_and(|l| drops.iter().all(|d| d.0 <= l)) });
+        fits.push(GroupFit {
+            p: group[0].p,
+            tstar: group[0].tstar,
+            lambda: group[0].lambda,
+            sizes: points.iter().map(|p| p.size).collect(),
+            fit,
+            error,
+            l_min: size_of_smallest_drop(&drops),
+            l_min_is_lower_bound: size_of_smallest_drop(&drops)
+                .is_some_and(|l| drops.iter().all(|d| d.0 <= l)),
+        });
     }
-    let out = args.out.clone().unwrap_or_else(|| path.with_file_name("fit.json"));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| path.with_file_name("fit.json"));
     let text = serde_json::to_string_pretty(&fits).expect("fits serialise") + "\n";
-    write_atomic(&out, text.as_bytes()).with_context(|| format!("writing {}", out.display())).map_err(Failure::input)?;
+    write_atomic(&out, text.as_bytes())
+        .with_context(|| format!("writing {}", out.display()))
+        .map_err(Failure::input)?;
     if failed > 0 {
-        return Err(Failure::numerical(anyhow::anyhow!("{failed} of {} fits did not converge (see {})", fits.len(), out.display())));
+        return Err(Failure::numerical(anyhow::anyhow!(
+            "{failed} of {} fits did not converge (see {})",
+            fits.len(),
+            out.display()
+        )));
     }
     Ok(())
 }

@@ -44,24 +44,48 @@ pub struct LammpsArgs {
 
 /// Runs a prepared scene through LAMMPS into `out`, stopping LAMMPS when `signals` reports SIGINT
 /// or SIGTERM: status.json then says interrupted (rerunning the command starts the run again), and the exit code is 130 / 143.
-pub fn run_lammps_until(cfg: &RunConfig, network: &Network, lammps: &Lammps, out: &Path, signals: Option<&Signals>) -> Result<Summary, Failure> {
+pub fn run_lammps_until(
+    cfg: &RunConfig,
+    network: &Network,
+    lammps: &Lammps,
+    out: &Path,
+    signals: Option<&Signals>,
+) -> Result<Summary, Failure> {
     write_deck(cfg, network, out)?;
     rundir::write_status(out, &Status::Running).map_err(Failure::input)?;
     let fail = |e: anyhow::Error| {
-        let _ = rundir::write_status(out, &Status::Failed { reason: format!("{e:#}") });
+        let _ = rundir::write_status(
+            out,
+            &Status::Failed {
+                reason: format!("{e:#}"),
+            },
+        );
         Failure::input(e)
     };
     let (timing, frames) = match lammps.run_until(out, signals.map(Signals::stop)) {
         Ok(done) => done,
         Err(RunnerError::Interrupted { .. }) => {
             let signal = signals.map_or("a signal", Signals::name);
-            let _ = rundir::write_status(out, &Status::Interrupted { reason: format!("stopped by {signal}; LAMMPS was stopped too"), resume: "run the same command again".into() });
-            return Err(Failure { exit: signals.map_or(Exit::Interrupted, Signals::exit), error: anyhow::anyhow!("stopped by {signal}: LAMMPS was stopped; {} says interrupted", out.join("status.json").display()) });
+            let _ = rundir::write_status(
+                out,
+                &Status::Interrupted {
+                    reason: format!("stopped by {signal}; LAMMPS was stopped too"),
+                    resume: "run the same command again".into(),
+                },
+            );
+            return Err(Failure {
+                exit: signals.map_or(Exit::Interrupted, Signals::exit),
+                error: anyhow::anyhow!(
+                    "stopped by {signal}: LAMMPS was stopped; {} says interrupted",
+                    out.join("status.json").display()
+                ),
+            });
         }
         Err(e) => return Err(fail(e.into())),
     };
     let rows = read_trace_txt(&out.join(TRACE_FILE), cfg).map_err(|e| fail(e.into()))?;
-    let (rows, broken, failure) = to_run_files(cfg, network, rows, &frames).map_err(|e| fail(anyhow::anyhow!(e)))?;
+    let (rows, broken, failure) =
+        to_run_files(cfg, network, rows, &frames).map_err(|e| fail(anyhow::anyhow!(e)))?;
     let write = || -> anyhow::Result<()> {
         let mut trace = CsvLog::create(&out.join("trace.csv"))?;
         for r in &rows {
@@ -79,9 +103,20 @@ pub fn run_lammps_until(cfg: &RunConfig, network: &Network, lammps: &Lammps, out
         }
         Ok(())
     };
-    write().with_context(|| format!("writing the run files in {}", out.display())).map_err(fail)?;
+    write()
+        .with_context(|| format!("writing the run files in {}", out.display()))
+        .map_err(fail)?;
     let steps = cfg.equilibrate_steps + cfg.deform_steps;
-    let mut summary = rundir::summarise("lammps", cfg, network.n_nodes(), network.bonds.len(), &rows, failure, timing.loop_seconds, steps);
+    let mut summary = rundir::summarise(
+        "lammps",
+        cfg,
+        network.n_nodes(),
+        network.bonds.len(),
+        &rows,
+        failure,
+        timing.loop_seconds,
+        steps,
+    );
     summary.wall_seconds = timing.loop_seconds;
     summary.lammps_version = timing.version.clone();
     rundir::write_summary(out, &summary).map_err(|e| fail(e.into()))?;

@@ -6,7 +6,9 @@
 use super::plot::label_tstar;
 use anyhow::{bail, Context};
 use springnet::compare::report::figures::{LineChart, Series};
-use springnet::study::elasticity::{fit_points, local_exponents, CriticalScaling, LocalExponent, ModulusPoint, PowerLaw};
+use springnet::study::elasticity::{
+    fit_points, local_exponents, CriticalScaling, LocalExponent, ModulusPoint, PowerLaw,
+};
 use std::path::{Path, PathBuf};
 
 /// Table of every point.
@@ -25,13 +27,26 @@ fn distinct(points: &[ModulusPoint], key: impl Fn(&ModulusPoint) -> f64) -> Vec<
 }
 
 /// One series per value of `group`, x = `x`, y and its SEM from `y`, sorted by x.
-fn series_by(points: &[ModulusPoint], group: impl Fn(&ModulusPoint) -> f64, label: impl Fn(f64) -> String, x: impl Fn(&ModulusPoint) -> f64, y: impl Fn(&ModulusPoint) -> (f64, f64)) -> Vec<Series> {
+fn series_by(
+    points: &[ModulusPoint],
+    group: impl Fn(&ModulusPoint) -> f64,
+    label: impl Fn(f64) -> String,
+    x: impl Fn(&ModulusPoint) -> f64,
+    y: impl Fn(&ModulusPoint) -> (f64, f64),
+) -> Vec<Series> {
     distinct(points, &group)
         .into_iter()
         .map(|g| {
-            let mut pts: Vec<(f64, f64, f64)> = points.iter().filter(|q| group(q) == g).map(|q| (x(q), y(q).0, y(q).1)).collect();
+            let mut pts: Vec<(f64, f64, f64)> = points
+                .iter()
+                .filter(|q| group(q) == g)
+                .map(|q| (x(q), y(q).0, y(q).1))
+                .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            Series { label: label(g), points: pts }
+            Series {
+                label: label(g),
+                points: pts,
+            }
         })
         .collect()
 }
@@ -50,7 +65,10 @@ fn larger_error(networks: f64, fit: f64) -> f64 {
 /// Writes `rows` under the header `columns` (written even without rows, so that an empty
 /// table still reads as one).
 fn write_csv<T: serde::Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> anyhow::Result<()> {
-    let mut w = csv::WriterBuilder::new().has_headers(false).from_path(path).with_context(|| format!("writing {}", path.display()))?;
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_path(path)
+        .with_context(|| format!("writing {}", path.display()))?;
     w.write_record(columns)?;
     for r in rows {
         w.serialize(r)?;
@@ -63,21 +81,43 @@ fn write_csv<T: serde::Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> 
 /// into `out` and their tables into `tables`. Panel (b) draws the p of `panel_b` that the
 /// points have (all p when none or no list is given); the fits and local exponents cover
 /// every p.
-pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Option<&[f64]>) -> anyhow::Result<Vec<PathBuf>> {
-    let mut points = dirs.iter().map(|d| ModulusPoint::read(d)).collect::<Result<Vec<_>, _>>()?;
+pub fn modulus_figures(
+    dirs: &[PathBuf],
+    out: &Path,
+    tables: &Path,
+    panel_b: Option<&[f64]>,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let mut points = dirs
+        .iter()
+        .map(|d| ModulusPoint::read(d))
+        .collect::<Result<Vec<_>, _>>()?;
     points.sort_by(|a, b| a.p.total_cmp(&b.p).then(a.tstar.total_cmp(&b.tstar)));
     let sizes = distinct(&points, |q| q.size as f64);
     match sizes[..] {
         [] => bail!("no modulus point to draw"),
         [_] => {}
-        _ => bail!("modulus points of several sizes (L = {}): draw one size at a time", sizes.iter().map(|s| s.to_string()).collect::<Vec<_>>().join(", ")),
+        _ => bail!(
+            "modulus points of several sizes (L = {}): draw one size at a time",
+            sizes
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     }
     let revisions = distinct(&points, |q| q.revision as f64);
     if revisions.len() > 1 {
         bail!("modulus points of several protocol revisions ({}): measure the older ones again (`springnet modulus --reuse` does)", revisions.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(", "));
     }
-    if let Some(w) = points.windows(2).find(|w| w[0].p == w[1].p && w[0].tstar == w[1].tstar) {
-        bail!("the point p = {}, T* = {} is given twice", w[0].p, w[0].tstar);
+    if let Some(w) = points
+        .windows(2)
+        .find(|w| w[0].p == w[1].p && w[0].tstar == w[1].tstar)
+    {
+        bail!(
+            "the point p = {}, T* = {} is given twice",
+            w[0].p,
+            w[0].tstar
+        );
     }
     let size = sizes[0];
     let mut written = Vec::new();
@@ -87,7 +127,19 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
         .into_iter()
         .filter_map(|p| fit_points(p, &points.iter().filter(|q| q.p == p).collect::<Vec<_>>()))
         .collect();
-    let local: Vec<_> = distinct(&points, |q| q.p).into_iter().flat_map(|p| local_exponents(p, &points.iter().filter(|q| q.p == p).map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem)).collect::<Vec<_>>())).collect();
+    let local: Vec<_> = distinct(&points, |q| q.p)
+        .into_iter()
+        .flat_map(|p| {
+            local_exponents(
+                p,
+                &points
+                    .iter()
+                    .filter(|q| q.p == p)
+                    .map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem))
+                    .collect::<Vec<_>>(),
+            )
+        })
+        .collect();
     let table = tables.join(POINTS_TABLE);
     write_csv(&table, &ModulusPoint::COLUMNS, &points)?;
     written.push(table);
@@ -98,32 +150,103 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
     write_csv(&table, &LocalExponent::COLUMNS, &local)?;
     written.push(table);
 
-    let mut chart = |name: &str, title: String, x_label: &str, y_label: &str, log_x: bool, series: Vec<Series>, fit_lines: &[Vec<(f64, f64)>]| -> anyhow::Result<()> {
+    let mut chart = |name: &str,
+                     title: String,
+                     x_label: &str,
+                     y_label: &str,
+                     log_x: bool,
+                     series: Vec<Series>,
+                     fit_lines: &[Vec<(f64, f64)>]|
+     -> anyhow::Result<()> {
         let path = out.join(name);
-        LineChart { title, x_label: x_label.into(), y_label: y_label.into(), log_x, log_y: true, markers: true, series }.write_with_fits(&path, fit_lines)?;
+        LineChart {
+            title,
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            log_x,
+            log_y: true,
+            markers: true,
+            series,
+        }
+        .write_with_fits(&path, fit_lines)?;
         written.push(path);
         Ok(())
     };
     // (a) and (d), and the supplement's dr_fluc: one curve per T* against p.
-    chart("modulus_vs_p.svg", format!("(a) Young's modulus, L = {size} (mean ± SEM; E <= 0 not shown)"), "p", "E / mu", false, series_by(&points, |q| q.tstar, label_tstar, |q| q.p, e), &[])?;
-    chart("gamma_mech_vs_p.svg", format!("(d) Non-affinity at 1.5 % strain, L = {size}"), "p", "Gamma_mech", false, series_by(&points, |q| q.tstar, label_tstar, |q| q.p, |q| (q.gamma_mech, q.gamma_mech_sem)), &[])?;
-    chart("dr_fluc_vs_p.svg", format!("Thermal fluctuation size at rest, L = {size}"), "p", "dr_fluc / l0", false, series_by(&points, |q| q.tstar, label_tstar, |q| q.p, |q| (q.dr_fluc, q.dr_fluc_sem)), &[])?;
+    chart(
+        "modulus_vs_p.svg",
+        format!("(a) Young's modulus, L = {size} (mean ± SEM; E <= 0 not shown)"),
+        "p",
+        "E / mu",
+        false,
+        series_by(&points, |q| q.tstar, label_tstar, |q| q.p, e),
+        &[],
+    )?;
+    chart(
+        "gamma_mech_vs_p.svg",
+        format!("(d) Non-affinity at 1.5 % strain, L = {size}"),
+        "p",
+        "Gamma_mech",
+        false,
+        series_by(
+            &points,
+            |q| q.tstar,
+            label_tstar,
+            |q| q.p,
+            |q| (q.gamma_mech, q.gamma_mech_sem),
+        ),
+        &[],
+    )?;
+    chart(
+        "dr_fluc_vs_p.svg",
+        format!("Thermal fluctuation size at rest, L = {size}"),
+        "p",
+        "dr_fluc / l0",
+        false,
+        series_by(
+            &points,
+            |q| q.tstar,
+            label_tstar,
+            |q| q.p,
+            |q| (q.dr_fluc, q.dr_fluc_sem),
+        ),
+        &[],
+    )?;
 
     // (b): E against T* with the dashed power law of each p.
     let all_p = distinct(&points, |q| q.p);
     let shown: Vec<f64> = match panel_b {
-        Some(list) if all_p.iter().any(|p| list.contains(p)) => all_p.iter().copied().filter(|p| list.contains(p)).collect(),
+        Some(list) if all_p.iter().any(|p| list.contains(p)) => {
+            all_p.iter().copied().filter(|p| list.contains(p)).collect()
+        }
         _ => all_p.clone(),
     };
-    let in_b: Vec<ModulusPoint> = points.iter().filter(|q| shown.contains(&q.p)).cloned().collect();
+    let in_b: Vec<ModulusPoint> = points
+        .iter()
+        .filter(|q| shown.contains(&q.p))
+        .cloned()
+        .collect();
     let fit_of = |p: f64| fits.iter().find(|f| f.p == p);
     let label = |p: f64| match fit_of(p) {
-        Some(f) => format!("p = {p}: alpha = {:.2} ± {:.2}, chi2/dof {:.1}; OLS {:.2}", f.alpha, larger_error(f.alpha_se_networks, f.alpha_se), f.reduced_chi2, f.alpha_equal_weights),
+        Some(f) => format!(
+            "p = {p}: alpha = {:.2} ± {:.2}, chi2/dof {:.1}; OLS {:.2}",
+            f.alpha,
+            larger_error(f.alpha_se_networks, f.alpha_se),
+            f.reduced_chi2,
+            f.alpha_equal_weights
+        ),
         None => format!("p = {p}: no fit"),
     };
     let lines: Vec<Vec<(f64, f64)>> = shown
         .iter()
-        .map(|&p| fit_of(p).map_or(Vec::new(), |f| (0..=20).map(|k| f.tstar_min * (f.tstar_max / f.tstar_min).powf(k as f64 / 20.0)).map(|t| (t, f.prefactor * t.powf(f.alpha))).collect()))
+        .map(|&p| {
+            fit_of(p).map_or(Vec::new(), |f| {
+                (0..=20)
+                    .map(|k| f.tstar_min * (f.tstar_max / f.tstar_min).powf(k as f64 / 20.0))
+                    .map(|t| (t, f.prefactor * t.powf(f.alpha)))
+                    .collect()
+            })
+        })
         .collect();
     chart(
         "modulus_vs_tstar.svg",
@@ -142,12 +265,19 @@ pub fn modulus_figures(dirs: &[PathBuf], out: &Path, tables: &Path, panel_b: Opt
         .filter(|&&p| s.dz(p).abs() > 1e-12)
         .map(|&p| Series {
             label: format!("p = {p} (dz = {:+.2})", s.dz(p)),
-            points: points.iter().filter(|q| q.p == p).filter_map(|q| s.rescale(p, q.tstar, q.youngs_modulus, q.youngs_modulus_sem)).collect(),
+            points: points
+                .iter()
+                .filter(|q| q.p == p)
+                .filter_map(|q| s.rescale(p, q.tstar, q.youngs_modulus, q.youngs_modulus_sem))
+                .collect(),
         })
         .collect();
     chart(
         "modulus_rescaled.svg",
-        format!("(c) Rescaled as Dennison et al.: z = 6p, z_c = {}, a = {}, b = {}, L = {size}", s.z_c, s.a, s.b),
+        format!(
+            "(c) Rescaled as Dennison et al.: z = 6p, z_c = {}, a = {}, b = {}, L = {size}",
+            s.z_c, s.a, s.b
+        ),
         "T* / |z - z_c|^b",
         "E / (mu |z - z_c|^a)",
         true,

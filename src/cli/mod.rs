@@ -1,7 +1,7 @@
 //! The command line: flags, validation into typed configs, reports and exit codes.
 
-pub mod analyze;
 pub mod accuracy;
+pub mod analyze;
 pub mod args;
 pub mod bench;
 pub mod compare;

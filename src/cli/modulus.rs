@@ -3,22 +3,24 @@
 
 use super::args::SceneArgs;
 use super::run::prepare;
+use super::signals::Signals;
 use super::{progress_bar, Failure};
 use anyhow::Context;
 use clap::Args;
 use rayon::prelude::*;
 use serde::Serialize;
-use springnet::network::Network;
-use springnet::observe::files::write_atomic;
+use springnet::compare::stats::mean_sem;
 use springnet::lammps::deck::{DATA_FILE, INPUT_FILE};
 use springnet::lammps::modulus_deck::render_modulus;
 use springnet::lammps::modulus_output::read_modulus_run;
 use springnet::lammps::runner::{version_of_output, Lammps, RunnerError};
-use super::signals::Signals;
-use springnet::study::sweep::SweepEngine;
-use springnet::protocol::modulus::{measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun, MODULUS_REVISION};
+use springnet::network::Network;
+use springnet::observe::files::write_atomic;
+use springnet::protocol::modulus::{
+    measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun, MODULUS_REVISION,
+};
 use springnet::scene::{derived_noise_seed, RunConfig};
-use springnet::compare::stats::mean_sem;
+use springnet::study::sweep::SweepEngine;
 use std::path::{Path, PathBuf};
 
 /// Flags of `springnet modulus`. `--equilibrate` (a scene flag) here means the equilibration at
@@ -34,7 +36,12 @@ pub struct ModulusArgs {
     #[arg(long, default_value_t = 1900.0, value_name = "TAU")]
     pub average: f64,
     /// The applied strain.
-    #[arg(long, default_value_t = 0.015, value_name = "S", allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 0.015,
+        value_name = "S",
+        allow_hyphen_values = true
+    )]
     pub strain: f64,
     /// Number of networks (seeds --seed, --seed + 1, ...).
     #[arg(long, default_value_t = 1, value_name = "N")]
@@ -124,10 +131,15 @@ struct ModulusReport {
 /// `springnet modulus`.
 pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     if let Some(lambda) = args.scene.lambda {
-        return Err(Failure::input(anyhow::anyhow!("--lambda {lambda}: the linear protocol breaks no bond (its scene is unbreakable)")));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--lambda {lambda}: the linear protocol breaks no bond (its scene is unbreakable)"
+        )));
     }
     // Nothing breaks here, whatever the scene file says: no melting warning, no break checks.
-    let scene = SceneArgs { unbreakable: true, ..args.scene.clone() };
+    let scene = SceneArgs {
+        unbreakable: true,
+        ..args.scene.clone()
+    };
     let (mut base, file_network) = prepare(&scene, args.network.as_deref(), args.force)?;
     if args.seeds == 0 || (args.network.is_some() && args.seeds > 1) {
         return Err(Failure::input(anyhow::anyhow!(
@@ -136,13 +148,22 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         )));
     }
     if !(args.strain.is_finite() && args.strain != 0.0 && args.strain.abs() < 0.5) {
-        return Err(Failure::input(anyhow::anyhow!("--strain {}: give a small non-zero strain such as 0.015", args.strain)));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--strain {}: give a small non-zero strain such as 0.015",
+            args.strain
+        )));
     }
     if !(args.sample_interval > 0.0 && args.sample_interval.is_finite()) {
-        return Err(Failure::input(anyhow::anyhow!("--sample-interval {}: give a positive time in tau", args.sample_interval)));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--sample-interval {}: give a positive time in tau",
+            args.sample_interval
+        )));
     }
     if !(args.average > 0.0 && args.average.is_finite()) {
-        return Err(Failure::input(anyhow::anyhow!("--average {}: give a positive averaging time in tau", args.average)));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--average {}: give a positive averaging time in tau",
+            args.average
+        )));
     }
     let equilibrate = args.scene.equilibrate.unwrap_or(100.0);
     let steps = |tau: f64| (tau / base.dt).round() as u64;
@@ -150,7 +171,10 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         equilibrate_steps: steps(equilibrate),
         average_steps: steps(args.average).max(1),
         strain: args.strain,
-        sample_every: args.sample_every.unwrap_or_else(|| springnet::scene::steps_of(args.sample_interval, base.dt)).max(1),
+        sample_every: args
+            .sample_every
+            .unwrap_or_else(|| springnet::scene::steps_of(args.sample_interval, base.dt))
+            .max(1),
     };
     if protocol.average_steps < protocol.sample_every {
         return Err(Failure::input(anyhow::anyhow!(
@@ -162,27 +186,58 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     if let Some(dir) = &args.deck {
         return write_decks(&base, file_network, args.seeds, &protocol, dir, args.quiet);
     }
-    let out = args.out.clone().expect("clap requires --out without --deck");
-    if args.reuse && holds(&out.join("modulus.json"), &base, &protocol, args.engine, args.seeds) {
+    let out = args
+        .out
+        .clone()
+        .expect("clap requires --out without --deck");
+    if args.reuse
+        && holds(
+            &out.join("modulus.json"),
+            &base,
+            &protocol,
+            args.engine,
+            args.seeds,
+        )
+    {
         if !args.quiet {
-            eprintln!("{} already holds this protocol over {} network(s): kept (--reuse)", out.join("modulus.json").display(), args.seeds);
+            eprintln!(
+                "{} already holds this protocol over {} network(s): kept (--reuse)",
+                out.join("modulus.json").display(),
+                args.seeds
+            );
         }
         return Ok(());
     }
     let lammps = match args.engine {
-        SweepEngine::Lammps => Some(Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?),
+        SweepEngine::Lammps => {
+            Some(Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?)
+        }
         SweepEngine::Native if args.np > 1 || args.lmp.is_some() => {
-            return Err(Failure::input(anyhow::anyhow!("--np and --lmp are for --engine lammps")));
+            return Err(Failure::input(anyhow::anyhow!(
+                "--np and --lmp are for --engine lammps"
+            )));
         }
         SweepEngine::Native => None,
     };
     // LAMMPS runs are stopped with their MPI ranks on SIGINT / SIGTERM; a native run just ends.
-    let signals = lammps.as_ref().map(|_| Signals::install()).transpose().map_err(Failure::input)?;
+    let signals = lammps
+        .as_ref()
+        .map(|_| Signals::install())
+        .transpose()
+        .map_err(Failure::input)?;
     let explicit_noise_seed = args.scene.noise_seed.is_some() && args.seeds == 1;
-    let cores = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1);
-    let jobs = args.jobs.unwrap_or(cores / lammps.as_ref().map_or(1, |l| l.np)).max(1);
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let jobs = args
+        .jobs
+        .unwrap_or(cores / lammps.as_ref().map_or(1, |l| l.np))
+        .max(1);
     let bar = progress_bar(args.quiet, args.seeds, "networks");
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build().map_err(Failure::input)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(Failure::input)?;
     let results: Vec<Result<(ModulusRun, f64), SeedFailure>> = pool.install(|| {
         (0..args.seeds)
             .into_par_iter()
@@ -197,9 +252,20 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                     _ => Network::triangular(cfg.size, cfg.p, cfg.seed).expect("validated lattice"),
                 };
                 let r = match &lammps {
-                    Some(lammps) => timed(lammps.np, || measure_in_lammps(&cfg, &network, &protocol, lammps, &out, signals.as_ref().expect("installed with --engine lammps"))),
+                    Some(lammps) => timed(lammps.np, || {
+                        measure_in_lammps(
+                            &cfg,
+                            &network,
+                            &protocol,
+                            lammps,
+                            &out,
+                            signals.as_ref().expect("installed with --engine lammps"),
+                        )
+                    }),
                     // A data file's contents are not compared, so its network is not kept.
-                    None if args.network.is_some() => timed(cfg.threads.max(1), || measure(&cfg, &network, &protocol).map_err(SeedFailure::Protocol)),
+                    None if args.network.is_some() => timed(cfg.threads.max(1), || {
+                        measure(&cfg, &network, &protocol).map_err(SeedFailure::Protocol)
+                    }),
                     None => measure_kept(&cfg, &network, &protocol, &out, args.reuse),
                 };
                 if let Some(b) = &bar {
@@ -221,8 +287,12 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
                 runs.push(run);
                 network_seconds += seconds;
             }
-            Err(SeedFailure::Protocol(ModulusError::NothingPercolates { seed, .. })) => non_percolating.push(seed),
-            Err(SeedFailure::Protocol(e @ ModulusError::Unstable { .. })) => return Err(Failure::numerical(e)),
+            Err(SeedFailure::Protocol(ModulusError::NothingPercolates { seed, .. })) => {
+                non_percolating.push(seed)
+            }
+            Err(SeedFailure::Protocol(e @ ModulusError::Unstable { .. })) => {
+                return Err(Failure::numerical(e))
+            }
             Err(SeedFailure::Protocol(e)) => return Err(Failure::input(e)),
             Err(SeedFailure::Lammps(e)) => return Err(Failure::numerical(e)),
             Err(SeedFailure::Input(e)) => return Err(Failure::input(e)),
@@ -236,13 +306,20 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     moduli.extend(non_percolating.iter().map(|_| 0.0));
     let of = |f: fn(&ModulusRun) -> f64| mean_sem(&runs.iter().map(f).collect::<Vec<_>>());
     let e = mean_sem(&moduli);
-    let (g, d, u) = (of(|r| r.gamma_mech), of(|r| r.dr_fluc), of(|r| r.rest_displacement));
+    let (g, d, u) = (
+        of(|r| r.gamma_mech),
+        of(|r| r.dr_fluc),
+        of(|r| r.rest_displacement),
+    );
     let report = ModulusReport {
         scene: base.clone(),
         protocol,
         revision: MODULUS_REVISION,
         engine: args.engine,
-        lammps_version: lammps.as_ref().and(runs.first()).and_then(|r| lammps_version_in(&lammps_folder(&out, r.seed))),
+        lammps_version: lammps
+            .as_ref()
+            .and(runs.first())
+            .and_then(|r| lammps_version_in(&lammps_folder(&out, r.seed))),
         n_seeds: args.seeds as usize,
         youngs_modulus: e.mean,
         youngs_modulus_sem: e.sem,
@@ -256,18 +333,28 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
         non_percolating_seeds: non_percolating,
         network_seconds,
-        vector_unit: (args.engine == SweepEngine::Native).then(|| springnet::forces::bond_pass::Isa::detect().name()),
+        vector_unit: (args.engine == SweepEngine::Native)
+            .then(|| springnet::forces::bond_pass::Isa::detect().name()),
         runs,
         springnet_version: env!("CARGO_PKG_VERSION"),
     };
-    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display())).map_err(Failure::input)?;
+    std::fs::create_dir_all(&out)
+        .with_context(|| format!("creating {}", out.display()))
+        .map_err(Failure::input)?;
     let path = out.join("modulus.json");
     let text = serde_json::to_string_pretty(&report).expect("report serialises") + "\n";
-    write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(Failure::input)?;
+    write_atomic(&path, text.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))
+        .map_err(Failure::input)?;
     if !args.quiet {
         eprintln!(
             "E = {:.5} +- {:.5} (mu), Gamma_mech = {:.4}, dr_fluc = {:.3e} over {} network(s); {}",
-            report.youngs_modulus, report.youngs_modulus_sem, report.gamma_mech, report.dr_fluc, report.n_seeds, path.display()
+            report.youngs_modulus,
+            report.youngs_modulus_sem,
+            report.gamma_mech,
+            report.dr_fluc,
+            report.n_seeds,
+            path.display()
         );
     }
     Ok(())
@@ -275,14 +362,34 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
 
 /// Whether the report at `path` is of exactly this scene, protocol, revision, engine and seed
 /// count.
-fn holds(path: &Path, scene: &RunConfig, protocol: &ModulusProtocol, engine: SweepEngine, seeds: u64) -> bool {
-    let Some(v) = std::fs::read_to_string(path).ok().and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok()) else { return false };
-    let same = |key: &str, value: serde_json::Result<serde_json::Value>| value.is_ok_and(|x| v.get(key) == Some(&x));
-    same("scene", serde_json::to_value(scene)) && same("revision", serde_json::to_value(MODULUS_REVISION)) && same("protocol", serde_json::to_value(protocol)) && same("engine", serde_json::to_value(engine)) && v.get("n_seeds").and_then(|n| n.as_u64()) == Some(seeds)
+fn holds(
+    path: &Path,
+    scene: &RunConfig,
+    protocol: &ModulusProtocol,
+    engine: SweepEngine,
+    seeds: u64,
+) -> bool {
+    let Some(v) = std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+    else {
+        return false;
+    };
+    let same = |key: &str, value: serde_json::Result<serde_json::Value>| {
+        value.is_ok_and(|x| v.get(key) == Some(&x))
+    };
+    same("scene", serde_json::to_value(scene))
+        && same("revision", serde_json::to_value(MODULUS_REVISION))
+        && same("protocol", serde_json::to_value(protocol))
+        && same("engine", serde_json::to_value(engine))
+        && v.get("n_seeds").and_then(|n| n.as_u64()) == Some(seeds)
 }
 
 /// `f`'s result with its core-seconds: wall seconds times `cores`.
-fn timed(cores: usize, f: impl FnOnce() -> Result<ModulusRun, SeedFailure>) -> Result<(ModulusRun, f64), SeedFailure> {
+fn timed(
+    cores: usize,
+    f: impl FnOnce() -> Result<ModulusRun, SeedFailure>,
+) -> Result<(ModulusRun, f64), SeedFailure> {
     let started = std::time::Instant::now();
     f().map(|run| (run, started.elapsed().as_secs_f64() * cores as f64))
 }
@@ -309,9 +416,20 @@ struct KeptNetwork<'a> {
 /// The native protocol on generated network `cfg.seed`, kept in [`native_file`]; under `reuse`
 /// a kept result of the same scene, protocol and revision is read back instead of measured
 /// again (with its core-seconds, the cost of the answer).
-fn measure_kept(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, out: &Path, reuse: bool) -> Result<(ModulusRun, f64), SeedFailure> {
+fn measure_kept(
+    cfg: &RunConfig,
+    network: &Network,
+    protocol: &ModulusProtocol,
+    out: &Path,
+    reuse: bool,
+) -> Result<(ModulusRun, f64), SeedFailure> {
     let path = native_file(out, cfg.seed);
-    let percolates = |run: Option<ModulusRun>| run.ok_or(SeedFailure::Protocol(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p }));
+    let percolates = |run: Option<ModulusRun>| {
+        run.ok_or(SeedFailure::Protocol(ModulusError::NothingPercolates {
+            seed: cfg.seed,
+            p: cfg.p,
+        }))
+    };
     if reuse {
         if let Some((run, seconds)) = kept(&path, cfg, protocol) {
             return percolates(run).map(|run| (run, seconds));
@@ -324,7 +442,13 @@ fn measure_kept(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, 
         Err(e) => return Err(SeedFailure::Protocol(e)),
     };
     let core_seconds = started.elapsed().as_secs_f64() * cfg.threads.max(1) as f64;
-    let record = KeptNetwork { scene: cfg, protocol, revision: MODULUS_REVISION, core_seconds, run: run.as_ref() };
+    let record = KeptNetwork {
+        scene: cfg,
+        protocol,
+        revision: MODULUS_REVISION,
+        core_seconds,
+        run: run.as_ref(),
+    };
     let text = serde_json::to_string_pretty(&record).expect("a kept network serialises") + "\n";
     std::fs::create_dir_all(path.parent().expect("under out"))
         .and_then(|_| write_atomic(&path, text.as_bytes()))
@@ -335,12 +459,21 @@ fn measure_kept(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, 
 
 /// The result and core-seconds kept at `path` if it is of exactly this scene, protocol and
 /// revision (None: anything else, or no such file).
-fn kept(path: &Path, cfg: &RunConfig, protocol: &ModulusProtocol) -> Option<(Option<ModulusRun>, f64)> {
+fn kept(
+    path: &Path,
+    cfg: &RunConfig,
+    protocol: &ModulusProtocol,
+) -> Option<(Option<ModulusRun>, f64)> {
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()?;
     let same = |key: &str, value: serde_json::Value| v.get(key) == Some(&value);
-    let matches = same("scene", serde_json::to_value(cfg).ok()?) && same("protocol", serde_json::to_value(protocol).ok()?) && same("revision", MODULUS_REVISION.into());
+    let matches = same("scene", serde_json::to_value(cfg).ok()?)
+        && same("protocol", serde_json::to_value(protocol).ok()?)
+        && same("revision", MODULUS_REVISION.into());
     matches.then_some(())?;
-    Some((serde_json::from_value(v.get("run")?.clone()).ok()?, v.get("core_seconds")?.as_f64()?))
+    Some((
+        serde_json::from_value(v.get("run")?.clone()).ok()?,
+        v.get("core_seconds")?.as_f64()?,
+    ))
 }
 
 /// Why one network gave no [`ModulusRun`].
@@ -359,17 +492,30 @@ enum SeedFailure {
 /// The protocol of `cfg` on `network` run by LAMMPS: the deck of the pruned network in
 /// `out/lammps/seed_NNNN`, run there unless that folder already holds the outputs of the same
 /// deck, then read back.
-fn measure_in_lammps(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol, lammps: &Lammps, out: &Path, signals: &Signals) -> Result<ModulusRun, SeedFailure> {
+fn measure_in_lammps(
+    cfg: &RunConfig,
+    network: &Network,
+    protocol: &ModulusProtocol,
+    lammps: &Lammps,
+    out: &Path,
+    signals: &Signals,
+) -> Result<ModulusRun, SeedFailure> {
     let pruned = pruned_network(network);
     if pruned.bonds.is_empty() {
-        return Err(SeedFailure::Protocol(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p }));
+        return Err(SeedFailure::Protocol(ModulusError::NothingPercolates {
+            seed: cfg.seed,
+            p: cfg.p,
+        }));
     }
     let deck = render_modulus(cfg, &pruned, protocol).map_err(|e| SeedFailure::Input(e.into()))?;
     let folder = lammps_folder(out, cfg.seed);
     let read_back = || read_modulus_run(&folder, cfg.seed, &pruned, protocol, cfg.mu);
-    let same_deck = [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)].iter().all(|(name, text)| std::fs::read_to_string(folder.join(name)).is_ok_and(|t| &t == *text));
+    let same_deck = [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)]
+        .iter()
+        .all(|(name, text)| std::fs::read_to_string(folder.join(name)).is_ok_and(|t| &t == *text));
     // LAMMPS writes its total wall time last: without it the run did not finish.
-    let finished = std::fs::read_to_string(folder.join("log.lammps")).is_ok_and(|log| log.contains("Total wall time"));
+    let finished = std::fs::read_to_string(folder.join("log.lammps"))
+        .is_ok_and(|log| log.contains("Total wall time"));
     if same_deck && finished {
         if let Ok(run) = read_back() {
             return Ok(run);
@@ -381,10 +527,14 @@ fn measure_in_lammps(cfg: &RunConfig, network: &Network, protocol: &ModulusProto
     }
     let failed = |e: anyhow::Error| SeedFailure::Lammps(e.context(context.clone()));
     let _ = std::fs::remove_dir_all(&folder);
-    std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display())).map_err(SeedFailure::Input)?;
+    std::fs::create_dir_all(&folder)
+        .with_context(|| format!("creating {}", folder.display()))
+        .map_err(SeedFailure::Input)?;
     for (name, text) in [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)] {
         let path = folder.join(name);
-        write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(SeedFailure::Input)?;
+        write_atomic(&path, text.as_bytes())
+            .with_context(|| format!("writing {}", path.display()))
+            .map_err(SeedFailure::Input)?;
     }
     match lammps.run_deck(&folder, Some(signals.stop())) {
         Ok(_) => read_back().map_err(|e| failed(e.into())),
@@ -404,28 +554,53 @@ fn lammps_version_in(folder: &Path) -> Option<String> {
 }
 
 /// The LAMMPS decks of the protocol, one per seed, on the pruned networks.
-pub(crate) fn write_decks(base: &RunConfig, file_network: Network, seeds: u64, protocol: &ModulusProtocol, dir: &Path, quiet: bool) -> Result<(), Failure> {
+pub(crate) fn write_decks(
+    base: &RunConfig,
+    file_network: Network,
+    seeds: u64,
+    protocol: &ModulusProtocol,
+    dir: &Path,
+    quiet: bool,
+) -> Result<(), Failure> {
     for k in 0..seeds {
         let mut cfg = base.clone();
         cfg.seed = base.seed + k;
         if seeds > 1 {
             cfg.noise_seed = derived_noise_seed(cfg.seed);
         }
-        let network = if k == 0 { file_network.clone() } else { Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(Failure::input)? };
+        let network = if k == 0 {
+            file_network.clone()
+        } else {
+            Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(Failure::input)?
+        };
         let pruned = pruned_network(&network);
         if pruned.bonds.is_empty() {
-            return Err(Failure::input(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p }));
+            return Err(Failure::input(ModulusError::NothingPercolates {
+                seed: cfg.seed,
+                p: cfg.p,
+            }));
         }
         let deck = render_modulus(&cfg, &pruned, protocol).map_err(Failure::input)?;
-        let folder = if seeds > 1 { dir.join(format!("seed_{:04}", cfg.seed)) } else { dir.to_path_buf() };
-        std::fs::create_dir_all(&folder).with_context(|| format!("creating {}", folder.display())).map_err(Failure::input)?;
+        let folder = if seeds > 1 {
+            dir.join(format!("seed_{:04}", cfg.seed))
+        } else {
+            dir.to_path_buf()
+        };
+        std::fs::create_dir_all(&folder)
+            .with_context(|| format!("creating {}", folder.display()))
+            .map_err(Failure::input)?;
         for (name, text) in [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)] {
             let path = folder.join(name);
-            write_atomic(&path, text.as_bytes()).with_context(|| format!("writing {}", path.display())).map_err(Failure::input)?;
+            write_atomic(&path, text.as_bytes())
+                .with_context(|| format!("writing {}", path.display()))
+                .map_err(Failure::input)?;
         }
     }
     if !quiet {
-        eprintln!("wrote {seeds} modulus deck(s) under {}; run each with: lmp -in {INPUT_FILE}", dir.display());
+        eprintln!(
+            "wrote {seeds} modulus deck(s) under {}; run each with: lmp -in {INPUT_FILE}",
+            dir.display()
+        );
     }
     Ok(())
 }

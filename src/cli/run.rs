@@ -1,7 +1,7 @@
 //! `springnet run`: one native simulation into a run folder.
 
-use super::signals::Signals;
 use super::args::SceneArgs;
+use super::signals::Signals;
 use super::{progress_bar, Exit, Failure};
 use anyhow::Context;
 use clap::Args;
@@ -54,7 +54,9 @@ pub fn prepare(
         .map_err(Failure::input)?
         .validate()
         .map_err(Failure::input)?;
-    let limit = cfg.integrator.stability_limit(cfg.mu, springnet::units::friction_from_damp(cfg.damp));
+    let limit = cfg
+        .integrator
+        .stability_limit(cfg.mu, springnet::units::friction_from_damp(cfg.damp));
     if cfg.dt > limit && !force {
         return Err(Failure::input(anyhow::anyhow!(
             "--dt {}: above the stability limit {limit:.4} tau of the {:?} integrator on this network (mu = {}, omega_max^2 = 6 mu / m); use a smaller --dt, or --force to try anyway",
@@ -90,7 +92,9 @@ pub fn run_native(
     let sink = create_folder(out)?;
     let label = format!("L={} p={} T*={}", network_size(network), cfg.p, cfg.tstar);
     let control = signals.map(|s| s.control(None)).unwrap_or_default();
-    execute(cfg, out, sink, quiet, &label, signals, |sink| fracture::run_perturbed(cfg, network, wrong, control, sink))
+    execute(cfg, out, sink, quiet, &label, signals, |sink| {
+        fracture::run_perturbed(cfg, network, wrong, control, sink)
+    })
 }
 
 fn create_folder(out: &Path) -> Result<FolderSink, Failure> {
@@ -127,11 +131,18 @@ fn execute(
         // The checkpoint covers what was written; broken.csv keeps its state for the resume.
         let resume = format!("springnet run --resume {}", out.display());
         let signal = signals.map_or("a signal", Signals::name);
-        let _ = rundir::write_status(out, &Status::Interrupted { reason: format!("stopped by {signal}"), resume: resume.clone() });
+        let _ = rundir::write_status(
+            out,
+            &Status::Interrupted {
+                reason: format!("stopped by {signal}"),
+                resume: resume.clone(),
+            },
+        );
         let e = result.expect_err("interrupted");
         return Err(Failure {
             exit: signals.map_or(Exit::Interrupted, Signals::exit),
-            error: anyhow::Error::new(e).context(format!("stopped by {signal}; continue with `{resume}`")),
+            error: anyhow::Error::new(e)
+                .context(format!("stopped by {signal}; continue with `{resume}`")),
         });
     }
     let _ = sink.finish(any_broken);
@@ -193,20 +204,38 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
     let (summary, out) = match &args.resume {
         Some(dir) => (resume(dir, &args)?, dir.clone()),
         None => {
-            let out = args.out.clone().expect("clap requires --out without --resume");
+            let out = args
+                .out
+                .clone()
+                .expect("clap requires --out without --resume");
             let (cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
             let every = checkpoint_steps(args.checkpoint_every, &cfg)?;
             if let Some(n) = args.dump {
-                springnet::observe::dump::check_every(n, cfg.thermo).map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+                springnet::observe::dump::check_every(n, cfg.thermo)
+                    .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
             }
             let signals = Signals::install().map_err(Failure::input)?;
             let sink = create_folder(&out)?;
             let label = format!("L={} p={} T*={}", network_size(&network), cfg.p, cfg.tstar);
             let control = signals.control(every);
-            let summary = execute(&cfg, &out, sink, args.quiet, &label, Some(&signals), |sink| match args.dump {
-                Some(n) => springnet::observe::dump::with_dump(&out, n, cfg.equilibrate_steps > 0, sink, |tap| fracture::run_controlled(&cfg, network, control, tap)),
-                None => fracture::run_controlled(&cfg, network, control, sink),
-            })?;
+            let summary = execute(
+                &cfg,
+                &out,
+                sink,
+                args.quiet,
+                &label,
+                Some(&signals),
+                |sink| match args.dump {
+                    Some(n) => springnet::observe::dump::with_dump(
+                        &out,
+                        n,
+                        cfg.equilibrate_steps > 0,
+                        sink,
+                        |tap| fracture::run_controlled(&cfg, network, control, tap),
+                    ),
+                    None => fracture::run_controlled(&cfg, network, control, sink),
+                },
+            )?;
             (summary, out)
         }
     };
@@ -233,9 +262,17 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
 fn warn_on_other_vector_unit(checkpoint: &springnet::protocol::checkpoint::Checkpoint, dir: &Path) {
     use springnet::forces::bond_pass::Isa;
     let now = Isa::detect();
-    let Some(recorded) = checkpoint.vector_unit.as_deref().filter(|&r| r != now.name()) else { return };
+    let Some(recorded) = checkpoint
+        .vector_unit
+        .as_deref()
+        .filter(|&r| r != now.name())
+    else {
+        return;
+    };
     let how = match Isa::from_name(recorded) {
-        Some(isa) if isa.width() <= Isa::best().width() => format!("resume with --isa {recorded} to continue them bit for bit"),
+        Some(isa) if isa.width() <= Isa::best().width() => {
+            format!("resume with --isa {recorded} to continue them bit for bit")
+        }
         _ => format!("this CPU cannot run {recorded}, so the bits cannot be continued here"),
     };
     eprintln!(
@@ -255,7 +292,10 @@ fn resume(dir: &Path, args: &RunArgs) -> Result<rundir::Summary, Failure> {
         )));
     }
     if rundir::read_status(dir) == Some(Status::Finished) {
-        return Err(Failure::input(anyhow::anyhow!("--resume {}: this run has already finished", dir.display())));
+        return Err(Failure::input(anyhow::anyhow!(
+            "--resume {}: this run has already finished",
+            dir.display()
+        )));
     }
     let checkpoint = rundir::read_checkpoint(dir)
         .map_err(|e| Failure::input(anyhow::anyhow!("--resume {}: {e} (a run writes its checkpoint every --checkpoint-every tau and when interrupted)", dir.display())))?;
@@ -271,5 +311,13 @@ fn resume(dir: &Path, args: &RunArgs) -> Result<rundir::Summary, Failure> {
         .map_err(Failure::input)?;
     let label = format!("L={} p={} T*={} (resumed)", cfg.size, cfg.p, cfg.tstar);
     let control = signals.control(every);
-    execute(&cfg, dir, sink, args.quiet, &label, Some(&signals), |sink| fracture::resume(checkpoint, control, sink))
+    execute(
+        &cfg,
+        dir,
+        sink,
+        args.quiet,
+        &label,
+        Some(&signals),
+        |sink| fracture::resume(checkpoint, control, sink),
+    )
 }

@@ -16,17 +16,30 @@ pub struct Signals {
 impl Signals {
     pub fn install() -> std::io::Result<Signals> {
         use signal_hook::consts::{SIGINT, SIGTERM};
-        let signals = Signals { stop: Arc::new(AtomicBool::new(false)), terminate: Arc::new(AtomicBool::new(false)) };
+        let signals = Signals {
+            stop: Arc::new(AtomicBool::new(false)),
+            terminate: Arc::new(AtomicBool::new(false)),
+        };
         for signal in [SIGINT, SIGTERM] {
-            signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&signals.stop))?;
+            signal_hook::flag::register_conditional_shutdown(
+                signal,
+                128 + signal,
+                Arc::clone(&signals.stop),
+            )?;
             signal_hook::flag::register(signal, Arc::clone(&signals.stop))?;
         }
         signal_hook::flag::register(SIGTERM, Arc::clone(&signals.terminate))?;
         Ok(signals)
     }
 
-    pub fn control(&self, checkpoint_every: Option<u64>) -> springnet::protocol::fracture::Control<'_> {
-        springnet::protocol::fracture::Control { checkpoint_every, stop: Some(&self.stop) }
+    pub fn control(
+        &self,
+        checkpoint_every: Option<u64>,
+    ) -> springnet::protocol::fracture::Control<'_> {
+        springnet::protocol::fracture::Control {
+            checkpoint_every,
+            stop: Some(&self.stop),
+        }
     }
 
     /// The stop flag (set by the first signal).
@@ -35,11 +48,18 @@ impl Signals {
     }
 
     pub fn name(&self) -> &'static str {
-        if self.terminate.load(Ordering::Relaxed) { "SIGTERM" } else { "SIGINT" }
+        if self.terminate.load(Ordering::Relaxed) {
+            "SIGTERM"
+        } else {
+            "SIGINT"
+        }
     }
 
     pub fn exit(&self) -> Exit {
-        if self.terminate.load(Ordering::Relaxed) { Exit::Terminated } else { Exit::Interrupted }
+        if self.terminate.load(Ordering::Relaxed) {
+            Exit::Terminated
+        } else {
+            Exit::Interrupted
+        }
     }
 }
-

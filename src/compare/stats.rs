@@ -413,10 +413,12 @@ impl Comparison {
     /// True iff every quantity with a margin is shown within it (equivalent, or different
     /// within the margin).
     pub fn equivalent(&self) -> bool {
-        self.rows
-            .iter()
-            .filter(|r| r.margin.is_some())
-            .all(|r| matches!(r.verdict, Verdict::Equivalent | Verdict::DiffersWithinMargin))
+        self.rows.iter().filter(|r| r.margin.is_some()).all(|r| {
+            matches!(
+                r.verdict,
+                Verdict::Equivalent | Verdict::DiffersWithinMargin
+            )
+        })
     }
 
     /// The rows that differ.
@@ -426,7 +428,9 @@ impl Comparison {
 
     /// The rows whose difference is detected but shown smaller than the margin.
     pub fn different_within_margin(&self) -> impl Iterator<Item = &QuantityRow> {
-        self.rows.iter().filter(|r| r.verdict == Verdict::DiffersWithinMargin)
+        self.rows
+            .iter()
+            .filter(|r| r.verdict == Verdict::DiffersWithinMargin)
     }
 }
 

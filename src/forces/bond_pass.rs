@@ -69,7 +69,9 @@ impl Isa {
             if std::arch::is_x86_feature_detected!("avx512f") {
                 return Isa::Avx512;
             }
-            if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 return Isa::Avx2;
             }
         }
@@ -103,7 +105,11 @@ impl Isa {
     /// another CPU). Refused if this CPU lacks it, or if another unit was forced before.
     pub fn force(self) -> Result<(), String> {
         if self.width() > Isa::best().width() {
-            return Err(format!("--isa {}: this CPU does not have it (the best it has is {})", self.name(), Isa::best().name()));
+            return Err(format!(
+                "--isa {}: this CPU does not have it (the best it has is {})",
+                self.name(),
+                Isa::best().name()
+            ));
         }
         crate::simd::force(self)
     }
@@ -116,7 +122,15 @@ impl Isa {
 /// Every index in `bi`, `bj` must be < `x.len()` = `y.len()` and < 2^31 (the vector gathers
 /// take signed 32-bit offsets), and `isa` must be supported by this CPU (as [`Isa::detect`]
 /// returns).
-pub unsafe fn gathered(isa: Isa, c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], p: &mut [[f64; 2]]) {
+pub unsafe fn gathered(
+    isa: Isa,
+    c: &BondConsts,
+    x: &[f64],
+    y: &[f64],
+    bi: &[u32],
+    bj: &[u32],
+    p: &mut [[f64; 2]],
+) {
     let m = bi.len().min(bj.len()).min(p.len());
     match isa {
         #[cfg(target_arch = "x86_64")]
@@ -126,7 +140,10 @@ pub unsafe fn gathered(isa: Isa, c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32
         _ => {
             for b in 0..m {
                 let (i, j) = (bi[b] as usize, bj[b] as usize);
-                let (dx, dy) = (fold(x[i] - x[j], c.len[0], c.half[0]), fold(y[i] - y[j], c.len[1], c.half[1]));
+                let (dx, dy) = (
+                    fold(x[i] - x[j], c.len[0], c.half[0]),
+                    fold(y[i] - y[j], c.len[1], c.half[1]),
+                );
                 p[b] = exact(c, dx, dy);
             }
         }
@@ -139,9 +156,19 @@ pub unsafe fn gathered(isa: Isa, c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32
 ///
 /// # Safety
 /// `isa` must be supported by this CPU.
-pub unsafe fn side_by_side(isa: Isa, c: &BondConsts, ends: [&[f64]; 4], present: &[u8], px: &mut [f64], py: &mut [f64]) {
+pub unsafe fn side_by_side(
+    isa: Isa,
+    c: &BondConsts,
+    ends: [&[f64]; 4],
+    present: &[u8],
+    px: &mut [f64],
+    py: &mut [f64],
+) {
     let m = px.len();
-    assert!(py.len() == m && present.len() >= m && ends.iter().all(|e| e.len() >= m), "columns shorter than the output");
+    assert!(
+        py.len() == m && present.len() >= m && ends.iter().all(|e| e.len() >= m),
+        "columns shorter than the output"
+    );
     match isa {
         #[cfg(target_arch = "x86_64")]
         Isa::Avx512 => simd::side_by_side_avx512(c, ends, present, px, py),
@@ -150,8 +177,15 @@ pub unsafe fn side_by_side(isa: Isa, c: &BondConsts, ends: [&[f64]; 4], present:
         _ => {
             let [xi, yi, xj, yj] = ends;
             for b in 0..m {
-                let (dx, dy) = (fold(xi[b] - xj[b], c.len[0], c.half[0]), fold(yi[b] - yj[b], c.len[1], c.half[1]));
-                [px[b], py[b]] = if present[b] != 0 { exact(c, dx, dy) } else { [0.0; 2] };
+                let (dx, dy) = (
+                    fold(xi[b] - xj[b], c.len[0], c.half[0]),
+                    fold(yi[b] - yj[b], c.len[1], c.half[1]),
+                );
+                [px[b], py[b]] = if present[b] != 0 {
+                    exact(c, dx, dy)
+                } else {
+                    [0.0; 2]
+                };
             }
         }
     }
@@ -161,7 +195,11 @@ pub unsafe fn side_by_side(isa: Isa, c: &BondConsts, ends: [&[f64]; 4], present:
 #[inline(always)]
 pub(crate) fn fold(d: f64, len: f64, half: f64) -> f64 {
     let d = if d > half { d - len } else { d };
-    if d < -half { d + len } else { d }
+    if d < -half {
+        d + len
+    } else {
+        d
+    }
 }
 
 /// The exact formula for one bond of minimum-image separation (dx, dy).
@@ -199,15 +237,36 @@ mod simd {
     macro_rules! gathered_loop {
         ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
             #[target_feature(enable = $features)]
-            pub unsafe fn $name(c: &BondConsts, x: &[f64], y: &[f64], bi: &[u32], bj: &[u32], p: &mut [[f64; 2]]) {
-                for_blocks!(p.len(), $w, |b| { $kernel(c, x, y, bi.as_ptr().add(b), bj.as_ptr().add(b), p.as_mut_ptr().add(b)) }, |b, k| {
-                    // Padding bonds join node 0 to itself: zero length, zero force, dropped.
-                    let (mut ti, mut tj, mut tp) = ([0u32; $w], [0u32; $w], [[0.0f64; 2]; $w]);
-                    ti[..k].copy_from_slice(&bi[b..b + k]);
-                    tj[..k].copy_from_slice(&bj[b..b + k]);
-                    $kernel(c, x, y, ti.as_ptr(), tj.as_ptr(), tp.as_mut_ptr());
-                    p[b..b + k].copy_from_slice(&tp[..k]);
-                })
+            pub unsafe fn $name(
+                c: &BondConsts,
+                x: &[f64],
+                y: &[f64],
+                bi: &[u32],
+                bj: &[u32],
+                p: &mut [[f64; 2]],
+            ) {
+                for_blocks!(
+                    p.len(),
+                    $w,
+                    |b| {
+                        $kernel(
+                            c,
+                            x,
+                            y,
+                            bi.as_ptr().add(b),
+                            bj.as_ptr().add(b),
+                            p.as_mut_ptr().add(b),
+                        )
+                    },
+                    |b, k| {
+                        // Padding bonds join node 0 to itself: zero length, zero force, dropped.
+                        let (mut ti, mut tj, mut tp) = ([0u32; $w], [0u32; $w], [[0.0f64; 2]; $w]);
+                        ti[..k].copy_from_slice(&bi[b..b + k]);
+                        tj[..k].copy_from_slice(&bj[b..b + k]);
+                        $kernel(c, x, y, ti.as_ptr(), tj.as_ptr(), tp.as_mut_ptr());
+                        p[b..b + k].copy_from_slice(&tp[..k]);
+                    }
+                )
             }
         };
     }
@@ -216,19 +275,44 @@ mod simd {
     macro_rules! side_by_side_loop {
         ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
             #[target_feature(enable = $features)]
-            pub unsafe fn $name(c: &BondConsts, ends: [&[f64]; 4], present: &[u8], px: &mut [f64], py: &mut [f64]) {
-                for_blocks!(px.len(), $w, |b| { $kernel(c, ends.map(|e| e.as_ptr().add(b)), present.as_ptr().add(b), px.as_mut_ptr().add(b), py.as_mut_ptr().add(b)) }, |b, k| {
-                    // Padding bonds are absent: zero force, dropped.
-                    let mut te = [[0.0f64; $w]; 4];
-                    for (t, e) in te.iter_mut().zip(ends) {
-                        t[..k].copy_from_slice(&e[b..b + k]);
+            pub unsafe fn $name(
+                c: &BondConsts,
+                ends: [&[f64]; 4],
+                present: &[u8],
+                px: &mut [f64],
+                py: &mut [f64],
+            ) {
+                for_blocks!(
+                    px.len(),
+                    $w,
+                    |b| {
+                        $kernel(
+                            c,
+                            ends.map(|e| e.as_ptr().add(b)),
+                            present.as_ptr().add(b),
+                            px.as_mut_ptr().add(b),
+                            py.as_mut_ptr().add(b),
+                        )
+                    },
+                    |b, k| {
+                        // Padding bonds are absent: zero force, dropped.
+                        let mut te = [[0.0f64; $w]; 4];
+                        for (t, e) in te.iter_mut().zip(ends) {
+                            t[..k].copy_from_slice(&e[b..b + k]);
+                        }
+                        let (mut tk, mut tx, mut ty) = ([0u8; $w], [0.0f64; $w], [0.0f64; $w]);
+                        tk[..k].copy_from_slice(&present[b..b + k]);
+                        $kernel(
+                            c,
+                            te.each_ref().map(|t| t.as_ptr()),
+                            tk.as_ptr(),
+                            tx.as_mut_ptr(),
+                            ty.as_mut_ptr(),
+                        );
+                        px[b..b + k].copy_from_slice(&tx[..k]);
+                        py[b..b + k].copy_from_slice(&ty[..k]);
                     }
-                    let (mut tk, mut tx, mut ty) = ([0u8; $w], [0.0f64; $w], [0.0f64; $w]);
-                    tk[..k].copy_from_slice(&present[b..b + k]);
-                    $kernel(c, te.each_ref().map(|t| t.as_ptr()), tk.as_ptr(), tx.as_mut_ptr(), ty.as_mut_ptr());
-                    px[b..b + k].copy_from_slice(&tx[..k]);
-                    py[b..b + k].copy_from_slice(&ty[..k]);
-                })
+                )
             }
         };
     }
@@ -279,24 +363,49 @@ mod simd {
     /// Eight bonds with gathered ends, written as (fx, fy) pairs.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn gathered8(c: &BondConsts, x: &[f64], y: &[f64], bi: *const u32, bj: *const u32, out: *mut [f64; 2]) {
+    unsafe fn gathered8(
+        c: &BondConsts,
+        x: &[f64],
+        y: &[f64],
+        bi: *const u32,
+        bj: *const u32,
+        out: *mut [f64; 2],
+    ) {
         let vi = _mm256_loadu_si256(bi as *const __m256i);
         let vj = _mm256_loadu_si256(bj as *const __m256i);
-        let dx = _mm512_sub_pd(_mm512_i32gather_pd::<8>(vi, x.as_ptr()), _mm512_i32gather_pd::<8>(vj, x.as_ptr()));
-        let dy = _mm512_sub_pd(_mm512_i32gather_pd::<8>(vi, y.as_ptr()), _mm512_i32gather_pd::<8>(vj, y.as_ptr()));
+        let dx = _mm512_sub_pd(
+            _mm512_i32gather_pd::<8>(vi, x.as_ptr()),
+            _mm512_i32gather_pd::<8>(vj, x.as_ptr()),
+        );
+        let dy = _mm512_sub_pd(
+            _mm512_i32gather_pd::<8>(vi, y.as_ptr()),
+            _mm512_i32gather_pd::<8>(vj, y.as_ptr()),
+        );
         let (fx, fy) = spring8(c, dx, dy, 0xff);
         let first = _mm512_set_epi64(11, 3, 10, 2, 9, 1, 8, 0);
         let second = _mm512_set_epi64(15, 7, 14, 6, 13, 5, 12, 4);
         _mm512_storeu_pd(out as *mut f64, _mm512_permutex2var_pd(fx, first, fy));
-        _mm512_storeu_pd((out as *mut f64).add(8), _mm512_permutex2var_pd(fx, second, fy));
+        _mm512_storeu_pd(
+            (out as *mut f64).add(8),
+            _mm512_permutex2var_pd(fx, second, fy),
+        );
     }
 
     /// Eight bonds with their ends side by side in columns (xi, yi, xj, yj).
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn side_by_side8(c: &BondConsts, ends: [*const f64; 4], present: *const u8, px: *mut f64, py: *mut f64) {
+    unsafe fn side_by_side8(
+        c: &BondConsts,
+        ends: [*const f64; 4],
+        present: *const u8,
+        px: *mut f64,
+        py: *mut f64,
+    ) {
         let [xi, yi, xj, yj] = ends.map(|e| _mm512_loadu_pd(e));
-        let keep = _mm512_cmpneq_epi64_mask(_mm512_cvtepu8_epi64(_mm_loadl_epi64(present as *const __m128i)), _mm512_setzero_si512());
+        let keep = _mm512_cmpneq_epi64_mask(
+            _mm512_cvtepu8_epi64(_mm_loadl_epi64(present as *const __m128i)),
+            _mm512_setzero_si512(),
+        );
         let (fx, fy) = spring8(c, _mm512_sub_pd(xi, xj), _mm512_sub_pd(yi, yj), keep);
         _mm512_storeu_pd(px, fx);
         _mm512_storeu_pd(py, fy);
@@ -329,9 +438,16 @@ mod simd {
         }
         // Bonds beyond the single-precision estimate's range: the exact 1/r in those lanes;
         // zero-length bonds get no force.
-        let outside = _mm256_or_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(rsq, _mm256_set1_pd(TINY_RSQ)), _mm256_cmp_pd::<_CMP_GT_OQ>(rsq, _mm256_set1_pd(HUGE_RSQ)));
+        let outside = _mm256_or_pd(
+            _mm256_cmp_pd::<_CMP_LT_OQ>(rsq, _mm256_set1_pd(TINY_RSQ)),
+            _mm256_cmp_pd::<_CMP_GT_OQ>(rsq, _mm256_set1_pd(HUGE_RSQ)),
+        );
         if _mm256_movemask_pd(outside) != 0 {
-            inv_r = _mm256_blendv_pd(inv_r, _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd(rsq)), outside);
+            inv_r = _mm256_blendv_pd(
+                inv_r,
+                _mm256_div_pd(_mm256_set1_pd(1.0), _mm256_sqrt_pd(rsq)),
+                outside,
+            );
         }
         let stretch = _mm256_fnmadd_pd(_mm256_set1_pd(c.r0), inv_r, _mm256_set1_pd(1.0));
         let keep = _mm256_and_pd(keep, _mm256_cmp_pd::<_CMP_GT_OQ>(rsq, _mm256_setzero_pd()));
@@ -342,25 +458,48 @@ mod simd {
     /// Four bonds with gathered ends, written as (fx, fy) pairs.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn gathered4(c: &BondConsts, x: &[f64], y: &[f64], bi: *const u32, bj: *const u32, out: *mut [f64; 2]) {
+    unsafe fn gathered4(
+        c: &BondConsts,
+        x: &[f64],
+        y: &[f64],
+        bi: *const u32,
+        bj: *const u32,
+        out: *mut [f64; 2],
+    ) {
         let vi = _mm_loadu_si128(bi as *const __m128i);
         let vj = _mm_loadu_si128(bj as *const __m128i);
-        let dx = _mm256_sub_pd(_mm256_i32gather_pd::<8>(x.as_ptr(), vi), _mm256_i32gather_pd::<8>(x.as_ptr(), vj));
-        let dy = _mm256_sub_pd(_mm256_i32gather_pd::<8>(y.as_ptr(), vi), _mm256_i32gather_pd::<8>(y.as_ptr(), vj));
+        let dx = _mm256_sub_pd(
+            _mm256_i32gather_pd::<8>(x.as_ptr(), vi),
+            _mm256_i32gather_pd::<8>(x.as_ptr(), vj),
+        );
+        let dy = _mm256_sub_pd(
+            _mm256_i32gather_pd::<8>(y.as_ptr(), vi),
+            _mm256_i32gather_pd::<8>(y.as_ptr(), vj),
+        );
         let all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
         let (fx, fy) = spring4(c, dx, dy, all);
         // (fx0 fy0 fx2 fy2), (fx1 fy1 fx3 fy3) -> (fx0 fy0 fx1 fy1), (fx2 fy2 fx3 fy3)
         let (even, odd) = (_mm256_unpacklo_pd(fx, fy), _mm256_unpackhi_pd(fx, fy));
         _mm256_storeu_pd(out as *mut f64, _mm256_permute2f128_pd::<0x20>(even, odd));
-        _mm256_storeu_pd((out as *mut f64).add(4), _mm256_permute2f128_pd::<0x31>(even, odd));
+        _mm256_storeu_pd(
+            (out as *mut f64).add(4),
+            _mm256_permute2f128_pd::<0x31>(even, odd),
+        );
     }
 
     /// Four bonds with their ends side by side in columns (xi, yi, xj, yj).
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn side_by_side4(c: &BondConsts, ends: [*const f64; 4], present: *const u8, px: *mut f64, py: *mut f64) {
+    unsafe fn side_by_side4(
+        c: &BondConsts,
+        ends: [*const f64; 4],
+        present: *const u8,
+        px: *mut f64,
+        py: *mut f64,
+    ) {
         let [xi, yi, xj, yj] = ends.map(|e| _mm256_loadu_pd(e));
-        let bytes = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128((present as *const i32).read_unaligned()));
+        let bytes =
+            _mm256_cvtepu8_epi64(_mm_cvtsi32_si128((present as *const i32).read_unaligned()));
         let absent = _mm256_cmpeq_epi64(bytes, _mm256_setzero_si256());
         let keep = _mm256_castsi256_pd(_mm256_xor_si256(absent, _mm256_set1_epi64x(-1)));
         let (fx, fy) = spring4(c, _mm256_sub_pd(xi, xj), _mm256_sub_pd(yi, yj), keep);
@@ -379,9 +518,13 @@ mod tests {
         let (mut x, mut y) = (Vec::new(), Vec::new());
         let mut s = 7u64;
         for _ in 0..203 {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             x.push((s >> 11) as f64 / (1u64 << 53) as f64 * 10.0);
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             y.push((s >> 11) as f64 / (1u64 << 53) as f64 * 12.0);
         }
         let n = x.len() as u32;
@@ -394,7 +537,13 @@ mod tests {
     #[test]
     fn every_vector_path_agrees_with_the_exact_formula() {
         let (cell, x, y, bi, bj) = scene();
-        let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &cell);
+        let c = BondConsts::new(
+            Spring {
+                k: 500.0,
+                rest_length: 1.0,
+            },
+            &cell,
+        );
         let mut want_all = vec![[0.0; 2]; bi.len()];
         unsafe { gathered(Isa::Portable, &c, &x, &y, &bi, &bj, &mut want_all) };
         for isa in usable() {
@@ -404,7 +553,10 @@ mod tests {
             for (b, (got, want)) in p.iter().zip(&want_all).enumerate() {
                 for k in 0..2 {
                     let scale = 1e-12 * (1.0 + want[k].abs());
-                    assert!((got[k] - want[k]).abs() <= scale, "{isa:?} bond {b}: {got:?} vs {want:?}");
+                    assert!(
+                        (got[k] - want[k]).abs() <= scale,
+                        "{isa:?} bond {b}: {got:?} vs {want:?}"
+                    );
                 }
             }
             assert_eq!(p[5], [0.0, 0.0]);
@@ -431,7 +583,13 @@ mod tests {
     #[test]
     fn very_short_and_very_long_bonds_get_the_exact_force_on_every_vector_unit() {
         let cell = Cell::new(1e40, 1e40);
-        let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &cell);
+        let c = BondConsts::new(
+            Spring {
+                k: 500.0,
+                rest_length: 1.0,
+            },
+            &cell,
+        );
         let lengths = [3e-20, 1e-155, 1e-310, 0.0, 1e-10, 1.0, 1e16, 1e20, 2e39];
         let x: Vec<f64> = std::iter::once(0.0).chain(lengths).collect();
         let y = vec![0.0; x.len()];
@@ -443,7 +601,11 @@ mod tests {
             let mut got = vec![[f64::NAN; 2]; lengths.len()];
             unsafe { gathered(isa, &c, &x, &y, &bi, &bj, &mut got) };
             for (b, (g, w)) in got.iter().zip(&want).enumerate() {
-                assert!(g[0].is_finite() && (g[0] - w[0]).abs() <= 1e-12 * w[0].abs().max(1.0), "{isa:?} length {}: {g:?} vs {w:?}", lengths[b]);
+                assert!(
+                    g[0].is_finite() && (g[0] - w[0]).abs() <= 1e-12 * w[0].abs().max(1.0),
+                    "{isa:?} length {}: {g:?} vs {w:?}",
+                    lengths[b]
+                );
             }
         }
     }
@@ -451,9 +613,21 @@ mod tests {
     #[test]
     fn side_by_side_bonds_agree_with_gathered_ones_and_absent_slots_give_zero() {
         let (cell, x, y, bi, bj) = scene();
-        let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &cell);
-        let column = |v: &[f64], idx: &[u32]| idx.iter().map(|&k| v[k as usize]).collect::<Vec<_>>();
-        let (xi, yi, xj, yj) = (column(&x, &bi), column(&y, &bi), column(&x, &bj), column(&y, &bj));
+        let c = BondConsts::new(
+            Spring {
+                k: 500.0,
+                rest_length: 1.0,
+            },
+            &cell,
+        );
+        let column =
+            |v: &[f64], idx: &[u32]| idx.iter().map(|&k| v[k as usize]).collect::<Vec<_>>();
+        let (xi, yi, xj, yj) = (
+            column(&x, &bi),
+            column(&y, &bi),
+            column(&x, &bj),
+            column(&y, &bj),
+        );
         let present: Vec<u8> = (0..bi.len()).map(|b| (b % 3 != 1) as u8).collect();
         for isa in usable() {
             let mut want = vec![[0.0; 2]; bi.len()];
@@ -466,7 +640,10 @@ mod tests {
                     assert_eq!([px[b], py[b]], [0.0, 0.0], "{isa:?}: absent slot {b}");
                 } else {
                     for (got, want) in [px[b], py[b]].into_iter().zip(want[b]) {
-                        assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "{isa:?} bond {b}: {got} vs {want}");
+                        assert!(
+                            (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                            "{isa:?} bond {b}: {got} vs {want}"
+                        );
                     }
                 }
             }

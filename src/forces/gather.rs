@@ -8,7 +8,7 @@
 use super::bond_pass::{gathered, BondConsts, Isa};
 use super::{BondList, Spring};
 use crate::cell::Cell;
-use crate::parallel::{Threads, Shared};
+use crate::parallel::{Shared, Threads};
 
 /// Per-bond forces and the node-to-bond incidence, allocated once and reindexed after breaks.
 /// It keeps its own copy of the bond ends it indexed, so the forces always come from the bonds
@@ -34,12 +34,18 @@ enum Incidence {
     Padded { stride: usize, incident: Vec<u32> },
     /// incident[start[n]..start[n + 1]]: for networks with a hub, where a padded table of
     /// nodes x largest degree would not fit (one atom of 1e5 bonds among 1e5 atoms: 40 GB).
-    Compact { start: Vec<usize>, incident: Vec<u32> },
+    Compact {
+        start: Vec<usize>,
+        incident: Vec<u32>,
+    },
 }
 
 impl Default for Incidence {
     fn default() -> Self {
-        Incidence::Padded { stride: 0, incident: Vec::new() }
+        Incidence::Padded {
+            stride: 0,
+            incident: Vec::new(),
+        }
     }
 }
 
@@ -49,7 +55,10 @@ const PADDED_MAX_DEGREE: usize = 12;
 impl GatherForces {
     /// The workspace for `n_nodes` nodes and `bonds`.
     pub fn new(n_nodes: usize, bonds: &BondList) -> Self {
-        let mut g = GatherForces { n_nodes, ..Default::default() };
+        let mut g = GatherForces {
+            n_nodes,
+            ..Default::default()
+        };
         g.reindex(bonds);
         g
     }
@@ -60,7 +69,10 @@ impl GatherForces {
         let n = self.n_nodes;
         let mut degree = vec![0usize; n];
         for (&i, &j) in bonds.i.iter().zip(&bonds.j) {
-            assert!((i as usize) < n && (j as usize) < n, "bond ({i}, {j}) names a node beyond {n}");
+            assert!(
+                (i as usize) < n && (j as usize) < n,
+                "bond ({i}, {j}) names a node beyond {n}"
+            );
             degree[i as usize] += 1;
             degree[j as usize] += 1;
         }
@@ -69,12 +81,19 @@ impl GatherForces {
         // A padded table keeps its stride once chosen unless a node outgrows it (bonds only
         // ever go away); a hub makes the table compact for good.
         let stride = match &self.incidence {
-            Incidence::Padded { stride, .. } => Some(largest.max(*stride).max(1)).filter(|&s| s <= PADDED_MAX_DEGREE),
+            Incidence::Padded { stride, .. } => {
+                Some(largest.max(*stride).max(1)).filter(|&s| s <= PADDED_MAX_DEGREE)
+            }
             Incidence::Compact { .. } => None,
         };
         let start: Vec<usize> = match stride {
             Some(s) => (0..=n).map(|k| k * s).collect(),
-            None => std::iter::once(0).chain(degree.iter().scan(0, |end, &d| { *end += d; Some(*end) })).collect(),
+            None => std::iter::once(0)
+                .chain(degree.iter().scan(0, |end, &d| {
+                    *end += d;
+                    Some(*end)
+                }))
+                .collect(),
         };
         let mut incident = vec![pad; start[n]];
         degree.fill(0);
@@ -102,7 +121,16 @@ impl GatherForces {
 
     /// Spring forces on every node into `fx`, `fy` (overwritten), from the bonds last indexed.
     #[allow(clippy::too_many_arguments)]
-    pub fn forces(&mut self, spring: Spring, cell: &Cell, x: &[f64], y: &[f64], fx: &mut [f64], fy: &mut [f64], threads: &Threads) {
+    pub fn forces(
+        &mut self,
+        spring: Spring,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        fx: &mut [f64],
+        fy: &mut [f64],
+        threads: &Threads,
+    ) {
         let n = x.len();
         assert!(y.len() == n && fx.len() == n && fy.len() == n && self.n_nodes == n);
         let (isa, consts) = (Isa::detect(), BondConsts::new(spring, cell));
@@ -111,7 +139,17 @@ impl GatherForces {
         threads.for_ranges(bi.len(), |lo, hi| {
             // SAFETY: ranges are disjoint, every node index of our own copy was checked at
             // reindex, and the ISA is this CPU's.
-            unsafe { gathered(isa, &consts, x, y, &bi[lo..hi], &bj[lo..hi], p.slice(lo, hi)) }
+            unsafe {
+                gathered(
+                    isa,
+                    &consts,
+                    x,
+                    y,
+                    &bi[lo..hi],
+                    &bj[lo..hi],
+                    p.slice(lo, hi),
+                )
+            }
         });
         let (incidence, p) = (&self.incidence, &self.p);
         let (gx, gy) = (Shared::new(fx), Shared::new(fy));
@@ -120,9 +158,18 @@ impl GatherForces {
             unsafe {
                 let (fx, fy) = (gx.slice(lo, hi), gy.slice(lo, hi));
                 match incidence {
-                    Incidence::Padded { stride: 6, incident } => node_pass::<6>(&incident[lo * 6..hi * 6], p, fx, fy),
-                    Incidence::Padded { stride: 4, incident } => node_pass::<4>(&incident[lo * 4..hi * 4], p, fx, fy),
-                    &Incidence::Padded { stride, ref incident } => node_pass_any(stride, &incident[lo * stride..hi * stride], p, fx, fy),
+                    Incidence::Padded {
+                        stride: 6,
+                        incident,
+                    } => node_pass::<6>(&incident[lo * 6..hi * 6], p, fx, fy),
+                    Incidence::Padded {
+                        stride: 4,
+                        incident,
+                    } => node_pass::<4>(&incident[lo * 4..hi * 4], p, fx, fy),
+                    &Incidence::Padded {
+                        stride,
+                        ref incident,
+                    } => node_pass_any(stride, &incident[lo * stride..hi * stride], p, fx, fy),
                     Incidence::Compact { start, incident } => {
                         for (m, node) in (lo..hi).enumerate() {
                             let [sx, sy] = node_sum(&incident[start[node]..start[node + 1]], p);
@@ -138,7 +185,9 @@ impl GatherForces {
     /// Entries in the incidence table (padding included).
     pub fn incidence_len(&self) -> usize {
         match &self.incidence {
-            Incidence::Padded { incident, .. } | Incidence::Compact { incident, .. } => incident.len(),
+            Incidence::Padded { incident, .. } | Incidence::Compact { incident, .. } => {
+                incident.len()
+            }
         }
     }
 }
@@ -150,18 +199,32 @@ impl GatherForces {
 unsafe fn share(p: &[[f64; 2]], e: u32) -> [f64; 2] {
     let [fx, fy] = *p.get_unchecked((e >> 1) as usize);
     let sign = ((e & 1) as u64) << 63;
-    [f64::from_bits(fx.to_bits() ^ sign), f64::from_bits(fy.to_bits() ^ sign)]
+    [
+        f64::from_bits(fx.to_bits() ^ sign),
+        f64::from_bits(fy.to_bits() ^ sign),
+    ]
 }
 
 /// Sums each node's `S` bond shares (a fixed trip count the compiler unrolls), in slot order.
 #[inline(never)]
-unsafe fn node_pass<const S: usize>(incident: &[u32], p: &[[f64; 2]], fx: &mut [f64], fy: &mut [f64]) {
+unsafe fn node_pass<const S: usize>(
+    incident: &[u32],
+    p: &[[f64; 2]],
+    fx: &mut [f64],
+    fy: &mut [f64],
+) {
     node_pass_any(S, incident, p, fx, fy)
 }
 
 /// Sums each node's `stride` bond shares in slot order.
 #[inline(always)]
-unsafe fn node_pass_any(stride: usize, incident: &[u32], p: &[[f64; 2]], fx: &mut [f64], fy: &mut [f64]) {
+unsafe fn node_pass_any(
+    stride: usize,
+    incident: &[u32],
+    p: &[[f64; 2]],
+    fx: &mut [f64],
+    fy: &mut [f64],
+) {
     for (m, slots) in incident.chunks_exact(stride).enumerate() {
         let [sx, sy] = node_sum(slots, p);
         *fx.get_unchecked_mut(m) = sx;
@@ -191,18 +254,41 @@ mod tests {
         // One node bonded to every other: a padded table would be nodes x degree entries.
         let n = 2000;
         let cell = Cell::from_bounds([0.0, 0.0], [100.0, 100.0]);
-        let x: Vec<f64> = (0..n).map(|k| 50.0 + 3.0 * ((k as f64) * 0.37).sin()).collect();
-        let y: Vec<f64> = (0..n).map(|k| 50.0 + 3.0 * ((k as f64) * 0.53).cos()).collect();
-        let hub: Vec<crate::network::Bond> = (1..n as u32).map(|j| crate::network::Bond { i: 0, j, id: j as u64 }).collect();
+        let x: Vec<f64> = (0..n)
+            .map(|k| 50.0 + 3.0 * ((k as f64) * 0.37).sin())
+            .collect();
+        let y: Vec<f64> = (0..n)
+            .map(|k| 50.0 + 3.0 * ((k as f64) * 0.53).cos())
+            .collect();
+        let hub: Vec<crate::network::Bond> = (1..n as u32)
+            .map(|j| crate::network::Bond {
+                i: 0,
+                j,
+                id: j as u64,
+            })
+            .collect();
         let bonds = BondList::from_bonds(&hub);
         let mut g = GatherForces::new(n, &bonds);
-        assert!(g.incidence_len() <= 2 * bonds.len(), "{} entries for {} bonds", g.incidence_len(), bonds.len());
-        let spring = Spring { k: 500.0, rest_length: 1.0 };
-        let (mut gx, mut gy, mut sx, mut sy) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        assert!(
+            g.incidence_len() <= 2 * bonds.len(),
+            "{} entries for {} bonds",
+            g.incidence_len(),
+            bonds.len()
+        );
+        let spring = Spring {
+            k: 500.0,
+            rest_length: 1.0,
+        };
+        let (mut gx, mut gy, mut sx, mut sy) =
+            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         g.forces(spring, &cell, &x, &y, &mut gx, &mut gy, &Threads::new(2));
         crate::forces::springs::<false>(spring, &cell, &x, &y, &bonds, &mut sx, &mut sy);
         for k in 0..n {
-            assert!((gx[k] - sx[k]).abs() <= 1e-9 * (1.0 + sx[k].abs()) && (gy[k] - sy[k]).abs() <= 1e-9 * (1.0 + sy[k].abs()), "node {k}");
+            assert!(
+                (gx[k] - sx[k]).abs() <= 1e-9 * (1.0 + sx[k].abs())
+                    && (gy[k] - sy[k]).abs() <= 1e-9 * (1.0 + sy[k].abs()),
+                "node {k}"
+            );
         }
     }
 
@@ -214,7 +300,10 @@ mod tests {
             net.y[k] += 0.1 * ((k * 104729 % 97) as f64 / 97.0 - 0.5);
         }
         let bonds = BondList::from_bonds(&net.bonds);
-        let spring = Spring { k: 500.0, rest_length: 1.0 };
+        let spring = Spring {
+            k: 500.0,
+            rest_length: 1.0,
+        };
         let n = net.n_nodes();
         let (mut ax, mut ay) = (vec![0.0; n], vec![0.0; n]);
         super::super::springs::<false>(spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay);
@@ -222,12 +311,23 @@ mod tests {
         for t in [1, 2, 3] {
             let mut g = GatherForces::new(n, &bonds);
             let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
-            g.forces(spring, &net.cell, &net.x, &net.y, &mut bx, &mut by, &Threads::new(t));
+            g.forces(
+                spring,
+                &net.cell,
+                &net.x,
+                &net.y,
+                &mut bx,
+                &mut by,
+                &Threads::new(t),
+            );
             for k in 0..n {
                 assert!((ax[k] - bx[k]).abs() < 1e-10 && (ay[k] - by[k]).abs() < 1e-10);
             }
             results.push((bx, by));
         }
-        assert!(results.windows(2).all(|w| w[0] == w[1]), "thread count changed the forces");
+        assert!(
+            results.windows(2).all(|w| w[0] == w[1]),
+            "thread count changed the forces"
+        );
     }
 }

@@ -74,7 +74,16 @@ impl LatticeForces {
         if size < 4 || !size.is_multiple_of(2) || size * size != n_nodes {
             return None;
         }
-        let mut kernel = LatticeForces { size, present: Default::default(), bonds: 0, search: Default::default(), row_tallies: Vec::new(), owners_store: false, stretched: Vec::new(), flags: Vec::new() };
+        let mut kernel = LatticeForces {
+            size,
+            present: Default::default(),
+            bonds: 0,
+            search: Default::default(),
+            row_tallies: Vec::new(),
+            owners_store: false,
+            stretched: Vec::new(),
+            flags: Vec::new(),
+        };
         kernel.reindex(bonds).then_some(kernel)
     }
 
@@ -163,7 +172,10 @@ impl LatticeForces {
         finish: &RowFinish<'_>,
     ) -> SpringTally {
         let l = self.size;
-        assert!(x.len() == l * l && y.len() == l * l && fx.len() == l * l && fy.len() == l * l, "node columns differ from the lattice");
+        assert!(
+            x.len() == l * l && y.len() == l * l && fx.len() == l * l && fy.len() == l * l,
+            "node columns differ from the lattice"
+        );
         let (isa, consts) = (Isa::detect(), BondConsts::new(spring, cell));
         let (gx, gy) = (Shared::new(fx), Shared::new(fy));
         let mut row_tallies = std::mem::take(&mut self.row_tallies);
@@ -187,7 +199,8 @@ impl LatticeForces {
                         row_tally[0] = self.slot_tally(&consts, rows, r);
                     }
                     // SAFETY: as above.
-                    let (fx, fy) = unsafe { (gx.slice(r * l, (r + 1) * l), gy.slice(r * l, (r + 1) * l)) };
+                    let (fx, fy) =
+                        unsafe { (gx.slice(r * l, (r + 1) * l), gy.slice(r * l, (r + 1) * l)) };
                     node_forces(rows, r % 2 == 1, fx, fy);
                     finish(r * l, (r + 1) * l, fx, fy);
                     rows.step_up();
@@ -201,11 +214,22 @@ impl LatticeForces {
 
     /// Where the ends of row r's slots of direction d lie in the padded rows r (`here`) and
     /// r + 1 (`up`), as (x_i, y_i, x_j, y_j), and the slots' presence flags.
-    fn slot_ends<'a>(&'a self, here: &'a [Vec<f64>; 2], up: &'a [Vec<f64>; 2], d: usize, r: usize) -> ([&'a [f64]; 4], &'a [u8]) {
+    fn slot_ends<'a>(
+        &'a self,
+        here: &'a [Vec<f64>; 2],
+        up: &'a [Vec<f64>; 2],
+        d: usize,
+        r: usize,
+    ) -> ([&'a [f64]; 4], &'a [u8]) {
         let l = self.size;
         let partner_row = if d == 0 { here } else { up };
         let start = (1 + partner_offset(d, r % 2 == 1)) as usize;
-        let ends = [&here[0][1..], &here[1][1..], &partner_row[0][start..], &partner_row[1][start..]];
+        let ends = [
+            &here[0][1..],
+            &here[1][1..],
+            &partner_row[0][start..],
+            &partner_row[1][start..],
+        ];
         (ends, &self.present[d][r * l..(r + 1) * l])
     }
 
@@ -215,7 +239,14 @@ impl LatticeForces {
         let mut sums = tally::RowSums::default();
         for (d, [px, py]) in rows.slots.iter().enumerate() {
             let (ends, present) = self.slot_ends(&rows.here, &rows.up, d, r);
-            tally::add_slots(consts, ends, present, &px[1..l + 1], &py[1..l + 1], &mut sums);
+            tally::add_slots(
+                consts,
+                ends,
+                present,
+                &px[1..l + 1],
+                &py[1..l + 1],
+                &mut sums,
+            );
         }
         sums.total()
     }
@@ -223,11 +254,22 @@ impl LatticeForces {
     /// The forces of row r's slots from the padded rows r (here) and r + 1 (up).
     fn slot_forces(&self, isa: Isa, consts: &BondConsts, rows: &mut Rows, r: usize) {
         let l = self.size;
-        let Rows { here, up, slots, .. } = rows;
+        let Rows {
+            here, up, slots, ..
+        } = rows;
         for (d, [px, py]) in slots.iter_mut().enumerate() {
             let (ends, present) = self.slot_ends(here, up, d, r);
             // SAFETY: the ISA is this CPU's.
-            unsafe { side_by_side(isa, consts, ends, present, &mut px[1..l + 1], &mut py[1..l + 1]) };
+            unsafe {
+                side_by_side(
+                    isa,
+                    consts,
+                    ends,
+                    present,
+                    &mut px[1..l + 1],
+                    &mut py[1..l + 1],
+                )
+            };
             for p in [px, py] {
                 p[0] = p[l];
                 p[l + 1] = p[1];
@@ -312,7 +354,10 @@ fn node_forces(rows: &Rows, odd: bool, fx: &mut [f64], fy: &mut [f64]) {
 /// so the same bits in vector lanes and in the scalar tail).
 fn net_force(out: &mut [f64], t: [&[f64]; 6]) {
     let m = out.len();
-    assert!(t.iter().all(|t| t.len() >= m), "slot rows shorter than the node row");
+    assert!(
+        t.iter().all(|t| t.len() >= m),
+        "slot rows shorter than the node row"
+    );
     let mut done = 0;
     #[cfg(target_arch = "x86_64")]
     {
@@ -342,15 +387,34 @@ macro_rules! net_force_blocks {
             let whole = out.len() / $w * $w;
             for s in (0..whole).step_by($w) {
                 let [a, b, c, d, e, f] = t.map(|t| $load(t.as_ptr().add(s)));
-                $store(out.as_mut_ptr().add(s), $sub($sub($sub($add($add(a, b), c), d), e), f));
+                $store(
+                    out.as_mut_ptr().add(s),
+                    $sub($sub($sub($add($add(a, b), c), d), e), f),
+                );
             }
             whole
         }
     };
 }
 
-net_force_blocks!(net_force_avx512, "avx512f", 8, _mm512_loadu_pd, _mm512_add_pd, _mm512_sub_pd, _mm512_storeu_pd);
-net_force_blocks!(net_force_avx2, "avx2", 4, _mm256_loadu_pd, _mm256_add_pd, _mm256_sub_pd, _mm256_storeu_pd);
+net_force_blocks!(
+    net_force_avx512,
+    "avx512f",
+    8,
+    _mm512_loadu_pd,
+    _mm512_add_pd,
+    _mm512_sub_pd,
+    _mm512_storeu_pd
+);
+net_force_blocks!(
+    net_force_avx2,
+    "avx2",
+    4,
+    _mm256_loadu_pd,
+    _mm256_add_pd,
+    _mm256_sub_pd,
+    _mm256_storeu_pd
+);
 
 #[cfg(test)]
 mod tests {
@@ -382,9 +446,14 @@ mod tests {
                 let (i, j) = (bonds.i[b], bonds.j[b]);
                 (bonds.i[b], bonds.j[b]) = (j, i);
             }
-            let spring = Spring { k: 500.0, rest_length: 1.0 };
+            let spring = Spring {
+                k: 500.0,
+                rest_length: 1.0,
+            };
             let (mut ax, mut ay) = (vec![0.0; n], vec![0.0; n]);
-            let want = super::super::springs::<true>(spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay);
+            let want = super::super::springs::<true>(
+                spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay,
+            );
             let mut kernel = LatticeForces::new(n, &bonds).expect("a lattice");
             let mut results = Vec::new();
             for t in [1, 2, 3] {
@@ -393,25 +462,69 @@ mod tests {
                 let finish = |lo: usize, hi: usize, _: &mut [f64], _: &mut [f64]| {
                     rows_seen.fetch_add(hi - lo, std::sync::atomic::Ordering::Relaxed);
                 };
-                let tally = kernel.forces(spring, &net.cell, &net.x, &net.y, &mut bx, &mut by, &Threads::new(t), true, &finish);
+                let tally = kernel.forces(
+                    spring,
+                    &net.cell,
+                    &net.x,
+                    &net.y,
+                    &mut bx,
+                    &mut by,
+                    &Threads::new(t),
+                    true,
+                    &finish,
+                );
                 let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
-                assert!(close(tally.energy, want.energy) && close(tally.virial_xx, want.virial_xx) && close(tally.virial_yy, want.virial_yy) && close(tally.max_length_sq, want.max_length_sq), "L {size}: tally {tally:?} vs bond order {want:?}");
+                assert!(
+                    close(tally.energy, want.energy)
+                        && close(tally.virial_xx, want.virial_xx)
+                        && close(tally.virial_yy, want.virial_yy)
+                        && close(tally.max_length_sq, want.max_length_sq),
+                    "L {size}: tally {tally:?} vs bond order {want:?}"
+                );
                 assert_eq!(rows_seen.into_inner(), n);
                 for k in 0..n {
-                    assert!((ax[k] - bx[k]).abs() < 1e-10 && (ay[k] - by[k]).abs() < 1e-10, "L {size} node {k}: {} {} vs {} {}", ax[k], ay[k], bx[k], by[k]);
+                    assert!(
+                        (ax[k] - bx[k]).abs() < 1e-10 && (ay[k] - by[k]).abs() < 1e-10,
+                        "L {size} node {k}: {} {} vs {} {}",
+                        ax[k],
+                        ay[k],
+                        bx[k],
+                        by[k]
+                    );
                 }
-                results.push((bx, by, [tally.energy, tally.virial_xx, tally.virial_yy, tally.max_length_sq].map(f64::to_bits)));
+                results.push((
+                    bx,
+                    by,
+                    [
+                        tally.energy,
+                        tally.virial_xx,
+                        tally.virial_yy,
+                        tally.max_length_sq,
+                    ]
+                    .map(f64::to_bits),
+                ));
             }
-            assert!(results.windows(2).all(|w| w[0] == w[1]), "thread count changed the forces or the tally");
+            assert!(
+                results.windows(2).all(|w| w[0] == w[1]),
+                "thread count changed the forces or the tally"
+            );
         }
     }
 
     #[test]
     fn node_sums_give_the_same_bits_on_every_vector_unit() {
         let m = 37;
-        let cols: Vec<Vec<f64>> = (0..6).map(|c| (0..m).map(|k| ((k * 7 + c * 13) as f64 * 0.37).sin() * 1e3).collect()).collect();
+        let cols: Vec<Vec<f64>> = (0..6)
+            .map(|c| {
+                (0..m)
+                    .map(|k| ((k * 7 + c * 13) as f64 * 0.37).sin() * 1e3)
+                    .collect()
+            })
+            .collect();
         let t: [&[f64]; 6] = std::array::from_fn(|c| &cols[c][..]);
-        let scalar: Vec<f64> = (0..m).map(|k| t[0][k] + t[1][k] + t[2][k] - t[3][k] - t[4][k] - t[5][k]).collect();
+        let scalar: Vec<f64> = (0..m)
+            .map(|k| t[0][k] + t[1][k] + t[2][k] - t[3][k] - t[4][k] - t[5][k])
+            .collect();
         let mut out = vec![f64::NAN; m];
         net_force(&mut out, t);
         assert_eq!(out, scalar);
@@ -428,30 +541,47 @@ mod tests {
     fn breaks_said_to_keep_percolation_keep_it() {
         use crate::network::percolates_y;
         let (mut skipped, mut changed) = (0, 0);
-        for (size, seed) in (0..8).map(|s| (16, s)).chain((0..3).map(|s| (32, s))).chain([(64, 0)]) {
+        for (size, seed) in (0..8)
+            .map(|s| (16, s))
+            .chain((0..3).map(|s| (32, s)))
+            .chain([(64, 0)])
+        {
             let net = Network::triangular(size, 0.55, seed).unwrap();
             let mut bonds = BondList::from_bonds(&net.bonds);
             let mut kernel = LatticeForces::new(net.n_nodes(), &bonds).unwrap();
             let mut s = seed + 1;
             while !bonds.is_empty() {
                 // Batches of 1 to 4 bonds, as one break check removes several.
-                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                let mut batch: Vec<usize> = (0..1 + (s >> 60) as usize % 4).map(|m| ((s >> 20) as usize + 7919 * m) % bonds.len()).collect();
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                let mut batch: Vec<usize> = (0..1 + (s >> 60) as usize % 4)
+                    .map(|m| ((s >> 20) as usize + 7919 * m) % bonds.len())
+                    .collect();
                 batch.sort_unstable();
                 batch.dedup();
-                let pairs: Vec<(usize, usize)> = batch.iter().map(|&k| (bonds.i[k] as usize, bonds.j[k] as usize)).collect();
+                let pairs: Vec<(usize, usize)> = batch
+                    .iter()
+                    .map(|&k| (bonds.i[k] as usize, bonds.j[k] as usize))
+                    .collect();
                 let before = percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j);
                 bonds.remove_at(&batch);
                 assert!(kernel.remove(pairs.iter().map(|&(i, j)| (i as u32, j as u32))));
                 let after = percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j);
                 if kernel.breaks_keep_percolation(&pairs, &net.cell, &net.x, &net.y) {
-                    assert_eq!(before, after, "L {size} seed {seed}: breaks said to keep percolation changed it");
+                    assert_eq!(
+                        before, after,
+                        "L {size} seed {seed}: breaks said to keep percolation changed it"
+                    );
                     skipped += 1;
                 }
                 changed += (before != after) as usize;
             }
         }
-        assert!(skipped > 100 && changed > 0, "{skipped} detours, {changed} changes");
+        assert!(
+            skipped > 100 && changed > 0,
+            "{skipped} detours, {changed} changes"
+        );
     }
 
     #[test]
@@ -467,9 +597,19 @@ mod tests {
         let mut long = bonds.clone();
         long.j[0] = (long.i[0] + 3) % 64;
         assert!(LatticeForces::new(64, &long).is_none(), "not a neighbour");
-        assert!(LatticeForces::new(63, &BondList::default()).is_none(), "not square");
+        assert!(
+            LatticeForces::new(63, &BondList::default()).is_none(),
+            "not square"
+        );
         let mut shuffled = bonds.clone();
-        shuffled.i.iter_mut().chain(shuffled.j.iter_mut()).for_each(|v| *v = (*v * 5) % 64);
-        assert!(LatticeForces::new(64, &shuffled).is_none(), "renumbered nodes");
+        shuffled
+            .i
+            .iter_mut()
+            .chain(shuffled.j.iter_mut())
+            .for_each(|v| *v = (*v * 5) % 64);
+        assert!(
+            LatticeForces::new(64, &shuffled).is_none(),
+            "renumbered nodes"
+        );
     }
 }

@@ -127,7 +127,15 @@ impl Height<'_> {
 /// Per bond (i, j), in list order, as LAMMPS does: d = x_i - x_j (minimum image), r = |d|,
 /// fbond = -2 K (r - r0) / r, f_i += d fbond, f_j -= d fbond.
 #[inline(never)]
-pub fn springs<const TALLY: bool>(spring: Spring, cell: &Cell, x: &[f64], y: &[f64], bonds: &BondList, fx: &mut [f64], fy: &mut [f64]) -> SpringTally {
+pub fn springs<const TALLY: bool>(
+    spring: Spring,
+    cell: &Cell,
+    x: &[f64],
+    y: &[f64],
+    bonds: &BondList,
+    fx: &mut [f64],
+    fy: &mut [f64],
+) -> SpringTally {
     springs_with_height::<TALLY>(spring, cell, x, y, None, bonds, fx, fy)
 }
 
@@ -236,13 +244,27 @@ mod tests {
 
     #[test]
     fn removing_bonds_keeps_the_order_of_the_rest() {
-        for gone in [vec![], vec![0], vec![9], vec![0, 1, 2], vec![3, 5, 9], vec![0, 9]] {
-            let mut bonds = BondList { i: (0..10).collect(), j: (10..20).collect(), id: (1..11).collect() };
+        for gone in [
+            vec![],
+            vec![0],
+            vec![9],
+            vec![0, 1, 2],
+            vec![3, 5, 9],
+            vec![0, 9],
+        ] {
+            let mut bonds = BondList {
+                i: (0..10).collect(),
+                j: (10..20).collect(),
+                id: (1..11).collect(),
+            };
             bonds.remove_at(&gone);
             let kept: Vec<u32> = (0..10).filter(|k| !gone.contains(&(*k as usize))).collect();
             assert_eq!(bonds.i, kept, "removing {gone:?}");
             assert_eq!(bonds.j, kept.iter().map(|k| k + 10).collect::<Vec<_>>());
-            assert_eq!(bonds.id, kept.iter().map(|&k| k as u64 + 1).collect::<Vec<_>>());
+            assert_eq!(
+                bonds.id,
+                kept.iter().map(|&k| k as u64 + 1).collect::<Vec<_>>()
+            );
         }
     }
 

@@ -22,7 +22,11 @@ impl Baoab {
     /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
     pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
         let decay = (-dt / damp).exp();
-        Baoab { dt, decay, kick: (kt / MASS * (1.0 - decay * decay)).sqrt() }
+        Baoab {
+            dt,
+            decay,
+            kick: (kt / MASS * (1.0 - decay * decay)).sqrt(),
+        }
     }
 }
 
@@ -38,12 +42,24 @@ impl Integrator for Baoab {
         true
     }
 
-    fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, _threads: &Threads) {
+    fn first_half<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        _threads: &Threads,
+    ) {
         let (h, half_dt) = (0.5 * self.dt / MASS, 0.5 * self.dt);
         if !N::SILENT {
             noise.begin_call();
         }
-        let Nodes { x, y, vx, vy, fx, fy } = nodes;
+        let Nodes {
+            x,
+            y,
+            vx,
+            vy,
+            fx,
+            fy,
+        } = nodes;
         for k in 0..x.len() {
             vx[k] += h * fx[k];
             vy[k] += h * fy[k];
@@ -57,7 +73,13 @@ impl Integrator for Baoab {
         }
     }
 
-    fn post_force<N: Noise + IsSilent>(&mut self, _nodes: &mut Nodes, _noise: &mut N, _threads: &Threads) {}
+    fn post_force<N: Noise + IsSilent>(
+        &mut self,
+        _nodes: &mut Nodes,
+        _noise: &mut N,
+        _threads: &Threads,
+    ) {
+    }
 
     fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads) {
         // The closing half kick is velocity Verlet's.

@@ -20,7 +20,10 @@ impl Brownian {
     /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
     pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
         let gamma = crate::units::friction_from_damp(damp);
-        Brownian { mobility_dt: dt / gamma, step: (2.0 * kt * dt / gamma).sqrt() }
+        Brownian {
+            mobility_dt: dt / gamma,
+            step: (2.0 * kt * dt / gamma).sqrt(),
+        }
     }
 }
 
@@ -31,11 +34,23 @@ impl Integrator for Brownian {
         super::Unfused
     }
 
-    fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, _threads: &Threads) {
+    fn first_half<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        _threads: &Threads,
+    ) {
         if !N::SILENT {
             noise.begin_call();
         }
-        let Nodes { x, y, vx, vy, fx, fy } = nodes;
+        let Nodes {
+            x,
+            y,
+            vx,
+            vy,
+            fx,
+            fy,
+        } = nodes;
         for k in 0..x.len() {
             let (zx, zy) = normal_pair(noise, k);
             x[k] += self.mobility_dt * fx[k] + self.step * zx;
@@ -45,7 +60,13 @@ impl Integrator for Brownian {
         }
     }
 
-    fn post_force<N: Noise + IsSilent>(&mut self, _nodes: &mut Nodes, _noise: &mut N, _threads: &Threads) {}
+    fn post_force<N: Noise + IsSilent>(
+        &mut self,
+        _nodes: &mut Nodes,
+        _noise: &mut N,
+        _threads: &Threads,
+    ) {
+    }
 
     fn second_half(&mut self, _nodes: &mut Nodes, _threads: &Threads) {}
 }

@@ -135,14 +135,26 @@ pub struct ZState {
 
 impl ZState {
     fn new(n: usize) -> Self {
-        ZState { z: vec![0.0; n], drift: vec![0.0; n], reported: vec![0.0; n], prev: vec![0.0; n], fz: vec![0.0; n] }
+        ZState {
+            z: vec![0.0; n],
+            drift: vec![0.0; n],
+            reported: vec![0.0; n],
+            prev: vec![0.0; n],
+            fz: vec![0.0; n],
+        }
     }
 }
 
 impl Gjf {
     /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
     pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
-        Gjf { verlet: VelocityVerlet::new(dt), consts: GjfConsts::new(dt, damp, kt), prev: Default::default(), reported: Default::default(), z: None }
+        Gjf {
+            verlet: VelocityVerlet::new(dt),
+            consts: GjfConsts::new(dt, damp, kt),
+            prev: Default::default(),
+            reported: Default::default(),
+            z: None,
+        }
     }
 
     /// The constants.
@@ -153,7 +165,10 @@ impl Gjf {
     fn ensure_columns<N: Noise + IsSilent>(&mut self, nodes: &Nodes, noise: &N) {
         let n = nodes.len();
         // Only LAMMPS's own noise makes z move (and only it is meant to follow LAMMPS bit by bit).
-        if !N::SILENT && noise.as_counter().is_none() && self.z.as_ref().is_none_or(|z| z.z.len() != n) {
+        if !N::SILENT
+            && noise.as_counter().is_none()
+            && self.z.as_ref().is_none_or(|z| z.z.len() != n)
+        {
             self.z = Some(ZState::new(n));
         }
         for p in &mut self.prev {
@@ -168,7 +183,13 @@ impl Gjf {
     /// post_force on every node (`setup`: the one inside LAMMPS's setup, which keeps v_z):
     /// block by block over `threads` with counter-based noise (or none), else serially in node
     /// order with the generator's own draw order.
-    fn thermostat<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads, setup: bool) {
+    fn thermostat<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        threads: &Threads,
+        setup: bool,
+    ) {
         self.ensure_columns(nodes, noise);
         if !N::SILENT {
             noise.begin_call();
@@ -177,10 +198,20 @@ impl Gjf {
             let counter = noise.as_counter();
             let rows = self.rows();
             let Nodes { vx, vy, fx, fy, .. } = nodes;
-            let (vx, vy, fx, fy) = (Shared::new(vx), Shared::new(vy), Shared::new(fx), Shared::new(fy));
+            let (vx, vy, fx, fy) = (
+                Shared::new(vx),
+                Shared::new(vy),
+                Shared::new(fx),
+                Shared::new(fy),
+            );
             threads.for_ranges(rows.len, |lo, hi| {
                 // SAFETY: disjoint ranges of equally long columns.
-                let (v, f) = unsafe { ([vx.slice(lo, hi), vy.slice(lo, hi)], [fx.slice(lo, hi), fy.slice(lo, hi)]) };
+                let (v, f) = unsafe {
+                    (
+                        [vx.slice(lo, hi), vy.slice(lo, hi)],
+                        [fx.slice(lo, hi), fy.slice(lo, hi)],
+                    )
+                };
                 rows.thermostat_block(counter, lo, v, f, false);
             });
             return;
@@ -199,12 +230,21 @@ impl Gjf {
     }
 
     /// post_force on every node, serially in node order with the generator's own draws.
-    fn thermostat_all<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, setup: bool) {
+    fn thermostat_all<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        setup: bool,
+    ) {
         let c = self.consts;
         let Nodes { vx, vy, fx, fy, .. } = nodes;
         let ([px, py], [ux, uy]) = (&mut self.prev, &mut self.reported);
         for k in 0..vx.len() {
-            let (zx, zy, zz) = if N::SILENT { (0.0, 0.0, 0.0) } else { noise.normal_triple(k) };
+            let (zx, zy, zz) = if N::SILENT {
+                (0.0, 0.0, 0.0)
+            } else {
+                noise.normal_triple(k)
+            };
             ux[k] = c.thermostat(zx, vx[k], &mut fx[k], &mut px[k]);
             uy[k] = c.thermostat(zy, vy[k], &mut fy[k], &mut py[k]);
             if let Some(z) = self.z.as_mut() {
@@ -241,7 +281,11 @@ impl Integrator for Gjf {
         }
         self.thermostat(nodes, noise, threads, true);
         let Nodes { vx, vy, fx, fy, .. } = nodes;
-        let kick = |v: &mut [f64], f: &mut [f64]| v.iter_mut().zip(f.iter_mut()).for_each(|(v, f)| c.kick_and_unscale(v, f));
+        let kick = |v: &mut [f64], f: &mut [f64]| {
+            v.iter_mut()
+                .zip(f.iter_mut())
+                .for_each(|(v, f)| c.kick_and_unscale(v, f))
+        };
         kick(vx, fx);
         kick(vy, fy);
         if let Some(z) = self.z.as_mut() {
@@ -253,17 +297,33 @@ impl Integrator for Gjf {
         self.reported = [nodes.vx.clone(), nodes.vy.clone()];
     }
 
-    fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads) {
+    fn first_half<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        _noise: &mut N,
+        threads: &Threads,
+    ) {
         self.drift_z();
         self.verlet.first_half(nodes, threads);
     }
 
-    fn first_half_watching<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads, watch: Option<&Watch>) -> Option<bool> {
+    fn first_half_watching<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        _noise: &mut N,
+        threads: &Threads,
+        watch: Option<&Watch>,
+    ) -> Option<bool> {
         self.drift_z();
         self.verlet.first_half_if_watched(nodes, threads, watch)
     }
 
-    fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
+    fn post_force<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        threads: &Threads,
+    ) {
         self.thermostat(nodes, noise, threads, false);
     }
 
@@ -271,10 +331,20 @@ impl Integrator for Gjf {
         let c = self.consts;
         let Nodes { vx, vy, fx, fy, .. } = nodes;
         let n = vx.len();
-        let (vx, vy, fx, fy) = (Shared::new(vx), Shared::new(vy), Shared::new(fx), Shared::new(fy));
+        let (vx, vy, fx, fy) = (
+            Shared::new(vx),
+            Shared::new(vy),
+            Shared::new(fx),
+            Shared::new(fy),
+        );
         threads.for_ranges(n, |lo, hi| {
             // SAFETY: disjoint ranges.
-            let (v, f) = unsafe { ([vx.slice(lo, hi), vy.slice(lo, hi)], [fx.slice(lo, hi), fy.slice(lo, hi)]) };
+            let (v, f) = unsafe {
+                (
+                    [vx.slice(lo, hi), vy.slice(lo, hi)],
+                    [fx.slice(lo, hi), fy.slice(lo, hi)],
+                )
+            };
             kick_block(&c, v, f);
         });
     }
@@ -295,11 +365,26 @@ impl Integrator for Gjf {
         let len = self.prev[0].len();
         let [px, py] = &mut self.prev;
         let [ux, uy] = &mut self.reported;
-        GjfRows { consts: self.consts, len, prev: [Shared::new(px), Shared::new(py)], reported: [Shared::new(ux), Shared::new(uy)], report, _borrow: std::marker::PhantomData }
+        GjfRows {
+            consts: self.consts,
+            len,
+            prev: [Shared::new(px), Shared::new(py)],
+            reported: [Shared::new(ux), Shared::new(uy)],
+            report,
+            _borrow: std::marker::PhantomData,
+        }
     }
 
     fn columns(&self) -> Vec<Vec<f64>> {
-        let mut columns: Vec<Vec<f64>> = [&self.prev[0], &self.prev[1], &self.reported[0], &self.reported[1]].into_iter().cloned().collect();
+        let mut columns: Vec<Vec<f64>> = [
+            &self.prev[0],
+            &self.prev[1],
+            &self.reported[0],
+            &self.reported[1],
+        ]
+        .into_iter()
+        .cloned()
+        .collect();
         if let Some(z) = &self.z {
             columns.extend([&z.z, &z.drift, &z.reported, &z.prev, &z.fz].map(Vec::clone));
         }
@@ -308,7 +393,10 @@ impl Integrator for Gjf {
 
     fn restore_columns(&mut self, columns: Vec<Vec<f64>>) -> Result<(), String> {
         if columns.len() != 4 && columns.len() != 9 {
-            return Err(format!("GJF keeps 4 node columns (9 with LAMMPS's z), the checkpoint has {}", columns.len()));
+            return Err(format!(
+                "GJF keeps 4 node columns (9 with LAMMPS's z), the checkpoint has {}",
+                columns.len()
+            ));
         }
         let mut columns = columns.into_iter();
         let mut next = || columns.next().expect("counted");
@@ -316,18 +404,29 @@ impl Integrator for Gjf {
         self.reported = [next(), next()];
         let rest: Vec<Vec<f64>> = columns.collect();
         self.z = match <[Vec<f64>; 5]>::try_from(rest) {
-            Ok([z, drift, reported, prev, fz]) => Some(ZState { z, drift, reported, prev, fz }),
+            Ok([z, drift, reported, prev, fz]) => Some(ZState {
+                z,
+                drift,
+                reported,
+                prev,
+                fz,
+            }),
             Err(_) => None,
         };
         Ok(())
     }
 
     fn height(&mut self) -> Option<crate::forces::Height<'_>> {
-        self.z.as_mut().map(|z| crate::forces::Height { z: &mut z.z, fz: &mut z.fz })
+        self.z.as_mut().map(|z| crate::forces::Height {
+            z: &mut z.z,
+            fz: &mut z.fz,
+        })
     }
 
     fn reported_z_kinetic(&self) -> f64 {
-        self.z.as_ref().map_or(0.0, |z| z.reported.iter().map(|v| MASS * v * v).sum())
+        self.z
+            .as_ref()
+            .map_or(0.0, |z| z.reported.iter().map(|v| MASS * v * v).sum())
     }
 }
 
@@ -345,16 +444,47 @@ pub struct GjfRows<'a> {
 impl GjfRows<'_> {
     /// post_force on nodes first..first + v[0].len() with counter-based noise (`None`: none),
     /// and with `kick` final_integrate too, node by node (the same arithmetic as a separate pass).
-    fn thermostat_block(&self, counter: Option<&CounterNoise>, first: usize, v: Columns, f: Columns, kick: bool) {
+    fn thermostat_block(
+        &self,
+        counter: Option<&CounterNoise>,
+        first: usize,
+        v: Columns,
+        f: Columns,
+        kick: bool,
+    ) {
         let hi = first + v[0].len();
         // SAFETY: the caller hands each node range to one block at a time.
-        let (prev, reported) = unsafe { ([self.prev[0].slice(first, hi), self.prev[1].slice(first, hi)], [self.reported[0].slice(first, hi), self.reported[1].slice(first, hi)]) };
+        let (prev, reported) = unsafe {
+            (
+                [self.prev[0].slice(first, hi), self.prev[1].slice(first, hi)],
+                [
+                    self.reported[0].slice(first, hi),
+                    self.reported[1].slice(first, hi),
+                ],
+            )
+        };
         match counter {
-            Some(c) => thermostat_counter(&self.consts, c, first, v, f, prev, reported, kick, kick && !self.report),
+            Some(c) => thermostat_counter(
+                &self.consts,
+                c,
+                first,
+                v,
+                f,
+                prev,
+                reported,
+                kick,
+                kick && !self.report,
+            ),
             None => {
                 let [vx, vy] = v;
                 let [fx, fy] = f;
-                thermostat_silent(&self.consts, [&*vx, &*vy], [&mut *fx, &mut *fy], prev, reported);
+                thermostat_silent(
+                    &self.consts,
+                    [&*vx, &*vy],
+                    [&mut *fx, &mut *fy],
+                    prev,
+                    reported,
+                );
                 if kick {
                     kick_block(&self.consts, [vx, vy], [fx, fy]);
                 }
@@ -364,7 +494,13 @@ impl GjfRows<'_> {
 }
 
 impl FinishRows for GjfRows<'_> {
-    fn finish_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]) {
+    fn finish_block(
+        &self,
+        counter: Option<&CounterNoise>,
+        first: usize,
+        v: [&mut [f64]; 2],
+        f: [&mut [f64]; 2],
+    ) {
         self.thermostat_block(counter, first, v, f, true);
     }
 }
@@ -379,10 +515,28 @@ crate::simd::multiversion! {
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn thermostat_counter_generic(c: &GjfConsts, noise: &CounterNoise, first: usize, v: Columns, f: Columns, prev: Columns, reported: Columns, kick: bool, unreported: bool) {
+fn thermostat_counter_generic(
+    c: &GjfConsts,
+    noise: &CounterNoise,
+    first: usize,
+    v: Columns,
+    f: Columns,
+    prev: Columns,
+    reported: Columns,
+    kick: bool,
+    unreported: bool,
+) {
     use crate::noise::normal::{normal_pair_of_uniforms, uniforms_of_bits};
     let ([vx, vy], [fx, fy], [px, py], [ux, uy]) = (v, f, prev, reported);
-    let m = vx.len().min(vy.len()).min(fx.len()).min(fy.len()).min(px.len()).min(py.len()).min(ux.len()).min(uy.len());
+    let m = vx
+        .len()
+        .min(vy.len())
+        .min(fx.len())
+        .min(fy.len())
+        .min(px.len())
+        .min(py.len())
+        .min(ux.len())
+        .min(uy.len());
     // In chunks of nodes: the hash into two uniforms, Box-Muller in a loop of single-precision
     // arithmetic only (twice as many lanes as a loop that also holds doubles), then the update.
     // The same numbers as `normal_pair_from_bits` node by node.
@@ -400,8 +554,20 @@ fn thermostat_counter_generic(c: &GjfConsts, noise: &CounterNoise, first: usize,
             (*a, *b) = normal_pair_of_uniforms(*a, *b);
         }
         let nodes = lo..lo + len;
-        let x = (&a[..len], &mut vx[nodes.clone()], &mut fx[nodes.clone()], &mut px[nodes.clone()], &mut ux[nodes.clone()]);
-        let y = (&b[..len], &mut vy[nodes.clone()], &mut fy[nodes.clone()], &mut py[nodes.clone()], &mut uy[nodes]);
+        let x = (
+            &a[..len],
+            &mut vx[nodes.clone()],
+            &mut fx[nodes.clone()],
+            &mut px[nodes.clone()],
+            &mut ux[nodes.clone()],
+        );
+        let y = (
+            &b[..len],
+            &mut vy[nodes.clone()],
+            &mut fy[nodes.clone()],
+            &mut py[nodes.clone()],
+            &mut uy[nodes],
+        );
         // Direct calls (not through a function pointer), so that they inline into this CPU's
         // variant and vectorise.
         match (kick, unreported) {
@@ -414,7 +580,13 @@ fn thermostat_counter_generic(c: &GjfConsts, noise: &CounterNoise, first: usize,
 }
 
 /// One chunk's columns of one component: normals, v, f, previous random force, reported v.
-type Chunk<'a> = (&'a [f32], &'a mut [f64], &'a mut [f64], &'a mut [f64], &'a mut [f64]);
+type Chunk<'a> = (
+    &'a [f32],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+);
 
 /// [`update`] on the x and the y columns of a chunk.
 #[inline(always)]
@@ -429,8 +601,21 @@ fn update_both<const KICK: bool, const REPORT: bool>(c: &GjfConsts, x: Chunk, y:
 /// separate arguments, so that the loop has no bounds checks and no overlap checks and runs in
 /// vector lanes to its end.
 #[inline(always)]
-fn update<const KICK: bool, const REPORT: bool>(c: &GjfConsts, z: &[f32], v: &mut [f64], f: &mut [f64], prev: &mut [f64], reported: &mut [f64]) {
-    for ((((z, v), f), prev), u) in z.iter().zip(v.iter_mut()).zip(f.iter_mut()).zip(prev.iter_mut()).zip(reported.iter_mut()) {
+fn update<const KICK: bool, const REPORT: bool>(
+    c: &GjfConsts,
+    z: &[f32],
+    v: &mut [f64],
+    f: &mut [f64],
+    prev: &mut [f64],
+    reported: &mut [f64],
+) {
+    for ((((z, v), f), prev), u) in z
+        .iter()
+        .zip(v.iter_mut())
+        .zip(f.iter_mut())
+        .zip(prev.iter_mut())
+        .zip(reported.iter_mut())
+    {
         let reported = c.thermostat(*z as f64, *v, f, prev);
         if REPORT {
             *u = reported;
@@ -447,9 +632,20 @@ crate::simd::multiversion! {
 }
 
 #[inline(always)]
-fn thermostat_silent_generic(c: &GjfConsts, v: [&[f64]; 2], f: Columns, prev: Columns, reported: Columns) {
+fn thermostat_silent_generic(
+    c: &GjfConsts,
+    v: [&[f64]; 2],
+    f: Columns,
+    prev: Columns,
+    reported: Columns,
+) {
     for (((v, f), prev), u) in v.into_iter().zip(f).zip(prev).zip(reported) {
-        for (((v, f), prev), u) in v.iter().zip(f.iter_mut()).zip(prev.iter_mut()).zip(u.iter_mut()) {
+        for (((v, f), prev), u) in v
+            .iter()
+            .zip(f.iter_mut())
+            .zip(prev.iter_mut())
+            .zip(u.iter_mut())
+        {
             *u = c.thermostat(0.0, *v, f, prev);
         }
     }
@@ -491,22 +687,52 @@ mod tests {
         let mut noise = CounterNoise::new(9);
         noise.begin_call();
         let (vx, vy) = (wave(0.1), wave(0.2));
-        let start = [wave(0.3), wave(0.4), wave(0.5), wave(0.6), wave(0.7), wave(0.8)];
+        let start = [
+            wave(0.3),
+            wave(0.4),
+            wave(0.5),
+            wave(0.6),
+            wave(0.7),
+            wave(0.8),
+        ];
         // (dispatched or generic, the kick in the thermostat's loop or in a pass of its own)
         let run = |dispatched: bool, fused: bool| {
             let [mut fx, mut fy, mut px, mut py, mut ux, mut uy] = start.clone();
             let (mut wx, mut wy) = (vx.clone(), vy.clone());
-            let thermostat = if dispatched { thermostat_counter } else { thermostat_counter_generic };
-            thermostat(&c, &noise, 17, [&mut wx, &mut wy], [&mut fx, &mut fy], [&mut px, &mut py], [&mut ux, &mut uy], fused, false);
+            let thermostat = if dispatched {
+                thermostat_counter
+            } else {
+                thermostat_counter_generic
+            };
+            thermostat(
+                &c,
+                &noise,
+                17,
+                [&mut wx, &mut wy],
+                [&mut fx, &mut fy],
+                [&mut px, &mut py],
+                [&mut ux, &mut uy],
+                fused,
+                false,
+            );
             if !fused {
-                let kick = if dispatched { kick_block } else { kick_block_generic };
+                let kick = if dispatched {
+                    kick_block
+                } else {
+                    kick_block_generic
+                };
                 kick(&c, [&mut wx, &mut wy], [&mut fx, &mut fy]);
             }
-            [fx, fy, px, py, ux, uy, wx, wy].map(|col| col.iter().map(|v| v.to_bits()).collect::<Vec<u64>>())
+            [fx, fy, px, py, ux, uy, wx, wy]
+                .map(|col| col.iter().map(|v| v.to_bits()).collect::<Vec<u64>>())
         };
         let baseline = run(false, false);
         assert_eq!(run(true, false), baseline, "the vector units differ");
-        assert_eq!(run(true, true), baseline, "the kick inside the thermostat's loop changed the bits");
+        assert_eq!(
+            run(true, true),
+            baseline,
+            "the kick inside the thermostat's loop changed the bits"
+        );
         assert_eq!(run(false, true), baseline);
     }
 }

@@ -29,11 +29,30 @@ impl VelocityVerlet {
     #[inline(never)]
     pub fn first_half(&self, nodes: &mut Nodes, threads: &Threads) {
         let (h, dt) = (self.half_kick, self.dt);
-        let Nodes { x, y, vx, vy, fx, fy } = nodes;
-        let (x, y, vx, vy) = (Shared::new(x), Shared::new(y), Shared::new(vx), Shared::new(vy));
+        let Nodes {
+            x,
+            y,
+            vx,
+            vy,
+            fx,
+            fy,
+        } = nodes;
+        let (x, y, vx, vy) = (
+            Shared::new(x),
+            Shared::new(y),
+            Shared::new(vx),
+            Shared::new(vy),
+        );
         threads.for_ranges(fx.len(), |lo, hi| {
             // SAFETY: disjoint ranges of equally long columns.
-            let (x, y, vx, vy) = unsafe { (x.slice(lo, hi), y.slice(lo, hi), vx.slice(lo, hi), vy.slice(lo, hi)) };
+            let (x, y, vx, vy) = unsafe {
+                (
+                    x.slice(lo, hi),
+                    y.slice(lo, hi),
+                    vx.slice(lo, hi),
+                    vy.slice(lo, hi),
+                )
+            };
             drift(h, dt, [x, y], [vx, vy], [&fx[lo..hi], &fy[lo..hi]]);
         });
     }
@@ -43,14 +62,41 @@ impl VelocityVerlet {
     #[inline(never)]
     pub fn first_half_watching(&self, nodes: &mut Nodes, threads: &Threads, watch: &Watch) -> bool {
         let (h, dt) = (self.half_kick, self.dt);
-        let Nodes { x, y, vx, vy, fx, fy } = nodes;
-        let (x, y, vx, vy) = (Shared::new(x), Shared::new(y), Shared::new(vx), Shared::new(vy));
+        let Nodes {
+            x,
+            y,
+            vx,
+            vy,
+            fx,
+            fy,
+        } = nodes;
+        let (x, y, vx, vy) = (
+            Shared::new(x),
+            Shared::new(y),
+            Shared::new(vx),
+            Shared::new(vy),
+        );
         let beyond = AtomicBool::new(false);
         threads.for_ranges(fx.len(), |lo, hi| {
             // SAFETY: disjoint ranges of equally long columns.
-            let (x, y, vx, vy) = unsafe { (x.slice(lo, hi), y.slice(lo, hi), vx.slice(lo, hi), vy.slice(lo, hi)) };
+            let (x, y, vx, vy) = unsafe {
+                (
+                    x.slice(lo, hi),
+                    y.slice(lo, hi),
+                    vx.slice(lo, hi),
+                    vy.slice(lo, hi),
+                )
+            };
             let held = [&watch.held[0][lo..hi], &watch.held[1][lo..hi]];
-            if drift_watching(h, dt, [x, y], [vx, vy], [&fx[lo..hi], &fy[lo..hi]], held, watch.limit) {
+            if drift_watching(
+                h,
+                dt,
+                [x, y],
+                [vx, vy],
+                [&fx[lo..hi], &fy[lo..hi]],
+                held,
+                watch.limit,
+            ) {
                 beyond.store(true, Ordering::Relaxed);
             }
         });
@@ -59,7 +105,12 @@ impl VelocityVerlet {
 
     /// [`VelocityVerlet::first_half_watching`] when there is a watch, else the plain first half
     /// (what [`super::Integrator::first_half_watching`] answers).
-    pub fn first_half_if_watched(&self, nodes: &mut Nodes, threads: &Threads, watch: Option<&Watch>) -> Option<bool> {
+    pub fn first_half_if_watched(
+        &self,
+        nodes: &mut Nodes,
+        threads: &Threads,
+        watch: Option<&Watch>,
+    ) -> Option<bool> {
         match watch {
             Some(watch) => Some(self.first_half_watching(nodes, threads, watch)),
             None => {
@@ -92,7 +143,13 @@ impl VelocityVerlet {
 
 impl super::FinishRows for VelocityVerlet {
     /// The second half kick alone (integrators whose thermostat acts before the forces).
-    fn finish_block(&self, _counter: Option<&CounterNoise>, _first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]) {
+    fn finish_block(
+        &self,
+        _counter: Option<&CounterNoise>,
+        _first: usize,
+        v: [&mut [f64]; 2],
+        f: [&mut [f64]; 2],
+    ) {
         let [fx, fy] = f;
         self.second_half_block(v, [&*fx, &*fy]);
     }
@@ -119,9 +176,25 @@ crate::simd::multiversion! {
 }
 
 #[inline(always)]
-fn drift_watching_generic(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool {
+fn drift_watching_generic(
+    h: f64,
+    dt: f64,
+    x: [&mut [f64]; 2],
+    v: [&mut [f64]; 2],
+    f: [&[f64]; 2],
+    held: [&[f64]; 2],
+    limit: f64,
+) -> bool {
     let ([x, y], [vx, vy], [fx, fy], [hx, hy]) = (x, v, f, held);
-    let m = x.len().min(y.len()).min(vx.len()).min(vy.len()).min(fx.len()).min(fy.len()).min(hx.len()).min(hy.len());
+    let m = x
+        .len()
+        .min(y.len())
+        .min(vx.len())
+        .min(vy.len())
+        .min(fx.len())
+        .min(fy.len())
+        .min(hx.len())
+        .min(hy.len());
     let mut count = 0usize;
     for k in 0..m {
         vx[k] += h * fx[k];
@@ -173,7 +246,12 @@ impl Langevin {
     /// with counter-based noise split over `threads` (each node's numbers do not depend on the
     /// split); with RanMars serial, in LAMMPS's draw order.
     #[inline(never)]
-    pub fn add_forces<N: Noise + IsSilent>(&self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
+    pub fn add_forces<N: Noise + IsSilent>(
+        &self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        threads: &Threads,
+    ) {
         let Nodes { vx, vy, fx, fy, .. } = nodes;
         let (drag, kick) = (self.drag, self.kick);
         if !N::SILENT {
@@ -201,7 +279,13 @@ impl Langevin {
     /// post_force on the block of nodes first.. with velocities `v` and forces `f`: counter-based
     /// noise (each node's numbers its own) or, for `None`, the drag alone.
     #[inline]
-    pub fn add_forces_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&[f64]; 2], f: [&mut [f64]; 2]) {
+    pub fn add_forces_block(
+        &self,
+        counter: Option<&CounterNoise>,
+        first: usize,
+        v: [&[f64]; 2],
+        f: [&mut [f64]; 2],
+    ) {
         let [vx, vy] = v;
         let [fx, fy] = f;
         match counter {
@@ -221,7 +305,16 @@ crate::simd::multiversion! {
 
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn counter_kicks_generic(drag: f64, kick: f64, noise: &CounterNoise, first: usize, vx: &[f64], vy: &[f64], fx: &mut [f64], fy: &mut [f64]) {
+fn counter_kicks_generic(
+    drag: f64,
+    kick: f64,
+    noise: &CounterNoise,
+    first: usize,
+    vx: &[f64],
+    vy: &[f64],
+    fx: &mut [f64],
+    fy: &mut [f64],
+) {
     let m = vx.len().min(vy.len()).min(fx.len()).min(fy.len());
     let mut counter = noise.counter(first);
     for k in 0..m {
@@ -249,15 +342,31 @@ impl super::Integrator for LammpsScheme {
         *self
     }
 
-    fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads) {
+    fn first_half<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        _noise: &mut N,
+        threads: &Threads,
+    ) {
         self.verlet.first_half(nodes, threads);
     }
 
-    fn first_half_watching<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, _noise: &mut N, threads: &Threads, watch: Option<&Watch>) -> Option<bool> {
+    fn first_half_watching<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        _noise: &mut N,
+        threads: &Threads,
+        watch: Option<&Watch>,
+    ) -> Option<bool> {
         self.verlet.first_half_if_watched(nodes, threads, watch)
     }
 
-    fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads) {
+    fn post_force<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        threads: &Threads,
+    ) {
         self.langevin.add_forces(nodes, noise, threads);
     }
 
@@ -271,10 +380,17 @@ impl super::Integrator for LammpsScheme {
 }
 
 impl super::FinishRows for LammpsScheme {
-    fn finish_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]) {
+    fn finish_block(
+        &self,
+        counter: Option<&CounterNoise>,
+        first: usize,
+        v: [&mut [f64]; 2],
+        f: [&mut [f64]; 2],
+    ) {
         let [vx, vy] = v;
         let [fx, fy] = f;
-        self.langevin.add_forces_block(counter, first, [vx, vy], [&mut *fx, &mut *fy]);
+        self.langevin
+            .add_forces_block(counter, first, [vx, vy], [&mut *fx, &mut *fy]);
         self.verlet.second_half_block([vx, vy], [fx, fy]);
     }
 }
@@ -287,18 +403,33 @@ mod tests {
     fn the_watching_first_half_is_the_first_half_and_the_distance_check() {
         let n = 10_000;
         let wave = |k: usize, a: f64| (k as f64 * a).sin();
-        let nodes = Nodes { x: (0..n).map(|k| wave(k, 0.1)).collect(), y: (0..n).map(|k| wave(k, 0.2)).collect(), vx: (0..n).map(|k| wave(k, 0.3)).collect(), vy: (0..n).map(|k| wave(k, 0.4)).collect(), fx: (0..n).map(|k| 100.0 * wave(k, 0.5)).collect(), fy: (0..n).map(|k| 100.0 * wave(k, 0.6)).collect() };
+        let nodes = Nodes {
+            x: (0..n).map(|k| wave(k, 0.1)).collect(),
+            y: (0..n).map(|k| wave(k, 0.2)).collect(),
+            vx: (0..n).map(|k| wave(k, 0.3)).collect(),
+            vy: (0..n).map(|k| wave(k, 0.4)).collect(),
+            fx: (0..n).map(|k| 100.0 * wave(k, 0.5)).collect(),
+            fy: (0..n).map(|k| 100.0 * wave(k, 0.6)).collect(),
+        };
         let held = (nodes.x.clone(), nodes.y.clone());
         let verlet = VelocityVerlet::new(0.01);
         for threads in [1, 2] {
             let threads = Threads::new(threads);
             let mut plain = nodes.clone();
             verlet.first_half(&mut plain, &threads);
-            let largest = (0..n).map(|k| (plain.x[k] - held.0[k]).powi(2) + (plain.y[k] - held.1[k]).powi(2)).fold(0.0, f64::max);
+            let largest = (0..n)
+                .map(|k| (plain.x[k] - held.0[k]).powi(2) + (plain.y[k] - held.1[k]).powi(2))
+                .fold(0.0, f64::max);
             for (limit, want) in [(0.5 * largest, true), (largest, false)] {
                 let mut watched = nodes.clone();
-                let watch = Watch { held: [&held.0, &held.1], limit };
-                assert_eq!(verlet.first_half_watching(&mut watched, &threads, &watch), want);
+                let watch = Watch {
+                    held: [&held.0, &held.1],
+                    limit,
+                };
+                assert_eq!(
+                    verlet.first_half_watching(&mut watched, &threads, &watch),
+                    want
+                );
                 assert_eq!(watched, plain);
             }
         }

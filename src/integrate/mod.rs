@@ -27,16 +27,32 @@ pub trait Integrator: Send + Sync {
         self.post_force(nodes, noise, threads);
     }
     /// initial_integrate. `nodes.fx`, `nodes.fy` hold the forces of the previous step.
-    fn first_half<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
+    fn first_half<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        threads: &Threads,
+    );
     /// [`Integrator::first_half`], also answering in the same pass whether any node ends
     /// farther than the watch's limit from its held position; `None` if it leaves that to
     /// the rebuild decision (the default).
-    fn first_half_watching<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads, _watch: Option<&Watch>) -> Option<bool> {
+    fn first_half_watching<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        threads: &Threads,
+        _watch: Option<&Watch>,
+    ) -> Option<bool> {
         self.first_half(nodes, noise, threads);
         None
     }
     /// post_force: called after the spring forces of this step.
-    fn post_force<N: Noise + IsSilent>(&mut self, nodes: &mut Nodes, noise: &mut N, threads: &Threads);
+    fn post_force<N: Noise + IsSilent>(
+        &mut self,
+        nodes: &mut Nodes,
+        noise: &mut N,
+        threads: &Threads,
+    );
     /// final_integrate, with this step's forces.
     fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads);
     /// Velocities to report (temperature, the kinetic part of the stress) when they are not the
@@ -73,7 +89,14 @@ pub trait Integrator: Send + Sync {
     }
     /// Restores [`Integrator::columns`]; an error says what does not fit.
     fn restore_columns(&mut self, columns: Vec<Vec<f64>>) -> Result<(), String> {
-        if columns.is_empty() { Ok(()) } else { Err(format!("this integrator keeps no node columns, the checkpoint has {}", columns.len())) }
+        if columns.is_empty() {
+            Ok(())
+        } else {
+            Err(format!(
+                "this integrator keeps no node columns, the checkpoint has {}",
+                columns.len()
+            ))
+        }
     }
 }
 
@@ -82,7 +105,13 @@ pub trait FinishRows: Sync {
     /// The nodes first..first + v[0].len(), whose spring forces of this step `f` holds, with
     /// this step's noise `counter` (`None`: no noise, the noise call already begun). The same
     /// arithmetic per node as the two phases. Called only when [`Integrator::blockwise`] said so.
-    fn finish_block(&self, counter: Option<&CounterNoise>, first: usize, v: [&mut [f64]; 2], f: [&mut [f64]; 2]);
+    fn finish_block(
+        &self,
+        counter: Option<&CounterNoise>,
+        first: usize,
+        v: [&mut [f64]; 2],
+        f: [&mut [f64]; 2],
+    );
 }
 
 /// The finisher of integrators that never fuse.
@@ -90,7 +119,13 @@ pub trait FinishRows: Sync {
 pub struct Unfused;
 
 impl FinishRows for Unfused {
-    fn finish_block(&self, _counter: Option<&CounterNoise>, _first: usize, _v: [&mut [f64]; 2], _f: [&mut [f64]; 2]) {
+    fn finish_block(
+        &self,
+        _counter: Option<&CounterNoise>,
+        _first: usize,
+        _v: [&mut [f64]; 2],
+        _f: [&mut [f64]; 2],
+    ) {
         unreachable!("finish_block is only called on blockwise integrators")
     }
 }
@@ -113,7 +148,17 @@ pub fn beyond(dx: f64, dy: f64, limit: f64) -> usize {
 }
 
 /// Which integrator a run uses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum, Default)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    PartialEq,
+    Eq,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+    Default,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum IntegratorKind {
     /// LAMMPS's fix nve + fix langevin: velocity Verlet with drag on the half-step velocity and
@@ -137,7 +182,9 @@ impl IntegratorKind {
         let k_max = 6.0 * mu; // m omega_max^2
         match self {
             // Velocity-Verlet-type schemes: dt < 2 / omega_max.
-            IntegratorKind::Lammps | IntegratorKind::Gjf | IntegratorKind::Baoab => crate::units::verlet_stability_limit(mu),
+            IntegratorKind::Lammps | IntegratorKind::Gjf | IntegratorKind::Baoab => {
+                crate::units::verlet_stability_limit(mu)
+            }
             // Euler on x' = -(k/gamma) x: dt < 2 gamma / k_max.
             IntegratorKind::Bd => 2.0 * gamma / k_max,
         }
@@ -147,7 +194,11 @@ impl IntegratorKind {
 /// The normal pair of `node` for this call (zero for [`crate::noise::Silent`]).
 #[inline(always)]
 pub(crate) fn normal_pair<N: Noise + IsSilent>(noise: &mut N, node: usize) -> (f64, f64) {
-    if N::SILENT { (0.0, 0.0) } else { noise.normal_pair(node) }
+    if N::SILENT {
+        (0.0, 0.0)
+    } else {
+        noise.normal_pair(node)
+    }
 }
 
 /// Node state as columns (structure of arrays), allocated once per run.
@@ -170,15 +221,25 @@ pub struct Nodes {
 /// Kinetic tensor (sum m vx^2, sum m vy^2) of velocity columns, in node order.
 pub fn kinetic_tensor_of(vx: &[f64], vy: &[f64]) -> (f64, f64) {
     let m = crate::units::MASS;
-    (vx.iter().fold(0.0, |s, v| s + m * v * v), vy.iter().fold(0.0, |s, v| s + m * v * v))
+    (
+        vx.iter().fold(0.0, |s, v| s + m * v * v),
+        vy.iter().fold(0.0, |s, v| s + m * v * v),
+    )
 }
 
 /// Kinetic temperature sum m v^2 / (2N - 2) of velocity columns (LAMMPS's `temp` in 2D).
 pub fn temperature_of(vx: &[f64], vy: &[f64]) -> f64 {
     let m = crate::units::MASS;
-    let sum = vx.iter().zip(vy).fold(0.0, |s, (a, b)| s + (m * a * a + m * b * b));
+    let sum = vx
+        .iter()
+        .zip(vy)
+        .fold(0.0, |s, (a, b)| s + (m * a * a + m * b * b));
     let dof = 2.0 * vx.len() as f64 - 2.0;
-    if dof > 0.0 { sum * (1.0 / dof) } else { 0.0 }
+    if dof > 0.0 {
+        sum * (1.0 / dof)
+    } else {
+        0.0
+    }
 }
 
 impl Nodes {

@@ -216,7 +216,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
                 let axis = "xyz".find(&words[2][..1]).unwrap_or(0);
                 let lo = parse_f64(&lines, ln, words[0], "box bound")?;
                 let hi = parse_f64(&lines, ln, words[1], "box bound")?;
-                if !(hi > lo) {
+                if hi.is_nan() || lo.is_nan() || hi <= lo {
                     return Err(lines.error(
                         ln,
                         format!("box bounds {lo} {hi}: the upper bound must exceed the lower"),
@@ -248,7 +248,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
         bounds[1].ok_or_else(|| lines.error(header_end, "the header has no 'ylo yhi' line"))?;
     let cell = Cell::from_bounds([xlo, ylo], [xhi, yhi]);
 
-    let mut atoms: Option<(Vec<u64>, Vec<f64>, Vec<f64>, Vec<usize>)> = None;
+    let mut atoms: Option<AtomColumns> = None;
     let mut velocities: Option<Vec<(usize, u64, f64, f64)>> = None;
     let mut bonds: Option<Vec<(usize, u64, u64, u64)>> = None;
     while lines.pos < lines.lines.len() {
@@ -268,7 +268,10 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
             _ => false,
         };
         if repeated {
-            return Err(lines.error(ln, format!("a second {section} section; a data file has one")));
+            return Err(lines.error(
+                ln,
+                format!("a second {section} section; a data file has one"),
+            ));
         }
         match section {
             "Masses" => {
@@ -370,7 +373,10 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
     let mut index = HashMap::with_capacity(n_atoms);
     for (k, &t) in tags.iter().enumerate() {
         if index.insert(t, k).is_some() {
-            return Err(lines.error(atom_lines[k], format!("atom id {t} appears twice in the Atoms section")));
+            return Err(lines.error(
+                atom_lines[k],
+                format!("atom id {t} appears twice in the Atoms section"),
+            ));
         }
     }
     let (mut vx, mut vy) = (vec![0.0; n_atoms], vec![0.0; n_atoms]);
@@ -504,9 +510,12 @@ fn parse_f64(lines: &Lines, ln: usize, word: &str, what: &str) -> Result<f64, Da
     Ok(v)
 }
 
+/// The Atoms section as columns: atom ids, x, y, and the line of each atom.
+type AtomColumns = (Vec<u64>, Vec<f64>, Vec<f64>, Vec<usize>);
+
 fn parse_id(lines: &Lines, ln: usize, word: &str, what: &str) -> Result<u64, DataError> {
     match word.parse::<u64>() {
-        Ok(v) if v >= 1 && v < 1 << 53 => Ok(v),
+        Ok(v) if (1..1 << 53).contains(&v) => Ok(v),
         _ => Err(lines.error(
             ln,
             format!("'{word}' is not a valid {what} (a whole number from 1)"),

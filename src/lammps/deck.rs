@@ -67,11 +67,19 @@ pub(crate) fn fill(template: &str, fields: &[(&'static str, String)]) -> String 
 
 /// The integration fixes: `fix nve` with `fix langevin` (which GJF needs defined first).
 fn thermostat_fixes(cfg: &RunConfig) -> Result<String, DeckError> {
-    let langevin = format!("fix             2 all langevin {} {} {} {}", num(cfg.kt()), num(cfg.kt()), num(cfg.damp), cfg.noise_seed);
+    let langevin = format!(
+        "fix             2 all langevin {} {} {} {}",
+        num(cfg.kt()),
+        num(cfg.kt()),
+        num(cfg.damp),
+        cfg.noise_seed
+    );
     let nve = "fix             1 all nve";
     match cfg.integrator {
         IntegratorKind::Lammps => Ok(format!("{nve}\n{langevin}")),
-        IntegratorKind::Gjf => Ok(format!("{langevin} gjf vhalf   # GJF: must come before fix nve\n{nve}")),
+        IntegratorKind::Gjf => Ok(format!(
+            "{langevin} gjf vhalf   # GJF: must come before fix nve\n{nve}"
+        )),
         IntegratorKind::Baoab => Err(DeckError::NoLammpsIntegrator("baoab")),
         IntegratorKind::Bd => Err(DeckError::NoLammpsIntegrator("bd")),
     }
@@ -127,10 +135,19 @@ pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
     let _ = writeln!(
         header,
         "#   equilibration {} steps, trace every {} steps ({} tau), noise seed {}",
-        cfg.equilibrate_steps, cfg.thermo, cfg.thermo as f64 * cfg.dt, cfg.noise_seed
+        cfg.equilibrate_steps,
+        cfg.thermo,
+        cfg.thermo as f64 * cfg.dt,
+        cfg.noise_seed
     );
     if let Some(scheme) = cfg.scheme {
-        let _ = writeln!(header, "#   scheme {}: {:?} integrator at dt = {} tau", scheme.spec().name, cfg.integrator, cfg.dt);
+        let _ = writeln!(
+            header,
+            "#   scheme {}: {:?} integrator at dt = {} tau",
+            scheme.spec().name,
+            cfg.integrator,
+            cfg.dt
+        );
     }
     let _ = write!(
         header,
@@ -159,7 +176,10 @@ pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
         "springnet network: L = {}, p = {}, seed {} (atom_style bond)",
         cfg.size, cfg.p, cfg.seed
     );
-    Ok(Deck { data: write_data(network, &title), input })
+    Ok(Deck {
+        data: write_data(network, &title),
+        input,
+    })
 }
 
 #[cfg(test)]

@@ -12,7 +12,11 @@ use crate::scene::RunConfig;
 pub const MODULUS_TEMPLATE: &str = include_str!("../../lammps_inputs/modulus.in");
 
 /// The deck of the modulus protocol for `cfg` on the already pruned network `pruned`.
-pub fn render_modulus(cfg: &RunConfig, pruned: &Network, protocol: &ModulusProtocol) -> Result<Deck, DeckError> {
+pub fn render_modulus(
+    cfg: &RunConfig,
+    pruned: &Network,
+    protocol: &ModulusProtocol,
+) -> Result<Deck, DeckError> {
     let header = format!(
         "#\n# Scene: pruned network of {} nodes and {} bonds (L = {}, p = {}, seed {}); T* = {} -> kT = {};\n#   mu = {}, damp = {} tau, dt = {} tau; {} + {} steps at each strain, noise seed {}\n#   written by springnet {}",
         pruned.n_nodes(),
@@ -35,7 +39,10 @@ pub fn render_modulus(cfg: &RunConfig, pruned: &Network, protocol: &ModulusProto
     let mut fields = common_fields(cfg)?;
     fields.extend([
         ("header", header),
-        ("thermo_screen", (protocol.average_steps / 20).max(1).to_string()),
+        (
+            "thermo_screen",
+            (protocol.average_steps / 20).max(1).to_string(),
+        ),
         // `run 0` (no equilibration) is only the setup, as the native protocol does.
         ("equilibrate_steps", protocol.equilibrate_steps.to_string()),
         ("average_steps", (samples * every).to_string()),
@@ -46,8 +53,14 @@ pub fn render_modulus(cfg: &RunConfig, pruned: &Network, protocol: &ModulusProto
         ("mu", num(cfg.mu)),
     ]);
     let input = fill(MODULUS_TEMPLATE, &fields);
-    let title = format!("springnet pruned network: L = {}, p = {}, seed {} (atom_style bond)", cfg.size, cfg.p, cfg.seed);
-    Ok(Deck { data: write_data(pruned, &title), input })
+    let title = format!(
+        "springnet pruned network: L = {}, p = {}, seed {} (atom_style bond)",
+        cfg.size, cfg.p, cfg.seed
+    );
+    Ok(Deck {
+        data: write_data(pruned, &title),
+        input,
+    })
 }
 
 #[cfg(test)]
@@ -58,13 +71,28 @@ mod tests {
 
     #[test]
     fn every_field_is_filled_and_the_network_is_the_pruned_one() {
-        let cfg = Scene { size: Some(8), p: Some(0.8), ..Scene::default() }.validate().unwrap();
+        let cfg = Scene {
+            size: Some(8),
+            p: Some(0.8),
+            ..Scene::default()
+        }
+        .validate()
+        .unwrap();
         let pruned = pruned_network(&Network::triangular(8, 0.8, 1).unwrap());
-        let protocol = ModulusProtocol { equilibrate_steps: 100, average_steps: 1000, strain: 0.015, sample_every: 10 };
+        let protocol = ModulusProtocol {
+            equilibrate_steps: 100,
+            average_steps: 1000,
+            strain: 0.015,
+            sample_every: 10,
+        };
         let deck = render_modulus(&cfg, &pruned, &protocol).unwrap();
         assert!(!deck.input.contains("{{"), "{}", deck.input);
-        assert!(deck.input.contains("change_box      all y scale 1.015 remap"));
-        assert!(deck.input.contains("fix             s0 all ave/time 10 100 1000 c_pp[2]"));
+        assert!(deck
+            .input
+            .contains("change_box      all y scale 1.015 remap"));
+        assert!(deck
+            .input
+            .contains("fix             s0 all ave/time 10 100 1000 c_pp[2]"));
         assert!(deck.data.contains(&format!("{} atoms", pruned.n_nodes())));
     }
 }

@@ -15,9 +15,17 @@ use thiserror::Error;
 #[derive(Debug, Error, PartialEq)]
 pub enum OutputError {
     #[error("{file}:{line}: {message}")]
-    Malformed { file: String, line: usize, message: String },
+    Malformed {
+        file: String,
+        line: usize,
+        message: String,
+    },
     #[error("{file}: LAMMPS output is truncated: {found} trace rows where the deck writes {expected} (was LAMMPS killed?)")]
-    Truncated { file: String, found: usize, expected: usize },
+    Truncated {
+        file: String,
+        found: usize,
+        expected: usize,
+    },
     #[error("{0}: missing; LAMMPS did not write its trace (see log.lammps beside it)")]
     Missing(String),
 }
@@ -51,16 +59,31 @@ impl BondFrames {
         }
         let mut state = State::Header;
         let mut in_frame = false;
-        let finish = |previous: &mut Option<HashSet<(u64, u64)>>, current: &mut HashSet<(u64, u64)>, step: u64, declared: Option<usize>, seen: usize, out: &mut BondFrames| -> std::io::Result<()> {
+        let finish = |previous: &mut Option<HashSet<(u64, u64)>>,
+                      current: &mut HashSet<(u64, u64)>,
+                      step: u64,
+                      declared: Option<usize>,
+                      seen: usize,
+                      out: &mut BondFrames|
+         -> std::io::Result<()> {
             match declared {
                 Some(n) if n == seen => {}
-                Some(n) => return Err(bad(format!("the frame of step {step} has {seen} of its {n} entries (truncated?)"))),
-                None => return Err(bad(format!("the frame of step {step} has no NUMBER OF ENTRIES"))),
+                Some(n) => {
+                    return Err(bad(format!(
+                        "the frame of step {step} has {seen} of its {n} entries (truncated?)"
+                    )))
+                }
+                None => {
+                    return Err(bad(format!(
+                        "the frame of step {step} has no NUMBER OF ENTRIES"
+                    )))
+                }
             }
             if let Some(prev) = previous.as_ref() {
                 let mut gone: Vec<(u64, u64)> = prev.difference(current).copied().collect();
                 gone.sort_unstable();
-                out.broken.extend(gone.into_iter().map(|(a, b)| (step, a, b)));
+                out.broken
+                    .extend(gone.into_iter().map(|(a, b)| (step, a, b)));
             }
             out.frames += 1;
             *previous = Some(std::mem::take(current));
@@ -89,21 +112,38 @@ impl BondFrames {
             }
             match state {
                 State::Timestep => {
-                    step = line.trim().parse().map_err(|_| bad(format!("line {}: bad dump timestep '{line}'", number + 1)))?;
+                    step = line.trim().parse().map_err(|_| {
+                        bad(format!("line {}: bad dump timestep '{line}'", number + 1))
+                    })?;
                     state = State::Header;
                 }
                 State::Count => {
-                    declared = Some(line.trim().parse().map_err(|_| bad(format!("line {}: bad NUMBER OF ENTRIES '{line}'", number + 1)))?);
+                    declared = Some(line.trim().parse().map_err(|_| {
+                        bad(format!(
+                            "line {}: bad NUMBER OF ENTRIES '{line}'",
+                            number + 1
+                        ))
+                    })?);
                     state = State::Header;
                 }
                 State::Entries => {
-                    let mut w = line.split_whitespace().map(|t| t.parse::<f64>().ok().filter(|v| v.fract() == 0.0 && *v >= 1.0).map(|v| v as u64));
+                    let mut w = line.split_whitespace().map(|t| {
+                        t.parse::<f64>()
+                            .ok()
+                            .filter(|v| v.fract() == 0.0 && *v >= 1.0)
+                            .map(|v| v as u64)
+                    });
                     match (w.next(), w.next()) {
                         (Some(Some(a)), Some(Some(b))) => {
                             current.insert((a.min(b), a.max(b)));
                             seen += 1;
                         }
-                        _ => return Err(bad(format!("line {}: '{line}' is not a pair of atom ids", number + 1))),
+                        _ => {
+                            return Err(bad(format!(
+                                "line {}: '{line}' is not a pair of atom ids",
+                                number + 1
+                            )))
+                        }
                     }
                 }
                 State::Header => {}
@@ -126,13 +166,25 @@ pub fn read_trace_txt(path: &Path, cfg: &RunConfig) -> Result<Vec<TraceRow>, Out
         if line.starts_with('#') || line.trim().is_empty() {
             continue;
         }
-        let bad = |message: String| OutputError::Malformed { file: file.clone(), line: k + 1, message };
+        let bad = |message: String| OutputError::Malformed {
+            file: file.clone(),
+            line: k + 1,
+            message,
+        };
         let w: Vec<&str> = line.split_whitespace().collect();
         if w.len() != 6 {
-            return Err(bad(format!("expected 6 fields (step pyy ly temp broken pyy_virial), found {}", w.len())));
+            return Err(bad(format!(
+                "expected 6 fields (step pyy ly temp broken pyy_virial), found {}",
+                w.len()
+            )));
         }
-        let f = |i: usize| w[i].parse::<f64>().map_err(|_| bad(format!("'{}' is not a number", w[i])));
-        let step = w[0].parse::<u64>().map_err(|_| bad(format!("'{}' is not a step", w[0])))?;
+        let f = |i: usize| {
+            w[i].parse::<f64>()
+                .map_err(|_| bad(format!("'{}' is not a number", w[i])))
+        };
+        let step = w[0]
+            .parse::<u64>()
+            .map_err(|_| bad(format!("'{}' is not a step", w[0])))?;
         let (pyy, ly, temp, broken, pv) = (f(1)?, f(2)?, f(3)?, f(4)?, f(5)?);
         let ly0 = *ly0.get_or_insert(ly);
         rows.push(TraceRow {
@@ -149,14 +201,26 @@ pub fn read_trace_txt(path: &Path, cfg: &RunConfig) -> Result<Vec<TraceRow>, Out
     }
     let expected = (cfg.deform_steps / cfg.thermo + 1) as usize;
     if rows.len() < expected {
-        return Err(OutputError::Truncated { file, found: rows.len(), expected });
+        return Err(OutputError::Truncated {
+            file,
+            found: rows.len(),
+            expected,
+        });
     }
     Ok(rows)
 }
 
+/// What [`to_run_files`] makes of a LAMMPS run: trace rows, broken rows, the failure strain.
+pub type RunFiles = (Vec<TraceRow>, Vec<BrokenRow>, Option<f64>);
+
 /// Turns LAMMPS's trace and broken-bond frames into what `springnet run` writes: trace rows
 /// (cut after failure when the scene stops there), broken rows with bond ids, failure strain.
-pub fn to_run_files(cfg: &RunConfig, network: &Network, mut rows: Vec<TraceRow>, frames: &BondFrames) -> Result<(Vec<TraceRow>, Vec<BrokenRow>, Option<f64>), String> {
+pub fn to_run_files(
+    cfg: &RunConfig,
+    network: &Network,
+    mut rows: Vec<TraceRow>,
+    frames: &BondFrames,
+) -> Result<RunFiles, String> {
     let n_bonds = network.bonds.len() as u64;
     let mut by_pair: HashMap<(u64, u64), Vec<usize>> = HashMap::new();
     for (k, b) in network.bonds.iter().enumerate() {
@@ -178,16 +242,37 @@ pub fn to_run_files(cfg: &RunConfig, network: &Network, mut rows: Vec<TraceRow>,
             let bond = by_pair
                 .get(&(a, c))
                 .and_then(|list| list.iter().copied().find(|&b| alive[b]))
-                .ok_or_else(|| format!("LAMMPS broke bond {a}-{c} at step {step}, which the network does not have"))?;
+                .ok_or_else(|| {
+                    format!(
+                        "LAMMPS broke bond {a}-{c} at step {step}, which the network does not have"
+                    )
+                })?;
             alive[bond] = false;
             let b = network.bonds[bond];
-            broken.push(BrokenRow { step, strain, bond: b.id, i: network.tags[b.i as usize], j: network.tags[b.j as usize] });
+            broken.push(BrokenRow {
+                step,
+                strain,
+                bond: b.id,
+                i: network.tags[b.i as usize],
+                j: network.tags[b.j as usize],
+            });
             k += 1;
         }
-        let first = broken.len() - broken.iter().rev().take_while(|r: &&BrokenRow| r.step == step).count();
+        let first = broken.len()
+            - broken
+                .iter()
+                .rev()
+                .take_while(|r: &&BrokenRow| r.step == step)
+                .count();
         broken[first..].sort_by_key(|r| r.bond);
         if failure.is_none() {
-            let left: Vec<Bond> = network.bonds.iter().zip(&alive).filter(|(_, &a)| a).map(|(b, _)| *b).collect();
+            let left: Vec<Bond> = network
+                .bonds
+                .iter()
+                .zip(&alive)
+                .filter(|(_, &a)| a)
+                .map(|(b, _)| *b)
+                .collect();
             if !clusters(&network.cell, &network.x, &network.y, &left).percolates_y() {
                 failure = Some((step, strain));
             }
@@ -230,13 +315,19 @@ mod tests {
     fn a_truncated_last_frame_is_an_error_not_broken_bonds() {
         let text = frame(0, 3, &[(1, 2), (2, 3), (3, 4)]) + &frame(100, 3, &[(1, 2)]);
         let err = BondFrames::read(text.as_bytes()).unwrap_err();
-        assert!(err.to_string().contains("step 100 has 1 of its 3 entries"), "{err}");
+        assert!(
+            err.to_string().contains("step 100 has 1 of its 3 entries"),
+            "{err}"
+        );
     }
 
     #[test]
     fn an_entry_that_is_not_two_atom_ids_is_an_error() {
         let text = frame(0, 2, &[(1, 2)]) + "3 x\n";
         let err = BondFrames::read(text.as_bytes()).unwrap_err();
-        assert!(err.to_string().contains("is not a pair of atom ids"), "{err}");
+        assert!(
+            err.to_string().contains("is not a pair of atom ids"),
+            "{err}"
+        );
     }
 }

@@ -5,9 +5,9 @@
 use super::deck::{BONDS_FILE, INPUT_FILE};
 use super::output::BondFrames;
 use std::io::{BufRead, BufReader};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
 use thiserror::Error;
 
 /// How to start LAMMPS.
@@ -31,7 +31,9 @@ pub enum RunnerError {
     NoMpirun(usize),
     #[error("LAMMPS stopped with an error: {line}\n  (log: {log})")]
     LammpsError { line: String, log: String },
-    #[error("LAMMPS exited with status {status} without an ERROR line (killed or crashed?); log: {log}")]
+    #[error(
+        "LAMMPS exited with status {status} without an ERROR line (killed or crashed?); log: {log}"
+    )]
     Crashed { status: String, log: String },
     #[error("starting LAMMPS: {0}")]
     Io(#[from] std::io::Error),
@@ -66,12 +68,22 @@ impl Lammps {
                 std::path::absolute(p)?
             }
             other => {
-                let name = other.map(|p| p.display().to_string()).unwrap_or_else(|| "lmp".into());
+                let name = other
+                    .map(|p| p.display().to_string())
+                    .unwrap_or_else(|| "lmp".into());
                 which(&name).ok_or(RunnerError::Missing(name))?
             }
         };
-        let mpirun = if np > 1 { Some(mpirun_for(&lmp).ok_or(RunnerError::NoMpirun(np))?) } else { None };
-        Ok(Lammps { lmp, np: np.max(1), mpirun })
+        let mpirun = if np > 1 {
+            Some(mpirun_for(&lmp).ok_or(RunnerError::NoMpirun(np))?)
+        } else {
+            None
+        };
+        Ok(Lammps {
+            lmp,
+            np: np.max(1),
+            mpirun,
+        })
     }
 
     /// Runs the deck in `dir` (`in.springnet` there), logging to `dir/log.lammps` and
@@ -82,20 +94,33 @@ impl Lammps {
 
     /// [`Lammps::run`] that stops LAMMPS, its MPI launcher and its ranks (one process group)
     /// as soon as `stop` is set, and then answers [`RunnerError::Interrupted`].
-    pub fn run_until(&self, dir: &Path, stop: Option<&AtomicBool>) -> Result<(LammpsTiming, BondFrames), RunnerError> {
+    pub fn run_until(
+        &self,
+        dir: &Path,
+        stop: Option<&AtomicBool>,
+    ) -> Result<(LammpsTiming, BondFrames), RunnerError> {
         let (timing, frames) = self.launch(dir, stop, true)?;
         Ok((timing, frames.unwrap_or_default()))
     }
 
     /// Runs a deck that writes no broken-bond dump (the modulus protocol's), with the same
     /// logs, errors and stop handling as [`Lammps::run_until`].
-    pub fn run_deck(&self, dir: &Path, stop: Option<&AtomicBool>) -> Result<LammpsTiming, RunnerError> {
+    pub fn run_deck(
+        &self,
+        dir: &Path,
+        stop: Option<&AtomicBool>,
+    ) -> Result<LammpsTiming, RunnerError> {
         Ok(self.launch(dir, stop, false)?.0)
     }
 
     /// Starts LAMMPS in `dir` and waits for it; with `bonds`, reads the broken-bond frames
     /// from a named pipe (or the dump file where no pipe can be made).
-    fn launch(&self, dir: &Path, stop: Option<&AtomicBool>, bonds: bool) -> Result<(LammpsTiming, Option<BondFrames>), RunnerError> {
+    fn launch(
+        &self,
+        dir: &Path,
+        stop: Option<&AtomicBool>,
+        bonds: bool,
+    ) -> Result<(LammpsTiming, Option<BondFrames>), RunnerError> {
         let started = std::time::Instant::now();
         let fifo = dir.join("bonds.fifo");
         let _ = std::fs::remove_file(&fifo);
@@ -105,7 +130,9 @@ impl Lammps {
             let mut c = Command::new(self.mpirun.as_deref().unwrap_or(Path::new("mpirun")));
             c.args(["-np", &self.np.to_string()]).arg(&self.lmp);
             // Open MPI refuses to run as root unless told; CI machines run as root.
-            c.env("OMPI_ALLOW_RUN_AS_ROOT", "1").env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1").env("OMPI_MCA_rmaps_base_oversubscribe", "1");
+            c.env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+                .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+                .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
             c
         } else {
             Command::new(&self.lmp)
@@ -117,7 +144,15 @@ impl Lammps {
             std::os::unix::process::CommandExt::process_group(&mut cmd, 0);
         }
         cmd.current_dir(dir)
-            .args(["-in", INPUT_FILE, "-log", "log.lammps", "-var", "bondfile", bond_path])
+            .args([
+                "-in",
+                INPUT_FILE,
+                "-log",
+                "log.lammps",
+                "-var",
+                "bondfile",
+                bond_path,
+            ])
             .env("OMP_NUM_THREADS", "1")
             .stdin(Stdio::null())
             .stdout(out.try_clone()?)
@@ -130,7 +165,11 @@ impl Lammps {
             })
         });
         let status = cmd.spawn().map_err(|e| {
-            if e.kind() == std::io::ErrorKind::NotFound { RunnerError::Missing(self.lmp.display().to_string()) } else { RunnerError::Io(e) }
+            if e.kind() == std::io::ErrorKind::NotFound {
+                RunnerError::Missing(self.lmp.display().to_string())
+            } else {
+                RunnerError::Io(e)
+            }
         });
         let mut interrupted = false;
         let status = match status {
@@ -165,43 +204,85 @@ impl Lammps {
                     unblock_reader(&fifo);
                     std::thread::sleep(std::time::Duration::from_millis(5));
                 }
-                handle.join().unwrap_or_else(|_| Err(std::io::Error::other("bond-frame reader panicked"))).map(Some)
+                handle
+                    .join()
+                    .unwrap_or_else(|_| Err(std::io::Error::other("bond-frame reader panicked")))
+                    .map(Some)
             }
-            None if bonds => std::fs::File::open(dir.join(BONDS_FILE)).and_then(|f| BondFrames::read(BufReader::new(f))).map(Some),
+            None if bonds => std::fs::File::open(dir.join(BONDS_FILE))
+                .and_then(|f| BondFrames::read(BufReader::new(f)))
+                .map(Some),
             None => Ok(None),
         };
         let _ = std::fs::remove_file(&fifo);
         let status = status?;
         let log = dir.join("log.lammps");
         if interrupted {
-            return Err(RunnerError::Interrupted { log: log.display().to_string() });
+            return Err(RunnerError::Interrupted {
+                log: log.display().to_string(),
+            });
         }
         let output = std::fs::read_to_string(dir.join("lmp.out")).unwrap_or_default();
         if let Some(line) = output.lines().find(|l| l.starts_with("ERROR")) {
-            return Err(RunnerError::LammpsError { line: line.to_string(), log: log.display().to_string() });
+            return Err(RunnerError::LammpsError {
+                line: line.to_string(),
+                log: log.display().to_string(),
+            });
         }
         if !status.success() {
-            return Err(RunnerError::Crashed { status: status.to_string(), log: log.display().to_string() });
+            return Err(RunnerError::Crashed {
+                status: status.to_string(),
+                log: log.display().to_string(),
+            });
         }
         let loop_seconds = output
             .lines()
-            .filter_map(|l| l.strip_prefix("Loop time of ")?.split_whitespace().next()?.parse::<f64>().ok())
+            .filter_map(|l| {
+                l.strip_prefix("Loop time of ")?
+                    .split_whitespace()
+                    .next()?
+                    .parse::<f64>()
+                    .ok()
+            })
             .sum();
-        let frames = frames.map_err(|e| RunnerError::BondDump { file: dir.join(if have_fifo { "bonds.fifo" } else { BONDS_FILE }).display().to_string(), message: e.to_string() })?;
+        let frames = frames.map_err(|e| RunnerError::BondDump {
+            file: dir
+                .join(if have_fifo { "bonds.fifo" } else { BONDS_FILE })
+                .display()
+                .to_string(),
+            message: e.to_string(),
+        })?;
         let version = version_of_output(&output);
-        Ok((LammpsTiming { loop_seconds, wall_seconds: started.elapsed().as_secs_f64(), version }, frames))
+        Ok((
+            LammpsTiming {
+                loop_seconds,
+                wall_seconds: started.elapsed().as_secs_f64(),
+                version,
+            },
+            frames,
+        ))
     }
 
     /// The version line LAMMPS prints ("LAMMPS (29 Sep 2021 - Update 2)").
     pub fn version(&self) -> Option<String> {
-        let out = Command::new(&self.lmp).arg("-h").stdin(Stdio::null()).output().ok()?;
-        BufReader::new(&out.stdout[..]).lines().map_while(Result::ok).find(|l| l.starts_with("Large-scale") || l.contains("LAMMPS ("))
+        let out = Command::new(&self.lmp)
+            .arg("-h")
+            .stdin(Stdio::null())
+            .output()
+            .ok()?;
+        BufReader::new(&out.stdout[..])
+            .lines()
+            .map_while(Result::ok)
+            .find(|l| l.starts_with("Large-scale") || l.contains("LAMMPS ("))
     }
 }
 
 /// The version in LAMMPS's banner line "LAMMPS (29 Sep 2021 - Update 2)".
 pub fn version_of_output(output: &str) -> Option<String> {
-    output.lines().find_map(|l| l.trim().strip_prefix("LAMMPS (")?.strip_suffix(')')).map(str::to_string)
+    output
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("LAMMPS (")?.strip_suffix(')'))
+        .map(str::to_string)
 }
 
 /// SIGTERM to the child's process group, SIGKILL after two seconds if it is still there.
@@ -224,7 +305,9 @@ fn stop_group(child: &mut std::process::Child) {
 
 fn make_fifo(path: &Path) -> bool {
     use std::os::unix::ffi::OsStrExt;
-    let Ok(c) = std::ffi::CString::new(path.as_os_str().as_bytes()) else { return false };
+    let Ok(c) = std::ffi::CString::new(path.as_os_str().as_bytes()) else {
+        return false;
+    };
     // SAFETY: a valid NUL-terminated path; mkfifo has no other preconditions.
     unsafe { libc::mkfifo(c.as_ptr(), 0o600) == 0 }
 }
@@ -232,19 +315,32 @@ fn make_fifo(path: &Path) -> bool {
 fn unblock_reader(fifo: &Path) {
     use std::os::unix::fs::OpenOptionsExt;
     // Non-blocking: fails at once (ENXIO) when nobody reads, which is fine.
-    let _ = std::fs::OpenOptions::new().write(true).custom_flags(libc::O_NONBLOCK).open(fifo);
+    let _ = std::fs::OpenOptions::new()
+        .write(true)
+        .custom_flags(libc::O_NONBLOCK)
+        .open(fifo);
 }
 
 /// The `mpirun` that launches `lmp`: the one in the same folder (an MPI built with it), else
 /// the PATH's.
 fn mpirun_for(lmp: &Path) -> Option<PathBuf> {
-    let beside = lmp.canonicalize().ok().and_then(|l| Some(l.parent()?.join("mpirun"))).filter(|p| p.is_file());
-    let beside = beside.or_else(|| lmp.parent().map(|d| d.join("mpirun")).filter(|p| p.is_file()));
+    let beside = lmp
+        .canonicalize()
+        .ok()
+        .and_then(|l| Some(l.parent()?.join("mpirun")))
+        .filter(|p| p.is_file());
+    let beside = beside.or_else(|| {
+        lmp.parent()
+            .map(|d| d.join("mpirun"))
+            .filter(|p| p.is_file())
+    });
     beside.or_else(|| which("mpirun"))
 }
 
 /// Looks a program up on the PATH.
 pub fn which(name: &str) -> Option<PathBuf> {
     let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path).map(|d| d.join(name)).find(|p| p.is_file())
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
 }

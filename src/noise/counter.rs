@@ -57,7 +57,8 @@ impl CounterNoise {
     /// so a loop over nodes can step it by addition.
     #[inline(always)]
     pub fn counter(&self, node: usize) -> u64 {
-        self.call_base.wrapping_add((node as u64).wrapping_mul(Self::NODE_STRIDE))
+        self.call_base
+            .wrapping_add((node as u64).wrapping_mul(Self::NODE_STRIDE))
     }
 
     /// The word for `node` in the current call.

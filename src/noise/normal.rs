@@ -126,7 +126,15 @@ mod tests {
             let near_one = 1.0 - (k as f32 + 1.0) * 6e-8;
             worst = worst.max(rel(ln_poly(near_one) as f64, (near_one as f64).ln()));
         }
-        for x in [(SCALE * 0.5) as f32, 0.5, 0.75, std::f32::consts::FRAC_1_SQRT_2, 2.0, 1e30, 1e-30] {
+        for x in [
+            (SCALE * 0.5) as f32,
+            0.5,
+            0.75,
+            std::f32::consts::FRAC_1_SQRT_2,
+            2.0,
+            1e30,
+            1e-30,
+        ] {
             worst = worst.max(rel(ln_poly(x) as f64, (x as f64).ln()));
         }
         assert_eq!(ln_poly(1.0), 0.0);
@@ -136,11 +144,16 @@ mod tests {
     #[test]
     fn cos_and_sin_match_libm_to_1e_6_absolute_over_the_whole_turn() {
         let mut worst = 0.0f64;
-        for k in (i32::MIN as i64..=i32::MAX as i64).step_by(9_973).chain([i32::MAX as i64]) {
+        for k in (i32::MIN as i64..=i32::MAX as i64)
+            .step_by(9_973)
+            .chain([i32::MAX as i64])
+        {
             let c = ((k as f64 + 0.5) * SCALE) as f32;
             let (cos, sin) = cos_sin_turns(c);
             let angle = std::f64::consts::TAU * c as f64;
-            worst = worst.max((cos as f64 - angle.cos()).abs()).max((sin as f64 - angle.sin()).abs());
+            worst = worst
+                .max((cos as f64 - angle.cos()).abs())
+                .max((sin as f64 - angle.sin()).abs());
         }
         assert!(worst < 1e-6, "worst absolute error of cos/sin {worst:e}");
     }
@@ -170,15 +183,26 @@ mod tests {
         let six = |var: f64, count: f64| 6.0 * (var / count).sqrt();
         assert!((s1 / n).abs() < six(1.0, n), "mean {}", s1 / n);
         assert!((s2 / n - 1.0).abs() < six(2.0, n), "variance {}", s2 / n);
-        assert!((s4 / n - 3.0).abs() < six(96.0, n), "fourth moment {}", s4 / n);
-        assert!((cross / (n / 2.0)).abs() < six(1.0, n / 2.0), "correlation {}", cross / (n / 2.0));
+        assert!(
+            (s4 / n - 3.0).abs() < six(96.0, n),
+            "fourth moment {}",
+            s4 / n
+        );
+        assert!(
+            (cross / (n / 2.0)).abs() < six(1.0, n / 2.0),
+            "correlation {}",
+            cross / (n / 2.0)
+        );
         let normal = Normal::new(0.0, 1.0).unwrap();
         for (count, t) in beyond.iter().zip(thresholds) {
             let p = 2.0 * normal.sf(t);
             let expected = p * n;
             // Binomial count: six standard deviations.
             let sd = (n * p * (1.0 - p)).sqrt();
-            assert!((*count as f64 - expected).abs() < 6.0 * sd, "P(|z| > {t}): {count} of {draws}, expected {expected:.0}");
+            assert!(
+                (*count as f64 - expected).abs() < 6.0 * sd,
+                "P(|z| > {t}): {count} of {draws}, expected {expected:.0}"
+            );
         }
     }
 }

@@ -206,6 +206,10 @@ mod tests {
         let fac = (-2.0 * (v1 * v1 + v2 * v2).ln() / (v1 * v1 + v2 * v2)).sqrt();
         assert_eq!(r.gaussian(), v2 * fac);
         assert_eq!(r.gaussian(), v1 * fac);
-        assert_eq!(r.uniform(), u.uniform(), "two normals used one accepted pair");
+        assert_eq!(
+            r.uniform(),
+            u.uniform(),
+            "two normals used one accepted pair"
+        );
     }
 }

@@ -43,13 +43,23 @@ impl StrainSeries {
 
     /// A frame of the equilibration at the rest box: adds to the rest-position average.
     pub fn rest_frame(&mut self, cell: &Cell, x: &[f64], y: &[f64]) {
-        let (_, avg) = self.rest.get_or_insert_with(|| (cell.clone(), PositionAverage::new(x, y)));
+        let (_, avg) = self
+            .rest
+            .get_or_insert_with(|| (cell.clone(), PositionAverage::new(x, y)));
         avg.sample(cell, x, y);
     }
 
     /// A frame of the deformation. Without equilibration frames, the first deformation frame is
     /// the rest reference.
-    pub fn deformed_frame(&mut self, step: u64, strain: f64, cell: &Cell, x: &[f64], y: &[f64], bonds: &BondList) {
+    pub fn deformed_frame(
+        &mut self,
+        step: u64,
+        strain: f64,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        bonds: &BondList,
+    ) {
         if self.rest.is_none() {
             self.rest_frame(cell, x, y);
         }
@@ -66,7 +76,10 @@ impl StrainSeries {
 
     /// `(strain, kappa_e)` pairs where kappa_e is defined.
     pub fn kurtosis_series(&self) -> Vec<(f64, f64)> {
-        self.rows.iter().filter_map(|r| r.kurtosis.map(|k| (r.strain, k))).collect()
+        self.rows
+            .iter()
+            .filter_map(|r| r.kurtosis.map(|k| (r.strain, k)))
+            .collect()
     }
 }
 
@@ -94,21 +107,27 @@ pub type DescriptorSink<'a> = Tap<'a, DescriptorSampler>;
 impl DescriptorSampler {
     /// A sampler with an empty series.
     pub fn new(rest_every: u64, deform_every: u64) -> Self {
-        DescriptorSampler { rest_every: rest_every.max(1), deform_every: deform_every.max(1), series: StrainSeries::new() }
+        DescriptorSampler {
+            rest_every: rest_every.max(1),
+            deform_every: deform_every.max(1),
+            series: StrainSeries::new(),
+        }
     }
 }
 
 impl SnapshotObserver for DescriptorSampler {
     fn wants(&self, phase: Phase, step: u64) -> bool {
         match phase {
-            Phase::Equilibrate => step % self.rest_every == 0,
-            Phase::Deform => step % self.deform_every == 0,
+            Phase::Equilibrate => step.is_multiple_of(self.rest_every),
+            Phase::Deform => step.is_multiple_of(self.deform_every),
         }
     }
     fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
         match s.phase {
             Phase::Equilibrate => self.series.rest_frame(s.cell, s.x, s.y),
-            Phase::Deform => self.series.deformed_frame(s.step, s.strain, s.cell, s.x, s.y, s.bonds),
+            Phase::Deform => self
+                .series
+                .deformed_frame(s.step, s.strain, s.cell, s.x, s.y, s.bonds),
         }
         Ok(())
     }

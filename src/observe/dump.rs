@@ -17,9 +17,24 @@ pub const EQUILIBRATE_DUMP_FILE: &str = "dump.equilibrate.lammpstrj";
 
 /// Writes one frame: positions of every node with its atom id, z = 0, box z from -0.5 to 0.5 (as
 /// LAMMPS's 2D default).
-pub fn write_frame(out: &mut impl Write, step: u64, cell: &Cell, tags: &[u64], x: &[f64], y: &[f64]) -> io::Result<()> {
-    writeln!(out, "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}", x.len())?;
-    writeln!(out, "ITEM: BOX BOUNDS pp pp pp\n{:?} {:?}\n{:?} {:?}\n-0.5 0.5", cell.lo[0], cell.hi[0], cell.lo[1], cell.hi[1])?;
+pub fn write_frame(
+    out: &mut impl Write,
+    step: u64,
+    cell: &Cell,
+    tags: &[u64],
+    x: &[f64],
+    y: &[f64],
+) -> io::Result<()> {
+    writeln!(
+        out,
+        "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}",
+        x.len()
+    )?;
+    writeln!(
+        out,
+        "ITEM: BOX BOUNDS pp pp pp\n{:?} {:?}\n{:?} {:?}\n-0.5 0.5",
+        cell.lo[0], cell.hi[0], cell.lo[1], cell.hi[1]
+    )?;
     writeln!(out, "ITEM: ATOMS id type x y z")?;
     for k in 0..x.len() {
         writeln!(out, "{} 1 {:?} {:?} 0", tags[k], x[k], y[k])?;
@@ -56,12 +71,14 @@ pub fn read_frames(path: &Path) -> Result<Vec<Frame>, String> {
         match lines.next() {
             Some((n, Ok(l))) => Ok((n, l)),
             Some((n, Err(e))) => Err(bad(n, &e.to_string())),
-            None => Err(format!("{}: ends inside a frame (expected {what})", path.display())),
+            None => Err(format!(
+                "{}: ends inside a frame (expected {what})",
+                path.display()
+            )),
         }
     };
-    loop {
-        // The end of the file between frames ends the dump.
-        let Ok((n, head)) = next("ITEM: TIMESTEP") else { break };
+    // The end of the file between frames ends the dump.
+    while let Ok((n, head)) = next("ITEM: TIMESTEP") {
         if head.trim().is_empty() {
             continue;
         }
@@ -77,7 +94,10 @@ pub fn read_frames(path: &Path) -> Result<Vec<Frame>, String> {
         let mut bounds = [[0.0; 2]; 2];
         for b in &mut bounds {
             let (n, l) = next("box bounds")?;
-            let v: Vec<f64> = l.split_whitespace().filter_map(|t| t.parse().ok()).collect();
+            let v: Vec<f64> = l
+                .split_whitespace()
+                .filter_map(|t| t.parse().ok())
+                .collect();
             if v.len() < 2 {
                 return Err(bad(n, "bad box bounds"));
             }
@@ -98,8 +118,16 @@ pub fn read_frames(path: &Path) -> Result<Vec<Frame>, String> {
         for _ in 0..count {
             let (n, l) = next("an atom line")?;
             let t: Vec<&str> = l.split_whitespace().collect();
-            let parse = |k: usize| t.get(k).and_then(|v| v.parse::<f64>().ok()).ok_or_else(|| bad(n, "bad atom line"));
-            frame.ids.push(t.first().and_then(|v| v.parse().ok()).ok_or_else(|| bad(n, "bad atom id"))?);
+            let parse = |k: usize| {
+                t.get(k)
+                    .and_then(|v| v.parse::<f64>().ok())
+                    .ok_or_else(|| bad(n, "bad atom line"))
+            };
+            frame.ids.push(
+                t.first()
+                    .and_then(|v| v.parse().ok())
+                    .ok_or_else(|| bad(n, "bad atom id"))?,
+            );
             frame.x.push(parse(2)?);
             frame.y.push(parse(3)?);
         }
@@ -124,8 +152,18 @@ impl DumpWriter {
     /// Creates the dump files in `dir`: the deformation's, and the equilibration's if the run
     /// `equilibrates`.
     pub fn create(dir: &Path, every: u64, equilibrates: bool) -> io::Result<Self> {
-        let equilibrate = if equilibrates { Some(BufWriter::new(File::create(dir.join(EQUILIBRATE_DUMP_FILE))?)) } else { None };
-        Ok(DumpWriter { every: every.max(1), deform: BufWriter::new(File::create(dir.join(DUMP_FILE))?), equilibrate })
+        let equilibrate = if equilibrates {
+            Some(BufWriter::new(File::create(
+                dir.join(EQUILIBRATE_DUMP_FILE),
+            )?))
+        } else {
+            None
+        };
+        Ok(DumpWriter {
+            every: every.max(1),
+            deform: BufWriter::new(File::create(dir.join(DUMP_FILE))?),
+            equilibrate,
+        })
     }
 
     /// Flushes the files.
@@ -137,7 +175,7 @@ impl DumpWriter {
 
 impl SnapshotObserver for DumpWriter {
     fn wants(&self, phase: Phase, step: u64) -> bool {
-        step % self.every == 0 && (phase == Phase::Deform || self.equilibrate.is_some())
+        step.is_multiple_of(self.every) && (phase == Phase::Deform || self.equilibrate.is_some())
     }
     fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
         let out = match s.phase {
@@ -154,7 +192,7 @@ impl SnapshotObserver for DumpWriter {
 
 /// Checks a dump interval: snapshots are offered on trace-row steps only.
 pub fn check_every(every: u64, thermo: u64) -> Result<(), String> {
-    if every == 0 || every % thermo.max(1) != 0 {
+    if every == 0 || !every.is_multiple_of(thermo.max(1)) {
         return Err(format!("--dump {every}: must be a positive multiple of --thermo {thermo} (snapshots are taken on trace rows)"));
     }
     Ok(())
@@ -162,7 +200,13 @@ pub fn check_every(every: u64, thermo: u64) -> Result<(), String> {
 
 /// Runs `run` with a [`DumpWriter`] of every `every` steps in front of `sink`, writing into `dir`
 /// (an equilibration dump only if the run `equilibrates`).
-pub fn with_dump<T, E: From<io::Error>>(dir: &Path, every: u64, equilibrates: bool, sink: &mut dyn crate::protocol::fracture::RunSink, run: impl FnOnce(&mut dyn crate::protocol::fracture::RunSink) -> Result<T, E>) -> Result<T, E> {
+pub fn with_dump<T, E: From<io::Error>>(
+    dir: &Path,
+    every: u64,
+    equilibrates: bool,
+    sink: &mut dyn crate::protocol::fracture::RunSink,
+    run: impl FnOnce(&mut dyn crate::protocol::fracture::RunSink) -> Result<T, E>,
+) -> Result<T, E> {
     let mut tap = Tap::new(sink, DumpWriter::create(dir, every, equilibrates)?);
     let result = run(&mut tap);
     tap.observer.finish()?;

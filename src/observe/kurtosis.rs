@@ -12,7 +12,8 @@ pub fn bond_lengths(cell: &Cell, x: &[f64], y: &[f64], bonds: &BondList) -> Vec<
         .iter()
         .zip(&bonds.j)
         .map(|(&i, &j)| {
-            let (dx, dy) = cell.displacement(x[i as usize], y[i as usize], x[j as usize], y[j as usize]);
+            let (dx, dy) =
+                cell.displacement(x[i as usize], y[i as usize], x[j as usize], y[j as usize]);
             (dx * dx + dy * dy).sqrt()
         })
         .collect()
@@ -37,7 +38,11 @@ pub fn excess_kurtosis(values: &[f64]) -> Option<f64> {
 
 /// kappa_max (the largest kappa_e at strains up to and including `peak_strain`) and kappa_min
 /// (the smallest in `peak_strain` +- `window`), from `(strain, kappa_e)` samples.
-pub fn kappa_extremes(series: &[(f64, f64)], peak_strain: f64, window: f64) -> (Option<f64>, Option<f64>) {
+pub fn kappa_extremes(
+    series: &[(f64, f64)],
+    peak_strain: f64,
+    window: f64,
+) -> (Option<f64>, Option<f64>) {
     // Strains are sampled on a grid; a tolerance keeps the sample at the peak itself.
     let tol = 1e-9;
     let max = series
@@ -80,7 +85,14 @@ mod tests {
 
     #[test]
     fn extremes_use_the_pre_peak_range_and_the_window() {
-        let s = [(0.0, 0.5), (0.01, 3.0), (0.02, 2.0), (0.03, 1.0), (0.04, 4.0), (0.05, 0.2)];
+        let s = [
+            (0.0, 0.5),
+            (0.01, 3.0),
+            (0.02, 2.0),
+            (0.03, 1.0),
+            (0.04, 4.0),
+            (0.05, 0.2),
+        ];
         assert_eq!(kappa_extremes(&s, 0.03, 0.01), (Some(3.0), Some(1.0)));
         assert_eq!(kappa_extremes(&s, 0.03, 0.02), (Some(3.0), Some(0.2)));
     }

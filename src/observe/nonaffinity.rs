@@ -79,8 +79,16 @@ impl PositionAverage {
     pub fn mean(&self) -> (Vec<f64>, Vec<f64>) {
         let s = self.samples.max(1) as f64;
         (
-            self.ref_x.iter().zip(&self.sum_x).map(|(r, u)| r + u / s).collect(),
-            self.ref_y.iter().zip(&self.sum_y).map(|(r, u)| r + u / s).collect(),
+            self.ref_x
+                .iter()
+                .zip(&self.sum_x)
+                .map(|(r, u)| r + u / s)
+                .collect(),
+            self.ref_y
+                .iter()
+                .zip(&self.sum_y)
+                .map(|(r, u)| r + u / s)
+                .collect(),
         )
     }
 
@@ -117,16 +125,28 @@ pub fn fluctuation_of(node_variance: f64, com_variance: f64) -> f64 {
 /// The affine image, in box `to`, of positions given in box `from` (fractional coordinates kept).
 pub fn affine_image(from: &Cell, to: &Cell, x: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (
-        x.iter().map(|&v| to.from_fraction(0, from.to_fraction(0, v))).collect(),
-        y.iter().map(|&v| to.from_fraction(1, from.to_fraction(1, v))).collect(),
+        x.iter()
+            .map(|&v| to.from_fraction(0, from.to_fraction(0, v)))
+            .collect(),
+        y.iter()
+            .map(|&v| to.from_fraction(1, from.to_fraction(1, v)))
+            .collect(),
     )
 }
 
 /// Deviations of `x, y` from `ax, ay` (minimum image in `cell`) with their mean (a rigid
 /// translation) removed (length).
-fn centred_deviations(cell: &Cell, x: &[f64], y: &[f64], ax: &[f64], ay: &[f64]) -> Vec<(f64, f64)> {
+fn centred_deviations(
+    cell: &Cell,
+    x: &[f64],
+    y: &[f64],
+    ax: &[f64],
+    ay: &[f64],
+) -> Vec<(f64, f64)> {
     let n = x.len().max(1) as f64;
-    let d: Vec<(f64, f64)> = (0..x.len()).map(|k| cell.displacement(x[k], y[k], ax[k], ay[k])).collect();
+    let d: Vec<(f64, f64)> = (0..x.len())
+        .map(|k| cell.displacement(x[k], y[k], ax[k], ay[k]))
+        .collect();
     let mx = d.iter().map(|p| p.0).sum::<f64>() / n;
     let my = d.iter().map(|p| p.1).sum::<f64>() / n;
     d.into_iter().map(|(dx, dy)| (dx - mx, dy - my)).collect()
@@ -142,7 +162,10 @@ pub fn mean_squared_deviation(cell: &Cell, x: &[f64], y: &[f64], ax: &[f64], ay:
 /// dr = <|r0_bar - r_init|> when `ax, ay` are the lattice sites.
 pub fn mean_deviation(cell: &Cell, x: &[f64], y: &[f64], ax: &[f64], ay: &[f64]) -> f64 {
     let d = centred_deviations(cell, x, y, ax, ay);
-    d.iter().map(|(dx, dy)| (dx * dx + dy * dy).sqrt()).sum::<f64>() / d.len().max(1) as f64
+    d.iter()
+        .map(|(dx, dy)| (dx * dx + dy * dy).sqrt())
+        .sum::<f64>()
+        / d.len().max(1) as f64
 }
 
 /// Non-affinity Gamma = < (r - r_aff)^2 > / epsilon^2 of positions `x, y` in box `cell` at strain
@@ -194,7 +217,11 @@ mod tests {
         }
         let (mx, _) = avg.mean();
         assert!((mx[0] - 3.95).abs() < 1e-12);
-        assert!((avg.fluctuation() - 0.05).abs() < 1e-12, "{}", avg.fluctuation());
+        assert!(
+            (avg.fluctuation() - 0.05).abs() < 1e-12,
+            "{}",
+            avg.fluctuation()
+        );
     }
 
     #[test]

@@ -36,22 +36,42 @@ pub struct Breaker {
 impl Breaker {
     /// Checks every `every` steps for bonds longer than `break_length` (= l0 + lambda).
     pub fn new(every: u64, break_length: f64) -> Self {
-        Breaker { every, max_length_sq: break_length * break_length, candidates: Vec::new(), picks: HashMap::new() }
+        Breaker {
+            every,
+            max_length_sq: break_length * break_length,
+            candidates: Vec::new(),
+            picks: HashMap::new(),
+        }
     }
 
     /// Whether step `n` (LAMMPS's step counter) is a check step.
     pub fn is_check_step(&self, n: u64) -> bool {
-        n % self.every == 0
+        n.is_multiple_of(self.every)
     }
 
     /// One check: removes the bonds that break (keeping the order of the rest) and appends them
     /// to `broken`. Returns how many broke.
-    pub fn check(&mut self, cell: &Cell, x: &[f64], y: &[f64], bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
+    pub fn check(
+        &mut self,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        bonds: &mut BondList,
+        broken: &mut Vec<BrokenBond>,
+    ) -> usize {
         self.check_with_height(cell, x, y, None, bonds, broken)
     }
 
     /// [`Breaker::check`] with bond lengths that include z (see [`crate::forces::Height`]).
-    pub fn check_with_height(&mut self, cell: &Cell, x: &[f64], y: &[f64], z: Option<&[f64]>, bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
+    pub fn check_with_height(
+        &mut self,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        z: Option<&[f64]>,
+        bonds: &mut BondList,
+        broken: &mut Vec<BrokenBond>,
+    ) -> usize {
         self.candidates.clear();
         for k in 0..bonds.len() {
             self.measure(cell, x, y, z, bonds, k);
@@ -62,7 +82,15 @@ impl Breaker {
     /// [`Breaker::check`] where only the bonds at list positions `maybe` (increasing) can be
     /// beyond the threshold (a superset of those that are, e.g. from
     /// [`crate::forces::lattice::LatticeForces::stretched_bonds`]): the same bonds break.
-    pub fn check_listed(&mut self, cell: &Cell, x: &[f64], y: &[f64], maybe: &[usize], bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
+    pub fn check_listed(
+        &mut self,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        maybe: &[usize],
+        bonds: &mut BondList,
+        broken: &mut Vec<BrokenBond>,
+    ) -> usize {
         self.candidates.clear();
         for &k in maybe {
             self.measure(cell, x, y, None, bonds, k);
@@ -72,7 +100,15 @@ impl Breaker {
 
     /// Adds the bond at list position k to the candidates if it is beyond the threshold.
     #[inline(always)]
-    fn measure(&mut self, cell: &Cell, x: &[f64], y: &[f64], z: Option<&[f64]>, bonds: &BondList, k: usize) {
+    fn measure(
+        &mut self,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        z: Option<&[f64]>,
+        bonds: &BondList,
+        k: usize,
+    ) {
         let (i, j) = (bonds.i[k] as usize, bonds.j[k] as usize);
         let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
         let dz = z.map_or(0.0, |z| z[i] - z[j]);
@@ -111,7 +147,12 @@ impl Breaker {
             let (i, j) = (bonds.i[k], bonds.j[k]);
             if self.picks[&i].1 == j && self.picks[&j].1 == i && deleted.insert((i, j)) {
                 gone.push(k);
-                broken.push(BrokenBond { id: bonds.id[k], i, j, length: rsq.sqrt() });
+                broken.push(BrokenBond {
+                    id: bonds.id[k],
+                    i,
+                    j,
+                    length: rsq.sqrt(),
+                });
             }
         }
         bonds.remove_at(&gone);
@@ -157,11 +198,19 @@ mod tests {
         let cell = Cell::new(100.0, 100.0);
         let (x, y) = (vec![1.0, 2.1], vec![1.0, 1.0]);
         let mut b = Breaker::new(100, 1.03);
-        let mut same = BondList { i: vec![0, 0], j: vec![1, 1], id: vec![1, 2] };
+        let mut same = BondList {
+            i: vec![0, 0],
+            j: vec![1, 1],
+            id: vec![1, 2],
+        };
         let mut broken = Vec::new();
         assert_eq!(b.check(&cell, &x, &y, &mut same, &mut broken), 1);
         assert_eq!(same.id, vec![2]);
-        let mut both = BondList { i: vec![0, 1], j: vec![1, 0], id: vec![1, 2] };
+        let mut both = BondList {
+            i: vec![0, 1],
+            j: vec![1, 0],
+            id: vec![1, 2],
+        };
         assert_eq!(b.check(&cell, &x, &y, &mut both, &mut broken), 2);
         assert!(both.is_empty());
     }

@@ -16,8 +16,8 @@
 //! Floats in the JSON header round-trip exactly (serde_json's `float_roundtrip`). This module
 //! turns state into bytes and back; the run folder writes them atomically.
 
-use super::fracture::Phase;
 use super::engine::KernelKind;
+use super::fracture::Phase;
 use super::rebuild::RebuildState;
 use crate::cell::Cell;
 use crate::forces::BondList;
@@ -190,14 +190,36 @@ impl Checkpoint {
         out.extend_from_slice(&(json.len() as u64).to_le_bytes());
         out.extend_from_slice(&json);
         let nodes = &self.nodes;
-        let held = [&nodes.x, &nodes.y, &nodes.vx, &nodes.vy, &nodes.fx, &nodes.fy, &self.rebuild.x_hold, &self.rebuild.y_hold];
+        let held = [
+            &nodes.x,
+            &nodes.y,
+            &nodes.vx,
+            &nodes.vy,
+            &nodes.fx,
+            &nodes.fy,
+            &self.rebuild.x_hold,
+            &self.rebuild.y_hold,
+        ];
         for column in held.into_iter().chain(&self.integrator) {
-            column.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+            column
+                .iter()
+                .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
         }
-        self.tags.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
-        self.bonds.i.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
-        self.bonds.j.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
-        self.bonds.id.iter().for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+        self.tags
+            .iter()
+            .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+        self.bonds
+            .i
+            .iter()
+            .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+        self.bonds
+            .j
+            .iter()
+            .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+        self.bonds
+            .id
+            .iter()
+            .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
         let sum = fnv1a(&out);
         out.extend_from_slice(&sum.to_le_bytes());
         out
@@ -205,7 +227,10 @@ impl Checkpoint {
 
     /// Reads the bytes of a checkpoint file; `file` names it in errors.
     pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Checkpoint, CheckpointError> {
-        let fail = |message: String| CheckpointError { file: file.to_string(), message };
+        let fail = |message: String| CheckpointError {
+            file: file.to_string(),
+            message,
+        };
         if !bytes.starts_with(MAGIC) {
             return Err(fail("not a springnet checkpoint (format 1)".into()));
         }
@@ -216,19 +241,36 @@ impl Checkpoint {
         if fnv1a(body) != u64::from_le_bytes(sum.try_into().expect("8 bytes")) {
             return Err(fail("checksum mismatch: the checkpoint is damaged".into()));
         }
-        let mut reader = Reader { bytes: &body[MAGIC.len()..] };
-        let header_len = reader.u64s(1).map(|v| v[0]).ok_or_else(|| fail("truncated checkpoint".into()))?;
-        let json = reader.take(header_len).ok_or_else(|| fail("truncated checkpoint header".into()))?;
-        let h: Header = serde_json::from_slice(json).map_err(|e| fail(format!("bad checkpoint header: {e}")))?;
+        let mut reader = Reader {
+            bytes: &body[MAGIC.len()..],
+        };
+        let header_len = reader
+            .u64s(1)
+            .map(|v| v[0])
+            .ok_or_else(|| fail("truncated checkpoint".into()))?;
+        let json = reader
+            .take(header_len)
+            .ok_or_else(|| fail("truncated checkpoint header".into()))?;
+        let h: Header = serde_json::from_slice(json)
+            .map_err(|e| fail(format!("bad checkpoint header: {e}")))?;
         // An edited header must not reach the run: a zero interval would divide by zero.
         h.scene.check().map_err(|e| fail(format!("scene: {e}")))?;
         if h.checkpoint_every == Some(0) {
-            return Err(fail("checkpoint_every = 0: must be at least 1 step (or null)".into()));
+            return Err(fail(
+                "checkpoint_every = 0: must be at least 1 step (or null)".into(),
+            ));
         }
         let (n, m) = (h.n_nodes, h.n_bonds);
-        let short = || fail(format!("checkpoint shorter than its {n} nodes and {m} bonds"));
+        let short = || {
+            fail(format!(
+                "checkpoint shorter than its {n} nodes and {m} bonds"
+            ))
+        };
         if h.integrator_columns > 16 {
-            return Err(fail(format!("{} integrator columns: no integrator keeps more than 9", h.integrator_columns)));
+            return Err(fail(format!(
+                "{} integrator columns: no integrator keeps more than 9",
+                h.integrator_columns
+            )));
         }
         let mut columns = Vec::with_capacity(8);
         for _ in 0..8 {
@@ -250,7 +292,14 @@ impl Checkpoint {
         }
         let mut columns = columns.into_iter();
         let mut next = || columns.next().expect("eight columns");
-        let nodes = Nodes { x: next(), y: next(), vx: next(), vy: next(), fx: next(), fy: next() };
+        let nodes = Nodes {
+            x: next(),
+            y: next(),
+            vx: next(),
+            vy: next(),
+            fx: next(),
+            fy: next(),
+        };
         let (x_hold, y_hold) = (next(), next());
         Ok(Checkpoint {
             scene: h.scene,
@@ -295,7 +344,11 @@ impl<'a> Reader<'a> {
 
     fn words<const W: usize, T>(&mut self, count: u64, from: fn([u8; W]) -> T) -> Option<Vec<T>> {
         let raw = self.take(count.checked_mul(W as u64)?)?;
-        Some(raw.chunks_exact(W).map(|c| from(c.try_into().expect("chunk of W bytes"))).collect())
+        Some(
+            raw.chunks_exact(W)
+                .map(|c| from(c.try_into().expect("chunk of W bytes")))
+                .collect(),
+        )
     }
 
     fn f64s(&mut self, count: u64) -> Option<Vec<f64>> {
@@ -319,21 +372,42 @@ mod tests {
 
     fn sample() -> Checkpoint {
         let net = Network::triangular(4, 0.8, 2).unwrap();
-        let scene = Scene { size: Some(4), ..Default::default() }.validate().unwrap();
+        let scene = Scene {
+            size: Some(4),
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
         let n = net.n_nodes();
         let mut nodes = Nodes::new(net.x.clone(), net.y.clone(), vec![0.1; n], vec![-0.2; n]);
         nodes.fx[1] = 1.0 / 3.0;
         Checkpoint {
             scene,
             checkpoint_every: Some(500),
-            progress: Progress { failure_strain: Some(0.1 + 0.2), ..Progress::start() },
-            outputs: OutputMarks { trace_rows: 3, trace_bytes: 120, broken_rows: 0, broken_bytes: 0 },
+            progress: Progress {
+                failure_strain: Some(0.1 + 0.2),
+                ..Progress::start()
+            },
+            outputs: OutputMarks {
+                trace_rows: 3,
+                trace_bytes: 120,
+                broken_rows: 0,
+                broken_bytes: 0,
+            },
             noise: crate::noise::RanMars::new(7).unwrap().state(),
             cell: Cell::from_bounds([0.0, -0.1], [4.0, 3.7]),
             nodes,
             bonds: BondList::from_bonds(&net.bonds),
             tags: net.tags.clone(),
-            rebuild: RebuildState { ago: 3, x_hold: net.x.clone(), y_hold: net.y.clone(), lo_hold: [0.0; 2], hi_hold: [4.0, 3.5], count: 9, largest_build_move_sq: 0.25 },
+            rebuild: RebuildState {
+                ago: 3,
+                x_hold: net.x.clone(),
+                y_hold: net.y.clone(),
+                lo_hold: [0.0; 2],
+                hi_hold: [4.0, 3.5],
+                count: 9,
+                largest_build_move_sq: 0.25,
+            },
             kernel: Some(KernelKind::Lattice),
             integrator: vec![vec![0.5; n], vec![-1.0 / 3.0; n]],
             vector_unit: Some("avx2".into()),
@@ -350,7 +424,10 @@ mod tests {
     fn damaged_or_truncated_checkpoints_are_refused() {
         let bytes = sample().to_bytes();
         for len in [0, 10, MAGIC.len() + 3, bytes.len() / 2, bytes.len() - 1] {
-            assert!(Checkpoint::from_bytes(&bytes[..len], "c").is_err(), "length {len}");
+            assert!(
+                Checkpoint::from_bytes(&bytes[..len], "c").is_err(),
+                "length {len}"
+            );
         }
         let mut flipped = bytes.clone();
         flipped[bytes.len() / 2] ^= 1;

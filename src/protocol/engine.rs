@@ -9,7 +9,7 @@ use crate::cell::Cell;
 use crate::forces::gather::GatherForces;
 use crate::forces::lattice::LatticeForces;
 use crate::forces::{self, BondList, Spring, SpringTally};
-use crate::integrate::lammps::{Langevin, LammpsScheme, VelocityVerlet};
+use crate::integrate::lammps::{LammpsScheme, Langevin, VelocityVerlet};
 use crate::integrate::{FinishRows, Integrator, Nodes};
 use crate::network::Network;
 use crate::noise::{IsSilent, Noise};
@@ -77,7 +77,13 @@ pub enum Kernel {
 
 impl<N: Noise + IsSilent> Engine<N, LammpsScheme> {
     /// An engine at rest on `network` with LAMMPS's scheme.
-    pub fn new(network: &Network, spring: Spring, verlet: VelocityVerlet, langevin: Langevin, noise: N) -> Self {
+    pub fn new(
+        network: &Network,
+        spring: Spring,
+        verlet: VelocityVerlet,
+        langevin: Langevin,
+        noise: N,
+    ) -> Self {
         Engine::with_integrator(network, spring, LammpsScheme { verlet, langevin }, noise)
     }
 }
@@ -85,18 +91,60 @@ impl<N: Noise + IsSilent> Engine<N, LammpsScheme> {
 impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// An engine at rest on `network` with any integrator.
     pub fn with_integrator(network: &Network, spring: Spring, integrator: I, noise: N) -> Self {
-        let nodes = Nodes::new(network.x.clone(), network.y.clone(), network.vx.clone(), network.vy.clone());
-        Self::from_parts(network.cell.clone(), nodes, BondList::from_bonds(&network.bonds), spring, integrator, noise)
+        let nodes = Nodes::new(
+            network.x.clone(),
+            network.y.clone(),
+            network.vx.clone(),
+            network.vy.clone(),
+        );
+        Self::from_parts(
+            network.cell.clone(),
+            nodes,
+            BondList::from_bonds(&network.bonds),
+            spring,
+            integrator,
+            noise,
+        )
     }
 
     /// An engine that takes over the network's columns (no copy), and the network's atom tags.
-    pub fn from_network(network: Network, spring: Spring, integrator: I, noise: N) -> (Self, Vec<u64>) {
-        let Network { cell, x, y, vx, vy, tags, bonds } = network;
+    pub fn from_network(
+        network: Network,
+        spring: Spring,
+        integrator: I,
+        noise: N,
+    ) -> (Self, Vec<u64>) {
+        let Network {
+            cell,
+            x,
+            y,
+            vx,
+            vy,
+            tags,
+            bonds,
+        } = network;
         let bonds = BondList::from_bonds(&bonds);
-        (Self::from_parts(cell, Nodes::new(x, y, vx, vy), bonds, spring, integrator, noise), tags)
+        (
+            Self::from_parts(
+                cell,
+                Nodes::new(x, y, vx, vy),
+                bonds,
+                spring,
+                integrator,
+                noise,
+            ),
+            tags,
+        )
     }
 
-    fn from_parts(cell: Cell, nodes: Nodes, bonds: BondList, spring: Spring, integrator: I, noise: N) -> Self {
+    fn from_parts(
+        cell: Cell,
+        nodes: Nodes,
+        bonds: BondList,
+        spring: Spring,
+        integrator: I,
+        noise: N,
+    ) -> Self {
         let n = nodes.len();
         Engine {
             nodes,
@@ -133,7 +181,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// Switches to the gather kernel on `threads` threads, whatever the network.
     pub fn use_gather_kernel(&mut self, threads: usize) {
         self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
-        self.threads = crate::parallel::Threads::new(Self::useful_threads(threads, self.nodes.len()));
+        self.threads =
+            crate::parallel::Threads::new(Self::useful_threads(threads, self.nodes.len()));
     }
 
     /// Helper threads only where a loop will split (a spinning helper with nothing to do
@@ -162,15 +211,17 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// Brings the kernel's index up to date with the bond list (after breaks, or bonds
     /// replaced wholesale by a restored checkpoint).
     fn reindex(&mut self) {
-        match &mut self.kernel {
-            Kernel::Gather(g) if !g.matches(&self.bonds) => g.reindex(&self.bonds),
-            Kernel::Lattice(l) if !l.matches(&self.bonds) => {
-                if !l.reindex(&self.bonds) {
-                    // Bonds that are not lattice bonds (cannot come from breaking).
-                    self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
-                }
+        let lattice_holds = match &mut self.kernel {
+            Kernel::Gather(g) if !g.matches(&self.bonds) => {
+                g.reindex(&self.bonds);
+                true
             }
-            _ => {}
+            Kernel::Lattice(l) if !l.matches(&self.bonds) => l.reindex(&self.bonds),
+            _ => true,
+        };
+        if !lattice_holds {
+            // Bonds that are not lattice bonds (cannot come from breaking).
+            self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
         }
     }
 
@@ -180,13 +231,41 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         let height = self.integrator.height();
         let t = match (&mut self.kernel, tally) {
             // The lattice kernel tallies in its row pass (it never runs with LAMMPS's z).
-            (Kernel::Lattice(l), _) if height.is_none() => l.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads, tally, &|_, _, _, _| {}),
-            (_, true) => forces::springs_with_height::<true>(self.spring, &self.cell, x, y, height, &self.bonds, fx, fy),
+            (Kernel::Lattice(l), _) if height.is_none() => l.forces(
+                self.spring,
+                &self.cell,
+                x,
+                y,
+                fx,
+                fy,
+                &self.threads,
+                tally,
+                &|_, _, _, _| {},
+            ),
+            (_, true) => forces::springs_with_height::<true>(
+                self.spring,
+                &self.cell,
+                x,
+                y,
+                height,
+                &self.bonds,
+                fx,
+                fy,
+            ),
             (Kernel::Gather(g), false) => {
                 g.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads);
                 SpringTally::default()
             }
-            (_, false) => forces::springs_with_height::<false>(self.spring, &self.cell, x, y, height, &self.bonds, fx, fy),
+            (_, false) => forces::springs_with_height::<false>(
+                self.spring,
+                &self.cell,
+                x,
+                y,
+                height,
+                &self.bonds,
+                fx,
+                fy,
+            ),
         };
         if tally {
             self.tally = t;
@@ -201,7 +280,14 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             self.noise.begin_call();
         }
         let counter = self.noise.as_counter();
-        let Nodes { x, y, vx, vy, fx, fy } = &mut self.nodes;
+        let Nodes {
+            x,
+            y,
+            vx,
+            vy,
+            fx,
+            fy,
+        } = &mut self.nodes;
         let (vx, vy) = (Shared::new(vx), Shared::new(vy));
         let rows = self.integrator.rows_reporting(tally);
         let finish = |lo: usize, hi: usize, fx: &mut [f64], fy: &mut [f64]| {
@@ -210,7 +296,17 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             rows.finish_block(counter, lo, v, [fx, fy]);
         };
         let t = match &mut self.kernel {
-            Kernel::Lattice(l) => l.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads, tally, &finish),
+            Kernel::Lattice(l) => l.forces(
+                self.spring,
+                &self.cell,
+                x,
+                y,
+                fx,
+                fy,
+                &self.threads,
+                tally,
+                &finish,
+            ),
             _ => unreachable!("fused only with the lattice kernel"),
         };
         if tally {
@@ -223,7 +319,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     pub fn setup(&mut self) {
         self.rebuild.build(&self.cell, &mut self.nodes);
         self.spring_forces(true);
-        self.integrator.setup(&mut self.nodes, &mut self.noise, &self.threads);
+        self.integrator
+            .setup(&mut self.nodes, &mut self.noise, &self.threads);
     }
 
     /// One timestep. `tally` asks for energy and virial of this step's forces (output steps).
@@ -232,7 +329,12 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         let watch = self.rebuild.upcoming_check(&self.cell);
         // initial_integrate (fix nve), with the rebuild's distance check in the same pass if the
         // integrator can
-        let seen = self.integrator.first_half_watching(&mut self.nodes, &mut self.noise, &self.threads, watch.as_ref());
+        let seen = self.integrator.first_half_watching(
+            &mut self.nodes,
+            &mut self.noise,
+            &self.threads,
+            watch.as_ref(),
+        );
         self.broken_now.clear();
         if let Some(breaker) = self.breaker.as_mut().filter(|b| b.is_check_step(self.step)) {
             // post_integrate (fix bond/break)
@@ -240,31 +342,43 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             let (cell, x, y) = (&self.cell, &self.nodes.x, &self.nodes.y);
             // The lattice kernel narrows the check to the bonds its slots find stretched.
             let maybe = match &mut self.kernel {
-                Kernel::Lattice(l) if z.is_none() => l.stretched_bonds(cell, x, y, &self.bonds, breaker.max_length_sq),
+                Kernel::Lattice(l) if z.is_none() => {
+                    l.stretched_bonds(cell, x, y, &self.bonds, breaker.max_length_sq)
+                }
                 _ => None,
             };
             match maybe {
-                Some(maybe) => breaker.check_listed(cell, x, y, maybe, &mut self.bonds, &mut self.broken_now),
-                None => breaker.check_with_height(cell, x, y, z, &mut self.bonds, &mut self.broken_now),
+                Some(maybe) => {
+                    breaker.check_listed(cell, x, y, maybe, &mut self.bonds, &mut self.broken_now)
+                }
+                None => {
+                    breaker.check_with_height(cell, x, y, z, &mut self.bonds, &mut self.broken_now)
+                }
             };
             if let Kernel::Lattice(l) = &mut self.kernel {
                 // A bond it cannot place leaves the count short: reindex() below starts over.
                 l.remove(self.broken_now.iter().map(|b| (b.i, b.j)));
             }
         }
-        if self
-            .rebuild
-            .decide(!self.broken_now.is_empty(), &self.cell, &self.nodes, &self.threads, seen)
-        {
+        if self.rebuild.decide(
+            !self.broken_now.is_empty(),
+            &self.cell,
+            &self.nodes,
+            &self.threads,
+            seen,
+        ) {
             self.rebuild.build(&self.cell, &mut self.nodes);
         }
         self.reindex();
-        let fused = self.fuse && matches!(self.kernel, Kernel::Lattice(_)) && self.integrator.blockwise(&self.noise);
+        let fused = self.fuse
+            && matches!(self.kernel, Kernel::Lattice(_))
+            && self.integrator.blockwise(&self.noise);
         if fused {
             self.fused_forces_and_finish(tally); // force, post_force and final_integrate, row by row
         } else {
             self.spring_forces(tally); // force (bond_style harmonic)
-            self.integrator.post_force(&mut self.nodes, &mut self.noise, &self.threads); // post_force (fix langevin)
+            self.integrator
+                .post_force(&mut self.nodes, &mut self.noise, &self.threads); // post_force (fix langevin)
             self.integrator.second_half(&mut self.nodes, &self.threads); // final_integrate (fix nve)
         }
         if let Some(deform) = deform {
@@ -280,7 +394,11 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     pub fn breaks_keep_percolation(&mut self) -> bool {
         match &mut self.kernel {
             Kernel::Lattice(l) => {
-                let pairs: Vec<(usize, usize)> = self.broken_now.iter().map(|b| (b.i as usize, b.j as usize)).collect();
+                let pairs: Vec<(usize, usize)> = self
+                    .broken_now
+                    .iter()
+                    .map(|b| (b.i as usize, b.j as usize))
+                    .collect();
                 l.breaks_keep_percolation(&pairs, &self.cell, &self.nodes.x, &self.nodes.y)
             }
             _ => false,
@@ -291,7 +409,9 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// reporting velocities (GJF's half-step ones, which the fused pass writes on tallying steps
     /// only: read them after a tallying step or a setup).
     pub fn reported_velocities(&self) -> (&[f64], &[f64]) {
-        self.integrator.reported_velocities().unwrap_or((&self.nodes.vx, &self.nodes.vy))
+        self.integrator
+            .reported_velocities()
+            .unwrap_or((&self.nodes.vx, &self.nodes.vy))
     }
 
     /// Kinetic temperature (energy units) of the reported velocities.
@@ -309,7 +429,10 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     pub fn stress(&self) -> (f64, f64) {
         let (vx, vy) = self.reported_velocities();
         let (_, kyy) = crate::integrate::kinetic_tensor_of(vx, vy);
-        (self.tensile(kyy + self.tally.virial_yy), self.tensile(self.tally.virial_yy))
+        (
+            self.tensile(kyy + self.tally.virial_yy),
+            self.tensile(self.tally.virial_yy),
+        )
     }
 
     /// [`Engine::stress`] with the kinetic part of `nodes` only: the other nodes are bond-free
@@ -336,9 +459,16 @@ mod tests {
 
     /// A stretched, breaking run of `integrator` on the lattice kernel: the final nodes, bonds,
     /// the number broken and the reported velocities.
-    fn run<I: Integrator>(integrator: I, fuse: bool, threads: usize) -> (Nodes, BondList, usize, Vec<f64>) {
+    fn run<I: Integrator>(
+        integrator: I,
+        fuse: bool,
+        threads: usize,
+    ) -> (Nodes, BondList, usize, Vec<f64>) {
         let net = Network::triangular(128, 0.7, 3).unwrap();
-        let spring = Spring { k: 500.0, rest_length: 1.0 };
+        let spring = Spring {
+            k: 500.0,
+            rest_length: 1.0,
+        };
         let mut e = Engine::with_integrator(&net, spring, integrator, CounterNoise::new(7));
         e.breaker = Some(Breaker::new(1, 1.01));
         e.use_fast_kernel(threads);
@@ -357,41 +487,80 @@ mod tests {
     }
 
     fn lammps_scheme() -> LammpsScheme {
-        LammpsScheme { verlet: VelocityVerlet::new(0.001), langevin: Langevin::new(0.1, 0.1, 0.001) }
+        LammpsScheme {
+            verlet: VelocityVerlet::new(0.001),
+            langevin: Langevin::new(0.1, 0.1, 0.001),
+        }
     }
 
     #[test]
     fn rows_finished_inside_the_force_pass_give_the_bits_of_separate_passes_on_any_thread_count() {
         let fused = run(lammps_scheme(), true, 1);
-        assert!(fused.2 > 100, "the run should break bonds, broke {}", fused.2);
-        assert!(fused == run(lammps_scheme(), false, 1), "fusing changed the trajectory");
-        assert!(fused == run(lammps_scheme(), true, 2), "two threads changed the trajectory");
+        assert!(
+            fused.2 > 100,
+            "the run should break bonds, broke {}",
+            fused.2
+        );
+        assert!(
+            fused == run(lammps_scheme(), false, 1),
+            "fusing changed the trajectory"
+        );
+        assert!(
+            fused == run(lammps_scheme(), true, 2),
+            "two threads changed the trajectory"
+        );
     }
 
     #[test]
-    fn gjf_rows_finished_inside_the_force_pass_give_the_bits_of_separate_passes_on_any_thread_count() {
+    fn gjf_rows_finished_inside_the_force_pass_give_the_bits_of_separate_passes_on_any_thread_count(
+    ) {
         let gjf = || crate::integrate::gjf::Gjf::new(0.001, 0.1, 0.1);
         let fused = run(gjf(), true, 1);
-        assert!(fused.2 > 100, "the run should break bonds, broke {}", fused.2);
-        assert!(fused == run(gjf(), false, 1), "fusing changed the GJF trajectory");
-        assert!(fused == run(gjf(), true, 2), "two threads changed the GJF trajectory");
+        assert!(
+            fused.2 > 100,
+            "the run should break bonds, broke {}",
+            fused.2
+        );
+        assert!(
+            fused == run(gjf(), false, 1),
+            "fusing changed the GJF trajectory"
+        );
+        assert!(
+            fused == run(gjf(), true, 2),
+            "two threads changed the GJF trajectory"
+        );
     }
 
     #[test]
     fn the_stress_of_some_nodes_leaves_out_only_the_others_kinetic_part() {
         let net = Network::triangular(8, 0.8, 1).unwrap();
-        let mut e = Engine::with_integrator(&net, Spring { k: 500.0, rest_length: 1.0 }, lammps_scheme(), CounterNoise::new(3));
+        let mut e = Engine::with_integrator(
+            &net,
+            Spring {
+                k: 500.0,
+                rest_length: 1.0,
+            },
+            lammps_scheme(),
+            CounterNoise::new(3),
+        );
         e.stress_unit = 1000.0;
         e.setup();
         for n in 1..=20 {
             e.step(None, n == 20);
         }
         let all: Vec<usize> = (0..e.nodes.len()).collect();
-        assert_eq!(e.stress_of(&all), e.stress().0, "all nodes: the same number, bit for bit");
+        assert_eq!(
+            e.stress_of(&all),
+            e.stress().0,
+            "all nodes: the same number, bit for bit"
+        );
         let (_, vy) = e.reported_velocities();
         let area = e.cell.len[0] * e.cell.len[1];
         let without_first = e.stress_of(&all[1..]);
         let expected = e.stress().0 + crate::units::MASS * vy[0] * vy[0] / area / 1000.0;
-        assert!((without_first - expected).abs() < 1e-15 * expected.abs().max(1e-12), "{without_first} against {expected}");
+        assert!(
+            (without_first - expected).abs() < 1e-15 * expected.abs().max(1e-12),
+            "{without_first} against {expected}"
+        );
     }
 }

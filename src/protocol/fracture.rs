@@ -11,10 +11,12 @@ use crate::cell::Cell;
 use crate::forces::Spring;
 use crate::integrate::Integrator;
 use crate::network::{percolates_y, Network};
-use std::borrow::Cow;
-use crate::noise::{CounterNoise, IsSilent, Noise, NoiseState, RanMars, RanMarsError, RanMarsNoise, Silent};
+use crate::noise::{
+    CounterNoise, IsSilent, Noise, NoiseState, RanMars, RanMarsError, RanMarsNoise, Silent,
+};
 use crate::observe::{BrokenRow, TraceRow};
 use crate::scene::{NoiseKind, RunConfig};
+use std::borrow::Cow;
 use std::io;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -164,13 +166,28 @@ pub struct Perturbation {
 
 impl Default for Perturbation {
     fn default() -> Self {
-        Perturbation { spring_factor: 1.0, break_stretch: None, damp_factor: 1.0, break_every: None }
+        Perturbation {
+            spring_factor: 1.0,
+            break_stretch: None,
+            damp_factor: 1.0,
+            break_every: None,
+        }
     }
 }
 
 /// Runs the fracture (or unbreakable) protocol of `cfg` on `network`, sending rows to `sink`.
-pub fn run(cfg: &RunConfig, network: &Network, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
-    run_perturbed(cfg, network, &Perturbation::default(), Control::default(), sink)
+pub fn run(
+    cfg: &RunConfig,
+    network: &Network,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
+    run_perturbed(
+        cfg,
+        network,
+        &Perturbation::default(),
+        Control::default(),
+        sink,
+    )
 }
 
 /// The network as the run takes it: borrowed (then copied into the engine) or handed over
@@ -179,13 +196,30 @@ type Given<'a> = Cow<'a, Network>;
 
 /// [`run`] with a deliberately wrong model (validation of the cross-check only; the default
 /// perturbation is the true model) and a checkpoint and interrupt control.
-pub fn run_perturbed(cfg: &RunConfig, network: &Network, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+pub fn run_perturbed(
+    cfg: &RunConfig,
+    network: &Network,
+    wrong: &Perturbation,
+    control: Control,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
     start(cfg, Cow::Borrowed(network), wrong, control, sink)
 }
 
 /// [`run`] with checkpoints and an interrupt flag (`springnet run`); takes the network over.
-pub fn run_controlled(cfg: &RunConfig, network: Network, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
-    start(cfg, Cow::Owned(network), &Perturbation::default(), control, sink)
+pub fn run_controlled(
+    cfg: &RunConfig,
+    network: Network,
+    control: Control,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
+    start(
+        cfg,
+        Cow::Owned(network),
+        &Perturbation::default(),
+        control,
+        sink,
+    )
 }
 
 /// Binds `$integrator` to the integrator `$cfg` names (damping time `$damp`) and evaluates
@@ -197,7 +231,10 @@ macro_rules! with_integrator {
         let (dt, damp, kt) = ($cfg.dt, $damp, $cfg.kt());
         match $cfg.integrator {
             IntegratorKind::Lammps => {
-                let $integrator = $crate::integrate::lammps::LammpsScheme { verlet: $crate::integrate::lammps::VelocityVerlet::new(dt), langevin: $crate::integrate::lammps::Langevin::new(kt, damp, dt) };
+                let $integrator = $crate::integrate::lammps::LammpsScheme {
+                    verlet: $crate::integrate::lammps::VelocityVerlet::new(dt),
+                    langevin: $crate::integrate::lammps::Langevin::new(kt, damp, dt),
+                };
                 $body
             }
             IntegratorKind::Gjf => {
@@ -217,19 +254,48 @@ macro_rules! with_integrator {
 }
 pub(crate) use with_integrator;
 
-fn start(cfg: &RunConfig, network: Given, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+fn start(
+    cfg: &RunConfig,
+    network: Given,
+    wrong: &Perturbation,
+    control: Control,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
     with_integrator!(cfg, cfg.damp * wrong.damp_factor, integrator => with_noise(cfg, network, integrator, wrong, control, sink))
 }
 
 /// The noise source is chosen once per run, like the integrator.
-fn with_noise<I: Integrator>(cfg: &RunConfig, network: Given, integrator: I, wrong: &Perturbation, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+fn with_noise<I: Integrator>(
+    cfg: &RunConfig,
+    network: Given,
+    integrator: I,
+    wrong: &Perturbation,
+    control: Control,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
     // Model no more than the scene needs: no random numbers at all at T* = 0.
     if cfg.tstar == 0.0 {
         return run_with(cfg, network, Silent, integrator, wrong, control, sink);
     }
     match cfg.noise {
-        NoiseKind::Fast => run_with(cfg, network, CounterNoise::new(cfg.noise_seed), integrator, wrong, control, sink),
-        NoiseKind::Lammps => run_with(cfg, network, RanMarsNoise(RanMars::new(cfg.noise_seed)?), integrator, wrong, control, sink),
+        NoiseKind::Fast => run_with(
+            cfg,
+            network,
+            CounterNoise::new(cfg.noise_seed),
+            integrator,
+            wrong,
+            control,
+            sink,
+        ),
+        NoiseKind::Lammps => run_with(
+            cfg,
+            network,
+            RanMarsNoise(RanMars::new(cfg.noise_seed)?),
+            integrator,
+            wrong,
+            control,
+            sink,
+        ),
     }
 }
 
@@ -246,13 +312,34 @@ pub struct Control<'a> {
 
 /// The engine of a scene on `network` with `integrator` (the one `with_integrator!` chose from
 /// the scene), before any step.
-pub fn engine_for<N: Noise + IsSilent, I: Integrator>(cfg: &RunConfig, network: &Network, noise: N, integrator: I) -> Engine<N, I> {
-    perturbed_engine(cfg, network.clone(), noise, integrator, &Perturbation::default()).0
+pub fn engine_for<N: Noise + IsSilent, I: Integrator>(
+    cfg: &RunConfig,
+    network: &Network,
+    noise: N,
+    integrator: I,
+) -> Engine<N, I> {
+    perturbed_engine(
+        cfg,
+        network.clone(),
+        noise,
+        integrator,
+        &Perturbation::default(),
+    )
+    .0
 }
 
 /// The engine of a scene on `network`, and the network's atom tags (what the run keeps of it).
-fn perturbed_engine<N: Noise + IsSilent, I: Integrator>(cfg: &RunConfig, network: Network, noise: N, integrator: I, wrong: &Perturbation) -> (Engine<N, I>, Vec<u64>) {
-    let spring = Spring { k: crate::units::lammps_bond_k(cfg.mu) * wrong.spring_factor, rest_length: crate::units::REST_LENGTH };
+fn perturbed_engine<N: Noise + IsSilent, I: Integrator>(
+    cfg: &RunConfig,
+    network: Network,
+    noise: N,
+    integrator: I,
+    wrong: &Perturbation,
+) -> (Engine<N, I>, Vec<u64>) {
+    let spring = Spring {
+        k: crate::units::lammps_bond_k(cfg.mu) * wrong.spring_factor,
+        rest_length: crate::units::REST_LENGTH,
+    };
     let (mut engine, tags) = Engine::from_network(network, spring, integrator, noise);
     engine.stress_unit = cfg.mu;
     if cfg.noise == NoiseKind::Fast {
@@ -277,7 +364,11 @@ fn run_with<N: Noise + IsSilent, I: Integrator>(
 
 /// Continues the run of `checkpoint` (the true model; its scene, its noise) into `sink`, which
 /// must already hold the outputs up to the checkpoint.
-pub fn resume(checkpoint: Checkpoint, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+pub fn resume(
+    checkpoint: Checkpoint,
+    control: Control,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
     let cfg = &checkpoint.scene;
     if cfg.tstar == 0.0 {
         return resume_with(checkpoint, Silent, control, sink);
@@ -291,23 +382,58 @@ pub fn resume(checkpoint: Checkpoint, control: Control, sink: &mut dyn RunSink) 
             let noise = RanMarsNoise(RanMars::from_state(state).expect("checked"));
             resume_with(checkpoint, noise, control, sink)
         }
-        _ => Err(RunError::Checkpoint("its noise state does not match its scene's --noise".into())),
+        _ => Err(RunError::Checkpoint(
+            "its noise state does not match its scene's --noise".into(),
+        )),
     }
 }
 
-fn resume_with<N: Noise + IsSilent>(checkpoint: Checkpoint, noise: N, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
+fn resume_with<N: Noise + IsSilent>(
+    checkpoint: Checkpoint,
+    noise: N,
+    control: Control,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
     let scene = checkpoint.scene.clone();
     with_integrator!(scene, scene.damp, integrator => resume_engine(checkpoint, noise, integrator, control, sink))
 }
 
-fn resume_engine<N: Noise + IsSilent, I: Integrator>(checkpoint: Checkpoint, noise: N, integrator: I, control: Control, sink: &mut dyn RunSink) -> Result<RunOutcome, RunError> {
-    let Checkpoint { scene, progress, cell, nodes, bonds, tags, rebuild, kernel, integrator: columns, .. } = checkpoint;
-    let network = Network { cell, x: nodes.x, y: nodes.y, vx: nodes.vx, vy: nodes.vy, tags, bonds: bonds.to_bonds() };
+fn resume_engine<N: Noise + IsSilent, I: Integrator>(
+    checkpoint: Checkpoint,
+    noise: N,
+    integrator: I,
+    control: Control,
+    sink: &mut dyn RunSink,
+) -> Result<RunOutcome, RunError> {
+    let Checkpoint {
+        scene,
+        progress,
+        cell,
+        nodes,
+        bonds,
+        tags,
+        rebuild,
+        kernel,
+        integrator: columns,
+        ..
+    } = checkpoint;
+    let network = Network {
+        cell,
+        x: nodes.x,
+        y: nodes.y,
+        vx: nodes.vx,
+        vy: nodes.vy,
+        tags,
+        bonds: bonds.to_bonds(),
+    };
     let wrong = Perturbation::default();
     let (mut engine, tags) = perturbed_engine(&scene, network, noise, integrator, &wrong);
     engine.nodes.fx = nodes.fx;
     engine.nodes.fy = nodes.fy;
-    engine.integrator.restore_columns(columns).map_err(RunError::Checkpoint)?;
+    engine
+        .integrator
+        .restore_columns(columns)
+        .map_err(RunError::Checkpoint)?;
     engine.rebuild.restore(rebuild);
     if let Some(kind) = kernel {
         engine.keep_kernel(kind);
@@ -329,8 +455,19 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
     let started = Instant::now();
     let total = cfg.equilibrate_steps + cfg.deform_steps;
     let progress_every = (total / 200).max(1000);
-    let limit = Limits { dt: cfg.integrator.stability_limit(cfg.mu, crate::units::friction_from_damp(cfg.damp)), jump: jump_limit(cfg, engine.rebuild.delay) };
-    let steer = Steer { cfg, tags, control, started, wall_before: at.wall_seconds };
+    let limit = Limits {
+        dt: cfg
+            .integrator
+            .stability_limit(cfg.mu, crate::units::friction_from_damp(cfg.damp)),
+        jump: jump_limit(cfg, engine.rebuild.delay),
+    };
+    let steer = Steer {
+        cfg,
+        tags,
+        control,
+        started,
+        wall_before: at.wall_seconds,
+    };
 
     if at.phase == Phase::Equilibrate {
         // Run 1: equilibration at the rest box; nothing breaks.
@@ -367,10 +504,17 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             sink.snapshot(&snapshot(&engine, Phase::Deform, 0, 0.0, tags))?;
         }
     }
-    let break_length = cfg.break_length().map(|l| wrong.break_stretch.map_or(l, |x| crate::units::REST_LENGTH + x));
+    let break_length = cfg.break_length().map(|l| {
+        wrong
+            .break_stretch
+            .map_or(l, |x| crate::units::REST_LENGTH + x)
+    });
     let break_every = wrong.break_every.unwrap_or(cfg.break_every);
     engine.breaker = break_length.map(|l| Breaker::new(break_every, l));
-    let start_box = Cell::from_bounds([engine.cell.lo[0], at.deform_y[0]], [engine.cell.hi[0], at.deform_y[1]]);
+    let start_box = Cell::from_bounds(
+        [engine.cell.lo[0], at.deform_y[0]],
+        [engine.cell.hi[0], at.deform_y[1]],
+    );
     let deform = Deform::new(&start_box, cfg.strain_rate, cfg.dt, cfg.deform_steps);
     let ly0 = at.ly0;
     let mut broken_rows = Vec::new();
@@ -398,7 +542,9 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             sink.broken(&broken_rows)?;
             // Once a full check found the network percolating, breaks with detours cannot
             // change that (the same answer, without the check).
-            if at.failure_strain.is_none() && !(percolating_confirmed && engine.breaks_keep_percolation()) {
+            if at.failure_strain.is_none()
+                && !(percolating_confirmed && engine.breaks_keep_percolation())
+            {
                 let (nodes, bonds) = (&engine.nodes, &engine.bonds);
                 if percolates_y(&engine.cell, &nodes.x, &nodes.y, &bonds.i, &bonds.j) {
                     percolating_confirmed = true;
@@ -419,7 +565,7 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
                 break;
             }
         }
-        if at.steps_done % progress_every == 0 {
+        if at.steps_done.is_multiple_of(progress_every) {
             sink.progress(at.steps_done, total);
         }
         if n < cfg.deform_steps {
@@ -452,14 +598,25 @@ impl Steer<'_> {
         self.wall_before + self.started.elapsed().as_secs_f64()
     }
 
-    fn after_step<N: Noise + IsSilent, I: Integrator>(&self, engine: &Engine<N, I>, at: &Progress, sink: &mut dyn RunSink) -> Result<(), RunError> {
+    fn after_step<N: Noise + IsSilent, I: Integrator>(
+        &self,
+        engine: &Engine<N, I>,
+        at: &Progress,
+        sink: &mut dyn RunSink,
+    ) -> Result<(), RunError> {
         let interrupted = self.control.stop.is_some_and(|s| s.load(Ordering::Relaxed));
-        let due = self.control.checkpoint_every.is_some_and(|k| at.steps_done % k == 0);
+        let due = self
+            .control
+            .checkpoint_every
+            .is_some_and(|k| at.steps_done.is_multiple_of(k));
         if interrupted || due {
             let mut checkpoint = Checkpoint {
                 scene: self.cfg.clone(),
                 checkpoint_every: self.control.checkpoint_every,
-                progress: Progress { wall_seconds: self.wall_seconds(), ..at.clone() },
+                progress: Progress {
+                    wall_seconds: self.wall_seconds(),
+                    ..at.clone()
+                },
                 outputs: OutputMarks::default(),
                 noise: engine.noise.state(),
                 cell: engine.cell.clone(),
@@ -474,13 +631,22 @@ impl Steer<'_> {
             sink.checkpoint(&mut checkpoint)?;
         }
         if interrupted {
-            return Err(RunError::Interrupted { phase: at.phase, step: at.step });
+            return Err(RunError::Interrupted {
+                phase: at.phase,
+                step: at.step,
+            });
         }
         Ok(())
     }
 }
 
-fn snapshot<'a, N: Noise + IsSilent, I: Integrator>(engine: &'a Engine<N, I>, phase: Phase, step: u64, strain: f64, tags: &'a [u64]) -> Snapshot<'a> {
+fn snapshot<'a, N: Noise + IsSilent, I: Integrator>(
+    engine: &'a Engine<N, I>,
+    phase: Phase,
+    step: u64,
+    strain: f64,
+    tags: &'a [u64],
+) -> Snapshot<'a> {
     Snapshot {
         phase,
         step,
@@ -541,8 +707,12 @@ struct Limits {
 fn jump_limit(cfg: &RunConfig, delay: u64) -> f64 {
     let window = (delay + 1) as f64 * cfg.dt;
     let thermal_speed = (cfg.kt() / crate::units::MASS).sqrt();
-    let rupture_speed = cfg.break_stretch.map_or(0.0, |lambda| (6.0 * cfg.mu / crate::units::MASS).sqrt() * lambda);
-    (8.0 * thermal_speed * window).max(rupture_speed * window).max(crate::units::REST_LENGTH)
+    let rupture_speed = cfg.break_stretch.map_or(0.0, |lambda| {
+        (6.0 * cfg.mu / crate::units::MASS).sqrt() * lambda
+    });
+    (8.0 * thermal_speed * window)
+        .max(rupture_speed * window)
+        .max(crate::units::REST_LENGTH)
 }
 
 fn check_stable<N: Noise + IsSilent, I: Integrator>(
@@ -554,9 +724,9 @@ fn check_stable<N: Noise + IsSilent, I: Integrator>(
     let t = engine.tally;
     let half_box = 0.5 * engine.cell.len[0].min(engine.cell.len[1]);
     let max_length = t.max_length_sq.sqrt();
-    let why = if !(t.energy.is_finite() && t.virial_yy.is_finite())
-        || !engine.temperature().is_finite()
-    {
+    let finite =
+        t.energy.is_finite() && t.virial_yy.is_finite() && engine.temperature().is_finite();
+    let why = if !finite {
         "positions or velocities are no longer finite"
     } else if max_length > half_box {
         "a bond is longer than half the box"
@@ -593,11 +763,19 @@ mod tests {
         assert_eq!(at(&mut cfg, 1e-2, 0.001), 1.0);
         assert_eq!(at(&mut cfg, 1e-4, 0.02), 1.0);
         // The fast path at T* = 1e-2: kT = 10, 8 sqrt(10) x 11 x 0.02 = 5.57 l0.
-        approx::assert_relative_eq!(at(&mut cfg, 1e-2, 0.02), 8.0 * 10f64.sqrt() * 0.22, max_relative = 1e-12);
+        approx::assert_relative_eq!(
+            at(&mut cfg, 1e-2, 0.02),
+            8.0 * 10f64.sqrt() * 0.22,
+            max_relative = 1e-12
+        );
         // Rupture at lambda = 0.3 on the fast path, cold: sqrt(6000) x 0.3 x 0.22 = 5.11 l0;
         // at the default lambda = 0.03 it stays one l0, and an unbreakable scene has none.
         cfg.break_stretch = Some(0.3);
-        approx::assert_relative_eq!(at(&mut cfg, 1e-8, 0.02), 6000f64.sqrt() * 0.3 * 0.22, max_relative = 1e-12);
+        approx::assert_relative_eq!(
+            at(&mut cfg, 1e-8, 0.02),
+            6000f64.sqrt() * 0.3 * 0.22,
+            max_relative = 1e-12
+        );
         assert_eq!(at(&mut cfg, 1e-8, 0.001), 1.0);
         cfg.break_stretch = Some(0.03);
         assert_eq!(at(&mut cfg, 1e-4, 0.02), 1.0);

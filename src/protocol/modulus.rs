@@ -10,11 +10,13 @@
 use super::deform::Deform;
 use super::engine::Engine;
 use super::fracture::{engine_for, with_integrator};
-use crate::integrate::Integrator;
 use crate::cell::Cell;
+use crate::integrate::Integrator;
 use crate::network::{prune, Bond, Network, Pruned};
 use crate::noise::{CounterNoise, IsSilent, Noise, RanMars, RanMarsError, RanMarsNoise, Silent};
-use crate::observe::nonaffinity::{affine_image, mean_deviation, mean_squared_deviation, PositionAverage};
+use crate::observe::nonaffinity::{
+    affine_image, mean_deviation, mean_squared_deviation, PositionAverage,
+};
 use crate::scene::{NoiseKind, RunConfig};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -82,7 +84,10 @@ pub enum ModulusError {
 /// The network restricted to the nodes and bonds kept by [`prune`], renumbered: nodes 0.. (tags
 /// 1..) in original order, bonds with ids 1.. in original order.
 pub fn pruned_network(network: &Network) -> Network {
-    renumbered(network, &prune(&network.cell, &network.x, &network.y, &network.bonds))
+    renumbered(
+        network,
+        &prune(&network.cell, &network.x, &network.y, &network.bonds),
+    )
 }
 
 fn renumbered(network: &Network, kept: &Pruned) -> Network {
@@ -104,7 +109,11 @@ fn renumbered(network: &Network, kept: &Pruned) -> Network {
             .enumerate()
             .map(|(k, &b)| {
                 let bond = network.bonds[b];
-                Bond { i: new_index[bond.i as usize], j: new_index[bond.j as usize], id: k as u64 + 1 }
+                Bond {
+                    i: new_index[bond.i as usize],
+                    j: new_index[bond.j as usize],
+                    id: k as u64 + 1,
+                }
             })
             .collect(),
     }
@@ -142,24 +151,46 @@ impl Members {
 
 /// Runs the linear protocol of `protocol` on the pruned `network` with the integrator, noise
 /// and thermostat of `cfg`.
-pub fn measure(cfg: &RunConfig, network: &Network, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
+pub fn measure(
+    cfg: &RunConfig,
+    network: &Network,
+    protocol: &ModulusProtocol,
+) -> Result<ModulusRun, ModulusError> {
     let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
     let pruned = renumbered(network, &kept);
     if pruned.bonds.is_empty() {
-        return Err(ModulusError::NothingPercolates { seed: cfg.seed, p: cfg.p });
+        return Err(ModulusError::NothingPercolates {
+            seed: cfg.seed,
+            p: cfg.p,
+        });
     }
     // The fast kernels serve only the fast noise (the mirror keeps LAMMPS's summation order).
     let (engine_network, members) = match cfg.noise {
-        NoiseKind::Fast => (Network { bonds: kept.bonds.iter().map(|&b| network.bonds[b]).collect(), ..network.clone() }, Members::Lattice(kept.nodes)),
+        NoiseKind::Fast => (
+            Network {
+                bonds: kept.bonds.iter().map(|&b| network.bonds[b]).collect(),
+                ..network.clone()
+            },
+            Members::Lattice(kept.nodes),
+        ),
         NoiseKind::Lammps => (pruned.clone(), Members::All),
     };
-    let layout = Layout { engine_network: &engine_network, pruned: &pruned, members: &members };
+    let layout = Layout {
+        engine_network: &engine_network,
+        pruned: &pruned,
+        members: &members,
+    };
     if cfg.tstar == 0.0 {
         return measure_with(cfg, layout, Silent, protocol);
     }
     match cfg.noise {
         NoiseKind::Fast => measure_with(cfg, layout, CounterNoise::new(cfg.noise_seed), protocol),
-        NoiseKind::Lammps => measure_with(cfg, layout, RanMarsNoise(RanMars::new(cfg.noise_seed)?), protocol),
+        NoiseKind::Lammps => measure_with(
+            cfg,
+            layout,
+            RanMarsNoise(RanMars::new(cfg.noise_seed)?),
+            protocol,
+        ),
     }
 }
 
@@ -181,7 +212,12 @@ struct Held {
 /// (average). Each `run` starts with the engine's setup (a neighbour rebuild and, in LAMMPS, an
 /// atom sort and the thermostat's setup forces, which draw noise), so the averaging window gets
 /// a setup of its own.
-fn hold<N: Noise + IsSilent, I: Integrator>(engine: &mut Engine<N, I>, members: &Members, protocol: &ModulusProtocol, seed: u64) -> Result<Held, ModulusError> {
+fn hold<N: Noise + IsSilent, I: Integrator>(
+    engine: &mut Engine<N, I>,
+    members: &Members,
+    protocol: &ModulusProtocol,
+    seed: u64,
+) -> Result<Held, ModulusError> {
     engine.step = 0;
     engine.setup();
     for _ in 0..protocol.equilibrate_steps {
@@ -189,7 +225,10 @@ fn hold<N: Noise + IsSilent, I: Integrator>(engine: &mut Engine<N, I>, members: 
     }
     engine.step = 0;
     engine.setup();
-    let mut positions = PositionAverage::new(&members.pick(&engine.nodes.x), &members.pick(&engine.nodes.y));
+    let mut positions = PositionAverage::new(
+        &members.pick(&engine.nodes.x),
+        &members.pick(&engine.nodes.y),
+    );
     let (mut sum, mut samples) = (0.0, 0u64);
     let every = protocol.sample_every.max(1);
     for n in 1..=protocol.average_steps {
@@ -198,27 +237,51 @@ fn hold<N: Noise + IsSilent, I: Integrator>(engine: &mut Engine<N, I>, members: 
         if sample {
             let stress = members.stress(engine);
             if !stress.is_finite() {
-                return Err(ModulusError::Unstable { seed, what: format!("stress {stress} at step {n}") });
+                return Err(ModulusError::Unstable {
+                    seed,
+                    what: format!("stress {stress} at step {n}"),
+                });
             }
             sum += stress;
             samples += 1;
-            positions.sample(&engine.cell, &members.pick(&engine.nodes.x), &members.pick(&engine.nodes.y));
+            positions.sample(
+                &engine.cell,
+                &members.pick(&engine.nodes.x),
+                &members.pick(&engine.nodes.y),
+            );
         }
     }
-    Ok(Held { stress: sum / samples.max(1) as f64, positions })
+    Ok(Held {
+        stress: sum / samples.max(1) as f64,
+        positions,
+    })
 }
 
 /// The integrator is chosen once per run, like the noise.
-fn measure_with<N: Noise + IsSilent>(cfg: &RunConfig, layout: Layout, noise: N, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
+fn measure_with<N: Noise + IsSilent>(
+    cfg: &RunConfig,
+    layout: Layout,
+    noise: N,
+    protocol: &ModulusProtocol,
+) -> Result<ModulusRun, ModulusError> {
     with_integrator!(cfg, cfg.damp, integrator => measure_on(engine_for(cfg, layout.engine_network, noise, integrator), cfg, layout, protocol))
 }
 
-fn measure_on<N: Noise + IsSilent, I: Integrator>(mut engine: Engine<N, I>, cfg: &RunConfig, layout: Layout, protocol: &ModulusProtocol) -> Result<ModulusRun, ModulusError> {
+fn measure_on<N: Noise + IsSilent, I: Integrator>(
+    mut engine: Engine<N, I>,
+    cfg: &RunConfig,
+    layout: Layout,
+    protocol: &ModulusProtocol,
+) -> Result<ModulusRun, ModulusError> {
     let rest = hold(&mut engine, layout.members, protocol, cfg.seed)?;
     let rest_cell = engine.cell.clone();
 
     // The affine step: one deformation step of the whole strain, the same remap as fix deform.
-    Deform::new(&engine.cell, protocol.strain / cfg.dt, cfg.dt, 1).apply(1, &mut engine.cell, &mut engine.nodes);
+    Deform::new(&engine.cell, protocol.strain / cfg.dt, cfg.dt, 1).apply(
+        1,
+        &mut engine.cell,
+        &mut engine.nodes,
+    );
     let strained = hold(&mut engine, layout.members, protocol, cfg.seed)?;
 
     let (rest_x, rest_y) = rest.positions.mean();
@@ -232,7 +295,14 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(mut engine: Engine<N, I>, cfg:
         strained_y,
         dr_fluc: rest.positions.fluctuation(),
     };
-    Ok(ModulusRun::from_averages(cfg.seed, layout.pruned, &rest_cell, &engine.cell, protocol.strain, &averages))
+    Ok(ModulusRun::from_averages(
+        cfg.seed,
+        layout.pruned,
+        &rest_cell,
+        &engine.cell,
+        protocol.strain,
+        &averages,
+    ))
 }
 
 /// The time averages of the two held strains, whichever engine took them (this protocol, or
@@ -259,9 +329,18 @@ impl ModulusRun {
     /// E, Gamma_mech and the rest displacement of network `seed` (pruned to `pruned`, whose
     /// positions are the lattice sites) from the averages of its two held strains, in boxes
     /// `rest_cell` and `strained_cell`.
-    pub fn from_averages(seed: u64, pruned: &Network, rest_cell: &Cell, strained_cell: &Cell, strain: f64, a: &HeldAverages) -> ModulusRun {
+    pub fn from_averages(
+        seed: u64,
+        pruned: &Network,
+        rest_cell: &Cell,
+        strained_cell: &Cell,
+        strain: f64,
+        a: &HeldAverages,
+    ) -> ModulusRun {
         let (ax, ay) = affine_image(rest_cell, strained_cell, &a.rest_x, &a.rest_y);
-        let gamma_mech = mean_squared_deviation(strained_cell, &a.strained_x, &a.strained_y, &ax, &ay) / strain.powi(2);
+        let gamma_mech =
+            mean_squared_deviation(strained_cell, &a.strained_x, &a.strained_y, &ax, &ay)
+                / strain.powi(2);
         ModulusRun {
             seed,
             n_nodes_pruned: pruned.n_nodes(),
@@ -271,7 +350,9 @@ impl ModulusRun {
             youngs_modulus: (a.strained_stress - a.rest_stress) / strain,
             gamma_mech,
             dr_fluc: a.dr_fluc,
-            rest_displacement: mean_deviation(rest_cell, &a.rest_x, &a.rest_y, &pruned.x, &pruned.y),
+            rest_displacement: mean_deviation(
+                rest_cell, &a.rest_x, &a.rest_y, &pruned.x, &pruned.y,
+            ),
         }
     }
 }
@@ -286,10 +367,18 @@ mod tests {
         let net = Network::triangular(8, 0.8, 3).unwrap();
         let pruned = pruned_network(&net);
         assert!(pruned.n_nodes() <= net.n_nodes());
-        assert_eq!(pruned.tags, (1..=pruned.n_nodes() as u64).collect::<Vec<_>>());
+        assert_eq!(
+            pruned.tags,
+            (1..=pruned.n_nodes() as u64).collect::<Vec<_>>()
+        );
         for (k, b) in pruned.bonds.iter().enumerate() {
             assert_eq!(b.id, k as u64 + 1);
-            let (dx, dy) = pruned.cell.displacement(pruned.x[b.i as usize], pruned.y[b.i as usize], pruned.x[b.j as usize], pruned.y[b.j as usize]);
+            let (dx, dy) = pruned.cell.displacement(
+                pruned.x[b.i as usize],
+                pruned.y[b.i as usize],
+                pruned.x[b.j as usize],
+                pruned.y[b.j as usize],
+            );
             assert!(((dx * dx + dy * dy).sqrt() - 1.0).abs() < 1e-12);
         }
         // No dangling node is left.
@@ -304,15 +393,51 @@ mod tests {
         // rounding.
         let network = Network::triangular(16, 0.7, 2).unwrap();
         let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
-        assert!(kept.nodes.len() < network.n_nodes(), "the test needs bystanders");
-        let base = crate::scene::Scene { size: Some(16), p: Some(0.7), tstar: Some(0.0), ..Default::default() }.validate().unwrap();
-        let protocol = ModulusProtocol { equilibrate_steps: 200, average_steps: 400, strain: 0.015, sample_every: 1 };
-        let on = |noise| measure(&RunConfig { noise, ..base.clone() }, &network, &protocol).unwrap();
+        assert!(
+            kept.nodes.len() < network.n_nodes(),
+            "the test needs bystanders"
+        );
+        let base = crate::scene::Scene {
+            size: Some(16),
+            p: Some(0.7),
+            tstar: Some(0.0),
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
+        let protocol = ModulusProtocol {
+            equilibrate_steps: 200,
+            average_steps: 400,
+            strain: 0.015,
+            sample_every: 1,
+        };
+        let on = |noise| {
+            measure(
+                &RunConfig {
+                    noise,
+                    ..base.clone()
+                },
+                &network,
+                &protocol,
+            )
+            .unwrap()
+        };
         let (fast, mirror) = (on(NoiseKind::Fast), on(NoiseKind::Lammps));
-        assert_eq!((fast.n_nodes_pruned, fast.n_bonds_pruned), (mirror.n_nodes_pruned, mirror.n_bonds_pruned));
+        assert_eq!(
+            (fast.n_nodes_pruned, fast.n_bonds_pruned),
+            (mirror.n_nodes_pruned, mirror.n_bonds_pruned)
+        );
         assert!(mirror.youngs_modulus > 0.1, "{mirror:?}");
-        for (a, b) in [(fast.youngs_modulus, mirror.youngs_modulus), (fast.stress_strained, mirror.stress_strained), (fast.gamma_mech, mirror.gamma_mech), (fast.rest_displacement, mirror.rest_displacement)] {
-            assert!((a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-12, "fast layout {a}, mirror layout {b}");
+        for (a, b) in [
+            (fast.youngs_modulus, mirror.youngs_modulus),
+            (fast.stress_strained, mirror.stress_strained),
+            (fast.gamma_mech, mirror.gamma_mech),
+            (fast.rest_displacement, mirror.rest_displacement),
+        ] {
+            assert!(
+                (a - b).abs() <= 1e-9 * a.abs().max(b.abs()) + 1e-12,
+                "fast layout {a}, mirror layout {b}"
+            );
         }
     }
 
@@ -324,14 +449,46 @@ mod tests {
         let network = Network::triangular(16, 0.6, 4).unwrap();
         let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
         let bystanders = (network.n_nodes() - kept.nodes.len()) as f64;
-        let base = crate::scene::Scene { size: Some(16), p: Some(0.6), tstar: Some(1e-2), unbreakable: Some(true), ..Default::default() }.validate().unwrap();
-        let cfg = base.at_timestep(crate::integrate::IntegratorKind::Gjf, 0.02).unwrap();
-        let protocol = ModulusProtocol { equilibrate_steps: 1000, average_steps: 10_000, strain: 0.015, sample_every: 5 };
-        let on = |noise| measure(&RunConfig { noise, ..cfg.clone() }, &network, &protocol).unwrap().stress_rest;
+        let base = crate::scene::Scene {
+            size: Some(16),
+            p: Some(0.6),
+            tstar: Some(1e-2),
+            unbreakable: Some(true),
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
+        let cfg = base
+            .at_timestep(crate::integrate::IntegratorKind::Gjf, 0.02)
+            .unwrap();
+        let protocol = ModulusProtocol {
+            equilibrate_steps: 1000,
+            average_steps: 10_000,
+            strain: 0.015,
+            sample_every: 5,
+        };
+        let on = |noise| {
+            measure(
+                &RunConfig {
+                    noise,
+                    ..cfg.clone()
+                },
+                &network,
+                &protocol,
+            )
+            .unwrap()
+            .stress_rest
+        };
         let (fast, mirror) = (on(NoiseKind::Fast), on(NoiseKind::Lammps));
         let leak = bystanders * 1e-2 / (network.cell.len[0] * network.cell.len[1]);
-        assert!(leak > 5e-4, "the test needs bystanders enough to show: {bystanders}");
-        assert!((fast - mirror).abs() < leak / 3.0, "whole lattice {fast}, pruned network {mirror}, a leak would be {leak}");
+        assert!(
+            leak > 5e-4,
+            "the test needs bystanders enough to show: {bystanders}"
+        );
+        assert!(
+            (fast - mirror).abs() < leak / 3.0,
+            "whole lattice {fast}, pruned network {mirror}, a leak would be {leak}"
+        );
     }
 
     #[test]
@@ -339,13 +496,34 @@ mod tests {
         // The same scene, network, noise and dt with two integrators gives two trajectories,
         // hence two moduli: the protocol does not fall back to one integrator (it once ran
         // LAMMPS's for every scheme, the fast path's GJF included).
-        let cfg = crate::scene::Scene { size: Some(8), p: Some(0.9), tstar: Some(1e-4), ..Default::default() }.validate().unwrap();
-        let protocol = ModulusProtocol { equilibrate_steps: 200, average_steps: 400, strain: 0.015, sample_every: 1 };
+        let cfg = crate::scene::Scene {
+            size: Some(8),
+            p: Some(0.9),
+            tstar: Some(1e-4),
+            ..Default::default()
+        }
+        .validate()
+        .unwrap();
+        let protocol = ModulusProtocol {
+            equilibrate_steps: 200,
+            average_steps: 400,
+            strain: 0.015,
+            sample_every: 1,
+        };
         let network = Network::triangular(8, 0.9, 1).unwrap();
-        let on = |kind| measure(&cfg.at_timestep(kind, 0.01).unwrap(), &network, &protocol).unwrap();
-        let (lammps, gjf) = (on(crate::integrate::IntegratorKind::Lammps), on(crate::integrate::IntegratorKind::Gjf));
+        let on =
+            |kind| measure(&cfg.at_timestep(kind, 0.01).unwrap(), &network, &protocol).unwrap();
+        let (lammps, gjf) = (
+            on(crate::integrate::IntegratorKind::Lammps),
+            on(crate::integrate::IntegratorKind::Gjf),
+        );
         assert_ne!(lammps.stress_strained, gjf.stress_strained);
         // Both are still the modulus of the same rigid network.
-        assert!((lammps.youngs_modulus - gjf.youngs_modulus).abs() < 0.2, "{} against {}", lammps.youngs_modulus, gjf.youngs_modulus);
+        assert!(
+            (lammps.youngs_modulus - gjf.youngs_modulus).abs() < 0.2,
+            "{} against {}",
+            lammps.youngs_modulus,
+            gjf.youngs_modulus
+        );
     }
 }

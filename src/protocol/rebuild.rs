@@ -107,7 +107,10 @@ impl Rebuild {
     /// rebuild, so the first half kick can make it in its own pass (the box does not change in
     /// between); `None` while the delay runs.
     pub fn upcoming_check(&self, cell: &Cell) -> Option<Watch<'_>> {
-        (self.ago + 1 >= self.delay).then(|| Watch { held: [&self.x_hold, &self.y_hold], limit: self.limit(cell) })
+        (self.ago + 1 >= self.delay).then(|| Watch {
+            held: [&self.x_hold, &self.y_hold],
+            limit: self.limit(cell),
+        })
     }
 
     /// The squared distance beyond which a node triggers a rebuild: half the skin, less the
@@ -126,7 +129,14 @@ impl Rebuild {
     /// `Neighbor::decide` after post_integrate; `forced` when a bond broke this step. `seen`
     /// is the answer of the [`Rebuild::upcoming_check`] if the integrator made it; else the
     /// distance check runs here, split over `threads` (any node beyond the limit decides it).
-    pub fn decide(&mut self, forced: bool, cell: &Cell, nodes: &Nodes, threads: &Threads, seen: Option<bool>) -> bool {
+    pub fn decide(
+        &mut self,
+        forced: bool,
+        cell: &Cell,
+        nodes: &Nodes,
+        threads: &Threads,
+        seen: Option<bool>,
+    ) -> bool {
         if forced {
             return true;
         }
@@ -152,18 +162,27 @@ impl Rebuild {
     /// build, or between any two earlier ones (so a check right after a build still sees a
     /// jump before it).
     pub fn largest_move_sq(&self, nodes: &Nodes) -> f64 {
-        self.move_since_build_sq(nodes).max(self.largest_build_move_sq)
+        self.move_since_build_sq(nodes)
+            .max(self.largest_build_move_sq)
     }
 
     fn move_since_build_sq(&self, nodes: &Nodes) -> f64 {
-        let moved = nodes.x.iter().zip(&nodes.y).zip(self.x_hold.iter().zip(&self.y_hold));
-        moved.fold(0.0f64, |m, ((x, y), (hx, hy))| m.max((x - hx) * (x - hx) + (y - hy) * (y - hy)))
+        let moved = nodes
+            .x
+            .iter()
+            .zip(&nodes.y)
+            .zip(self.x_hold.iter().zip(&self.y_hold));
+        moved.fold(0.0f64, |m, ((x, y), (hx, hy))| {
+            m.max((x - hx) * (x - hx) + (y - hy) * (y - hy))
+        })
     }
 
     /// A build: wrap every node into the box (LAMMPS `Domain::pbc`) and remember positions and box.
     pub fn build(&mut self, cell: &Cell, nodes: &mut Nodes) {
         if self.count > 0 {
-            self.largest_build_move_sq = self.largest_build_move_sq.max(self.move_since_build_sq(nodes));
+            self.largest_build_move_sq = self
+                .largest_build_move_sq
+                .max(self.move_since_build_sq(nodes));
         }
         for x in nodes.x.iter_mut() {
             *x = cell.wrap(0, *x);

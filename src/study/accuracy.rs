@@ -4,13 +4,13 @@
 //! fraction, against the smallest-dt LAMMPS-scheme runs, in units of the ensemble SEM) and
 //! stability. The runs go through the same protocol code as `springnet run`.
 
-use crate::observe::trace_descriptors::describe;
+use crate::compare::stats::{mean_sem, MeanSem};
 use crate::integrate::IntegratorKind;
 use crate::network::Network;
+use crate::observe::trace_descriptors::describe;
 use crate::observe::TraceRow;
 use crate::protocol::fracture::{run, MemorySink, Phase, RunError, RunSink, Snapshot};
 use crate::scene::RunConfig;
-use crate::compare::stats::{mean_sem, MeanSem};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -71,7 +71,7 @@ impl RunSink for RestSampler {
         Ok(())
     }
     fn wants_snapshot(&self, phase: Phase, step: u64) -> bool {
-        phase == Phase::Equilibrate && step > self.after && step % self.every == 0
+        phase == Phase::Equilibrate && step > self.after && step.is_multiple_of(self.every)
     }
     fn snapshot(&mut self, s: &Snapshot) -> std::io::Result<()> {
         let n = s.x.len();
@@ -84,7 +84,8 @@ impl RunSink for RestSampler {
             let stretch = (dx * dx + dy * dy).sqrt() - 1.0;
             energy += 0.5 * self.mu * stretch * stretch;
         }
-        self.energy_per_bond.push(energy / s.bonds.len().max(1) as f64);
+        self.energy_per_bond
+            .push(energy / s.bonds.len().max(1) as f64);
         Ok(())
     }
 }
@@ -101,13 +102,30 @@ fn at_timestep(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64) -> Op
 }
 
 enum Outcome {
-    Rest { temperature: f64, energy: f64 },
-    Fracture { rows: Vec<TraceRow>, n_bonds: usize, ns: f64, seconds_per_tau: f64 },
+    Rest {
+        temperature: f64,
+        energy: f64,
+    },
+    Fracture {
+        rows: Vec<TraceRow>,
+        n_bonds: usize,
+        ns: f64,
+        seconds_per_tau: f64,
+    },
     Unstable,
 }
 
-fn one_run(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64, rest: bool, opts: &LadderOptions) -> Outcome {
-    let Some(mut cfg) = at_timestep(base, kind, dt, seed) else { return Outcome::Unstable };
+fn one_run(
+    base: &RunConfig,
+    kind: IntegratorKind,
+    dt: f64,
+    seed: u64,
+    rest: bool,
+    opts: &LadderOptions,
+) -> Outcome {
+    let Some(mut cfg) = at_timestep(base, kind, dt, seed) else {
+        return Outcome::Unstable;
+    };
     let network = match Network::triangular(cfg.size, cfg.p, seed) {
         Ok(n) => n,
         Err(_) => return Outcome::Unstable,
@@ -118,17 +136,32 @@ fn one_run(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64, rest: boo
         cfg.break_stretch = None;
         cfg.equilibrate_steps = (opts.rest_tau / dt).round() as u64;
         cfg.thermo = ((0.01 / dt).round() as u64).max(1);
-        let mut sampler = RestSampler { mu: cfg.mu, after: cfg.equilibrate_steps / 5, every: cfg.thermo, temperature: vec![], energy_per_bond: vec![] };
+        let mut sampler = RestSampler {
+            mu: cfg.mu,
+            after: cfg.equilibrate_steps / 5,
+            every: cfg.thermo,
+            temperature: vec![],
+            energy_per_bond: vec![],
+        };
         run(&cfg, &network, &mut sampler).map(|_| {
             let t = mean_sem(&sampler.temperature).mean / cfg.kt().max(f64::MIN_POSITIVE);
-            let e = mean_sem(&sampler.energy_per_bond).mean / (0.5 * cfg.kt()).max(f64::MIN_POSITIVE);
-            Outcome::Rest { temperature: t, energy: e }
+            let e =
+                mean_sem(&sampler.energy_per_bond).mean / (0.5 * cfg.kt()).max(f64::MIN_POSITIVE);
+            Outcome::Rest {
+                temperature: t,
+                energy: e,
+            }
         })
     } else {
         let mut sink = MemorySink::default();
         run(&cfg, &network, &mut sink).map(|o| {
             let tau = o.steps as f64 * dt;
-            Outcome::Fracture { rows: sink.rows, n_bonds: o.n_bonds, ns: o.ns_per_atom_step(), seconds_per_tau: o.wall_seconds / tau.max(1e-12) }
+            Outcome::Fracture {
+                rows: sink.rows,
+                n_bonds: o.n_bonds,
+                ns: o.ns_per_atom_step(),
+                seconds_per_tau: o.wall_seconds / tau.max(1e-12),
+            }
         })
     };
     match result {
@@ -140,7 +173,11 @@ fn one_run(base: &RunConfig, kind: IntegratorKind, dt: f64, seed: u64, rest: boo
 
 /// Broken fraction of a trace at `strain` (the last row at or below it).
 fn broken_fraction_at(rows: &[TraceRow], n_bonds: usize, strain: f64) -> f64 {
-    let row = rows.iter().take_while(|r| r.strain <= strain + 1e-12).last().unwrap_or(&rows[0]);
+    let row = rows
+        .iter()
+        .take_while(|r| r.strain <= strain + 1e-12)
+        .last()
+        .unwrap_or(&rows[0]);
     row.broken as f64 / n_bonds.max(1) as f64
 }
 
@@ -156,21 +193,38 @@ pub fn run_ladder(base: &RunConfig, opts: &LadderOptions) -> Vec<LadderPoint> {
             }
         }
     }
-    let outcomes: Vec<Outcome> = tasks.par_iter().map(|&(kind, dt, seed, rest)| one_run(base, kind, dt, seed, rest, opts)).collect();
+    let outcomes: Vec<Outcome> = tasks
+        .par_iter()
+        .map(|&(kind, dt, seed, rest)| one_run(base, kind, dt, seed, rest, opts))
+        .collect();
     let mut points = Vec::new();
     for &kind in &opts.integrators {
         for &dt in &opts.dts {
-            let mine: Vec<&Outcome> = tasks.iter().zip(&outcomes).filter(|((k, d, _, _), _)| *k == kind && *d == dt).map(|(_, o)| o).collect();
+            let mine: Vec<&Outcome> = tasks
+                .iter()
+                .zip(&outcomes)
+                .filter(|((k, d, _, _), _)| *k == kind && *d == dt)
+                .map(|(_, o)| o)
+                .collect();
             let stable = !mine.iter().any(|o| matches!(o, Outcome::Unstable));
-            let (mut temps, mut energies, mut peaks, mut peak_strains, mut ns, mut spt) = (vec![], vec![], vec![], vec![], vec![], vec![]);
+            let (mut temps, mut energies, mut peaks, mut peak_strains, mut ns, mut spt) =
+                (vec![], vec![], vec![], vec![], vec![], vec![]);
             let mut broken: Vec<Vec<f64>> = vec![vec![]; opts.broken_at.len()];
             for o in &mine {
                 match o {
-                    Outcome::Rest { temperature, energy } => {
+                    Outcome::Rest {
+                        temperature,
+                        energy,
+                    } => {
                         temps.push(*temperature);
                         energies.push(*energy);
                     }
-                    Outcome::Fracture { rows, n_bonds, ns: n, seconds_per_tau } => {
+                    Outcome::Fracture {
+                        rows,
+                        n_bonds,
+                        ns: n,
+                        seconds_per_tau,
+                    } => {
                         let d = describe(rows, *n_bonds);
                         peaks.push(d.peak_stress.unwrap_or(f64::NAN));
                         peak_strains.push(d.peak_strain.unwrap_or(f64::NAN));
@@ -228,26 +282,53 @@ pub struct AccuracyRow {
 
 fn in_sems(a: &MeanSem, reference: &MeanSem) -> f64 {
     let sem = (a.sem * a.sem + reference.sem * reference.sem).sqrt();
-    if sem > 0.0 { (a.mean - reference.mean) / sem } else if a.mean == reference.mean { 0.0 } else { f64::INFINITY }
+    if sem > 0.0 {
+        (a.mean - reference.mean) / sem
+    } else if a.mean == reference.mean {
+        0.0
+    } else {
+        f64::INFINITY
+    }
 }
 
 /// Errors of every point against the references.
 pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
-    let smallest = |kind: IntegratorKind| points.iter().filter(|p| p.integrator == kind && p.stable).min_by(|a, b| a.dt.total_cmp(&b.dt));
-    let config_ref = smallest(IntegratorKind::Baoab).or_else(|| smallest(IntegratorKind::Lammps)).map(|p| p.spring_energy);
-    let fracture_ref = smallest(IntegratorKind::Lammps).or_else(|| points.iter().filter(|p| p.stable).min_by(|a, b| a.dt.total_cmp(&b.dt)));
+    let smallest = |kind: IntegratorKind| {
+        points
+            .iter()
+            .filter(|p| p.integrator == kind && p.stable)
+            .min_by(|a, b| a.dt.total_cmp(&b.dt))
+    };
+    let config_ref = smallest(IntegratorKind::Baoab)
+        .or_else(|| smallest(IntegratorKind::Lammps))
+        .map(|p| p.spring_energy);
+    let fracture_ref = smallest(IntegratorKind::Lammps).or_else(|| {
+        points
+            .iter()
+            .filter(|p| p.stable)
+            .min_by(|a, b| a.dt.total_cmp(&b.dt))
+    });
     points
         .iter()
         .map(|p| {
             let (config_error, config_error_sem) = match config_ref {
-                Some(r) if r.mean > 0.0 => (p.spring_energy.mean / r.mean - 1.0, ((p.spring_energy.sem / r.mean).powi(2) + (p.spring_energy.mean * r.sem / (r.mean * r.mean)).powi(2)).sqrt()),
+                Some(r) if r.mean > 0.0 => (
+                    p.spring_energy.mean / r.mean - 1.0,
+                    ((p.spring_energy.sem / r.mean).powi(2)
+                        + (p.spring_energy.mean * r.sem / (r.mean * r.mean)).powi(2))
+                    .sqrt(),
+                ),
                 _ => (f64::NAN, f64::NAN),
             };
             let (peak_stress_error, peak_strain_error, broken_fraction_error) = match fracture_ref {
                 Some(r) => (
                     in_sems(&p.peak_stress, &r.peak_stress),
                     in_sems(&p.peak_strain, &r.peak_strain),
-                    p.broken_fraction.iter().zip(&r.broken_fraction).map(|(a, b)| in_sems(a, b).abs()).fold(0.0, f64::max),
+                    p.broken_fraction
+                        .iter()
+                        .zip(&r.broken_fraction)
+                        .map(|(a, b)| in_sems(a, b).abs())
+                        .fold(0.0, f64::max),
                 ),
                 None => (f64::NAN, f64::NAN, f64::NAN),
             };
@@ -297,7 +378,13 @@ pub struct ScanRow {
 }
 
 /// Fracture runs of `base` for every (value, T*) pair over `seeds` networks (all cores).
-pub fn run_scan(base: &RunConfig, parameter: ScanParameter, values: &[f64], tstars: &[f64], seeds: u64) -> Vec<ScanRow> {
+pub fn run_scan(
+    base: &RunConfig,
+    parameter: ScanParameter,
+    values: &[f64],
+    tstars: &[f64],
+    seeds: u64,
+) -> Vec<ScanRow> {
     let mut tasks = Vec::new();
     for &value in values {
         for &tstar in tstars {
@@ -319,7 +406,8 @@ pub fn run_scan(base: &RunConfig, parameter: ScanParameter, values: &[f64], tsta
                 ScanParameter::Erate => {
                     cfg.strain_rate = value;
                     cfg.deform_steps = (cfg.max_strain / (value * cfg.dt)).round() as u64;
-                    cfg.thermo = ((base.thermo as f64 * base.strain_rate / value).round() as u64).max(1);
+                    cfg.thermo =
+                        ((base.thermo as f64 * base.strain_rate / value).round() as u64).max(1);
                 }
             }
             let network = Network::triangular(cfg.size, cfg.p, seed).ok()?;
@@ -332,8 +420,14 @@ pub fn run_scan(base: &RunConfig, parameter: ScanParameter, values: &[f64], tsta
     let mut rows = Vec::new();
     for &value in values {
         for &tstar in tstars {
-            let mine: Vec<(f64, f64, f64)> = tasks.iter().zip(&results).filter(|((v, t, _), _)| *v == value && *t == tstar).filter_map(|(_, r)| *r).collect();
-            let col = |f: fn(&(f64, f64, f64)) -> f64| mean_sem(&mine.iter().map(f).collect::<Vec<_>>());
+            let mine: Vec<(f64, f64, f64)> = tasks
+                .iter()
+                .zip(&results)
+                .filter(|((v, t, _), _)| *v == value && *t == tstar)
+                .filter_map(|(_, r)| *r)
+                .collect();
+            let col =
+                |f: fn(&(f64, f64, f64)) -> f64| mean_sem(&mine.iter().map(f).collect::<Vec<_>>());
             let (peak, strain, broken) = (col(|r| r.0), col(|r| r.1), col(|r| r.2));
             rows.push(ScanRow {
                 parameter,
@@ -374,20 +468,31 @@ fn stable_at(base: &RunConfig, kind: IntegratorKind, p: f64, dt: f64, tau: f64) 
     let mut unbreakable = base.clone();
     unbreakable.break_stretch = None;
     unbreakable.thermo_interval = dt;
-    let Some(mut cfg) = at_timestep(&unbreakable, kind, dt, base.seed) else { return false };
+    let Some(mut cfg) = at_timestep(&unbreakable, kind, dt, base.seed) else {
+        return false;
+    };
     cfg.p = p;
     cfg.equilibrate_steps = (tau / dt).round().max(1.0) as u64;
     cfg.thermo = ((0.05 / dt).round() as u64).max(1);
     cfg.break_stretch = None;
     cfg.deform_steps = cfg.deform_steps.min((tau / dt).round() as u64);
-    let Ok(network) = Network::triangular(cfg.size, p, base.seed) else { return false };
+    let Ok(network) = Network::triangular(cfg.size, p, base.seed) else {
+        return false;
+    };
     let mut sink = MemorySink::default();
-    !matches!(run(&cfg, &network, &mut sink), Err(RunError::Unstable { .. }))
+    !matches!(
+        run(&cfg, &network, &mut sink),
+        Err(RunError::Unstable { .. })
+    )
 }
 
 /// Bisection of the stability limit for each integrator, on the full lattice and on the
 /// scene's diluted one, from a bracket [limit / 4, limit * 4] around the analytic value.
-pub fn stability_limits(base: &RunConfig, integrators: &[IntegratorKind], tau: f64) -> Vec<StabilityRow> {
+pub fn stability_limits(
+    base: &RunConfig,
+    integrators: &[IntegratorKind],
+    tau: f64,
+) -> Vec<StabilityRow> {
     let gamma = crate::units::friction_from_damp(base.damp);
     let mut jobs = Vec::new();
     for &kind in integrators {
@@ -491,7 +596,10 @@ pub fn grid_observables(scheme: &RunConfig, opts: &GridOptions) -> Vec<String> {
     }
     match scheme.break_stretch {
         Some(_) => GRID_OBSERVABLES.iter().map(|o| o.to_string()).collect(),
-        None => UNBREAKABLE_STRAIN_FRACTIONS.iter().map(|f| format!("stress_at_{}", round_strain(f * scheme.max_strain))).collect(),
+        None => UNBREAKABLE_STRAIN_FRACTIONS
+            .iter()
+            .map(|f| format!("stress_at_{}", round_strain(f * scheme.max_strain)))
+            .collect(),
     }
 }
 
@@ -504,7 +612,11 @@ fn round_strain(strain: f64) -> f64 {
 /// (None if the trace holds none there).
 fn stress_near(rows: &[TraceRow], strain: f64, max_strain: f64) -> Option<f64> {
     let half = UNBREAKABLE_WINDOW * max_strain;
-    let near: Vec<f64> = rows.iter().filter(|r| (r.strain - strain).abs() <= half).map(|r| r.stress).collect();
+    let near: Vec<f64> = rows
+        .iter()
+        .filter(|r| (r.strain - strain).abs() <= half)
+        .map(|r| r.stress)
+        .collect();
     (!near.is_empty()).then(|| near.iter().sum::<f64>() / near.len() as f64)
 }
 
@@ -563,7 +675,9 @@ fn grid_run(cfg: &RunConfig, modulus: Option<&ModulusTimes>) -> GridObservables 
         return match crate::protocol::modulus::measure(cfg, &network, &times.protocol(cfg.dt)) {
             Ok(m) => Ok(vec![Some(m.youngs_modulus), Some(m.gamma_mech)]),
             // Nothing percolates: no modulus on either side, no pair (not an error).
-            Err(crate::protocol::modulus::ModulusError::NothingPercolates { .. }) => Ok(vec![None, None]),
+            Err(crate::protocol::modulus::ModulusError::NothingPercolates { .. }) => {
+                Ok(vec![None, None])
+            }
             Err(_) => Err(()),
         };
     }
@@ -572,16 +686,26 @@ fn grid_run(cfg: &RunConfig, modulus: Option<&ModulusTimes>) -> GridObservables 
     Ok(match cfg.break_stretch {
         Some(_) => {
             let d = describe(&sink.rows, outcome.n_bonds);
-            vec![d.peak_stress, d.broken_fraction_at_peak, outcome.failure_strain]
+            vec![
+                d.peak_stress,
+                d.broken_fraction_at_peak,
+                outcome.failure_strain,
+            ]
         }
-        None => UNBREAKABLE_STRAIN_FRACTIONS.iter().map(|f| stress_near(&sink.rows, f * cfg.max_strain, cfg.max_strain)).collect(),
+        None => UNBREAKABLE_STRAIN_FRACTIONS
+            .iter()
+            .map(|f| stress_near(&sink.rows, f * cfg.max_strain, cfg.max_strain))
+            .collect(),
     })
 }
 
 /// Runs `scheme` (the scene as it will run) and the paper's scheme (the same scene at the
 /// paper's integrator and dt, times kept in tau) on every grid point and network, to failure
 /// (an unbreakable scene: to its final strain), and compares them ([`grid_observables`]). Errors if the paper's dt does not divide the scene's intervals.
-pub fn run_scheme_grid(scheme: &RunConfig, opts: &GridOptions) -> Result<Vec<GridRow>, crate::scene::SceneError> {
+pub fn run_scheme_grid(
+    scheme: &RunConfig,
+    opts: &GridOptions,
+) -> Result<Vec<GridRow>, crate::scene::SceneError> {
     let paper = &crate::scene::PAPER_SCHEME;
     let reference = scheme.at_timestep(paper.integrator, paper.dt)?;
     let mut tasks = Vec::new();
@@ -593,26 +717,46 @@ pub fn run_scheme_grid(scheme: &RunConfig, opts: &GridOptions) -> Result<Vec<Gri
                     let mut cfg = base.clone();
                     // Networks and noise of their own at every grid point, so that the rows are
                     // independent (and their combined z means what it says).
-                    (cfg.tstar, cfg.p, cfg.seed, cfg.until_failure) = (tstar, p, base.seed + point * opts.seeds + k, true);
+                    (cfg.tstar, cfg.p, cfg.seed, cfg.until_failure) =
+                        (tstar, p, base.seed + point * opts.seeds + k, true);
                     // Independent noise on the two sides of a pair.
-                    cfg.noise_seed = crate::scene::derived_noise_seed(if side == 0 { cfg.seed } else { cfg.seed ^ 0x0005_eed0_0000_0000 });
+                    cfg.noise_seed = crate::scene::derived_noise_seed(if side == 0 {
+                        cfg.seed
+                    } else {
+                        cfg.seed ^ 0x0005_eed0_0000_0000
+                    });
                     tasks.push((tstar, p, k, side, cfg));
                 }
             }
             point += 1;
         }
     }
-    let results: Vec<GridObservables> = tasks.par_iter().map(|t| grid_run(&t.4, opts.modulus.as_ref())).collect();
+    let results: Vec<GridObservables> = tasks
+        .par_iter()
+        .map(|t| grid_run(&t.4, opts.modulus.as_ref()))
+        .collect();
     let observables = grid_observables(scheme, opts);
     let mut rows = Vec::new();
     for &tstar in &opts.tstars {
         for &p in &opts.p_values {
-            let result = |s: usize, k: u64| tasks.iter().zip(&results).find(|(t, _)| t.0 == tstar && t.1 == p && t.2 == k && t.3 == s).map(|(_, r)| r.clone());
+            let result = |s: usize, k: u64| {
+                tasks
+                    .iter()
+                    .zip(&results)
+                    .find(|(t, _)| t.0 == tstar && t.1 == p && t.2 == k && t.3 == s)
+                    .map(|(_, r)| r.clone())
+            };
             let side = |s: usize, k: u64| result(s, k).and_then(|r| r.ok());
-            let errors = |s: usize| (0..opts.seeds).filter(|&k| matches!(result(s, k), Some(Err(())))).count();
+            let errors = |s: usize| {
+                (0..opts.seeds)
+                    .filter(|&k| matches!(result(s, k), Some(Err(()))))
+                    .count()
+            };
             let (reference_errors, scheme_errors) = (errors(0), errors(1));
             for (o, observable) in observables.iter().enumerate() {
-                let pairs: Vec<(f64, f64)> = (0..opts.seeds).filter_map(|k| Some((side(0, k)?[o]?, side(1, k)?[o]?))).collect();
+                let pairs: Vec<(f64, f64)> = (0..opts.seeds)
+                    .filter_map(|k| Some((side(0, k)?[o]?, side(1, k)?[o]?)))
+                    .collect();
                 let (a, b): (Vec<f64>, Vec<f64>) = pairs.iter().copied().unzip();
                 let d: Vec<f64> = pairs.iter().map(|(x, y)| y - x).collect();
                 let (ra, rb, rd) = (mean_sem(&a), mean_sem(&b), mean_sem(&d));
@@ -703,14 +847,21 @@ pub fn judge_grid(rows: &mut [GridRow], alpha: f64, margin_sd: f64) -> GridVerdi
             let zs: Vec<f64> = rows
                 .iter()
                 .filter(|r| r.observable == *o && r.z.is_finite())
-                .map(|r| r.z.signum() * normal.inverse_cdf((1.0 - r.p_value / 2.0).clamp(0.5, 1.0 - 1e-16)))
+                .map(|r| {
+                    r.z.signum()
+                        * normal.inverse_cdf((1.0 - r.p_value / 2.0).clamp(0.5, 1.0 - 1e-16))
+                })
                 .collect();
             let z = zs.iter().sum::<f64>() / (zs.len().max(1) as f64).sqrt();
             (o.as_str(), z, 2.0 * normal.sf(z.abs()))
         })
         .collect();
     let adjusted = crate::compare::stats::holm(&combined.iter().map(|c| c.2).collect::<Vec<_>>());
-    let combined: Vec<(String, f64, f64, f64)> = combined.iter().zip(adjusted).map(|(&(o, z, p), h)| (o.to_string(), z, p, h)).collect();
+    let combined: Vec<(String, f64, f64, f64)> = combined
+        .iter()
+        .zip(adjusted)
+        .map(|(&(o, z, p), h)| (o.to_string(), z, p, h))
+        .collect();
     let half = alpha / 2.0;
     let q = normal.inverse_cdf(1.0 - half / rows.len().max(1) as f64);
     for r in rows.iter_mut() {
@@ -733,21 +884,44 @@ pub fn judge_grid(rows: &mut [GridRow], alpha: f64, margin_sd: f64) -> GridVerdi
     let q_combined = normal.inverse_cdf(1.0 - half / combined.len().max(1) as f64);
     let mean_within = |o: &str| {
         let sd = |r: &GridRow| r.reference_sem * (r.pairs as f64).sqrt();
-        let standardized: Vec<(f64, f64)> = rows.iter().filter(|r| r.observable == o && r.pairs >= 2).map(|r| (r.difference / sd(r), r.difference_sem / sd(r))).collect();
+        let standardized: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.observable == o && r.pairs >= 2)
+            .map(|r| (r.difference / sd(r), r.difference_sem / sd(r)))
+            .collect();
         let n = standardized.len() as f64;
         let mean = standardized.iter().map(|s| s.0).sum::<f64>() / n;
         let sem = standardized.iter().map(|s| s.1 * s.1).sum::<f64>().sqrt() / n;
         n > 0.0 && mean.abs() + q_combined * sem < margin_sd
     };
-    let rows_ok = rows.iter().all(|r| r.verdict == "agrees" || r.verdict == "differs within the margin");
+    let rows_ok = rows
+        .iter()
+        .all(|r| r.verdict == "agrees" || r.verdict == "differs within the margin");
     let combined_ok = combined.iter().all(|c| c.3 >= half || mean_within(&c.0));
     let found = rows.iter().any(|r| r.p_holm < half) || combined.iter().any(|c| c.3 < half);
     // A stopped run leaves a selection of networks behind: the grid cannot say it agrees.
     let per_point = observables.len().max(1);
-    let reference_errors = rows.iter().step_by(per_point).map(|r| r.reference_errors).sum();
-    let scheme_errors = rows.iter().step_by(per_point).map(|r| r.scheme_errors).sum();
+    let reference_errors = rows
+        .iter()
+        .step_by(per_point)
+        .map(|r| r.reference_errors)
+        .sum();
+    let scheme_errors = rows
+        .iter()
+        .step_by(per_point)
+        .map(|r| r.scheme_errors)
+        .sum();
     let agree = untested == 0 && reference_errors + scheme_errors == 0 && rows_ok && combined_ok;
-    GridVerdict { combined, alpha, untested, reference_errors, scheme_errors, margin_sd, within_margin: agree && found, agree }
+    GridVerdict {
+        combined,
+        alpha,
+        untested,
+        reference_errors,
+        scheme_errors,
+        margin_sd,
+        within_margin: agree && found,
+        agree,
+    }
 }
 
 /// The grid as a Markdown table: one line per (T*, p), each observable as reference, scheme
@@ -776,7 +950,13 @@ pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> S
                 "differs within the margin" => " (within margin)",
                 _ => "",
             };
-            let _ = write!(md, " {} | {} | {:+.2}{flag} |", pm(r.reference, r.reference_sem), pm(r.scheme, r.scheme_sem), r.z);
+            let _ = write!(
+                md,
+                " {} | {} | {:+.2}{flag} |",
+                pm(r.reference, r.reference_sem),
+                pm(r.scheme, r.scheme_sem),
+                r.z
+            );
         }
         md += "\n";
     }
@@ -786,14 +966,29 @@ pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> S
     let within = rows.iter().filter(|r| r.within_one_sem).count();
     let _ = writeln!(md, "\nz = paired difference / its SEM. Worst |z| = {worst:.2}; |z| < 1 in {below_one} of {} rows (about 68 % expected without a bias).", finite.len());
     let _ = writeln!(md, "Bias within one reference SEM (|difference| <= SEM of the paper's ensemble): {within} of {} rows.", rows.len());
-    let combined: Vec<String> = verdict.combined.iter().map(|(o, z, _, h)| format!("{o} {z:+.2} (p Holm {h:.3})")).collect();
-    let _ = writeln!(md, "Combined (Stouffer) z of each observable over the grid: {}.", combined.join(", "));
+    let combined: Vec<String> = verdict
+        .combined
+        .iter()
+        .map(|(o, z, _, h)| format!("{o} {z:+.2} (p Holm {h:.3})"))
+        .collect();
+    let _ = writeln!(
+        md,
+        "Combined (Stouffer) z of each observable over the grid: {}.",
+        combined.join(", ")
+    );
     if verdict.untested > 0 {
         let _ = writeln!(md, "{} of {} rows have fewer than two networks with the observable in both schemes: untested.", verdict.untested, rows.len());
     }
-    let inside = rows.iter().filter(|r| r.verdict == "differs within the margin").count();
+    let inside = rows
+        .iter()
+        .filter(|r| r.verdict == "differs within the margin")
+        .count();
     if inside > 0 {
-        let largest = rows.iter().filter(|r| r.pairs >= 2).map(|r| r.difference.abs() / (r.reference_sem * (r.pairs as f64).sqrt())).fold(0.0, f64::max);
+        let largest = rows
+            .iter()
+            .filter(|r| r.pairs >= 2)
+            .map(|r| r.difference.abs() / (r.reference_sem * (r.pairs as f64).sqrt()))
+            .fold(0.0, f64::max);
         let _ = writeln!(
             md,
             "{inside} rows differ within the margin of {} ensemble standard deviations (largest |difference| {largest:.3} SD).",
@@ -860,7 +1055,10 @@ mod tests {
     #[test]
     fn a_tiny_bias_the_pairs_resolve_differs_within_the_margin_and_passes() {
         // 0.01 SD, seen at z = 100 (the fast path's stress lag at T* = 1e-8).
-        let mut rows = vec![row("stress_at_1", 0.01, 1e-4, 32), row("stress_at_0.5", 0.0, 1e-3, 32)];
+        let mut rows = vec![
+            row("stress_at_1", 0.01, 1e-4, 32),
+            row("stress_at_0.5", 0.0, 1e-3, 32),
+        ];
         let v = judge_grid(&mut rows, 0.05, GRID_MARGIN_SD);
         assert_eq!(rows[0].verdict, "differs within the margin");
         assert_eq!(rows[1].verdict, "agrees");
@@ -883,19 +1081,28 @@ mod tests {
         // A row with one pair is untested, and the grid does not agree.
         let mut rows = vec![row("failure_strain", 0.0, 1.0, 1)];
         let v = judge_grid(&mut rows, 0.05, GRID_MARGIN_SD);
-        assert_eq!((rows[0].verdict, v.untested, v.agree), ("untested", 1, false));
+        assert_eq!(
+            (rows[0].verdict, v.untested, v.agree),
+            ("untested", 1, false)
+        );
     }
 
     #[test]
     fn a_run_that_stopped_fails_the_grid_even_when_the_pairs_left_agree() {
         // 31 pairs that agree, and one network whose run on the scheme stopped.
-        let mut rows = vec![row("peak_stress", 0.0, 0.01, 31), row("phi_p", 0.0, 0.01, 31)];
+        let mut rows = vec![
+            row("peak_stress", 0.0, 0.01, 31),
+            row("phi_p", 0.0, 0.01, 31),
+        ];
         assert!(judge_grid(&mut rows, 0.05, GRID_MARGIN_SD).agree);
         for r in &mut rows {
             r.scheme_errors = 1;
         }
         let v = judge_grid(&mut rows, 0.05, GRID_MARGIN_SD);
-        assert_eq!((rows[0].verdict, v.scheme_errors, v.agree), ("runs stopped", 1, false));
+        assert_eq!(
+            (rows[0].verdict, v.scheme_errors, v.agree),
+            ("runs stopped", 1, false)
+        );
         assert!(grid_markdown(&rows, "test", &v).contains("runs stopped with an error"));
     }
 }

@@ -58,22 +58,63 @@ pub enum ElasticityError {
 
 impl ModulusPoint {
     /// The CSV header of a table of points (the serialised field names).
-    pub const COLUMNS: [&'static str; 12] = ["L", "p", "tstar", "networks", "percolating", "E_over_mu", "E_sem_over_mu", "gamma_mech", "gamma_mech_sem", "dr_fluc_l0", "dr_fluc_sem_l0", "revision"];
+    pub const COLUMNS: [&'static str; 12] = [
+        "L",
+        "p",
+        "tstar",
+        "networks",
+        "percolating",
+        "E_over_mu",
+        "E_sem_over_mu",
+        "gamma_mech",
+        "gamma_mech_sem",
+        "dr_fluc_l0",
+        "dr_fluc_sem_l0",
+        "revision",
+    ];
 
     /// The point of the `modulus.json` in `dir`.
     pub fn read(dir: &Path) -> Result<ModulusPoint, ElasticityError> {
         let path = dir.join("modulus.json");
-        let fail = |message: String| ElasticityError::Point { file: path.display().to_string(), message };
-        let text = std::fs::read_to_string(&path).map_err(|e| fail(format!("cannot read it: {e}")))?;
-        let v: serde_json::Value = serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
-        let num = |k: &str| v.pointer(k).and_then(|x| x.as_f64()).ok_or_else(|| fail(format!("no number at {k}")));
+        let fail = |message: String| ElasticityError::Point {
+            file: path.display().to_string(),
+            message,
+        };
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| fail(format!("cannot read it: {e}")))?;
+        let v: serde_json::Value =
+            serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
+        let num = |k: &str| {
+            v.pointer(k)
+                .and_then(|x| x.as_f64())
+                .ok_or_else(|| fail(format!("no number at {k}")))
+        };
         let networks = num("/n_seeds")? as usize;
-        let non_percolating: Vec<u64> = v.get("non_percolating_seeds").and_then(|s| s.as_array()).map_or(Vec::new(), |s| s.iter().filter_map(|x| x.as_u64()).collect());
+        let non_percolating: Vec<u64> = v
+            .get("non_percolating_seeds")
+            .and_then(|s| s.as_array())
+            .map_or(Vec::new(), |s| {
+                s.iter().filter_map(|x| x.as_u64()).collect()
+            });
         let percolating = networks.saturating_sub(non_percolating.len());
-        let measured = v.get("runs").and_then(|r| r.as_array()).map_or(Vec::new(), |runs| runs.iter().filter_map(|r| Some((r.get("seed")?.as_u64()?, r.get("youngs_modulus")?.as_f64()?))).collect());
-        let per_network: Vec<(u64, f64)> = measured.into_iter().chain(non_percolating.iter().map(|&s| (s, 0.0))).collect();
+        let measured = v
+            .get("runs")
+            .and_then(|r| r.as_array())
+            .map_or(Vec::new(), |runs| {
+                runs.iter()
+                    .filter_map(|r| {
+                        Some((r.get("seed")?.as_u64()?, r.get("youngs_modulus")?.as_f64()?))
+                    })
+                    .collect()
+            });
+        let per_network: Vec<(u64, f64)> = measured
+            .into_iter()
+            .chain(non_percolating.iter().map(|&s| (s, 0.0)))
+            .collect();
         // A mean over one network has no standard error.
-        let sem = |k: &str, n: usize| -> Result<f64, ElasticityError> { Ok(if n < 2 { f64::NAN } else { num(k)? }) };
+        let sem = |k: &str, n: usize| -> Result<f64, ElasticityError> {
+            Ok(if n < 2 { f64::NAN } else { num(k)? })
+        };
         Ok(ModulusPoint {
             size: num("/scene/size")? as usize,
             p: num("/scene/p")?,
@@ -82,9 +123,17 @@ impl ModulusPoint {
             percolating,
             youngs_modulus: num("/youngs_modulus")?,
             youngs_modulus_sem: sem("/youngs_modulus_sem", networks)?,
-            gamma_mech: if percolating > 0 { num("/gamma_mech")? } else { f64::NAN },
+            gamma_mech: if percolating > 0 {
+                num("/gamma_mech")?
+            } else {
+                f64::NAN
+            },
             gamma_mech_sem: sem("/gamma_mech_sem", percolating)?,
-            dr_fluc: if percolating > 0 { num("/dr_fluc")? } else { f64::NAN },
+            dr_fluc: if percolating > 0 {
+                num("/dr_fluc")?
+            } else {
+                f64::NAN
+            },
             dr_fluc_sem: sem("/dr_fluc_sem", percolating)?,
             revision: v.get("revision").and_then(|r| r.as_u64()).unwrap_or(1) as u32,
             per_network,
@@ -138,12 +187,32 @@ pub struct PowerLaw {
 
 impl PowerLaw {
     /// The CSV header of a table of fits (the serialised field names).
-    pub const COLUMNS: [&'static str; 13] = ["p", "alpha", "alpha_se", "prefactor", "tstar_min", "tstar_max", "points", "left_out", "reduced_chi2", "alpha_equal_weights", "alpha_equal_weights_se", "alpha_se_networks", "alpha_equal_weights_se_networks"];
+    pub const COLUMNS: [&'static str; 13] = [
+        "p",
+        "alpha",
+        "alpha_se",
+        "prefactor",
+        "tstar_min",
+        "tstar_max",
+        "points",
+        "left_out",
+        "reduced_chi2",
+        "alpha_equal_weights",
+        "alpha_equal_weights_se",
+        "alpha_se_networks",
+        "alpha_equal_weights_se_networks",
+    ];
 }
 
 impl LocalExponent {
     /// The CSV header of a table of local exponents (the serialised field names).
-    pub const COLUMNS: [&'static str; 5] = ["p", "tstar_low", "tstar_high", "alpha_local", "alpha_local_se"];
+    pub const COLUMNS: [&'static str; 5] = [
+        "p",
+        "tstar_low",
+        "tstar_high",
+        "alpha_local",
+        "alpha_local_se",
+    ];
 }
 
 /// Whether a point's E can enter a fit on log axes.
@@ -166,17 +235,31 @@ fn least_squares(points: &[(f64, f64, f64)]) -> Option<Line> {
     if points.len() < 3 {
         return None;
     }
-    let (s, sx, sy) = points.iter().fold((0.0, 0.0, 0.0), |a, q| (a.0 + q.2, a.1 + q.2 * q.0, a.2 + q.2 * q.1));
+    let (s, sx, sy) = points.iter().fold((0.0, 0.0, 0.0), |a, q| {
+        (a.0 + q.2, a.1 + q.2 * q.0, a.2 + q.2 * q.1)
+    });
     let (mx, my) = (sx / s, sy / s);
     let sxx: f64 = points.iter().map(|q| q.2 * (q.0 - mx).powi(2)).sum();
     if sxx <= 0.0 {
         return None;
     }
-    let slope = points.iter().map(|q| q.2 * (q.0 - mx) * (q.1 - my)).sum::<f64>() / sxx;
+    let slope = points
+        .iter()
+        .map(|q| q.2 * (q.0 - mx) * (q.1 - my))
+        .sum::<f64>()
+        / sxx;
     let intercept = my - slope * mx;
-    let chi2: f64 = points.iter().map(|q| q.2 * (q.1 - intercept - slope * q.0).powi(2)).sum();
+    let chi2: f64 = points
+        .iter()
+        .map(|q| q.2 * (q.1 - intercept - slope * q.0).powi(2))
+        .sum();
     let reduced_chi2 = chi2 / (points.len() - 2) as f64;
-    Some(Line { slope, intercept, reduced_chi2, slope_se: (reduced_chi2 / sxx).sqrt() })
+    Some(Line {
+        slope,
+        intercept,
+        reduced_chi2,
+        slope_se: (reduced_chi2 / sxx).sqrt(),
+    })
 }
 
 /// The weighted least-squares line ln E = ln prefactor + alpha ln T* through the (T*, E, SEM)
@@ -184,8 +267,14 @@ fn least_squares(points: &[(f64, f64, f64)]) -> Option<Line> {
 /// same points with equal weights. `None` with fewer than three usable points (no error
 /// estimate).
 pub fn fit_power_law(p: f64, points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
-    let kept: Vec<&(f64, f64, f64)> = points.iter().filter(|q| q.0 > 0.0 && fittable(q.1, q.2)).collect();
-    let weighted: Vec<(f64, f64, f64)> = kept.iter().map(|q| (q.0.ln(), q.1.ln(), (q.1 / q.2).powi(2))).collect();
+    let kept: Vec<&(f64, f64, f64)> = points
+        .iter()
+        .filter(|q| q.0 > 0.0 && fittable(q.1, q.2))
+        .collect();
+    let weighted: Vec<(f64, f64, f64)> = kept
+        .iter()
+        .map(|q| (q.0.ln(), q.1.ln(), (q.1 / q.2).powi(2)))
+        .collect();
     let equal: Vec<(f64, f64, f64)> = weighted.iter().map(|q| (q.0, q.1, 1.0)).collect();
     let (line, plain) = (least_squares(&weighted)?, least_squares(&equal)?);
     let tstars = kept.iter().map(|q| q.0);
@@ -211,28 +300,58 @@ pub fn fit_power_law(p: f64, points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
 /// E, the weights are kept, and both lines are fitted again; the jackknife error is
 /// sqrt((n - 1) / n sum (alpha_i - mean)^2) over the n seeds.
 pub fn fit_points(p: f64, points: &[&ModulusPoint]) -> Option<PowerLaw> {
-    let triples: Vec<(f64, f64, f64)> = points.iter().map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem)).collect();
+    let triples: Vec<(f64, f64, f64)> = points
+        .iter()
+        .map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem))
+        .collect();
     let mut fit = fit_power_law(p, &triples)?;
-    let kept: Vec<&&ModulusPoint> = points.iter().filter(|q| q.tstar > 0.0 && fittable(q.youngs_modulus, q.youngs_modulus_sem)).collect();
+    let kept: Vec<&&ModulusPoint> = points
+        .iter()
+        .filter(|q| q.tstar > 0.0 && fittable(q.youngs_modulus, q.youngs_modulus_sem))
+        .collect();
     let seeds = |q: &ModulusPoint| {
         let mut s: Vec<u64> = q.per_network.iter().map(|n| n.0).collect();
         s.sort_unstable();
         s
     };
     let common = seeds(kept[0]);
-    if common.len() < 3 || kept.iter().any(|q| seeds(q) != common || q.per_network.len() != common.len()) {
+    if common.len() < 3
+        || kept
+            .iter()
+            .any(|q| seeds(q) != common || q.per_network.len() != common.len())
+    {
         return Some(fit);
     }
     let n = common.len() as f64;
     let mut slopes: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for &out in &common {
-        let without = |q: &ModulusPoint| q.per_network.iter().filter(|r| r.0 != out).map(|r| r.1).sum::<f64>() / (n - 1.0);
-        let weighted: Vec<(f64, f64, f64)> = kept.iter().map(|q| (q.tstar.ln(), without(q), (q.youngs_modulus / q.youngs_modulus_sem).powi(2))).filter(|r| r.1 > 0.0).map(|r| (r.0, r.1.ln(), r.2)).collect();
+        let without = |q: &ModulusPoint| {
+            q.per_network
+                .iter()
+                .filter(|r| r.0 != out)
+                .map(|r| r.1)
+                .sum::<f64>()
+                / (n - 1.0)
+        };
+        let weighted: Vec<(f64, f64, f64)> = kept
+            .iter()
+            .map(|q| {
+                (
+                    q.tstar.ln(),
+                    without(q),
+                    (q.youngs_modulus / q.youngs_modulus_sem).powi(2),
+                )
+            })
+            .filter(|r| r.1 > 0.0)
+            .map(|r| (r.0, r.1.ln(), r.2))
+            .collect();
         if weighted.len() != kept.len() {
             return Some(fit); // a mean without this network is not positive: no log to fit
         }
         let equal: Vec<(f64, f64, f64)> = weighted.iter().map(|r| (r.0, r.1, 1.0)).collect();
-        let (Some(a), Some(b)) = (least_squares(&weighted), least_squares(&equal)) else { return Some(fit) };
+        let (Some(a), Some(b)) = (least_squares(&weighted), least_squares(&equal)) else {
+            return Some(fit);
+        };
         slopes.0.push(a.slope);
         slopes.1.push(b.slope);
     }
@@ -277,7 +396,8 @@ pub fn local_exponents(p: f64, points: &[(f64, f64, f64)]) -> Vec<LocalExponent>
                 tstar_low: w[0].0,
                 tstar_high: w[1].0,
                 alpha_local: (w[1].1 / w[0].1).ln() / span,
-                alpha_local_se: ((w[0].2 / w[0].1).powi(2) + (w[1].2 / w[1].1).powi(2)).sqrt() / span,
+                alpha_local_se: ((w[0].2 / w[0].1).powi(2) + (w[1].2 / w[1].1).powi(2)).sqrt()
+                    / span,
             }
         })
         .collect()
@@ -298,7 +418,11 @@ pub struct CriticalScaling {
 
 impl CriticalScaling {
     /// The paper's values: a = 1.4, b = 2.8, z_c = 3.78 (figure 2(c)).
-    pub const PAPER: CriticalScaling = CriticalScaling { a: 1.4, b: 2.8, z_c: 3.78 };
+    pub const PAPER: CriticalScaling = CriticalScaling {
+        a: 1.4,
+        b: 2.8,
+        z_c: 3.78,
+    };
 
     /// dz = 6 p - z_c.
     pub fn dz(&self, p: f64) -> f64 {
@@ -309,7 +433,13 @@ impl CriticalScaling {
     /// dz = 0, where the rescaling is undefined.
     pub fn rescale(&self, p: f64, tstar: f64, e: f64, sem: f64) -> Option<(f64, f64, f64)> {
         let dz = self.dz(p).abs();
-        (dz > 1e-12).then(|| (tstar / dz.powf(self.b), e / dz.powf(self.a), sem / dz.powf(self.a)))
+        (dz > 1e-12).then(|| {
+            (
+                tstar / dz.powf(self.b),
+                e / dz.powf(self.a),
+                sem / dz.powf(self.a),
+            )
+        })
     }
 }
 
@@ -320,13 +450,19 @@ mod tests {
 
     #[test]
     fn an_exact_power_law_is_recovered_with_no_scatter() {
-        let points: Vec<(f64, f64, f64)> = [1e-8, 1e-6, 1e-4, 1e-2].iter().map(|&t: &f64| (t, 3.0 * t.powf(0.84), 0.05 * 3.0 * t.powf(0.84))).collect();
+        let points: Vec<(f64, f64, f64)> = [1e-8, 1e-6, 1e-4, 1e-2]
+            .iter()
+            .map(|&t: &f64| (t, 3.0 * t.powf(0.84), 0.05 * 3.0 * t.powf(0.84)))
+            .collect();
         let fit = fit_power_law(0.55, &points).unwrap();
         assert_relative_eq!(fit.alpha, 0.84, epsilon = 1e-12);
         assert_relative_eq!(fit.prefactor, 3.0, epsilon = 1e-9);
         assert!(fit.alpha_se < 1e-9 && fit.reduced_chi2 < 1e-18, "{fit:?}");
         assert_relative_eq!(fit.alpha_equal_weights, 0.84, epsilon = 1e-12);
-        assert_eq!((fit.points, fit.left_out, fit.tstar_min, fit.tstar_max), (4, 0, 1e-8, 1e-2));
+        assert_eq!(
+            (fit.points, fit.left_out, fit.tstar_min, fit.tstar_max),
+            (4, 0, 1e-8, 1e-2)
+        );
     }
 
     #[test]
@@ -336,10 +472,19 @@ mod tests {
         // weights give the ordinary least-squares slope 1.7 about -0.3 + 1.7 x, residuals
         // 0.3, -0.4, -0.1, 0.2: rss = 0.3 over 2 dof, sxx = 5.
         let e = std::f64::consts::E;
-        let points = [(1.0, 1.0, 0.1), (e, e, 0.1 * e), (e.powi(2), e.powi(3), 0.001 * e.powi(3)), (e.powi(3), e.powi(5), 0.001 * e.powi(5))];
+        let points = [
+            (1.0, 1.0, 0.1),
+            (e, e, 0.1 * e),
+            (e.powi(2), e.powi(3), 0.001 * e.powi(3)),
+            (e.powi(3), e.powi(5), 0.001 * e.powi(5)),
+        ];
         let fit = fit_power_law(0.55, &points).unwrap();
         assert_relative_eq!(fit.alpha_equal_weights, 1.7, epsilon = 1e-12);
-        assert_relative_eq!(fit.alpha_equal_weights_se, (0.15f64 / 5.0).sqrt(), epsilon = 1e-12);
+        assert_relative_eq!(
+            fit.alpha_equal_weights_se,
+            (0.15f64 / 5.0).sqrt(),
+            epsilon = 1e-12
+        );
         assert!(fit.alpha > 1.99 && fit.alpha < 2.0, "{fit:?}");
         assert!(fit.reduced_chi2 > 10.0, "{fit:?}");
     }
@@ -349,7 +494,14 @@ mod tests {
         // A known weighted fit: equal weights, ln E = 0, 1, 0 at ln T* = -1, 0, 1: slope 0, and
         // residuals 1/3, -2/3, 1/3 in units of ln E; chi2 = w (1/9 + 4/9 + 1/9), w = (1/0.1)^2.
         let e = std::f64::consts::E;
-        let points = [(1.0 / e, 1.0, 0.1), (1.0, e, 0.1 * e), (e, 1.0, 0.1), (1e-3, -1.0, 0.1), (1e-2, 1e-3, 1e-3), (0.5, 2.0, f64::NAN)];
+        let points = [
+            (1.0 / e, 1.0, 0.1),
+            (1.0, e, 0.1 * e),
+            (e, 1.0, 0.1),
+            (1e-3, -1.0, 0.1),
+            (1e-2, 1e-3, 1e-3),
+            (0.5, 2.0, f64::NAN),
+        ];
         let fit = fit_power_law(0.7, &points).unwrap();
         assert!(fit.alpha.abs() < 1e-12, "{fit:?}");
         let reduced_chi2 = 100.0 * (6.0 / 9.0) / 1.0;
@@ -358,16 +510,41 @@ mod tests {
         assert_relative_eq!(fit.alpha_se, (reduced_chi2 / 200.0).sqrt(), epsilon = 1e-9);
         // E <= 0, E at its own SEM, and a point without SEM are left out.
         assert_eq!((fit.points, fit.left_out), (3, 3));
-        assert!(fit_power_law(0.7, &points[..2]).is_none(), "two points give no error estimate");
+        assert!(
+            fit_power_law(0.7, &points[..2]).is_none(),
+            "two points give no error estimate"
+        );
     }
 
     /// A point whose networks have E = c T*^alpha_k, with its mean and SEM.
     fn point_of(tstar: f64, networks: &[(u64, f64, f64)]) -> ModulusPoint {
-        let per_network: Vec<(u64, f64)> = networks.iter().map(|&(seed, c, a)| (seed, c * tstar.powf(a))).collect();
+        let per_network: Vec<(u64, f64)> = networks
+            .iter()
+            .map(|&(seed, c, a)| (seed, c * tstar.powf(a)))
+            .collect();
         let n = per_network.len() as f64;
         let mean = per_network.iter().map(|r| r.1).sum::<f64>() / n;
-        let sd = (per_network.iter().map(|r| (r.1 - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
-        ModulusPoint { size: 16, p: 0.55, tstar, networks: networks.len(), percolating: networks.len(), youngs_modulus: mean, youngs_modulus_sem: sd / n.sqrt(), gamma_mech: 1.0, gamma_mech_sem: 0.1, dr_fluc: 0.1, dr_fluc_sem: 0.01, revision: 2, per_network }
+        let sd = (per_network
+            .iter()
+            .map(|r| (r.1 - mean).powi(2))
+            .sum::<f64>()
+            / (n - 1.0))
+            .sqrt();
+        ModulusPoint {
+            size: 16,
+            p: 0.55,
+            tstar,
+            networks: networks.len(),
+            percolating: networks.len(),
+            youngs_modulus: mean,
+            youngs_modulus_sem: sd / n.sqrt(),
+            gamma_mech: 1.0,
+            gamma_mech_sem: 0.1,
+            dr_fluc: 0.1,
+            dr_fluc_sem: 0.01,
+            revision: 2,
+            per_network,
+        }
     }
 
     #[test]
@@ -376,34 +553,71 @@ mod tests {
         // mean curve is almost straight, so the independent-point errors are small; the
         // exponent is uncertain by the networks' spread, SD(alpha_k) / sqrt(4) = 0.0129 (the
         // jackknife gives 0.0131; the independent-point error is 3.5e-4).
-        let networks = [(1, 1.0, 0.82), (2, 1.0, 0.84), (3, 1.0, 0.86), (4, 1.0, 0.88)];
-        let points: Vec<ModulusPoint> = [1e-6, 1e-5, 1e-4, 1e-3].iter().map(|&t| point_of(t, &networks)).collect();
+        let networks = [
+            (1, 1.0, 0.82),
+            (2, 1.0, 0.84),
+            (3, 1.0, 0.86),
+            (4, 1.0, 0.88),
+        ];
+        let points: Vec<ModulusPoint> = [1e-6, 1e-5, 1e-4, 1e-3]
+            .iter()
+            .map(|&t| point_of(t, &networks))
+            .collect();
         let fit = fit_points(0.55, &points.iter().collect::<Vec<_>>()).unwrap();
-        assert!(fit.alpha_se_networks > 0.01 && fit.alpha_se_networks < 0.016, "{fit:?}");
-        assert!(fit.alpha_equal_weights_se_networks > 0.01 && fit.alpha_equal_weights_se_networks < 0.016, "{fit:?}");
-        assert!(fit.alpha_se_networks > 3.0 * fit.alpha_se && fit.alpha_equal_weights_se_networks > 3.0 * fit.alpha_equal_weights_se, "{fit:?}");
+        assert!(
+            fit.alpha_se_networks > 0.01 && fit.alpha_se_networks < 0.016,
+            "{fit:?}"
+        );
+        assert!(
+            fit.alpha_equal_weights_se_networks > 0.01
+                && fit.alpha_equal_weights_se_networks < 0.016,
+            "{fit:?}"
+        );
+        assert!(
+            fit.alpha_se_networks > 3.0 * fit.alpha_se
+                && fit.alpha_equal_weights_se_networks > 3.0 * fit.alpha_equal_weights_se,
+            "{fit:?}"
+        );
         // Networks of one exponent and different prefactors: every refit gives it exactly.
         let same = [(1, 1.0, 0.84), (2, 2.0, 0.84), (3, 0.5, 0.84)];
-        let points: Vec<ModulusPoint> = [1e-6, 1e-4, 1e-2].iter().map(|&t| point_of(t, &same)).collect();
+        let points: Vec<ModulusPoint> = [1e-6, 1e-4, 1e-2]
+            .iter()
+            .map(|&t| point_of(t, &same))
+            .collect();
         let fit = fit_points(0.55, &points.iter().collect::<Vec<_>>()).unwrap();
         assert_relative_eq!(fit.alpha, 0.84, epsilon = 1e-12);
-        assert!(fit.alpha_se_networks < 1e-9 && fit.alpha_equal_weights_se_networks < 1e-9, "{fit:?}");
+        assert!(
+            fit.alpha_se_networks < 1e-9 && fit.alpha_equal_weights_se_networks < 1e-9,
+            "{fit:?}"
+        );
         // Points of different seeds cannot be resampled together.
         let mut other = points.clone();
         other[1] = point_of(1e-4, &[(1, 1.0, 0.84), (2, 2.0, 0.84), (9, 0.5, 0.84)]);
         let fit = fit_points(0.55, &other.iter().collect::<Vec<_>>()).unwrap();
-        assert!(fit.alpha_se_networks.is_nan() && fit.alpha_equal_weights_se_networks.is_nan(), "{fit:?}");
+        assert!(
+            fit.alpha_se_networks.is_nan() && fit.alpha_equal_weights_se_networks.is_nan(),
+            "{fit:?}"
+        );
     }
 
     #[test]
     fn local_exponents_follow_the_curve() {
-        let points = [(1e-4, 0.5, 0.01), (1e-6, 0.5, 0.01), (1e-2, 5.0, 0.1), (1e-3, 0.0, 0.01)];
+        let points = [
+            (1e-4, 0.5, 0.01),
+            (1e-6, 0.5, 0.01),
+            (1e-2, 5.0, 0.1),
+            (1e-3, 0.0, 0.01),
+        ];
         let local = local_exponents(0.7, &points);
         // 1e-6 -> 1e-4 flat; 1e-4 -> 1e-3 has E = 0 (left out); 1e-3 -> 1e-2 likewise.
         assert_eq!(local.len(), 1);
         assert_eq!((local[0].tstar_low, local[0].tstar_high), (1e-6, 1e-4));
         assert!(local[0].alpha_local.abs() < 1e-12);
-        assert_relative_eq!(local[0].alpha_local_se, (2.0f64 * 0.02f64.powi(2)).sqrt() / 100f64.ln(), epsilon = 1e-12);
+        assert_relative_eq!(
+            local[0].alpha_local_se,
+            (2.0f64 * 0.02f64.powi(2)).sqrt() / 100f64.ln(),
+            epsilon = 1e-12
+        );
     }
 
     #[test]
@@ -423,13 +637,43 @@ mod tests {
         fn header<T: Serialize>(row: &T) -> Vec<String> {
             let mut w = csv::Writer::from_writer(Vec::new());
             w.serialize(row).unwrap();
-            String::from_utf8(w.into_inner().unwrap()).unwrap().lines().next().unwrap().split(',').map(String::from).collect()
+            String::from_utf8(w.into_inner().unwrap())
+                .unwrap()
+                .lines()
+                .next()
+                .unwrap()
+                .split(',')
+                .map(String::from)
+                .collect()
         }
-        let point = ModulusPoint { size: 8, p: 0.6, tstar: 1e-4, networks: 2, percolating: 2, youngs_modulus: 0.1, youngs_modulus_sem: 0.01, gamma_mech: 1.0, gamma_mech_sem: 0.1, dr_fluc: 0.01, dr_fluc_sem: 0.001, revision: 2, per_network: vec![(1, 0.09), (2, 0.11)] };
+        let point = ModulusPoint {
+            size: 8,
+            p: 0.6,
+            tstar: 1e-4,
+            networks: 2,
+            percolating: 2,
+            youngs_modulus: 0.1,
+            youngs_modulus_sem: 0.01,
+            gamma_mech: 1.0,
+            gamma_mech_sem: 0.1,
+            dr_fluc: 0.01,
+            dr_fluc_sem: 0.001,
+            revision: 2,
+            per_network: vec![(1, 0.09), (2, 0.11)],
+        };
         assert_eq!(header(&point), ModulusPoint::COLUMNS);
-        let points: Vec<(f64, f64, f64)> = [1e-6, 1e-4, 1e-2].iter().map(|&t: &f64| (t, t.sqrt(), 0.1 * t.sqrt())).collect();
-        assert_eq!(header(&fit_power_law(0.6, &points).unwrap()), PowerLaw::COLUMNS);
-        assert_eq!(header(&local_exponents(0.6, &points)[0]), LocalExponent::COLUMNS);
+        let points: Vec<(f64, f64, f64)> = [1e-6, 1e-4, 1e-2]
+            .iter()
+            .map(|&t: &f64| (t, t.sqrt(), 0.1 * t.sqrt()))
+            .collect();
+        assert_eq!(
+            header(&fit_power_law(0.6, &points).unwrap()),
+            PowerLaw::COLUMNS
+        );
+        assert_eq!(
+            header(&local_exponents(0.6, &points)[0]),
+            LocalExponent::COLUMNS
+        );
     }
 
     #[test]
@@ -444,14 +688,29 @@ mod tests {
         });
         std::fs::write(tmp.path().join("modulus.json"), report.to_string()).unwrap();
         let point = ModulusPoint::read(tmp.path()).unwrap();
-        assert_eq!((point.size, point.networks, point.percolating, point.revision), (16, 3, 2, 1));
-        assert_eq!(point.per_network, vec![(1, 0.1), (3, 0.2), (2, 0.0)], "the network that does not percolate counts as E = 0");
+        assert_eq!(
+            (
+                point.size,
+                point.networks,
+                point.percolating,
+                point.revision
+            ),
+            (16, 3, 2, 1)
+        );
+        assert_eq!(
+            point.per_network,
+            vec![(1, 0.1), (3, 0.2), (2, 0.0)],
+            "the network that does not percolate counts as E = 0"
+        );
         assert_eq!(point.gamma_mech_sem, 0.5);
         let mut one = report.clone();
         one["n_seeds"] = 2.into();
         std::fs::write(tmp.path().join("modulus.json"), one.to_string()).unwrap();
         let point = ModulusPoint::read(tmp.path()).unwrap();
-        assert!(point.gamma_mech_sem.is_nan() && point.dr_fluc_sem.is_nan(), "one percolating network has no SEM");
+        assert!(
+            point.gamma_mech_sem.is_nan() && point.dr_fluc_sem.is_nan(),
+            "one percolating network has no SEM"
+        );
         std::fs::write(tmp.path().join("modulus.json"), "{}").unwrap();
         let e = ModulusPoint::read(tmp.path()).unwrap_err().to_string();
         assert!(e.contains("modulus.json") && e.contains("/n_seeds"), "{e}");

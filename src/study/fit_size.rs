@@ -80,7 +80,10 @@ impl LeastSquaresProblem<f64, Dyn, U3> for Problem<'_> {
         let (a, b, c) = (self.params[0], self.params[1], self.params[2]);
         Some(DVector::from_iterator(
             self.points.len(),
-            self.points.iter().zip(&self.weights).map(|(p, w)| w * (size_law(p.size, a, b, c) - p.peak_stress)),
+            self.points
+                .iter()
+                .zip(&self.weights)
+                .map(|(p, w)| w * (size_law(p.size, a, b, c) - p.peak_stress)),
         ))
     }
     fn jacobian(&self) -> Option<OMatrix<f64, Dyn, U3>> {
@@ -103,8 +106,14 @@ fn jacobian(points: &[SizePoint], weights: &[f64], params: &Vector3<f64>) -> OMa
 /// A starting point: for each trial sigma_inf below the data, the straight line through
 /// log(sigma - sigma_inf) against log L; the best of them.
 fn initial_guess(points: &[SizePoint]) -> Vector3<f64> {
-    let min = points.iter().map(|p| p.peak_stress).fold(f64::INFINITY, f64::min);
-    let max = points.iter().map(|p| p.peak_stress).fold(f64::NEG_INFINITY, f64::max);
+    let min = points
+        .iter()
+        .map(|p| p.peak_stress)
+        .fold(f64::INFINITY, f64::min);
+    let max = points
+        .iter()
+        .map(|p| p.peak_stress)
+        .fold(f64::NEG_INFINITY, f64::max);
     let span = (max - min).max(1e-12);
     let mut best = (f64::INFINITY, Vector3::new(1.0, 1.0, 0.0));
     for k in 1..200 {
@@ -122,12 +131,15 @@ fn initial_guess(points: &[SizePoint]) -> Vector3<f64> {
         let slope = sxy / sxx;
         let intercept = my - slope * mx;
         let beta = -slope;
-        if !(beta > 0.0) {
+        if beta.is_nan() || beta <= 0.0 {
             continue;
         }
         // ln(sigma - c) = -beta ln L + beta ln alpha
         let alpha = (intercept / beta).exp();
-        let rss: f64 = points.iter().map(|p| (size_law(p.size, alpha, beta, c) - p.peak_stress).powi(2)).sum();
+        let rss: f64 = points
+            .iter()
+            .map(|p| (size_law(p.size, alpha, beta, c) - p.peak_stress).powi(2))
+            .sum();
         if rss < best.0 {
             best = (rss, Vector3::new(alpha, beta, c));
         }
@@ -143,10 +155,27 @@ pub fn fit_size_law(points: &[SizePoint]) -> Result<SizeFit, FitError> {
     if sizes.len() < 4 {
         return Err(FitError::TooFewSizes(sizes.len()));
     }
-    let weighted = points.iter().all(|p| p.peak_stress_sem.is_finite() && p.peak_stress_sem > 0.0);
-    let weights: Vec<f64> = points.iter().map(|p| if weighted { 1.0 / p.peak_stress_sem } else { 1.0 }).collect();
-    let problem = Problem { points, weights: weights.clone(), params: initial_guess(points) };
-    let (solved, report) = LevenbergMarquardt::new().with_patience(1000).minimize(problem);
+    let weighted = points
+        .iter()
+        .all(|p| p.peak_stress_sem.is_finite() && p.peak_stress_sem > 0.0);
+    let weights: Vec<f64> = points
+        .iter()
+        .map(|p| {
+            if weighted {
+                1.0 / p.peak_stress_sem
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let problem = Problem {
+        points,
+        weights: weights.clone(),
+        params: initial_guess(points),
+    };
+    let (solved, report) = LevenbergMarquardt::new()
+        .with_patience(1000)
+        .minimize(problem);
     if !report.termination.was_successful() {
         return Err(FitError::NoConvergence(format!("{:?}", report.termination)));
     }
@@ -173,7 +202,11 @@ pub fn fit_size_law(points: &[SizePoint]) -> Result<SizeFit, FitError> {
 
 /// L_min: the size whose mean maximum stress drop is smallest (`(size, drop)` pairs).
 pub fn size_of_smallest_drop(drops: &[(f64, f64)]) -> Option<f64> {
-    drops.iter().filter(|d| d.1.is_finite()).min_by(|a, b| a.1.total_cmp(&b.1)).map(|d| d.0)
+    drops
+        .iter()
+        .filter(|d| d.1.is_finite())
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|d| d.0)
 }
 
 #[cfg(test)]
@@ -184,17 +217,29 @@ mod tests {
     fn exact_data_is_recovered() {
         let points: Vec<SizePoint> = [16.0, 32.0, 64.0, 128.0, 256.0, 512.0]
             .iter()
-            .map(|&l| SizePoint { size: l, peak_stress: size_law(l, 2.0, 0.8, 0.01), peak_stress_sem: 0.0 })
+            .map(|&l| SizePoint {
+                size: l,
+                peak_stress: size_law(l, 2.0, 0.8, 0.01),
+                peak_stress_sem: 0.0,
+            })
             .collect();
         let fit = fit_size_law(&points).unwrap();
-        assert!((fit.alpha - 2.0).abs() < 1e-6 && (fit.beta - 0.8).abs() < 1e-6 && (fit.sigma_inf - 0.01).abs() < 1e-8, "{fit:?}");
+        assert!(
+            (fit.alpha - 2.0).abs() < 1e-6
+                && (fit.beta - 0.8).abs() < 1e-6
+                && (fit.sigma_inf - 0.01).abs() < 1e-8,
+            "{fit:?}"
+        );
         assert!(!fit.weighted);
         assert_eq!(fit_size_law(&points[..3]), Err(FitError::TooFewSizes(3)));
     }
 
     #[test]
     fn smallest_drop_size() {
-        assert_eq!(size_of_smallest_drop(&[(16.0, 0.3), (32.0, 0.1), (64.0, 0.2)]), Some(32.0));
+        assert_eq!(
+            size_of_smallest_drop(&[(16.0, 0.3), (32.0, 0.1), (64.0, 0.2)]),
+            Some(32.0)
+        );
         assert_eq!(size_of_smallest_drop(&[]), None);
     }
 }

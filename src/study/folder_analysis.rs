@@ -4,13 +4,13 @@
 //! run), give the kurtosis series with kappa_max / kappa_min and the non-affinity Gamma(strain).
 //! An athermal reference folder gives the stress ratio sigma / sigma_ath of unbreakable runs.
 
-use crate::observe::trace_descriptors::{describe, Descriptors};
 use crate::forces::BondList;
 use crate::network::Network;
 use crate::observe::descriptors::{DescriptorRow, StrainSeries};
 use crate::observe::dump::{read_frames, Frame, DUMP_FILE, EQUILIBRATE_DUMP_FILE};
 use crate::observe::files::{read_broken, read_trace, write_atomic};
 use crate::observe::kurtosis::kappa_extremes;
+use crate::observe::trace_descriptors::{describe, Descriptors};
 use crate::observe::{BrokenRow, TraceRow};
 use crate::rundir::Summary;
 use serde::{Deserialize, Serialize};
@@ -28,7 +28,9 @@ pub const ANALYSIS_FILE: &str = "analysis.json";
 pub enum AnalyzeError {
     #[error("{0}")]
     Read(String),
-    #[error("{dir}: no trace rows; is this a run folder (trace.csv from springnet run or lammps)?")]
+    #[error(
+        "{dir}: no trace rows; is this a run folder (trace.csv from springnet run or lammps)?"
+    )]
     Empty { dir: String },
     #[error("{file}: atom id {id} is not in the network; pass the run's data file with --network")]
     UnknownAtom { file: String, id: u64 },
@@ -90,7 +92,9 @@ pub struct StressRatioRow {
 
 /// The stress ratio of `rows` against the athermal trace `reference`, at the strains both cover.
 pub fn stress_ratio(rows: &[TraceRow], reference: &[TraceRow]) -> Vec<StressRatioRow> {
-    let Some(last) = reference.last() else { return Vec::new() };
+    let Some(last) = reference.last() else {
+        return Vec::new();
+    };
     rows.iter()
         .filter(|r| r.strain > 0.0 && r.strain <= last.strain)
         .filter_map(|r| {
@@ -99,18 +103,35 @@ pub fn stress_ratio(rows: &[TraceRow], reference: &[TraceRow]) -> Vec<StressRati
                 reference[0].stress
             } else {
                 let (a, b) = (&reference[k - 1], &reference[k.min(reference.len() - 1)]);
-                let w = if b.strain > a.strain { (r.strain - a.strain) / (b.strain - a.strain) } else { 0.0 };
+                let w = if b.strain > a.strain {
+                    (r.strain - a.strain) / (b.strain - a.strain)
+                } else {
+                    0.0
+                };
                 a.stress + w * (b.stress - a.stress)
             };
-            (ath != 0.0).then(|| StressRatioRow { strain: r.strain, stress: r.stress, stress_athermal: ath, ratio: r.stress / ath })
+            (ath != 0.0).then(|| StressRatioRow {
+                strain: r.strain,
+                stress: r.stress,
+                stress_athermal: ath,
+                ratio: r.stress / ath,
+            })
         })
         .collect()
 }
 
 /// Analysis of the trace and of a position series (either may be empty).
-pub fn analyse(rows: &[TraceRow], n_bonds: usize, series: &[DescriptorRow], options: &AnalyzeOptions) -> Analysis {
+pub fn analyse(
+    rows: &[TraceRow],
+    n_bonds: usize,
+    series: &[DescriptorRow],
+    options: &AnalyzeOptions,
+) -> Analysis {
     let descriptors = describe(rows, n_bonds);
-    let kurtosis: Vec<(f64, f64)> = series.iter().filter_map(|r| r.kurtosis.map(|k| (r.strain, k))).collect();
+    let kurtosis: Vec<(f64, f64)> = series
+        .iter()
+        .filter_map(|r| r.kurtosis.map(|k| (r.strain, k)))
+        .collect();
     let (kappa_max, kappa_min) = match descriptors.peak_strain {
         Some(peak) => kappa_extremes(&kurtosis, peak, options.kappa_window),
         None => (None, None),
@@ -138,12 +159,26 @@ pub fn analyse(rows: &[TraceRow], n_bonds: usize, series: &[DescriptorRow], opti
 /// The position series from dump frames: equilibration frames give the rest average, each
 /// deformation frame a sample with the bonds intact at its step (the network's bonds less those
 /// in `broken` up to that step).
-pub fn series_from_frames(network: &Network, rest: &[Frame], deform: &[Frame], broken: &[BrokenRow], file: &str) -> Result<Vec<DescriptorRow>, AnalyzeError> {
-    let index: HashMap<u64, usize> = network.tags.iter().enumerate().map(|(k, &t)| (t, k)).collect();
+pub fn series_from_frames(
+    network: &Network,
+    rest: &[Frame],
+    deform: &[Frame],
+    broken: &[BrokenRow],
+    file: &str,
+) -> Result<Vec<DescriptorRow>, AnalyzeError> {
+    let index: HashMap<u64, usize> = network
+        .tags
+        .iter()
+        .enumerate()
+        .map(|(k, &t)| (t, k))
+        .collect();
     let order = |f: &Frame| -> Result<(Vec<f64>, Vec<f64>), AnalyzeError> {
         let (mut x, mut y) = (network.x.clone(), network.y.clone());
         for (k, id) in f.ids.iter().enumerate() {
-            let &a = index.get(id).ok_or(AnalyzeError::UnknownAtom { file: file.into(), id: *id })?;
+            let &a = index.get(id).ok_or(AnalyzeError::UnknownAtom {
+                file: file.into(),
+                id: *id,
+            })?;
             x[a] = f.x[k];
             y[a] = f.y[k];
         }
@@ -154,7 +189,9 @@ pub fn series_from_frames(network: &Network, rest: &[Frame], deform: &[Frame], b
         let (x, y) = order(f)?;
         series.rest_frame(&f.cell, &x, &y);
     }
-    let Some(ly0) = deform.first().map(|f| f.cell.len[1]) else { return Ok(Vec::new()) };
+    let Some(ly0) = deform.first().map(|f| f.cell.len[1]) else {
+        return Ok(Vec::new());
+    };
     let mut broken_sorted: Vec<&BrokenRow> = broken.iter().collect();
     broken_sorted.sort_by_key(|b| b.step);
     let mut gone = HashSet::new();
@@ -164,9 +201,21 @@ pub fn series_from_frames(network: &Network, rest: &[Frame], deform: &[Frame], b
             gone.insert(broken_sorted[next].bond);
             next += 1;
         }
-        let intact: Vec<_> = network.bonds.iter().copied().filter(|b| !gone.contains(&b.id)).collect();
+        let intact: Vec<_> = network
+            .bonds
+            .iter()
+            .copied()
+            .filter(|b| !gone.contains(&b.id))
+            .collect();
         let (x, y) = order(f)?;
-        series.deformed_frame(f.step, (f.cell.len[1] - ly0) / ly0, &f.cell, &x, &y, &BondList::from_bonds(&intact));
+        series.deformed_frame(
+            f.step,
+            (f.cell.len[1] - ly0) / ly0,
+            &f.cell,
+            &x,
+            &y,
+            &BondList::from_bonds(&intact),
+        );
     }
     Ok(series.rows)
 }
@@ -175,43 +224,81 @@ pub fn series_from_frames(network: &Network, rest: &[Frame], deform: &[Frame], b
 pub fn write_csv_atomic<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), AnalyzeError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for r in rows {
-        w.serialize(r).map_err(|e| AnalyzeError::Read(e.to_string()))?;
+        w.serialize(r)
+            .map_err(|e| AnalyzeError::Read(e.to_string()))?;
     }
-    let bytes = w.into_inner().map_err(|e| AnalyzeError::Read(e.to_string()))?;
-    write_atomic(path, &bytes).map_err(|error| AnalyzeError::Write { file: path.display().to_string(), error })
+    let bytes = w
+        .into_inner()
+        .map_err(|e| AnalyzeError::Read(e.to_string()))?;
+    write_atomic(path, &bytes).map_err(|error| AnalyzeError::Write {
+        file: path.display().to_string(),
+        error,
+    })
 }
 
 fn read_csv<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<Vec<T>, AnalyzeError> {
-    let mut r = csv::Reader::from_path(path).map_err(|e| AnalyzeError::Read(format!("{}: {e}", path.display())))?;
-    r.deserialize().collect::<Result<Vec<T>, _>>().map_err(|e| AnalyzeError::Read(format!("{}: {e}", path.display())))
+    let mut r = csv::Reader::from_path(path)
+        .map_err(|e| AnalyzeError::Read(format!("{}: {e}", path.display())))?;
+    r.deserialize()
+        .collect::<Result<Vec<T>, _>>()
+        .map_err(|e| AnalyzeError::Read(format!("{}: {e}", path.display())))
 }
 
 /// Analyses the run folder `dir`; `network` overrides the network rebuilt from summary.json's
 /// scene (needed for runs on a data file). Writes `analysis.json`, `descriptors.csv` when
 /// positions were found, and `stress_ratio.csv` with an athermal reference.
-pub fn analyze_folder(dir: &Path, network: Option<&Network>, athermal: Option<&Path>, options: &AnalyzeOptions) -> Result<Analysis, AnalyzeError> {
+pub fn analyze_folder(
+    dir: &Path,
+    network: Option<&Network>,
+    athermal: Option<&Path>,
+    options: &AnalyzeOptions,
+) -> Result<Analysis, AnalyzeError> {
     let rows = read_trace(&dir.join("trace.csv")).map_err(AnalyzeError::Read)?;
     if rows.is_empty() {
-        return Err(AnalyzeError::Empty { dir: dir.display().to_string() });
+        return Err(AnalyzeError::Empty {
+            dir: dir.display().to_string(),
+        });
     }
-    let broken = if dir.join("broken.csv").exists() { read_broken(&dir.join("broken.csv")).map_err(AnalyzeError::Read)? } else { Vec::new() };
+    let broken = if dir.join("broken.csv").exists() {
+        read_broken(&dir.join("broken.csv")).map_err(AnalyzeError::Read)?
+    } else {
+        Vec::new()
+    };
     let summary = Summary::read(dir).ok();
-    let n_bonds = summary.as_ref().map(|s| s.n_bonds).unwrap_or((rows[0].bonds + rows[0].broken) as usize);
+    let n_bonds = summary
+        .as_ref()
+        .map(|s| s.n_bonds)
+        .unwrap_or((rows[0].bonds + rows[0].broken) as usize);
     let dump = dir.join(DUMP_FILE);
     let (series, from) = if dump.exists() {
         let rebuilt;
         let network = match (network, &summary) {
             (Some(n), _) => n,
             (None, Some(s)) => {
-                rebuilt = Network::triangular(s.scene.size, s.scene.p, s.scene.seed).map_err(|e| AnalyzeError::Read(e.to_string()))?;
+                rebuilt = Network::triangular(s.scene.size, s.scene.p, s.scene.seed)
+                    .map_err(|e| AnalyzeError::Read(e.to_string()))?;
                 &rebuilt
             }
-            (None, None) => return Err(AnalyzeError::NoNetwork { dir: dir.display().to_string() }),
+            (None, None) => {
+                return Err(AnalyzeError::NoNetwork {
+                    dir: dir.display().to_string(),
+                })
+            }
         };
         let rest_path = dir.join(EQUILIBRATE_DUMP_FILE);
-        let rest = if rest_path.exists() { read_frames(&rest_path).map_err(AnalyzeError::Read)? } else { Vec::new() };
+        let rest = if rest_path.exists() {
+            read_frames(&rest_path).map_err(AnalyzeError::Read)?
+        } else {
+            Vec::new()
+        };
         let deform = read_frames(&dump).map_err(AnalyzeError::Read)?;
-        let series = series_from_frames(network, &rest, &deform, &broken, &dump.display().to_string())?;
+        let series = series_from_frames(
+            network,
+            &rest,
+            &deform,
+            &broken,
+            &dump.display().to_string(),
+        )?;
         write_csv_atomic(&dir.join(DESCRIPTORS_FILE), &series)?;
         (series, "dump")
     } else if dir.join(DESCRIPTORS_FILE).exists() {
@@ -224,10 +311,16 @@ pub fn analyze_folder(dir: &Path, network: Option<&Network>, athermal: Option<&P
     analysis.failure_strain = summary.and_then(|s| s.failure_strain);
     if let Some(reference) = athermal {
         let reference = read_trace(&reference.join("trace.csv")).map_err(AnalyzeError::Read)?;
-        write_csv_atomic(&dir.join("stress_ratio.csv"), &stress_ratio(&rows, &reference))?;
+        write_csv_atomic(
+            &dir.join("stress_ratio.csv"),
+            &stress_ratio(&rows, &reference),
+        )?;
     }
     let text = serde_json::to_string_pretty(&analysis).expect("analysis serialises") + "\n";
     let path = dir.join(ANALYSIS_FILE);
-    write_atomic(&path, text.as_bytes()).map_err(|error| AnalyzeError::Write { file: path.display().to_string(), error })?;
+    write_atomic(&path, text.as_bytes()).map_err(|error| AnalyzeError::Write {
+        file: path.display().to_string(),
+        error,
+    })?;
     Ok(analysis)
 }

@@ -80,7 +80,9 @@ const FRACTURE_TSTARS: [f64; 7] = [1e-7, 1e-6, 1e-5, 5e-5, 1e-4, 2e-4, 3e-4];
 
 /// p of figures 4(c), 4(d), 5(c), 5(d): "a range of dilution factors p = 0.50-0.90", finer
 /// around the isostatic point p ~ 0.66 where 4(d) rises sharply.
-const FRACTURE_PS: [f64; 11] = [0.50, 0.55, 0.60, 0.62, 0.65, 0.68, 0.70, 0.75, 0.80, 0.85, 0.90];
+const FRACTURE_PS: [f64; 11] = [
+    0.50, 0.55, 0.60, 0.62, 0.65, 0.68, 0.70, 0.75, 0.80, 0.85, 0.90,
+];
 
 /// Decades of T* of figures 2 and 3 (the text names 1e-8, 1e-6, 1e-4, 1e-3, 1e-2).
 const DECADES: [f64; 7] = [1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2];
@@ -104,7 +106,16 @@ fn fracture_l128() -> Part {
 
 impl Figure {
     /// Every figure, in the paper's order.
-    pub const ALL: [Figure; 8] = [Figure::Linear, Figure::Nonlinear, Figure::Macro, Figure::Damage, Figure::Patterns, Figure::Size, Figure::Heterogeneity, Figure::Driving];
+    pub const ALL: [Figure; 8] = [
+        Figure::Linear,
+        Figure::Nonlinear,
+        Figure::Macro,
+        Figure::Damage,
+        Figure::Patterns,
+        Figure::Size,
+        Figure::Heterogeneity,
+        Figure::Driving,
+    ];
 
     /// Its name on the command line.
     pub fn name(self) -> &'static str {
@@ -213,12 +224,20 @@ impl Figure {
 /// fractions of each pair's melting temperature lambda^2 / 2 (panel (e)'s axis).
 fn size_parts() -> Vec<Part> {
     let pairs = [(0.56, 0.10), (0.65, 0.03), (0.80, 0.15), (0.90, 0.30)];
-    let groups: [(&[usize], u64); 4] = [(&[8, 16, 32, 64, 128], 60), (&[192, 256], 30), (&[512], 10), (&[1024], 5)];
+    let groups: [(&[usize], u64); 4] = [
+        (&[8, 16, 32, 64, 128], 60),
+        (&[192, 256], 30),
+        (&[512], 10),
+        (&[1024], 5),
+    ];
     let mut parts = Vec::new();
     for (p, lambda) in pairs {
         let melting = lambda * lambda / 2.0;
         // Rounded to three digits, so that run names read 1.35e-2, not 1.3500000000000002e-2.
-        let tstar: Vec<f64> = [1e-3, 1e-2, 0.1, 0.3, 0.6].iter().map(|f| format!("{:.2e}", f * melting).parse().expect("a number")).collect();
+        let tstar: Vec<f64> = [1e-3, 1e-2, 0.1, 0.3, 0.6]
+            .iter()
+            .map(|f| format!("{:.2e}", f * melting).parse().expect("a number"))
+            .collect();
         for (sizes, seeds) in groups {
             parts.push(Part {
                 protocol: Protocol::Fracture,
@@ -291,7 +310,10 @@ impl Scale {
         if let Some(wanted) = &self.p {
             let has = |v: &[f64], x: f64| v.iter().any(|&y| (x - y).abs() < 1e-9);
             if let Some(&missing) = wanted.iter().find(|&&x| !has(&grid_p, x)) {
-                anyhow::bail!("--p-values: p = {missing} is not in this figure's grid (p = {})", join(&grid_p));
+                anyhow::bail!(
+                    "--p-values: p = {missing} is not in this figure's grid (p = {})",
+                    join(&grid_p)
+                );
             }
             for part in &mut chosen {
                 part.p.retain(|&x| has(wanted, x));
@@ -308,7 +330,10 @@ impl Scale {
             if given != paper {
                 scope_notes.push(format!("L = {} instead of {}", join(&given), join(&paper)));
             }
-            chosen = chosen.iter().filter_map(|part| with_sizes(part, &chosen, &given)).collect();
+            chosen = chosen
+                .iter()
+                .filter_map(|part| with_sizes(part, &chosen, &given))
+                .collect();
         }
         let mut out: Vec<Part> = Vec::new();
         for part in chosen {
@@ -323,7 +348,11 @@ impl Scale {
         }
         // Network counts first, then sizes, then p.
         notes.extend(scope_notes.into_iter().rev());
-        let note = if notes.is_empty() { String::new() } else { format!("scaled down from the paper: {}", unique(notes).join("; ")) };
+        let note = if notes.is_empty() {
+            String::new()
+        } else {
+            format!("scaled down from the paper: {}", unique(notes).join("; "))
+        };
         Ok((out, note))
     }
 }
@@ -333,13 +362,36 @@ impl Scale {
 /// next smaller group, up to its own largest (the largest group takes every size above).
 /// `None` when no size falls there.
 fn with_sizes(part: &Part, all: &[Part], given: &[usize]) -> Option<Part> {
-    let same_grid = |other: &Part| Part { sizes: part.sizes.clone(), seeds: part.seeds, source: part.source.clone(), ..other.clone() } == *part;
+    let same_grid = |other: &Part| {
+        Part {
+            sizes: part.sizes.clone(),
+            seeds: part.seeds,
+            source: part.source.clone(),
+            ..other.clone()
+        } == *part
+    };
     let top = |p: &Part| p.sizes.iter().copied().max().unwrap_or(0);
-    let groups: Vec<usize> = all.iter().filter(|other| same_grid(other)).map(top).collect();
-    let below = groups.iter().copied().filter(|&t| t < top(part)).max().unwrap_or(0);
+    let groups: Vec<usize> = all
+        .iter()
+        .filter(|other| same_grid(other))
+        .map(top)
+        .collect();
+    let below = groups
+        .iter()
+        .copied()
+        .filter(|&t| t < top(part))
+        .max()
+        .unwrap_or(0);
     let largest = groups.iter().all(|&t| t <= top(part));
-    let sizes: Vec<usize> = given.iter().copied().filter(|&l| l > below && (l <= top(part) || largest)).collect();
-    (!sizes.is_empty()).then(|| Part { sizes, ..part.clone() })
+    let sizes: Vec<usize> = given
+        .iter()
+        .copied()
+        .filter(|&l| l > below && (l <= top(part) || largest))
+        .collect();
+    (!sizes.is_empty()).then(|| Part {
+        sizes,
+        ..part.clone()
+    })
 }
 
 fn unique_sizes(v: impl Iterator<Item = usize>) -> Vec<usize> {
@@ -357,7 +409,10 @@ fn unique_f64(v: impl Iterator<Item = f64>) -> Vec<f64> {
 }
 
 fn join<T: ToString>(v: &[T]) -> String {
-    v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(",")
+    v.iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join(",")
 }
 
 fn unique(v: Vec<String>) -> Vec<String> {
@@ -375,13 +430,18 @@ impl Part {
     /// rupture stretch, strain rate and damping (what a run's name does not carry), and the
     /// scheme and engine that run it.
     pub fn pool(&self, scheme: &str, engine: &str) -> String {
-        let lambda = self.lambda.map_or("unbreakable".to_string(), |l| format!("lam{l}"));
+        let lambda = self
+            .lambda
+            .map_or("unbreakable".to_string(), |l| format!("lam{l}"));
         let protocol = match self.protocol {
             Protocol::Fracture => "fracture",
             Protocol::Unbreakable => "unbreakable",
             Protocol::Modulus => "modulus",
         };
-        format!("{protocol}_{lambda}_rate{}_damp{}_{scheme}_{engine}", self.strain_rate, self.damp)
+        format!(
+            "{protocol}_{lambda}_rate{}_damp{}_{scheme}_{engine}",
+            self.strain_rate, self.damp
+        )
     }
 
     /// The kind of its runs, as a scheme's validated range sees it.
@@ -410,7 +470,9 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
     let mut too_damped = Vec::new();
     for part in parts {
         // GJF is not defined at dt >= 2 damp: such a part runs wholly on the paper's scheme.
-        if spec.integrator == crate::integrate::IntegratorKind::Gjf && !crate::scene::gjf_defined(spec.dt, part.damp) {
+        if spec.integrator == crate::integrate::IntegratorKind::Gjf
+            && !crate::scene::gjf_defined(spec.dt, part.damp)
+        {
             too_damped.push(format!("{}", part.damp));
             out.push((part.clone(), Scheme::Paper));
             continue;
@@ -418,11 +480,23 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
         let limit = spec.validated_up_to(part.kind());
         let (inside, outside): (Vec<f64>, Vec<f64>) = part.tstar.iter().partition(|&&t| t <= limit);
         if !inside.is_empty() {
-            out.push((Part { tstar: inside, ..part.clone() }, wanted));
+            out.push((
+                Part {
+                    tstar: inside,
+                    ..part.clone()
+                },
+                wanted,
+            ));
         }
         if !outside.is_empty() {
             moved.extend(outside.iter().map(|t| (*t, limit)));
-            out.push((Part { tstar: outside, ..part.clone() }, Scheme::Paper));
+            out.push((
+                Part {
+                    tstar: outside,
+                    ..part.clone()
+                },
+                Scheme::Paper,
+            ));
         }
     }
     moved.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -436,11 +510,23 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
         limits.dedup();
         let tstars: Vec<String> = moved.iter().map(|m| format!("{:e}", m.0)).collect();
         // Four significant digits (the limit carries a part in 1e9 of slack).
-        let limits: Vec<String> = limits.iter().map(|l| format!("{:e}", format!("{l:.4e}").parse::<f64>().unwrap_or(*l))).collect();
-        notes.push(format!("T* = {} run on the paper's scheme (above {}, the {} scheme's validated range)", tstars.join(", "), limits.join(" / "), spec.name));
+        let limits: Vec<String> = limits
+            .iter()
+            .map(|l| format!("{:e}", format!("{l:.4e}").parse::<f64>().unwrap_or(*l)))
+            .collect();
+        notes.push(format!(
+            "T* = {} run on the paper's scheme (above {}, the {} scheme's validated range)",
+            tstars.join(", "),
+            limits.join(" / "),
+            spec.name
+        ));
     }
     if !too_damped.is_empty() {
-        notes.push(format!("damp = {} run on the paper's scheme (GJF at dt = {} needs damp > dt / 2)", too_damped.join(", "), spec.dt));
+        notes.push(format!(
+            "damp = {} run on the paper's scheme (GJF at dt = {} needs damp > dt / 2)",
+            too_damped.join(", "),
+            spec.dt
+        ));
     }
     (out, notes.join("; "))
 }
@@ -455,18 +541,40 @@ mod tests {
         let fast_dt = Scheme::Fast.spec().dt;
         for (part, scheme) in &parts {
             let gjf_ok = crate::scene::gjf_defined(fast_dt, part.damp);
-            assert!(gjf_ok || *scheme == Scheme::Paper, "damp {} on {scheme:?}", part.damp);
+            assert!(
+                gjf_ok || *scheme == Scheme::Paper,
+                "damp {} on {scheme:?}",
+                part.damp
+            );
         }
-        assert!(parts.iter().any(|(p, s)| *s == Scheme::Paper && !crate::scene::gjf_defined(fast_dt, p.damp)), "the grid has a damp of 0.01");
-        assert!(note.contains("damp = 0.01 run on the paper's scheme"), "{note}");
+        assert!(
+            parts
+                .iter()
+                .any(|(p, s)| *s == Scheme::Paper && !crate::scene::gjf_defined(fast_dt, p.damp)),
+            "the grid has a damp of 0.01"
+        );
+        assert!(
+            note.contains("damp = 0.01 run on the paper's scheme"),
+            "{note}"
+        );
     }
 
     #[test]
     fn a_scale_merges_the_size_groups_and_says_what_it_changed() {
-        let (parts, note) = Scale { seeds: Some(2), sizes: Some(vec![16]), p: None }.apply(&Figure::Size.parts()).unwrap();
+        let (parts, note) = Scale {
+            seeds: Some(2),
+            sizes: Some(vec![16]),
+            p: None,
+        }
+        .apply(&Figure::Size.parts())
+        .unwrap();
         assert_eq!(parts.len(), 4, "one part per (p, lambda)");
         assert!(parts.iter().all(|p| p.seeds == 2 && p.sizes == [16]));
-        assert!(note.contains("2 of 60 networks") && note.contains("L = 16 instead of 8,16,32,64,128,192,256,512,1024"), "{note}");
+        assert!(
+            note.contains("2 of 60 networks")
+                && note.contains("L = 16 instead of 8,16,32,64,128,192,256,512,1024"),
+            "{note}"
+        );
         let (same, note) = Scale::default().apply(&Figure::Macro.parts()).unwrap();
         assert_eq!(same, Figure::Macro.parts());
         assert!(note.is_empty());
@@ -474,23 +582,56 @@ mod tests {
 
     #[test]
     fn other_sizes_keep_the_network_count_of_the_paper_group_that_holds_them() {
-        let scale = Scale { seeds: Some(20), sizes: Some(vec![8, 64, 256, 2048]), p: Some(vec![0.65]) };
+        let scale = Scale {
+            seeds: Some(20),
+            sizes: Some(vec![8, 64, 256, 2048]),
+            p: Some(vec![0.65]),
+        };
         let (parts, note) = scale.apply(&Figure::Size.parts()).unwrap();
-        let got: Vec<(Vec<usize>, u64)> = parts.iter().map(|p| (p.sizes.clone(), p.seeds)).collect();
+        let got: Vec<(Vec<usize>, u64)> =
+            parts.iter().map(|p| (p.sizes.clone(), p.seeds)).collect();
         // 8 and 64 in the 60-network group (capped at 20), 256 in the 30-network group (capped),
         // 2048 above the largest group (1024, 5 networks) with its count; no size twice.
-        assert_eq!(got, vec![(vec![8, 64], 20), (vec![256], 20), (vec![2048], 5)]);
-        assert!(parts.iter().all(|p| p.p == [0.65] && p.lambda == Some(0.03)));
-        assert!(note.contains("p = 0.65 of 0.56,0.65,0.8,0.9") && note.contains("L = 8,64,256,2048 instead of"), "{note}");
-        let (one, _) = Scale { sizes: Some(vec![8]), ..Scale::default() }.apply(&Figure::Macro.parts()).unwrap();
+        assert_eq!(
+            got,
+            vec![(vec![8, 64], 20), (vec![256], 20), (vec![2048], 5)]
+        );
+        assert!(parts
+            .iter()
+            .all(|p| p.p == [0.65] && p.lambda == Some(0.03)));
+        assert!(
+            note.contains("p = 0.65 of 0.56,0.65,0.8,0.9")
+                && note.contains("L = 8,64,256,2048 instead of"),
+            "{note}"
+        );
+        let (one, _) = Scale {
+            sizes: Some(vec![8]),
+            ..Scale::default()
+        }
+        .apply(&Figure::Macro.parts())
+        .unwrap();
         assert!(one.iter().all(|p| p.sizes == [8]) && !one.is_empty());
     }
 
     #[test]
     fn a_p_the_figure_does_not_have_is_refused_by_name() {
-        let err = Scale { p: Some(vec![0.65, 0.61]), ..Scale::default() }.apply(&Figure::Size.parts()).unwrap_err().to_string();
-        assert!(err.contains("p = 0.61") && err.contains("0.56,0.65,0.8,0.9"), "{err}");
-        let (macro_p, note) = Scale { p: Some(vec![0.9, 0.65]), ..Scale::default() }.apply(&Figure::Macro.parts()).unwrap();
+        let err = Scale {
+            p: Some(vec![0.65, 0.61]),
+            ..Scale::default()
+        }
+        .apply(&Figure::Size.parts())
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("p = 0.61") && err.contains("0.56,0.65,0.8,0.9"),
+            "{err}"
+        );
+        let (macro_p, note) = Scale {
+            p: Some(vec![0.9, 0.65]),
+            ..Scale::default()
+        }
+        .apply(&Figure::Macro.parts())
+        .unwrap();
         assert!(macro_p.iter().all(|p| p.p == [0.65, 0.9]), "{macro_p:?}");
         assert!(note.contains("p = 0.65,0.9 of 0.5,"), "{note}");
     }
@@ -498,26 +639,55 @@ mod tests {
     #[test]
     fn temperatures_beyond_the_fast_paths_validated_range_run_on_the_papers_scheme() {
         // Fracture at lambda = 0.03 above 2/3 of melting (3e-4) goes to the paper's scheme.
-        let hotter = Part { tstar: vec![1e-4, 3e-4, 4e-4], ..Figure::Macro.parts()[0].clone() };
+        let hotter = Part {
+            tstar: vec![1e-4, 3e-4, 4e-4],
+            ..Figure::Macro.parts()[0].clone()
+        };
         let (split, note) = with_schemes(&[hotter], Scheme::Fast);
         assert_eq!(split.len(), 2);
-        assert_eq!((split[0].0.tstar.clone(), split[0].1), (vec![1e-4, 3e-4], Scheme::Fast));
-        assert_eq!((split[1].0.tstar.clone(), split[1].1), (vec![4e-4], Scheme::Paper));
-        assert!(note.contains("T* = 4e-4") && note.contains("above 3e-4"), "{note}");
+        assert_eq!(
+            (split[0].0.tstar.clone(), split[0].1),
+            (vec![1e-4, 3e-4], Scheme::Fast)
+        );
+        assert_eq!(
+            (split[1].0.tstar.clone(), split[1].1),
+            (vec![4e-4], Scheme::Paper)
+        );
+        assert!(
+            note.contains("T* = 4e-4") && note.contains("above 3e-4"),
+            "{note}"
+        );
         let (all, note) = with_schemes(&Figure::Macro.parts(), Scheme::Fast);
         assert_eq!(all.len(), 1);
         assert!(note.is_empty());
         // Figure 7's larger rupture stretches are validated to the same fraction of their
         // melting point: every part on the fast path.
         let (size, note) = with_schemes(&Figure::Size.parts(), Scheme::Fast);
-        assert!(size.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
+        assert!(
+            size.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(),
+            "{note}"
+        );
         // The linear modulus protocol is validated up to 1e-2: all of figure 2 on the fast path.
         let (linear, note) = with_schemes(&Figure::Linear.parts(), Scheme::Fast);
-        assert!(linear.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
-        assert!(Figure::Linear.parts().iter().flat_map(|p| p.tstar.clone()).any(|t| t == 1e-2));
+        assert!(
+            linear.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(),
+            "{note}"
+        );
+        assert!(Figure::Linear
+            .parts()
+            .iter()
+            .flat_map(|p| p.tstar.clone())
+            .any(|t| t == 1e-2));
         // Unbreakable runs are validated up to 1e-2: all of figure 3 runs on the fast path.
         let (nonlinear, note) = with_schemes(&Figure::Nonlinear.parts(), Scheme::Fast);
-        assert!(nonlinear.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(), "{note}");
-        assert!(Figure::Nonlinear.parts().iter().flat_map(|p| p.tstar.clone()).any(|t| t == 1e-2));
+        assert!(
+            nonlinear.iter().all(|(_, s)| *s == Scheme::Fast) && note.is_empty(),
+            "{note}"
+        );
+        assert!(Figure::Nonlinear
+            .parts()
+            .iter()
+            .flat_map(|p| p.tstar.clone())
+            .any(|t| t == 1e-2));
     }
 }

@@ -65,14 +65,22 @@ pub fn strain_grid(last: f64) -> Vec<f64> {
 /// when no row is inside (the run stopped before, or the trace is too sparse).
 pub fn stress_near(trace: &[TraceRow], strain: f64) -> Option<f64> {
     let half = WINDOW * strain;
-    let inside: Vec<f64> = trace.iter().filter(|r| (r.strain - strain).abs() <= half).map(|r| r.stress).collect();
+    let inside: Vec<f64> = trace
+        .iter()
+        .filter(|r| (r.strain - strain).abs() <= half)
+        .map(|r| r.stress)
+        .collect();
     (!inside.is_empty()).then(|| inside.iter().sum::<f64>() / inside.len() as f64)
 }
 
 /// sigma / sigma_ath at each strain of `strains`. `runs` and `reference` are (seed, trace) of
 /// the networks at the curve's T* and at the reference T*; only the seeds present in both count.
 /// A strain where fewer than two networks pair, or sigma_ath is not positive, has no point.
-pub fn ratio_curve(runs: &[(u64, &[TraceRow])], reference: &[(u64, &[TraceRow])], strains: &[f64]) -> Vec<RatioPoint> {
+pub fn ratio_curve(
+    runs: &[(u64, &[TraceRow])],
+    reference: &[(u64, &[TraceRow])],
+    strains: &[f64],
+) -> Vec<RatioPoint> {
     strains
         .iter()
         .filter_map(|&s| {
@@ -92,9 +100,14 @@ pub fn ratio_curve(runs: &[(u64, &[TraceRow])], reference: &[(u64, &[TraceRow])]
             if a.mean <= 0.0 {
                 return None;
             }
-            let cov = pairs.iter().map(|p| (p.0 - x.mean) * (p.1 - a.mean)).sum::<f64>() / ((n - 1) * n) as f64;
+            let cov = pairs
+                .iter()
+                .map(|p| (p.0 - x.mean) * (p.1 - a.mean))
+                .sum::<f64>()
+                / ((n - 1) * n) as f64;
             let ratio = x.mean / a.mean;
-            let rel_var = (x.sem / x.mean).powi(2) + (a.sem / a.mean).powi(2) - 2.0 * cov / (x.mean * a.mean);
+            let rel_var =
+                (x.sem / x.mean).powi(2) + (a.sem / a.mean).powi(2) - 2.0 * cov / (x.mean * a.mean);
             Some(RatioPoint {
                 strain: s,
                 n,
@@ -128,7 +141,17 @@ mod tests {
         (0..=1000)
             .map(|k| {
                 let strain = k as f64 * 1e-3;
-                TraceRow { step: k, time: k as f64, strain, stress: stress(strain), temperature: 0.0, broken: 0, stress_virial: 0.0, ly: 1.0 + strain, bonds: 1 }
+                TraceRow {
+                    step: k,
+                    time: k as f64,
+                    strain,
+                    stress: stress(strain),
+                    temperature: 0.0,
+                    broken: 0,
+                    stress_virial: 0.0,
+                    ly: 1.0 + strain,
+                    bonds: 1,
+                }
             })
             .collect()
     }
@@ -148,19 +171,38 @@ mod tests {
         // ratio is 1.1 at strain 0.1.
         let ath: Vec<Vec<TraceRow>> = (1..=4).map(|s| trace(|e| s as f64 * e)).collect();
         let hot: Vec<Vec<TraceRow>> = (1..=4).map(|s| trace(|e| s as f64 * (e + 0.01))).collect();
-        let pair = |v: &[Vec<TraceRow>]| -> Vec<(u64, Vec<TraceRow>)> { v.iter().cloned().enumerate().map(|(k, t)| (k as u64, t)).collect() };
+        let pair = |v: &[Vec<TraceRow>]| -> Vec<(u64, Vec<TraceRow>)> {
+            v.iter()
+                .cloned()
+                .enumerate()
+                .map(|(k, t)| (k as u64, t))
+                .collect()
+        };
         let (a, h) = (pair(&ath), pair(&hot));
         let a_ref: Vec<(u64, &[TraceRow])> = a.iter().map(|(s, t)| (*s, t.as_slice())).collect();
         let h_ref: Vec<(u64, &[TraceRow])> = h.iter().map(|(s, t)| (*s, t.as_slice())).collect();
         let curve = ratio_curve(&h_ref, &a_ref, &strain_grid(1.0));
-        let at = |s: f64| curve.iter().min_by(|a, b| (a.strain - s).abs().total_cmp(&(b.strain - s).abs())).unwrap();
-        assert!((at(0.5).strain - 0.5).abs() < 0.01 && (at(0.5).ratio - (1.0 + 0.01 / at(0.5).strain)).abs() < 1e-3, "{:?}", at(0.5));
+        let at = |s: f64| {
+            curve
+                .iter()
+                .min_by(|a, b| (a.strain - s).abs().total_cmp(&(b.strain - s).abs()))
+                .unwrap()
+        };
+        assert!(
+            (at(0.5).strain - 0.5).abs() < 0.01
+                && (at(0.5).ratio - (1.0 + 0.01 / at(0.5).strain)).abs() < 1e-3,
+            "{:?}",
+            at(0.5)
+        );
         // Every network has the same ratio, so the paired SEM of the ratio vanishes.
         assert!(at(0.5).ratio_sem < 1e-6, "{:?}", at(0.5));
         let x = transition_strain(&curve).unwrap();
         assert!((x - 0.1).abs() < 0.01, "{x}");
         // The athermal curve against itself never leaves 1.
-        assert_eq!(transition_strain(&ratio_curve(&a_ref, &a_ref, &strain_grid(1.0))), None);
+        assert_eq!(
+            transition_strain(&ratio_curve(&a_ref, &a_ref, &strain_grid(1.0))),
+            None
+        );
     }
 
     #[test]

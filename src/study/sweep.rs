@@ -5,11 +5,11 @@
 //! `results.csv` (one row per finished run) and `summary.csv` (mean and SEM per grid point) are
 //! rebuilt from the folders and written atomically.
 
-use crate::study::folder_analysis::{Analysis, ANALYSIS_FILE};
+use crate::compare::stats::mean_sem;
 use crate::observe::files::write_atomic;
 use crate::rundir::{read_status, Status, Summary};
 use crate::scene::{derived_noise_seed, RunConfig};
-use crate::compare::stats::mean_sem;
+use crate::study::folder_analysis::{Analysis, ANALYSIS_FILE};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io;
@@ -93,24 +93,43 @@ pub enum SweepError {
     #[error("task {task} is out of range: the plan has {runs} runs (tasks 0..{runs})")]
     NoSuchTask { task: usize, runs: usize },
     #[error("grid point L = {size}, p = {p}, T* = {tstar}, lambda = {lambda:?}: {message}")]
-    BadPoint { size: usize, p: f64, tstar: f64, lambda: Option<f64>, message: String },
+    BadPoint {
+        size: usize,
+        p: f64,
+        tstar: f64,
+        lambda: Option<f64>,
+        message: String,
+    },
 }
 
 fn file_error(path: &Path, e: impl std::fmt::Display) -> SweepError {
-    SweepError::File { file: path.display().to_string(), message: e.to_string() }
+    SweepError::File {
+        file: path.display().to_string(),
+        message: e.to_string(),
+    }
 }
 
 /// Folder name of a run: its grid point and seed.
 pub fn run_name(cfg: &RunConfig) -> String {
-    let lambda = cfg.break_stretch.map_or("unbreakable".to_string(), |l| format!("lam{l}"));
-    format!("L{}_p{}_T{:e}_{}_s{:04}", cfg.size, cfg.p, cfg.tstar, lambda, cfg.seed)
+    let lambda = cfg
+        .break_stretch
+        .map_or("unbreakable".to_string(), |l| format!("lam{l}"));
+    format!(
+        "L{}_p{}_T{:e}_{}_s{:04}",
+        cfg.size, cfg.p, cfg.tstar, lambda, cfg.seed
+    )
 }
 
 impl Plan {
     /// The plan of `grid` around the validated base scene: each run gets its grid values, its
     /// seed and the noise seed derived from it. Every point is validated again.
     pub fn new(base: &RunConfig, grid: &Grid, engine: SweepEngine) -> Result<Plan, SweepError> {
-        if grid.sizes.is_empty() || grid.p.is_empty() || grid.tstar.is_empty() || grid.lambda.is_empty() || grid.seeds == 0 {
+        if grid.sizes.is_empty()
+            || grid.p.is_empty()
+            || grid.tstar.is_empty()
+            || grid.lambda.is_empty()
+            || grid.seeds == 0
+        {
             return Err(SweepError::EmptyGrid);
         }
         let mut runs = Vec::new();
@@ -118,12 +137,22 @@ impl Plan {
             for &p in &grid.p {
                 for &tstar in &grid.tstar {
                     for &lambda in &grid.lambda {
-                        let bad = |message: String| SweepError::BadPoint { size, p, tstar, lambda, message };
+                        let bad = |message: String| SweepError::BadPoint {
+                            size,
+                            p,
+                            tstar,
+                            lambda,
+                            message,
+                        };
                         if size < 4 || size % 2 != 0 {
                             return Err(bad("L must be even and at least 4".into()));
                         }
-                        if !(0.0..=1.0).contains(&p) || !(tstar >= 0.0 && tstar.is_finite()) || lambda.is_some_and(|l| !(l > 0.0)) {
-                            return Err(bad("p in [0, 1], T* >= 0 and lambda > 0 are required".into()));
+                        let in_range =
+                            (0.0..=1.0).contains(&p) && tstar >= 0.0 && tstar.is_finite();
+                        if !in_range || lambda.is_some_and(|l| l.is_nan() || l <= 0.0) {
+                            return Err(bad(
+                                "p in [0, 1], T* >= 0 and lambda > 0 are required".into()
+                            ));
                         }
                         for k in 0..grid.seeds {
                             let mut scene = base.clone();
@@ -133,28 +162,46 @@ impl Plan {
                             scene.break_stretch = lambda;
                             scene.seed = grid.first_seed + k;
                             scene.noise_seed = derived_noise_seed(scene.seed);
-                            runs.push(PlannedRun { name: run_name(&scene), scene });
+                            runs.push(PlannedRun {
+                                name: run_name(&scene),
+                                scene,
+                            });
                         }
                     }
                 }
             }
         }
-        Ok(Plan { engine, grid: grid.clone(), runs, lmp: None, np: 1 })
+        Ok(Plan {
+            engine,
+            grid: grid.clone(),
+            runs,
+            lmp: None,
+            np: 1,
+        })
     }
 
     /// Reads `DIR/plan.json`.
     pub fn read(dir: &Path) -> Result<Plan, SweepError> {
         let path = dir.join(PLAN_FILE);
-        let text = std::fs::read_to_string(&path).map_err(|e| file_error(&path, format!("{e}; is this a sweep folder?")))?;
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| file_error(&path, format!("{e}; is this a sweep folder?")))?;
         let plan: Plan = serde_json::from_str(&text).map_err(|e| file_error(&path, e))?;
         // An edited plan is checked as a new one would be: no empty grid, no run whose scene
         // would divide by zero.
         let g = &plan.grid;
-        if g.sizes.is_empty() || g.p.is_empty() || g.tstar.is_empty() || g.lambda.is_empty() || g.seeds == 0 || plan.runs.is_empty() {
+        if g.sizes.is_empty()
+            || g.p.is_empty()
+            || g.tstar.is_empty()
+            || g.lambda.is_empty()
+            || g.seeds == 0
+            || plan.runs.is_empty()
+        {
             return Err(file_error(&path, SweepError::EmptyGrid));
         }
         for run in &plan.runs {
-            run.scene.check().map_err(|e| file_error(&path, format!("run {}: {e}", run.name)))?;
+            run.scene
+                .check()
+                .map_err(|e| file_error(&path, format!("run {}: {e}", run.name)))?;
         }
         Ok(plan)
     }
@@ -163,12 +210,16 @@ impl Plan {
     pub fn write(&self, dir: &Path) -> Result<(), SweepError> {
         std::fs::create_dir_all(dir.join("runs")).map_err(|e| file_error(dir, e))?;
         let text = serde_json::to_string_pretty(self).expect("plan serialises") + "\n";
-        write_atomic(&dir.join(PLAN_FILE), text.as_bytes()).map_err(|e| file_error(&dir.join(PLAN_FILE), e))
+        write_atomic(&dir.join(PLAN_FILE), text.as_bytes())
+            .map_err(|e| file_error(&dir.join(PLAN_FILE), e))
     }
 
     /// The run of task `task`.
     pub fn task(&self, task: usize) -> Result<&PlannedRun, SweepError> {
-        self.runs.get(task).ok_or(SweepError::NoSuchTask { task, runs: self.runs.len() })
+        self.runs.get(task).ok_or(SweepError::NoSuchTask {
+            task,
+            runs: self.runs.len(),
+        })
     }
 }
 
@@ -281,7 +332,13 @@ pub struct PointRow {
 pub fn summarise_points(rows: &[ResultRow]) -> Vec<PointRow> {
     let mut groups: BTreeMap<String, Vec<&ResultRow>> = BTreeMap::new();
     for r in rows {
-        groups.entry(format!("{:08}_{}_{:e}_{:?}", r.size, r.p, r.tstar, r.lambda)).or_default().push(r);
+        groups
+            .entry(format!(
+                "{:08}_{}_{:e}_{:?}",
+                r.size, r.p, r.tstar, r.lambda
+            ))
+            .or_default()
+            .push(r);
     }
     groups
         .values()
@@ -294,8 +351,10 @@ pub fn summarise_points(rows: &[ResultRow]) -> Vec<PointRow> {
             let (peak_stress, peak_stress_sem) = m(|r| r.peak_stress);
             let (peak_strain, peak_strain_sem) = m(|r| r.peak_strain);
             let (max_stress_drop, max_stress_drop_sem) = m(|r| r.max_stress_drop);
-            let (broken_fraction_at_peak, broken_fraction_at_peak_sem) = m(|r| r.broken_fraction_at_peak);
-            let (broken_fraction_post_peak, broken_fraction_post_peak_sem) = m(|r| r.broken_fraction_post_peak);
+            let (broken_fraction_at_peak, broken_fraction_at_peak_sem) =
+                m(|r| r.broken_fraction_at_peak);
+            let (broken_fraction_post_peak, broken_fraction_post_peak_sem) =
+                m(|r| r.broken_fraction_post_peak);
             let (failure_strain, failure_strain_sem) = m(|r| r.failure_strain);
             let (kappa_max, kappa_max_sem) = m(|r| r.kappa_max);
             let (kappa_min, kappa_min_sem) = m(|r| r.kappa_min);
@@ -337,7 +396,9 @@ pub fn collect(dir: &Path, plan: &Plan) -> Vec<ResultRow> {
                 return None;
             }
             let summary = Summary::read(&folder).ok()?;
-            let analysis: Option<Analysis> = std::fs::read_to_string(folder.join(ANALYSIS_FILE)).ok().and_then(|t| serde_json::from_str(&t).ok());
+            let analysis: Option<Analysis> = std::fs::read_to_string(folder.join(ANALYSIS_FILE))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
             Some(ResultRow::new(&run.name, &summary, analysis.as_ref()))
         })
         .collect()
@@ -358,9 +419,12 @@ fn csv_bytes<T: Serialize>(rows: &[T], header: &str) -> io::Result<Vec<u8>> {
 pub fn write_tables(dir: &Path, plan: &Plan) -> Result<Vec<ResultRow>, SweepError> {
     let rows = collect(dir, plan);
     let results = csv_bytes(&rows, "name").map_err(|e| file_error(&dir.join(RESULTS_FILE), e))?;
-    write_atomic(&dir.join(RESULTS_FILE), &results).map_err(|e| file_error(&dir.join(RESULTS_FILE), e))?;
-    let points = csv_bytes(&summarise_points(&rows), "size").map_err(|e| file_error(&dir.join(SUMMARY_FILE), e))?;
-    write_atomic(&dir.join(SUMMARY_FILE), &points).map_err(|e| file_error(&dir.join(SUMMARY_FILE), e))?;
+    write_atomic(&dir.join(RESULTS_FILE), &results)
+        .map_err(|e| file_error(&dir.join(RESULTS_FILE), e))?;
+    let points = csv_bytes(&summarise_points(&rows), "size")
+        .map_err(|e| file_error(&dir.join(SUMMARY_FILE), e))?;
+    write_atomic(&dir.join(SUMMARY_FILE), &points)
+        .map_err(|e| file_error(&dir.join(SUMMARY_FILE), e))?;
     Ok(rows)
 }
 
@@ -403,7 +467,9 @@ pub fn slurm_script(plan: &Plan, exe: &Path, dir: &Path) -> String {
 /// Slurm reads on `#SBATCH` lines.
 pub fn sbatch_output(dir: &Path, pattern: &str) -> String {
     let s = format!("{}/{pattern}", dir.display().to_string().replace('%', "%%"));
-    if s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+=%".contains(c)) {
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-+=%".contains(c))
+    {
         s
     } else {
         format!("\"{s}\"")
@@ -413,7 +479,9 @@ pub fn sbatch_output(dir: &Path, pattern: &str) -> String {
 /// `p` as one shell word.
 pub fn shell_quote(p: &Path) -> String {
     let s = p.display().to_string();
-    if s.chars().all(|c| c.is_ascii_alphanumeric() || "/._-+=".contains(c)) {
+    if s.chars()
+        .all(|c| c.is_ascii_alphanumeric() || "/._-+=".contains(c))
+    {
         s
     } else {
         format!("'{}'", s.replace('\'', "'\\''"))
@@ -431,23 +499,49 @@ mod tests {
 
     #[test]
     fn sbatch_output_quotes_spaces_and_keeps_only_the_pattern_percent() {
-        assert_eq!(sbatch_output(Path::new("/a/b"), "task_%a.out"), "/a/b/task_%a.out");
-        assert_eq!(sbatch_output(Path::new("/my runs/50%"), "task_%a.out"), "\"/my runs/50%%/task_%a.out\"");
+        assert_eq!(
+            sbatch_output(Path::new("/a/b"), "task_%a.out"),
+            "/a/b/task_%a.out"
+        );
+        assert_eq!(
+            sbatch_output(Path::new("/my runs/50%"), "task_%a.out"),
+            "\"/my runs/50%%/task_%a.out\""
+        );
     }
 
     #[test]
     fn plan_covers_the_grid_with_unique_names() {
-        let grid = Grid { sizes: vec![8, 16], p: vec![0.6, 0.7], tstar: vec![0.0, 1e-5], lambda: vec![Some(0.03), None], seeds: 3, first_seed: 5 };
+        let grid = Grid {
+            sizes: vec![8, 16],
+            p: vec![0.6, 0.7],
+            tstar: vec![0.0, 1e-5],
+            lambda: vec![Some(0.03), None],
+            seeds: 3,
+            first_seed: 5,
+        };
         let plan = Plan::new(&base(), &grid, SweepEngine::Native).unwrap();
         assert_eq!(plan.runs.len(), 2 * 2 * 2 * 2 * 3);
-        let names: std::collections::HashSet<_> = plan.runs.iter().map(|r| r.name.clone()).collect();
+        let names: std::collections::HashSet<_> =
+            plan.runs.iter().map(|r| r.name.clone()).collect();
         assert_eq!(names.len(), plan.runs.len());
         assert_eq!(plan.runs[0].scene.seed, 5);
         assert_eq!(plan.runs[0].name, "L8_p0.6_T0e0_lam0.03_s0005");
-        let empty = Grid { seeds: 0, ..grid.clone() };
-        assert!(matches!(Plan::new(&base(), &empty, SweepEngine::Native), Err(SweepError::EmptyGrid)));
-        let odd = Grid { sizes: vec![7], ..grid };
-        assert!(matches!(Plan::new(&base(), &odd, SweepEngine::Native), Err(SweepError::BadPoint { .. })));
+        let empty = Grid {
+            seeds: 0,
+            ..grid.clone()
+        };
+        assert!(matches!(
+            Plan::new(&base(), &empty, SweepEngine::Native),
+            Err(SweepError::EmptyGrid)
+        ));
+        let odd = Grid {
+            sizes: vec![7],
+            ..grid
+        };
+        assert!(matches!(
+            Plan::new(&base(), &odd, SweepEngine::Native),
+            Err(SweepError::BadPoint { .. })
+        ));
     }
 
     #[test]

@@ -16,8 +16,21 @@ pub struct Build {
 
 /// Debian's and PyPI's LAMMPS.
 pub fn all() -> Vec<Build> {
-    let debian = springnet::lammps::runner::which("lmp").expect("lmp is not installed: run `make lammps` (Debian's lammps package) before these tests");
+    let debian = springnet::lammps::runner::which("lmp").expect(
+        "lmp is not installed: run `make lammps` (Debian's lammps package) before these tests",
+    );
     let pypi = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(".lammps-venv/bin/lmp");
     assert!(pypi.is_file(), "{} is missing: run `make lammps-pypi` (PyPI's LAMMPS 22 Jul 2025 in a virtual environment) before these tests", pypi.display());
-    vec![Build { name: "Debian", lmp: debian, version: None }, Build { name: "PyPI", lmp: pypi, version: Some("22 Jul 2025") }]
+    vec![
+        Build {
+            name: "Debian",
+            lmp: debian,
+            version: None,
+        },
+        Build {
+            name: "PyPI",
+            lmp: pypi,
+            version: Some("22 Jul 2025"),
+        },
+    ]
 }

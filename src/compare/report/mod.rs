@@ -9,8 +9,8 @@ pub mod sets;
 
 pub use sets::{compare_sets, load_set, CompareError, LoadedSet};
 
-use crate::observe::files::write_atomic;
 use crate::compare::stats::{Comparison, Design, QuantityRow};
+use crate::observe::files::write_atomic;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io;
@@ -111,12 +111,28 @@ pub fn verdict_text(cmp: &Comparison) -> String {
     let small: Vec<String> = cmp
         .different_within_margin()
         .map(|r| {
-            let relative = if r.a.mean != 0.0 { format!(", {:+.3} % of A", 100.0 * (r.b.mean - r.a.mean) / r.a.mean.abs()) } else { String::new() };
-            format!("{} (B - A = {}{relative}, margin {})", quantity_label(r), sig(r.b.mean - r.a.mean), r.margin.map_or("-".into(), sig))
+            let relative = if r.a.mean != 0.0 {
+                format!(
+                    ", {:+.3} % of A",
+                    100.0 * (r.b.mean - r.a.mean) / r.a.mean.abs()
+                )
+            } else {
+                String::new()
+            };
+            format!(
+                "{} (B - A = {}{relative}, margin {})",
+                quantity_label(r),
+                sig(r.b.mean - r.a.mean),
+                r.margin.map_or("-".into(), sig)
+            )
         })
         .collect();
     if !small.is_empty() {
-        let _ = writeln!(text, "Detected but within the margin: {}.", small.join("; "));
+        let _ = writeln!(
+            text,
+            "Detected but within the margin: {}.",
+            small.join("; ")
+        );
     }
     for e in &cmp.excluded {
         let _ = writeln!(text, "left out: {e}");

@@ -1,9 +1,9 @@
 //! Sets of run folders: a set is a folder whose subfolders are run folders (`trace.csv`,
 //! `broken.csv`, `summary.json`, `status.json`). Runs that did not finish are left out by name.
 
+use crate::compare::stats::{self, CompareOptions, Comparison, RunData, StatsError};
 use crate::observe::files::{read_broken, read_trace};
 use crate::rundir::{read_status, Status, Summary};
-use crate::compare::stats::{self, CompareOptions, Comparison, RunData, StatsError};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -66,7 +66,9 @@ pub fn load_set(set: &Path) -> Result<LoadedSet, CompareError> {
                 continue;
             }
             Some(Status::Interrupted { resume, .. }) => {
-                loaded.excluded.push(format!("{name}: interrupted; continue with `{resume}`"));
+                loaded
+                    .excluded
+                    .push(format!("{name}: interrupted; continue with `{resume}`"));
                 continue;
             }
             None => {

@@ -23,7 +23,9 @@ impl Reach {
     /// that does not wind around the box (`half`: half the box lengths).
     fn loop_stays_home(&self, back: (f64, f64), half: [f64; 2]) -> Option<bool> {
         match self {
-            Reach::Found(path) => Some((path[0] + back.0).abs() < half[0] && (path[1] + back.1).abs() < half[1]),
+            Reach::Found(path) => {
+                Some((path[0] + back.0).abs() < half[0] && (path[1] + back.1).abs() < half[1])
+            }
             _ => None,
         }
     }
@@ -54,7 +56,12 @@ impl Search {
     fn run(&mut self, on: &Ground, start: usize, target: Option<usize>, cap: usize) -> Reach {
         let n = on.x.len();
         if self.mark.len() != n || self.epoch == u32::MAX {
-            *self = Search { mark: vec![0; n], epoch: 0, queue: Vec::new(), path: vec![[0.0; 2]; n] };
+            *self = Search {
+                mark: vec![0; n],
+                epoch: 0,
+                queue: Vec::new(),
+                path: vec![[0.0; 2]; n],
+            };
         }
         self.epoch += 1;
         self.queue.clear();
@@ -108,30 +115,53 @@ impl LatticeForces {
     ///
     /// The searches for detours stop after an eighth of the nodes (then the full check
     /// decides). Below 8 x 8 never (a full check is cheap there).
-    pub fn breaks_keep_percolation(&mut self, broken: &[(usize, usize)], cell: &Cell, x: &[f64], y: &[f64]) -> bool {
+    pub fn breaks_keep_percolation(
+        &mut self,
+        broken: &[(usize, usize)],
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+    ) -> bool {
         if self.size < 8 {
             return false;
         }
         let detour_cap = (self.size * self.size / 8).max(64);
         let piece_cap = (self.size - 1).min(256);
         let mut search = std::mem::take(&mut self.search);
-        let on = Ground { lattice: self, cell, x, y };
+        let on = Ground {
+            lattice: self,
+            cell,
+            x,
+            y,
+        };
         let half = [0.5 * cell.len[0], 0.5 * cell.len[1]];
         let keeps = broken.iter().enumerate().all(|(k, &(i, j))| {
             // The removed bond's vector from j back to i closes the loop of a path from i to j.
             let back = cell.displacement(x[i], y[i], x[j], y[j]);
             // A short detour first, then a small piece, then a long detour (the costly search).
-            if let Some(keeps) = search.run(&on, i, Some(j), piece_cap).loop_stays_home(back, half) {
+            if let Some(keeps) = search
+                .run(&on, i, Some(j), piece_cap)
+                .loop_stays_home(back, half)
+            {
                 return keeps;
             }
-            let small_piece = [j, i].into_iter().any(|end| match search.run(&on, end, None, piece_cap) {
-                Reach::Closed => {
-                    let piece = search.visited();
-                    broken.iter().enumerate().all(|(m, (a, b))| m == k || !(piece.contains(a) || piece.contains(b)))
-                }
-                _ => false,
-            });
-            small_piece || search.run(&on, i, Some(j), detour_cap).loop_stays_home(back, half) == Some(true)
+            let small_piece =
+                [j, i]
+                    .into_iter()
+                    .any(|end| match search.run(&on, end, None, piece_cap) {
+                        Reach::Closed => {
+                            let piece = search.visited();
+                            broken.iter().enumerate().all(|(m, (a, b))| {
+                                m == k || !(piece.contains(a) || piece.contains(b))
+                            })
+                        }
+                        _ => false,
+                    });
+            small_piece
+                || search
+                    .run(&on, i, Some(j), detour_cap)
+                    .loop_stays_home(back, half)
+                    == Some(true)
         });
         self.search = search;
         keeps
@@ -142,8 +172,15 @@ impl LatticeForces {
     fn bonded_neighbours(&self, node: usize) -> impl Iterator<Item = usize> + '_ {
         let l = self.size;
         let (row, col) = (node / l, node % l);
-        let (left, right) = (if col == 0 { l - 1 } else { col - 1 }, if col + 1 == l { 0 } else { col + 1 });
-        let (here, up, down) = (row * l, if row + 1 == l { 0 } else { (row + 1) * l }, if row == 0 { (l - 1) * l } else { (row - 1) * l });
+        let (left, right) = (
+            if col == 0 { l - 1 } else { col - 1 },
+            if col + 1 == l { 0 } else { col + 1 },
+        );
+        let (here, up, down) = (
+            row * l,
+            if row + 1 == l { 0 } else { (row + 1) * l },
+            if row == 0 { (l - 1) * l } else { (row - 1) * l },
+        );
         // Columns of the upper-left and upper-right partners ([`partner_offset`]), and of the
         // nodes of row r - 1 whose upper-left and upper-right slots end here (see `node_forces`).
         let odd = row % 2 == 1;
@@ -158,6 +195,9 @@ impl LatticeForces {
             (down + ul_from, down + ul_from, 1),
             (down + ur_from, down + ur_from, 2),
         ];
-        slots.into_iter().filter(move |&(_, owner, d)| self.present[d][owner] != 0).map(|(neighbour, _, _)| neighbour)
+        slots
+            .into_iter()
+            .filter(move |&(_, owner, d)| self.present[d][owner] != 0)
+            .map(|(neighbour, _, _)| neighbour)
     }
 }

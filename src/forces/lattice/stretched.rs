@@ -29,7 +29,8 @@ impl Bound {
     fn may_break(&self, dx: f64, dy: f64, present: u8) -> bool {
         let c = &self.box_consts;
         let (dx, dy) = (fold(dx, c.len[0], c.half[0]), fold(dy, c.len[1], c.half[1]));
-        let unusual = (dx * dx + dy * dy > self.rsq) | (dx.abs() > c.half[0]) | (dy.abs() > c.half[1]);
+        let unusual =
+            (dx * dx + dy * dy > self.rsq) | (dx.abs() > c.half[0]) | (dy.abs() > c.half[1]);
         (present != 0) & unusual
     }
 }
@@ -41,7 +42,12 @@ crate::simd::multiversion! {
 }
 
 #[inline(always)]
-fn flag_may_break_generic(bound: &Bound, ends: [&[f64]; 4], present: &[u8], flags: &mut [u8]) -> usize {
+fn flag_may_break_generic(
+    bound: &Bound,
+    ends: [&[f64]; 4],
+    present: &[u8],
+    flags: &mut [u8],
+) -> usize {
     let [xi, yi, xj, yj] = ends;
     let m = flags.len();
     let (xi, yi, xj, yj, present) = (&xi[..m], &yi[..m], &xj[..m], &yj[..m], &present[..m]);
@@ -60,13 +66,26 @@ impl LatticeForces {
     /// `None` if the list is not in the slot order that lets a slot find its bond (each owner
     /// storing its bonds, owners in node order: every generated network), for which the caller
     /// measures the whole list.
-    pub fn stretched_bonds(&mut self, cell: &Cell, x: &[f64], y: &[f64], bonds: &BondList, max_length_sq: f64) -> Option<&[usize]> {
+    pub fn stretched_bonds(
+        &mut self,
+        cell: &Cell,
+        x: &[f64],
+        y: &[f64],
+        bonds: &BondList,
+        max_length_sq: f64,
+    ) -> Option<&[usize]> {
         if !self.owners_store {
             return None;
         }
         let l = self.size;
-        let spring = crate::forces::Spring { k: 0.0, rest_length: 0.0 };
-        let bound = Bound { box_consts: BondConsts::new(spring, cell), rsq: (1.0 - MARGIN) * max_length_sq };
+        let spring = crate::forces::Spring {
+            k: 0.0,
+            rest_length: 0.0,
+        };
+        let bound = Bound {
+            box_consts: BondConsts::new(spring, cell),
+            rsq: (1.0 - MARGIN) * max_length_sq,
+        };
         let mut found = std::mem::take(&mut self.stretched);
         found.clear();
         let mut flags = std::mem::take(&mut self.flags);
@@ -80,9 +99,17 @@ impl LatticeForces {
                 // Columns lo..hi, whose partners need no wrap, side by side; the one that does
                 // (offset -1: column 0, +1: column L - 1), alone.
                 let (lo, hi) = (offset.min(0).unsigned_abs(), l - offset.max(0) as usize);
-                let (mine, theirs) = (r * l + lo, (partner_row * l + lo).wrapping_add_signed(offset));
+                let (mine, theirs) = (
+                    r * l + lo,
+                    (partner_row * l + lo).wrapping_add_signed(offset),
+                );
                 let span = hi - lo;
-                let ends = [&x[mine..mine + span], &y[mine..mine + span], &x[theirs..theirs + span], &y[theirs..theirs + span]];
+                let ends = [
+                    &x[mine..mine + span],
+                    &y[mine..mine + span],
+                    &x[theirs..theirs + span],
+                    &y[theirs..theirs + span],
+                ];
                 if flag_may_break(&bound, ends, &present[lo..hi], &mut flags[..span]) > 0 {
                     for (k, _) in flags[..span].iter().enumerate().filter(|(_, &f)| f != 0) {
                         found.push(self.list_position(bonds, mine + k, d));
@@ -108,7 +135,10 @@ impl LatticeForces {
     fn list_position(&self, bonds: &BondList, owner: usize, d: usize) -> usize {
         let partner = self.partner(owner, d) as u32;
         let first = bonds.i.partition_point(|&i| (i as usize) < owner);
-        (first..bonds.len()).take_while(|&k| bonds.i[k] as usize == owner).find(|&k| bonds.j[k] == partner).expect("an intact slot has its bond in the list")
+        (first..bonds.len())
+            .take_while(|&k| bonds.i[k] as usize == owner)
+            .find(|&k| bonds.j[k] == partner)
+            .expect("an intact slot has its bond in the list")
     }
 }
 
@@ -123,14 +153,23 @@ mod tests {
             let net = super::super::tests::jiggled(size, p, seed, 0.06);
             let n = net.n_nodes();
             for break_length in [1.0, 1.02, 1.04] {
-                let (mut full, mut narrowed) = (BondList::from_bonds(&net.bonds), BondList::from_bonds(&net.bonds));
+                let (mut full, mut narrowed) = (
+                    BondList::from_bonds(&net.bonds),
+                    BondList::from_bonds(&net.bonds),
+                );
                 let mut kernel = LatticeForces::new(n, &narrowed).unwrap();
                 let (mut a, mut b) = (Vec::new(), Vec::new());
                 Breaker::new(1, break_length).check(&net.cell, &net.x, &net.y, &mut full, &mut a);
                 let mut breaker = Breaker::new(1, break_length);
-                let maybe = kernel.stretched_bonds(&net.cell, &net.x, &net.y, &narrowed, breaker.max_length_sq).expect("a generated network").to_vec();
+                let maybe = kernel
+                    .stretched_bonds(&net.cell, &net.x, &net.y, &narrowed, breaker.max_length_sq)
+                    .expect("a generated network")
+                    .to_vec();
                 breaker.check_listed(&net.cell, &net.x, &net.y, &maybe, &mut narrowed, &mut b);
-                assert!(!a.is_empty() || break_length > 1.03, "L {size}: nothing broke at {break_length}");
+                assert!(
+                    !a.is_empty() || break_length > 1.03,
+                    "L {size}: nothing broke at {break_length}"
+                );
                 assert_eq!(a, b, "L {size}, break length {break_length}");
                 assert_eq!(full, narrowed);
             }

@@ -40,12 +40,13 @@ impl RowSums {
 
 /// The sum of row tallies in row order.
 pub(super) fn sum_rows(rows: &[SpringTally]) -> SpringTally {
-    rows.iter().fold(SpringTally::default(), |t, r| SpringTally {
-        energy: t.energy + r.energy,
-        virial_xx: t.virial_xx + r.virial_xx,
-        virial_yy: t.virial_yy + r.virial_yy,
-        max_length_sq: t.max_length_sq.max(r.max_length_sq),
-    })
+    rows.iter()
+        .fold(SpringTally::default(), |t, r| SpringTally {
+            energy: t.energy + r.energy,
+            virial_xx: t.virial_xx + r.virial_xx,
+            virial_yy: t.virial_yy + r.virial_yy,
+            max_length_sq: t.max_length_sq.max(r.max_length_sq),
+        })
 }
 
 crate::simd::multiversion! {
@@ -55,27 +56,60 @@ crate::simd::multiversion! {
 }
 
 #[inline(always)]
-fn add_slots_generic(c: &BondConsts, ends: [&[f64]; 4], present: &[u8], px: &[f64], py: &[f64], sums: &mut RowSums) {
+fn add_slots_generic(
+    c: &BondConsts,
+    ends: [&[f64]; 4],
+    present: &[u8],
+    px: &[f64],
+    py: &[f64],
+    sums: &mut RowSums,
+) {
     let m = px.len();
-    assert!(py.len() == m && present.len() >= m && ends.iter().all(|e| e.len() >= m), "columns shorter than the slots");
+    assert!(
+        py.len() == m && present.len() >= m && ends.iter().all(|e| e.len() >= m),
+        "columns shorter than the slots"
+    );
     let whole = m / LANES * LANES;
     for lo in (0..whole).step_by(LANES) {
-        let lanes = |column: &[f64]| -> [f64; LANES] { column[lo..lo + LANES].try_into().expect("a full block") };
+        let lanes = |column: &[f64]| -> [f64; LANES] {
+            column[lo..lo + LANES].try_into().expect("a full block")
+        };
         let [xi, yi, xj, yj] = ends.map(lanes);
         let (fx, fy) = (lanes(px), lanes(py));
         let keep: [u8; LANES] = present[lo..lo + LANES].try_into().expect("a full block");
         for k in 0..LANES {
-            add_slot(c, [xi[k], yi[k], xj[k], yj[k]], keep[k], [fx[k], fy[k]], k, sums);
+            add_slot(
+                c,
+                [xi[k], yi[k], xj[k], yj[k]],
+                keep[k],
+                [fx[k], fy[k]],
+                k,
+                sums,
+            );
         }
     }
     for b in whole..m {
-        add_slot(c, ends.map(|e| e[b]), present[b], [px[b], py[b]], b - whole, sums);
+        add_slot(
+            c,
+            ends.map(|e| e[b]),
+            present[b],
+            [px[b], py[b]],
+            b - whole,
+            sums,
+        );
     }
 }
 
 /// Adds one slot with ends (x_i, y_i, x_j, y_j), presence flag and force to `lane`.
 #[inline(always)]
-fn add_slot(c: &BondConsts, ends: [f64; 4], present: u8, force: [f64; 2], lane: usize, sums: &mut RowSums) {
+fn add_slot(
+    c: &BondConsts,
+    ends: [f64; 4],
+    present: u8,
+    force: [f64; 2],
+    lane: usize,
+    sums: &mut RowSums,
+) {
     let [xi, yi, xj, yj] = ends;
     let [fx, fy] = force;
     let dx = fold(xi - xj, c.len[0], c.half[0]);
@@ -97,15 +131,32 @@ mod tests {
     #[test]
     fn every_vector_unit_gives_the_baseline_bits() {
         let m = 203;
-        let wave = |a: f64, scale: f64| (0..m).map(|k| (k as f64 * a).sin() * scale).collect::<Vec<f64>>();
-        let (xi, yi, xj, yj) = (wave(0.1, 60.0), wave(0.2, 50.0), wave(0.3, 60.0), wave(0.4, 50.0));
+        let wave = |a: f64, scale: f64| {
+            (0..m)
+                .map(|k| (k as f64 * a).sin() * scale)
+                .collect::<Vec<f64>>()
+        };
+        let (xi, yi, xj, yj) = (
+            wave(0.1, 60.0),
+            wave(0.2, 50.0),
+            wave(0.3, 60.0),
+            wave(0.4, 50.0),
+        );
         let (px, py) = (wave(0.5, 30.0), wave(0.6, 30.0));
         let present: Vec<u8> = (0..m).map(|k| (k % 3 != 1) as u8).collect();
-        let c = BondConsts::new(Spring { k: 500.0, rest_length: 1.0 }, &Cell::new(128.0, 110.0));
+        let c = BondConsts::new(
+            Spring {
+                k: 500.0,
+                rest_length: 1.0,
+            },
+            &Cell::new(128.0, 110.0),
+        );
         let (mut a, mut b) = (RowSums::default(), RowSums::default());
         add_slots(&c, [&xi, &yi, &xj, &yj], &present, &px, &py, &mut a);
         add_slots_generic(&c, [&xi, &yi, &xj, &yj], &present, &px, &py, &mut b);
-        let bits = |t: SpringTally| [t.energy, t.virial_xx, t.virial_yy, t.max_length_sq].map(f64::to_bits);
+        let bits = |t: SpringTally| {
+            [t.energy, t.virial_xx, t.virial_yy, t.max_length_sq].map(f64::to_bits)
+        };
         assert_eq!(bits(a.total()), bits(b.total()));
     }
 }
