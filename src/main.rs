@@ -61,7 +61,7 @@ fn main() -> ExitCode {
             return ExitCode::from(if e.use_stderr() { 2 } else { 0 });
         }
     };
-    if let Some(isa) = springnet::forces::bond_pass::Isa::from_name(&cli.isa) {
+    if let Some(isa) = springnet::simd::Isa::from_name(&cli.isa) {
         if let Err(e) = isa.force() {
             eprintln!("springnet: error: {e}");
             return ExitCode::from(cli::Exit::BadInput as u8);

@@ -5,7 +5,7 @@ use crate::observe::files::{write_atomic, CsvLog};
 use crate::observe::trace_descriptors::{describe, Descriptors};
 use crate::observe::{BrokenRow, TraceRow};
 use crate::protocol::checkpoint::{Checkpoint, OutputMarks};
-use crate::protocol::fracture::RunSink;
+use crate::protocol::sink::RunSink;
 use crate::scene::RunConfig;
 use serde::{Deserialize, Serialize};
 use std::io;
@@ -213,8 +213,7 @@ pub fn summarise(
         ns_per_atom_step: wall_seconds * 1e9 / (steps.max(1) as f64 * n_nodes.max(1) as f64),
         steps,
         springnet_version: env!("CARGO_PKG_VERSION").into(),
-        vector_unit: (engine == "native")
-            .then(|| crate::forces::bond_pass::Isa::detect().name().to_string()),
+        vector_unit: (engine == "native").then(|| crate::simd::Isa::detect().name().to_string()),
         lammps_version: None,
     }
 }
@@ -353,7 +352,7 @@ pub fn run_native_into(
     out: &Path,
     wrong: &crate::protocol::fracture::Perturbation,
     on_progress: Option<Box<dyn FnMut(u64, u64)>>,
-) -> Result<Summary, crate::protocol::fracture::RunError> {
+) -> Result<Summary, crate::protocol::outcome::RunError> {
     let mut sink = FolderSink::create(out)?;
     sink.on_progress = on_progress;
     write_status(out, &Status::Running)?;

@@ -4,8 +4,81 @@
 //! `a * b + c` into a fused multiply-add on its own, so every variant performs the same IEEE
 //! operations and gives the same bits; only the vector width differs.
 
-use crate::forces::bond_pass::Isa;
 use std::sync::OnceLock;
+
+/// A vector unit of the CPU, as the kernels use it ([`Isa::detect`] is cheap: the standard
+/// library caches what the CPU reports).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Isa {
+    /// 8 bonds per vector, 14-bit estimate, two Newton steps.
+    Avx512,
+    /// 4 bonds per vector, 12-bit estimate, three Newton steps.
+    Avx2,
+    /// Scalar, exact sqrt and division.
+    Portable,
+}
+
+impl Isa {
+    /// Every vector unit, widest first.
+    pub const ALL: [Isa; 3] = [Isa::Avx512, Isa::Avx2, Isa::Portable];
+
+    /// The unit the kernels run on: the best this CPU has, or the one [`Isa::force`] chose.
+    pub fn detect() -> Isa {
+        forced().unwrap_or_else(Isa::best)
+    }
+
+    /// The best this CPU has.
+    pub fn best() -> Isa {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                return Isa::Avx512;
+            }
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                return Isa::Avx2;
+            }
+        }
+        Isa::Portable
+    }
+
+    /// Doubles per vector register (1 for the scalar path).
+    pub fn width(self) -> usize {
+        match self {
+            Isa::Avx512 => 8,
+            Isa::Avx2 => 4,
+            Isa::Portable => 1,
+        }
+    }
+
+    /// Its name in summary.json, checkpoints and `--isa`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Avx512 => "avx512",
+            Isa::Avx2 => "avx2",
+            Isa::Portable => "portable",
+        }
+    }
+
+    /// The unit of that name.
+    pub fn from_name(name: &str) -> Option<Isa> {
+        Isa::ALL.into_iter().find(|isa| isa.name() == name)
+    }
+
+    /// Runs every kernel of this process on `self` (to reproduce, bit for bit, a run made on
+    /// another CPU). Refused if this CPU lacks it, or if another unit was forced before.
+    pub fn force(self) -> Result<(), String> {
+        if self.width() > Isa::best().width() {
+            return Err(format!(
+                "--isa {}: this CPU does not have it (the best it has is {})",
+                self.name(),
+                Isa::best().name()
+            ));
+        }
+        force(self)
+    }
+}
 
 /// The vector unit `--isa` chose for this process, if any.
 static FORCED: OnceLock<Isa> = OnceLock::new();

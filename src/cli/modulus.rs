@@ -334,7 +334,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         non_percolating_seeds: non_percolating,
         network_seconds,
         vector_unit: (args.engine == SweepEngine::Native)
-            .then(|| springnet::forces::bond_pass::Isa::detect().name()),
+            .then(|| springnet::simd::Isa::detect().name()),
         runs,
         springnet_version: env!("CARGO_PKG_VERSION"),
     };

@@ -231,9 +231,21 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
                         n,
                         cfg.equilibrate_steps > 0,
                         sink,
-                        |tap| fracture::run_controlled(&cfg, network, control, tap),
+                        |tap| {
+                            fracture::run_controlled(
+                                &cfg,
+                                std::borrow::Cow::Owned(network),
+                                control,
+                                tap,
+                            )
+                        },
                     ),
-                    None => fracture::run_controlled(&cfg, network, control, sink),
+                    None => fracture::run_controlled(
+                        &cfg,
+                        std::borrow::Cow::Owned(network),
+                        control,
+                        sink,
+                    ),
                 },
             )?;
             (summary, out)
@@ -260,7 +272,7 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
 /// A resume on another vector unit continues the same physics, not the same last bits: says so,
 /// and how to get the bits back.
 fn warn_on_other_vector_unit(checkpoint: &springnet::protocol::checkpoint::Checkpoint, dir: &Path) {
-    use springnet::forces::bond_pass::Isa;
+    use springnet::simd::Isa;
     let now = Isa::detect();
     let Some(recorded) = checkpoint
         .vector_unit

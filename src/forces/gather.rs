@@ -5,10 +5,11 @@
 //! ([`super::bond_pass`]), so forces differ from [`super::springs`] in the last bits; the exact
 //! LAMMPS mirror (`--noise lammps`) keeps [`super::springs`].
 
-use super::bond_pass::{gathered, BondConsts, Isa};
+use super::bond_pass::{gathered, BondConsts};
 use super::{BondList, Spring};
 use crate::cell::Cell;
 use crate::parallel::{Shared, Threads};
+use crate::simd::Isa;
 
 /// Per-bond forces and the node-to-bond incidence, allocated once and reindexed after breaks.
 /// It keeps its own copy of the bond ends it indexed, so the forces always come from the bonds

@@ -19,10 +19,11 @@
 //! Absent slots cost a bond evaluation each (a third of the slots at p = 0.65), which the
 //! contiguous vector loads more than repay.
 
-use super::bond_pass::{side_by_side, BondConsts, Isa};
+use super::bond_pass::{side_by_side, BondConsts};
 use super::{BondList, Spring, SpringTally};
 use crate::cell::Cell;
 use crate::parallel::{Shared, Threads};
+use crate::simd::Isa;
 use std::cell::RefCell;
 
 mod detours;

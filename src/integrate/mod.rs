@@ -277,3 +277,35 @@ impl Nodes {
         temperature_of(&self.vx, &self.vy)
     }
 }
+
+/// Binds `$integrator` to the integrator `$cfg` names (damping time `$damp`) and evaluates
+/// `$body` with it: the one place where the integrator type is chosen (the fracture and
+/// modulus protocols both).
+macro_rules! with_integrator {
+    ($cfg:expr, $damp:expr, $integrator:ident => $body:expr) => {{
+        use $crate::integrate::IntegratorKind;
+        let (dt, damp, kt) = ($cfg.dt, $damp, $cfg.kt());
+        match $cfg.integrator {
+            IntegratorKind::Lammps => {
+                let $integrator = $crate::integrate::lammps::LammpsScheme {
+                    verlet: $crate::integrate::lammps::VelocityVerlet::new(dt),
+                    langevin: $crate::integrate::lammps::Langevin::new(kt, damp, dt),
+                };
+                $body
+            }
+            IntegratorKind::Gjf => {
+                let $integrator = $crate::integrate::gjf::Gjf::new(dt, damp, kt);
+                $body
+            }
+            IntegratorKind::Baoab => {
+                let $integrator = $crate::integrate::baoab::Baoab::new(dt, damp, kt);
+                $body
+            }
+            IntegratorKind::Bd => {
+                let $integrator = $crate::integrate::brownian::Brownian::new(dt, damp, kt);
+                $body
+            }
+        }
+    }};
+}
+pub(crate) use with_integrator;

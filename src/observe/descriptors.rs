@@ -8,7 +8,8 @@ use super::nonaffinity::{gamma, PositionAverage};
 use crate::cell::Cell;
 use crate::forces::BondList;
 use crate::observe::tap::{SnapshotObserver, Tap};
-use crate::protocol::fracture::{Phase, Snapshot};
+use crate::protocol::phase::Phase;
+use crate::protocol::sink::Snapshot;
 use serde::{Deserialize, Serialize};
 use std::io;
 

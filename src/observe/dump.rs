@@ -5,7 +5,8 @@
 
 use crate::cell::Cell;
 use crate::observe::tap::{SnapshotObserver, Tap};
-use crate::protocol::fracture::{Phase, Snapshot};
+use crate::protocol::phase::Phase;
+use crate::protocol::sink::{RunSink, Snapshot};
 use std::fs::File;
 use std::io::{self, BufRead, BufReader, BufWriter, Write};
 use std::path::Path;
@@ -204,8 +205,8 @@ pub fn with_dump<T, E: From<io::Error>>(
     dir: &Path,
     every: u64,
     equilibrates: bool,
-    sink: &mut dyn crate::protocol::fracture::RunSink,
-    run: impl FnOnce(&mut dyn crate::protocol::fracture::RunSink) -> Result<T, E>,
+    sink: &mut dyn RunSink,
+    run: impl FnOnce(&mut dyn RunSink) -> Result<T, E>,
 ) -> Result<T, E> {
     let mut tap = Tap::new(sink, DumpWriter::create(dir, every, equilibrates)?);
     let result = run(&mut tap);

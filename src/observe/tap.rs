@@ -1,8 +1,11 @@
 //! [`Tap`]: puts a snapshot observer in front of a run sink. The observer sees the snapshots it
-//! asks for; everything (rows, broken bonds, progress, the inner sink's own snapshots) passes on.
+//! asks for; everything (rows, broken bonds, progress, checkpoints, the inner sink's own
+//! snapshots) passes on.
 
 use crate::observe::{BrokenRow, TraceRow};
-use crate::protocol::fracture::{Phase, RunSink, Snapshot};
+use crate::protocol::checkpoint::Checkpoint;
+use crate::protocol::phase::Phase;
+use crate::protocol::sink::{RunSink, Snapshot};
 use std::io;
 
 /// Something that reads snapshots of a run and never changes it.
@@ -11,6 +14,10 @@ pub trait SnapshotObserver {
     fn wants(&self, phase: Phase, step: u64) -> bool;
     /// Reads one snapshot.
     fn observe(&mut self, snapshot: &Snapshot) -> io::Result<()>;
+    /// Whether it has what it needs (the run may end at this trace row). Default: never.
+    fn done(&self) -> bool {
+        false
+    }
 }
 
 /// A sink that shows snapshots to `observer` and forwards everything to `inner`.
@@ -48,5 +55,11 @@ impl<O: SnapshotObserver> RunSink for Tap<'_, O> {
             self.inner.snapshot(s)?;
         }
         Ok(())
+    }
+    fn done(&self) -> bool {
+        self.observer.done() || self.inner.done()
+    }
+    fn checkpoint(&mut self, checkpoint: &mut Checkpoint) -> io::Result<()> {
+        self.inner.checkpoint(checkpoint)
     }
 }

@@ -17,7 +17,7 @@
 //! turns state into bytes and back; the run folder writes them atomically.
 
 use super::engine::KernelKind;
-use super::fracture::Phase;
+use super::phase::Phase;
 use super::rebuild::RebuildState;
 use crate::cell::Cell;
 use crate::forces::BondList;
@@ -113,7 +113,7 @@ pub struct Checkpoint {
     pub kernel: Option<KernelKind>,
     /// The integrator's own per-node memory ([`crate::integrate::Integrator::columns`]).
     pub integrator: Vec<Vec<f64>>,
-    /// The vector unit the spring kernels ran on ([`crate::forces::bond_pass::Isa::name`]): a
+    /// The vector unit the spring kernels ran on ([`crate::simd::Isa::name`]): a
     /// resume on another one continues the physics but not the same last bits. `None` in
     /// checkpoints of older builds.
     pub vector_unit: Option<String>,

@@ -9,4 +9,8 @@ pub mod deform;
 pub mod engine;
 pub mod fracture;
 pub mod modulus;
+pub mod outcome;
+pub mod phase;
 pub mod rebuild;
+pub mod sink;
+pub mod stability;

@@ -9,8 +9,9 @@
 
 use super::deform::Deform;
 use super::engine::Engine;
-use super::fracture::{engine_for, with_integrator};
+use super::fracture::engine_for;
 use crate::cell::Cell;
+use crate::integrate::with_integrator;
 use crate::integrate::Integrator;
 use crate::network::{prune, Bond, Network, Pruned};
 use crate::noise::{CounterNoise, IsSilent, Noise, RanMars, RanMarsError, RanMarsNoise, Silent};
