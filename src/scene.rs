@@ -258,6 +258,15 @@ pub enum SceneError {
         first: &'static str,
         second: &'static str,
     },
+    #[error(
+        "--dt {dt}: above the stability limit {limit:.4} tau of the {integrator:?} integrator on this network (mu = {mu}, omega_max^2 = 6 mu / m); use a smaller --dt, or --force to try anyway"
+    )]
+    AboveStabilityLimit {
+        dt: f64,
+        limit: f64,
+        integrator: crate::integrate::IntegratorKind,
+        mu: f64,
+    },
 }
 
 /// Bytes as "12.3 GB".
@@ -759,6 +768,40 @@ pub struct RunConfig {
 }
 
 impl RunConfig {
+    /// Refuses a timestep above the integrator's stability limit on the full lattice (the
+    /// stiffest network: dilution cannot raise it). Runs check it unless told to try anyway.
+    pub fn check_timestep(&self) -> Result<(), SceneError> {
+        let friction = crate::units::friction_from_damp(self.damp);
+        let limit = self.integrator.stability_limit(self.mu, friction);
+        if self.dt > limit {
+            return Err(SceneError::AboveStabilityLimit {
+                dt: self.dt,
+                limit,
+                integrator: self.integrator,
+                mu: self.mu,
+            });
+        }
+        Ok(())
+    }
+
+    /// A warning when T* is at or above the melting temperature lambda^2 / 2 of a breakable
+    /// scene: springs then break without strain.
+    pub fn melting_warning(&self) -> Option<String> {
+        let lambda = self.break_stretch?;
+        let melt = crate::units::melting_tstar(lambda);
+        (self.tstar >= melt).then(|| {
+            format!(
+                "T* = {} is at or above the melting temperature lambda^2/2 = {melt:.3e}: springs break spontaneously, without strain",
+                self.tstar
+            )
+        })
+    }
+
+    /// Steps of the whole run: the equilibration and the deformation.
+    pub fn total_steps(&self) -> u64 {
+        self.equilibrate_steps + self.deform_steps
+    }
+
     /// kT = T* mu l0^2 (energy).
     pub fn kt(&self) -> f64 {
         crate::units::kt_from_tstar(self.tstar, self.mu)

@@ -2,9 +2,6 @@
 //! noise, then the statistical comparison of the two sets (`DIR/native/`, `DIR/lammps/`).
 
 use super::args::SceneArgs;
-use super::lammps::run_lammps_until;
-use super::run::run_native;
-use super::signals::Signals;
 use super::{progress_bar, Exit, Failure};
 use anyhow::Context;
 use clap::Args;
@@ -12,10 +9,12 @@ use rayon::prelude::*;
 use springnet::compare::report;
 use springnet::compare::stats::CompareOptions;
 use springnet::integrate::IntegratorKind;
+use springnet::lammps::run_folder::run_lammps;
 use springnet::lammps::runner::Lammps;
 use springnet::network::Network;
 use springnet::protocol::fracture::Perturbation;
 use springnet::rundir::SchemeNote;
+use springnet::rundir::{run_native, run_native_perturbed, NativeRun, StopSignal};
 use springnet::scene::{derived_noise_seed, RunConfig};
 use std::path::{Path, PathBuf};
 
@@ -148,7 +147,7 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
         .collect();
     // SIGINT / SIGTERM: the runs under way stop (LAMMPS with its ranks), say interrupted in
     // their status.json, and no new run starts; a rerun keeps the finished runs.
-    let signals = Signals::install().map_err(Failure::input)?;
+    let signals = StopSignal::install().map_err(Failure::input)?;
     let sets = Sets {
         native: &native_set,
         lammps: &lammps_set,
@@ -166,7 +165,7 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
                     Engine::Native => &base,
                     Engine::Lammps => &lammps_base,
                 };
-                if signals.stop().load(std::sync::atomic::Ordering::Relaxed) {
+                if signals.requested() {
                     return None;
                 }
                 let result = run_one(side, seed, engine, &lammps, &wrong, &sets, &signals);
@@ -182,21 +181,19 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    if signals.stop().load(std::sync::atomic::Ordering::Relaxed) {
+    if signals.requested() {
         let finished = tasks
             .iter()
-            .filter(|&&(seed, engine)| {
-                springnet::study::sweep::is_finished(&sets.dir(seed, engine))
-            })
+            .filter(|&&(seed, engine)| springnet::rundir::is_finished(&sets.dir(seed, engine)))
             .count();
-        return Err(Failure {
-            exit: signals.exit(),
-            error: anyhow::anyhow!(
+        return Err(Failure::stopped(
+            &signals,
+            anyhow::anyhow!(
                 "stopped by {}: {finished} of {} runs finished and are kept, the ones under way say interrupted in their status.json; run the same command again to finish the others and compare",
                 signals.name(),
                 tasks.len()
             ),
-        });
+        ));
     }
     for f in &failures {
         eprintln!("springnet: failed: {f}");
@@ -302,7 +299,7 @@ fn run_one(
     lammps: &Lammps,
     wrong: &Perturbation,
     sets: &Sets,
-    signals: &Signals,
+    signals: &StopSignal,
 ) -> anyhow::Result<()> {
     let mut cfg = base.clone();
     cfg.seed = seed;
@@ -317,7 +314,7 @@ fn run_one(
     let marker = dir.join(PERTURBED_FILE);
     let kept = !perturbed
         && !marker.exists()
-        && springnet::study::sweep::is_finished(&dir)
+        && springnet::rundir::is_finished(&dir)
         && springnet::rundir::Summary::read(&dir).is_ok_and(|s| s.scene == cfg);
     if kept {
         return Ok(());
@@ -331,11 +328,17 @@ fn run_one(
         let _ = std::fs::remove_file(&marker);
     }
     match engine {
-        Engine::Lammps => {
-            run_lammps_until(&cfg, &network, lammps, &dir, Some(signals)).map_err(|f| f.error)?
-        }
+        Engine::Lammps => run_lammps(&cfg, &network, lammps, &dir, Some(signals))?,
         Engine::Native => {
-            run_native(&cfg, &network, &dir, true, wrong, Some(signals)).map_err(|f| f.error)?
+            let options = NativeRun {
+                stop: Some(signals),
+                ..Default::default()
+            };
+            if perturbed {
+                run_native_perturbed(&cfg, &network, wrong, &dir, options)?
+            } else {
+                run_native(&cfg, std::borrow::Cow::Borrowed(&network), &dir, options)?
+            }
         }
     };
     Ok(())

@@ -3,11 +3,9 @@
 use super::args::SceneArgs;
 use super::run::prepare;
 use super::Failure;
-use anyhow::Context;
 use clap::Args;
-use springnet::lammps::deck::{render, DATA_FILE, INPUT_FILE};
-use springnet::observe::files::write_atomic;
-use std::path::{Path, PathBuf};
+use springnet::lammps::deck::{write_deck, DATA_FILE, INPUT_FILE};
+use std::path::PathBuf;
 
 /// Flags of `springnet deck`.
 #[derive(Args, Debug)]
@@ -44,25 +42,6 @@ pub enum DeckProtocol {
     Modulus,
 }
 
-/// Writes the deck of a prepared scene into `dir`.
-pub fn write_deck(
-    cfg: &springnet::scene::RunConfig,
-    network: &springnet::network::Network,
-    dir: &Path,
-) -> Result<(), Failure> {
-    let deck = render(cfg, network).map_err(Failure::input)?;
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("creating {}", dir.display()))
-        .map_err(Failure::input)?;
-    for (name, text) in [(DATA_FILE, &deck.data), (INPUT_FILE, &deck.input)] {
-        let path = dir.join(name);
-        write_atomic(&path, text.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))
-            .map_err(Failure::input)?;
-    }
-    Ok(())
-}
-
 /// `springnet deck`.
 pub fn main(args: DeckArgs) -> Result<(), Failure> {
     let (mut cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
@@ -89,7 +68,7 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
         Some(DeckProtocol::Unbreakable) => cfg.break_stretch = None,
         None => {}
     }
-    write_deck(&cfg, &network, &args.out)?;
+    write_deck(&cfg, &network, &args.out).map_err(Failure::input)?;
     if args.quiet {
         return Ok(());
     }

@@ -15,9 +15,9 @@ pub mod modulus;
 pub mod plot;
 pub mod reproduce;
 pub mod run;
-pub mod signals;
 pub mod sweep;
 
+use springnet::rundir::StopSignal;
 use std::fmt;
 
 /// Exit codes: 0 ok, 1 a comparison or check found a difference, 2 bad input, 3 numerical failure,
@@ -61,6 +61,20 @@ impl Failure {
     }
 }
 
+impl Failure {
+    /// Stopped by `stop`'s signal: exit 130 (SIGINT) or 143 (SIGTERM).
+    pub fn stopped(stop: &StopSignal, error: impl Into<anyhow::Error>) -> Self {
+        Failure {
+            exit: if stop.by_sigterm() {
+                Exit::Terminated
+            } else {
+                Exit::Interrupted
+            },
+            error: error.into(),
+        }
+    }
+}
+
 impl fmt::Debug for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{:#}", self.error)
@@ -83,4 +97,17 @@ pub fn progress_bar(quiet: bool, total: u64, what: &str) -> Option<indicatif::Pr
     );
     bar.set_message(what.to_string());
     Some(bar)
+}
+
+/// A progress callback for a run's (steps done, steps in all), drawing a bar as
+/// [`progress_bar`] does.
+pub fn progress_callback(quiet: bool, total: u64, what: &str) -> Option<Box<dyn FnMut(u64, u64)>> {
+    let bar = progress_bar(quiet, total, what)?;
+    Some(Box::new(move |done, total| {
+        bar.set_length(total);
+        bar.set_position(done);
+        if done >= total {
+            bar.finish_and_clear();
+        }
+    }))
 }

@@ -3,7 +3,6 @@
 
 use super::args::SceneArgs;
 use super::run::prepare;
-use super::signals::Signals;
 use super::{progress_bar, Failure};
 use anyhow::Context;
 use clap::Args;
@@ -19,6 +18,7 @@ use springnet::observe::files::write_atomic;
 use springnet::protocol::modulus::{
     measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun, MODULUS_REVISION,
 };
+use springnet::rundir::StopSignal;
 use springnet::scene::{derived_noise_seed, RunConfig};
 use springnet::study::sweep::SweepEngine;
 use std::path::{Path, PathBuf};
@@ -222,7 +222,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     // LAMMPS runs are stopped with their MPI ranks on SIGINT / SIGTERM; a native run just ends.
     let signals = lammps
         .as_ref()
-        .map(|_| Signals::install())
+        .map(|_| StopSignal::install())
         .transpose()
         .map_err(Failure::input)?;
     let explicit_noise_seed = args.scene.noise_seed.is_some() && args.seeds == 1;
@@ -298,7 +298,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
             Err(SeedFailure::Input(e)) => return Err(Failure::input(e)),
             Err(SeedFailure::Interrupted(what)) => {
                 let signals = signals.as_ref().expect("only LAMMPS runs are interrupted");
-                return Err(Failure { exit: signals.exit(), error: anyhow::anyhow!("{what}: stopped by {}; LAMMPS was stopped too; run the same command again (finished networks are reused)", signals.name()) });
+                return Err(Failure::stopped(signals, anyhow::anyhow!("{what}: stopped by {}; LAMMPS was stopped too; run the same command again (finished networks are reused)", signals.name())));
             }
         }
     }
@@ -498,7 +498,7 @@ fn measure_in_lammps(
     protocol: &ModulusProtocol,
     lammps: &Lammps,
     out: &Path,
-    signals: &Signals,
+    signals: &StopSignal,
 ) -> Result<ModulusRun, SeedFailure> {
     let pruned = pruned_network(network);
     if pruned.bonds.is_empty() {
@@ -522,7 +522,7 @@ fn measure_in_lammps(
         }
     }
     let context = format!("network seed {} (LAMMPS in {})", cfg.seed, folder.display());
-    if signals.stop().load(std::sync::atomic::Ordering::Relaxed) {
+    if signals.requested() {
         return Err(SeedFailure::Interrupted(context));
     }
     let failed = |e: anyhow::Error| SeedFailure::Lammps(e.context(context.clone()));
@@ -536,7 +536,7 @@ fn measure_in_lammps(
             .with_context(|| format!("writing {}", path.display()))
             .map_err(SeedFailure::Input)?;
     }
-    match lammps.run_deck(&folder, Some(signals.stop())) {
+    match lammps.run_deck(&folder, Some(signals.flag())) {
         Ok(_) => read_back().map_err(|e| failed(e.into())),
         Err(RunnerError::Interrupted { .. }) => Err(SeedFailure::Interrupted(context)),
         Err(e) => Err(failed(e.into())),

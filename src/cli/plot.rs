@@ -22,9 +22,10 @@ use springnet::observe::kurtosis::bond_lengths;
 use springnet::observe::tap::{SnapshotObserver, Tap};
 use springnet::observe::TraceRow;
 use springnet::protocol::fracture::{self, MemorySink, Phase, RunError, Snapshot};
+use springnet::rundir::is_finished;
 use springnet::rundir::Summary;
 use springnet::study::folder_analysis::DESCRIPTORS_FILE;
-use springnet::study::sweep::{is_finished, run_dir, Plan};
+use springnet::study::sweep::{run_dir, Plan};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 

@@ -9,19 +9,19 @@
 //! `runs` a link into the pool); `FIGURE/figures/` the panels, `FIGURE/tables/` the CSVs and
 //! `FIGURE/reproduce.json` the grid, the scale and the commands.
 
-use super::signals::Signals;
 use super::sweep::Emit;
 use super::{Exit, Failure};
 use anyhow::{anyhow, Context};
 use clap::Args;
 use springnet::compare::report::figures::{LineChart, Series};
 use springnet::compare::report::sig;
+use springnet::rundir::StopSignal;
 use springnet::scene::Scheme;
 use springnet::study::paper::{with_schemes, Figure, Part, Protocol, Scale};
-use springnet::study::sweep::{sbatch_output, shell_quote, SweepEngine};
+use springnet::study::sweep::slurm::{sbatch_output, shell_quote};
+use springnet::study::sweep::SweepEngine;
 use std::path::{Path, PathBuf};
 use std::process::Command;
-use std::sync::atomic::Ordering;
 
 /// Flags of `springnet reproduce`.
 #[derive(Args, Debug)]
@@ -163,7 +163,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         .flat_map(|c| c.split(|a| a == "&&").map(|point| point.join(" ")))
         .collect();
     if !args.plot_only {
-        let signals = Signals::install().map_err(Failure::input)?;
+        let signals = StopSignal::install().map_err(Failure::input)?;
         for (k, ((part, scheme), part_commands)) in parts.iter().zip(&commands).enumerate() {
             link_pool(&args, part, *scheme, &part_dir(&fig_dir, k)).map_err(Failure::input)?;
             let points: Vec<&[String]> = part_commands.split(|a| a == "&&").collect();
@@ -453,7 +453,7 @@ fn commands(args: &ReproduceArgs, parts: &[(Part, Scheme)], fig_dir: &Path) -> V
 
 /// Runs one springnet command as a child; SIGINT / SIGTERM stop it too (it records interrupted
 /// in its run folders; running reproduce again resumes).
-fn run_child(command: &[String], signals: &Signals) -> Result<(), Failure> {
+fn run_child(command: &[String], signals: &StopSignal) -> Result<(), Failure> {
     let exe = std::env::current_exe().map_err(Failure::input)?;
     let mut cmd = Command::new(exe);
     cmd.args(command);
@@ -465,17 +465,17 @@ fn run_child(command: &[String], signals: &Signals) -> Result<(), Failure> {
         if let Some(status) = child.try_wait().map_err(Failure::input)? {
             break status;
         }
-        if signals.stop().load(Ordering::Relaxed) {
+        if signals.requested() {
             // SAFETY: signalling our own child.
             unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
             let _ = child.wait();
-            return Err(Failure {
-                exit: signals.exit(),
-                error: anyhow!(
+            return Err(Failure::stopped(
+                signals,
+                anyhow!(
                     "stopped by {}; run the same command again to resume",
                     signals.name()
                 ),
-            });
+            ));
         }
         std::thread::sleep(std::time::Duration::from_millis(50));
     };
@@ -612,7 +612,7 @@ fn run_cost(
         let dir = part_dir(fig_dir, k);
         for run in springnet::study::sweep::Plan::read(&dir)?.runs {
             let folder = springnet::study::sweep::run_dir(&dir, &run);
-            if springnet::study::sweep::is_finished(&folder) {
+            if springnet::rundir::is_finished(&folder) {
                 let cost = springnet::rundir::Summary::read(&folder)
                     .map(|s| s.wall_seconds)
                     .unwrap_or(0.0);
@@ -775,7 +775,7 @@ fn pattern_pictures(
         .filter(|r| r.scene.seed == 1 && pick(r.scene.tstar))
     {
         let run_dir = springnet::study::sweep::run_dir(dir, run);
-        if springnet::study::sweep::is_finished(&run_dir) {
+        if springnet::rundir::is_finished(&run_dir) {
             let o = out.join(&run.name);
             std::fs::create_dir_all(&o)?;
             // A network that failed before the strain asked for is drawn at its peak (the

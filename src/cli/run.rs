@@ -1,15 +1,17 @@
 //! `springnet run`: one native simulation into a run folder.
 
 use super::args::SceneArgs;
-use super::signals::Signals;
-use super::{progress_bar, Exit, Failure};
-use anyhow::Context;
+use super::{progress_callback, Failure};
 use clap::Args;
 use springnet::lammps::data::read_data_file;
 use springnet::network::Network;
-use springnet::protocol::fracture::{self, RunError};
-use springnet::rundir::{self, FolderSink, Status};
+use springnet::protocol::outcome::RunError;
+use springnet::rundir::{
+    self, FolderError, NativeRun, NativeRunError, Status, StopSignal, Summary,
+};
 use springnet::scene::RunConfig;
+use springnet::simd::Isa;
+use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
 /// Flags of `springnet run`.
@@ -43,7 +45,9 @@ pub struct RunArgs {
     pub out: Option<PathBuf>,
 }
 
-/// Validates the scene and builds (or reads) the network; nothing is written.
+/// The validated scene and its network (generated, or read from `network`); warns when the
+/// scene melts, refuses a timestep above the stability limit unless `force`. Nothing is
+/// written.
 pub fn prepare(
     scene: &SceneArgs,
     network: Option<&Path>,
@@ -54,23 +58,11 @@ pub fn prepare(
         .map_err(Failure::input)?
         .validate()
         .map_err(Failure::input)?;
-    let limit = cfg
-        .integrator
-        .stability_limit(cfg.mu, springnet::units::friction_from_damp(cfg.damp));
-    if cfg.dt > limit && !force {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--dt {}: above the stability limit {limit:.4} tau of the {:?} integrator on this network (mu = {}, omega_max^2 = 6 mu / m); use a smaller --dt, or --force to try anyway",
-            cfg.dt, cfg.integrator, cfg.mu
-        )));
+    if !force {
+        cfg.check_timestep().map_err(Failure::input)?;
     }
-    if let Some(lambda) = cfg.break_stretch {
-        let melt = springnet::units::melting_tstar(lambda);
-        if cfg.tstar >= melt {
-            eprintln!(
-                "springnet: warning: T* = {} is at or above the melting temperature lambda^2/2 = {melt:.3e}: springs break spontaneously, without strain",
-                cfg.tstar
-            );
-        }
+    if let Some(warning) = cfg.melting_warning() {
+        eprintln!("springnet: warning: {warning}");
     }
     let network = match network {
         Some(path) => read_data_file(path).map_err(Failure::input)?,
@@ -79,105 +71,19 @@ pub fn prepare(
     Ok((cfg, network))
 }
 
-/// Runs the native solver on a prepared scene into `out`. Returns the summary. `wrong` is the
-/// true model ([`fracture::Perturbation::default`]) except in validation runs of the cross-check.
-pub fn run_native(
-    cfg: &RunConfig,
-    network: &Network,
-    out: &Path,
-    quiet: bool,
-    wrong: &fracture::Perturbation,
-    signals: Option<&Signals>,
-) -> Result<rundir::Summary, Failure> {
-    let sink = create_folder(out)?;
-    let label = format!("L={} p={} T*={}", network_size(network), cfg.p, cfg.tstar);
-    let control = signals.map(|s| s.control(None)).unwrap_or_default();
-    execute(cfg, out, sink, quiet, &label, signals, |sink| {
-        fracture::run_perturbed(cfg, network, wrong, control, sink)
-    })
-}
-
-fn create_folder(out: &Path) -> Result<FolderSink, Failure> {
-    FolderSink::create(out)
-        .with_context(|| format!("creating {}", out.display()))
-        .map_err(Failure::input)
-}
-
-/// Runs `simulate` into the folder `out` behind `sink` and records how it ended: summary and
-/// status when it finished, the status and exit code of a failure or an interrupt.
-fn execute(
-    cfg: &RunConfig,
-    out: &Path,
-    mut sink: FolderSink,
-    quiet: bool,
-    label: &str,
-    signals: Option<&Signals>,
-    simulate: impl FnOnce(&mut FolderSink) -> Result<fracture::RunOutcome, RunError>,
-) -> Result<rundir::Summary, Failure> {
-    rundir::write_status(out, &Status::Running).map_err(Failure::input)?;
-    let total = cfg.equilibrate_steps + cfg.deform_steps;
-    if let Some(bar) = progress_bar(quiet, total, label) {
-        sink.on_progress = Some(Box::new(move |done, total| {
-            bar.set_length(total);
-            bar.set_position(done);
-            if done >= total {
-                bar.finish_and_clear();
-            }
-        }));
-    }
-    let result = simulate(&mut sink);
-    let any_broken = sink.rows.last().is_some_and(|r| r.broken > 0);
-    if let Err(RunError::Interrupted { .. }) = result {
-        // The checkpoint covers what was written; broken.csv keeps its state for the resume.
-        let resume = format!("springnet run --resume {}", out.display());
-        let signal = signals.map_or("a signal", Signals::name);
-        let _ = rundir::write_status(
-            out,
-            &Status::Interrupted {
-                reason: format!("stopped by {signal}"),
-                resume: resume.clone(),
-            },
-        );
-        let e = result.expect_err("interrupted");
-        return Err(Failure {
-            exit: signals.map_or(Exit::Interrupted, Signals::exit),
-            error: anyhow::Error::new(e)
-                .context(format!("stopped by {signal}; continue with `{resume}`")),
-        });
-    }
-    let _ = sink.finish(any_broken);
-    match result {
-        Ok(outcome) => {
-            let summary = rundir::summarise(
-                "native",
-                cfg,
-                outcome.n_nodes,
-                outcome.n_bonds,
-                &sink.rows,
-                outcome.failure_strain,
-                outcome.wall_seconds,
-                outcome.steps,
-            );
-            rundir::write_summary(out, &summary).map_err(Failure::input)?;
-            rundir::write_status(out, &Status::Finished).map_err(Failure::input)?;
-            let _ = std::fs::remove_file(out.join(rundir::CHECKPOINT_FILE));
-            Ok(summary)
+/// The exit code and message of a native run folder that did not finish: 130 / 143 and the
+/// resume command when stopped, 3 (the trace so far kept) when unstable, 2 otherwise.
+pub fn native_failure(e: NativeRunError, stop: &StopSignal, out: &Path) -> Failure {
+    match e {
+        FolderError::Work(e @ RunError::Interrupted { .. }) => {
+            let resume = format!("springnet run --resume {}", out.display());
+            let context = format!("stopped by {}; continue with `{resume}`", stop.name());
+            Failure::stopped(stop, anyhow::Error::new(e).context(context))
         }
-        Err(e) => {
-            let _ = rundir::write_status(
-                out,
-                &Status::Failed {
-                    reason: e.to_string(),
-                },
-            );
-            Err(match e {
-                RunError::Unstable { .. } => Failure::numerical(
-                    anyhow::Error::new(e)
-                        .context(format!("trace so far kept in {}", out.display())),
-                ),
-                other => Failure::input(other),
-            })
-        }
+        FolderError::Work(e @ RunError::Unstable { .. }) => Failure::numerical(
+            anyhow::Error::new(e).context(format!("trace so far kept in {}", out.display())),
+        ),
+        other => Failure::input(other),
     }
 }
 
@@ -186,7 +92,10 @@ fn checkpoint_steps(flag: Option<f64>, cfg: &RunConfig) -> Result<Option<u64>, F
     let total = cfg.equilibrate_steps + cfg.deform_steps;
     let tau = match flag {
         Some(t) if !(t >= 0.0 && t.is_finite()) => {
-            return Err(Failure::input(anyhow::anyhow!("--checkpoint-every {t}: must be finite and >= 0 (tau; 0 checkpoints only when interrupted)")))
+            return Err(Failure::input(anyhow::anyhow!(
+                "--checkpoint-every {t}: must be finite and >= 0 (tau; 0 checkpoints only when \
+                 interrupted)"
+            )))
         }
         Some(t) => t,
         None if total as f64 * cfg.dt > 200.0 => 50.0,
@@ -195,84 +104,64 @@ fn checkpoint_steps(flag: Option<f64>, cfg: &RunConfig) -> Result<Option<u64>, F
     Ok((tau > 0.0).then(|| ((tau / cfg.dt).round() as u64).max(1)))
 }
 
-fn network_size(network: &Network) -> usize {
-    (network.n_nodes() as f64).sqrt().round() as usize
+/// The progress bar's label: "L=16 p=0.65 T*=0.0001".
+fn label(size: usize, cfg: &RunConfig) -> String {
+    format!("L={size} p={} T*={}", cfg.p, cfg.tstar)
 }
 
 /// `springnet run`.
 pub fn main(args: RunArgs) -> Result<(), Failure> {
+    let stop = StopSignal::install().map_err(Failure::input)?;
     let (summary, out) = match &args.resume {
-        Some(dir) => (resume(dir, &args)?, dir.clone()),
+        Some(dir) => (resume(dir, &args, &stop)?, dir.clone()),
         None => {
             let out = args
                 .out
                 .clone()
                 .expect("clap requires --out without --resume");
             let (cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
-            let every = checkpoint_steps(args.checkpoint_every, &cfg)?;
+            let checkpoint_every = checkpoint_steps(args.checkpoint_every, &cfg)?;
             if let Some(n) = args.dump {
                 springnet::observe::dump::check_every(n, cfg.thermo)
                     .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
             }
-            let signals = Signals::install().map_err(Failure::input)?;
-            let sink = create_folder(&out)?;
-            let label = format!("L={} p={} T*={}", network_size(&network), cfg.p, cfg.tstar);
-            let control = signals.control(every);
-            let summary = execute(
-                &cfg,
-                &out,
-                sink,
-                args.quiet,
-                &label,
-                Some(&signals),
-                |sink| match args.dump {
-                    Some(n) => springnet::observe::dump::with_dump(
-                        &out,
-                        n,
-                        cfg.equilibrate_steps > 0,
-                        sink,
-                        |tap| {
-                            fracture::run_controlled(
-                                &cfg,
-                                std::borrow::Cow::Owned(network),
-                                control,
-                                tap,
-                            )
-                        },
-                    ),
-                    None => fracture::run_controlled(
-                        &cfg,
-                        std::borrow::Cow::Owned(network),
-                        control,
-                        sink,
-                    ),
-                },
-            )?;
+            let size = (network.n_nodes() as f64).sqrt().round() as usize;
+            let options = NativeRun {
+                checkpoint_every,
+                dump_every: args.dump,
+                progress: progress_callback(args.quiet, cfg.total_steps(), &label(size, &cfg)),
+                stop: Some(&stop),
+            };
+            let summary = rundir::run_native(&cfg, Cow::Owned(network), &out, options)
+                .map_err(|e| native_failure(e, &stop, &out))?;
             (summary, out)
         }
     };
     if !args.quiet {
-        eprintln!(
-            "{} nodes, {} bonds: peak stress {:.5} at strain {:.4}, {} ; {:.2} ns per atom-step; outputs in {}",
-            summary.n_nodes,
-            summary.n_bonds,
-            summary.descriptors.peak_stress.unwrap_or(f64::NAN),
-            summary.descriptors.peak_strain.unwrap_or(f64::NAN),
-            match summary.failure_strain {
-                Some(s) => format!("failure at strain {s:.4}"),
-                None => "no failure".into(),
-            },
-            summary.ns_per_atom_step,
-            out.display()
-        );
+        eprintln!("{}; outputs in {}", describe(&summary), out.display());
     }
     Ok(())
+}
+
+/// One line on a finished run: network, peak, failure, cost.
+fn describe(summary: &Summary) -> String {
+    format!(
+        "{} nodes, {} bonds: peak stress {:.5} at strain {:.4}, {} ; {:.2} ns per atom-step",
+        summary.n_nodes,
+        summary.n_bonds,
+        summary.descriptors.peak_stress.unwrap_or(f64::NAN),
+        summary.descriptors.peak_strain.unwrap_or(f64::NAN),
+        match summary.failure_strain {
+            Some(s) => format!("failure at strain {s:.4}"),
+            None => "no failure".into(),
+        },
+        summary.ns_per_atom_step,
+    )
 }
 
 /// A resume on another vector unit continues the same physics, not the same last bits: says so,
 /// and how to get the bits back.
 fn warn_on_other_vector_unit(checkpoint: &springnet::protocol::checkpoint::Checkpoint, dir: &Path) {
-    use springnet::simd::Isa;
     let now = Isa::detect();
     let Some(recorded) = checkpoint
         .vector_unit
@@ -288,7 +177,9 @@ fn warn_on_other_vector_unit(checkpoint: &springnet::protocol::checkpoint::Check
         _ => format!("this CPU cannot run {recorded}, so the bits cannot be continued here"),
     };
     eprintln!(
-        "springnet: warning: {} was written by kernels on {recorded}, this run uses {}: the trajectory continues with the same physics but other last bits than an uninterrupted run; {how}",
+        "springnet: warning: {} was written by kernels on {recorded}, this run uses {}: the \
+         trajectory continues with the same physics but other last bits than an uninterrupted \
+         run; {how}",
         dir.join(rundir::CHECKPOINT_FILE).display(),
         now.name()
     );
@@ -296,10 +187,11 @@ fn warn_on_other_vector_unit(checkpoint: &springnet::protocol::checkpoint::Check
 
 /// `springnet run --resume DIR`: the checkpoint's scene and state, the folder's outputs cut back
 /// to the checkpoint, and the rest of the run appended.
-fn resume(dir: &Path, args: &RunArgs) -> Result<rundir::Summary, Failure> {
+fn resume(dir: &Path, args: &RunArgs, stop: &StopSignal) -> Result<Summary, Failure> {
     if args.scene != SceneArgs::default() {
         return Err(Failure::input(anyhow::anyhow!(
-            "--resume {}: the scene comes from the checkpoint; drop the scene flags (--size, --p, ...)",
+            "--resume {}: the scene comes from the checkpoint; drop the scene flags (--size, --p, \
+             ...)",
             dir.display()
         )));
     }
@@ -309,27 +201,28 @@ fn resume(dir: &Path, args: &RunArgs) -> Result<rundir::Summary, Failure> {
             dir.display()
         )));
     }
-    let checkpoint = rundir::read_checkpoint(dir)
-        .map_err(|e| Failure::input(anyhow::anyhow!("--resume {}: {e} (a run writes its checkpoint every --checkpoint-every tau and when interrupted)", dir.display())))?;
+    let checkpoint = rundir::read_checkpoint(dir).map_err(|e| {
+        Failure::input(anyhow::anyhow!(
+            "--resume {}: {e} (a run writes its checkpoint every --checkpoint-every tau and when \
+             interrupted)",
+            dir.display()
+        ))
+    })?;
     warn_on_other_vector_unit(&checkpoint, dir);
     let cfg = checkpoint.scene.clone();
-    let every = match args.checkpoint_every {
+    let checkpoint_every = match args.checkpoint_every {
         Some(_) => checkpoint_steps(args.checkpoint_every, &cfg)?,
         None => checkpoint.checkpoint_every,
     };
-    let signals = Signals::install().map_err(Failure::input)?;
-    let sink = FolderSink::resume(dir, &checkpoint.outputs)
-        .with_context(|| format!("--resume {}", dir.display()))
-        .map_err(Failure::input)?;
-    let label = format!("L={} p={} T*={} (resumed)", cfg.size, cfg.p, cfg.tstar);
-    let control = signals.control(every);
-    execute(
-        &cfg,
-        dir,
-        sink,
-        args.quiet,
-        &label,
-        Some(&signals),
-        |sink| fracture::resume(checkpoint, control, sink),
-    )
+    let options = NativeRun {
+        checkpoint_every,
+        dump_every: None,
+        progress: progress_callback(
+            args.quiet,
+            cfg.total_steps(),
+            &format!("{} (resumed)", label(cfg.size, &cfg)),
+        ),
+        stop: Some(stop),
+    };
+    rundir::resume_native(dir, checkpoint, options).map_err(|e| native_failure(e, stop, dir))
 }

@@ -3,27 +3,15 @@
 //! of its tasks (`--task K`), and the gathering of finished runs (`--collect`).
 
 use super::args::SceneArgs;
-use super::lammps::run_lammps_until;
-use super::signals::Signals;
 use super::{progress_bar, Failure};
-use anyhow::Context;
 use clap::Args;
-use rayon::prelude::*;
 use springnet::lammps::runner::Lammps;
-use springnet::network::Network;
-use springnet::observe::descriptors::{sample_steps, DescriptorSampler};
-use springnet::observe::tap::Tap;
-use springnet::protocol::fracture;
-use springnet::rundir::{self, FolderSink, Status};
-use springnet::study::folder_analysis::{
-    analyze_folder, write_csv_atomic, AnalyzeOptions, DESCRIPTORS_FILE,
-};
+use springnet::rundir::{is_finished, StopSignal};
+use springnet::study::sweep::run::{run_one, run_plan, SweepRun};
 use springnet::study::sweep::{
-    is_finished, run_dir, slurm_script, write_tables, Grid, Plan, PlannedRun, SweepEngine,
-    SLURM_FILE,
+    run_dir, slurm, write_tables, Grid, Plan, SweepEngine, RESULTS_FILE, SUMMARY_FILE,
 };
-use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::path::PathBuf;
 
 /// What `--emit` writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -97,18 +85,20 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
     let dir = args.dir.clone().or(args.out.clone()).ok_or_else(|| {
         Failure::input(anyhow::anyhow!("give the sweep folder: --out DIR (or DIR)"))
     })?;
+    let say = |message: String| {
+        if !args.quiet {
+            eprintln!("{message}");
+        }
+    };
     if args.collect {
         let plan = Plan::read(&dir).map_err(Failure::input)?;
         let rows = write_tables(&dir, &plan).map_err(Failure::input)?;
-        say(
-            args.quiet,
-            &format!(
-                "{} of {} runs finished; tables in {}",
-                rows.len(),
-                plan.runs.len(),
-                dir.display()
-            ),
-        );
+        say(format!(
+            "{} of {} runs finished; tables in {}",
+            rows.len(),
+            plan.runs.len(),
+            dir.display()
+        ));
         return Ok(());
     }
     if let Some(task) = args.task {
@@ -116,19 +106,25 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
         let run = plan.task(task).map_err(Failure::input)?;
         let lammps = locate(&plan, &args)?;
         if is_finished(&run_dir(&dir, run)) {
-            say(
-                args.quiet,
-                &format!("task {task} ({}) is already finished", run.name),
-            );
+            say(format!("task {task} ({}) is already finished", run.name));
             return Ok(());
         }
-        let signals = Signals::install().map_err(Failure::input)?;
-        let result = run_one(&dir, &plan, run, lammps.as_ref(), &signals);
-        if stopped(&signals) {
-            return Err(Failure { exit: signals.exit(), error: anyhow::anyhow!("task {task} ({}) stopped by {}; its status.json says interrupted; run the task again to redo it", run.name, signals.name()) });
+        let stop = StopSignal::install().map_err(Failure::input)?;
+        let result = run_one(&dir, &plan, run, lammps.as_ref(), &stop);
+        if stop.requested() {
+            return Err(Failure::stopped(
+                &stop,
+                anyhow::anyhow!(
+                    "task {task} ({}) stopped by {}; its status.json says interrupted; run the \
+                     task again to redo it",
+                    run.name,
+                    stop.name()
+                ),
+            ));
         }
-        return result
-            .map_err(|e| Failure::numerical(e.context(format!("task {task} ({})", run.name))));
+        return result.map_err(|e| {
+            Failure::numerical(anyhow::Error::new(e).context(format!("task {task} ({})", run.name)))
+        });
     }
     let mut plan = plan_from_flags(&args)?;
     if plan.engine == SweepEngine::Lammps {
@@ -144,48 +140,18 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
     }
     plan.write(&dir).map_err(Failure::input)?;
     if args.emit == Some(Emit::Slurm) {
-        let absolute = |p: &Path| std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
         let exe = std::env::current_exe().map_err(Failure::input)?;
-        let script = slurm_script(&plan, &absolute(&exe), &absolute(&dir));
-        // Slurm opens each task's --output file before the script runs: its folder must exist
-        // when the array is submitted, not only once a task's own mkdir has run.
-        let logs = dir.join("slurm");
-        std::fs::create_dir_all(&logs)
-            .with_context(|| format!("creating {}", logs.display()))
-            .map_err(Failure::input)?;
-        let path = dir.join(SLURM_FILE);
-        springnet::observe::files::write_atomic(&path, script.as_bytes())
-            .with_context(|| format!("writing {}", path.display()))
-            .map_err(Failure::input)?;
-        set_executable(&path);
-        say(
-            args.quiet,
-            &format!(
-                "{} tasks; submit with: sbatch {}; then: springnet sweep --collect {}",
-                plan.runs.len(),
-                path.display(),
-                dir.display()
-            ),
-        );
+        let path = slurm::write_array(&plan, &exe, &dir).map_err(Failure::input)?;
+        say(format!(
+            "{} tasks; submit with: sbatch {}; then: springnet sweep --collect {}",
+            plan.runs.len(),
+            path.display(),
+            dir.display()
+        ));
         return Ok(());
     }
     run_all(&dir, &plan, &args)
 }
-
-fn say(quiet: bool, message: &str) {
-    if !quiet {
-        eprintln!("{message}");
-    }
-}
-
-#[cfg(unix)]
-fn set_executable(path: &Path) {
-    use std::os::unix::fs::PermissionsExt;
-    let _ = std::fs::set_permissions(path, std::fs::Permissions::from_mode(0o755));
-}
-
-#[cfg(not(unix))]
-fn set_executable(_path: &Path) {}
 
 fn plan_from_flags(args: &SweepArgs) -> Result<Plan, Failure> {
     let base = args
@@ -223,192 +189,74 @@ fn locate(plan: &Plan, args: &SweepArgs) -> Result<Option<Lammps>, Failure> {
     }
 }
 
-fn run_all(dir: &Path, plan: &Plan, args: &SweepArgs) -> Result<(), Failure> {
+fn run_all(dir: &std::path::Path, plan: &Plan, args: &SweepArgs) -> Result<(), Failure> {
     let lammps = locate(plan, args)?;
-    let todo: Vec<&PlannedRun> = plan
+    let unfinished = plan
         .runs
         .iter()
         .filter(|r| !is_finished(&run_dir(dir, r)))
-        .collect();
-    let done_before = plan.runs.len() - todo.len();
-    if done_before > 0 {
-        say(
-            args.quiet,
-            &format!(
-                "{done_before} of {} runs already finished; running the other {}",
-                plan.runs.len(),
-                todo.len()
-            ),
+        .count();
+    let done_before = plan.runs.len() - unfinished;
+    if done_before > 0 && !args.quiet {
+        eprintln!(
+            "{done_before} of {} runs already finished; running the other {unfinished}",
+            plan.runs.len()
         );
     }
     let cores = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);
     let jobs = args.jobs.unwrap_or(cores).max(1);
-    let per_run = plan.runs.first().map_or(1, |r| {
-        if plan.engine == SweepEngine::Lammps {
-            plan.np
-        } else {
-            r.scene.threads
-        }
-    });
-    if jobs * per_run > cores {
-        eprintln!("springnet: warning: --jobs {jobs} runs of {per_run} thread(s) or rank(s) each on {cores} cores: they will share cores and each run slows down; --jobs {} fits", (cores / per_run).max(1));
+    if let Some(warning) = plan.oversubscription(jobs, cores) {
+        eprintln!("springnet: warning: {warning}");
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(Failure::input)?;
     // SIGINT / SIGTERM: the runs under way stop (LAMMPS with its ranks) and say interrupted,
     // no new run starts, and the tables keep every finished run; a rerun does the others.
-    let signals = Signals::install().map_err(Failure::input)?;
-    let bar = progress_bar(args.quiet, todo.len() as u64, "sweep");
-    // One writer of the tables at a time; each finished run is in them at once.
-    let tables = Mutex::new(());
-    let failures: Vec<String> = pool.install(|| {
-        todo.par_iter()
-            .filter_map(|run| {
-                if stopped(&signals) {
-                    return None;
-                }
-                let result = run_one(dir, plan, run, lammps.as_ref(), &signals);
-                {
-                    let _guard = tables.lock().unwrap_or_else(|e| e.into_inner());
-                    if let Err(e) = write_tables(dir, plan) {
-                        eprintln!("springnet: warning: {e}");
-                    }
-                }
-                if let Some(b) = &bar {
-                    b.inc(1);
-                }
-                result.err().map(|e| format!("{}: {e:#}", run.name))
-            })
-            .collect()
-    });
+    let stop = StopSignal::install().map_err(Failure::input)?;
+    let bar = progress_bar(args.quiet, unfinished as u64, "sweep");
+    let tick = || {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
+    };
+    let options = SweepRun {
+        jobs,
+        lammps: lammps.as_ref(),
+        stop: &stop,
+        on_run_ended: Some(&tick),
+    };
+    let outcome = run_plan(dir, plan, &options).map_err(Failure::input)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let rows = write_tables(dir, plan).map_err(Failure::input)?;
-    say(
-        args.quiet,
-        &format!(
-            "{} of {} runs finished; {} and {} in {}",
-            rows.len(),
-            plan.runs.len(),
-            springnet::study::sweep::RESULTS_FILE,
-            springnet::study::sweep::SUMMARY_FILE,
+    if !args.quiet {
+        eprintln!(
+            "{} of {} runs finished; {RESULTS_FILE} and {SUMMARY_FILE} in {}",
+            outcome.rows.len(),
+            outcome.runs,
             dir.display()
-        ),
-    );
-    if stopped(&signals) {
-        return Err(Failure {
-            exit: signals.exit(),
-            error: anyhow::anyhow!("stopped by {}: the runs under way say interrupted in their status.json; run the same sweep again to do the other {} runs", signals.name(), plan.runs.len() - rows.len()),
-        });
-    }
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        for f in &failures {
-            eprintln!("springnet: failed: {f}");
-        }
-        Err(Failure::numerical(anyhow::anyhow!(
-            "{} of {} runs failed (the others are kept; run the sweep again to retry)",
-            failures.len(),
-            todo.len()
-        )))
-    }
-}
-
-fn stopped(signals: &Signals) -> bool {
-    signals.stop().load(std::sync::atomic::Ordering::Relaxed)
-}
-
-/// One planned run into its folder, then its analysis.json; stops early when `signals` asks.
-fn run_one(
-    dir: &Path,
-    plan: &Plan,
-    run: &PlannedRun,
-    lammps: Option<&Lammps>,
-    signals: &Signals,
-) -> anyhow::Result<()> {
-    let cfg = &run.scene;
-    let out = run_dir(dir, run);
-    let network = Network::triangular(cfg.size, cfg.p, cfg.seed)?;
-    match (plan.engine, lammps) {
-        (SweepEngine::Lammps, Some(lammps)) => {
-            run_lammps_until(cfg, &network, lammps, &out, Some(signals)).map_err(|f| f.error)?;
-            analyze_folder(&out, Some(&network), None, &AnalyzeOptions::default())?;
-        }
-        _ => run_native_with_descriptors(cfg, &network, &out, signals)?,
-    }
-    Ok(())
-}
-
-/// A native run that also samples the kurtosis and non-affinity series (every 1 % of strain;
-/// rest positions averaged over the equilibration), so the folder gets descriptors.csv and
-/// analysis.json before it is marked finished.
-fn run_native_with_descriptors(
-    cfg: &springnet::scene::RunConfig,
-    network: &Network,
-    out: &Path,
-    signals: &Signals,
-) -> anyhow::Result<()> {
-    let mut folder =
-        FolderSink::create(out).with_context(|| format!("creating {}", out.display()))?;
-    rundir::write_status(out, &Status::Running)?;
-    let every = sample_steps(0.01, cfg.strain_rate, cfg.dt, cfg.thermo);
-    let (result, series) = {
-        let mut tap = Tap::new(&mut folder, DescriptorSampler::new(cfg.thermo, every));
-        let result = fracture::run_perturbed(
-            cfg,
-            network,
-            &fracture::Perturbation::default(),
-            signals.control(None),
-            &mut tap,
         );
-        (result, tap.observer.series.rows)
-    };
-    let any_broken = folder.rows.last().is_some_and(|r| r.broken > 0);
-    folder.finish(any_broken)?;
-    let outcome = match result {
-        Ok(o) => o,
-        Err(e @ fracture::RunError::Interrupted { .. }) => {
-            // The sweep starts this run over when run again (its descriptor series are not in
-            // the checkpoint).
-            let _ = std::fs::remove_file(out.join(rundir::CHECKPOINT_FILE));
-            let _ = rundir::write_status(
-                out,
-                &Status::Interrupted {
-                    reason: format!("stopped by {}", signals.name()),
-                    resume: "run the sweep again (this run starts over)".into(),
-                },
-            );
-            return Err(e.into());
-        }
-        Err(e) => {
-            let _ = rundir::write_status(
-                out,
-                &Status::Failed {
-                    reason: e.to_string(),
-                },
-            );
-            return Err(e.into());
-        }
-    };
-    let summary = rundir::summarise(
-        "native",
-        cfg,
-        outcome.n_nodes,
-        outcome.n_bonds,
-        &folder.rows,
-        outcome.failure_strain,
-        outcome.wall_seconds,
-        outcome.steps,
-    );
-    rundir::write_summary(out, &summary)?;
-    write_csv_atomic(&out.join(DESCRIPTORS_FILE), &series)?;
-    analyze_folder(out, Some(network), None, &AnalyzeOptions::default())?;
-    rundir::write_status(out, &Status::Finished)?;
-    Ok(())
+    }
+    if outcome.stopped {
+        return Err(Failure::stopped(
+            &stop,
+            anyhow::anyhow!(
+                "stopped by {}: the runs under way say interrupted in their status.json; run the \
+                 same sweep again to do the other {} runs",
+                stop.name(),
+                outcome.runs - outcome.rows.len()
+            ),
+        ));
+    }
+    if outcome.failures.is_empty() {
+        return Ok(());
+    }
+    for f in &outcome.failures {
+        eprintln!("springnet: failed: {f}");
+    }
+    Err(Failure::numerical(anyhow::anyhow!(
+        "{} of {} runs failed (the others are kept; run the sweep again to retry)",
+        outcome.failures.len(),
+        outcome.attempted
+    )))
 }

@@ -4,8 +4,11 @@
 use super::data::write_data;
 use crate::integrate::IntegratorKind;
 use crate::network::Network;
+use crate::observe::files::write_atomic;
 use crate::scene::RunConfig;
 use std::fmt::Write as _;
+use std::io;
+use std::path::{Path, PathBuf};
 
 /// Input template of the fracture protocol.
 pub const FRACTURE_TEMPLATE: &str = include_str!("../../lammps_inputs/fracture.in");
@@ -28,6 +31,58 @@ pub struct Deck {
     pub data: String,
     /// `in.springnet`.
     pub input: String,
+}
+
+impl Deck {
+    /// Writes `network.data` and `in.springnet` into `dir` (created), each atomically.
+    pub fn write(&self, dir: &Path) -> Result<(), WriteDeckError> {
+        std::fs::create_dir_all(dir).map_err(|source| WriteDeckError::Create {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        for (name, text) in [(DATA_FILE, &self.data), (INPUT_FILE, &self.input)] {
+            let path = dir.join(name);
+            write_atomic(&path, text.as_bytes())
+                .map_err(|source| WriteDeckError::Write { path, source })?;
+        }
+        Ok(())
+    }
+
+    /// Whether `dir` holds exactly this deck.
+    pub fn is_in(&self, dir: &Path) -> bool {
+        [(DATA_FILE, &self.data), (INPUT_FILE, &self.input)]
+            .iter()
+            .all(|(name, text)| std::fs::read_to_string(dir.join(name)).is_ok_and(|t| &t == *text))
+    }
+}
+
+/// A deck that could not be made or written.
+#[derive(Debug, thiserror::Error)]
+pub enum WriteDeckError {
+    /// The scene has no LAMMPS deck.
+    #[error(transparent)]
+    Deck(#[from] DeckError),
+    /// The deck's folder cannot be created.
+    #[error("creating {}: {source}", path.display())]
+    Create {
+        /// The folder.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+    /// A deck file cannot be written.
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+}
+
+/// Writes the fracture (or unbreakable) deck of `cfg` on `network` into `dir`.
+pub fn write_deck(cfg: &RunConfig, network: &Network, dir: &Path) -> Result<(), WriteDeckError> {
+    render(cfg, network)?.write(dir)
 }
 
 /// Shortest decimal text that reads back as the same double (LAMMPS parses with strtod).

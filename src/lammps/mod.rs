@@ -6,4 +6,5 @@ pub mod deck;
 pub mod modulus_deck;
 pub mod modulus_output;
 pub mod output;
+pub mod run_folder;
 pub mod runner;

@@ -1,0 +1,116 @@
+//! The life of one run folder, the same for every engine: `status.json` says running while the
+//! work runs, then finished (the work wrote summary.json and whatever else the folder holds),
+//! interrupted (with how to continue) or failed (with the reason). Native runs, LAMMPS runs,
+//! sweeps, cross-checks and modulus runs all go through [`run_in_folder`].
+
+use super::status::{write_status, Status};
+use super::summary::Summary;
+use super::CHECKPOINT_FILE;
+use std::fmt::Display;
+use std::io;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// An error of a run folder's work that can tell an interruption (a stop request) from a
+/// failure.
+pub trait Interruption: Display {
+    /// Whether the work stopped because it was asked to.
+    fn is_interruption(&self) -> bool;
+}
+
+/// What an interrupted folder's status.json says.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OnInterrupt {
+    /// Why it stopped ("stopped by SIGINT").
+    pub reason: String,
+    /// How to continue ("springnet run --resume DIR", "run the same command again").
+    pub resume: String,
+    /// Whether checkpoint.bin stays for a resume (false: the run starts over and its checkpoint
+    /// is removed).
+    pub keep_checkpoint: bool,
+}
+
+/// A run folder that could not be kept up, or whose work failed.
+#[derive(Debug, Error)]
+pub enum FolderError<E: std::error::Error> {
+    /// The folder cannot be created.
+    #[error("creating {}: {source}", path.display())]
+    Create {
+        /// The folder.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+    /// Its status.json cannot be written.
+    #[error("writing {}: {source}", path.display())]
+    Status {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+    /// The work itself failed or was interrupted.
+    #[error(transparent)]
+    Work(E),
+}
+
+impl<E: std::error::Error + Interruption> FolderError<E> {
+    /// Whether the work was interrupted.
+    pub fn is_interruption(&self) -> bool {
+        matches!(self, FolderError::Work(e) if e.is_interruption())
+    }
+}
+
+/// Runs `work` for the folder `dir` (created if missing) and records how it ended in its
+/// status.json: running before, then finished (checkpoint.bin removed) when `work` returns the
+/// summary it wrote, interrupted as `on_interrupt` says when it was stopped, failed with its
+/// message otherwise.
+pub fn run_in_folder<E: std::error::Error + Interruption>(
+    dir: &Path,
+    on_interrupt: impl FnOnce() -> OnInterrupt,
+    work: impl FnOnce() -> Result<Summary, E>,
+) -> Result<Summary, FolderError<E>> {
+    std::fs::create_dir_all(dir).map_err(|source| FolderError::Create {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let status = |source| FolderError::Status {
+        path: dir.join("status.json"),
+        source,
+    };
+    write_status(dir, &Status::Running).map_err(status)?;
+    match work() {
+        Ok(summary) => {
+            write_status(dir, &Status::Finished).map_err(status)?;
+            let _ = std::fs::remove_file(dir.join(CHECKPOINT_FILE));
+            Ok(summary)
+        }
+        Err(e) if e.is_interruption() => {
+            let note = on_interrupt();
+            if !note.keep_checkpoint {
+                let _ = std::fs::remove_file(dir.join(CHECKPOINT_FILE));
+            }
+            let status = Status::Interrupted {
+                reason: note.reason,
+                resume: note.resume,
+            };
+            let _ = write_status(dir, &status);
+            Err(FolderError::Work(e))
+        }
+        Err(e) => {
+            let _ = write_status(
+                dir,
+                &Status::Failed {
+                    reason: format!("{e:#}"),
+                },
+            );
+            Err(FolderError::Work(e))
+        }
+    }
+}
+
+impl Interruption for crate::protocol::outcome::RunError {
+    fn is_interruption(&self) -> bool {
+        matches!(self, crate::protocol::outcome::RunError::Interrupted { .. })
+    }
+}

@@ -1,0 +1,34 @@
+//! A run folder, as `springnet run` and `springnet lammps` write it: `trace.csv` and
+//! `broken.csv` as the run goes, `summary.json` (written last, atomically), `status.json`
+//! (running / finished / failed / interrupted) and, while a native run may be resumed,
+//! `checkpoint.bin`. One lifecycle ([`run_in_folder`]) keeps status.json for every engine;
+//! [`run_native`] and [`resume_native`] are the native run into a folder.
+
+mod folder_sink;
+mod lifecycle;
+mod native;
+mod status;
+mod stop;
+mod summary;
+
+pub use folder_sink::FolderSink;
+pub use lifecycle::{run_in_folder, FolderError, Interruption, OnInterrupt};
+pub use native::{
+    record_native_run, resume_native, run_native, run_native_perturbed, NativeRun, NativeRunError,
+};
+pub use status::{is_finished, read_status, write_status, Status};
+pub use stop::StopSignal;
+pub use summary::{summarise, write_summary, RunTotals, SchemeNote, Summary};
+
+use crate::protocol::checkpoint::Checkpoint;
+use std::path::Path;
+
+/// The checkpoint file of a run folder.
+pub const CHECKPOINT_FILE: &str = "checkpoint.bin";
+
+/// Reads `DIR/checkpoint.bin`; errors name the file.
+pub fn read_checkpoint(dir: &Path) -> Result<Checkpoint, String> {
+    let path = dir.join(CHECKPOINT_FILE);
+    let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    Checkpoint::from_bytes(&bytes, &path.display().to_string()).map_err(|e| e.to_string())
+}

@@ -1,0 +1,204 @@
+//! Running a sweep's plan on this machine: every run not yet finished, `jobs` at a time, each
+//! into its own run folder through the run-folder lifecycle, the tables rewritten as each run
+//! finishes; or one run of the plan (a Slurm array task). A stop request ends the runs under way
+//! (their folders say interrupted) and starts no new one; running the plan again does the rest.
+
+use super::{run_dir, write_tables, Plan, PlannedRun, ResultRow, SweepEngine, SweepError};
+use crate::lammps::run_folder::{run_lammps, LammpsRunError};
+use crate::lammps::runner::Lammps;
+use crate::network::{LatticeError, Network};
+use crate::observe::descriptors::{sample_steps, DescriptorSampler};
+use crate::observe::tap::Tap;
+use crate::protocol::fracture;
+use crate::protocol::outcome::RunError;
+use crate::rundir::{
+    is_finished, record_native_run, run_in_folder, FolderError, FolderSink, Interruption,
+    OnInterrupt, StopSignal,
+};
+use crate::study::folder_analysis::{
+    analyze_folder, write_csv_atomic, AnalyzeError, AnalyzeOptions, DESCRIPTORS_FILE,
+};
+use rayon::prelude::*;
+use std::path::Path;
+use std::sync::Mutex;
+use thiserror::Error;
+
+/// How a plan is run here.
+pub struct SweepRun<'a> {
+    /// Runs at once.
+    pub jobs: usize,
+    /// The LAMMPS of a LAMMPS sweep.
+    pub lammps: Option<&'a Lammps>,
+    /// Stops the runs under way and starts no new one.
+    pub stop: &'a StopSignal,
+    /// Called once each run ends (finished, failed or stopped), for a progress bar.
+    pub on_run_ended: Option<&'a (dyn Fn() + Sync)>,
+}
+
+/// What running a plan did.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepOutcome {
+    /// Runs of the plan.
+    pub runs: usize,
+    /// Runs that had finished before this call.
+    pub finished_before: usize,
+    /// The rows of the tables, one per finished run, after this call.
+    pub rows: Vec<ResultRow>,
+    /// "NAME: what went wrong" of each run that failed in this call.
+    pub failures: Vec<String>,
+    /// Runs this call tried (not finished before it).
+    pub attempted: usize,
+    /// Whether a stop request ended it.
+    pub stopped: bool,
+}
+
+/// Why one run of a sweep did not finish.
+#[derive(Debug, Error)]
+pub enum SweepRunError {
+    /// Its network cannot be built.
+    #[error(transparent)]
+    Network(#[from] LatticeError),
+    /// The native run failed or was stopped.
+    #[error(transparent)]
+    Native(#[from] FolderError<NativeSweepError>),
+    /// The LAMMPS run failed or was stopped.
+    #[error(transparent)]
+    Lammps(#[from] FolderError<LammpsRunError>),
+    /// The analysis of a finished LAMMPS run failed.
+    #[error(transparent)]
+    Analysis(#[from] AnalyzeError),
+}
+
+impl SweepRunError {
+    /// Whether a stop request ended the run.
+    pub fn is_interruption(&self) -> bool {
+        match self {
+            SweepRunError::Native(e) => e.is_interruption(),
+            SweepRunError::Lammps(e) => e.is_interruption(),
+            _ => false,
+        }
+    }
+}
+
+/// Why a native run of a sweep (the run and its descriptors) did not finish.
+#[derive(Debug, Error)]
+pub enum NativeSweepError {
+    /// The run failed or was stopped.
+    #[error(transparent)]
+    Run(#[from] RunError),
+    /// Its descriptors or analysis cannot be written.
+    #[error(transparent)]
+    Analysis(#[from] AnalyzeError),
+}
+
+impl Interruption for NativeSweepError {
+    fn is_interruption(&self) -> bool {
+        matches!(self, NativeSweepError::Run(e) if e.is_interruption())
+    }
+}
+
+/// Runs every unfinished run of `plan` in the sweep folder `dir`, `options.jobs` at a time; the
+/// tables are rewritten as each run ends and once more at the end.
+pub fn run_plan(dir: &Path, plan: &Plan, options: &SweepRun) -> Result<SweepOutcome, SweepError> {
+    let todo: Vec<&PlannedRun> = plan
+        .runs
+        .iter()
+        .filter(|r| !is_finished(&run_dir(dir, r)))
+        .collect();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs.max(1))
+        .build()
+        .map_err(|e| SweepError::File {
+            file: dir.display().to_string(),
+            message: format!("starting {} worker threads: {e}", options.jobs),
+        })?;
+    // One writer of the tables at a time; each finished run is in them at once.
+    let tables = Mutex::new(());
+    let failures: Vec<String> = pool.install(|| {
+        todo.par_iter()
+            .filter_map(|run| {
+                if options.stop.requested() {
+                    return None;
+                }
+                let result = run_one(dir, plan, run, options.lammps, options.stop);
+                {
+                    let _guard = tables.lock().unwrap_or_else(|e| e.into_inner());
+                    if let Err(e) = write_tables(dir, plan) {
+                        eprintln!("springnet: warning: {e}");
+                    }
+                }
+                if let Some(ended) = options.on_run_ended {
+                    ended();
+                }
+                result.err().map(|e| format!("{}: {e:#}", run.name))
+            })
+            .collect()
+    });
+    let rows = write_tables(dir, plan)?;
+    Ok(SweepOutcome {
+        runs: plan.runs.len(),
+        finished_before: plan.runs.len() - todo.len(),
+        rows,
+        failures,
+        attempted: todo.len(),
+        stopped: options.stop.requested(),
+    })
+}
+
+/// One planned run into its folder, then its analysis.json; stops early when `stop` asks.
+pub fn run_one(
+    dir: &Path,
+    plan: &Plan,
+    run: &PlannedRun,
+    lammps: Option<&Lammps>,
+    stop: &StopSignal,
+) -> Result<(), SweepRunError> {
+    let cfg = &run.scene;
+    let out = run_dir(dir, run);
+    let network = Network::triangular(cfg.size, cfg.p, cfg.seed)?;
+    match (plan.engine, lammps) {
+        (SweepEngine::Lammps, Some(lammps)) => {
+            run_lammps(cfg, &network, lammps, &out, Some(stop))?;
+            analyze_folder(&out, Some(&network), None, &AnalyzeOptions::default())?;
+        }
+        _ => run_native_with_descriptors(cfg, &network, &out, stop)?,
+    }
+    Ok(())
+}
+
+/// A native run that also samples the kurtosis and non-affinity series (every 1 % of strain;
+/// rest positions averaged over the equilibration), so the folder gets descriptors.csv and
+/// analysis.json before it is marked finished. A stopped run starts over when the sweep runs
+/// again (its descriptor series are not in the checkpoint).
+fn run_native_with_descriptors(
+    cfg: &crate::scene::RunConfig,
+    network: &Network,
+    out: &Path,
+    stop: &StopSignal,
+) -> Result<(), FolderError<NativeSweepError>> {
+    let on_interrupt = || OnInterrupt {
+        reason: format!("stopped by {}", stop.name()),
+        resume: "run the sweep again (this run starts over)".into(),
+        keep_checkpoint: false,
+    };
+    run_in_folder(out, on_interrupt, || {
+        let every = sample_steps(0.01, cfg.strain_rate, cfg.dt, cfg.thermo);
+        let folder = FolderSink::create(out).map_err(RunError::from)?;
+        let mut series = Vec::new();
+        let summary = record_native_run(cfg, out, folder, |folder| {
+            let mut tap = Tap::new(folder, DescriptorSampler::new(cfg.thermo, every));
+            let result = fracture::run_controlled(
+                cfg,
+                std::borrow::Cow::Borrowed(network),
+                stop.control(None),
+                &mut tap,
+            );
+            series = tap.observer.series.rows;
+            result
+        })?;
+        write_csv_atomic(&out.join(DESCRIPTORS_FILE), &series)?;
+        analyze_folder(out, Some(network), None, &AnalyzeOptions::default())?;
+        Ok(summary)
+    })
+    .map(|_| ())
+}
