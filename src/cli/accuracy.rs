@@ -327,7 +327,7 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
     }
     let modulus = args
         .modulus
-        .then(|| springnet::study::accuracy::ModulusTimes {
+        .then(|| springnet::protocol::modulus::ModulusTimes {
             equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
             average_tau: args.modulus_average,
             strain: 0.015,

@@ -5,6 +5,8 @@ use super::run::prepare;
 use super::Failure;
 use clap::Args;
 use springnet::lammps::deck::{write_deck, DATA_FILE, INPUT_FILE};
+use springnet::protocol::modulus::{ModulusTimes, SAMPLE_INTERVAL_TAU};
+use springnet::study::modulus_point::{write_decks, ModulusPoint};
 use std::path::PathBuf;
 
 /// Flags of `springnet deck`.
@@ -47,18 +49,23 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
     let (mut cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
     match args.protocol {
         Some(DeckProtocol::Modulus) => {
-            let steps = |tau: f64| (tau / cfg.dt).round() as u64;
-            let protocol = springnet::protocol::modulus::ModulusProtocol {
-                equilibrate_steps: steps(args.scene.equilibrate.unwrap_or(100.0)),
-                average_steps: steps(1900.0).max(1),
+            let times = ModulusTimes {
+                equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
+                average_tau: 1900.0,
                 strain: 0.015,
-                sample_every: springnet::scene::steps_of(
-                    springnet::protocol::modulus::SAMPLE_INTERVAL_TAU,
-                    cfg.dt,
-                ),
+                sample_interval_tau: SAMPLE_INTERVAL_TAU,
             };
+            let protocol = times.protocol(cfg.dt);
             cfg.equilibrate_steps = protocol.equilibrate_steps;
-            return super::modulus::write_decks(&cfg, network, 1, &protocol, &args.out, args.quiet);
+            let point = ModulusPoint::deck_of(cfg, protocol, network);
+            write_decks(&point, &args.out).map_err(Failure::input)?;
+            if !args.quiet {
+                eprintln!(
+                    "wrote 1 modulus deck(s) under {}; run each with: lmp -in {INPUT_FILE}",
+                    args.out.display()
+                );
+            }
+            return Ok(());
         }
         Some(DeckProtocol::Fracture) => {
             cfg.break_stretch = cfg

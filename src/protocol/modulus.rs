@@ -47,6 +47,32 @@ pub struct ModulusProtocol {
     pub sample_every: u64,
 }
 
+/// The linear modulus protocol's lengths in tau, so that each scheme runs the same times at its
+/// own dt (docs/model.md, "The linear modulus protocol").
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModulusTimes {
+    /// Equilibration at each strain (tau; paper 100).
+    pub equilibrate_tau: f64,
+    /// Averaging at each strain (tau; paper 1900).
+    pub average_tau: f64,
+    /// The applied strain (paper 0.015).
+    pub strain: f64,
+    /// Time between samples of stress and positions (tau; at least one step).
+    pub sample_interval_tau: f64,
+}
+
+impl ModulusTimes {
+    /// The protocol in steps of `dt`.
+    pub fn protocol(&self, dt: f64) -> ModulusProtocol {
+        ModulusProtocol {
+            equilibrate_steps: (self.equilibrate_tau / dt).round() as u64,
+            average_steps: crate::scene::steps_of(self.average_tau, dt),
+            strain: self.strain,
+            sample_every: crate::scene::steps_of(self.sample_interval_tau, dt),
+        }
+    }
+}
+
 /// What one network gives.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModulusRun {
@@ -307,7 +333,7 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(
 }
 
 /// The time averages of the two held strains, whichever engine took them (this protocol, or
-/// LAMMPS on the deck of [`crate::lammps::modulus_deck`]).
+/// LAMMPS on the modulus deck of the `lammps` module).
 #[derive(Clone, Debug, PartialEq)]
 pub struct HeldAverages {
     /// <sigma> at strain 0 (stress / mu, kinetic part included).

@@ -4,6 +4,7 @@
 //! sweeps, cross-checks and modulus runs all go through [`run_in_folder`].
 
 use super::status::{write_status, Status};
+#[cfg(doc)]
 use super::summary::Summary;
 use super::CHECKPOINT_FILE;
 use std::fmt::Display;
@@ -62,14 +63,14 @@ impl<E: std::error::Error + Interruption> FolderError<E> {
 }
 
 /// Runs `work` for the folder `dir` (created if missing) and records how it ended in its
-/// status.json: running before, then finished (checkpoint.bin removed) when `work` returns the
-/// summary it wrote, interrupted as `on_interrupt` says when it was stopped, failed with its
-/// message otherwise.
-pub fn run_in_folder<E: std::error::Error + Interruption>(
+/// status.json: running before, then finished (checkpoint.bin removed) when `work` returns what
+/// it wrote (a run's [`Summary`], a modulus point's report), interrupted as `on_interrupt` says
+/// when it was stopped, failed with its message otherwise.
+pub fn run_in_folder<T, E: std::error::Error + Interruption>(
     dir: &Path,
     on_interrupt: impl FnOnce() -> OnInterrupt,
-    work: impl FnOnce() -> Result<Summary, E>,
-) -> Result<Summary, FolderError<E>> {
+    work: impl FnOnce() -> Result<T, E>,
+) -> Result<T, FolderError<E>> {
     std::fs::create_dir_all(dir).map_err(|source| FolderError::Create {
         path: dir.to_path_buf(),
         source,
@@ -80,10 +81,10 @@ pub fn run_in_folder<E: std::error::Error + Interruption>(
     };
     write_status(dir, &Status::Running).map_err(status)?;
     match work() {
-        Ok(summary) => {
+        Ok(done) => {
             write_status(dir, &Status::Finished).map_err(status)?;
             let _ = std::fs::remove_file(dir.join(CHECKPOINT_FILE));
-            Ok(summary)
+            Ok(done)
         }
         Err(e) if e.is_interruption() => {
             let note = on_interrupt();

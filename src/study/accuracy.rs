@@ -544,33 +544,7 @@ pub struct GridOptions {
     pub seeds: u64,
     /// Run the linear modulus protocol instead of the deformation, and compare E and
     /// Gamma_mech ([`MODULUS_OBSERVABLES`]).
-    pub modulus: Option<ModulusTimes>,
-}
-
-/// The linear modulus protocol of a grid (`springnet modulus`'s, model.md "Linear modulus"), in
-/// tau so that each scheme runs the same times at its own dt.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ModulusTimes {
-    /// Equilibration at each strain (tau; paper 100).
-    pub equilibrate_tau: f64,
-    /// Averaging at each strain (tau; paper 1900).
-    pub average_tau: f64,
-    /// The applied strain (paper 0.015).
-    pub strain: f64,
-    /// Time between samples of stress and positions (tau; at least one step).
-    pub sample_interval_tau: f64,
-}
-
-impl ModulusTimes {
-    /// The protocol in steps of `dt`.
-    pub fn protocol(&self, dt: f64) -> crate::protocol::modulus::ModulusProtocol {
-        crate::protocol::modulus::ModulusProtocol {
-            equilibrate_steps: (self.equilibrate_tau / dt).round() as u64,
-            average_steps: crate::scene::steps_of(self.average_tau, dt),
-            strain: self.strain,
-            sample_every: crate::scene::steps_of(self.sample_interval_tau, dt),
-        }
-    }
+    pub modulus: Option<crate::protocol::modulus::ModulusTimes>,
 }
 
 /// What a modulus grid compares: Young's modulus E (units of mu) and Gamma_mech (length^2 /
@@ -672,7 +646,10 @@ pub struct GridRow {
 /// none); Err if the run stopped with an error.
 type GridObservables = Result<Vec<Option<f64>>, ()>;
 
-fn grid_run(cfg: &RunConfig, modulus: Option<&ModulusTimes>) -> GridObservables {
+fn grid_run(
+    cfg: &RunConfig,
+    modulus: Option<&crate::protocol::modulus::ModulusTimes>,
+) -> GridObservables {
     let network = Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(|_| ())?;
     if let Some(times) = modulus {
         return match crate::protocol::modulus::measure(cfg, &network, &times.protocol(cfg.dt)) {

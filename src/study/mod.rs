@@ -8,6 +8,7 @@ pub mod accuracy;
 pub mod elasticity;
 pub mod fit_size;
 pub mod folder_analysis;
+pub mod modulus_point;
 pub mod paper;
 pub mod stress_ratio;
 pub mod sweep;

@@ -1,0 +1,515 @@
+//! One modulus point: the linear protocol ([`crate::protocol::modulus`]) over a scene's networks
+//! (seeds seed, seed + 1, ...), natively or in LAMMPS, into `DIR/modulus.json` (E, Gamma_mech,
+//! dr_fluc and their SEMs over the networks). Each generated network's native result is kept in
+//! `DIR/native/seed_NNNN.json` as soon as it is measured, and each LAMMPS network's run in
+//! `DIR/lammps/seed_NNNN/`, so that a point stopped part-way loses no finished network; with
+//! `reuse`, a point whose modulus.json already holds the same scene, protocol (and its revision),
+//! engine and network count is kept as it is.
+
+use super::sweep::SweepEngine;
+use crate::compare::stats::mean_sem;
+use crate::lammps::deck::WriteDeckError;
+use crate::lammps::modulus_deck::render_modulus;
+use crate::lammps::modulus_output::{read_modulus_run, ModulusOutputError};
+use crate::lammps::runner::{version_of_output, Lammps, RunnerError};
+use crate::network::{LatticeError, Network};
+use crate::observe::files::write_atomic;
+use crate::protocol::modulus::{
+    measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun, MODULUS_REVISION,
+};
+use crate::rundir::{run_in_folder, FolderError, Interruption, OnInterrupt, StopSignal};
+use crate::scene::{derived_noise_seed, RunConfig};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::io;
+use std::path::{Path, PathBuf};
+use thiserror::Error;
+
+/// The report of a modulus point.
+pub const REPORT_FILE: &str = "modulus.json";
+
+/// `modulus.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ModulusReport {
+    /// The scene of the first network (the others differ in their seeds).
+    pub scene: RunConfig,
+    /// The protocol's lengths in steps.
+    pub protocol: ModulusProtocol,
+    /// [`MODULUS_REVISION`] of the code that measured it (1 in reports older than the field).
+    #[serde(default = "first_revision")]
+    pub revision: u32,
+    /// The solver that ran the protocol.
+    pub engine: SweepEngine,
+    /// LAMMPS's version line (--engine lammps).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps_version: Option<String>,
+    /// Networks asked for.
+    pub n_seeds: usize,
+    /// Mean E over all seeds (a network with nothing percolating counts as E = 0), in mu.
+    pub youngs_modulus: f64,
+    pub youngs_modulus_sem: f64,
+    /// The other averages are over the networks that percolate. Gamma_mech in l0^2 per
+    /// strain^2.
+    pub gamma_mech: f64,
+    pub gamma_mech_sem: f64,
+    /// Thermal fluctuation size at rest (l0).
+    pub dr_fluc: f64,
+    pub dr_fluc_sem: f64,
+    /// Mean displacement of the rest positions from the lattice (l0).
+    pub rest_displacement: f64,
+    pub rest_displacement_sem: f64,
+    pub n_nodes_pruned: f64,
+    pub n_bonds_pruned: f64,
+    /// Seeds whose pruned network has nothing percolating.
+    pub non_percolating_seeds: Vec<u64>,
+    /// Core-seconds of the networks' measurements: each network's wall seconds times the
+    /// cores it used (its threads, or LAMMPS's MPI ranks), summed. A native network read back
+    /// from native/ counts the core-seconds it was measured in; a LAMMPS network whose outputs
+    /// were reused counts only the reading. 0 in reports older than the field.
+    #[serde(default)]
+    pub network_seconds: f64,
+    /// The vector unit of the native spring kernels ("avx2", ...; --engine native). Their last
+    /// bits depend on it, so the same seeds on another one give other draws of the same
+    /// ensemble: at T* >= 1e-4 figure 2's points then differ within their SEMs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vector_unit: Option<String>,
+    /// Each percolating network's result.
+    pub runs: Vec<ModulusRun>,
+    /// springnet version that wrote it.
+    pub springnet_version: String,
+}
+
+fn first_revision() -> u32 {
+    1
+}
+
+impl ModulusReport {
+    /// Reads `DIR/modulus.json`.
+    pub fn read(dir: &Path) -> Result<ModulusReport, String> {
+        let path = dir.join(REPORT_FILE);
+        let text =
+            std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Whether it is of exactly this scene, protocol, protocol revision, engine and network
+    /// count (what `--reuse` keeps).
+    pub fn holds(
+        &self,
+        scene: &RunConfig,
+        protocol: &ModulusProtocol,
+        engine: SweepEngine,
+        seeds: u64,
+    ) -> bool {
+        self.scene == *scene
+            && self.revision == MODULUS_REVISION
+            && self.protocol == *protocol
+            && self.engine == engine
+            && self.n_seeds as u64 == seeds
+    }
+}
+
+/// What a modulus point measures, and how.
+pub struct ModulusPoint<'a> {
+    /// The validated, unbreakable scene of the first network, its equilibration the
+    /// protocol's.
+    pub base: RunConfig,
+    /// The protocol's lengths.
+    pub protocol: ModulusProtocol,
+    /// Networks: seeds base.seed, base.seed + 1, ...
+    pub seeds: u64,
+    /// A network read from a data file, measured instead of the first generated one (one
+    /// network only; its result is not kept, since its contents are not compared).
+    pub network_file: Option<Network>,
+    /// Keep the scene's noise seed (one network with an explicit noise seed); otherwise each
+    /// network's is derived from its seed.
+    pub keep_noise_seed: bool,
+    /// The solver.
+    pub engine: SweepEngine,
+    /// The LAMMPS of `SweepEngine::Lammps`.
+    pub lammps: Option<&'a Lammps>,
+    /// Networks at once.
+    pub jobs: usize,
+    /// Read back the networks already kept (native) and a modulus.json that holds this point.
+    pub reuse: bool,
+    /// Stops LAMMPS runs (and their MPI ranks) when requested.
+    pub stop: Option<&'a StopSignal>,
+    /// Called once each network is done, for a progress bar.
+    pub on_network_done: Option<&'a (dyn Fn() + Sync)>,
+}
+
+/// A modulus point that could not be measured.
+#[derive(Debug, Error)]
+pub enum ModulusPointError {
+    /// The protocol refused or failed on a network.
+    #[error(transparent)]
+    Protocol(#[from] ModulusError),
+    /// A network cannot be generated.
+    #[error(transparent)]
+    Lattice(#[from] LatticeError),
+    /// The scene has no LAMMPS deck, or a deck cannot be written.
+    #[error(transparent)]
+    Deck(#[from] WriteDeckError),
+    /// LAMMPS failed on a network's deck.
+    #[error("{context}: {source}")]
+    Lammps {
+        /// Which network, where.
+        context: String,
+        /// What LAMMPS said.
+        source: RunnerError,
+    },
+    /// A LAMMPS run's output cannot be read.
+    #[error("{context}: {source}")]
+    LammpsOutput {
+        /// Which network, where.
+        context: String,
+        /// What is wrong with it.
+        source: ModulusOutputError,
+    },
+    /// Stopped by a signal, LAMMPS (and its MPI ranks) with it.
+    #[error(
+        "{0}: stopped by a signal; LAMMPS was stopped too; run the same command again (finished \
+         networks are reused)"
+    )]
+    Interrupted(String),
+    /// A file of the point cannot be written.
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        source: io::Error,
+    },
+}
+
+impl Interruption for ModulusPointError {
+    fn is_interruption(&self) -> bool {
+        matches!(self, ModulusPointError::Interrupted(_))
+    }
+}
+
+impl<'a> ModulusPoint<'a> {
+    /// The point of one network, `network`, for writing its deck ([`write_decks`]).
+    pub fn deck_of(base: RunConfig, protocol: ModulusProtocol, network: Network) -> Self {
+        ModulusPoint {
+            base,
+            protocol,
+            seeds: 1,
+            network_file: Some(network),
+            keep_noise_seed: true,
+            engine: SweepEngine::Lammps,
+            lammps: None,
+            jobs: 1,
+            reuse: false,
+            stop: None,
+            on_network_done: None,
+        }
+    }
+
+    /// Whether `out/modulus.json` already holds this point: its scene, protocol (and revision),
+    /// engine and network count.
+    pub fn is_measured_in(&self, out: &Path) -> bool {
+        ModulusReport::read(out)
+            .is_ok_and(|r| r.holds(&self.base, &self.protocol, self.engine, self.seeds))
+    }
+}
+
+/// Measures the point's networks (`jobs` at a time) and writes `out/modulus.json`, through the
+/// run-folder lifecycle (out/status.json).
+pub fn measure_point(
+    point: &ModulusPoint,
+    out: &Path,
+) -> Result<ModulusReport, FolderError<ModulusPointError>> {
+    let on_interrupt = || OnInterrupt {
+        reason: format!(
+            "stopped by {}; LAMMPS was stopped too",
+            point.stop.map_or("a signal", StopSignal::name)
+        ),
+        resume: "run the same command again (finished networks are reused)".into(),
+        keep_checkpoint: false,
+    };
+    run_in_folder(out, on_interrupt, || measure_networks(point, out))
+}
+
+fn measure_networks(point: &ModulusPoint, out: &Path) -> Result<ModulusReport, ModulusPointError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(point.jobs.max(1))
+        .build()
+        .map_err(|e| ModulusPointError::Write {
+            path: out.to_path_buf(),
+            source: io::Error::other(e),
+        })?;
+    let results: Vec<Result<(ModulusRun, f64), ModulusPointError>> = pool.install(|| {
+        (0..point.seeds)
+            .into_par_iter()
+            .map(|k| {
+                let result = measure_network(point, k, out);
+                if let Some(done) = point.on_network_done {
+                    done();
+                }
+                result
+            })
+            .collect()
+    });
+    let mut runs = Vec::new();
+    let mut non_percolating = Vec::new();
+    let mut network_seconds = 0.0;
+    for r in results {
+        match r {
+            Ok((run, seconds)) => {
+                runs.push(run);
+                network_seconds += seconds;
+            }
+            Err(ModulusPointError::Protocol(ModulusError::NothingPercolates { seed, .. })) => {
+                non_percolating.push(seed)
+            }
+            Err(e) => return Err(e),
+        }
+    }
+    let mut moduli: Vec<f64> = runs.iter().map(|r| r.youngs_modulus).collect();
+    moduli.extend(non_percolating.iter().map(|_| 0.0));
+    let of = |f: fn(&ModulusRun) -> f64| mean_sem(&runs.iter().map(f).collect::<Vec<_>>());
+    let e = mean_sem(&moduli);
+    let (g, d, u) = (
+        of(|r| r.gamma_mech),
+        of(|r| r.dr_fluc),
+        of(|r| r.rest_displacement),
+    );
+    let report = ModulusReport {
+        scene: point.base.clone(),
+        protocol: point.protocol,
+        revision: MODULUS_REVISION,
+        engine: point.engine,
+        lammps_version: point
+            .lammps
+            .and(runs.first())
+            .and_then(|r| lammps_version_in(&lammps_folder(out, r.seed))),
+        n_seeds: point.seeds as usize,
+        youngs_modulus: e.mean,
+        youngs_modulus_sem: e.sem,
+        gamma_mech: g.mean,
+        gamma_mech_sem: g.sem,
+        dr_fluc: d.mean,
+        dr_fluc_sem: d.sem,
+        rest_displacement: u.mean,
+        rest_displacement_sem: u.sem,
+        n_nodes_pruned: of(|r| r.n_nodes_pruned as f64).mean,
+        n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
+        non_percolating_seeds: non_percolating,
+        network_seconds,
+        vector_unit: (point.engine == SweepEngine::Native)
+            .then(|| crate::simd::Isa::detect().name().to_string()),
+        runs,
+        springnet_version: env!("CARGO_PKG_VERSION").into(),
+    };
+    let path = out.join(REPORT_FILE);
+    let text = serde_json::to_string_pretty(&report).expect("report serialises") + "\n";
+    write_atomic(&path, text.as_bytes())
+        .map_err(|source| ModulusPointError::Write { path, source })?;
+    Ok(report)
+}
+
+/// Network `k` of the point: its result and the core-seconds it took.
+fn measure_network(
+    point: &ModulusPoint,
+    k: u64,
+    out: &Path,
+) -> Result<(ModulusRun, f64), ModulusPointError> {
+    let cfg = network_scene(&point.base, k, point.keep_noise_seed);
+    let network = match (&point.network_file, k) {
+        (Some(net), 0) => net.clone(),
+        _ => Network::triangular(cfg.size, cfg.p, cfg.seed)?,
+    };
+    match point.lammps {
+        Some(lammps) => timed(lammps.np, || {
+            measure_in_lammps(&cfg, &network, &point.protocol, lammps, out, point.stop)
+        }),
+        // A data file's contents are not compared, so its network is not kept.
+        None if point.network_file.is_some() => timed(cfg.threads.max(1), || {
+            Ok(measure(&cfg, &network, &point.protocol)?)
+        }),
+        None => measure_kept(&cfg, &network, &point.protocol, out, point.reuse),
+    }
+}
+
+/// The scene of network `k` of a point: its seed and (unless kept) its noise seed.
+fn network_scene(base: &RunConfig, k: u64, keep_noise_seed: bool) -> RunConfig {
+    let mut cfg = base.clone();
+    cfg.seed = base.seed + k;
+    if !keep_noise_seed {
+        cfg.noise_seed = derived_noise_seed(cfg.seed);
+    }
+    cfg
+}
+
+/// `f`'s result with its core-seconds: wall seconds times `cores`.
+fn timed(
+    cores: usize,
+    f: impl FnOnce() -> Result<ModulusRun, ModulusPointError>,
+) -> Result<(ModulusRun, f64), ModulusPointError> {
+    let started = std::time::Instant::now();
+    f().map(|run| (run, started.elapsed().as_secs_f64() * cores as f64))
+}
+
+/// Where the native protocol keeps network `seed`'s result.
+fn native_file(out: &Path, seed: u64) -> PathBuf {
+    out.join("native").join(format!("seed_{seed:04}.json"))
+}
+
+/// `DIR/native/seed_NNNN.json`: one generated network's result, written as soon as it is
+/// measured, so that a run stopped part-way loses no finished network.
+#[derive(Serialize, Deserialize)]
+struct KeptNetwork {
+    /// The network's own scene (its seed and noise seed).
+    scene: RunConfig,
+    protocol: ModulusProtocol,
+    revision: u32,
+    /// The measurement's core-seconds.
+    core_seconds: f64,
+    /// None: nothing percolates after pruning (E = 0).
+    run: Option<ModulusRun>,
+}
+
+/// The native protocol on generated network `cfg.seed`, kept in [`native_file`]; under `reuse`
+/// a kept result of the same scene, protocol and revision is read back instead of measured
+/// again (with its core-seconds, the cost of the answer).
+fn measure_kept(
+    cfg: &RunConfig,
+    network: &Network,
+    protocol: &ModulusProtocol,
+    out: &Path,
+    reuse: bool,
+) -> Result<(ModulusRun, f64), ModulusPointError> {
+    let path = native_file(out, cfg.seed);
+    let percolates = |run: Option<ModulusRun>| {
+        run.ok_or(ModulusPointError::Protocol(
+            ModulusError::NothingPercolates {
+                seed: cfg.seed,
+                p: cfg.p,
+            },
+        ))
+    };
+    if reuse {
+        if let Some(kept) = read_kept(&path).filter(|k| {
+            k.scene == *cfg && k.protocol == *protocol && k.revision == MODULUS_REVISION
+        }) {
+            return percolates(kept.run).map(|run| (run, kept.core_seconds));
+        }
+    }
+    let started = std::time::Instant::now();
+    let run = match measure(cfg, network, protocol) {
+        Ok(run) => Some(run),
+        Err(ModulusError::NothingPercolates { .. }) => None,
+        Err(e) => return Err(e.into()),
+    };
+    let core_seconds = started.elapsed().as_secs_f64() * cfg.threads.max(1) as f64;
+    let record = KeptNetwork {
+        scene: cfg.clone(),
+        protocol: *protocol,
+        revision: MODULUS_REVISION,
+        core_seconds,
+        run,
+    };
+    let text = serde_json::to_string_pretty(&record).expect("a kept network serialises") + "\n";
+    std::fs::create_dir_all(path.parent().expect("under out"))
+        .and_then(|_| write_atomic(&path, text.as_bytes()))
+        .map_err(|source| ModulusPointError::Write {
+            path: path.clone(),
+            source,
+        })?;
+    percolates(record.run).map(|run| (run, core_seconds))
+}
+
+/// The network kept at `path`, if there is one that reads.
+fn read_kept(path: &Path) -> Option<KeptNetwork> {
+    serde_json::from_str(&std::fs::read_to_string(path).ok()?).ok()
+}
+
+/// The protocol of `cfg` on `network` run by LAMMPS: the deck of the pruned network in
+/// `out/lammps/seed_NNNN`, run there unless that folder already holds the outputs of the same
+/// deck, then read back.
+fn measure_in_lammps(
+    cfg: &RunConfig,
+    network: &Network,
+    protocol: &ModulusProtocol,
+    lammps: &Lammps,
+    out: &Path,
+    stop: Option<&StopSignal>,
+) -> Result<ModulusRun, ModulusPointError> {
+    let pruned = pruned_network(network);
+    if pruned.bonds.is_empty() {
+        return Err(ModulusError::NothingPercolates {
+            seed: cfg.seed,
+            p: cfg.p,
+        }
+        .into());
+    }
+    let deck = render_modulus(cfg, &pruned, protocol).map_err(WriteDeckError::from)?;
+    let folder = lammps_folder(out, cfg.seed);
+    let context = format!("network seed {} (LAMMPS in {})", cfg.seed, folder.display());
+    let read_back = || {
+        read_modulus_run(&folder, cfg.seed, &pruned, protocol, cfg.mu).map_err(|source| {
+            ModulusPointError::LammpsOutput {
+                context: context.clone(),
+                source,
+            }
+        })
+    };
+    // LAMMPS writes its total wall time last: without it the run did not finish.
+    let finished = std::fs::read_to_string(folder.join("log.lammps"))
+        .is_ok_and(|log| log.contains("Total wall time"));
+    if deck.is_in(&folder) && finished {
+        if let Ok(run) = read_back() {
+            return Ok(run);
+        }
+    }
+    if stop.is_some_and(StopSignal::requested) {
+        return Err(ModulusPointError::Interrupted(context));
+    }
+    let _ = std::fs::remove_dir_all(&folder);
+    deck.write(&folder)?;
+    match lammps.run_deck(&folder, stop.map(StopSignal::flag)) {
+        Ok(_) => read_back(),
+        Err(RunnerError::Interrupted { .. }) => Err(ModulusPointError::Interrupted(context)),
+        Err(source) => Err(ModulusPointError::Lammps { context, source }),
+    }
+}
+
+/// Where `--engine lammps` runs the deck of network `seed`.
+fn lammps_folder(out: &Path, seed: u64) -> PathBuf {
+    out.join("lammps").join(format!("seed_{seed:04}"))
+}
+
+/// The version LAMMPS printed when it ran the deck in `folder` ("29 Sep 2021 - Update 2").
+fn lammps_version_in(folder: &Path) -> Option<String> {
+    version_of_output(&std::fs::read_to_string(folder.join("lmp.out")).ok()?)
+}
+
+/// Writes the LAMMPS decks of the point, one per network on its pruned network: into `dir` for
+/// one network, into `dir/seed_NNNN` for several. Returns how many were written.
+pub fn write_decks(point: &ModulusPoint, dir: &Path) -> Result<u64, ModulusPointError> {
+    for k in 0..point.seeds {
+        let cfg = network_scene(&point.base, k, point.seeds == 1);
+        let network = match (&point.network_file, k) {
+            (Some(net), 0) => net.clone(),
+            _ => Network::triangular(cfg.size, cfg.p, cfg.seed)?,
+        };
+        let pruned = pruned_network(&network);
+        if pruned.bonds.is_empty() {
+            return Err(ModulusError::NothingPercolates {
+                seed: cfg.seed,
+                p: cfg.p,
+            }
+            .into());
+        }
+        let folder = if point.seeds > 1 {
+            dir.join(format!("seed_{:04}", cfg.seed))
+        } else {
+            dir.to_path_buf()
+        };
+        render_modulus(&cfg, &pruned, &point.protocol)
+            .map_err(WriteDeckError::from)?
+            .write(&folder)?;
+    }
+    Ok(point.seeds)
+}
