@@ -1,14 +1,16 @@
-//! `springnet accuracy` on a small ladder: the CSV and chart are written, and the known
-//! failures show: Brownian dynamics overstates the spring energy at dt = 0.001 and blows up
-//! above its limit 2 gamma / (6 mu) = 0.0033, while the LAMMPS scheme stays stable there.
+//! `springnet accuracy` through the real binary. On a small ladder the CSV and chart are written,
+//! and the known failures show: Brownian dynamics overstates the spring energy at dt = 0.001 and
+//! blows up above its limit 2 gamma / (6 mu) = 0.0033, while the LAMMPS scheme stays stable there.
+//! The bisected stability limits match the analytic ones, the scheme, unbreakable and modulus
+//! grids pass the fast path and can fail, and `accuracy` and `bench` take --quiet.
 
-use std::process::Command;
+mod support;
 
 #[test]
 fn accuracy_ladder_shows_where_brownian_dynamics_fails() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("acc");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "accuracy",
             "--size",
@@ -79,7 +81,7 @@ fn accuracy_ladder_shows_where_brownian_dynamics_fails() {
 fn bisected_stability_limits_match_the_analytic_ones() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("stab");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "accuracy",
             "--size",
@@ -142,7 +144,7 @@ fn grid_with(
 ) -> (Option<i32>, String, tempfile::TempDir) {
     let tmp = tempfile::tempdir().unwrap();
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/small.toml");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "accuracy",
             "--scene",
@@ -161,15 +163,7 @@ fn grid_with(
         .args(more)
         .output()
         .unwrap();
-    (
-        o.status.code(),
-        format!(
-            "{}{}",
-            String::from_utf8_lossy(&o.stdout),
-            String::from_utf8_lossy(&o.stderr)
-        ),
-        tmp,
-    )
+    (o.status.code(), support::text(&o), tmp)
 }
 
 #[test]
@@ -329,7 +323,7 @@ fn a_grid_row_without_pairs_is_untested_not_agreed() {
 fn accuracy_and_bench_take_quiet() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("ladder");
-    let o = std::process::Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "accuracy",
             "--scene",
@@ -364,7 +358,7 @@ fn accuracy_and_bench_take_quiet() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let help = std::process::Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let help = support::command()
         .args(["bench", "--help"])
         .output()
         .unwrap();

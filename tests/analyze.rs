@@ -1,5 +1,8 @@
-//! Descriptors of run folders: hand-made traces with known answers, and the position-based
-//! series (kurtosis, non-affinity) computed live and from dump files agreeing exactly.
+//! Descriptors of run folders, at the library level and through `springnet analyze`: hand-made
+//! traces with known answers, and the position-based series (kurtosis, non-affinity) computed
+//! live and from dump files agreeing exactly.
+
+mod support;
 
 use springnet::network::Network;
 use springnet::observe::descriptors::{sample_steps, DescriptorRow, DescriptorSampler};
@@ -10,7 +13,6 @@ use springnet::protocol::fracture;
 use springnet::rundir::{self, FolderSink};
 use springnet::scene::Scene;
 use springnet::study::folder_analysis::{analyse, analyze_folder, stress_ratio, AnalyzeOptions};
-use std::process::Command;
 
 fn rows(stress: &[f64], broken: &[u64]) -> Vec<TraceRow> {
     stress
@@ -74,7 +76,7 @@ fn hand_made_folder_with_two_drops_gives_known_descriptors() {
     }
     w.flush().unwrap();
 
-    let out = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let out = support::command()
         .args([
             "analyze",
             dir.to_str().unwrap(),
@@ -89,8 +91,7 @@ fn hand_made_folder_with_two_drops_gives_known_descriptors() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let a: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("analysis.json")).unwrap()).unwrap();
+    let a = support::read_json(&dir.join("analysis.json"));
     assert_eq!(a["peak_stress"], 0.5);
     assert_eq!(a["peak_strain"], 0.02);
     assert!((a["max_stress_drop"].as_f64().unwrap() - 0.4).abs() < 1e-12);
@@ -106,7 +107,7 @@ fn hand_made_folder_with_two_drops_gives_known_descriptors() {
     // Without a trace: exit 2.
     let empty = tmp.path().join("empty");
     std::fs::create_dir(&empty).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let out = support::command()
         .args(["analyze", empty.to_str().unwrap()])
         .output()
         .unwrap();

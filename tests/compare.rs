@@ -1,6 +1,9 @@
-//! `springnet compare` and the statistics under it: the tests on known inputs, two sets of the
-//! same model with different noise (agree), a perturbed model (differs), and bad input (exit 2).
-//! Every run uses fixed network and noise seeds, so the verdicts are deterministic.
+//! `springnet compare` and the statistics under it, at the library level (the tests on known
+//! inputs, two sets of the same model with different noise agree, a perturbed model differs) and
+//! through the real binary (the same verdicts as exit codes 0 and 1, bad input exit 2). Every run
+//! uses fixed network and noise seeds, so the verdicts are deterministic.
+
+mod support;
 
 use springnet::compare::report::{compare_sets, write_report};
 use springnet::compare::stats::{
@@ -13,7 +16,6 @@ use springnet::protocol::fracture;
 use springnet::rundir::{self, FolderSink, Status};
 use springnet::scene::Scene;
 use std::path::Path;
-use std::process::Command;
 
 fn close(x: f64, y: f64, tol: f64) -> bool {
     (x - y).abs() <= tol
@@ -139,12 +141,9 @@ fn make_set(dir: &Path, seeds: std::ops::Range<u64>, noise_offset: u64, lambda: 
     }
 }
 
-fn springnet(args: &[&Path]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .arg("compare")
-        .args(args)
-        .output()
-        .unwrap()
+/// `springnet compare ARGS` through the real binary.
+fn springnet_compare(args: &[&Path]) -> std::process::Output {
+    support::springnet(&[&[Path::new("compare")], args].concat())
 }
 
 #[test]
@@ -191,7 +190,7 @@ fn same_model_with_other_noise_agrees_and_perturbed_model_differs() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("VERDICT: AGREE") && md.contains("![stress_strain.svg]"));
 
-    let agree = springnet(&[&a, &b, Path::new("--out"), &tmp.path().join("cli_ab")]);
+    let agree = springnet_compare(&[&a, &b, Path::new("--out"), &tmp.path().join("cli_ab")]);
     assert_eq!(
         agree.status.code(),
         Some(0),
@@ -199,7 +198,7 @@ fn same_model_with_other_noise_agrees_and_perturbed_model_differs() {
         String::from_utf8_lossy(&agree.stderr)
     );
     assert!(String::from_utf8_lossy(&agree.stdout).contains("peak_stress"));
-    let differ = springnet(&[&a, &c, Path::new("--out"), &tmp.path().join("cli_ac")]);
+    let differ = springnet_compare(&[&a, &c, Path::new("--out"), &tmp.path().join("cli_ac")]);
     assert_eq!(differ.status.code(), Some(1));
     assert!(tmp.path().join("cli_ac/report.md").exists());
 
@@ -223,7 +222,7 @@ fn same_model_with_other_noise_agrees_and_perturbed_model_differs() {
 fn bad_input_exits_2_and_unfinished_runs_are_named() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
-    let missing = springnet(&[
+    let missing = springnet_compare(&[
         &tmp.path().join("nope"),
         &tmp.path().join("nope2"),
         Path::new("--out"),
@@ -238,14 +237,14 @@ fn bad_input_exits_2_and_unfinished_runs_are_named() {
     rundir::write_status(&a.join("dead"), &Status::Running).unwrap();
     let b = tmp.path().join("b");
     make_set(&b, 1..3, 200, 0.03);
-    let few = springnet(&[&a, &b, Path::new("--out"), &out]);
+    let few = springnet_compare(&[&a, &b, Path::new("--out"), &out]);
     assert_eq!(few.status.code(), Some(2));
     let err = String::from_utf8_lossy(&few.stderr);
     assert!(err.contains("dead") && err.contains("at least 2"), "{err}");
 
     // A finished run with a malformed trace.
     std::fs::write(b.join("seed1/trace.csv"), "step,strain\nx,y\n").unwrap();
-    let malformed = springnet(&[&b, &b, Path::new("--out"), &out]);
+    let malformed = springnet_compare(&[&b, &b, Path::new("--out"), &out]);
     assert_eq!(malformed.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&malformed.stderr).contains("trace.csv"));
 }
@@ -292,7 +291,7 @@ fn compare_without_out_prints_the_verdict_and_writes_the_report_beside_the_first
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
     make_set(&a, 1..4, 100, 0.03);
     make_set(&b, 1..4, 200, 0.03);
-    let o = springnet(&[&a, &b, Path::new("--quiet")]);
+    let o = springnet_compare(&[&a, &b, Path::new("--quiet")]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         o.status.code() == Some(0) || o.status.code() == Some(1),

@@ -1,8 +1,9 @@
-//! The cross-check against LAMMPS must pass on the true model and fail on wrong ones, with the
-//! same seed count (16 networks, L = 16, erate 0.01 to strain 0.3). Needs `lmp` (`make test`
-//! installs Debian's lammps package).
+//! `springnet crosscheck` through the real binary, against LAMMPS: the statistical cross-check
+//! must pass on the true model and fail on wrong ones, with the same seed count (16 networks,
+//! L = 16, erate 0.01 to strain 0.3), for the paper's scheme, GJF and the fast path. Needs `lmp`
+//! (`make test` installs Debian's lammps package).
 
-use std::process::Command;
+mod support;
 
 fn crosscheck(extra: &[&str]) -> (Option<i32>, String) {
     assert!(
@@ -33,15 +34,8 @@ fn crosscheck(extra: &[&str]) -> (Option<i32>, String) {
     args.extend_from_slice(extra);
     let out_s = out.display().to_string();
     args.extend_from_slice(&["--out", &out_s]);
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(&args)
-        .output()
-        .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let o = support::command().args(&args).output().unwrap();
+    let text = support::text(&o);
     assert!(
         out.join("report.md").exists(),
         "{extra:?}: no report\n{text}"
@@ -139,15 +133,8 @@ fn crosscheck_against_papers_lammps(extra: &[&str]) -> (Option<i32>, String, tem
         &out,
     ]);
     args.extend_from_slice(extra);
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(&args)
-        .output()
-        .unwrap();
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let o = support::command().args(&args).output().unwrap();
+    let text = support::text(&o);
     (o.status.code(), text, tmp)
 }
 
@@ -156,9 +143,7 @@ fn the_fast_path_agrees_with_lammps_default_scheme_and_the_report_names_both_sch
     let (code, text, tmp) = crosscheck_against_papers_lammps(&["--scheme", "fast"]);
     assert_eq!(code, Some(0), "{text}");
     let cc = tmp.path().join("cc");
-    let sides: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(cc.join("crosscheck.json")).unwrap())
-            .unwrap();
+    let sides = support::read_json(&cc.join("crosscheck.json"));
     let side = |name: &str| {
         (
             sides[name]["integrator"].as_str().unwrap().to_string(),

@@ -1,15 +1,11 @@
-//! `springnet run --dump N`: LAMMPS dump-format snapshots of native runs, readable back, and
-//! usable by `springnet analyze`.
+//! `springnet run --dump N` through the real binary: LAMMPS dump-format snapshots of native runs,
+//! readable back by the library, usable by `springnet analyze`, and the same trajectory as
+//! without dumps.
+
+mod support;
 
 use springnet::observe::dump::read_frames;
-use std::process::Command;
-
-fn springnet(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use support::springnet;
 
 const SMALL: &[&str] = &[
     "run",
@@ -57,8 +53,7 @@ fn dump_frames_follow_the_lammps_format_and_feed_the_analysis() {
     );
     let o = springnet(&["analyze", out.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let a: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("analysis.json")).unwrap()).unwrap();
+    let a = support::read_json(&out.join("analysis.json"));
     assert_eq!(a["positions_from"], "dump");
     assert_eq!(a["n_position_samples"], 6);
     // The trajectory is the same with and without dumps.

@@ -1,9 +1,11 @@
-//! The size fit recovers known parameters from noisy synthetic data within its standard errors,
-//! and its errors are calibrated (about 68 % of fits land within one standard error).
+//! The size fit: at the library level it recovers known parameters from noisy synthetic data
+//! within its standard errors, and its errors are calibrated (about 68 % of fits land within one
+//! standard error); through the real binary `springnet fit-size` fits each group of a CSV.
+
+mod support;
 
 use rand::{Rng, SeedableRng};
 use springnet::study::fit_size::{fit_size_law, size_law, SizePoint};
-use std::process::Command;
 
 const SIZES: [f64; 7] = [16.0, 32.0, 64.0, 128.0, 256.0, 512.0, 1024.0];
 const TRUE: (f64, f64, f64) = (1.5, 0.9, 0.02);
@@ -77,14 +79,12 @@ fn fit_size_command_fits_each_group_and_finds_l_min() {
         text += &format!("{l},0.6,1e-5,{},0,{drop}\n", size_law(l, 3.0, 0.5, 0.01));
     }
     std::fs::write(&csv, text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args(["fit-size", csv.to_str().unwrap(), "--quiet"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(tmp.path().join("fit.json")).unwrap())
-            .unwrap();
+    let v = support::read_json(&tmp.path().join("fit.json"));
     let fits = v.as_array().unwrap();
     assert_eq!(fits.len(), 2);
     let p07 = fits.iter().find(|f| f["p"] == 0.7).unwrap();
@@ -106,7 +106,7 @@ fn fit_size_prints_group_parameters_as_numbers_not_options() {
         );
     }
     std::fs::write(&csv, text).unwrap();
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args(["fit-size", csv.to_str().unwrap()])
         .output()
         .unwrap();

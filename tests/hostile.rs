@@ -1,12 +1,11 @@
-//! Hostile input: malformed LAMMPS data files (the corpus in `tests/hostile/`, plus a 100 MB file
-//! made here), malformed scene files and bad flag values. Every case must exit 2 with a message
-//! naming the file and line (or the flag), never panic, and write nothing: the --out folder is
-//! not created.
+//! Hostile input to the real binary: malformed LAMMPS data files (the corpus in `tests/hostile/`,
+//! plus a 100 MB file made here), malformed scene files, bad flag values and lattices too large to
+//! fit. Every case must exit 2 with a message naming the file and line (or the flag), never
+//! panic, and write nothing: the --out folder is not created.
+
+mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-const BIN: &str = env!("CARGO_BIN_EXE_springnet");
 
 /// A quick scene around any network file.
 const QUICK: &[&str] = &[
@@ -28,7 +27,7 @@ fn corpus(name: &str) -> PathBuf {
 /// Runs `springnet run ARGS --out DIR` and returns the problems (empty when the case behaves).
 fn check(case: &str, args: &[String], fragment: &str, out_root: &Path) -> Vec<String> {
     let out = out_root.join(format!("out-{case}"));
-    let o = Command::new(BIN)
+    let o = support::command()
         .arg("run")
         .args(args)
         .arg("--out")
@@ -196,7 +195,7 @@ const DATA_CASES: &[(&str, &str)] = &[
 fn the_valid_corpus_base_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("valid");
-    let o = Command::new(BIN)
+    let o = support::command()
         .args(["run", "--network"])
         .arg(corpus("valid.data"))
         .args(QUICK)
@@ -396,7 +395,7 @@ fn a_lattice_that_cannot_fit_exits_2_with_the_estimate_and_writes_nothing_in_eve
     for size in ["1000000", "60000"] {
         for command in ["run", "deck", "lammps"] {
             let out = tmp.path().join(format!("{command}-{size}"));
-            let o = Command::new(BIN)
+            let o = support::command()
                 .args([command, "--size", size, "--quiet", "--out"])
                 .arg(&out)
                 .output()

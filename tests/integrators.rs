@@ -1,6 +1,6 @@
-//! Each integrator against known answers: a single spring with friction (the variance of its
-//! extension, and Euler-Maruyama's known discrete bias), equipartition on a lattice at rest,
-//! and the blow-up detector on either side of the stability limit.
+//! Each integrator of the library against known answers: a single spring with friction (the
+//! variance of its extension, and Euler-Maruyama's known discrete bias), equipartition on a
+//! lattice at rest, and the blow-up detector on either side of the stability limit.
 
 use springnet::cell::Cell;
 use springnet::forces::Spring;

@@ -1,5 +1,5 @@
-//! How a scheme's reported temperature counts kinetic energy that is not thermal, such as the
-//! non-affine drift of a network under extension.
+//! At the library level: how a scheme's reported temperature counts kinetic energy that is not
+//! thermal, such as the non-affine drift of a network under extension.
 //!
 //! - LAMMPS's scheme reports full-step velocities, which count it once.
 //! - GJF reports half-step velocities, which count it 1 + dt / (2 damp) times

@@ -1,15 +1,16 @@
-//! LAMMPS faults give clear errors and exit code 2: the binary missing, LAMMPS stopping with an
-//! ERROR line, LAMMPS dying without one. Fake `lmp` scripts stand in for the real one.
+//! LAMMPS faults through the real binary give clear errors and exit code 2: `lmp` missing, LAMMPS
+//! stopping with an ERROR line, dying without one, truncated output, an unreadable bond dump, an
+//! integrator LAMMPS lacks. Fake `lmp` scripts stand in for the real one; the SIGTERM test (LAMMPS
+//! stopped with the command, status interrupted, a rerun completes) needs the real `lmp`.
 
-#[path = "support/processes.rs"]
-mod processes;
+mod support;
 
 use std::os::unix::fs::PermissionsExt;
 use std::path::Path;
-use std::process::Command;
+use support::processes;
 
 fn lammps_with(lmp: &str, out: &Path) -> (Option<i32>, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "lammps",
             "--size",
@@ -28,10 +29,7 @@ fn lammps_with(lmp: &str, out: &Path) -> (Option<i32>, String) {
         .arg(out)
         .output()
         .unwrap();
-    (
-        o.status.code(),
-        String::from_utf8_lossy(&o.stderr).into_owned(),
-    )
+    (o.status.code(), support::stderr(&o))
 }
 
 fn fake(dir: &Path, name: &str, body: &str) -> String {
@@ -92,7 +90,7 @@ fn truncated_output_is_reported() {
 fn integrators_lammps_lacks_are_refused_before_anything_is_written() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args(["deck", "--size", "8", "--integrator", "baoab", "--out"])
         .arg(&out)
         .output()
@@ -141,18 +139,13 @@ fn sigterm_stops_lammps_too_records_interrupted_and_a_rerun_completes() {
         "--quiet",
         "--out",
     ];
-    let mut child = Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .arg(&out)
-        .spawn()
-        .unwrap();
+    let mut child = support::command().args(args).arg(&out).spawn().unwrap();
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
     while !(out.exists() && processes::under(&out).iter().any(|p| p.contains("lmp"))) {
         assert!(std::time::Instant::now() < deadline, "LAMMPS did not start");
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
-    // SAFETY: signalling our own child.
-    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    support::signal(&child, libc::SIGTERM);
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(143), "exit code after SIGTERM");
     std::thread::sleep(std::time::Duration::from_millis(200));
@@ -164,11 +157,7 @@ fn sigterm_stops_lammps_too_records_interrupted_and_a_rerun_completes() {
     let recorded = std::fs::read_to_string(out.join("status.json")).unwrap();
     assert!(recorded.contains("interrupted"), "{recorded}");
     assert!(!out.join("summary.json").exists());
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .arg(&out)
-        .output()
-        .unwrap();
+    let o = support::command().args(args).arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(std::fs::read_to_string(out.join("status.json"))
         .unwrap()

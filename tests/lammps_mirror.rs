@@ -1,21 +1,14 @@
-//! Trajectory-level agreement with serial LAMMPS, Debian's and today's stable release from PyPI:
-//! `springnet run --noise lammps` and `lmp` on the deck of the same scene follow the same
-//! trajectory (stress and temperature to 1e-8 relative at every trace row, the same bonds broken
-//! at the same check steps). Needs both builds (`make test` installs them); these tests fail,
+//! The real binary against LAMMPS, trajectory by trajectory, with serial LAMMPS (Debian's and
+//! today's stable release from PyPI): `springnet run --noise lammps` and `springnet lammps` (`lmp`
+//! on the deck of the same scene) follow the same trajectory (stress and temperature to 1e-8
+//! relative at every trace row, the same bonds broken at the same check steps), and the deck runs
+//! under mpirun on two ranks. Needs both builds (`make test` installs them); these tests fail,
 //! not skip, without them.
 
-#[path = "support/lammps_builds.rs"]
-mod lammps_builds;
+mod support;
 
 use std::path::Path;
-use std::process::Command;
-
-fn springnet(args: &[String]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+use support::{lammps_builds, springnet};
 
 const SCENE: &[&str] = &[
     "--size",

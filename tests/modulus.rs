@@ -1,13 +1,15 @@
-//! The linear-modulus protocol: the analytic full-lattice modulus, and `springnet modulus`'s
-//! output file over seeds of a diluted network.
+//! The linear-modulus protocol: the library against the analytic full-lattice modulus and its
+//! pruning; `springnet modulus` through the real binary (the ensemble file, bad input, `--reuse`);
+//! and against LAMMPS (both builds): the modulus deck gives the native modulus, `--engine
+//! lammps` follows the native mirror, a failed LAMMPS is reported.
 
-#[path = "support/lammps_builds.rs"]
-mod lammps_builds;
+mod support;
 
 use springnet::network::Network;
 use springnet::protocol::modulus::{measure, pruned_network, ModulusProtocol};
 use springnet::scene::Scene;
 use std::process::Command;
+use support::lammps_builds;
 
 /// P-wave modulus of the triangular lattice over mu (model.md, "Known answers").
 const P_WAVE: f64 = 1.299_038_105_676_658; // 3 sqrt(3) / 4
@@ -95,7 +97,7 @@ fn pruning_a_dilute_network_keeps_only_a_percolating_core() {
 fn modulus_command_writes_the_ensemble_file() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("m");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "modulus",
             "--size",
@@ -116,8 +118,7 @@ fn modulus_command_writes_the_ensemble_file() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("modulus.json")).unwrap()).unwrap();
+    let v = support::read_json(&out.join("modulus.json"));
     for key in [
         "youngs_modulus",
         "youngs_modulus_sem",
@@ -138,7 +139,7 @@ fn modulus_command_writes_the_ensemble_file() {
         "a diluted network is softer than the full lattice"
     );
     // Bad input: exit 2, nothing written.
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "modulus",
             "--size",
@@ -168,7 +169,7 @@ fn lammps_average(path: &std::path::Path) -> f64 {
 fn lammps_modulus_deck_gives_the_native_modulus() {
     let tmp = tempfile::tempdir().unwrap();
     let deck = tmp.path().join("deck");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "modulus",
             "--size",
@@ -238,8 +239,7 @@ fn lammps_modulus_deck_gives_the_native_modulus() {
 }
 
 fn modulus_runs(dir: &std::path::Path) -> (serde_json::Value, Vec<serde_json::Value>) {
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("modulus.json")).unwrap()).unwrap();
+    let v = support::read_json(&dir.join("modulus.json"));
     let runs = v["runs"].as_array().unwrap().clone();
     (v, runs)
 }
@@ -272,7 +272,7 @@ fn modulus_in_lammps_follows_the_native_mirror_at_finite_temperature() {
         "--quiet",
     ];
     let native = tmp.path().join("native");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args(scene)
         .args(["--noise", "lammps", "--out", native.to_str().unwrap()])
         .output()
@@ -282,7 +282,7 @@ fn modulus_in_lammps_follows_the_native_mirror_at_finite_temperature() {
     for build in lammps_builds::all() {
         let out = tmp.path().join(build.name);
         let run = || {
-            Command::new(env!("CARGO_BIN_EXE_springnet"))
+            support::command()
                 .args(scene)
                 .args([
                     "--engine",
@@ -351,7 +351,7 @@ fn modulus_in_lammps_reports_a_failed_lammps_with_its_folder() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     // An executable that is not LAMMPS: it exits at once with status 1 and writes nothing.
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "modulus",
             "--size",
@@ -381,7 +381,7 @@ fn modulus_in_lammps_reports_a_failed_lammps_with_its_folder() {
         "{err}"
     );
     assert!(!out.join("modulus.json").exists(), "nothing half-written");
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "modulus",
             "--size",
@@ -408,7 +408,7 @@ fn reuse_keeps_a_report_of_the_same_protocol_only() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
     let run = |seeds: &str| {
-        let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+        let o = support::command()
             .args([
                 "modulus",
                 "--size",
@@ -489,7 +489,7 @@ fn reuse_keeps_a_report_of_the_same_protocol_only() {
         "the current network is read back"
     );
     // An average shorter than one sample would average nothing: exit 2, naming the flag.
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "modulus",
             "--size",
@@ -504,7 +504,7 @@ fn reuse_keeps_a_report_of_the_same_protocol_only() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--average 0.05"));
     // --reuse cannot vouch for a data file's contents.
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "modulus",
             "--network",

@@ -1,6 +1,7 @@
-//! Property tests over random lattices and dilutions: the generator's invariants (binomial bond
-//! count, degrees, rest lengths under the minimum image, positions in the box, determinism) and
-//! the data-file writer/reader round trip; the reader never panics on mangled input.
+//! Property tests of the library over random lattices and dilutions: the generator's invariants
+//! (binomial bond count, degrees, rest lengths under the minimum image, positions in the box,
+//! determinism) and the data-file writer/reader round trip; the reader never panics on mangled
+//! input.
 
 use proptest::prelude::*;
 use springnet::lammps::data::{parse_data, write_data};

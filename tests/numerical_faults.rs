@@ -1,7 +1,8 @@
-//! Numerical faults: a run whose integration blows up exits 3, keeps the trace up to the failing
-//! step, and names the step, the strain and the longest bond; status.json records the reason.
+//! Numerical faults through the real binary: a run whose integration blows up exits 3, keeps the
+//! trace up to the failing step, and names the step, the strain and the longest bond;
+//! status.json records the reason.
 
-use std::process::Command;
+mod support;
 
 #[test]
 fn a_blow_up_keeps_the_trace_and_names_step_strain_and_longest_bond() {
@@ -9,7 +10,7 @@ fn a_blow_up_keeps_the_trace_and_names_step_strain_and_longest_bond() {
     let out = tmp.path().join("blow-up");
     // dt far above the stability limit (and a divisor of the 0.1 tau rupture-check interval):
     // the deformation starts, then the positions diverge.
-    let o = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let o = support::command()
         .args([
             "run",
             "--size",

@@ -1,5 +1,6 @@
-//! Physics invariants with known answers: the full lattice's modulus, equipartition, energy
-//! conservation without friction, and the rupture rule in a running simulation.
+//! Physics invariants of the library with known answers: the full lattice's modulus,
+//! equipartition, energy conservation without friction, and the rupture rule in a running
+//! simulation.
 
 use springnet::forces::{self, Spring};
 use springnet::integrate::lammps::{Langevin, VelocityVerlet};

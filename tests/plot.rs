@@ -1,14 +1,9 @@
-//! `springnet plot`: every figure of a small sweep, modulus runs and one run's network is written
-//! as a non-empty SVG; bad input is exit 2.
+//! `springnet plot` through the real binary: every figure of a small sweep, modulus runs and one
+//! run's network is written as a non-empty SVG; bad input is exit 2.
 
-use std::process::Command;
+mod support;
 
-fn springnet(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use support::springnet;
 
 #[test]
 fn plot_writes_the_paper_figures() {

@@ -1,5 +1,6 @@
 //! The committed LAMMPS reference runs (reference_data/, made by `make reference`) against fresh
-//! native runs of the same scenes with LAMMPS's noise: the same trajectory, without LAMMPS.
+//! native runs of the library on the same scenes: with LAMMPS's noise the same trajectory, and as
+//! ensembles the same statistics (a wrong model is caught), without running LAMMPS.
 
 use springnet::lammps::data::read_data_file;
 use springnet::protocol::fracture::{run, MemorySink};

@@ -1,19 +1,15 @@
-//! `springnet reproduce FIGURE`: the grids follow the paper's captions, a scaled-down figure runs
-//! end to end and says that it is scaled, a kill and a rerun give the same tables, every figure
-//! draws its panels, and `--emit slurm` writes one array per part (submitted for real in
-//! tests/slurm.rs).
+//! `springnet reproduce FIGURE`: the library's grids follow the paper's captions, and through the
+//! real binary a scaled-down figure runs end to end and says that it is scaled, a kill and a rerun
+//! give the same tables, every figure draws its panels, and `--emit slurm` writes one array per
+//! part (submitted for real in tests/slurm.rs).
+
+mod support;
 
 use springnet::study::paper::{Figure, Protocol};
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
-
-fn springnet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .output()
-        .unwrap()
-}
+use support::springnet;
 
 #[test]
 fn the_grids_follow_the_papers_captions() {
@@ -137,12 +133,9 @@ fn tables(fig: &Path) -> Vec<String> {
         if !part.exists() {
             break;
         }
-        let results = std::fs::read_to_string(part.join("results.csv")).unwrap();
-        out.extend(
-            results
-                .lines()
-                .map(|l| l.rsplit_once(',').unwrap().0.to_string()),
-        );
+        out.extend(support::results_without_wall_time(
+            &part.join("results.csv"),
+        ));
         out.push(std::fs::read_to_string(part.join("summary.csv")).unwrap());
     }
     out
@@ -181,10 +174,7 @@ fn a_scaled_down_figure_runs_resumes_after_a_kill_with_the_same_tables_and_says_
             "{panel} does not say it is scaled"
         );
     }
-    let record: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(reference.join("macro/reproduce.json")).unwrap(),
-    )
-    .unwrap();
+    let record = support::read_json(&reference.join("macro/reproduce.json"));
     assert_eq!(record["paper_figure"], "4");
     assert!(
         record["wall_seconds"].as_f64().unwrap() > 0.0 && record["cores"].as_u64().unwrap() >= 1
@@ -192,7 +182,7 @@ fn a_scaled_down_figure_runs_resumes_after_a_kill_with_the_same_tables_and_says_
 
     // Killed with its whole process group (a crash, a lost node), then run again.
     let dir = tmp.path().join("killed");
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_springnet"));
+    let mut cmd = support::command();
     cmd.args(quick)
         .arg(&dir)
         .stdout(Stdio::null())
@@ -520,9 +510,7 @@ fn the_linear_figure_draws_its_panels_and_tables_from_its_own_grid_only() {
     assert!(fits.starts_with("p,alpha,alpha_se,prefactor,tstar_min,tstar_max,points,left_out,reduced_chi2,alpha_equal_weights,alpha_equal_weights_se,alpha_se_networks,alpha_equal_weights_se_networks\n"), "{fits}");
     assert!(fig.join("tables/modulus_local_exponent.csv").exists());
     // reproduce.json counts the networks of this grid's 21 points and what they cost.
-    let record: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(fig.join("reproduce.json")).unwrap())
-            .unwrap();
+    let record = support::read_json(&fig.join("reproduce.json"));
     assert_eq!(record["runs_finished"], 42, "{record}");
     assert!(
         record["run_core_seconds"].as_f64().unwrap() > 0.0,

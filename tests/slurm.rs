@@ -1,15 +1,16 @@
-//! The emitted Slurm arrays on a real Slurm: the test brings up a one-node cluster on this machine
-//! (munged, slurmctld and slurmd as root, a generated slurm.conf in a temporary folder), submits
-//! `springnet sweep --emit slurm` arrays (native and `--engine lammps`) with sbatch, waits for
-//! them, checks `--collect` and the tables, and tears the daemons down. `make test` installs
-//! Debian's slurm-wlm and munge when they are missing; where the daemons cannot start, the test
-//! fails with their logs (it never skips).
+//! The real binary's emitted Slurm arrays on a real Slurm: the test brings up a one-node cluster
+//! on this machine (munged, slurmctld and slurmd as root, a generated slurm.conf in a temporary
+//! folder), submits `springnet sweep --emit slurm` arrays (native and `--engine lammps`) and
+//! `springnet reproduce --emit slurm` scripts with sbatch, waits for them, checks `--collect`,
+//! the tables and `--plot-only`, and tears the daemons down. `make test` installs Debian's
+//! slurm-wlm and munge when they are missing; where the daemons cannot start, the test fails with
+//! their logs (it never skips).
+
+mod support;
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_springnet");
 
 /// The daemons this test started, stopped when it ends (also on a failed assertion).
 struct Cluster {
@@ -58,9 +59,9 @@ fn which(program: &str) -> bool {
     springnet::lammps::runner::which(program).is_some()
 }
 
+/// Runs `c` and waits for it: its stdout then stderr.
 fn output(c: &mut Command) -> String {
-    let o = c.output().expect("command runs");
-    String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr)
+    support::text(&c.output().expect("command runs"))
 }
 
 /// munged running (reused if it answers, else started and later stopped).
@@ -188,7 +189,7 @@ fn submit_and_collect(cluster: &Cluster, dir: &Path, extra: &[&str]) {
     let d = dir.to_str().unwrap();
     args.push(d);
     args.extend(extra);
-    let o = Command::new(BIN).args(&args).output().unwrap();
+    let o = support::command().args(&args).output().unwrap();
     assert!(
         o.status.success(),
         "emit: {}",
@@ -224,7 +225,7 @@ fn submit_and_collect(cluster: &Cluster, dir: &Path, extra: &[&str]) {
                 .unwrap_or_else(|e| format!("task_{k}.out: {e}"))
         })
         .collect();
-    let o = Command::new(BIN)
+    let o = support::command()
         .args(["sweep", "--collect", d])
         .output()
         .unwrap();
@@ -304,7 +305,7 @@ fn reproduce_through_slurm(cluster: &Cluster, out: &Path) {
         "--out",
         out.to_str().unwrap(),
     ];
-    let o = Command::new(BIN)
+    let o = support::command()
         .args(quick)
         .args(["--emit", "slurm"])
         .output()
@@ -322,7 +323,7 @@ fn reproduce_through_slurm(cluster: &Cluster, out: &Path) {
         cluster.logs()
     );
     wait_for_empty_queue(cluster, 300, "the figure's arrays");
-    let o = Command::new(BIN)
+    let o = support::command()
         .args(quick)
         .arg("--plot-only")
         .output()
@@ -358,7 +359,7 @@ fn linear_through_slurm(cluster: &Cluster, out: &Path) {
         "--out",
         out.to_str().unwrap(),
     ];
-    let o = Command::new(BIN)
+    let o = support::command()
         .args(quick)
         .args(["--emit", "slurm"])
         .output()
@@ -397,7 +398,7 @@ fn linear_through_slurm(cluster: &Cluster, out: &Path) {
         "every point of the grid ran under Slurm; task 0 says: {logs}\n{}",
         cluster.logs()
     );
-    let o = Command::new(BIN)
+    let o = support::command()
         .args(quick)
         .arg("--plot-only")
         .output()

@@ -1,9 +1,13 @@
-//! `springnet sweep`: resuming after a kill without redoing finished runs, the Slurm array
-//! script's tasks run locally, and the LAMMPS engine.
+//! `springnet sweep` through the real binary: resuming after a kill without redoing finished
+//! runs, the Slurm array script's tasks run locally (no Slurm), and the LAMMPS engine (needs
+//! `lmp`).
+
+mod support;
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant, SystemTime};
+use support::command;
 
 const GRID: &[&str] = &[
     "sweep",
@@ -23,10 +27,6 @@ const GRID: &[&str] = &[
     "--seeds",
     "2",
 ];
-
-fn springnet() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-}
 
 fn finished(dir: &Path) -> Vec<(String, SystemTime)> {
     let Ok(entries) = std::fs::read_dir(dir.join("runs")) else {
@@ -60,7 +60,7 @@ fn data_lines(path: &Path) -> usize {
 fn sweep_resumes_after_a_kill_without_redoing_finished_runs() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("sweep");
-    let mut child = springnet()
+    let mut child = command()
         .args(GRID)
         .args(["--jobs", "1", "--quiet", "--out", dir.to_str().unwrap()])
         .stdout(Stdio::null())
@@ -80,7 +80,7 @@ fn sweep_resumes_after_a_kill_without_redoing_finished_runs() {
         before.len()
     );
 
-    let o = springnet()
+    let o = command()
         .args(GRID)
         .args(["--jobs", "2", "--out", dir.to_str().unwrap()])
         .output()
@@ -132,7 +132,7 @@ fn slurm_array_tasks_run_locally_and_are_idempotent() {
         "--seeds",
         "2",
     ];
-    let o = springnet()
+    let o = command()
         .args(small)
         .args(["--emit", "slurm", "--quiet", dir.to_str().unwrap()])
         .output()
@@ -175,12 +175,12 @@ fn slurm_array_tasks_run_locally_and_are_idempotent() {
         .unwrap()
         .status
         .success());
-    let o = springnet()
+    let o = command()
         .args(["sweep", "--task", "4", dir.to_str().unwrap()])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    let o = springnet()
+    let o = command()
         .args(["sweep", "--collect", "--quiet", dir.to_str().unwrap()])
         .output()
         .unwrap();
@@ -196,7 +196,7 @@ fn lammps_engine_sweep_writes_the_same_tables() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("lmp");
-    let o = springnet()
+    let o = command()
         .args([
             "sweep",
             "--size",

@@ -1,6 +1,6 @@
-//! The helper threads of a run cost no CPU while the run is in a serial phase: they park once no
-//! loop comes for a while, and the next loop wakes them. Its own test binary, so that no other
-//! test's threads are counted.
+//! At the library level: the helper threads of a run cost no CPU while the run is in a serial
+//! phase: they park once no loop comes for a while, and the next loop wakes them. Its own test
+//! binary, so that no other test's threads are counted.
 
 use springnet::parallel::Threads;
 use std::time::{Duration, Instant};

@@ -1,17 +1,15 @@
-//! SIGTERM during `sweep`, `crosscheck` and `modulus --engine lammps`: the runs under way stop (LAMMPS and its ranks with
+//! SIGTERM to the real binary during the commands that hold many runs, `sweep`, `crosscheck` and
+//! `modulus` (native and `--engine lammps`): the runs under way stop (LAMMPS and its ranks with
 //! them: no process is left), their status.json says interrupted, the command exits 143, and
-//! running it again completes it with the same tables as an uninterrupted run.
+//! running it again completes it with the same tables as an uninterrupted run, without redoing
+//! the finished runs. (tests/resume_cli.rs stops and resumes a single `springnet run`.)
 
-#[path = "support/processes.rs"]
-mod processes;
+mod support;
 
 use std::path::Path;
-use std::process::{Child, Command, Stdio};
+use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
-
-fn springnet() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-}
+use support::{command, processes};
 
 /// Run folders (`DIR/**/status.json`) whose status contains `what`.
 fn statuses(dir: &Path, what: &str) -> usize {
@@ -43,20 +41,14 @@ fn terminate_when(mut child: Child, ready: impl Fn() -> bool) -> Option<i32> {
         assert!(Instant::now() < deadline, "the command never got going");
         std::thread::sleep(Duration::from_millis(10));
     }
-    // SAFETY: signalling our own child.
-    unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGTERM) };
+    support::signal(&child, libc::SIGTERM);
     child.wait().unwrap().code()
 }
 
 /// results.csv without its wall-time column, and summary.csv.
 fn tables(dir: &Path) -> (Vec<String>, String) {
-    let results = std::fs::read_to_string(dir.join("results.csv")).unwrap();
-    let rows = results
-        .lines()
-        .map(|l| l.rsplit_once(',').unwrap().0.to_string())
-        .collect();
     (
-        rows,
+        support::results_without_wall_time(&dir.join("results.csv")),
         std::fs::read_to_string(dir.join("summary.csv")).unwrap(),
     )
 }
@@ -84,11 +76,11 @@ fn sweep_stopped_and_rerun(engine: &str, size: &str) {
         "--out",
     ];
     let reference = tmp.path().join("reference");
-    let o = springnet().args(grid).arg(&reference).output().unwrap();
+    let o = command().args(grid).arg(&reference).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
 
     let dir = tmp.path().join("stopped");
-    let child = springnet()
+    let child = command()
         .args(grid)
         .arg(&dir)
         .stderr(Stdio::null())
@@ -120,7 +112,7 @@ fn sweep_stopped_and_rerun(engine: &str, size: &str) {
         "{engine}: a run still says running"
     );
 
-    let o = springnet().args(grid).arg(&dir).output().unwrap();
+    let o = command().args(grid).arg(&dir).output().unwrap();
     assert!(
         o.status.success(),
         "{engine}: rerun: {}",
@@ -174,7 +166,7 @@ fn sigterm_stops_a_crosscheck_with_its_lammps_runs_and_a_rerun_keeps_the_finishe
         "--quiet",
         "--out",
     ];
-    let child = springnet()
+    let child = command()
         .args(args)
         .arg(&dir)
         .stdout(Stdio::null())
@@ -214,7 +206,7 @@ fn sigterm_stops_a_crosscheck_with_its_lammps_runs_and_a_rerun_keeps_the_finishe
             )
         })
         .collect();
-    let o = springnet().args(args).arg(&dir).output().unwrap();
+    let o = command().args(args).arg(&dir).output().unwrap();
     assert!(
         matches!(o.status.code(), Some(0 | 1)),
         "rerun: {}",
@@ -257,10 +249,10 @@ fn sigterm_stops_modulus_in_lammps_with_its_lammps_runs_and_a_rerun_gives_the_sa
         "--out",
     ];
     let reference = tmp.path().join("reference");
-    let o = springnet().args(scene).arg(&reference).output().unwrap();
+    let o = command().args(scene).arg(&reference).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let dir = tmp.path().join("stopped");
-    let child = springnet()
+    let child = command()
         .args(scene)
         .arg(&dir)
         .stderr(Stdio::null())
@@ -289,19 +281,13 @@ fn sigterm_stops_modulus_in_lammps_with_its_lammps_runs_and_a_rerun_gives_the_sa
         !dir.join("modulus.json").exists(),
         "no report from a stopped run"
     );
-    let o = springnet().args(scene).arg(&dir).output().unwrap();
+    let o = command().args(scene).arg(&dir).output().unwrap();
     assert!(
         o.status.success(),
         "rerun: {}",
         String::from_utf8_lossy(&o.stderr)
     );
-    let runs = |d: &Path| {
-        serde_json::from_str::<serde_json::Value>(
-            &std::fs::read_to_string(d.join("modulus.json")).unwrap(),
-        )
-        .unwrap()["runs"]
-            .clone()
-    };
+    let runs = |d: &Path| support::read_json(&d.join("modulus.json"))["runs"].clone();
     assert_eq!(runs(&dir), runs(&reference), "the rerun's moduli");
 }
 
@@ -329,7 +315,7 @@ fn a_native_modulus_run_killed_part_way_keeps_its_finished_networks_and_the_reru
         "--out",
     ];
     let reference = tmp.path().join("reference");
-    let o = springnet().args(scene).arg(&reference).output().unwrap();
+    let o = command().args(scene).arg(&reference).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let dir = tmp.path().join("stopped");
     // The networks written in full (a kill may leave a seed_NNNN.json.tmp behind).
@@ -344,7 +330,7 @@ fn a_native_modulus_run_killed_part_way_keeps_its_finished_networks_and_the_reru
         v.sort();
         v
     };
-    let child = springnet()
+    let child = command()
         .args(scene)
         .arg(&dir)
         .stderr(Stdio::null())
@@ -362,7 +348,7 @@ fn a_native_modulus_run_killed_part_way_keeps_its_finished_networks_and_the_reru
         "{} networks kept",
         finished.len()
     );
-    let o = springnet().args(scene).arg(&dir).output().unwrap();
+    let o = command().args(scene).arg(&dir).output().unwrap();
     assert!(
         o.status.success(),
         "rerun: {}",
@@ -377,12 +363,6 @@ fn a_native_modulus_run_killed_part_way_keeps_its_finished_networks_and_the_reru
         );
     }
     assert_eq!(kept(&dir).len(), 3);
-    let runs = |d: &Path| {
-        serde_json::from_str::<serde_json::Value>(
-            &std::fs::read_to_string(d.join("modulus.json")).unwrap(),
-        )
-        .unwrap()["runs"]
-            .clone()
-    };
+    let runs = |d: &Path| support::read_json(&d.join("modulus.json"))["runs"].clone();
     assert_eq!(runs(&dir), runs(&reference), "the rerun's moduli");
 }

@@ -1,6 +1,7 @@
 //! Resume at the library level, deterministically: a run keeps every checkpoint it takes (in the
 //! equilibration and in the deformation), and the run resumed from each one must produce exactly
 //! the rows of the uninterrupted run after it: same doubles, same broken bonds, same outcome.
+//! (tests/resume_cli.rs kills and resumes the real binary.)
 
 use springnet::network::Network;
 use springnet::observe::{BrokenRow, TraceRow};

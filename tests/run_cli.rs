@@ -1,15 +1,11 @@
-//! The real binary in a temporary folder: outputs, determinism, exit codes, nothing written on
-//! bad input.
+//! `springnet run` and `springnet deck` through the real binary, in a temporary folder: the files
+//! a run writes, byte-identical traces for a seed (whatever the thread count), exit codes 2 and
+//! 3 with nothing written on bad input, `--help`, and each protocol's deck template.
+
+mod support;
 
 use std::path::Path;
-use std::process::Command;
-
-fn springnet(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+use support::springnet;
 
 const SMALL: &[&str] = &[
     "--size",
@@ -46,8 +42,7 @@ fn run_writes_trace_broken_and_summary() {
     );
     let broken = std::fs::read_to_string(out.join("broken.csv")).unwrap();
     assert!(broken.starts_with("step,strain,bond,i,j"));
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let summary = support::read_json(&out.join("summary.json"));
     for key in [
         "scene",
         "n_nodes",

@@ -1,12 +1,15 @@
-//! Checkpoints and resume: a run killed (SIGKILL) or stopped (SIGINT, SIGTERM) at any point and
-//! resumed with `springnet run --resume DIR` writes the same trace.csv and broken.csv, byte for
-//! byte, as the run that was never interrupted, with either noise generator.
+//! Resume through the real binary: a `springnet run` killed (SIGKILL) or stopped (SIGINT,
+//! SIGTERM) at any point and resumed with `springnet run --resume DIR` writes the same trace.csv
+//! and broken.csv, byte for byte, as the run that was never interrupted, with either noise
+//! generator; a resume it cannot continue exits 2. (tests/resume_library.rs resumes the library
+//! from every checkpoint a run takes.)
+
+mod support;
 
 use std::path::Path;
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
-
-const BIN: &str = env!("CARGO_BIN_EXE_springnet");
+use support::{command, springnet, trace_lines};
 
 /// A small scene that breaks bonds early and often: about 250 trace rows, a second or so.
 fn scene(noise: &str) -> Vec<String> {
@@ -31,15 +34,8 @@ fn scene(noise: &str) -> Vec<String> {
     .collect()
 }
 
-fn springnet(args: &[String]) -> Output {
-    Command::new(BIN)
-        .args(args)
-        .output()
-        .expect("springnet runs")
-}
-
 fn spawn(args: &[String]) -> Child {
-    Command::new(BIN)
+    command()
         .args(args)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -64,16 +60,13 @@ fn resume(dir: &Path) -> Output {
     ])
 }
 
-fn rows(dir: &Path) -> usize {
-    std::fs::read_to_string(dir.join("trace.csv"))
-        .map(|t| t.lines().count())
-        .unwrap_or(0)
-}
-
 /// Waits until the run has written `min_rows` trace lines (or has ended).
 fn wait_for_rows(child: &mut Child, dir: &Path, min_rows: usize) {
     let deadline = Instant::now() + Duration::from_secs(60);
-    while rows(dir) < min_rows && child.try_wait().unwrap().is_none() && Instant::now() < deadline {
+    while trace_lines(dir) < min_rows
+        && child.try_wait().unwrap().is_none()
+        && Instant::now() < deadline
+    {
         std::thread::sleep(Duration::from_millis(1));
     }
 }
@@ -111,9 +104,7 @@ fn assert_same_outputs(full: &Path, resumed: &Path, what: &str) {
         );
     }
     let summary = |dir: &Path| -> serde_json::Value {
-        let mut v: serde_json::Value =
-            serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap())
-                .unwrap();
+        let mut v = support::read_json(&dir.join("summary.json"));
         for volatile in ["wall_seconds", "ns_per_atom_step"] {
             v.as_object_mut().unwrap().remove(volatile);
         }
@@ -244,8 +235,7 @@ fn signal_and_resume(noise: &str, signal: i32, code: i32, name: &str) {
         child.try_wait().unwrap().is_none(),
         "the run ended before the signal"
     );
-    // SAFETY: kill(2) on our own child's pid.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, signal) }, 0);
+    assert_eq!(support::signal(&child, signal), 0);
     let o = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(code), "{name}: {stderr}");

@@ -1,22 +1,14 @@
-//! Files the tool wrote and a user edited (checkpoint.bin, plan.json, summary.json): a value that
-//! would divide by zero or an emptied list is refused with exit 2 naming the file and the key,
-//! never a panic. And a resume on another vector unit says so.
+//! The real binary reading back files it wrote that a user then edited (checkpoint.bin,
+//! plan.json, summary.json): a value that would divide by zero or an emptied list is refused with
+//! exit 2 naming the file and the key, never a panic. And a resume on another vector unit says so.
+
+mod support;
 
 use springnet::protocol::checkpoint::Checkpoint;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
-
-fn springnet(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn text(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use support::{springnet, stderr};
 
 /// A run stopped by SIGTERM after a few trace rows: its folder holds checkpoint.bin.
 fn interrupted_run(root: &Path, extra: &[&str]) -> PathBuf {
@@ -42,23 +34,17 @@ fn interrupted_run(root: &Path, extra: &[&str]) -> PathBuf {
         extra,
     ]
     .concat();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_springnet"))
+    let mut child = support::command()
         .args(&args)
         .stdout(Stdio::null())
         .stderr(Stdio::null())
         .spawn()
         .unwrap();
     let deadline = Instant::now() + Duration::from_secs(60);
-    let rows = || {
-        std::fs::read_to_string(dir.join("trace.csv"))
-            .map(|t| t.lines().count())
-            .unwrap_or(0)
-    };
-    while rows() < 5 && Instant::now() < deadline {
+    while support::trace_lines(&dir) < 5 && Instant::now() < deadline {
         std::thread::sleep(Duration::from_millis(2));
     }
-    // SAFETY: kill(2) on our own child.
-    assert_eq!(unsafe { libc::kill(child.id() as i32, libc::SIGTERM) }, 0);
+    assert_eq!(support::signal(&child, libc::SIGTERM), 0);
     assert_eq!(
         child.wait().unwrap().code(),
         Some(143),
@@ -90,11 +76,11 @@ fn an_edited_checkpoint_with_a_zero_interval_is_refused_naming_the_key() {
         std::fs::write(dir.join("checkpoint.bin"), &original).unwrap();
         edit_checkpoint(&dir, edit);
         let o = springnet(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
-        assert_eq!(o.status.code(), Some(2), "{key}: {}", text(&o));
+        assert_eq!(o.status.code(), Some(2), "{key}: {}", stderr(&o));
         assert!(
-            text(&o).contains("checkpoint.bin") && text(&o).contains(key),
+            stderr(&o).contains("checkpoint.bin") && stderr(&o).contains(key),
             "{key}: {}",
-            text(&o)
+            stderr(&o)
         );
     }
 }
@@ -113,14 +99,14 @@ fn a_resume_on_another_vector_unit_warns_and_forcing_the_recorded_one_does_not()
     let saved = std::fs::read(dir.join("checkpoint.bin")).unwrap();
     // This CPU's best unit is not the baseline (on a CPU without AVX2 the warning cannot show).
     let o = springnet(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
-    assert!(o.status.success(), "{}", text(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
     let best = springnet::forces::bond_pass::Isa::best();
     if best.name() != "portable" {
         assert!(
-            text(&o).contains("written by kernels on portable")
-                && text(&o).contains("--isa portable"),
+            stderr(&o).contains("written by kernels on portable")
+                && stderr(&o).contains("--isa portable"),
             "{}",
-            text(&o)
+            stderr(&o)
         );
     }
     let summary = springnet::rundir::Summary::read(&dir).unwrap();
@@ -140,8 +126,8 @@ fn a_resume_on_another_vector_unit_warns_and_forcing_the_recorded_one_does_not()
         "--isa",
         "portable",
     ]);
-    assert!(o.status.success(), "{}", text(&o));
-    assert!(!text(&o).contains("warning"), "{}", text(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     assert_eq!(
         springnet::rundir::Summary::read(&dir)
             .unwrap()
@@ -152,8 +138,7 @@ fn a_resume_on_another_vector_unit_warns_and_forcing_the_recorded_one_does_not()
 }
 
 fn edit_json(path: &Path, edit: impl FnOnce(&mut serde_json::Value)) {
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mut v = support::read_json(path);
     edit(&mut v);
     std::fs::write(path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
 }
@@ -179,7 +164,7 @@ fn an_edited_plan_is_refused_naming_the_file() {
         "--out",
         d,
     ]);
-    assert!(o.status.success(), "{}", text(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
     let plan = dir.join("plan.json");
     let original = std::fs::read_to_string(&plan).unwrap();
     type Edit = (&'static str, fn(&mut serde_json::Value));
@@ -201,12 +186,12 @@ fn an_edited_plan_is_refused_naming_the_file() {
                 o.status.code(),
                 Some(2),
                 "{args:?} after {fragment}: {}",
-                text(&o)
+                stderr(&o)
             );
             assert!(
-                text(&o).contains("plan.json") && text(&o).contains(fragment),
+                stderr(&o).contains("plan.json") && stderr(&o).contains(fragment),
                 "{args:?}: {}",
-                text(&o)
+                stderr(&o)
             );
         }
     }
@@ -230,7 +215,7 @@ fn an_edited_summary_is_refused_naming_the_file() {
         "--out",
         dir.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", text(&o));
+    assert!(o.status.success(), "{}", stderr(&o));
     edit_json(&dir.join("summary.json"), |v| {
         v["scene"]["break_every"] = 0.into()
     });
@@ -241,10 +226,10 @@ fn an_edited_summary_is_refused_naming_the_file() {
         "--out",
         tmp.path().join("fig").to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
-        text(&o).contains("summary.json") && text(&o).contains("break_every"),
+        stderr(&o).contains("summary.json") && stderr(&o).contains("break_every"),
         "{}",
-        text(&o)
+        stderr(&o)
     );
 }

@@ -1,21 +1,16 @@
 //! Physical intervals and the named schemes, through the real binary: rupture checks and trace
 //! rows are times (0.1 tau), their steps follow --dt; a dt that does not divide them is refused
 //! with exit 2 and nothing written; --scheme fast selects the validated fast path and
-//! summary.json says so; and the physics of scenes/small.toml does not change with --dt.
+//! summary.json says so; and the physics of scenes/small.toml does not change with --dt (two
+//! ensembles told apart, or not, by `springnet compare`).
+
+mod support;
 
 use std::path::Path;
-use std::process::Command;
-
-fn springnet(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_springnet"))
-        .args(args)
-        .output()
-        .expect("binary runs")
-}
+use support::springnet;
 
 fn summary(dir: &Path) -> serde_json::Value {
-    serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).expect("summary.json"))
-        .unwrap()
+    support::read_json(&dir.join("summary.json"))
 }
 
 const TINY: &[&str] = &[
