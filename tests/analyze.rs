@@ -164,16 +164,11 @@ fn live_series_and_dump_series_agree_and_sample_every_percent() {
     };
     let any = folder.rows.last().unwrap().broken > 0;
     folder.finish(any).unwrap();
-    let summary = rundir::summarise(
-        "native",
-        &cfg,
-        outcome.n_nodes,
-        outcome.n_bonds,
-        &folder.rows,
-        outcome.failure_strain,
-        0.0,
-        outcome.steps,
-    );
+    let totals = rundir::RunTotals {
+        wall_seconds: 0.0,
+        ..(&outcome).into()
+    };
+    let summary = rundir::summarise("native", &cfg, totals, &folder.rows);
     rundir::write_summary(&dir, &summary).unwrap();
 
     // One sample at every percent of strain, 0 included; kurtosis defined, Gamma from 1 % on.

@@ -12,9 +12,9 @@ use springnet::compare::stats::{
 };
 use springnet::network::Network;
 use springnet::observe::TraceRow;
-use springnet::protocol::fracture;
-use springnet::rundir::{self, FolderSink, Status};
+use springnet::rundir::{self, NativeRun, Status};
 use springnet::scene::Scene;
+use std::borrow::Cow;
 use std::path::Path;
 
 fn close(x: f64, y: f64, tol: f64) -> bool {
@@ -111,22 +111,7 @@ fn run_at(dir: &Path, seed: u64, noise_seed: u64, lambda: f64, tstar: f64) {
     };
     let cfg = scene.validate().unwrap();
     let network = Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
-    let mut sink = FolderSink::create(dir).unwrap();
-    let outcome = fracture::run(&cfg, &network, &mut sink).unwrap();
-    let any_broken = sink.rows.last().is_some_and(|r| r.broken > 0);
-    sink.finish(any_broken).unwrap();
-    let summary = rundir::summarise(
-        "native",
-        &cfg,
-        outcome.n_nodes,
-        outcome.n_bonds,
-        &sink.rows,
-        outcome.failure_strain,
-        outcome.wall_seconds,
-        outcome.steps,
-    );
-    rundir::write_summary(dir, &summary).unwrap();
-    rundir::write_status(dir, &Status::Finished).unwrap();
+    rundir::run_native(&cfg, Cow::Borrowed(&network), dir, NativeRun::default()).unwrap();
 }
 
 /// A set of runs on network seeds `seeds`, noise seeds offset by `noise_offset`.

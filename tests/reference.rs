@@ -8,6 +8,23 @@ use springnet::rundir::Summary;
 use std::path::Path;
 use std::process::Command;
 
+/// A native run into `out` of the true model or, for the validation of the comparison, of the
+/// wrong one `perturbation`.
+fn run_native_model(
+    cfg: &springnet::scene::RunConfig,
+    network: &springnet::network::Network,
+    out: &Path,
+    perturbation: &springnet::protocol::fracture::Perturbation,
+) {
+    let options = springnet::rundir::NativeRun::default();
+    if *perturbation == springnet::protocol::fracture::Perturbation::NONE {
+        let network = std::borrow::Cow::Borrowed(network);
+        springnet::rundir::run_native(cfg, network, out, options).unwrap();
+    } else {
+        springnet::rundir::run_native_perturbed(cfg, network, perturbation, out, options).unwrap();
+    }
+}
+
 #[test]
 fn native_runs_reproduce_the_committed_lammps_trajectories() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("reference_data");
@@ -83,7 +100,7 @@ fn native_set_like_the_reference(
             "the seed rebuilds the reference network"
         );
         let out = set.join(run_dir.file_name().unwrap());
-        springnet::rundir::run_native_into(&cfg, &network, &out, wrong, None).unwrap();
+        run_native_model(&cfg, &network, &out, wrong);
     }
     set
 }
@@ -165,14 +182,7 @@ fn fast_path_set_like(
         cfg.noise = springnet::scene::NoiseKind::Fast;
         cfg.noise_seed = springnet::scene::derived_noise_seed(cfg.seed ^ 0x0005_eed0_0000_0000);
         let network = springnet::network::Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
-        springnet::rundir::run_native_into(
-            &cfg,
-            &network,
-            &set.join(run.file_name().unwrap()),
-            wrong,
-            None,
-        )
-        .unwrap();
+        run_native_model(&cfg, &network, &set.join(run.file_name().unwrap()), wrong);
     }
     set
 }

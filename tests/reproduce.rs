@@ -193,7 +193,7 @@ fn a_scaled_down_figure_runs_resumes_after_a_kill_with_the_same_tables_and_says_
         std::fs::read_dir(dir.join("macro/part1/runs"))
             .map(|d| {
                 d.flatten()
-                    .filter(|e| springnet::study::sweep::is_finished(&e.path()))
+                    .filter(|e| springnet::rundir::is_finished(&e.path()))
                     .count()
             })
             .unwrap_or(0)

@@ -58,7 +58,13 @@ fn check_every_resume(noise: NoiseKind, tstar: f64) {
         checkpoint_every: Some(700),
         stop: None,
     };
-    let outcome = fracture::run_controlled(&cfg, network.clone(), control, &mut full).unwrap();
+    let outcome = fracture::run_controlled(
+        &cfg,
+        std::borrow::Cow::Borrowed(&network),
+        control,
+        &mut full,
+    )
+    .unwrap();
     assert!(full
         .checkpoints
         .iter()
