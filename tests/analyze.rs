@@ -5,11 +5,11 @@
 mod support;
 
 use springnet::network::Network;
-use springnet::observe::descriptors::{sample_steps, DescriptorRow, DescriptorSampler};
-use springnet::observe::dump::DumpWriter;
-use springnet::observe::tap::Tap;
+use springnet::observe::descriptors::{sample_steps, DescriptorRow};
 use springnet::observe::TraceRow;
 use springnet::protocol::fracture;
+use springnet::protocol::observers::{DescriptorSampler, DumpWriter};
+use springnet::protocol::tap::Tap;
 use springnet::rundir::{self, FolderSink};
 use springnet::scene::Scene;
 use springnet::study::folder_analysis::{analyse, analyze_folder, stress_ratio, AnalyzeOptions};

@@ -5,11 +5,12 @@
 
 mod support;
 
-use springnet::compare::report::{compare_sets, write_report};
+use springnet::compare::report::compare_sets;
 use springnet::compare::stats::{
     compare, holm, kolmogorov_sf, ks_two_sample, paired_t, welch_t, CompareOptions, Design,
     RunData, TestKind, Verdict,
 };
+use springnet::figures::comparison::write_report;
 use springnet::network::Network;
 use springnet::observe::TraceRow;
 use springnet::rundir::{self, NativeRun, Status};

@@ -11,7 +11,7 @@ use springnet::scene::Scene;
 use std::process::Command;
 use support::lammps_builds;
 
-/// P-wave modulus of the triangular lattice over mu (model.md, "Known answers").
+/// P-wave modulus of the triangular lattice over mu (docs/model.md, "Forces": the full lattice's known answer).
 const P_WAVE: f64 = 1.299_038_105_676_658; // 3 sqrt(3) / 4
 
 /// Secant modulus of the full lattice at finite strain e, Lx fixed: the two inclined bonds per

@@ -1,12 +1,15 @@
-//! `springnet accuracy`: every integrator on a ladder of timesteps, cost against error.
+//! `springnet accuracy`: every integrator on a ladder of timesteps, cost against error; or
+//! where the protocol fails (`--scan`), each integrator's stability limit (`--stability`), or a
+//! scheme against the paper's over a grid (`--grid`).
 
 use super::args::SceneArgs;
-use super::Failure;
-use anyhow::Context;
+use super::{Exit, Failure};
 use clap::Args;
 use springnet::integrate::IntegratorKind;
-use springnet::observe::files::write_atomic;
-use springnet::study::accuracy::{accuracy_rows, run_ladder, LadderOptions};
+use springnet::protocol::modulus::{ModulusTimes, SAMPLE_INTERVAL_TAU};
+use springnet::scene::RunConfig;
+use springnet::study::accuracy::{GridOptions, LadderOptions, ScanParameter};
+use springnet::workflow::accuracy;
 use std::path::PathBuf;
 
 /// Flags of `springnet accuracy`.
@@ -84,8 +87,9 @@ pub struct AccuracyArgs {
     pub alpha: f64,
     /// Equivalence margin of the grid, in standard deviations of the paper's ensemble (network
     /// to network): a difference the grid finds but shows to be smaller does not fail it.
+    /// (`compare` and `crosscheck` take `--margin`, a fraction of each quantity's scale.)
     #[arg(long, default_value_t = springnet::study::accuracy::GRID_MARGIN_SD, value_name = "SD")]
-    pub margin: f64,
+    pub margin_sd: f64,
     /// Instead of the ladder, bisect each integrator's largest stable dt on the full lattice and
     /// on the scene's diluted network (stability.csv), against the analytic limits.
     #[arg(long, conflicts_with = "scan")]
@@ -104,23 +108,7 @@ pub struct AccuracyArgs {
 /// `springnet accuracy`.
 pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
     if args.replot {
-        let csv_path = args.out.join("accuracy.csv");
-        let mut reader = csv::Reader::from_path(&csv_path)
-            .with_context(|| format!("reading {}", csv_path.display()))
-            .map_err(Failure::input)?;
-        let rows: Vec<springnet::study::accuracy::AccuracyRow> = reader
-            .deserialize()
-            .enumerate()
-            .map(|(k, r)| {
-                r.with_context(|| {
-                    format!("{}:{}: not an accuracy.csv row", csv_path.display(), k + 2)
-                })
-            })
-            .collect::<Result<_, _>>()
-            .map_err(Failure::input)?;
-        let svg = args.out.join("accuracy.svg");
-        springnet::compare::report::accuracy_chart::write_accuracy_chart(&rows, &svg)
-            .map_err(Failure::input)?;
+        let svg = accuracy::replot(&args.out).map_err(Failure::input)?;
         println!("wrote {}", svg.display());
         return Ok(());
     }
@@ -143,33 +131,13 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
         return grid(&base, &args);
     }
     if args.stability {
-        let rows =
-            springnet::study::accuracy::stability_limits(&base, &args.integrators, args.rest_tau);
-        std::fs::create_dir_all(&args.out)
-            .with_context(|| format!("creating {}", args.out.display()))
-            .map_err(Failure::input)?;
-        write_atomic(&args.out.join("stability.csv"), &csv_bytes(&rows)?)
-            .map_err(Failure::input)?;
-        if !args.quiet {
-            println!(
-                "{:<8} {:>5} {:>12} {:>12} {:>12} {:>7}",
-                "method", "p", "stable dt", "unstable dt", "analytic", "ratio"
-            );
-            for r in &rows {
-                println!(
-                    "{:<8} {:>5} {:>12.5} {:>12.5} {:>12.5} {:>7.3}",
-                    r.integrator,
-                    r.p,
-                    r.largest_stable_dt,
-                    r.smallest_unstable_dt,
-                    r.analytic_limit,
-                    r.ratio
-                );
-            }
-        }
-        println!("wrote {}", args.out.join("stability.csv").display());
-        return Ok(());
+        return stability(&base, &args);
     }
+    ladder(&base, &args)
+}
+
+/// The timestep ladder.
+fn ladder(base: &RunConfig, args: &AccuracyArgs) -> Result<(), Failure> {
     let mut dts = args.dt_ladder.clone();
     if dts.iter().any(|&d| !(d > 0.0 && d.is_finite())) {
         return Err(Failure::input(anyhow::anyhow!(
@@ -203,18 +171,7 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
             opts.seeds
         );
     }
-    let points = run_ladder(&base, &opts);
-    let rows = accuracy_rows(&points);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
-        .map_err(Failure::input)?;
-    let csv_path = args.out.join("accuracy.csv");
-    write_atomic(&csv_path, &csv_bytes(&rows)?).map_err(Failure::input)?;
-    springnet::compare::report::accuracy_chart::write_accuracy_chart(
-        &rows,
-        &args.out.join("accuracy.svg"),
-    )
-    .map_err(Failure::input)?;
+    let rows = accuracy::ladder(base, &opts, &args.out).map_err(Failure::input)?;
     if !args.quiet {
         println!(
             "{:<8} {:>9} {:>8} {:>10} {:>10} {:>10} {:>8}",
@@ -235,19 +192,39 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
     }
     println!(
         "wrote {} and {}",
-        csv_path.display(),
+        args.out.join("accuracy.csv").display(),
         args.out.join("accuracy.svg").display()
     );
     Ok(())
 }
 
+/// `springnet accuracy --stability`.
+fn stability(base: &RunConfig, args: &AccuracyArgs) -> Result<(), Failure> {
+    let rows = accuracy::stability(base, &args.integrators, args.rest_tau, &args.out)
+        .map_err(Failure::input)?;
+    if !args.quiet {
+        println!(
+            "{:<8} {:>5} {:>12} {:>12} {:>12} {:>7}",
+            "method", "p", "stable dt", "unstable dt", "analytic", "ratio"
+        );
+        for r in &rows {
+            println!(
+                "{:<8} {:>5} {:>12.5} {:>12.5} {:>12.5} {:>7.3}",
+                r.integrator,
+                r.p,
+                r.largest_stable_dt,
+                r.smallest_unstable_dt,
+                r.analytic_limit,
+                r.ratio
+            );
+        }
+    }
+    println!("wrote {}", args.out.join("stability.csv").display());
+    Ok(())
+}
+
 /// `springnet accuracy --scan`.
-fn scan(
-    base: &springnet::scene::RunConfig,
-    parameter: springnet::study::accuracy::ScanParameter,
-    args: &AccuracyArgs,
-) -> Result<(), Failure> {
-    use springnet::study::accuracy::ScanParameter;
+fn scan(base: &RunConfig, parameter: ScanParameter, args: &AccuracyArgs) -> Result<(), Failure> {
     let tstars = if args.tstars.is_empty() {
         vec![1e-6, 1e-5, 1e-4, 4.5e-4]
     } else {
@@ -271,21 +248,8 @@ fn scan(
             "--values and --tstars must be finite, values > 0 and temperatures >= 0"
         )));
     }
-    let rows = springnet::study::accuracy::run_scan(base, parameter, &values, &tstars, args.seeds);
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
+    let rows = accuracy::scan(base, parameter, &values, &tstars, args.seeds, &args.out)
         .map_err(Failure::input)?;
-    write_atomic(&args.out.join("scan.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
-    let xlabel = match parameter {
-        ScanParameter::BreakEvery => "steps between rupture checks",
-        ScanParameter::Erate => "strain rate (1/tau)",
-    };
-    springnet::compare::report::accuracy_chart::write_scan_chart(
-        &rows,
-        xlabel,
-        &args.out.join("scan.svg"),
-    )
-    .map_err(Failure::input)?;
     if !args.quiet {
         println!(
             "{:>10} {:>9} {:>12} {:>10} {:>10}",
@@ -307,8 +271,7 @@ fn scan(
 }
 
 /// `springnet accuracy --grid`.
-fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(), Failure> {
-    use springnet::study::accuracy::{grid_markdown, judge_grid, run_scheme_grid, GridOptions};
+fn grid(scheme: &RunConfig, args: &AccuracyArgs) -> Result<(), Failure> {
     let tstars = match (args.tstars.is_empty(), scheme.break_stretch) {
         (false, _) => args.tstars.clone(),
         (true, _) if args.modulus => vec![1e-8, 1e-6, 1e-4, 1e-3, 1e-2],
@@ -316,23 +279,20 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
         (true, None) => vec![1e-8, 1e-6, 1e-4, 1e-3, 1e-2],
     };
     if args.modulus
-        && !(args.modulus_average >= springnet::protocol::modulus::SAMPLE_INTERVAL_TAU
-            && args.modulus_average.is_finite())
+        && !(args.modulus_average >= SAMPLE_INTERVAL_TAU && args.modulus_average.is_finite())
     {
         return Err(Failure::input(anyhow::anyhow!(
             "--modulus-average {}: must be a time in tau of at least one sample interval ({} tau)",
             args.modulus_average,
-            springnet::protocol::modulus::SAMPLE_INTERVAL_TAU
+            SAMPLE_INTERVAL_TAU
         )));
     }
-    let modulus = args
-        .modulus
-        .then(|| springnet::protocol::modulus::ModulusTimes {
-            equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
-            average_tau: args.modulus_average,
-            strain: 0.015,
-            sample_interval_tau: springnet::protocol::modulus::SAMPLE_INTERVAL_TAU,
-        });
+    let modulus = args.modulus.then(|| ModulusTimes {
+        equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
+        average_tau: args.modulus_average,
+        strain: 0.015,
+        sample_interval_tau: SAMPLE_INTERVAL_TAU,
+    });
     if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0))
         || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p))
     {
@@ -342,10 +302,10 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
     }
     if args.seeds < 2
         || !(args.alpha > 0.0 && args.alpha < 1.0)
-        || !(args.margin >= 0.0 && args.margin.is_finite())
+        || !(args.margin_sd >= 0.0 && args.margin_sd.is_finite())
     {
         return Err(Failure::input(anyhow::anyhow!(
-            "--seeds must be >= 2, --alpha in (0, 1) and --margin finite and >= 0"
+            "--seeds must be >= 2, --alpha in (0, 1) and --margin-sd finite and >= 0"
         )));
     }
     let name = match scheme.scheme {
@@ -384,39 +344,22 @@ fn grid(scheme: &springnet::scene::RunConfig, args: &AccuracyArgs) -> Result<(),
             }
         );
     }
-    let mut rows = run_scheme_grid(scheme, &opts).map_err(Failure::input)?;
-    std::fs::create_dir_all(&args.out)
-        .with_context(|| format!("creating {}", args.out.display()))
+    let report = accuracy::grid(scheme, &opts, args.alpha, args.margin_sd, &name, &args.out)
         .map_err(Failure::input)?;
-    let verdict = judge_grid(&mut rows, args.alpha, args.margin);
-    let md = grid_markdown(&rows, &name, &verdict);
-    write_atomic(&args.out.join("grid.csv"), &csv_bytes(&rows)?).map_err(Failure::input)?;
-    write_atomic(&args.out.join("grid.md"), md.as_bytes()).map_err(Failure::input)?;
-    print!("{md}");
+    print!("{}", report.markdown);
     println!(
         "wrote {} and {}",
         args.out.join("grid.csv").display(),
         args.out.join("grid.md").display()
     );
-    if verdict.agree {
+    if report.verdict.agree {
         Ok(())
     } else {
         Err(Failure {
-            exit: super::Exit::Differs,
+            exit: Exit::Differs,
             error: anyhow::anyhow!(
                 "{name} differs from the paper's scheme somewhere on the grid (grid.md)"
             ),
         })
     }
-}
-
-/// Rows as CSV text (written atomically by the caller).
-fn csv_bytes<T: serde::Serialize>(rows: &[T]) -> Result<Vec<u8>, Failure> {
-    let mut writer = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        writer.serialize(r).map_err(Failure::input)?;
-    }
-    writer
-        .into_inner()
-        .map_err(|e| Failure::input(anyhow::anyhow!("{e}")))
 }

@@ -1,11 +1,11 @@
 //! `springnet compare`: the statistical comparison of two sets of run folders.
 
 use super::{Exit, Failure};
-use anyhow::Context;
 use clap::Args;
-use springnet::compare::report::{self, CompareError};
-use springnet::compare::stats::CompareOptions;
-use std::path::{Path, PathBuf};
+use springnet::compare::report::{quantity_label, text_table, verdict_text};
+use springnet::compare::stats::{CompareOptions, Comparison};
+use springnet::workflow::compare::{compare_folders, default_report_dir};
+use std::path::PathBuf;
 
 /// Flags of `springnet compare`.
 #[derive(Args, Debug)]
@@ -35,22 +35,6 @@ pub struct CompareArgs {
     pub bin: f64,
 }
 
-/// The name a set is shown with: its folder name.
-fn set_name(path: &Path) -> String {
-    path.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| path.display().to_string())
-}
-
-/// Where the report goes without --out: `compare-A-vs-B` beside set A.
-fn default_out(set_a: &Path, a_name: &str, b_name: &str) -> PathBuf {
-    let parent = set_a
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    parent.join(format!("compare-{a_name}-vs-{b_name}"))
-}
-
 /// `springnet compare`.
 pub fn main(args: CompareArgs) -> Result<(), Failure> {
     let options = CompareOptions {
@@ -58,28 +42,27 @@ pub fn main(args: CompareArgs) -> Result<(), Failure> {
         margin: args.margin,
         bin: args.bin,
     };
-    let cmp = report::compare_sets(&args.set_a, &args.set_b, &options)
-        .map_err(|e: CompareError| Failure::input(e))?;
-    let (a_name, b_name) = (set_name(&args.set_a), set_name(&args.set_b));
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| default_out(&args.set_a, &a_name, &b_name));
+        .unwrap_or_else(|| default_report_dir(&args.set_a, &args.set_b));
+    let cmp = compare_folders(&args.set_a, &args.set_b, &options, &out).map_err(Failure::input)?;
     if !args.quiet {
-        print!("{}", report::text_table(&cmp));
+        print!("{}", text_table(&cmp));
     }
-    print!("{}", report::verdict_text(&cmp));
-    report::write_report(&cmp, &a_name, &b_name, &out)
-        .with_context(|| format!("writing the report into {}", out.display()))
-        .map_err(Failure::input)?;
+    print!("{}", verdict_text(&cmp));
     println!("report: {}", out.join("report.md").display());
+    verdict(&cmp, "the sets differ")
+}
+
+/// Exit 0 when the comparison agrees, 1 naming what differs otherwise.
+pub fn verdict(cmp: &Comparison, what: &str) -> Result<(), Failure> {
     if cmp.agree() {
-        Ok(())
-    } else {
-        let names: Vec<String> = cmp.differing().map(report::quantity_label).collect();
-        Err(Failure {
-            exit: Exit::Differs,
-            error: anyhow::anyhow!("the sets differ in {}", names.join(", ")),
-        })
+        return Ok(());
     }
+    let names: Vec<String> = cmp.differing().map(quantity_label).collect();
+    Err(Failure {
+        exit: Exit::Differs,
+        error: anyhow::anyhow!("{what} in {}", names.join(", ")),
+    })
 }

@@ -2,21 +2,17 @@
 //! noise, then the statistical comparison of the two sets (`DIR/native/`, `DIR/lammps/`).
 
 use super::args::SceneArgs;
-use super::{progress_bar, Exit, Failure};
-use anyhow::Context;
+use super::compare::verdict;
+use super::{progress_bar, Failure};
 use clap::Args;
-use rayon::prelude::*;
-use springnet::compare::report;
+use springnet::compare::report::{text_table, verdict_text};
 use springnet::compare::stats::CompareOptions;
 use springnet::integrate::IntegratorKind;
-use springnet::lammps::run_folder::run_lammps;
 use springnet::lammps::runner::Lammps;
-use springnet::network::Network;
 use springnet::protocol::fracture::Perturbation;
-use springnet::rundir::SchemeNote;
-use springnet::rundir::{run_native, run_native_perturbed, NativeRun, StopSignal};
-use springnet::scene::{derived_noise_seed, RunConfig};
-use std::path::{Path, PathBuf};
+use springnet::rundir::StopSignal;
+use springnet::workflow::crosscheck::{crosscheck, lammps_side, Crosscheck, CrosscheckError};
+use std::path::PathBuf;
 
 /// Flags of `springnet crosscheck`.
 #[derive(Args, Debug)]
@@ -74,272 +70,87 @@ pub struct CrosscheckArgs {
     pub out: PathBuf,
 }
 
-#[derive(Clone, Copy, Debug)]
-enum Engine {
-    Native,
-    Lammps,
-}
-
 /// `springnet crosscheck`.
 pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
-    let base = args
+    let native = args
         .scene
         .scene()
         .map_err(Failure::input)?
         .validate()
         .map_err(Failure::input)?;
-    let lammps_integrator = args.lammps_integrator.unwrap_or(base.integrator);
-    if !matches!(
-        lammps_integrator,
-        IntegratorKind::Lammps | IntegratorKind::Gjf
-    ) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--lammps-integrator {lammps_integrator:?}: LAMMPS has decks for lammps (fix nve + fix langevin) and gjf only; give --lammps-integrator lammps or gjf"
-        )));
-    }
-    let lammps_dt = args.lammps_dt.unwrap_or(base.dt);
-    let lammps_base = base
-        .at_timestep(lammps_integrator, lammps_dt)
-        .map_err(|e| {
-            Failure::input(anyhow::anyhow!(
-                "{}",
-                e.to_string().replace("--dt", "--lammps-dt")
-            ))
-        })?;
-    let sides = Sides {
-        native: SchemeNote::of(&base),
-        lammps: SchemeNote::of(&lammps_base),
-    };
+    let lammps_side =
+        lammps_side(&native, args.lammps_integrator, args.lammps_dt).map_err(Failure::input)?;
     if args.seeds < 2 {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--seeds {}: a statistical comparison needs at least 2 networks",
-            args.seeds
-        )));
+        return Err(Failure::input(CrosscheckError::TooFewSeeds(args.seeds)));
     }
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
-    let wrong = Perturbation {
-        spring_factor: args.perturb_spring,
-        break_stretch: args.perturb_lambda,
-        damp_factor: args.perturb_damp,
-        break_every: args.perturb_break_every,
-    };
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        })
-        .max(1);
-    let (native_set, lammps_set) = (args.out.join("native"), args.out.join("lammps"));
-    for dir in [&native_set, &lammps_set] {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("creating {}", dir.display()))
-            .map_err(Failure::input)?;
-    }
-    let tasks: Vec<(u64, Engine)> = (0..args.seeds)
-        .flat_map(|k| {
-            [
-                (base.seed + k, Engine::Lammps),
-                (base.seed + k, Engine::Native),
-            ]
-        })
-        .collect();
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
     // SIGINT / SIGTERM: the runs under way stop (LAMMPS with its ranks), say interrupted in
     // their status.json, and no new run starts; a rerun keeps the finished runs.
-    let signals = StopSignal::install().map_err(Failure::input)?;
-    let sets = Sets {
-        native: &native_set,
-        lammps: &lammps_set,
+    let stop = StopSignal::install().map_err(Failure::input)?;
+    let bar = progress_bar(args.quiet, 2 * args.seeds, "runs");
+    let tick = || {
+        if let Some(b) = &bar {
+            b.inc(1);
+        }
     };
-    let bar = progress_bar(args.quiet, tasks.len() as u64, "runs");
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .build()
-        .map_err(Failure::input)?;
-    let failures: Vec<String> = pool.install(|| {
-        tasks
-            .par_iter()
-            .filter_map(|&(seed, engine)| {
-                let side = match engine {
-                    Engine::Native => &base,
-                    Engine::Lammps => &lammps_base,
-                };
-                if signals.requested() {
-                    return None;
-                }
-                let result = run_one(side, seed, engine, &lammps, &wrong, &sets, &signals);
-                if let Some(b) = &bar {
-                    b.inc(1);
-                }
-                result
-                    .err()
-                    .map(|e| format!("{engine:?} run of network seed {seed}: {e:#}"))
-            })
-            .collect()
-    });
+    let check = Crosscheck {
+        native,
+        lammps_side,
+        seeds: args.seeds,
+        lammps: &lammps,
+        perturbation: Perturbation {
+            spring_factor: args.perturb_spring,
+            break_stretch: args.perturb_lambda,
+            damp_factor: args.perturb_damp,
+            break_every: args.perturb_break_every,
+        },
+        jobs: args.jobs.unwrap_or(cores).max(1),
+        options: CompareOptions {
+            alpha: args.alpha,
+            margin: args.margin,
+            bin: args.bin,
+        },
+        stop: &stop,
+        on_run_ended: Some(&tick),
+        out: args.out.clone(),
+    };
+    let result = crosscheck(&check);
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    if signals.requested() {
-        let finished = tasks
-            .iter()
-            .filter(|&&(seed, engine)| springnet::rundir::is_finished(&sets.dir(seed, engine)))
-            .count();
-        return Err(Failure::stopped(
-            &signals,
-            anyhow::anyhow!(
-                "stopped by {}: {finished} of {} runs finished and are kept, the ones under way say interrupted in their status.json; run the same command again to finish the others and compare",
-                signals.name(),
-                tasks.len()
-            ),
-        ));
-    }
-    for f in &failures {
+    let outcome = match result {
+        Ok(outcome) => outcome,
+        Err(e @ CrosscheckError::Stopped { .. }) => {
+            let context = format!("stopped by {}", stop.name());
+            return Err(Failure::stopped(
+                &stop,
+                anyhow::Error::new(e).context(context),
+            ));
+        }
+        Err(e) => return Err(Failure::input(e)),
+    };
+    for f in &outcome.failures {
         eprintln!("springnet: failed: {f}");
     }
-    let options = CompareOptions {
-        alpha: args.alpha,
-        margin: args.margin,
-        bin: args.bin,
-    };
-    let cmp = report::compare_sets(&lammps_set, &native_set, &options).map_err(Failure::input)?;
-    print!("{}", report::text_table(&cmp));
-    print!("{}", report::verdict_text(&cmp));
+    let cmp = &outcome.comparison;
+    print!("{}", text_table(cmp));
+    print!("{}", verdict_text(cmp));
     println!(
         "native: {}\nLAMMPS: {}",
-        sides.native.describe(),
-        sides.lammps.describe()
+        outcome.native.describe(),
+        outcome.lammps.describe()
     );
-    let (lammps_name, native_name) = (
-        format!("LAMMPS ({})", sides.lammps.short()),
-        format!("native ({})", sides.native.short()),
-    );
-    report::write_report(&cmp, &lammps_name, &native_name, &args.out).map_err(Failure::input)?;
-    sides.write(&args.out, &cmp).map_err(Failure::input)?;
     println!("report: {}", args.out.join("report.md").display());
-    if !failures.is_empty() {
+    if !outcome.failures.is_empty() {
         return Err(Failure::input(anyhow::anyhow!(
             "{} of {} runs failed (kept the others): {}",
-            failures.len(),
-            tasks.len(),
-            failures.join("; ")
+            outcome.failures.len(),
+            outcome.runs,
+            outcome.failures.join("; ")
         )));
     }
-    if cmp.agree() {
-        Ok(())
-    } else {
-        let names: Vec<String> = cmp.differing().map(report::quantity_label).collect();
-        Err(Failure {
-            exit: Exit::Differs,
-            error: anyhow::anyhow!("native and LAMMPS differ in {}", names.join(", ")),
-        })
-    }
-}
-
-/// The scheme each side of a cross-check ran.
-#[derive(serde::Serialize)]
-struct Sides {
-    native: SchemeNote,
-    lammps: SchemeNote,
-}
-
-impl Sides {
-    /// Adds the two schemes to report.md and writes crosscheck.json (schemes and verdict).
-    fn write(&self, out: &Path, cmp: &springnet::compare::stats::Comparison) -> anyhow::Result<()> {
-        let report = out.join("report.md");
-        let mut md = std::fs::read_to_string(&report)
-            .with_context(|| format!("reading {}", report.display()))?;
-        md += &format!(
-            "## Schemes\n\n- native (B): {}\n- LAMMPS (A): {}\n",
-            self.native.describe(),
-            self.lammps.describe()
-        );
-        springnet::observe::files::write_atomic(&report, md.as_bytes())?;
-        let summary = serde_json::json!({
-            "native": self.native,
-            "lammps": self.lammps,
-            "agree": cmp.agree(),
-            "equivalent": cmp.equivalent(),
-            "differing": cmp.differing().map(report::quantity_label).collect::<Vec<_>>(),
-            "different_within_margin": cmp.different_within_margin().map(report::quantity_label).collect::<Vec<_>>(),
-        });
-        let text = serde_json::to_string_pretty(&summary)? + "\n";
-        springnet::observe::files::write_atomic(&out.join("crosscheck.json"), text.as_bytes())?;
-        Ok(())
-    }
-}
-
-/// Marks a native run made with a perturbed model (validation of the cross-check).
-const PERTURBED_FILE: &str = "perturbed.txt";
-
-/// The two run sets of a cross-check.
-struct Sets<'a> {
-    native: &'a Path,
-    lammps: &'a Path,
-}
-
-impl Sets<'_> {
-    /// The folder of one run: `SET/seed_NNNN`.
-    fn dir(&self, seed: u64, engine: Engine) -> PathBuf {
-        let set = match engine {
-            Engine::Native => self.native,
-            Engine::Lammps => self.lammps,
-        };
-        set.join(format!("seed_{seed:04}"))
-    }
-}
-
-/// One run into `SET/seed_NNNN`; the two engines get independent noise seeds. A run that
-/// finished before (an interrupted cross-check run again) with the same scene is kept.
-fn run_one(
-    base: &RunConfig,
-    seed: u64,
-    engine: Engine,
-    lammps: &Lammps,
-    wrong: &Perturbation,
-    sets: &Sets,
-    signals: &StopSignal,
-) -> anyhow::Result<()> {
-    let mut cfg = base.clone();
-    cfg.seed = seed;
-    cfg.noise_seed = match engine {
-        Engine::Lammps => derived_noise_seed(seed),
-        Engine::Native => derived_noise_seed(seed ^ 0x0005_eed0_0000_0000),
-    };
-    let dir = sets.dir(seed, engine);
-    // A native run of a deliberately wrong model is marked, so that it is never kept for a
-    // true one (its summary's scene is the true scene).
-    let perturbed = matches!(engine, Engine::Native) && *wrong != Perturbation::default();
-    let marker = dir.join(PERTURBED_FILE);
-    let kept = !perturbed
-        && !marker.exists()
-        && springnet::rundir::is_finished(&dir)
-        && springnet::rundir::Summary::read(&dir).is_ok_and(|s| s.scene == cfg);
-    if kept {
-        return Ok(());
-    }
-    let network = Network::triangular(cfg.size, cfg.p, seed)?;
-    if perturbed {
-        std::fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
-        std::fs::write(&marker, format!("{wrong:?}\n"))
-            .with_context(|| format!("writing {}", marker.display()))?;
-    } else {
-        let _ = std::fs::remove_file(&marker);
-    }
-    match engine {
-        Engine::Lammps => run_lammps(&cfg, &network, lammps, &dir, Some(signals))?,
-        Engine::Native => {
-            let options = NativeRun {
-                stop: Some(signals),
-                ..Default::default()
-            };
-            if perturbed {
-                run_native_perturbed(&cfg, &network, wrong, &dir, options)?
-            } else {
-                run_native(&cfg, std::borrow::Cow::Borrowed(&network), &dir, options)?
-            }
-        }
-    };
-    Ok(())
+    verdict(cmp, "native and LAMMPS differ")
 }

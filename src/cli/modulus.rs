@@ -161,12 +161,9 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         }
         _ => None,
     };
-    // LAMMPS runs are stopped with their MPI ranks on SIGINT / SIGTERM; a native run just ends.
-    let stop = lammps
-        .as_ref()
-        .map(|_| StopSignal::install())
-        .transpose()
-        .map_err(Failure::input)?;
+    // SIGINT / SIGTERM stop the networks under way (LAMMPS with its MPI ranks); the finished
+    // ones are kept, and running the same command again measures the others.
+    let stop = Some(StopSignal::install().map_err(Failure::input)?);
     let cores = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1);

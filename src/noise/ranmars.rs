@@ -1,5 +1,6 @@
-//! RanMars, the Marsaglia-Zaman "universal" generator that LAMMPS's `fix langevin` uses, written
-//! from the description in `shared/lammps-semantics.md` section 4.
+//! RanMars, the Marsaglia-Zaman "universal" generator that LAMMPS's `fix langevin` uses,
+//! written to reproduce LAMMPS's draws bit for bit; how springnet draws from it:
+//! docs/model.md, "The noise generators".
 
 use super::NoiseState;
 use thiserror::Error;

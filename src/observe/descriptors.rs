@@ -1,17 +1,13 @@
 //! Descriptors that need positions: the excess kurtosis of intact bond lengths and the
 //! instantaneous non-affinity Gamma against the time-averaged rest positions, sampled along the
-//! deformation. [`StrainSeries`] is fed frames (from a live run through [`DescriptorSampler`], or
-//! from dump files by the analysis); it never touches the run.
+//! deformation. [`StrainSeries`] is fed frames (from a live run by the protocol's descriptor
+//! sampler, or from dump files by the analysis); it never touches the run.
 
 use super::kurtosis::{bond_lengths, excess_kurtosis};
 use super::nonaffinity::{gamma, PositionAverage};
 use crate::cell::Cell;
 use crate::forces::BondList;
-use crate::observe::tap::{SnapshotObserver, Tap};
-use crate::protocol::phase::Phase;
-use crate::protocol::sink::Snapshot;
 use serde::{Deserialize, Serialize};
-use std::io;
 
 /// One sample along the deformation (a row of `descriptors.csv`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -90,48 +86,6 @@ pub fn sample_steps(strain_step: f64, strain_rate: f64, dt: f64, thermo: u64) ->
     let raw = (strain_step / (strain_rate * dt)).round().max(1.0) as u64;
     let thermo = thermo.max(1);
     raw.div_ceil(thermo).max(1) * thermo
-}
-
-/// Samples [`StrainSeries`] from a run's snapshots (every `rest_every` steps of the
-/// equilibration, every `deform_every` steps of the deformation); put it in front of a sink with
-/// [`Tap`].
-pub struct DescriptorSampler {
-    rest_every: u64,
-    deform_every: u64,
-    /// What was sampled.
-    pub series: StrainSeries,
-}
-
-/// A run sink that also samples the descriptors.
-pub type DescriptorSink<'a> = Tap<'a, DescriptorSampler>;
-
-impl DescriptorSampler {
-    /// A sampler with an empty series.
-    pub fn new(rest_every: u64, deform_every: u64) -> Self {
-        DescriptorSampler {
-            rest_every: rest_every.max(1),
-            deform_every: deform_every.max(1),
-            series: StrainSeries::new(),
-        }
-    }
-}
-
-impl SnapshotObserver for DescriptorSampler {
-    fn wants(&self, phase: Phase, step: u64) -> bool {
-        match phase {
-            Phase::Equilibrate => step.is_multiple_of(self.rest_every),
-            Phase::Deform => step.is_multiple_of(self.deform_every),
-        }
-    }
-    fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
-        match s.phase {
-            Phase::Equilibrate => self.series.rest_frame(s.cell, s.x, s.y),
-            Phase::Deform => self
-                .series
-                .deformed_frame(s.step, s.strain, s.cell, s.x, s.y, s.bonds),
-        }
-        Ok(())
-    }
 }
 
 #[cfg(test)]

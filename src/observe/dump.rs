@@ -4,11 +4,8 @@
 //! as LAMMPS's `reset_timestep 0` does), and a reader for the analysis.
 
 use crate::cell::Cell;
-use crate::observe::tap::{SnapshotObserver, Tap};
-use crate::protocol::phase::Phase;
-use crate::protocol::sink::{RunSink, Snapshot};
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, BufWriter, Write};
+use std::io::{self, BufRead, BufReader, Write};
 use std::path::Path;
 
 /// Dump of the deformation run.
@@ -137,81 +134,12 @@ pub fn read_frames(path: &Path) -> Result<Vec<Frame>, String> {
     Ok(frames)
 }
 
-/// Writes a dump frame every `every` steps of each run (snapshots come on trace-row steps, so
-/// `every` should be a multiple of `thermo`); put it in front of a sink with [`Tap`].
-pub struct DumpWriter {
-    every: u64,
-    deform: BufWriter<File>,
-    /// None when the run has no equilibration (no empty file is left behind).
-    equilibrate: Option<BufWriter<File>>,
-}
-
-/// A run sink that also writes dumps.
-pub type DumpSink<'a> = Tap<'a, DumpWriter>;
-
-impl DumpWriter {
-    /// Creates the dump files in `dir`: the deformation's, and the equilibration's if the run
-    /// `equilibrates`.
-    pub fn create(dir: &Path, every: u64, equilibrates: bool) -> io::Result<Self> {
-        let equilibrate = if equilibrates {
-            Some(BufWriter::new(File::create(
-                dir.join(EQUILIBRATE_DUMP_FILE),
-            )?))
-        } else {
-            None
-        };
-        Ok(DumpWriter {
-            every: every.max(1),
-            deform: BufWriter::new(File::create(dir.join(DUMP_FILE))?),
-            equilibrate,
-        })
-    }
-
-    /// Flushes the files.
-    pub fn finish(&mut self) -> io::Result<()> {
-        self.deform.flush()?;
-        self.equilibrate.as_mut().map_or(Ok(()), |f| f.flush())
-    }
-}
-
-impl SnapshotObserver for DumpWriter {
-    fn wants(&self, phase: Phase, step: u64) -> bool {
-        step.is_multiple_of(self.every) && (phase == Phase::Deform || self.equilibrate.is_some())
-    }
-    fn observe(&mut self, s: &Snapshot) -> io::Result<()> {
-        let out = match s.phase {
-            Phase::Deform => &mut self.deform,
-            Phase::Equilibrate => match self.equilibrate.as_mut() {
-                Some(file) => file,
-                None => return Ok(()),
-            },
-        };
-        write_frame(out, s.step, s.cell, s.tags, s.x, s.y)?;
-        out.flush()
-    }
-}
-
 /// Checks a dump interval: snapshots are offered on trace-row steps only.
 pub fn check_every(every: u64, thermo: u64) -> Result<(), String> {
     if every == 0 || !every.is_multiple_of(thermo.max(1)) {
         return Err(format!("--dump {every}: must be a positive multiple of --thermo {thermo} (snapshots are taken on trace rows)"));
     }
     Ok(())
-}
-
-/// Runs `run` with a [`DumpWriter`] of every `every` steps in front of `sink`, writing into `dir`
-/// (an equilibration dump only if the run `equilibrates`).
-pub fn with_dump<T, E: From<io::Error>>(
-    dir: &Path,
-    every: u64,
-    equilibrates: bool,
-    sink: &mut dyn RunSink,
-    run: impl FnOnce(&mut dyn RunSink) -> Result<T, E>,
-) -> Result<T, E> {
-    let mut tap = Tap::new(sink, DumpWriter::create(dir, every, equilibrates)?);
-    let result = run(&mut tap);
-    tap.observer.finish()?;
-    result
 }
 
 #[cfg(test)]

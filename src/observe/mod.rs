@@ -1,12 +1,14 @@
-//! Read-only consumers of the run: the trace rows and the broken-bond log, and the files they
-//! are written to (`trace.csv`, `broken.csv`), shared by native and LAMMPS runs.
+//! What a run records and what is computed from it, shared by native and LAMMPS runs: the
+//! trace rows and the broken-bond log and their files (`trace.csv`, `broken.csv`), the
+//! descriptors of a trace (peak, drops, broken fractions), bond-length kurtosis, non-affinity,
+//! and LAMMPS dump frames. The observers that sample these during a run are
+//! [`crate::protocol::observers`].
 
 pub mod descriptors;
 pub mod dump;
 pub mod files;
 pub mod kurtosis;
 pub mod nonaffinity;
-pub mod tap;
 pub mod trace_descriptors;
 
 use serde::{Deserialize, Serialize};
@@ -22,7 +24,8 @@ pub struct TraceRow {
     pub strain: f64,
     /// Tensile stress -P_yy / mu including the kinetic part (dimensionless).
     pub stress: f64,
-    /// Kinetic temperature sum m v^2 / (2N - 2) (energy units).
+    /// Kinetic temperature kT = sum m v^2 / (2N - 2), in energy units (kB = 1): T* mu, so 0.1
+    /// at T* = 1e-4 with mu = 1000; not T*.
     pub temperature: f64,
     /// Cumulative number of broken bonds.
     pub broken: u64,

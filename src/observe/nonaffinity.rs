@@ -5,7 +5,7 @@
 //! reference configuration (minimum image between consecutive samples, which must be closer than
 //! half a box) and accumulates its first and second moments.
 //!
-//! Non-affinity follows model.md: Gamma = < (r - r_aff)^2 > / epsilon^2 over nodes, with r_aff the
+//! Non-affinity follows docs/model.md ("The linear modulus protocol"): Gamma = < (r - r_aff)^2 > / epsilon^2 over nodes, with r_aff the
 //! affine image of the time-averaged rest position. A rigid translation of the whole network is
 //! not a non-affine motion (the centre of mass diffuses under the thermostat), so the mean
 //! displacement over nodes is removed first *(ours)*.

@@ -1,4 +1,4 @@
-//! The linear-modulus protocol (model.md, "Linear modulus"): prune the network (dangling ends
+//! The linear-modulus protocol (docs/model.md, "The linear modulus protocol"): prune the network (dangling ends
 //! removed, only the cluster that percolates in y kept), then at strain 0 and at a small strain
 //! (one affine step of box and positions, then held) equilibrate and average the stress.
 //! E = (<sigma>_strain - <sigma>_0) / strain, in units of mu.
@@ -20,18 +20,18 @@ use crate::observe::nonaffinity::{
 };
 use crate::scene::{NoiseKind, RunConfig};
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 use thiserror::Error;
 
 /// What the protocol measures, numbered: a result of another revision is not reused
-/// (`springnet modulus --reuse`). 1: until 2026-12-17; 2: dr_fluc leaves out the centre of
-/// mass's wandering ([`PositionAverage::fluctuation`]).
+/// (`springnet modulus --reuse`). 1: dr_fluc with the centre of mass's wandering; 2: without it
+/// ([`PositionAverage::fluctuation`]). CHANGELOG.md says when each changed.
 pub const MODULUS_REVISION: u32 = 2;
 
 /// Time between samples of stress and positions, tau *(ours; the paper does not say)*. Longer
 /// than a bond's vibration period (2 pi / sqrt(6 mu / m) = 0.08 tau), shorter than the network's
 /// slow modes, which with the spread from network to network set the averages' error: denser
-/// samples add nothing. (Until 2026-12-17, 0.01 tau: every step of the fast path, each a
-/// tallying force pass, a quarter of its time.)
+/// samples add nothing.
 pub const SAMPLE_INTERVAL_TAU: f64 = 0.1;
 
 /// Lengths of the linear protocol, in steps.
@@ -106,6 +106,8 @@ pub enum ModulusError {
     Unstable { seed: u64, what: String },
     #[error(transparent)]
     Noise(#[from] RanMarsError),
+    #[error("seed {seed}: stopped before the protocol finished")]
+    Interrupted { seed: u64 },
 }
 
 /// The network restricted to the nodes and bonds kept by [`prune`], renumbered: nodes 0.. (tags
@@ -183,6 +185,17 @@ pub fn measure(
     network: &Network,
     protocol: &ModulusProtocol,
 ) -> Result<ModulusRun, ModulusError> {
+    measure_until(cfg, network, protocol, None)
+}
+
+/// [`measure`] that ends with [`ModulusError::Interrupted`] at the first step after `stop` is
+/// set.
+pub fn measure_until(
+    cfg: &RunConfig,
+    network: &Network,
+    protocol: &ModulusProtocol,
+    stop: Option<&AtomicBool>,
+) -> Result<ModulusRun, ModulusError> {
     let kept = prune(&network.cell, &network.x, &network.y, &network.bonds);
     let pruned = renumbered(network, &kept);
     if pruned.bonds.is_empty() {
@@ -206,6 +219,7 @@ pub fn measure(
         engine_network: &engine_network,
         pruned: &pruned,
         members: &members,
+        stop,
     };
     if cfg.tstar == 0.0 {
         return measure_with(cfg, layout, Silent, protocol);
@@ -227,6 +241,8 @@ struct Layout<'a> {
     engine_network: &'a Network,
     pruned: &'a Network,
     members: &'a Members,
+    /// Ends the protocol when set.
+    stop: Option<&'a AtomicBool>,
 }
 
 /// Averages of one held strain.
@@ -241,14 +257,19 @@ struct Held {
 /// a setup of its own.
 fn hold<N: Noise + IsSilent, I: Integrator>(
     engine: &mut Engine<N, I>,
-    members: &Members,
+    layout: Layout,
     protocol: &ModulusProtocol,
     seed: u64,
 ) -> Result<Held, ModulusError> {
+    let members = layout.members;
+    let stopped = || layout.stop.is_some_and(|s| s.load(Ordering::Relaxed));
     engine.step = 0;
     engine.setup();
     for _ in 0..protocol.equilibrate_steps {
         engine.step(None, false);
+        if stopped() {
+            return Err(ModulusError::Interrupted { seed });
+        }
     }
     engine.step = 0;
     engine.setup();
@@ -261,6 +282,9 @@ fn hold<N: Noise + IsSilent, I: Integrator>(
     for n in 1..=protocol.average_steps {
         let sample = n % every == 0;
         engine.step(None, sample);
+        if stopped() {
+            return Err(ModulusError::Interrupted { seed });
+        }
         if sample {
             let stress = members.stress(engine);
             if !stress.is_finite() {
@@ -300,7 +324,7 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(
     layout: Layout,
     protocol: &ModulusProtocol,
 ) -> Result<ModulusRun, ModulusError> {
-    let rest = hold(&mut engine, layout.members, protocol, cfg.seed)?;
+    let rest = hold(&mut engine, layout, protocol, cfg.seed)?;
     let rest_cell = engine.cell.clone();
 
     // The affine step: one deformation step of the whole strain, the same remap as fix deform.
@@ -309,7 +333,7 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(
         &mut engine.cell,
         &mut engine.nodes,
     );
-    let strained = hold(&mut engine, layout.members, protocol, cfg.seed)?;
+    let strained = hold(&mut engine, layout, protocol, cfg.seed)?;
 
     let (rest_x, rest_y) = rest.positions.mean();
     let (strained_x, strained_y) = strained.positions.mean();

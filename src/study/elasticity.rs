@@ -3,8 +3,8 @@
 //! law E ~ T*^alpha fitted per p (panel b), the local exponent between neighbouring T*, and the
 //! critical rescaling of Dennison et al. (panel c).
 //!
-//! Units: E in units of mu (stress / mu per strain, kinetic part of the stress included, as
-//! model.md), Gamma_mech in l0^2 per strain^2, dr_fluc in l0, T* = kT / (mu l0^2).
+//! Units: E in units of mu (stress / mu per strain, kinetic part of the stress included, as in
+//! docs/model.md, "Stress and strain"), Gamma_mech in l0^2 per strain^2, dr_fluc in l0, T* = kT / (mu l0^2).
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;

@@ -209,6 +209,141 @@ pub fn size_of_smallest_drop(drops: &[(f64, f64)]) -> Option<f64> {
         .map(|d| d.0)
 }
 
+/// One row of a size table (a sweep's summary.csv, or any CSV with columns size, peak_stress
+/// and optionally peak_stress_sem, max_stress_drop, p, tstar, lambda).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+pub struct SizeRow {
+    /// Lattice size L.
+    pub size: f64,
+    /// Mean peak stress (stress / mu).
+    pub peak_stress: f64,
+    /// Its standard error.
+    #[serde(default)]
+    pub peak_stress_sem: Option<f64>,
+    /// Mean largest stress drop (stress / mu).
+    #[serde(default)]
+    pub max_stress_drop: Option<f64>,
+    /// The group: bond probability, reduced temperature, rupture stretch.
+    #[serde(default)]
+    pub p: Option<f64>,
+    #[serde(default)]
+    pub tstar: Option<f64>,
+    #[serde(default)]
+    pub lambda: Option<f64>,
+}
+
+/// The fit of one (p, T*, lambda) group of a size table, as fit.json lists it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct GroupFit {
+    /// The group (None where the table has no such column).
+    pub p: Option<f64>,
+    pub tstar: Option<f64>,
+    pub lambda: Option<f64>,
+    /// The sizes fitted, in table order.
+    pub sizes: Vec<f64>,
+    /// The law's parameters, when the fit exists.
+    #[serde(flatten)]
+    pub fit: Option<SizeFit>,
+    /// Why there is no fit, if there is none.
+    pub error: Option<String>,
+    /// The size where the mean maximum stress drop is smallest.
+    pub l_min: Option<f64>,
+    /// That size is the largest of the group: the drop may fall further beyond it, so L_min is
+    /// only bounded from below.
+    pub l_min_is_lower_bound: bool,
+    /// Whether the fit was tried and failed (no convergence, singular covariance), rather than
+    /// not possible (too few sizes).
+    #[serde(skip)]
+    pub failed: bool,
+}
+
+/// A size table that cannot be read or a fit.json that cannot be written.
+#[derive(Debug, Error)]
+pub enum SizeTableError {
+    #[error("reading {}: {source}", path.display())]
+    Read {
+        path: std::path::PathBuf,
+        source: csv::Error,
+    },
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// The rows of the size table at `path`.
+pub fn read_size_table(path: &std::path::Path) -> Result<Vec<SizeRow>, SizeTableError> {
+    let read = |source| SizeTableError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    csv::Reader::from_path(path)
+        .map_err(read)?
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .map_err(read)
+}
+
+/// The finite-size law and L_min of every (p, T*, lambda) group of `rows`. Groups are listed
+/// in the order of their text key "Some(p)_Some(T*)_Some(lambda)" (the order fit.json has
+/// always had), sizes in table order within a group.
+pub fn fit_groups(rows: &[SizeRow]) -> Vec<GroupFit> {
+    let mut groups: std::collections::BTreeMap<String, Vec<&SizeRow>> = Default::default();
+    for r in rows {
+        groups
+            .entry(format!("{:?}_{:?}_{:?}", r.p, r.tstar, r.lambda))
+            .or_default()
+            .push(r);
+    }
+    groups
+        .values()
+        .map(|group| {
+            let points: Vec<SizePoint> = group
+                .iter()
+                .map(|r| SizePoint {
+                    size: r.size,
+                    peak_stress: r.peak_stress,
+                    peak_stress_sem: r.peak_stress_sem.unwrap_or(0.0),
+                })
+                .collect();
+            let drops: Vec<(f64, f64)> = group
+                .iter()
+                .filter_map(|r| r.max_stress_drop.map(|d| (r.size, d)))
+                .collect();
+            let result = fit_size_law(&points);
+            let failed = matches!(result, Err(FitError::NoConvergence(_) | FitError::Singular));
+            let (fit, error) = match result {
+                Ok(f) => (Some(f), None),
+                Err(e) => (None, Some(e.to_string())),
+            };
+            let l_min = size_of_smallest_drop(&drops);
+            GroupFit {
+                p: group[0].p,
+                tstar: group[0].tstar,
+                lambda: group[0].lambda,
+                sizes: points.iter().map(|p| p.size).collect(),
+                fit,
+                error,
+                l_min,
+                l_min_is_lower_bound: l_min.is_some_and(|l| drops.iter().all(|d| d.0 <= l)),
+                failed,
+            }
+        })
+        .collect()
+}
+
+/// Writes `fits` as fit.json to `path`, atomically.
+pub fn write_fits(path: &std::path::Path, fits: &[GroupFit]) -> Result<(), SizeTableError> {
+    let text = serde_json::to_string_pretty(fits).expect("fits serialise") + "\n";
+    crate::observe::files::write_atomic(path, text.as_bytes()).map_err(|source| {
+        SizeTableError::Write {
+            path: path.to_path_buf(),
+            source,
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -5,6 +5,7 @@
 //! over a grid of modulus points ([`elasticity`]); the paper's figure grids ([`paper`]).
 
 pub mod accuracy;
+pub mod bench;
 pub mod elasticity;
 pub mod fit_size;
 pub mod folder_analysis;

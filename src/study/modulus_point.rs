@@ -15,7 +15,7 @@ use crate::lammps::runner::{version_of_output, Lammps, RunnerError};
 use crate::network::{LatticeError, Network};
 use crate::observe::files::write_atomic;
 use crate::protocol::modulus::{
-    measure, pruned_network, ModulusError, ModulusProtocol, ModulusRun, MODULUS_REVISION,
+    measure_until, pruned_network, ModulusError, ModulusProtocol, ModulusRun, MODULUS_REVISION,
 };
 use crate::rundir::{run_in_folder, FolderError, Interruption, OnInterrupt, StopSignal};
 use crate::scene::{derived_noise_seed, RunConfig};
@@ -56,11 +56,16 @@ pub struct ModulusReport {
     pub dr_fluc: f64,
     pub dr_fluc_sem: f64,
     /// Mean displacement of the rest positions from the lattice (l0).
+    #[serde(default)]
     pub rest_displacement: f64,
+    #[serde(default)]
     pub rest_displacement_sem: f64,
+    #[serde(default)]
     pub n_nodes_pruned: f64,
+    #[serde(default)]
     pub n_bonds_pruned: f64,
     /// Seeds whose pruned network has nothing percolating.
+    #[serde(default)]
     pub non_percolating_seeds: Vec<u64>,
     /// Core-seconds of the networks' measurements: each network's wall seconds times the
     /// cores it used (its threads, or LAMMPS's MPI ranks), summed. A native network read back
@@ -76,6 +81,7 @@ pub struct ModulusReport {
     /// Each percolating network's result.
     pub runs: Vec<ModulusRun>,
     /// springnet version that wrote it.
+    #[serde(default)]
     pub springnet_version: String,
 }
 
@@ -168,8 +174,8 @@ pub enum ModulusPointError {
     },
     /// Stopped by a signal, LAMMPS (and its MPI ranks) with it.
     #[error(
-        "{0}: stopped by a signal; LAMMPS was stopped too; run the same command again (finished \
-         networks are reused)"
+        "{0}: stopped before it finished; run the same command again (finished networks are \
+         reused)"
     )]
     Interrupted(String),
     /// A file of the point cannot be written.
@@ -222,8 +228,13 @@ pub fn measure_point(
 ) -> Result<ModulusReport, FolderError<ModulusPointError>> {
     let on_interrupt = || OnInterrupt {
         reason: format!(
-            "stopped by {}; LAMMPS was stopped too",
-            point.stop.map_or("a signal", StopSignal::name)
+            "stopped by {}{}",
+            point.stop.map_or("a signal", StopSignal::name),
+            if point.lammps.is_some() {
+                "; LAMMPS was stopped too"
+            } else {
+                ""
+            }
         ),
         resume: "run the same command again (finished networks are reused)".into(),
         keep_checkpoint: false,
@@ -243,6 +254,10 @@ fn measure_networks(point: &ModulusPoint, out: &Path) -> Result<ModulusReport, M
         (0..point.seeds)
             .into_par_iter()
             .map(|k| {
+                if point.stop.is_some_and(StopSignal::requested) {
+                    let context = format!("network seed {}", point.base.seed + k);
+                    return Err(ModulusPointError::Interrupted(context));
+                }
                 let result = measure_network(point, k, out);
                 if let Some(done) = point.on_network_done {
                     done();
@@ -326,9 +341,16 @@ fn measure_network(
         }),
         // A data file's contents are not compared, so its network is not kept.
         None if point.network_file.is_some() => timed(cfg.threads.max(1), || {
-            Ok(measure(&cfg, &network, &point.protocol)?)
+            measure_native(&cfg, &network, &point.protocol, point.stop)
         }),
-        None => measure_kept(&cfg, &network, &point.protocol, out, point.reuse),
+        None => measure_kept(
+            &cfg,
+            &network,
+            &point.protocol,
+            out,
+            point.reuse,
+            point.stop,
+        ),
     }
 }
 
@@ -379,6 +401,7 @@ fn measure_kept(
     protocol: &ModulusProtocol,
     out: &Path,
     reuse: bool,
+    stop: Option<&StopSignal>,
 ) -> Result<(ModulusRun, f64), ModulusPointError> {
     let path = native_file(out, cfg.seed);
     let percolates = |run: Option<ModulusRun>| {
@@ -397,10 +420,10 @@ fn measure_kept(
         }
     }
     let started = std::time::Instant::now();
-    let run = match measure(cfg, network, protocol) {
+    let run = match measure_native(cfg, network, protocol, stop) {
         Ok(run) => Some(run),
-        Err(ModulusError::NothingPercolates { .. }) => None,
-        Err(e) => return Err(e.into()),
+        Err(ModulusPointError::Protocol(ModulusError::NothingPercolates { .. })) => None,
+        Err(e) => return Err(e),
     };
     let core_seconds = started.elapsed().as_secs_f64() * cfg.threads.max(1) as f64;
     let record = KeptNetwork {
@@ -418,6 +441,21 @@ fn measure_kept(
             source,
         })?;
     percolates(record.run).map(|run| (run, core_seconds))
+}
+
+/// The native protocol on one network, stopped when `stop` is requested.
+fn measure_native(
+    cfg: &RunConfig,
+    network: &Network,
+    protocol: &ModulusProtocol,
+    stop: Option<&StopSignal>,
+) -> Result<ModulusRun, ModulusPointError> {
+    measure_until(cfg, network, protocol, stop.map(StopSignal::flag)).map_err(|e| match e {
+        ModulusError::Interrupted { seed } => {
+            ModulusPointError::Interrupted(format!("network seed {seed} (native)"))
+        }
+        other => other.into(),
+    })
 }
 
 /// The network kept at `path`, if there is one that reads.

@@ -2,19 +2,14 @@
 //! (one row per quantity or bin, pandas-friendly), `report.md` with the charts, and the loading
 //! of run sets ([`compare_sets`]) that `springnet compare` and `springnet crosscheck` share.
 
-pub mod accuracy_chart;
-pub mod charts;
-pub mod figures;
 pub mod sets;
 
 pub use sets::{compare_sets, load_set, CompareError, LoadedSet};
 
 use crate::compare::stats::{Comparison, Design, QuantityRow};
-use crate::observe::files::write_atomic;
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::io;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// `x` with about four significant digits.
 pub fn sig(x: f64) -> String {
@@ -163,7 +158,7 @@ pub fn text_table(cmp: &Comparison) -> String {
     out
 }
 
-fn markdown_table(cmp: &Comparison) -> String {
+pub fn markdown_table(cmp: &Comparison) -> String {
     let mut out = format!(
         "| {} |\n|{}\n",
         HEADER.join(" | "),
@@ -232,20 +227,9 @@ pub fn comparison_csv(cmp: &Comparison) -> Vec<u8> {
     writer.into_inner().expect("writing to memory")
 }
 
-/// Writes `out/report.md`, `out/comparison.csv` and the SVG charts (creating `out`); returns
-/// the files written. `a_name` and `b_name` label the sets in the charts and the report.
-pub fn write_report(
-    cmp: &Comparison,
-    a_name: &str,
-    b_name: &str,
-    out: &Path,
-) -> io::Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(out)?;
-    let mut written = Vec::new();
-    let csv_path = out.join("comparison.csv");
-    write_atomic(&csv_path, &comparison_csv(cmp))?;
-    written.push(csv_path);
-    let charts = charts::write_charts(cmp, a_name, b_name, out)?;
+/// The text of `report.md`: the verdict, the table, and the charts (files in the same folder)
+/// linked by name. `a_name` and `b_name` label the sets.
+pub fn report_markdown(cmp: &Comparison, a_name: &str, b_name: &str, charts: &[PathBuf]) -> String {
     let mut md = format!("# Comparison of {b_name} (B) with {a_name} (A)\n\n");
     md += &verdict_text(cmp).replace('\n', "\n\n");
     md += "p is the two-sided p-value of \"no difference\", (Holm) the same after Holm's \
@@ -254,18 +238,14 @@ pub fn write_report(
            correlated avalanches, its p-value is approximate (too small, if anything).\n\n";
     md += &markdown_table(cmp);
     md += "\n";
-    for chart in &charts {
+    for chart in charts {
         let name = chart
             .file_name()
             .and_then(|n| n.to_str())
             .unwrap_or_default();
         let _ = writeln!(md, "![{name}]({name})\n");
     }
-    let md_path = out.join("report.md");
-    write_atomic(&md_path, md.as_bytes())?;
-    written.push(md_path);
-    written.extend(charts);
-    Ok(written)
+    md
 }
 
 #[cfg(test)]

@@ -7,10 +7,11 @@ use super::{run_dir, write_tables, Plan, PlannedRun, ResultRow, SweepEngine, Swe
 use crate::lammps::run_folder::{run_lammps, LammpsRunError};
 use crate::lammps::runner::Lammps;
 use crate::network::{LatticeError, Network};
-use crate::observe::descriptors::{sample_steps, DescriptorSampler};
-use crate::observe::tap::Tap;
+use crate::observe::descriptors::sample_steps;
 use crate::protocol::fracture;
+use crate::protocol::observers::DescriptorSampler;
 use crate::protocol::outcome::RunError;
+use crate::protocol::tap::Tap;
 use crate::rundir::{
     is_finished, record_native_run, run_in_folder, FolderError, FolderSink, Interruption,
     OnInterrupt, StopSignal,

@@ -2,10 +2,10 @@
 //! asks for; everything (rows, broken bonds, progress, checkpoints, the inner sink's own
 //! snapshots) passes on.
 
+use super::checkpoint::Checkpoint;
+use super::phase::Phase;
+use super::sink::{RunSink, Snapshot};
 use crate::observe::{BrokenRow, TraceRow};
-use crate::protocol::checkpoint::Checkpoint;
-use crate::protocol::phase::Phase;
-use crate::protocol::sink::{RunSink, Snapshot};
 use std::io;
 
 /// Something that reads snapshots of a run and never changes it.

@@ -2,10 +2,10 @@
 //! friction, and against the friction at the paper's strain rate, one curve per (p, T*), drawn
 //! from the summary.csv of every part of `reproduce driving`.
 
-use anyhow::Context;
+use super::chart::{LineChart, Series};
+use super::{At, FigureError};
+use crate::study::paper::{Part, DAMP, RATE};
 use serde::{Deserialize, Serialize};
-use springnet::compare::report::figures::{LineChart, Series};
-use springnet::study::paper::{Part, DAMP, RATE};
 use std::path::{Path, PathBuf};
 
 /// The columns of a part's summary.csv that the panels use.
@@ -53,13 +53,12 @@ pub fn driving_panels(
     parts: &[(&Part, PathBuf)],
     figs: &Path,
     tables: &Path,
-) -> anyhow::Result<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, FigureError> {
     let mut rows: Vec<(f64, f64, f64, f64, SummaryRow)> = Vec::new();
     for (part, summary) in parts {
-        let mut reader = csv::Reader::from_path(summary)
-            .with_context(|| format!("reading {}", summary.display()))?;
+        let mut reader = csv::Reader::from_path(summary).at(summary)?;
         for row in reader.deserialize::<SummaryRow>() {
-            let row = row.with_context(|| format!("reading {}", summary.display()))?;
+            let row = row.at(summary)?;
             rows.push((row.p, row.tstar, part.strain_rate, part.damp, row));
         }
     }
@@ -105,12 +104,11 @@ pub fn driving_panels(
         })
         .collect();
     let path = tables.join("driving_peak_stress.csv");
-    let mut w =
-        csv::Writer::from_path(&path).with_context(|| format!("writing {}", path.display()))?;
+    let mut w = csv::Writer::from_path(&path).at(&path)?;
     for r in &table {
-        w.serialize(r)?;
+        w.serialize(r).at(&path)?;
     }
-    w.flush()?;
+    w.flush().at(&path)?;
     let mut written = vec![path];
     let mut groups: Vec<(f64, f64)> = table.iter().map(|r| (r.p, r.tstar)).collect();
     groups.dedup();
@@ -155,7 +153,7 @@ pub fn driving_panels(
             series: chart_series,
         };
         let path = figs.join(name);
-        chart.write(&path)?;
+        chart.write(&path).at(&path)?;
         written.push(path);
     }
     Ok(written)

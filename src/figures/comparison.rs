@@ -1,11 +1,35 @@
-//! SVG charts of a comparison: the mean stress-strain curves of both sets with SEM bands, the
-//! broken fraction against strain, and the per-bin stress difference B - A with its 95 %
-//! confidence band and the equivalence margin.
+//! A comparison's report: `report.md` (the verdict and table of [`crate::compare::report`]),
+//! `comparison.csv`, and its SVG charts: the mean stress-strain curves of both sets with SEM
+//! bands, the broken fraction against strain, and the per-bin stress difference B - A with its
+//! 95 % confidence band and the equivalence margin.
 
+use super::{At, FigureError};
+use crate::compare::report::{comparison_csv, report_markdown};
 use crate::compare::stats::{Comparison, Design, Family, MeanSem};
+use crate::observe::files::write_atomic;
 use plotters::prelude::*;
 use std::io;
 use std::path::{Path, PathBuf};
+
+/// Writes `out/report.md`, `out/comparison.csv` and the SVG charts (creating `out`); returns
+/// the files written. `a_name` and `b_name` label the sets in the charts and the report.
+pub fn write_report(
+    cmp: &Comparison,
+    a_name: &str,
+    b_name: &str,
+    out: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    super::create_dir(out)?;
+    let csv_path = out.join("comparison.csv");
+    write_atomic(&csv_path, &comparison_csv(cmp)).at(&csv_path)?;
+    let charts = write_charts(cmp, a_name, b_name, out).at(out)?;
+    let md_path = out.join("report.md");
+    let md = report_markdown(cmp, a_name, b_name, &charts);
+    write_atomic(&md_path, md.as_bytes()).at(&md_path)?;
+    let mut written = vec![csv_path, md_path];
+    written.extend(charts);
+    Ok(written)
+}
 
 /// A curve with a shaded band around it.
 struct Band {

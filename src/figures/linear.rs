@@ -1,12 +1,11 @@
 //! Figure 2's panels and tables from `springnet modulus` points (one folder per (L, p, T*)):
 //! (a) E against p per T*, (b) E against T* per p with the power-law fits, (c) the critical
 //! rescaling, (d) Gamma_mech against p per T*, and the supplement's dr_fluc against p. The
-//! numbers come from [`springnet::study::elasticity`].
+//! numbers come from [`crate::study::elasticity`].
 
-use super::plot::label_tstar;
-use anyhow::{bail, Context};
-use springnet::compare::report::figures::{LineChart, Series};
-use springnet::study::elasticity::{
+use super::chart::{LineChart, Series};
+use super::{label_tstar, At, FigureError};
+use crate::study::elasticity::{
     fit_points, local_exponents, CriticalScaling, LocalExponent, ModulusPoint, PowerLaw,
 };
 use std::path::{Path, PathBuf};
@@ -64,16 +63,20 @@ fn larger_error(networks: f64, fit: f64) -> f64 {
 
 /// Writes `rows` under the header `columns` (written even without rows, so that an empty
 /// table still reads as one).
-fn write_csv<T: serde::Serialize>(path: &Path, columns: &[&str], rows: &[T]) -> anyhow::Result<()> {
+fn write_csv<T: serde::Serialize>(
+    path: &Path,
+    columns: &[&str],
+    rows: &[T],
+) -> Result<(), FigureError> {
     let mut w = csv::WriterBuilder::new()
         .has_headers(false)
         .from_path(path)
-        .with_context(|| format!("writing {}", path.display()))?;
-    w.write_record(columns)?;
+        .at(path)?;
+    w.write_record(columns).at(path)?;
     for r in rows {
-        w.serialize(r)?;
+        w.serialize(r).at(path)?;
     }
-    w.flush()?;
+    w.flush().at(path)?;
     Ok(())
 }
 
@@ -86,7 +89,7 @@ pub fn modulus_figures(
     out: &Path,
     tables: &Path,
     panel_b: Option<&[f64]>,
-) -> anyhow::Result<Vec<PathBuf>> {
+) -> Result<Vec<PathBuf>, FigureError> {
     let mut points = dirs
         .iter()
         .map(|d| ModulusPoint::read(d))
@@ -157,7 +160,7 @@ pub fn modulus_figures(
                      log_x: bool,
                      series: Vec<Series>,
                      fit_lines: &[Vec<(f64, f64)>]|
-     -> anyhow::Result<()> {
+     -> Result<(), FigureError> {
         let path = out.join(name);
         LineChart {
             title,
@@ -168,7 +171,8 @@ pub fn modulus_figures(
             markers: true,
             series,
         }
-        .write_with_fits(&path, fit_lines)?;
+        .write_with_fits(&path, fit_lines)
+        .at(&path)?;
         written.push(path);
         Ok(())
     };

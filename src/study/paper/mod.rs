@@ -9,8 +9,29 @@
 //! 0.001 / tau with Lx fixed, 50 tau of equilibration before the deformation, runs up to 100 %
 //! strain; the linear modulus from 100 tau + 1900 tau at 0 % and 1.5 % strain.
 
+pub mod jobs;
+pub mod layout;
+pub mod run;
+
 use crate::scene::Scheme;
 use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+/// A figure that cannot be made as asked.
+#[derive(Debug, Error, PartialEq)]
+pub enum PaperError {
+    /// `--p-values` names a p the figure's grid does not have.
+    #[error("--p-values: p = {missing} is not in this figure's grid (p = {grid})")]
+    NotInGrid {
+        /// The p asked for.
+        missing: f64,
+        /// The grid's p, comma-separated.
+        grid: String,
+    },
+    /// A scale that makes no runs.
+    #[error("--seeds must be at least 1 and --sizes even and at least 4")]
+    BadScale,
+}
 
 /// A figure of the paper, in its order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -303,17 +324,17 @@ impl Scale {
     /// The parts of a figure at this scale, with identical parts merged, and the note that says
     /// what was scaled ("" at the paper's scale). A p that the figure's grid does not have is an
     /// error that names it and the grid's p.
-    pub fn apply(&self, parts: &[Part]) -> anyhow::Result<(Vec<Part>, String)> {
+    pub fn apply(&self, parts: &[Part]) -> Result<(Vec<Part>, String), PaperError> {
         let (mut notes, mut scope_notes) = (Vec::new(), Vec::new());
         let grid_p = unique_f64(parts.iter().flat_map(|part| part.p.iter().copied()));
         let mut chosen: Vec<Part> = parts.to_vec();
         if let Some(wanted) = &self.p {
             let has = |v: &[f64], x: f64| v.iter().any(|&y| (x - y).abs() < 1e-9);
             if let Some(&missing) = wanted.iter().find(|&&x| !has(&grid_p, x)) {
-                anyhow::bail!(
-                    "--p-values: p = {missing} is not in this figure's grid (p = {})",
-                    join(&grid_p)
-                );
+                return Err(PaperError::NotInGrid {
+                    missing,
+                    grid: join(&grid_p),
+                });
             }
             for part in &mut chosen {
                 part.p.retain(|&x| has(wanted, x));

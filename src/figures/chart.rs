@@ -1,6 +1,7 @@
-//! Paper figures as SVG (plotters): line charts with error bars (stress-strain per T*, sigma_p
-//! against T*, phi and kappa_e against strain, E against p) and network pictures (bonds drawn
-//! between their nodes, each in its own colour).
+//! The chart kit, SVG through plotters: line charts with error bars and dashed fit lines on
+//! linear or logarithmic axes (with their own ticks), legends placed where they hide no point,
+//! ordered colours, and network pictures (bonds drawn between their nodes, each in its own
+//! colour).
 
 use crate::cell::Cell;
 use plotters::coord::combinators::{LogCoord, WithKeyPoints};

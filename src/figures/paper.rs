@@ -1,0 +1,198 @@
+//! The figures of `springnet reproduce`, drawn from a figure's part folders (the sweeps and
+//! modulus points that [`crate::study::paper`] ran): each figure's panels and the tables behind
+//! them, and the note that a reduced-scale figure carries.
+
+use super::driving::driving_panels;
+use super::linear::modulus_figures;
+use super::network::network_figures;
+use super::size::size_panels;
+use super::sweep::sweep_figures;
+use super::{create_dir, At, FigureError};
+use crate::rundir::{is_finished, Summary};
+use crate::scene::Scheme;
+use crate::study::paper::layout::Layout;
+use crate::study::paper::{Figure, Part, Protocol};
+use crate::study::sweep::{run_dir, write_tables, Plan, RESULTS_FILE, SUMMARY_FILE};
+use std::path::{Path, PathBuf};
+
+/// Draws the panels of `figure` from the part folders of `fig_dir` into FIGURE/figures and the
+/// tables behind them into FIGURE/tables; a figure made at a reduced scale carries `note` along
+/// its bottom edge. Returns the files written.
+pub fn draw(
+    figure: Figure,
+    layout: &Layout,
+    fig_dir: &Path,
+    parts: &[(Part, Scheme)],
+    note: &str,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let (figs, tables) = (fig_dir.join("figures"), fig_dir.join("tables"));
+    for d in [&figs, &tables] {
+        create_dir(d)?;
+    }
+    let mut written = Vec::new();
+    for (k, (part, scheme)) in parts.iter().enumerate() {
+        let dir = Layout::part_dir(fig_dir, k);
+        let out = if parts.len() > 1 && figure != Figure::Size {
+            figs.join(format!("part{}", k + 1))
+        } else {
+            figs.clone()
+        };
+        match part.protocol {
+            Protocol::Modulus => {
+                // One set of panels and tables per size (figures/L64/, tables/L64/ when there
+                // are several).
+                for &size in &part.sizes {
+                    let one = Part {
+                        sizes: vec![size],
+                        ..part.clone()
+                    };
+                    let points = layout.finished_modulus_points(&one, *scheme);
+                    if points.is_empty() {
+                        bail!(
+                            "no finished point of L = {size} of this grid in {}",
+                            layout.pool_dir(part, *scheme).display()
+                        );
+                    }
+                    let (out, tables) = if part.sizes.len() > 1 {
+                        (
+                            out.join(format!("L{size}")),
+                            tables.join(format!("L{size}")),
+                        )
+                    } else {
+                        (out.clone(), tables.clone())
+                    };
+                    for d in [&out, &tables] {
+                        create_dir(d)?;
+                    }
+                    written.extend(modulus_figures(
+                        &points,
+                        &out,
+                        &tables,
+                        Some(&Figure::LINEAR_PANEL_B),
+                    )?);
+                }
+            }
+            Protocol::Fracture | Protocol::Unbreakable => {
+                write_tables(&dir, &Plan::read(&dir)?)?;
+                for (name, table) in [(SUMMARY_FILE, "summary"), (RESULTS_FILE, "results")] {
+                    let from = dir.join(name);
+                    let to = tables.join(format!("part{}_{table}.csv", k + 1));
+                    std::fs::copy(&from, &to).at(&to)?;
+                }
+                create_dir(&out)?;
+                match figure {
+                    Figure::Patterns => {
+                        written.extend(pattern_pictures(&dir, &out, |_| true, None)?)
+                    }
+                    Figure::Heterogeneity => {
+                        written.extend(sweep_figures(&dir, None, &out)?);
+                        let (tstars, strain) = Figure::HETEROGENEITY_MAPS;
+                        written.extend(pattern_pictures(
+                            &dir,
+                            &out,
+                            |t| tstars.contains(&t),
+                            Some(strain),
+                        )?);
+                    }
+                    Figure::Size => {}
+                    _ => {
+                        // The tables behind the panels (figure 3's stress ratio) go with the others.
+                        for f in sweep_figures(&dir, None, &out)? {
+                            if f.extension().is_some_and(|e| e == "csv") {
+                                let to = tables.join(format!(
+                                    "part{}_{}",
+                                    k + 1,
+                                    f.file_name().expect("a file").to_string_lossy()
+                                ));
+                                std::fs::rename(&f, &to).at(&to)?;
+                                written.push(to);
+                            } else {
+                                written.push(f);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if figure == Figure::Size {
+        written.extend(size_panels(fig_dir, parts, &figs, &tables)?);
+    }
+    if figure == Figure::Driving {
+        let summaries: Vec<(&Part, PathBuf)> = parts
+            .iter()
+            .enumerate()
+            .map(|(k, (part, _))| (part, Layout::part_dir(fig_dir, k).join(SUMMARY_FILE)))
+            .collect();
+        written.extend(driving_panels(&summaries, &figs, &tables)?);
+    }
+    if !note.is_empty() {
+        for f in written
+            .iter()
+            .filter(|f| f.extension().is_some_and(|e| e == "svg"))
+        {
+            stamp(f, note)?;
+        }
+    }
+    Ok(written)
+}
+
+/// The network pictures of the first network of every (p, T*) of the part whose T* `pick`s:
+/// broken bonds, and bond extension (map and histogram) at `at_strain` (default: the peak).
+/// Figure 6 takes every T* at the peak; figure 8(a-d) two T* at 10 % strain.
+fn pattern_pictures(
+    dir: &Path,
+    out: &Path,
+    pick: impl Fn(f64) -> bool,
+    at_strain: Option<f64>,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let plan = Plan::read(dir)?;
+    let mut written = Vec::new();
+    for run in plan
+        .runs
+        .iter()
+        .filter(|r| r.scene.seed == 1 && pick(r.scene.tstar))
+    {
+        let run_dir = run_dir(dir, run);
+        if is_finished(&run_dir) {
+            let o = out.join(&run.name);
+            create_dir(&o)?;
+            // A network that failed before the strain asked for is drawn at its peak (the
+            // picture's title gives the strain).
+            let failed_before = |s: f64| {
+                Summary::read(&run_dir)
+                    .ok()
+                    .and_then(|m| m.failure_strain)
+                    .is_some_and(|f| f < s)
+            };
+            let strain = at_strain.filter(|&s| !failed_before(s));
+            written.extend(network_figures(&run_dir, strain, &o)?);
+        }
+    }
+    Ok(written)
+}
+
+/// Writes `note` on an SVG figure, one clause ("; "-separated) per line along its bottom edge.
+pub fn stamp(path: &Path, note: &str) -> Result<(), FigureError> {
+    let svg = std::fs::read_to_string(path).at(path)?;
+    let Some(end) = svg.rfind("</svg>") else {
+        return Ok(());
+    };
+    let height: f64 = svg
+        .split_once("height=\"")
+        .and_then(|(_, rest)| rest.split('"').next())
+        .and_then(|h| h.trim_end_matches("px").parse().ok())
+        .unwrap_or(600.0);
+    let lines: Vec<&str> = note.split("; ").collect();
+    let mut text = String::new();
+    for (k, line) in lines.iter().enumerate() {
+        let escaped = line
+            .replace('&', "&amp;")
+            .replace('<', "&lt;")
+            .replace('>', "&gt;");
+        let y = height - 4.0 - 11.0 * (lines.len() - 1 - k) as f64;
+        text += &format!("<text x=\"6\" y=\"{y}\" font-family=\"sans-serif\" font-size=\"10\" fill=\"#b00000\">{escaped}</text>\n");
+    }
+    let stamped = format!("{}{}{}", &svg[..end], text, &svg[end..]);
+    crate::observe::files::write_atomic(path, stamped.as_bytes()).at(path)
+}

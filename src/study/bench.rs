@@ -1,0 +1,411 @@
+//! The benchmark of `springnet bench`: the native solver against LAMMPS on identical decks, side by side in one
+//! run on this machine: ns per atom-step (native 1 and 2 threads, fast and LAMMPS noise; LAMMPS
+//! serial and under mpirun -np 2, timed by its own "Loop time"), ratios and peak memory.
+//! Every measurement is a whole process of the springnet binary (its own timing, its peak
+//! memory from wait4), run one after another. Measures; asserts nothing.
+
+use crate::lammps::runner::which;
+use crate::rundir::Summary;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use thiserror::Error;
+
+/// What `springnet bench` measures, and where its report goes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchOptions {
+    /// Lattice sizes L of the per-step table.
+    pub sizes: Vec<usize>,
+    /// Atom-steps per measurement (steps = this / L^2, at least 200).
+    pub atom_steps: f64,
+    /// Native only (no LAMMPS runs).
+    pub skip_lammps: bool,
+    /// The Markdown report to write (its text below `<!-- analysis -->` is kept).
+    pub report: PathBuf,
+    /// Lattice sizes of the time-to-answer table; empty to skip it.
+    pub answer_sizes: Vec<usize>,
+    /// Also time the whole figure-1(b) fracture run natively both methods.
+    pub figure_run: bool,
+    /// The springnet binary whose whole-process runs are timed.
+    pub exe: PathBuf,
+}
+
+/// A benchmark that could not be measured or reported.
+#[derive(Debug, Error)]
+pub enum BenchError {
+    /// A timed run failed.
+    #[error("{what}: {message}")]
+    Run {
+        /// Which measurement.
+        what: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// The scratch folder or the report cannot be written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file or folder.
+        path: PathBuf,
+        /// What the system said.
+        source: std::io::Error,
+    },
+}
+
+fn failed(what: String) -> impl FnOnce(String) -> BenchError {
+    move |message| BenchError::Run { what, message }
+}
+
+/// Seconds per simulated tau of each method, per size.
+type Rates = Vec<(usize, Vec<f64>)>;
+
+/// One timed run: ns per atom-step and peak resident memory (bytes).
+#[derive(Clone, Copy, Debug)]
+struct Timed {
+    ns: f64,
+    peak_rss: u64,
+}
+
+/// Runs the springnet binary itself with `args`, returns its summary's ns/atom-step and its
+/// peak RSS (from wait4's rusage).
+fn timed_run(exe: &Path, args: &[String], out: &Path) -> Result<Timed, String> {
+    let child = Command::new(exe)
+        .args(args)
+        .arg("--out")
+        .arg(out)
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .map_err(|e| format!("starting {}: {e}", exe.display()))?;
+    let pid = child.id() as libc::pid_t;
+    let mut status = 0;
+    // SAFETY: a zeroed rusage is a valid out-parameter; pid is our child.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    let waited = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    if !(waited == pid && libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0) {
+        return Err(format!("springnet {} failed", args.join(" ")));
+    }
+    let summary = Summary::read(out)?;
+    Ok(Timed {
+        ns: summary.ns_per_atom_step,
+        peak_rss: usage.ru_maxrss as u64 * 1024,
+    })
+}
+
+fn scene_args(size: usize, steps: u64) -> Vec<String> {
+    scene_args_at(size, steps, 0.001)
+}
+
+/// The fracture deck at T* = 1e-4 (kT = 0.1), erate 0.001: deformation, noise and break checks
+/// on, for `steps` steps of `dt`.
+fn scene_args_at(size: usize, steps: u64, dt: f64) -> Vec<String> {
+    let strain = 0.001 * dt * steps as f64;
+    [
+        "--size",
+        &size.to_string(),
+        "--p",
+        "0.65",
+        "--tstar",
+        "1e-4",
+        "--lambda",
+        "0.03",
+        "--erate",
+        "0.001",
+        "--max-strain",
+        &format!("{strain}"),
+        "--equilibrate",
+        "0",
+        "--full-strain",
+        "--quiet",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+/// One method of reaching the answer, a column of the time-to-answer table: the command (an
+/// engine), its scheme flags and its timestep.
+struct Method {
+    label: &'static str,
+    command: &'static str,
+    flags: Vec<String>,
+    dt: f64,
+}
+
+fn methods() -> Vec<Method> {
+    let fast = crate::scene::FAST_SCHEME;
+    let fast_flags = vec![
+        "--integrator".to_string(),
+        "gjf".to_string(),
+        "--dt".to_string(),
+        fast.dt.to_string(),
+    ];
+    vec![
+        Method {
+            label: "LAMMPS, paper's scheme (dt 0.001)",
+            command: "lammps",
+            flags: vec!["--scheme".into(), "paper".into()],
+            dt: crate::scene::PAPER_SCHEME.dt,
+        },
+        Method {
+            label: "LAMMPS gjf vhalf at the fast dt",
+            command: "lammps",
+            flags: fast_flags,
+            dt: fast.dt,
+        },
+        Method {
+            label: "native mirror (paper's scheme)",
+            command: "run",
+            flags: vec!["--scheme".into(), "paper".into()],
+            dt: crate::scene::PAPER_SCHEME.dt,
+        },
+        Method {
+            label: "native fast path (--scheme fast)",
+            command: "run",
+            flags: vec!["--scheme".into(), "fast".into()],
+            dt: fast.dt,
+        },
+    ]
+}
+
+/// The simulated time (tau) that every way of the time-to-answer table runs at a size of
+/// `atoms` nodes: the same window of the same scene for each (the break rate, and with it the
+/// cost of rupture checks, neighbour rebuilds and percolation checks, changes along a run), as
+/// long as the fast path needs for a quarter of `atom_steps` (a steady rate), in whole tau, at
+/// least 1 and at most 50 (half a figure-1(b) run; LAMMPS's paper scheme takes ~70 s for it at
+/// L = 128).
+fn answer_window(atom_steps: f64, atoms: f64) -> f64 {
+    (atom_steps / 4.0 / atoms * crate::scene::FAST_SCHEME.dt)
+        .ceil()
+        .clamp(1.0, 50.0)
+}
+
+/// The time-to-answer table: wall seconds per simulated tau for each way, measured side by
+/// side at each size over the same simulated window ([`answer_window`]), with the ratios of
+/// LAMMPS's to the fast path's.
+fn time_to_answer(
+    options: &BenchOptions,
+    tmp: &Path,
+    have_lammps: bool,
+    say: &dyn Fn(&str),
+) -> Result<(String, Rates), BenchError> {
+    let methods = methods();
+    let mut table = String::from("| L | simulated tau (every way) | ");
+    for w in &methods {
+        let _ = write!(table, "{} (s/tau) | ", w.label);
+    }
+    table += "paper LAMMPS / fast native | LAMMPS gjf / fast native | native mirror / fast native | native GJF step / mirror step |\n|---|";
+    table += &"---|".repeat(methods.len() + 5);
+    table += "\n";
+    let mut rates = Vec::new();
+    for &size in &options.answer_sizes {
+        let atoms = (size * size) as f64;
+        let window = answer_window(options.atom_steps, atoms);
+        let mut row = Vec::new();
+        for (k, w) in methods.iter().enumerate() {
+            if w.command == "lammps" && !have_lammps {
+                row.push(f64::NAN);
+                continue;
+            }
+            let steps = (window / w.dt).round() as u64;
+            let mut a = vec![w.command.to_string()];
+            a.extend(scene_args_at(size, steps, w.dt));
+            a.extend(w.flags.iter().cloned());
+            let out = tmp.join(format!("answer{size}_{k}"));
+            let t = timed_run(&options.exe, &a, &out)
+                .map_err(failed(format!("time to answer, L = {size}, {}", w.label)))?;
+            row.push(t.ns * 1e-9 * atoms / w.dt);
+        }
+        say(&format!("L = {size}: s/tau {row:?}"));
+        let _ = write!(table, "| {size} | {window} | ");
+        for r in &row {
+            let _ = write!(table, "{} | ", crate::compare::report::sig(*r));
+        }
+        let step_ratio = (row[3] * methods[3].dt) / (row[2] * methods[2].dt);
+        let _ = writeln!(
+            table,
+            "{:.1}x | {:.1}x | {:.1}x | {:.2}x |",
+            row[0] / row[3],
+            row[1] / row[3],
+            row[2] / row[3],
+            step_ratio
+        );
+        rates.push((size, row));
+    }
+    Ok((table, rates))
+}
+
+/// The whole figure-1(b) run (L = 128, to failure) natively both ways; LAMMPS's from its rate.
+fn figure_run(exe: &Path, tmp: &Path, rates: &[(usize, Vec<f64>)]) -> Result<String, BenchError> {
+    let mut text = String::from("| way | simulated tau | wall s | source |\n|---|---|---|---|\n");
+    let mut simulated = f64::NAN;
+    for (k, scheme) in ["paper", "fast"].iter().enumerate() {
+        let out = tmp.join(format!("figure1b_{scheme}"));
+        let a: Vec<String> = ["run", "--scheme", scheme, "--quiet"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let what = || format!("figure 1(b) run, --scheme {scheme}");
+        timed_run(exe, &a, &out).map_err(failed(what()))?;
+        let summary = Summary::read(&out).map_err(failed(what()))?;
+        let dt = [crate::scene::PAPER_SCHEME.dt, crate::scene::FAST_SCHEME.dt][k];
+        simulated = summary.steps as f64 * dt;
+        let wall = summary.ns_per_atom_step * 1e-9 * summary.steps as f64 * (128.0 * 128.0);
+        let _ = writeln!(
+            text,
+            "| native --scheme {scheme} | {simulated:.1} | {wall:.1} | measured (whole run) |"
+        );
+    }
+    if let Some((_, row)) = rates.iter().find(|(size, _)| *size == 128) {
+        for (label, rate) in [
+            ("LAMMPS, paper's scheme", row[0]),
+            ("LAMMPS gjf at the fast dt", row[1]),
+        ] {
+            let _ = writeln!(text, "| {label} | {simulated:.1} | {:.0} | its measured s/tau at L = 128 times the simulated tau |", rate * simulated);
+        }
+    }
+    Ok(text)
+}
+
+/// `springnet bench`.
+/// Runs every measurement of `options` and writes the report; `say` gets a line per size as it
+/// is measured. Returns the report's path.
+pub fn bench(options: &BenchOptions, say: &dyn Fn(&str)) -> Result<PathBuf, BenchError> {
+    let args = options;
+    let tmp = tempfile::tempdir().map_err(|source| BenchError::Io {
+        path: std::env::temp_dir(),
+        source,
+    })?;
+    let have_lammps = !args.skip_lammps && which("lmp").is_some();
+    let have_mpi = have_lammps && which("mpirun").is_some();
+    let mut table = String::new();
+    let header = "| L | atoms | steps | native 1T fast | native 2T fast | native 1T lammps-noise | LAMMPS 1 rank | LAMMPS 2 ranks | 1T vs LAMMPS | 2T vs LAMMPS 2 ranks | lammps-noise vs LAMMPS | 2T speed-up | peak RSS native 1T (B/node) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    table += header;
+    say(&format!(
+        "{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}",
+        "L",
+        "atoms",
+        "steps",
+        "nat1T",
+        "nat2T",
+        "natLmp",
+        "lmp1",
+        "lmp2",
+        "1T/x",
+        "2T/x",
+        "exact/x",
+        "2T/1T",
+        "B/node"
+    ));
+    for &size in &args.sizes {
+        let atoms = size * size;
+        let steps = ((args.atom_steps / atoms as f64) as u64)
+            .max(200)
+            .div_ceil(100)
+            * 100;
+        let base = scene_args(size, steps);
+        let with = |extra: &[&str]| -> Vec<String> {
+            let mut v = vec!["run".to_string()];
+            v.extend(base.iter().cloned());
+            v.extend(extra.iter().map(|s| s.to_string()));
+            v
+        };
+        let dir = |name: &str| tmp.path().join(format!("{name}{size}"));
+        let run = |a: Vec<String>, name: &str| {
+            timed_run(&args.exe, &a, &dir(name)).map_err(failed(format!("L = {size}, {name}")))
+        };
+        let fast1 = run(with(&[]), "fast1")?;
+        let fast2 = run(with(&["--threads", "2"]), "fast2")?;
+        let exact = run(with(&["--noise", "lammps"]), "exact")?;
+        let lammps_ns = |np: usize| -> Result<f64, BenchError> {
+            let mut a = vec!["lammps".to_string()];
+            a.extend(base.iter().cloned());
+            a.extend(["--np".to_string(), np.to_string()]);
+            Ok(run(a, &format!("lmp{np}_"))?.ns)
+        };
+        let (l1, l2) = (
+            if have_lammps { lammps_ns(1)? } else { f64::NAN },
+            if have_mpi { lammps_ns(2)? } else { f64::NAN },
+        );
+        let bytes_per_node = fast1.peak_rss as f64 / atoms as f64;
+        say(&format!(
+            "{size:>5} {atoms:>8} {steps:>7} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1} {:>7.1} {:>7.1} {:>6.2} {:>8.0}",
+            fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
+        ));
+        let _ = writeln!(
+            table,
+            "| {size} | {atoms} | {steps} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1}x | {:.1}x | {:.1}x | {:.2}x | {:.0} |",
+            fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
+        );
+    }
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|c| {
+            c.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_default();
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let date = Command::new("date")
+        .arg("-u")
+        .arg("+%Y-%m-%d %H:%M UTC")
+        .output()
+        .ok()
+        .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
+        .unwrap_or_default();
+    let load = std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    let (answer_table, rates) = if args.answer_sizes.is_empty() {
+        (String::new(), Vec::new())
+    } else {
+        time_to_answer(args, tmp.path(), have_lammps, say)?
+    };
+    let figure = if args.figure_run {
+        Some(figure_run(&args.exe, tmp.path(), &rates)?)
+    } else {
+        None
+    };
+    let mut doc = String::new();
+    let _ = writeln!(
+        doc,
+        "# Performance: native against LAMMPS (measured by `springnet bench`)\n"
+    );
+    let _ = writeln!(
+        doc,
+        "Machine: {cpu}, {cores} cores. Date: {date}. Load average at the end: {}.\n",
+        load.split_whitespace()
+            .take(3)
+            .collect::<Vec<_>>()
+            .join(" ")
+    );
+    let _ = writeln!(doc, "Scene: p = 0.65, T* = 1e-4, lambda = 0.03, erate 0.001, deformation and rupture checks on, no equilibration; the same deck for both engines. ns per atom-step: native from its step loop, LAMMPS from its own Loop time. Ratios are LAMMPS time over native time (higher is better).\n");
+    doc += &table;
+    if !answer_table.is_empty() {
+        let _ = writeln!(doc, "\n## Time to the answer\n\nWall seconds per simulated tau on one thread, the same fracture scene (p = 0.65, T* = 1e-4, erate 0.001, rupture checks and trace rows every 0.1 tau, no equilibration) over the same simulated window in each way; LAMMPS timed by its own Loop time (its setup excluded, its output inside the loop included), serial; native from its step loop (network build and indexing excluded, the run's setup force pass and its trace and broken-bond output included). The fast path is `--scheme fast` (GJF at dt = {}, validated in docs/accuracy.md). Ratios: the other way's time over the fast path's.\n", crate::scene::FAST_SCHEME.dt);
+        doc += &answer_table;
+    }
+    if let Some(figure) = figure {
+        let _ = writeln!(
+            doc,
+            "\n### One whole figure-1(b) run (L = 128, to failure)\n"
+        );
+        doc += &figure;
+    }
+    if let Some(dir) = args.report.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    let existing = std::fs::read_to_string(&args.report).unwrap_or_default();
+    // Keep the hand-written analysis below the generated table, if there is one.
+    let marker = "<!-- analysis -->";
+    if let Some(pos) = existing.find(marker) {
+        doc += "\n";
+        doc += &existing[pos..];
+    }
+    crate::observe::files::write_atomic(&args.report, doc.as_bytes()).map_err(|source| {
+        BenchError::Io {
+            path: args.report.clone(),
+            source,
+        }
+    })?;
+    Ok(args.report.clone())
+}
