@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/springnet
 OUT ?= runs/default
 
-.PHONY: all build run test lammps lammps-pypi slurm reference bench clean
+.PHONY: all build run test lint lammps lammps-pypi slurm reference bench clean
 
 all: build
 
@@ -15,10 +15,18 @@ run: build
 	$(BIN) run --out $(OUT)
 	@echo "outputs: $(OUT)/trace.csv, $(OUT)/broken.csv, $(OUT)/summary.json"
 
-# Every test, the LAMMPS and Slurm ones included: installs Debian's lammps, slurm-wlm and munge
-# first when they are missing (tests/slurm.rs brings up a one-node cluster of its own).
-test: lammps lammps-pypi slurm
+# Every test, the LAMMPS and Slurm ones included, after the formatter and the linter: installs
+# Debian's lammps, slurm-wlm and munge first when they are missing (tests/slurm.rs brings up a
+# one-node cluster of its own).
+test: lint lammps lammps-pypi slurm
 	$(CARGO) test --release
+
+# Formatting (rustfmt.toml) and clippy, warnings as errors: unformatted code or a lint fails.
+lint:
+	@$(CARGO) fmt --version >/dev/null 2>&1 || rustup component add rustfmt
+	@$(CARGO) clippy --version >/dev/null 2>&1 || rustup component add clippy
+	$(CARGO) fmt --check
+	$(CARGO) clippy --release --all-targets -- -D warnings
 
 # Debian's LAMMPS (lmp, with Open MPI's mpirun), only if it is not there yet.
 lammps:

@@ -2,7 +2,7 @@
 
 mod cli;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Thermal fracture of elastic spring networks: a native solver that mirrors LAMMPS, LAMMPS
@@ -21,7 +21,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
-    /// Run the native solver on a scene (default: the paper's figure 1(b)).
+    /// Run the native solver on a scene (default: the paper's figure 1(b), on the paper's
+    /// scheme unless --scheme fast).
     Run(cli::run::RunArgs),
     /// Write the LAMMPS deck (network.data + in.springnet) of a scene.
     Deck(cli::deck::DeckArgs),
@@ -45,8 +46,19 @@ enum Command {
     FitSize(cli::fit_size::FitSizeArgs),
     /// Paper figures (SVG) from a sweep, modulus runs, or one run's network.
     Plot(cli::plot::PlotArgs),
-    /// One figure of the paper at its own scale (or scaled down): its grid run, its panels drawn.
+    /// One figure of the paper at its own scale (or scaled down), on the fast scheme by default:
+    /// its grid run, its panels drawn.
     Reproduce(cli::reproduce::ReproduceArgs),
+}
+
+/// The command line, with the help of the flags that mean something else in one command: the
+/// scene flag --equilibrate is the equilibration at each strain in `modulus` (100 tau).
+fn command() -> clap::Command {
+    Cli::command().mut_subcommand("modulus", |modulus| {
+        modulus.mut_arg("equilibrate", |arg| {
+            arg.help("Equilibration at each strain before averaging, tau [default: 100]")
+        })
+    })
 }
 
 fn main() -> ExitCode {
@@ -54,7 +66,10 @@ fn main() -> ExitCode {
     // of a panic on the next print.
     // SAFETY: restoring the default disposition of SIGPIPE before any thread starts.
     unsafe { libc::signal(libc::SIGPIPE, libc::SIG_DFL) };
-    let cli = match Cli::try_parse() {
+    let parsed = command()
+        .try_get_matches()
+        .and_then(|matches| Cli::from_arg_matches(&matches));
+    let cli = match parsed {
         Ok(cli) => cli,
         Err(e) => {
             let _ = e.print();

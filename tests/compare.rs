@@ -5,11 +5,9 @@
 
 mod support;
 
+use springnet::compare::comparison::{compare, CompareOptions, Design, RunData, Verdict};
 use springnet::compare::report::compare_sets;
-use springnet::compare::stats::{
-    compare, holm, kolmogorov_sf, ks_two_sample, paired_t, welch_t, CompareOptions, Design,
-    RunData, TestKind, Verdict,
-};
+use springnet::compare::stats::{holm, kolmogorov_sf, ks_two_sample, paired_t, welch_t, TestKind};
 use springnet::figures::comparison::write_report;
 use springnet::network::Network;
 use springnet::observe::TraceRow;
@@ -338,7 +336,7 @@ fn a_detected_difference_smaller_than_the_margin_is_named_but_does_not_disagree(
         bin: 0.01,
         ..Default::default()
     };
-    let verdict = |cmp: &springnet::compare::stats::Comparison| {
+    let verdict = |cmp: &springnet::compare::comparison::Comparison| {
         cmp.rows
             .iter()
             .find(|r| r.quantity == "mean_temperature")

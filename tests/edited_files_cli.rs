@@ -100,7 +100,7 @@ fn a_resume_on_another_vector_unit_warns_and_forcing_the_recorded_one_does_not()
     // This CPU's best unit is not the baseline (on a CPU without AVX2 the warning cannot show).
     let o = springnet(&["run", "--resume", dir.to_str().unwrap(), "--quiet"]);
     assert!(o.status.success(), "{}", stderr(&o));
-    let best = springnet::forces::bond_pass::Isa::best();
+    let best = springnet::simd::Isa::best();
     if best.name() != "portable" {
         assert!(
             stderr(&o).contains("written by kernels on portable")

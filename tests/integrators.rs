@@ -181,10 +181,10 @@ fn runs_stably(integrator: IntegratorKind, dt: f64) -> bool {
     };
     let cfg = scene.validate().unwrap();
     let net = Network::triangular(8, 1.0, 1).unwrap();
-    let mut sink = springnet::protocol::fracture::MemorySink::default();
+    let mut sink = springnet::protocol::sink::MemorySink::default();
     match springnet::protocol::fracture::run(&cfg, &net, &mut sink) {
         Ok(_) => true,
-        Err(springnet::protocol::fracture::RunError::Unstable { .. }) => false,
+        Err(springnet::protocol::outcome::RunError::Unstable { .. }) => false,
         Err(e) => panic!("{e}"),
     }
 }

@@ -12,7 +12,8 @@ use springnet::integrate::gjf::reported_excess_weight;
 use springnet::integrate::IntegratorKind;
 use springnet::network::Network;
 use springnet::observe::TraceRow;
-use springnet::protocol::fracture::{self, MemorySink};
+use springnet::protocol::fracture;
+use springnet::protocol::sink::MemorySink;
 use springnet::scene::{RunConfig, Scene, Scheme};
 
 fn scene(tstar: f64, scheme: Option<Scheme>, integrator: Option<(IntegratorKind, f64)>) -> Scene {

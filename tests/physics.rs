@@ -7,7 +7,8 @@ use springnet::integrate::lammps::{Langevin, VelocityVerlet};
 use springnet::network::Network;
 use springnet::noise::{CounterNoise, Silent};
 use springnet::protocol::engine::Engine;
-use springnet::protocol::fracture::{run, MemorySink};
+use springnet::protocol::fracture::run;
+use springnet::protocol::sink::MemorySink;
 use springnet::scene::Scene;
 
 const SPRING: Spring = Spring {

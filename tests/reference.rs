@@ -3,7 +3,8 @@
 //! ensembles the same statistics (a wrong model is caught), without running LAMMPS.
 
 use springnet::lammps::data::read_data_file;
-use springnet::protocol::fracture::{run, MemorySink};
+use springnet::protocol::fracture::run;
+use springnet::protocol::sink::MemorySink;
 use springnet::rundir::Summary;
 use std::path::Path;
 use std::process::Command;

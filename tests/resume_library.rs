@@ -6,7 +6,9 @@
 use springnet::network::Network;
 use springnet::observe::{BrokenRow, TraceRow};
 use springnet::protocol::checkpoint::{Checkpoint, OutputMarks};
-use springnet::protocol::fracture::{self, Control, Phase, RunSink};
+use springnet::protocol::fracture::{self, Control};
+use springnet::protocol::phase::Phase;
+use springnet::protocol::sink::RunSink;
 use springnet::scene::{NoiseKind, Scene};
 use std::io;
 

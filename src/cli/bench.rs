@@ -47,12 +47,12 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
         exe: std::env::current_exe().map_err(Failure::input)?,
     };
     let quiet = args.quiet;
-    let say = |line: &str| {
+    let print_line = |line: &str| {
         if !quiet {
             println!("{line}");
         }
     };
-    let report = bench(&options, &say).map_err(Failure::input)?;
+    let report = bench(&options, &print_line).map_err(Failure::input)?;
     println!("wrote {}", report.display());
     Ok(())
 }

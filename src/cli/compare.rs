@@ -2,8 +2,8 @@
 
 use super::{Exit, Failure};
 use clap::Args;
+use springnet::compare::comparison::{CompareOptions, Comparison};
 use springnet::compare::report::{quantity_label, text_table, verdict_text};
-use springnet::compare::stats::{CompareOptions, Comparison};
 use springnet::workflow::compare::{compare_folders, default_report_dir};
 use std::path::PathBuf;
 

@@ -5,8 +5,8 @@ use super::args::SceneArgs;
 use super::compare::verdict;
 use super::{progress_bar, Failure};
 use clap::Args;
+use springnet::compare::comparison::CompareOptions;
 use springnet::compare::report::{text_table, verdict_text};
-use springnet::compare::stats::CompareOptions;
 use springnet::integrate::IntegratorKind;
 use springnet::lammps::runner::Lammps;
 use springnet::protocol::fracture::Perturbation;
@@ -45,7 +45,7 @@ pub struct CrosscheckArgs {
     pub quiet: bool,
     /// Integrator of the LAMMPS side: lammps (fix nve + fix langevin) or gjf (fix langevin ...
     /// gjf vhalf) [default: the native side's, --integrator or the --scheme's].
-    #[arg(long, value_enum, value_name = "INTEGRATOR")]
+    #[arg(long, value_name = "INTEGRATOR", value_parser = lammps_integrator())]
     pub lammps_integrator: Option<IntegratorKind>,
     /// Timestep of the LAMMPS side, tau [default: the native side's]. Both sides keep the
     /// scene's times in tau (rupture checks and trace rows every --break-interval and
@@ -68,6 +68,15 @@ pub struct CrosscheckArgs {
     /// Output folder: native/ and lammps/ run sets, report.md, comparison.csv, charts.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+}
+
+/// The integrators LAMMPS has a deck for: lammps and gjf.
+fn lammps_integrator() -> impl clap::builder::TypedValueParser<Value = IntegratorKind> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(["lammps", "gjf"]).map(|name| match name.as_str() {
+        "gjf" => IntegratorKind::Gjf,
+        _ => IntegratorKind::Lammps,
+    })
 }
 
 /// `springnet crosscheck`.

@@ -11,7 +11,7 @@ use springnet::rundir::{FolderError, StopSignal};
 use springnet::study::modulus_point::{
     measure_point, write_decks, ModulusPoint, ModulusPointError, ModulusReport, REPORT_FILE,
 };
-use springnet::study::sweep::SweepEngine;
+use springnet::study::Solver;
 use std::path::PathBuf;
 
 /// Flags of `springnet modulus`. `--equilibrate` (a scene flag) here means the equilibration at
@@ -49,7 +49,7 @@ pub struct ModulusArgs {
     /// Solver: the native protocol, or LAMMPS on the protocol's deck (one deck per network
     /// under DIR/lammps/seed_NNNN, kept with LAMMPS's outputs and reused when run again).
     #[arg(long, value_enum, default_value = "native")]
-    pub engine: SweepEngine,
+    pub engine: Solver,
     /// The LAMMPS executable (--engine lammps) [default: lmp on the PATH].
     #[arg(long, value_name = "PATH")]
     pub lmp: Option<PathBuf>,
@@ -138,7 +138,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     base.equilibrate_steps = protocol.equilibrate_steps;
     if let (true, None, Some(out)) = (args.reuse, &args.deck, &args.out) {
         if ModulusReport::read(out)
-            .is_ok_and(|r| r.holds(&base, &protocol, args.engine, args.seeds))
+            .is_ok_and(|r| r.describes(&base, &protocol, args.engine, args.seeds))
         {
             if !args.quiet {
                 eprintln!(
@@ -151,10 +151,10 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         }
     }
     let lammps = match args.engine {
-        SweepEngine::Lammps if args.deck.is_none() => {
+        Solver::Lammps if args.deck.is_none() => {
             Some(Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?)
         }
-        SweepEngine::Native if args.np > 1 || args.lmp.is_some() => {
+        Solver::Native if args.np > 1 || args.lmp.is_some() => {
             return Err(Failure::input(anyhow::anyhow!(
                 "--np and --lmp are for --engine lammps"
             )));

@@ -9,7 +9,7 @@ use springnet::scene::Scheme;
 use springnet::study::paper::jobs::Settings;
 use springnet::study::paper::run::PartRun;
 use springnet::study::paper::{Figure, Scale};
-use springnet::study::sweep::SweepEngine;
+use springnet::study::Solver;
 use springnet::workflow::reproduce::Reproduce;
 use std::path::PathBuf;
 
@@ -37,7 +37,7 @@ pub struct ReproduceArgs {
     pub scheme: Scheme,
     /// Solver of the fracture and unbreakable runs.
     #[arg(long, value_enum, default_value = "native")]
-    pub engine: SweepEngine,
+    pub engine: Solver,
     /// Runs at once [default: the number of cores].
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
@@ -95,7 +95,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let quiet = args.quiet;
-    let say = |message: &str| {
+    let note = |message: &str| {
         if !quiet {
             eprintln!("{message}");
         }
@@ -108,12 +108,12 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
             settings: &request.settings,
             stop: &stop,
             exe: &exe,
-            say: &say,
+            note: &note,
             warn: &warn,
         };
         match plan.run(&run) {
             Ok(Some(script)) => {
-                say(&format!(
+                note(&format!(
                     "submit with: bash {}; then draw with: springnet reproduce {} --plot-only \
                      --out {}",
                     script.display(),

@@ -9,8 +9,9 @@ use springnet::lammps::runner::Lammps;
 use springnet::rundir::{is_finished, StopSignal};
 use springnet::study::sweep::run::{run_one, run_plan, SweepRun};
 use springnet::study::sweep::{
-    run_dir, slurm, write_tables, Grid, Plan, SweepEngine, RESULTS_FILE, SUMMARY_FILE,
+    run_dir, slurm, write_tables, Grid, Plan, RESULTS_FILE, SUMMARY_FILE,
 };
+use springnet::study::Solver;
 use std::path::PathBuf;
 
 /// What `--emit` writes.
@@ -48,7 +49,7 @@ pub struct SweepArgs {
     pub seeds: u64,
     /// Solver.
     #[arg(long, value_enum, default_value = "native")]
-    pub engine: SweepEngine,
+    pub engine: Solver,
     /// Runs at once [default: the number of cores].
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
@@ -85,7 +86,7 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
     let dir = args.dir.clone().or(args.out.clone()).ok_or_else(|| {
         Failure::input(anyhow::anyhow!("give the sweep folder: --out DIR (or DIR)"))
     })?;
-    let say = |message: String| {
+    let note = |message: String| {
         if !args.quiet {
             eprintln!("{message}");
         }
@@ -93,7 +94,7 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
     if args.collect {
         let plan = Plan::read(&dir).map_err(Failure::input)?;
         let rows = write_tables(&dir, &plan).map_err(Failure::input)?;
-        say(format!(
+        note(format!(
             "{} of {} runs finished; tables in {}",
             rows.len(),
             plan.runs.len(),
@@ -106,7 +107,7 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
         let run = plan.task(task).map_err(Failure::input)?;
         let lammps = locate(&plan, &args)?;
         if is_finished(&run_dir(&dir, run)) {
-            say(format!("task {task} ({}) is already finished", run.name));
+            note(format!("task {task} ({}) is already finished", run.name));
             return Ok(());
         }
         let stop = StopSignal::install().map_err(Failure::input)?;
@@ -127,7 +128,7 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
         });
     }
     let mut plan = plan_from_flags(&args)?;
-    if plan.engine == SweepEngine::Lammps {
+    if plan.engine == Solver::Lammps {
         // Checked now, not in the first task: the executable and mpirun must exist.
         let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
         plan.lmp = args.lmp.is_some().then_some(lammps.lmp);
@@ -142,7 +143,7 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
     if args.emit == Some(Emit::Slurm) {
         let exe = std::env::current_exe().map_err(Failure::input)?;
         let path = slurm::write_array(&plan, &exe, &dir).map_err(Failure::input)?;
-        say(format!(
+        note(format!(
             "{} tasks; submit with: sbatch {}; then: springnet sweep --collect {}",
             plan.runs.len(),
             path.display(),
@@ -182,8 +183,8 @@ fn plan_from_flags(args: &SweepArgs) -> Result<Plan, Failure> {
 
 fn locate(plan: &Plan, args: &SweepArgs) -> Result<Option<Lammps>, Failure> {
     match plan.engine {
-        SweepEngine::Native => Ok(None),
-        SweepEngine::Lammps => Lammps::locate(args.lmp.as_deref().or(plan.lmp.as_deref()), plan.np)
+        Solver::Native => Ok(None),
+        Solver::Lammps => Lammps::locate(args.lmp.as_deref().or(plan.lmp.as_deref()), plan.np)
             .map(Some)
             .map_err(Failure::input),
     }

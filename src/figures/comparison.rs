@@ -4,8 +4,9 @@
 //! 95 % confidence band and the equivalence margin.
 
 use super::{At, FigureError};
+use crate::compare::comparison::{Comparison, Design, Family};
 use crate::compare::report::{comparison_csv, report_markdown};
-use crate::compare::stats::{Comparison, Design, Family, MeanSem};
+use crate::compare::stats::MeanSem;
 use crate::observe::files::write_atomic;
 use plotters::prelude::*;
 use std::io;

@@ -15,7 +15,7 @@
 
 use super::Spring;
 use crate::cell::Cell;
-pub use crate::simd::Isa;
+use crate::simd::Isa;
 
 /// The constants of one pass: box lengths for the minimum image, the spring.
 #[derive(Clone, Copy, Debug)]

@@ -185,7 +185,7 @@ fn time_to_answer(
     options: &BenchOptions,
     tmp: &Path,
     have_lammps: bool,
-    say: &dyn Fn(&str),
+    print_line: &dyn Fn(&str),
 ) -> Result<(String, Rates), BenchError> {
     let methods = methods();
     let mut table = String::from("| L | simulated tau (every way) | ");
@@ -214,7 +214,7 @@ fn time_to_answer(
                 .map_err(failed(format!("time to answer, L = {size}, {}", w.label)))?;
             row.push(t.ns * 1e-9 * atoms / w.dt);
         }
-        say(&format!("L = {size}: s/tau {row:?}"));
+        print_line(&format!("L = {size}: s/tau {row:?}"));
         let _ = write!(table, "| {size} | {window} | ");
         for r in &row {
             let _ = write!(table, "{} | ", crate::compare::report::sig(*r));
@@ -266,9 +266,9 @@ fn figure_run(exe: &Path, tmp: &Path, rates: &[(usize, Vec<f64>)]) -> Result<Str
 }
 
 /// `springnet bench`.
-/// Runs every measurement of `options` and writes the report; `say` gets a line per size as it
+/// Runs every measurement of `options` and writes the report; `print_line` gets a line per size as it
 /// is measured. Returns the report's path.
-pub fn bench(options: &BenchOptions, say: &dyn Fn(&str)) -> Result<PathBuf, BenchError> {
+pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBuf, BenchError> {
     let args = options;
     let tmp = tempfile::tempdir().map_err(|source| BenchError::Io {
         path: std::env::temp_dir(),
@@ -279,7 +279,7 @@ pub fn bench(options: &BenchOptions, say: &dyn Fn(&str)) -> Result<PathBuf, Benc
     let mut table = String::new();
     let header = "| L | atoms | steps | native 1T fast | native 2T fast | native 1T lammps-noise | LAMMPS 1 rank | LAMMPS 2 ranks | 1T vs LAMMPS | 2T vs LAMMPS 2 ranks | lammps-noise vs LAMMPS | 2T speed-up | peak RSS native 1T (B/node) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     table += header;
-    say(&format!(
+    print_line(&format!(
         "{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}",
         "L",
         "atoms",
@@ -326,7 +326,7 @@ pub fn bench(options: &BenchOptions, say: &dyn Fn(&str)) -> Result<PathBuf, Benc
             if have_mpi { lammps_ns(2)? } else { f64::NAN },
         );
         let bytes_per_node = fast1.peak_rss as f64 / atoms as f64;
-        say(&format!(
+        print_line(&format!(
             "{size:>5} {atoms:>8} {steps:>7} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1} {:>7.1} {:>7.1} {:>6.2} {:>8.0}",
             fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
         ));
@@ -358,7 +358,7 @@ pub fn bench(options: &BenchOptions, say: &dyn Fn(&str)) -> Result<PathBuf, Benc
     let (answer_table, rates) = if args.answer_sizes.is_empty() {
         (String::new(), Vec::new())
     } else {
-        time_to_answer(args, tmp.path(), have_lammps, say)?
+        time_to_answer(args, tmp.path(), have_lammps, print_line)?
     };
     let figure = if args.figure_run {
         Some(figure_run(&args.exe, tmp.path(), &rates)?)

@@ -13,3 +13,15 @@ pub mod modulus_point;
 pub mod paper;
 pub mod stress_ratio;
 pub mod sweep;
+
+use serde::{Deserialize, Serialize};
+
+/// Which solver runs a study's runs (a sweep's, a modulus point's, a reproduced figure's).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Solver {
+    /// The native solver.
+    Native,
+    /// LAMMPS on the generated deck.
+    Lammps,
+}

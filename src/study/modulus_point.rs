@@ -6,7 +6,7 @@
 //! `reuse`, a point whose modulus.json already holds the same scene, protocol (and its revision),
 //! engine and network count is kept as it is.
 
-use super::sweep::SweepEngine;
+use super::Solver;
 use crate::compare::stats::mean_sem;
 use crate::lammps::deck::WriteDeckError;
 use crate::lammps::modulus_deck::render_modulus;
@@ -39,7 +39,7 @@ pub struct ModulusReport {
     #[serde(default = "first_revision")]
     pub revision: u32,
     /// The solver that ran the protocol.
-    pub engine: SweepEngine,
+    pub engine: Solver,
     /// LAMMPS's version line (--engine lammps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps_version: Option<String>,
@@ -98,13 +98,13 @@ impl ModulusReport {
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
     }
 
-    /// Whether it is of exactly this scene, protocol, protocol revision, engine and network
-    /// count (what `--reuse` keeps).
-    pub fn holds(
+    /// Whether it describes exactly this measurement: this scene, protocol, protocol revision,
+    /// solver and network count (what `--reuse` keeps).
+    pub fn describes(
         &self,
         scene: &RunConfig,
         protocol: &ModulusProtocol,
-        engine: SweepEngine,
+        engine: Solver,
         seeds: u64,
     ) -> bool {
         self.scene == *scene
@@ -131,8 +131,8 @@ pub struct ModulusPoint<'a> {
     /// network's is derived from its seed.
     pub keep_noise_seed: bool,
     /// The solver.
-    pub engine: SweepEngine,
-    /// The LAMMPS of `SweepEngine::Lammps`.
+    pub engine: Solver,
+    /// The LAMMPS of `Solver::Lammps`.
     pub lammps: Option<&'a Lammps>,
     /// Networks at once.
     pub jobs: usize,
@@ -203,7 +203,7 @@ impl<'a> ModulusPoint<'a> {
             seeds: 1,
             network_file: Some(network),
             keep_noise_seed: true,
-            engine: SweepEngine::Lammps,
+            engine: Solver::Lammps,
             lammps: None,
             jobs: 1,
             reuse: false,
@@ -216,7 +216,7 @@ impl<'a> ModulusPoint<'a> {
     /// engine and network count.
     pub fn is_measured_in(&self, out: &Path) -> bool {
         ModulusReport::read(out)
-            .is_ok_and(|r| r.holds(&self.base, &self.protocol, self.engine, self.seeds))
+            .is_ok_and(|r| r.describes(&self.base, &self.protocol, self.engine, self.seeds))
     }
 }
 
@@ -312,7 +312,7 @@ fn measure_networks(point: &ModulusPoint, out: &Path) -> Result<ModulusReport, M
         n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
         non_percolating_seeds: non_percolating,
         network_seconds,
-        vector_unit: (point.engine == SweepEngine::Native)
+        vector_unit: (point.engine == Solver::Native)
             .then(|| crate::simd::Isa::detect().name().to_string()),
         runs,
         springnet_version: env!("CARGO_PKG_VERSION").into(),

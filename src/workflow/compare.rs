@@ -1,8 +1,8 @@
 //! `springnet compare`: the statistical comparison of two sets of run folders, with its report
 //! (report.md, comparison.csv and the charts).
 
+use crate::compare::comparison::{CompareOptions, Comparison};
 use crate::compare::report::{compare_sets, CompareError};
-use crate::compare::stats::{CompareOptions, Comparison};
 use crate::figures::comparison::write_report;
 use crate::figures::FigureError;
 use std::path::{Path, PathBuf};

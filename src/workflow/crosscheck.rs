@@ -4,8 +4,8 @@
 //! charts, crosscheck.json). Runs finished before with the same scene are kept, so a stopped
 //! cross-check resumes by running it again.
 
+use crate::compare::comparison::{CompareOptions, Comparison};
 use crate::compare::report::{compare_sets, quantity_label, CompareError};
-use crate::compare::stats::{CompareOptions, Comparison};
 use crate::figures::comparison::write_report;
 use crate::figures::FigureError;
 use crate::integrate::IntegratorKind;
@@ -19,6 +19,7 @@ use crate::rundir::{
     SchemeNote, StopSignal, Summary,
 };
 use crate::scene::{derived_noise_seed, RunConfig, SceneError};
+use crate::study::Solver;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::io;
@@ -141,24 +142,18 @@ pub fn lammps_side(
         })
 }
 
-#[derive(Clone, Copy, Debug)]
-enum Engine {
-    Native,
-    Lammps,
-}
-
-/// The two run sets of a cross-check.
-struct Sets {
+/// The folders of a cross-check's two run sets.
+struct SetFolders {
     native: PathBuf,
     lammps: PathBuf,
 }
 
-impl Sets {
+impl SetFolders {
     /// The folder of one run: `SET/seed_NNNN`.
-    fn dir(&self, seed: u64, engine: Engine) -> PathBuf {
+    fn dir(&self, seed: u64, engine: Solver) -> PathBuf {
         let set = match engine {
-            Engine::Native => &self.native,
-            Engine::Lammps => &self.lammps,
+            Solver::Native => &self.native,
+            Solver::Lammps => &self.lammps,
         };
         set.join(format!("seed_{seed:04}"))
     }
@@ -169,7 +164,7 @@ pub fn crosscheck(check: &Crosscheck) -> Result<CrosscheckOutcome, CrosscheckErr
     if check.seeds < 2 {
         return Err(CrosscheckError::TooFewSeeds(check.seeds));
     }
-    let sets = Sets {
+    let sets = SetFolders {
         native: check.out.join("native"),
         lammps: check.out.join("lammps"),
     };
@@ -180,11 +175,11 @@ pub fn crosscheck(check: &Crosscheck) -> Result<CrosscheckOutcome, CrosscheckErr
         })?;
     }
     let base = &check.native;
-    let tasks: Vec<(u64, Engine)> = (0..check.seeds)
+    let tasks: Vec<(u64, Solver)> = (0..check.seeds)
         .flat_map(|k| {
             [
-                (base.seed + k, Engine::Lammps),
-                (base.seed + k, Engine::Native),
+                (base.seed + k, Solver::Lammps),
+                (base.seed + k, Solver::Native),
             ]
         })
         .collect();
@@ -282,20 +277,25 @@ fn write_schemes(
 
 /// One run into `SET/seed_NNNN`; the two engines get independent noise seeds. A run that
 /// finished before (an interrupted cross-check run again) with the same scene is kept.
-fn run_one(check: &Crosscheck, sets: &Sets, seed: u64, engine: Engine) -> Result<(), RunFailure> {
+fn run_one(
+    check: &Crosscheck,
+    sets: &SetFolders,
+    seed: u64,
+    engine: Solver,
+) -> Result<(), RunFailure> {
     let mut cfg = match engine {
-        Engine::Native => check.native.clone(),
-        Engine::Lammps => check.lammps_side.clone(),
+        Solver::Native => check.native.clone(),
+        Solver::Lammps => check.lammps_side.clone(),
     };
     cfg.seed = seed;
     cfg.noise_seed = match engine {
-        Engine::Lammps => derived_noise_seed(seed),
-        Engine::Native => derived_noise_seed(seed ^ 0x0005_eed0_0000_0000),
+        Solver::Lammps => derived_noise_seed(seed),
+        Solver::Native => derived_noise_seed(seed ^ 0x0005_eed0_0000_0000),
     };
     let dir = sets.dir(seed, engine);
     // A native run of a deliberately wrong model is marked, so that it is never kept for a
     // true one (its summary's scene is the true scene).
-    let perturbed = matches!(engine, Engine::Native) && check.perturbation != Perturbation::NONE;
+    let perturbed = matches!(engine, Solver::Native) && check.perturbation != Perturbation::NONE;
     let marker = dir.join(PERTURBED_FILE);
     let kept = !perturbed
         && !marker.exists()
@@ -316,10 +316,10 @@ fn run_one(check: &Crosscheck, sets: &Sets, seed: u64, engine: Engine) -> Result
         let _ = std::fs::remove_file(&marker);
     }
     match engine {
-        Engine::Lammps => {
+        Solver::Lammps => {
             run_lammps(&cfg, &network, check.lammps, &dir, Some(check.stop))?;
         }
-        Engine::Native => {
+        Solver::Native => {
             let options = NativeRun {
                 stop: Some(check.stop),
                 ..Default::default()

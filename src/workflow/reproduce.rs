@@ -13,7 +13,7 @@ use crate::study::paper::layout::Layout;
 use crate::study::paper::run::{run_cost, run_parts, PaperRunError, PartRun};
 use crate::study::paper::{with_schemes, Figure, PaperError, Part, Scale};
 use crate::study::sweep::slurm::shell_quote;
-use crate::study::sweep::SweepEngine;
+use crate::study::Solver;
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io;
@@ -98,7 +98,7 @@ struct Record<'a> {
     figure: &'a str,
     paper_figure: &'a str,
     scheme: Scheme,
-    engine: SweepEngine,
+    engine: Solver,
     scaled: &'a str,
     parts: &'a [PartRecord],
     commands: Vec<String>,

@@ -6,7 +6,7 @@ pub mod sets;
 
 pub use sets::{compare_sets, load_set, CompareError, LoadedSet};
 
-use crate::compare::stats::{Comparison, Design, QuantityRow};
+use crate::compare::comparison::{Comparison, Design, QuantityRow};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -174,7 +174,7 @@ pub fn markdown_table(cmp: &Comparison) -> String {
 #[derive(Serialize)]
 struct CsvRow<'a> {
     quantity: &'a str,
-    family: crate::compare::stats::Family,
+    family: crate::compare::comparison::Family,
     bin_low: Option<f64>,
     bin_high: Option<f64>,
     a_mean: f64,
@@ -192,7 +192,7 @@ struct CsvRow<'a> {
     p_holm: f64,
     margin: Option<f64>,
     p_equivalence: Option<f64>,
-    verdict: crate::compare::stats::Verdict,
+    verdict: crate::compare::comparison::Verdict,
 }
 
 /// `comparison.csv` as bytes.

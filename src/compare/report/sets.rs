@@ -1,7 +1,7 @@
 //! Sets of run folders: a set is a folder whose subfolders are run folders (`trace.csv`,
 //! `broken.csv`, `summary.json`, `status.json`). Runs that did not finish are left out by name.
 
-use crate::compare::stats::{self, CompareOptions, Comparison, RunData, StatsError};
+use crate::compare::comparison::{self, CompareOptions, Comparison, RunData, StatsError};
 use crate::observe::files::{read_broken, read_trace};
 use crate::rundir::{read_status, Status, Summary};
 use std::path::{Path, PathBuf};
@@ -123,7 +123,7 @@ pub fn compare_sets(
         });
     }
     let mut cmp =
-        stats::compare(la.runs, lb.runs, options).map_err(|source| CompareError::Stats {
+        comparison::compare(la.runs, lb.runs, options).map_err(|source| CompareError::Stats {
             set: a.to_path_buf(),
             source,
         })?;

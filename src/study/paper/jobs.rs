@@ -6,7 +6,8 @@
 use super::layout::Layout;
 use super::{Part, Protocol};
 use crate::scene::{Scene, Scheme};
-use crate::study::sweep::{Grid, SweepEngine};
+use crate::study::sweep::Grid;
+use crate::study::Solver;
 use std::path::{Path, PathBuf};
 
 /// How every part of a figure is run.
@@ -15,7 +16,7 @@ pub struct Settings {
     /// Runs (sweeps) or networks (modulus points) at once; `None`: as many as there are cores.
     pub jobs: Option<usize>,
     /// The solver of the fracture and unbreakable runs, and of the modulus points.
-    pub engine: SweepEngine,
+    pub engine: Solver,
     /// MPI ranks of each LAMMPS run.
     pub np: usize,
     /// The LAMMPS executable (`None`: lmp on the PATH).
@@ -124,7 +125,7 @@ fn common_flags(part: &Part, scheme: Scheme, settings: &Settings) -> Vec<String>
     if let Some(j) = settings.jobs {
         c.extend(["--jobs".into(), j.to_string()]);
     }
-    if settings.engine == SweepEngine::Lammps {
+    if settings.engine == Solver::Lammps {
         c.extend(words(&["--engine", "lammps", "--np"]));
         c.push(settings.np.to_string());
         if let Some(lmp) = &settings.lmp {

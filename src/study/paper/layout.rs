@@ -7,7 +7,7 @@
 
 use super::{Figure, Part};
 use crate::scene::Scheme;
-use crate::study::sweep::SweepEngine;
+use crate::study::Solver;
 use std::io;
 use std::path::{Path, PathBuf};
 
@@ -17,7 +17,7 @@ pub struct Layout {
     /// The output folder (runs/paper by default).
     pub out: PathBuf,
     /// The solver of the fracture and unbreakable runs (each has a pool of its own).
-    pub engine: SweepEngine,
+    pub engine: Solver,
 }
 
 impl Layout {
@@ -34,8 +34,8 @@ impl Layout {
     /// The pool of a part's runs on `scheme`.
     pub fn pool_dir(&self, part: &Part, scheme: Scheme) -> PathBuf {
         let engine = match self.engine {
-            SweepEngine::Native => "native",
-            SweepEngine::Lammps => "lammps",
+            Solver::Native => "native",
+            Solver::Lammps => "lammps",
         };
         self.out
             .join("pool")

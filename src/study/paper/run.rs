@@ -16,7 +16,8 @@ use crate::study::elasticity::ModulusPoint as PointReading;
 use crate::study::modulus_point::{measure_point, ModulusPoint, ModulusPointError, ModulusReport};
 use crate::study::sweep::run::{run_plan, SweepRun};
 use crate::study::sweep::slurm::{sbatch_output, shell_quote, write_array};
-use crate::study::sweep::{run_dir, Plan, SweepEngine, SweepError, SLURM_FILE};
+use crate::study::sweep::{run_dir, Plan, SweepError, SLURM_FILE};
+use crate::study::Solver;
 use std::io;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -113,7 +114,7 @@ pub struct PartRun<'a> {
     pub exe: &'a Path,
     /// Progress lines for a log (each part as it starts, each modulus point as it starts and
     /// ends).
-    pub say: &'a dyn Fn(&str),
+    pub note: &'a dyn Fn(&str),
     /// Warnings (always shown).
     pub warn: &'a dyn Fn(&str),
 }
@@ -136,7 +137,7 @@ pub fn run_parts(
             write_modulus_array(figure, &dir, points, run.settings, run.exe)?;
             continue;
         }
-        (run.say)(&format!(
+        (run.note)(&format!(
             "part {} of {}: {}",
             k + 1,
             parts.len(),
@@ -150,10 +151,10 @@ pub fn run_parts(
                         .out
                         .file_name()
                         .map_or(String::new(), |n| n.to_string_lossy().into_owned());
-                    (run.say)(&format!("  point {} of {}: {name}", i + 1, points.len()));
+                    (run.note)(&format!("  point {} of {}: {name}", i + 1, points.len()));
                     let began = std::time::Instant::now();
                     run_modulus_job(point, run)?;
-                    (run.say)(&point_summary(&point.out, began.elapsed()));
+                    (run.note)(&point_summary(&point.out, began.elapsed()));
                 }
             }
         }
@@ -168,9 +169,9 @@ pub fn run_parts(
 /// for native runs (which take no MPI ranks).
 fn lammps_of(settings: &Settings) -> Result<Option<Lammps>, PaperRunError> {
     match settings.engine {
-        SweepEngine::Lammps => Ok(Some(Lammps::locate(settings.lmp.as_deref(), settings.np)?)),
-        SweepEngine::Native if settings.np > 1 => Err(PaperRunError::NativeRanks(settings.np)),
-        SweepEngine::Native => Ok(None),
+        Solver::Lammps => Ok(Some(Lammps::locate(settings.lmp.as_deref(), settings.np)?)),
+        Solver::Native if settings.np > 1 => Err(PaperRunError::NativeRanks(settings.np)),
+        Solver::Native => Ok(None),
     }
 }
 
@@ -227,11 +228,11 @@ fn run_modulus_job(job: &ModulusJob, run: &PartRun) -> Result<(), PaperRunError>
     let protocol = job.times().protocol(base.dt);
     base.equilibrate_steps = protocol.equilibrate_steps;
     if ModulusReport::read(&job.out)
-        .is_ok_and(|r| r.holds(&base, &protocol, settings.engine, job.part.seeds))
+        .is_ok_and(|r| r.describes(&base, &protocol, settings.engine, job.part.seeds))
     {
         return Ok(());
     }
-    if settings.engine == SweepEngine::Native && settings.lmp.is_some() {
+    if settings.engine == Solver::Native && settings.lmp.is_some() {
         return Err(PaperRunError::NativeRanks(settings.np));
     }
     let lammps = lammps_of(settings)?;
@@ -293,7 +294,7 @@ fn write_modulus_array(
     // Each task runs --jobs networks at once (one without --jobs: the task's single CPU); in
     // LAMMPS each of them takes --np ranks, one Slurm task per rank.
     let jobs = settings.jobs.unwrap_or(1).max(1);
-    let (ranks, cpus) = if settings.engine == SweepEngine::Lammps {
+    let (ranks, cpus) = if settings.engine == Solver::Lammps {
         (settings.np.max(1) * jobs, 1)
     } else {
         (1, jobs)

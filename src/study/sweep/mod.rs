@@ -14,6 +14,7 @@ pub use tables::{write_tables, PointRow, ResultRow};
 
 use crate::observe::files::write_atomic;
 use crate::scene::{derived_noise_seed, RunConfig};
+use crate::study::Solver;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -26,16 +27,6 @@ pub const RESULTS_FILE: &str = "results.csv";
 pub const SUMMARY_FILE: &str = "summary.csv";
 /// The Slurm job-array script.
 pub const SLURM_FILE: &str = "sweep.slurm";
-
-/// Which solver runs the sweep.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum SweepEngine {
-    /// The native solver.
-    Native,
-    /// LAMMPS on the generated deck.
-    Lammps,
-}
 
 /// The grid: every combination of the lists, each with `seeds` networks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,7 +58,7 @@ pub struct PlannedRun {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Plan {
     /// Solver.
-    pub engine: SweepEngine,
+    pub engine: Solver,
     /// The grid it was made from.
     pub grid: Grid,
     /// The runs, in task order.
@@ -127,7 +118,7 @@ impl Plan {
     /// (LAMMPS), need more than `cores`: they share cores and each run slows down.
     pub fn oversubscription(&self, jobs: usize, cores: usize) -> Option<String> {
         let per_run = self.runs.first().map_or(1, |r| {
-            if self.engine == SweepEngine::Lammps {
+            if self.engine == Solver::Lammps {
                 self.np
             } else {
                 r.scene.threads
@@ -144,7 +135,7 @@ impl Plan {
 
     /// The plan of `grid` around the validated base scene: each run gets its grid values, its
     /// seed and the noise seed derived from it. Every point is validated again.
-    pub fn new(base: &RunConfig, grid: &Grid, engine: SweepEngine) -> Result<Plan, SweepError> {
+    pub fn new(base: &RunConfig, grid: &Grid, engine: Solver) -> Result<Plan, SweepError> {
         if grid.sizes.is_empty()
             || grid.p.is_empty()
             || grid.tstar.is_empty()
@@ -268,7 +259,7 @@ mod tests {
             seeds: 3,
             first_seed: 5,
         };
-        let plan = Plan::new(&base(), &grid, SweepEngine::Native).unwrap();
+        let plan = Plan::new(&base(), &grid, Solver::Native).unwrap();
         assert_eq!(plan.runs.len(), 2 * 2 * 2 * 2 * 3);
         let names: std::collections::HashSet<_> =
             plan.runs.iter().map(|r| r.name.clone()).collect();
@@ -280,7 +271,7 @@ mod tests {
             ..grid.clone()
         };
         assert!(matches!(
-            Plan::new(&base(), &empty, SweepEngine::Native),
+            Plan::new(&base(), &empty, Solver::Native),
             Err(SweepError::EmptyGrid)
         ));
         let odd = Grid {
@@ -288,7 +279,7 @@ mod tests {
             ..grid
         };
         assert!(matches!(
-            Plan::new(&base(), &odd, SweepEngine::Native),
+            Plan::new(&base(), &odd, Solver::Native),
             Err(SweepError::BadPoint { .. })
         ));
     }

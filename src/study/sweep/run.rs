@@ -3,7 +3,7 @@
 //! finishes; or one run of the plan (a Slurm array task). A stop request ends the runs under way
 //! (their folders say interrupted) and starts no new one; running the plan again does the rest.
 
-use super::{run_dir, write_tables, Plan, PlannedRun, ResultRow, SweepEngine, SweepError};
+use super::{run_dir, write_tables, Plan, PlannedRun, ResultRow, Solver, SweepError};
 use crate::lammps::run_folder::{run_lammps, LammpsRunError};
 use crate::lammps::runner::Lammps;
 use crate::network::{LatticeError, Network};
@@ -158,7 +158,7 @@ pub fn run_one(
     let out = run_dir(dir, run);
     let network = Network::triangular(cfg.size, cfg.p, cfg.seed)?;
     match (plan.engine, lammps) {
-        (SweepEngine::Lammps, Some(lammps)) => {
+        (Solver::Lammps, Some(lammps)) => {
             run_lammps(cfg, &network, lammps, &out, Some(stop))?;
             analyze_folder(&out, Some(&network), None, &AnalyzeOptions::default())?;
         }

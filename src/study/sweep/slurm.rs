@@ -2,8 +2,9 @@
 //! `springnet sweep --task $SLURM_ARRAY_TASK_ID DIR`, and the shell and `#SBATCH` quoting
 //! the scripts need.
 
-use super::{file_error, Plan, SweepEngine, SweepError, SLURM_FILE};
+use super::{file_error, Plan, SweepError, SLURM_FILE};
 use crate::observe::files::write_atomic;
+use crate::study::Solver;
 use std::path::{Path, PathBuf};
 
 /// Writes `DIR/sweep.slurm` (executable) for the plan in the sweep folder `dir`, with `exe` the
@@ -36,8 +37,8 @@ fn set_executable(_path: &Path) {}
 pub fn slurm_script(plan: &Plan, exe: &Path, dir: &Path) -> String {
     let n = plan.runs.len();
     let engine = match plan.engine {
-        SweepEngine::Native => "native",
-        SweepEngine::Lammps => "lammps",
+        Solver::Native => "native",
+        Solver::Lammps => "lammps",
     };
     format!(
         "#!/bin/bash\n\
@@ -59,7 +60,7 @@ pub fn slurm_script(plan: &Plan, exe: &Path, dir: &Path) -> String {
         output = sbatch_output(&dir.join("slurm"), "task_%a.out"),
         last = n.saturating_sub(1),
         // A LAMMPS run under mpirun takes one Slurm task per rank.
-        ranks = if plan.engine == SweepEngine::Lammps { plan.np.max(1) } else { 1 },
+        ranks = if plan.engine == Solver::Lammps { plan.np.max(1) } else { 1 },
     )
 }
 

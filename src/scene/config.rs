@@ -1,0 +1,242 @@
+//! [`RunConfig`], a validated scene: what the solver and the deck writer run. Its checks for a
+//! config read back from a file the tool wrote, its move to another timestep with every time
+//! kept in tau, and the noise seed derived from the network seed.
+
+use super::error::{bad, SceneError};
+use super::intervals::{check_whole_steps, deformation_steps, steps_of, BREAK, THERMO};
+use super::memory::{available_memory, check_lattice_fits};
+use super::schemes::Scheme;
+use serde::{Deserialize, Serialize};
+
+/// Which random numbers drive the Langevin force.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum NoiseKind {
+    /// Counter-based generator, two uniforms per node per step, thread-count independent.
+    Fast,
+    /// LAMMPS's RanMars in `fix langevin`'s order: reproduces a serial LAMMPS trajectory.
+    Lammps,
+}
+
+/// The noise seed used when none is given: a hash of the network seed into RanMars's range.
+pub fn derived_noise_seed(seed: u64) -> u64 {
+    let mut z = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    z % 900_000_000 + 1
+}
+
+/// A validated scene: what the solver and the deck writer run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunConfig {
+    /// Nodes per side L.
+    pub size: usize,
+    /// Bond probability p.
+    pub p: f64,
+    /// Reduced temperature T* = kT / (mu l0^2).
+    pub tstar: f64,
+    /// Rupture stretch lambda (length); `None` when unbreakable.
+    pub break_stretch: Option<f64>,
+    /// Engineering strain rate (1 / tau).
+    pub strain_rate: f64,
+    /// Final strain (Ly - Ly0) / Ly0.
+    pub max_strain: f64,
+    /// Equilibration steps before the deformation.
+    pub equilibrate_steps: u64,
+    /// Steps of the deformation run (max strain / (rate dt)).
+    pub deform_steps: u64,
+    /// Timestep (tau).
+    pub dt: f64,
+    /// Langevin damping time (tau); friction gamma = m / damp.
+    pub damp: f64,
+    /// Spring constant mu (energy / length^2).
+    pub mu: f64,
+    /// Break checks every N steps (derived from `break_interval` and dt, or given explicitly).
+    pub break_every: u64,
+    /// Trace rows every N steps (derived from `thermo_interval` and dt, or given explicitly).
+    pub thermo: u64,
+    /// Time between rupture checks (tau), `break_every` x dt. 0 in files written before
+    /// springnet recorded it (read it as break_every x dt).
+    #[serde(default)]
+    pub break_interval: f64,
+    /// Time between trace rows (tau), `thermo` x dt. 0 in files written before springnet
+    /// recorded it.
+    #[serde(default)]
+    pub thermo_interval: f64,
+    /// Network seed.
+    pub seed: u64,
+    /// Thermal-noise seed (also the LAMMPS `fix langevin` seed).
+    pub noise_seed: u64,
+    /// Noise generator.
+    pub noise: NoiseKind,
+    /// Stop once the network no longer percolates in y.
+    pub until_failure: bool,
+    /// Worker threads for one run.
+    pub threads: usize,
+    /// Integrator.
+    #[serde(default)]
+    pub integrator: crate::integrate::IntegratorKind,
+    /// The named scheme that `integrator` at `dt` is (paper, fast), if any.
+    #[serde(default)]
+    pub scheme: Option<Scheme>,
+}
+
+impl RunConfig {
+    /// Refuses a timestep above the integrator's stability limit on the full lattice (the
+    /// stiffest network: dilution cannot raise it). Runs check it unless told to try anyway.
+    pub fn check_timestep(&self) -> Result<(), SceneError> {
+        let friction = crate::units::friction_from_damp(self.damp);
+        let limit = self.integrator.stability_limit(self.mu, friction);
+        if self.dt > limit {
+            return Err(SceneError::AboveStabilityLimit {
+                dt: self.dt,
+                limit,
+                integrator: self.integrator,
+                mu: self.mu,
+            });
+        }
+        Ok(())
+    }
+
+    /// A warning when T* is at or above the melting temperature lambda^2 / 2 of a breakable
+    /// scene: springs then break without strain.
+    pub fn melting_warning(&self) -> Option<String> {
+        let lambda = self.break_stretch?;
+        let melt = crate::units::melting_tstar(lambda);
+        (self.tstar >= melt).then(|| {
+            format!(
+                "T* = {} is at or above the melting temperature lambda^2/2 = {melt:.3e}: springs break spontaneously, without strain",
+                self.tstar
+            )
+        })
+    }
+
+    /// Steps of the whole run: the equilibration and the deformation.
+    pub fn total_steps(&self) -> u64 {
+        self.equilibrate_steps + self.deform_steps
+    }
+
+    /// kT = T* mu l0^2 (energy).
+    pub fn kt(&self) -> f64 {
+        crate::units::kt_from_tstar(self.tstar, self.mu)
+    }
+
+    /// Break length l0 + lambda (length), if bonds can break.
+    pub fn break_length(&self) -> Option<f64> {
+        self.break_stretch.map(|l| crate::units::REST_LENGTH + l)
+    }
+
+    /// Checks a scene read back from a file the tool wrote (checkpoint.bin, plan.json,
+    /// summary.json), which an edit may have broken: every value [`Scene::validate`] would have
+    /// refused is refused here too, naming the key, before anything divides by it.
+    pub fn check(&self) -> Result<(), SceneError> {
+        let fail = |flag: &'static str, value: &dyn std::fmt::Display, why: &'static str| {
+            Err(bad(flag, value, why))
+        };
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        if self.size < 4 || !self.size.is_multiple_of(2) {
+            return fail(
+                "size",
+                &self.size,
+                "the periodic triangular lattice needs an even L of at least 4",
+            );
+        }
+        if !(0.0..=1.0).contains(&self.p) {
+            return fail("p", &self.p, "the bond probability must lie in [0, 1]");
+        }
+        if !(self.tstar >= 0.0 && self.tstar.is_finite()) {
+            return fail(
+                "tstar",
+                &self.tstar,
+                "the reduced temperature must be finite and >= 0",
+            );
+        }
+        if let Some(lambda) = self.break_stretch.filter(|&l| !positive(l)) {
+            return fail(
+                "break_stretch",
+                &lambda,
+                "the rupture stretch must be finite and > 0",
+            );
+        }
+        for (key, v) in [
+            ("strain_rate", self.strain_rate),
+            ("dt", self.dt),
+            ("damp", self.damp),
+            ("mu", self.mu),
+        ] {
+            if !positive(v) {
+                return fail(key, &v, "must be finite and > 0");
+            }
+        }
+        if !(self.max_strain >= 0.0 && self.max_strain.is_finite()) {
+            return fail("max_strain", &self.max_strain, "must be finite and >= 0");
+        }
+        for (key, v) in [
+            ("break_every", self.break_every),
+            ("thermo", self.thermo),
+            ("threads", self.threads as u64),
+        ] {
+            if v == 0 {
+                return fail(key, &v, "must be at least 1");
+            }
+        }
+        if !(1..=900_000_000).contains(&self.noise_seed) {
+            return fail(
+                "noise_seed",
+                &self.noise_seed,
+                "must lie in 1..=900000000 (LAMMPS's RanMars range)",
+            );
+        }
+        if self.deform_steps > 10u64.pow(13) || self.equilibrate_steps > 10u64.pow(13) {
+            return fail(
+                "deform_steps",
+                &self.deform_steps.max(self.equilibrate_steps),
+                "more than 1e13 steps",
+            );
+        }
+        check_lattice_fits(self.size, self.p, available_memory())
+    }
+
+    /// The same scene run by `integrator` at `dt`: every time (rupture-check and trace
+    /// intervals, equilibration, deformation) stays in tau and its step count is derived again,
+    /// so the physics does not change. A `dt` that does not divide the intervals is refused as
+    /// in [`Scene::validate`].
+    pub fn at_timestep(
+        &self,
+        integrator: crate::integrate::IntegratorKind,
+        dt: f64,
+    ) -> Result<RunConfig, SceneError> {
+        if !(dt > 0.0 && dt.is_finite()) {
+            return Err(bad("--dt", dt, "must be finite and > 0"));
+        }
+        let tau = |recorded: f64, steps: u64| {
+            if recorded > 0.0 {
+                recorded
+            } else {
+                steps as f64 * self.dt
+            }
+        };
+        let (break_interval, thermo_interval) = (
+            tau(self.break_interval, self.break_every),
+            tau(self.thermo_interval, self.thermo),
+        );
+        let mut derived = vec![(&THERMO, thermo_interval)];
+        if self.break_stretch.is_some() {
+            derived.insert(0, (&BREAK, break_interval));
+        }
+        check_whole_steps(dt, &derived)?;
+        Ok(RunConfig {
+            dt,
+            integrator,
+            scheme: Scheme::matching(integrator, dt),
+            break_every: steps_of(break_interval, dt),
+            thermo: steps_of(thermo_interval, dt),
+            break_interval,
+            thermo_interval,
+            equilibrate_steps: (self.equilibrate_steps as f64 * self.dt / dt).round() as u64,
+            deform_steps: deformation_steps(self.max_strain, self.strain_rate, dt) as u64,
+            ..self.clone()
+        })
+    }
+}

@@ -1,0 +1,69 @@
+//! Why a scene cannot run: each variant names the flag or scene key, the value and the fix.
+
+use thiserror::Error;
+
+/// A scene that cannot run.
+#[derive(Debug, Error, PartialEq)]
+pub enum SceneError {
+    #[error("{file}:{line}: {message}")]
+    File {
+        file: String,
+        line: usize,
+        message: String,
+    },
+    #[error("--size {size}: the network of {nodes} nodes needs about {} of memory, more than this machine has available ({}); use a smaller --size", gigabytes(*needed), gigabytes(*available))]
+    Memory {
+        size: usize,
+        nodes: u128,
+        /// Estimated bytes of one run.
+        needed: f64,
+        /// MemAvailable + SwapFree of /proc/meminfo (bytes).
+        available: f64,
+    },
+    #[error("{flag} {value}: {why}")]
+    Value {
+        flag: &'static str,
+        value: String,
+        why: &'static str,
+    },
+    #[error(
+        "--dt {dt}: does not divide {flag} {interval} tau ({ratio} steps), and {what} must fall on a step. \
+         Timesteps that fit: {fits}; or give the steps explicitly with {steps_flag} N"
+    )]
+    Indivisible {
+        flag: &'static str,
+        steps_flag: &'static str,
+        what: &'static str,
+        interval: f64,
+        dt: f64,
+        ratio: String,
+        fits: String,
+    },
+    #[error("{first} and {second} set the same thing; give one of them")]
+    Conflict {
+        first: &'static str,
+        second: &'static str,
+    },
+    #[error(
+        "--dt {dt}: above the stability limit {limit:.4} tau of the {integrator:?} integrator on this network (mu = {mu}, omega_max^2 = 6 mu / m); use a smaller --dt, or --force to try anyway"
+    )]
+    AboveStabilityLimit {
+        dt: f64,
+        limit: f64,
+        integrator: crate::integrate::IntegratorKind,
+        mu: f64,
+    },
+}
+
+/// Bytes as "12.3 GB".
+pub(super) fn gigabytes(bytes: f64) -> String {
+    format!("{:.3} GB", bytes / 1e9)
+}
+
+pub(super) fn bad(flag: &'static str, value: impl ToString, why: &'static str) -> SceneError {
+    SceneError::Value {
+        flag,
+        value: value.to_string(),
+        why,
+    }
+}

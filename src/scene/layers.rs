@@ -1,0 +1,173 @@
+//! [`Scene`], a scene as written: every field optional, so that the embedded default scene, a
+//! TOML file and the command-line flags can be layered, the upper layer winning.
+
+use super::config::NoiseKind;
+use super::error::SceneError;
+use super::schemes::Scheme;
+use serde::{Deserialize, Serialize};
+
+/// The paper's figure 1(b) case (p = 0.65, lambda = 0.03, T* = 1e-4, L = 128, to failure),
+/// the default scene.
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/fig1b.toml");
+
+/// A scene as written: every field optional, so a file and flags can be layered.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Nodes per side L (even, >= 4).
+    pub size: Option<usize>,
+    /// Bond probability p in [0, 1].
+    pub p: Option<f64>,
+    /// Reduced temperature T* = kT / (mu l0^2).
+    pub tstar: Option<f64>,
+    /// Rupture stretch lambda (length): bonds break beyond l0 + lambda.
+    pub lambda: Option<f64>,
+    /// No rupture at all (non-linear elasticity).
+    pub unbreakable: Option<bool>,
+    /// Engineering strain rate (1 / tau).
+    pub erate: Option<f64>,
+    /// Final strain.
+    pub max_strain: Option<f64>,
+    /// Equilibration before the deformation (tau).
+    pub equilibrate: Option<f64>,
+    /// Timestep (tau).
+    pub dt: Option<f64>,
+    /// Langevin damping time m / gamma (tau).
+    pub damp: Option<f64>,
+    /// Spring constant mu (energy / length^2).
+    pub mu: Option<f64>,
+    /// Time between rupture checks (tau) [default 0.1]; the step count is derived from dt.
+    pub break_interval: Option<f64>,
+    /// Time between trace rows (tau) [default 0.1]; the step count is derived from dt.
+    pub thermo_interval: Option<f64>,
+    /// Rupture checks every N steps: an explicit override of `break_interval` (LAMMPS-literal
+    /// scenes). Not together with `break_interval` in one file or on one command line.
+    pub break_every: Option<u64>,
+    /// Trace rows every N steps: an explicit override of `thermo_interval`.
+    pub thermo: Option<u64>,
+    /// Integrator and timestep by name (paper or fast); not together with `integrator` or `dt`
+    /// in one file or on one command line.
+    pub scheme: Option<Scheme>,
+    /// Network seed.
+    pub seed: Option<u64>,
+    /// Thermal-noise seed (default derived from the network seed).
+    pub noise_seed: Option<u64>,
+    /// Noise generator.
+    pub noise: Option<NoiseKind>,
+    /// Stop once the network no longer percolates in y.
+    pub until_failure: Option<bool>,
+    /// Worker threads for one run.
+    pub threads: Option<usize>,
+    /// Integrator (lammps, gjf, baoab, bd).
+    pub integrator: Option<crate::integrate::IntegratorKind>,
+}
+
+impl Scene {
+    /// Parses TOML text; errors name `file` and the line.
+    pub fn from_toml(text: &str, file: &str) -> Result<Scene, SceneError> {
+        let scene: Scene = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+                .unwrap_or(1);
+            SceneError::File {
+                file: file.to_string(),
+                line,
+                message: e.message().to_string(),
+            }
+        })?;
+        if let Some((first, second)) = scene.conflict() {
+            let key = |flag: &str| flag.trim_start_matches("--").replace('-', "_");
+            let (a, b) = (key(first), key(second));
+            let line = text
+                .lines()
+                .position(|l| {
+                    l.trim_start()
+                        .strip_prefix(b.as_str())
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+                })
+                .map_or(1, |k| k + 1);
+            return Err(SceneError::File {
+                file: file.to_string(),
+                line,
+                message: format!("{b} and {a} set the same thing; keep one of them"),
+            });
+        }
+        Ok(scene)
+    }
+
+    /// The embedded default scene.
+    pub fn default_scene() -> Scene {
+        Scene::from_toml(DEFAULT_SCENE, "scenes/fig1b.toml").expect("the embedded scene parses")
+    }
+
+    /// Fields of `over` replace those of `self`.
+    pub fn overlay(self, over: &Scene) -> Scene {
+        macro_rules! pick {
+            ($($f:ident),*) => { Scene { $($f: over.$f.clone().or(self.$f),)* } };
+        }
+        let mut s = pick!(
+            size,
+            p,
+            tstar,
+            lambda,
+            unbreakable,
+            erate,
+            max_strain,
+            equilibrate,
+            dt,
+            damp,
+            mu,
+            break_interval,
+            thermo_interval,
+            break_every,
+            thermo,
+            scheme,
+            seed,
+            noise_seed,
+            noise,
+            until_failure,
+            threads,
+            integrator
+        );
+        // An explicit lambda means breakable, an explicit --unbreakable the opposite.
+        if over.lambda.is_some() && over.unbreakable.is_none() {
+            s.unbreakable = Some(false);
+        }
+        // A step count and an interval of the same thing: the upper layer's choice replaces the
+        // lower one's, whichever form either takes.
+        if over.break_every.is_some() || over.break_interval.is_some() {
+            (s.break_every, s.break_interval) = (over.break_every, over.break_interval);
+        }
+        if over.thermo.is_some() || over.thermo_interval.is_some() {
+            (s.thermo, s.thermo_interval) = (over.thermo, over.thermo_interval);
+        }
+        // A scheme over an explicit integrator and dt replaces both; an integrator or dt over a
+        // scheme refines it (the scheme's other value stays).
+        if over.scheme.is_some() {
+            (s.integrator, s.dt) = (over.integrator, over.dt);
+        } else if let (Some(lower), true) =
+            (self.scheme, over.integrator.is_some() || over.dt.is_some())
+        {
+            s.scheme = None;
+            s.integrator = over.integrator.or(Some(lower.spec().integrator));
+            s.dt = over.dt.or(Some(lower.spec().dt));
+        }
+        s
+    }
+
+    /// Keys of one layer that set the same thing twice: (first, second) flag names.
+    pub(super) fn conflict(&self) -> Option<(&'static str, &'static str)> {
+        if self.scheme.is_some() && self.integrator.is_some() {
+            Some(("--scheme", "--integrator"))
+        } else if self.scheme.is_some() && self.dt.is_some() {
+            Some(("--scheme", "--dt"))
+        } else if self.break_every.is_some() && self.break_interval.is_some() {
+            Some(("--break-every", "--break-interval"))
+        } else if self.thermo.is_some() && self.thermo_interval.is_some() {
+            Some(("--thermo", "--thermo-interval"))
+        } else {
+            None
+        }
+    }
+}

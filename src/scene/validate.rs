@@ -1,0 +1,193 @@
+//! [`Scene::validate`]: every value checked and the built-in defaults filled in, into a
+//! [`RunConfig`].
+
+use super::config::{derived_noise_seed, NoiseKind, RunConfig};
+use super::error::{bad, SceneError};
+use super::intervals::{
+    check_whole_steps, deformation_steps, steps_of, BREAK, DEFAULT_BREAK_INTERVAL,
+    DEFAULT_THERMO_INTERVAL, THERMO,
+};
+use super::layers::Scene;
+use super::memory::{available_memory, check_lattice_fits};
+use super::schemes::{gjf_defined, stable_on_any_network, Scheme, PAPER_SCHEME};
+
+impl Scene {
+    /// Checks every value and fills the built-in defaults.
+    pub fn validate(&self) -> Result<RunConfig, SceneError> {
+        let size = self.size.unwrap_or(128);
+        if size < 4 || !size.is_multiple_of(2) {
+            return Err(bad(
+                "--size",
+                size,
+                "the periodic triangular lattice needs an even L of at least 4",
+            ));
+        }
+        let p = self.p.unwrap_or(0.65);
+        if !(0.0..=1.0).contains(&p) {
+            return Err(bad("--p", p, "the bond probability must lie in [0, 1]"));
+        }
+        // Before anything is allocated or written: a network that cannot fit is refused.
+        check_lattice_fits(size, p, available_memory())?;
+        let tstar = self.tstar.unwrap_or(1e-4);
+        if !(tstar >= 0.0 && tstar.is_finite()) {
+            return Err(bad(
+                "--tstar",
+                tstar,
+                "the reduced temperature must be finite and >= 0",
+            ));
+        }
+        let lambda = self.lambda.unwrap_or(0.03);
+        if !(lambda > 0.0 && lambda.is_finite()) {
+            return Err(bad(
+                "--lambda",
+                lambda,
+                "the rupture stretch must be finite and > 0",
+            ));
+        }
+        let unbreakable = self.unbreakable.unwrap_or(false);
+        let positive = |flag: &'static str, v: f64| {
+            if v > 0.0 && v.is_finite() {
+                Ok(v)
+            } else {
+                Err(bad(flag, v, "must be finite and > 0"))
+            }
+        };
+        let erate = self.erate.unwrap_or(0.001);
+        if !(erate > 0.0 && erate.is_finite()) {
+            // At 0 the deformation would have no steps and the run would end after the
+            // equilibration with an empty trace; holding the box is what --equilibrate is for.
+            return Err(bad(
+                "--erate",
+                erate,
+                "the strain rate must be finite and > 0 (to hold the box at rest, use --equilibrate TAU)",
+            ));
+        }
+        let max_strain = self.max_strain.unwrap_or(1.0);
+        if !(max_strain >= 0.0 && max_strain.is_finite()) {
+            return Err(bad("--max-strain", max_strain, "must be finite and >= 0"));
+        }
+        if let Some((first, second)) = self.conflict() {
+            return Err(SceneError::Conflict { first, second });
+        }
+        let (integrator, dt) = match self.scheme {
+            Some(scheme) => (scheme.spec().integrator, scheme.spec().dt),
+            None => (
+                self.integrator.unwrap_or_default(),
+                self.dt.unwrap_or(PAPER_SCHEME.dt),
+            ),
+        };
+        let dt = positive("--dt", dt)?;
+        let equilibrate = self.equilibrate.unwrap_or(50.0);
+        if !(equilibrate >= 0.0 && equilibrate.is_finite()) {
+            return Err(bad(
+                "--equilibrate",
+                equilibrate,
+                "must be finite and >= 0 (tau)",
+            ));
+        }
+        let damp = positive("--damp", self.damp.unwrap_or(0.1))?;
+        if integrator == crate::integrate::IntegratorKind::Gjf && !gjf_defined(dt, damp) {
+            return Err(bad(
+                "--damp",
+                damp,
+                "too small for GJF at this dt: LAMMPS's GJF divides by a = (1 - dt/(2 damp)) / (1 + dt/(2 damp)), so it needs dt < 2 damp; give a smaller --dt, or --integrator lammps (--scheme paper)",
+            ));
+        }
+        let mu = positive("--mu", self.mu.unwrap_or(1000.0))?;
+        if self.scheme == Some(Scheme::Fast) && !stable_on_any_network(dt, mu) {
+            return Err(bad(
+                "--mu",
+                mu,
+                "too stiff for the fast path's dt: dt < 2 / sqrt(9 mu) keeps it stable on every network (docs/accuracy.md); give --integrator gjf and a smaller --dt, or --scheme paper",
+            ));
+        }
+        let break_interval = positive(
+            "--break-interval",
+            self.break_interval.unwrap_or(DEFAULT_BREAK_INTERVAL),
+        )?;
+        let thermo_interval = positive(
+            "--thermo-interval",
+            self.thermo_interval.unwrap_or(DEFAULT_THERMO_INTERVAL),
+        )?;
+        // The intervals whose step counts come from dt (and must therefore be whole).
+        let mut derived = Vec::new();
+        if self.break_every.is_none() && !unbreakable {
+            derived.push((&BREAK, break_interval));
+        }
+        if self.thermo.is_none() {
+            derived.push((&THERMO, thermo_interval));
+        }
+        check_whole_steps(dt, &derived)?;
+        let break_every = match self.break_every {
+            Some(0) => return Err(bad("--break-every", 0, "must be at least 1 step")),
+            Some(n) => n,
+            None => steps_of(break_interval, dt),
+        };
+        let thermo = match self.thermo {
+            Some(0) => return Err(bad("--thermo", 0, "must be at least 1 step")),
+            Some(n) => n,
+            None => steps_of(thermo_interval, dt),
+        };
+        let seed = self.seed.unwrap_or(1);
+        let noise_seed = self.noise_seed.unwrap_or_else(|| derived_noise_seed(seed));
+        if !(1..=900_000_000).contains(&noise_seed) {
+            return Err(bad(
+                "--noise-seed",
+                noise_seed,
+                "must lie in 1..=900000000 (LAMMPS's RanMars range)",
+            ));
+        }
+        let threads = self.threads.unwrap_or(1);
+        if threads == 0 {
+            return Err(bad("--threads", 0, "must be at least 1"));
+        }
+        let deform_steps = deformation_steps(max_strain, erate, dt);
+        if deform_steps > 1e13 {
+            return Err(bad(
+                "--max-strain",
+                max_strain,
+                "needs more than 1e13 steps at this --erate and --dt",
+            ));
+        }
+        let equilibrate_steps = (equilibrate / dt).round();
+        if equilibrate_steps > 1e13 {
+            return Err(bad(
+                "--equilibrate",
+                equilibrate,
+                "needs more than 1e13 steps at this --dt",
+            ));
+        }
+        Ok(RunConfig {
+            size,
+            p,
+            tstar,
+            break_stretch: if unbreakable { None } else { Some(lambda) },
+            strain_rate: erate,
+            max_strain,
+            equilibrate_steps: equilibrate_steps as u64,
+            deform_steps: deform_steps as u64,
+            dt,
+            damp,
+            mu,
+            break_every,
+            thermo,
+            break_interval: if self.break_every.is_some() {
+                break_every as f64 * dt
+            } else {
+                break_interval
+            },
+            thermo_interval: if self.thermo.is_some() {
+                thermo as f64 * dt
+            } else {
+                thermo_interval
+            },
+            seed,
+            noise_seed,
+            noise: self.noise.unwrap_or(NoiseKind::Fast),
+            until_failure: self.until_failure.unwrap_or(false),
+            threads,
+            integrator,
+            scheme: Scheme::matching(integrator, dt),
+        })
+    }
+}
