@@ -262,6 +262,40 @@ fn sigint_writes_a_checkpoint_exits_130_and_resumes_byte_identical() {
 }
 
 #[test]
+fn a_run_with_dumps_writes_its_checkpoint_when_stopped_and_resumes_byte_identical() {
+    // A dump writer in front of the run's sink once swallowed its checkpoints: a stopped run
+    // with --dump left nothing to resume from.
+    let tmp = tempfile::tempdir().unwrap();
+    let full = uninterrupted_with("fast", tmp.path(), &["--dump", "100"]);
+    let dir = tmp.path().join("dumped");
+    let mut child = spawn(&run_args(
+        "fast",
+        &dir,
+        &["--checkpoint-every", "0", "--dump", "100"],
+    ));
+    wait_for_rows(&mut child, &dir, 30);
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before the signal"
+    );
+    assert_eq!(support::signal(&child, libc::SIGINT), 0);
+    let o = child.wait_with_output().unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(130),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(
+        dir.join("checkpoint.bin").exists(),
+        "a stopped run with --dump keeps its checkpoint"
+    );
+    let o = resume(&dir);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_same_outputs(&full, &dir, "fast noise with dumps, SIGINT then resume");
+}
+
+#[test]
 fn sigterm_writes_a_checkpoint_exits_143_and_resumes_byte_identical() {
     signal_and_resume("fast", libc::SIGTERM, 143, "SIGTERM");
 }

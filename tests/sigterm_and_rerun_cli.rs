@@ -337,7 +337,18 @@ fn a_native_modulus_run_killed_part_way_keeps_its_finished_networks_and_the_reru
         .spawn()
         .unwrap();
     let code = terminate_when(child, || !kept(&dir).is_empty());
-    assert_ne!(code, Some(0), "stopped before the end");
+    // The native networks stop at their next step: exit 143, the folder says interrupted and
+    // how to continue.
+    assert_eq!(
+        code,
+        Some(143),
+        "SIGTERM stops a native modulus run cleanly"
+    );
+    let status = std::fs::read_to_string(dir.join("status.json")).unwrap();
+    assert!(
+        status.contains("interrupted") && status.contains("--reuse"),
+        "{status}"
+    );
     assert!(
         !dir.join("modulus.json").exists(),
         "no report from a stopped run"

@@ -62,7 +62,7 @@ pub struct AccuracyArgs {
     /// --max-strain (give 1.0 so that every network fails). With --unbreakable: the stress at
     /// 10, 30, 60 and 100 % of --max-strain instead (each averaged over +-1 % of it). Writes
     /// grid.csv and grid.md; exit 1 if a row or an observable's combined z over the grid differs
-    /// (Holm, --alpha) by more than --margin, or if a row has fewer than two pairs to compare.
+    /// (Holm, --alpha) by more than --margin-sd, or if a row has fewer than two pairs to compare.
     #[arg(long, conflicts_with_all = ["scan", "stability"])]
     pub grid: bool,
     /// With --grid: run the linear modulus protocol (`springnet modulus`: 100 tau to equilibrate,

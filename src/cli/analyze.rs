@@ -48,7 +48,8 @@ pub fn main(args: AnalyzeArgs) -> Result<(), Failure> {
     if !args.quiet {
         let show = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.5}"));
         println!(
-            "peak stress {} at strain {}, max drop {}, phi_p {}, kappa_max {}, kappa_min {} ({} position samples from {}); {}",
+            "peak stress {} at strain {}, max drop {}, phi_p {}, kappa_max {}, kappa_min {} ({} \
+                position samples from {}); {}",
             show(a.descriptors.peak_stress),
             show(a.descriptors.peak_strain),
             show(a.descriptors.max_stress_drop),
@@ -57,7 +58,9 @@ pub fn main(args: AnalyzeArgs) -> Result<(), Failure> {
             show(a.kappa_min),
             a.n_position_samples,
             a.positions_from,
-            args.dir.join(springnet::study::folder_analysis::ANALYSIS_FILE).display()
+            args.dir
+                .join(springnet::study::folder_analysis::ANALYSIS_FILE)
+                .display()
         );
     }
     Ok(())

@@ -72,8 +72,13 @@ pub struct CrosscheckArgs {
 
 /// The integrators LAMMPS has a deck for: lammps and gjf.
 fn lammps_integrator() -> impl clap::builder::TypedValueParser<Value = IntegratorKind> {
+    use clap::builder::PossibleValue;
     use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(["lammps", "gjf"]).map(|name| match name.as_str() {
+    clap::builder::PossibleValuesParser::new([
+        PossibleValue::new("lammps").help("LAMMPS's fix nve + fix langevin (the mirror's scheme)"),
+        PossibleValue::new("gjf").help("LAMMPS's fix langevin ... gjf vhalf"),
+    ])
+    .map(|name| match name.as_str() {
         "gjf" => IntegratorKind::Gjf,
         _ => IntegratorKind::Lammps,
     })

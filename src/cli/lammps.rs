@@ -62,8 +62,12 @@ pub fn main(args: LammpsArgs) -> Result<(), Failure> {
         return Ok(());
     }
     eprintln!(
-        "LAMMPS {} ({} rank{}): peak stress {:.5} at strain {:.4}; {:.2} ns per atom-step (LAMMPS loop time); outputs in {}",
-        summary.lammps_version.as_deref().unwrap_or("(version not printed)"),
+        "LAMMPS {} ({} rank{}): peak stress {:.5} at strain {:.4}; {:.2} ns per atom-step (LAMMPS \
+            loop time); outputs in {}",
+        summary
+            .lammps_version
+            .as_deref()
+            .unwrap_or("(version not printed)"),
         lammps.np,
         if lammps.np > 1 { "s" } else { "" },
         summary.descriptors.peak_stress.unwrap_or(f64::NAN),

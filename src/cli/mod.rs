@@ -28,9 +28,9 @@ pub enum Exit {
     BadInput = 2,
     /// Numerical failure (the integration became unstable).
     Numerical = 3,
-    /// Stopped by SIGINT after writing a checkpoint (128 + 2).
+    /// Stopped by SIGINT after writing what it had (a native run: its checkpoint) (128 + 2).
     Interrupted = 130,
-    /// Stopped by SIGTERM after writing a checkpoint (128 + 15).
+    /// Stopped by SIGTERM after writing what it had (128 + 15).
     Terminated = 143,
 }
 

@@ -35,10 +35,11 @@ pub struct ReproduceArgs {
     /// paper: LAMMPS's scheme at dt = 0.001.
     #[arg(long, value_enum, default_value = "fast")]
     pub scheme: Scheme,
-    /// Solver of the fracture and unbreakable runs.
+    /// Solver of the runs and of the modulus points.
     #[arg(long, value_enum, default_value = "native")]
     pub engine: Solver,
-    /// Runs at once [default: the number of cores].
+    /// Runs at once of each sweep, networks at once of each modulus point [default: the number
+    /// of cores; for modulus points in LAMMPS, divided by --np].
     #[arg(long, value_name = "J")]
     pub jobs: Option<usize>,
     /// The LAMMPS executable (--engine lammps) [default: lmp on the PATH].

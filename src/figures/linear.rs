@@ -110,7 +110,15 @@ pub fn modulus_figures(
     }
     let revisions = distinct(&points, |q| q.revision as f64);
     if revisions.len() > 1 {
-        bail!("modulus points of several protocol revisions ({}): measure the older ones again (`springnet modulus --reuse` does)", revisions.iter().map(|r| r.to_string()).collect::<Vec<_>>().join(", "));
+        bail!(
+            "modulus points of several protocol revisions ({}): measure the older ones again \
+            (`springnet modulus --reuse` does)",
+            revisions
+                .iter()
+                .map(|r| r.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
     }
     if let Some(w) = points
         .windows(2)

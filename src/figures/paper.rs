@@ -191,7 +191,10 @@ pub fn stamp(path: &Path, note: &str) -> Result<(), FigureError> {
             .replace('<', "&lt;")
             .replace('>', "&gt;");
         let y = height - 4.0 - 11.0 * (lines.len() - 1 - k) as f64;
-        text += &format!("<text x=\"6\" y=\"{y}\" font-family=\"sans-serif\" font-size=\"10\" fill=\"#b00000\">{escaped}</text>\n");
+        text += &format!(
+            "<text x=\"6\" y=\"{y}\" font-family=\"sans-serif\" font-size=\"10\" \
+            fill=\"#b00000\">{escaped}</text>\n"
+        );
     }
     let stamped = format!("{}{}{}", &svg[..end], text, &svg[end..]);
     crate::observe::files::write_atomic(path, stamped.as_bytes()).at(path)

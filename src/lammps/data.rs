@@ -144,7 +144,11 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
         pos: 1,
     };
     if lines.lines.is_empty() || text.trim().is_empty() {
-        return Err(lines.error(1, "empty file; expected a LAMMPS data file (title line, header, Atoms and Bonds sections)"));
+        return Err(lines.error(
+            1,
+            "empty file; expected a LAMMPS data file (title line, header, \
+            Atoms and Bonds sections)",
+        ));
     }
 
     // Header: everything up to the first section keyword.
@@ -281,34 +285,83 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
                     }
                     let m = parse_f64(&lines, l, w[1], "mass")?;
                     if m != crate::units::MASS {
-                        return Err(lines.error(l, format!("mass {m}: springnet's nodes have mass 1 (reduced units)")));
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "mass {m}: springnet's nodes have mass \
+                            1 (reduced units)"
+                            ),
+                        ));
                     }
                 }
             }
             "Atoms" => {
                 if !style_hint.is_empty() && style_hint != "bond" {
-                    return Err(lines.error(ln, format!("Atoms section of style '{style_hint}'; springnet reads atom_style bond (id mol type x y z)")));
+                    return Err(lines.error(
+                        ln,
+                        format!(
+                            "Atoms section of style '{style_hint}'; \
+                        springnet reads atom_style bond (id mol type x y z)"
+                        ),
+                    ));
                 }
                 let rows = section_rows(&mut lines, n_atoms)?;
-                let (mut tags, mut x, mut y, mut at) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+                let (mut tags, mut x, mut y, mut at) =
+                    (Vec::new(), Vec::new(), Vec::new(), Vec::new());
                 for (l, w) in rows {
                     if w.len() != 6 && w.len() != 9 {
-                        return Err(lines.error(l, format!("an Atoms line (atom_style bond) has 6 or 9 fields 'id mol type x y z [ix iy iz]', not {}", w.len())));
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "an Atoms line (atom_style bond) has 6 \
+                            or 9 fields 'id mol type x y z [ix iy iz]', not {}",
+                                w.len()
+                            ),
+                        ));
                     }
                     let id = parse_id(&lines, l, w[0], "atom id")?;
-                    parse_id(&lines, l, w[1], "molecule id").or_else(|_| if w[1] == "0" { Ok(0) } else { Err(lines.error(l, format!("'{}' is not a molecule id", w[1]))) })?;
+                    parse_id(&lines, l, w[1], "molecule id").or_else(|_| {
+                        if w[1] == "0" {
+                            Ok(0)
+                        } else {
+                            Err(lines.error(l, format!("'{}' is not a molecule id", w[1])))
+                        }
+                    })?;
                     if w[2] != "1" {
-                        return Err(lines.error(l, format!("atom type '{}': springnet networks have one atom type, 1", w[2])));
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "atom type '{}': springnet networks \
+                            have one atom type, 1",
+                                w[2]
+                            ),
+                        ));
                     }
-                    let (mut px, mut py) = (parse_f64(&lines, l, w[3], "x")?, parse_f64(&lines, l, w[4], "y")?);
+                    let (mut px, mut py) = (
+                        parse_f64(&lines, l, w[3], "x")?,
+                        parse_f64(&lines, l, w[4], "y")?,
+                    );
                     let pz = parse_f64(&lines, l, w[5], "z")?;
                     if pz != 0.0 {
-                        return Err(lines.error(l, format!("z = {pz}: the network is 2D, z must be 0")));
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "z = {pz}: the network is 2D, z must be \
+                            0"
+                            ),
+                        ));
                     }
                     for (axis, v) in [(0, &mut px), (1, &mut py)] {
                         let (lo, hi, len) = (cell.lo[axis], cell.hi[axis], cell.len[axis]);
                         if *v < lo - len || *v >= hi + len {
-                            return Err(lines.error(l, format!("atom {id} at {} = {v} lies more than a box length outside [{lo}, {hi})", ["x", "y"][axis])));
+                            return Err(lines.error(
+                                l,
+                                format!(
+                                    "atom {id} at {} = {v} lies more \
+                                than a box length outside [{lo}, {hi})",
+                                    ["x", "y"][axis]
+                                ),
+                            ));
                         }
                         *v = cell.wrap(axis, *v);
                     }
@@ -324,9 +377,21 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
                 let mut v = Vec::with_capacity(rows.len());
                 for (l, w) in rows {
                     if w.len() != 4 {
-                        return Err(lines.error(l, format!("a Velocities line has 4 fields 'id vx vy vz', not {}", w.len())));
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "a Velocities line has 4 fields 'id vx \
+                            vy vz', not {}",
+                                w.len()
+                            ),
+                        ));
                     }
-                    v.push((l, parse_id(&lines, l, w[0], "atom id")?, parse_f64(&lines, l, w[1], "vx")?, parse_f64(&lines, l, w[2], "vy")?));
+                    v.push((
+                        l,
+                        parse_id(&lines, l, w[0], "atom id")?,
+                        parse_f64(&lines, l, w[1], "vx")?,
+                        parse_f64(&lines, l, w[2], "vy")?,
+                    ));
                     parse_f64(&lines, l, w[3], "vz")?;
                 }
                 velocities = Some(v);
@@ -336,12 +401,29 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
                 let mut b = Vec::with_capacity(rows.len());
                 for (l, w) in rows {
                     if w.len() != 4 {
-                        return Err(lines.error(l, format!("a Bonds line has 4 fields 'id type atom1 atom2', not {}", w.len())));
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "a Bonds line has 4 fields 'id type \
+                            atom1 atom2', not {}",
+                                w.len()
+                            ),
+                        ));
                     }
                     if w[1] != "1" {
-                        return Err(lines.error(l, format!("bond type '{}': springnet networks have one bond type, 1", w[1])));
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "bond type '{}': springnet networks \
+                            have one bond type, 1",
+                                w[1]
+                            ),
+                        ));
                     }
-                    let (a1, a2) = (parse_id(&lines, l, w[2], "atom id")?, parse_id(&lines, l, w[3], "atom id")?);
+                    let (a1, a2) = (
+                        parse_id(&lines, l, w[2], "atom id")?,
+                        parse_id(&lines, l, w[3], "atom id")?,
+                    );
                     if a1 == a2 {
                         return Err(lines.error(l, format!("bond from atom {a1} to itself")));
                     }
@@ -353,7 +435,15 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
                 // The scene's --mu sets the springs; coefficients in the file are not used.
                 section_rows(&mut lines, 1)?;
             }
-            _ => return Err(lines.error(ln, format!("unsupported section '{line}' (springnet reads Masses, Atoms, Velocities, Bonds)"))),
+            _ => {
+                return Err(lines.error(
+                    ln,
+                    format!(
+                        "unsupported section '{line}' (springnet \
+                reads Masses, Atoms, Velocities, Bonds)"
+                    ),
+                ))
+            }
         }
     }
     let last = lines.lines.len();
@@ -541,7 +631,9 @@ mod tests {
 
     #[test]
     fn bonds_are_put_in_lammps_bond_list_order() {
-        let text = "t\n\n3 atoms\n2 bonds\n1 atom types\n1 bond types\n0 10 xlo xhi\n0 10 ylo yhi\n-0.5 0.5 zlo zhi\n\nAtoms # bond\n\n7 1 1 1 1 0\n3 1 1 2 1 0\n5 1 1 3 1 0\n\nBonds\n\n1 1 3 5\n2 1 7 3\n";
+        let text = "t\n\n3 atoms\n2 bonds\n1 atom types\n1 bond types\n0 10 xlo xhi\n0 10 ylo \
+            yhi\n-0.5 0.5 zlo zhi\n\nAtoms # bond\n\n7 1 1 1 1 0\n3 1 1 2 1 0\n5 1 1 3 1 \
+            0\n\nBonds\n\n1 1 3 5\n2 1 7 3\n";
         let net = parse_data(text.as_bytes(), "t").unwrap();
         // Atom 7 is first in local order, so its bond (id 2) comes first.
         assert_eq!(
@@ -553,7 +645,8 @@ mod tests {
 
     #[test]
     fn errors_name_the_line() {
-        let text = "t\n\n2 atoms\n1 bonds\n1 atom types\n1 bond types\n0 10 xlo xhi\n0 10 ylo yhi\n\nAtoms\n\n1 1 1 1 1 0\n2 1 1 x 1 0\n\nBonds\n\n1 1 1 2\n";
+        let text = "t\n\n2 atoms\n1 bonds\n1 atom types\n1 bond types\n0 10 xlo xhi\n0 10 ylo \
+            yhi\n\nAtoms\n\n1 1 1 1 1 0\n2 1 1 x 1 0\n\nBonds\n\n1 1 1 2\n";
         let e = parse_data(text.as_bytes(), "f.data").unwrap_err();
         assert_eq!(e.line, 13, "{e}");
         assert!(e.to_string().starts_with("f.data:13:"));

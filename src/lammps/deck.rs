@@ -93,7 +93,10 @@ pub(crate) fn num(v: f64) -> String {
 /// A scene that LAMMPS cannot run as it stands.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum DeckError {
-    #[error("--integrator {0}: LAMMPS has no such integrator; decks exist for lammps (fix nve + fix langevin) and gjf (fix langevin ... gjf vhalf)")]
+    #[error(
+        "--integrator {0}: LAMMPS has no such integrator; decks exist for lammps (fix nve + \
+        fix langevin) and gjf (fix langevin ... gjf vhalf)"
+    )]
     NoLammpsIntegrator(&'static str),
 }
 
@@ -177,7 +180,8 @@ pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
         Some(l) => {
             let _ = writeln!(
                 header,
-                "#   rupture beyond l0 + lambda = {} (lambda = {l}), checked every {} steps ({} tau)",
+                "#   rupture beyond l0 + lambda = {} (lambda = {l}), checked every {} steps ({} \
+                    tau)",
                 num(1.0 + l),
                 cfg.break_every,
                 cfg.break_every as f64 * cfg.dt

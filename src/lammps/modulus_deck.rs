@@ -18,7 +18,9 @@ pub fn render_modulus(
     protocol: &ModulusProtocol,
 ) -> Result<Deck, DeckError> {
     let header = format!(
-        "#\n# Scene: pruned network of {} nodes and {} bonds (L = {}, p = {}, seed {}); T* = {} -> kT = {};\n#   mu = {}, damp = {} tau, dt = {} tau; {} + {} steps at each strain, noise seed {}\n#   written by springnet {}",
+        "#\n# Scene: pruned network of {} nodes and {} bonds (L = {}, p = {}, seed {}); T* = {} \
+            -> kT = {};\n#   mu = {}, damp = {} tau, dt = {} tau; {} + {} steps at each strain, \
+            noise seed {}\n#   written by springnet {}",
         pruned.n_nodes(),
         pruned.bonds.len(),
         cfg.size,

@@ -182,7 +182,14 @@ fn read_atom_averages(
             || id.fract() != 0.0
             || !values.iter().all(|v| v.is_finite())
         {
-            return Err(malformed(path, start + 10 + k, format!("expected an atom id in 1..={n_atoms} and {n_columns} finite values, found '{row}'")));
+            return Err(malformed(
+                path,
+                start + 10 + k,
+                format!(
+                    "expected an atom id in \
+                1..={n_atoms} and {n_columns} finite values, found '{row}'"
+                ),
+            ));
         }
         let slot = &mut columns[id as usize - 1];
         if !slot.is_empty() {
@@ -255,7 +262,11 @@ mod tests {
     }
 
     fn dump(ids: &[u64], rows: &[&str], ylo: f64, yhi: f64) -> String {
-        let mut s = format!("ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS pp pp pp\n0 2\n{ylo} {yhi}\n-0.5 0.5\nITEM: ATOMS id a b\n", ids.len());
+        let mut s = format!(
+            "ITEM: TIMESTEP\n100\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS pp \
+            pp pp\n0 2\n{ylo} {yhi}\n-0.5 0.5\nITEM: ATOMS id a b\n",
+            ids.len()
+        );
         for (id, row) in ids.iter().zip(rows) {
             s += &format!("{id} {row}\n");
         }

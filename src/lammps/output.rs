@@ -20,7 +20,10 @@ pub enum OutputError {
         line: usize,
         message: String,
     },
-    #[error("{file}: LAMMPS output is truncated: {found} trace rows where the deck writes {expected} (was LAMMPS killed?)")]
+    #[error(
+        "{file}: LAMMPS output is truncated: {found} trace rows where the deck writes \
+        {expected} (was LAMMPS killed?)"
+    )]
     Truncated {
         file: String,
         found: usize,
@@ -297,7 +300,10 @@ mod tests {
 
     /// A `dump local` frame of `pairs` at `step`, with `declared` as its NUMBER OF ENTRIES.
     fn frame(step: u64, declared: usize, pairs: &[(u64, u64)]) -> String {
-        let mut s = format!("ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{declared}\nITEM: BOX BOUNDS pp pp pp\n0 1\n0 1\n-0.5 0.5\nITEM: ENTRIES c_bl[1] c_bl[2]\n");
+        let mut s = format!(
+            "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ENTRIES\n{declared}\nITEM: \
+            BOX BOUNDS pp pp pp\n0 1\n0 1\n-0.5 0.5\nITEM: ENTRIES c_bl[1] c_bl[2]\n"
+        );
         for (a, b) in pairs {
             s += &format!("{a} {b}\n");
         }

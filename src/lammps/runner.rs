@@ -25,9 +25,15 @@ pub struct Lammps {
 /// What went wrong with a LAMMPS run.
 #[derive(Debug, Error)]
 pub enum RunnerError {
-    #[error("LAMMPS executable '{0}' not found. Install Debian's LAMMPS with `sudo apt-get install lammps` (or `make lammps`), or name it with --lmp PATH")]
+    #[error(
+        "LAMMPS executable '{0}' not found. Install Debian's LAMMPS with `sudo apt-get \
+        install lammps` (or `make lammps`), or name it with --lmp PATH"
+    )]
     Missing(String),
-    #[error("mpirun not found (needed for --np {0}); Debian's lammps package brings Open MPI: `sudo apt-get install lammps openmpi-bin`")]
+    #[error(
+        "mpirun not found (needed for --np {0}); Debian's lammps package brings Open MPI: \
+        `sudo apt-get install lammps openmpi-bin`"
+    )]
     NoMpirun(usize),
     #[error("LAMMPS stopped with an error: {line}\n  (log: {log})")]
     LammpsError { line: String, log: String },

@@ -137,7 +137,10 @@ pub fn read_frames(path: &Path) -> Result<Vec<Frame>, String> {
 /// Checks a dump interval: snapshots are offered on trace-row steps only.
 pub fn check_every(every: u64, thermo: u64) -> Result<(), String> {
     if every == 0 || !every.is_multiple_of(thermo.max(1)) {
-        return Err(format!("--dump {every}: must be a positive multiple of --thermo {thermo} (snapshots are taken on trace rows)"));
+        return Err(format!(
+            "--dump {every}: must be a positive multiple of --thermo {thermo} \
+            (snapshots are taken on trace rows)"
+        ));
     }
     Ok(())
 }
@@ -150,7 +153,9 @@ mod tests {
     fn a_dump_whose_atom_count_lies_is_an_error_not_an_abort() {
         let tmp = tempfile::tempdir().unwrap();
         let path = tmp.path().join("dump.lammpstrj");
-        let frame = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1000000000000000000\nITEM: BOX BOUNDS pp pp pp\n0 4\n0 4\n-0.5 0.5\nITEM: ATOMS id type x y z\n1 1 0.5 0.5 0\n2 1 1.5 0.5 0\n";
+        let frame = "ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1000000000000000000\nITEM: BOX \
+            BOUNDS pp pp pp\n0 4\n0 4\n-0.5 0.5\nITEM: ATOMS id type x y z\n1 1 0.5 0.5 0\n2 1 \
+            1.5 0.5 0\n";
         std::fs::write(&path, frame).unwrap();
         let e = read_frames(&path).unwrap_err();
         assert!(e.contains("ends inside a frame"), "{e}");

@@ -100,7 +100,10 @@ pub struct ModulusRun {
 /// Why the protocol cannot run on a network.
 #[derive(Debug, Error)]
 pub enum ModulusError {
-    #[error("seed {seed}: after pruning nothing percolates in y (p = {p} is below connectivity percolation for this network); E = 0 and there is nothing to simulate")]
+    #[error(
+        "seed {seed}: after pruning nothing percolates in y (p = {p} is below connectivity \
+        percolation for this network); E = 0 and there is nothing to simulate"
+    )]
     NothingPercolates { seed: u64, p: f64 },
     #[error("seed {seed}: the integration became unstable ({what}); use a smaller --dt")]
     Unstable { seed: u64, what: String },

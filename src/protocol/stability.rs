@@ -59,7 +59,8 @@ pub(crate) fn check_stable<N: Noise + IsSilent, I: Integrator>(
         // Stable dynamics move a node less than the skin (0.3) between list rebuilds (hot
         // ones: less than the thermal reach); an unstable map can stay bounded (springs
         // folding through each other) but jumps.
-        "a node jumped further than one rest length (and its thermal and rupture reach) within a few steps"
+        "a node jumped further than one rest length (and its thermal and rupture reach) within a \
+            few steps"
     } else {
         return Ok(());
     };

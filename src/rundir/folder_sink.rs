@@ -48,7 +48,8 @@ impl FolderSink {
             let len = file.metadata()?.len();
             if len < bytes {
                 return Err(io::Error::other(format!(
-                    "{}: {len} bytes, fewer than the {bytes} the checkpoint covers; the run folder was changed after the checkpoint",
+                    "{}: {len} bytes, fewer than the {bytes} the checkpoint covers; the run \
+                        folder was changed after the checkpoint",
                     path.display()
                 )));
             }

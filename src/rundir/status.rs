@@ -19,7 +19,8 @@ pub enum Status {
         /// What went wrong.
         reason: String,
     },
-    /// Stopped by a signal after writing a checkpoint; `resume` is the command that continues it.
+    /// Stopped by a signal (a native run after writing its checkpoint); `resume` says how to
+    /// continue it.
     Interrupted {
         /// The signal (SIGINT, SIGTERM).
         reason: String,

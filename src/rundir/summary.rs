@@ -82,14 +82,19 @@ impl SchemeNote {
     /// One line: scheme, integrator, dt and the rupture-check and trace intervals.
     pub fn describe(&self) -> String {
         format!(
-            "scheme {} ({}), rupture checks every {} tau = {} steps, trace rows every {} tau = {} steps{}",
+            "scheme {} ({}), rupture checks every {} tau = {} steps, trace rows every {} tau = {} \
+                steps{}",
             self.name,
             self.short(),
             self.break_interval,
             self.break_every,
             self.thermo_interval,
             self.thermo,
-            if self.validated_fast_path { "; the validated fast path" } else { "" }
+            if self.validated_fast_path {
+                "; the validated fast path"
+            } else {
+                ""
+            }
         )
     }
 

@@ -106,7 +106,8 @@ impl RunConfig {
         let melt = crate::units::melting_tstar(lambda);
         (self.tstar >= melt).then(|| {
             format!(
-                "T* = {} is at or above the melting temperature lambda^2/2 = {melt:.3e}: springs break spontaneously, without strain",
+                "T* = {} is at or above the melting temperature lambda^2/2 = {melt:.3e}: springs \
+                    break spontaneously, without strain",
                 self.tstar
             )
         })

@@ -11,7 +11,8 @@ pub enum SceneError {
         line: usize,
         message: String,
     },
-    #[error("--size {size}: the network of {nodes} nodes needs about {} of memory, more than this machine has available ({}); use a smaller --size", gigabytes(*needed), gigabytes(*available))]
+    #[error("--size {size}: the network of {nodes} nodes needs about {} of memory, more than this \
+        machine has available ({}); use a smaller --size", gigabytes(*needed), gigabytes(*available))]
     Memory {
         size: usize,
         nodes: u128,
@@ -45,7 +46,9 @@ pub enum SceneError {
         second: &'static str,
     },
     #[error(
-        "--dt {dt}: above the stability limit {limit:.4} tau of the {integrator:?} integrator on this network (mu = {mu}, omega_max^2 = 6 mu / m); use a smaller --dt, or --force to try anyway"
+        "--dt {dt}: above the stability limit {limit:.4} tau of the {integrator:?} integrator on \
+            this network (mu = {mu}, omega_max^2 = 6 mu / m); use a smaller --dt, or --force to \
+            try anyway"
     )]
     AboveStabilityLimit {
         dt: f64,

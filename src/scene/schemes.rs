@@ -71,7 +71,8 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
     name: "paper",
     integrator: crate::integrate::IntegratorKind::Lammps,
     dt: 0.001,
-    validated_by: "the reference: the paper's settings; serial LAMMPS follows it to 1e-8 (tests/lammps_mirror.rs)",
+    validated_by: "the reference: the paper's settings; serial LAMMPS follows it to 1e-8 \
+        (tests/lammps_mirror.rs)",
     max_validated_tstar_modulus: f64::INFINITY,
     max_validated_melting_fraction: f64::INFINITY,
     max_validated_lambda: f64::INFINITY,
@@ -92,7 +93,13 @@ pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
     name: "fast",
     integrator: crate::integrate::IntegratorKind::Gjf,
     dt: 0.02,
-    validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = 0.55 ... 0.9, L = 16, 32 networks per point; lambda = 0.1, 0.15, 0.3 up to 2/3 of lambda^2 / 2; unbreakable: the stress along the curve, T* = 1e-8 ... 1e-2; the modulus protocol's E and Gamma_mech, T* = 1e-6 ... 1e-2, 12 networks per point); docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4, crosscheck_L128_T1e-5 against LAMMPS",
+    validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the \
+        paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = \
+        0.55 ... 0.9, L = 16, 32 networks per point; lambda = 0.1, 0.15, 0.3 up to 2/3 of \
+        lambda^2 / 2; unbreakable: the stress along the curve, T* = 1e-8 ... 1e-2; the modulus \
+        protocol's E and Gamma_mech, T* = 1e-6 ... 1e-2, 12 networks per point); \
+        docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4, crosscheck_L128_T1e-5 \
+        against LAMMPS",
     // The modulus grid: E and Gamma_mech over T* = 1e-6 ... 1e-2, p = 0.55 ... 0.9 (docs/accuracy.md,
     // "The linear modulus protocol").
     max_validated_tstar_modulus: 1e-2,

@@ -59,7 +59,8 @@ impl Scene {
             return Err(bad(
                 "--erate",
                 erate,
-                "the strain rate must be finite and > 0 (to hold the box at rest, use --equilibrate TAU)",
+                "the strain rate must be finite and > 0 (to hold the box at rest, use \
+                    --equilibrate TAU)",
             ));
         }
         let max_strain = self.max_strain.unwrap_or(1.0);
@@ -90,7 +91,9 @@ impl Scene {
             return Err(bad(
                 "--damp",
                 damp,
-                "too small for GJF at this dt: LAMMPS's GJF divides by a = (1 - dt/(2 damp)) / (1 + dt/(2 damp)), so it needs dt < 2 damp; give a smaller --dt, or --integrator lammps (--scheme paper)",
+                "too small for GJF at this dt: LAMMPS's GJF divides by a = (1 - dt/(2 damp)) / (1 \
+                    + dt/(2 damp)), so it needs dt < 2 damp; give a smaller --dt, or --integrator \
+                    lammps (--scheme paper)",
             ));
         }
         let mu = positive("--mu", self.mu.unwrap_or(1000.0))?;
@@ -98,7 +101,9 @@ impl Scene {
             return Err(bad(
                 "--mu",
                 mu,
-                "too stiff for the fast path's dt: dt < 2 / sqrt(9 mu) keeps it stable on every network (docs/accuracy.md); give --integrator gjf and a smaller --dt, or --scheme paper",
+                "too stiff for the fast path's dt: dt < 2 / sqrt(9 mu) keeps it stable on every \
+                    network (docs/accuracy.md); give --integrator gjf and a smaller --dt, or \
+                    --scheme paper",
             ));
         }
         let break_interval = positive(

@@ -192,7 +192,8 @@ fn time_to_answer(
     for w in &methods {
         let _ = write!(table, "{} (s/tau) | ", w.label);
     }
-    table += "paper LAMMPS / fast native | LAMMPS gjf / fast native | native mirror / fast native | native GJF step / mirror step |\n|---|";
+    table += "paper LAMMPS / fast native | LAMMPS gjf / fast native | native mirror / fast native \
+        | native GJF step / mirror step |\n|---|";
     table += &"---|".repeat(methods.len() + 5);
     table += "\n";
     let mut rates = Vec::new();
@@ -259,7 +260,12 @@ fn figure_run(exe: &Path, tmp: &Path, rates: &[(usize, Vec<f64>)]) -> Result<Str
             ("LAMMPS, paper's scheme", row[0]),
             ("LAMMPS gjf at the fast dt", row[1]),
         ] {
-            let _ = writeln!(text, "| {label} | {simulated:.1} | {:.0} | its measured s/tau at L = 128 times the simulated tau |", rate * simulated);
+            let _ = writeln!(
+                text,
+                "| {label} | {simulated:.1} | {:.0} | its measured s/tau at L \
+                = 128 times the simulated tau |",
+                rate * simulated
+            );
         }
     }
     Ok(text)
@@ -277,7 +283,10 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
     let have_lammps = !args.skip_lammps && which("lmp").is_some();
     let have_mpi = have_lammps && which("mpirun").is_some();
     let mut table = String::new();
-    let header = "| L | atoms | steps | native 1T fast | native 2T fast | native 1T lammps-noise | LAMMPS 1 rank | LAMMPS 2 ranks | 1T vs LAMMPS | 2T vs LAMMPS 2 ranks | lammps-noise vs LAMMPS | 2T speed-up | peak RSS native 1T (B/node) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+    let header = "| L | atoms | steps | native 1T fast | native 2T fast | native 1T lammps-noise \
+        | LAMMPS 1 rank | LAMMPS 2 ranks | 1T vs LAMMPS | 2T vs LAMMPS 2 ranks | lammps-noise vs \
+        LAMMPS | 2T speed-up | peak RSS native 1T (B/node) \
+        |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     table += header;
     print_line(&format!(
         "{:>5} {:>8} {:>7} {:>9} {:>9} {:>9} {:>9} {:>9} {:>7} {:>7} {:>7} {:>6} {:>8}",
@@ -327,13 +336,33 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
         );
         let bytes_per_node = fast1.peak_rss as f64 / atoms as f64;
         print_line(&format!(
-            "{size:>5} {atoms:>8} {steps:>7} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1} {:>7.1} {:>7.1} {:>6.2} {:>8.0}",
-            fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
+            "{size:>5} {atoms:>8} {steps:>7} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>7.1} \
+                {:>7.1} {:>7.1} {:>6.2} {:>8.0}",
+            fast1.ns,
+            fast2.ns,
+            exact.ns,
+            l1,
+            l2,
+            l1 / fast1.ns,
+            l2 / fast2.ns,
+            l1 / exact.ns,
+            fast1.ns / fast2.ns,
+            bytes_per_node
         ));
         let _ = writeln!(
             table,
-            "| {size} | {atoms} | {steps} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1}x | {:.1}x | {:.1}x | {:.2}x | {:.0} |",
-            fast1.ns, fast2.ns, exact.ns, l1, l2, l1 / fast1.ns, l2 / fast2.ns, l1 / exact.ns, fast1.ns / fast2.ns, bytes_per_node
+            "| {size} | {atoms} | {steps} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.1}x | \
+                {:.1}x | {:.1}x | {:.2}x | {:.0} |",
+            fast1.ns,
+            fast2.ns,
+            exact.ns,
+            l1,
+            l2,
+            l1 / fast1.ns,
+            l2 / fast2.ns,
+            l1 / exact.ns,
+            fast1.ns / fast2.ns,
+            bytes_per_node
         );
     }
     let cpu = std::fs::read_to_string("/proc/cpuinfo")
@@ -378,10 +407,27 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
             .collect::<Vec<_>>()
             .join(" ")
     );
-    let _ = writeln!(doc, "Scene: p = 0.65, T* = 1e-4, lambda = 0.03, erate 0.001, deformation and rupture checks on, no equilibration; the same deck for both engines. ns per atom-step: native from its step loop, LAMMPS from its own Loop time. Ratios are LAMMPS time over native time (higher is better).\n");
+    let _ = writeln!(
+        doc,
+        "Scene: p = 0.65, T* = 1e-4, lambda = 0.03, erate 0.001, deformation \
+        and rupture checks on, no equilibration; the same deck for both engines. ns per \
+        atom-step: native from its step loop, LAMMPS from its own Loop time. Ratios are LAMMPS \
+        time over native time (higher is better).\n"
+    );
     doc += &table;
     if !answer_table.is_empty() {
-        let _ = writeln!(doc, "\n## Time to the answer\n\nWall seconds per simulated tau on one thread, the same fracture scene (p = 0.65, T* = 1e-4, erate 0.001, rupture checks and trace rows every 0.1 tau, no equilibration) over the same simulated window in each way; LAMMPS timed by its own Loop time (its setup excluded, its output inside the loop included), serial; native from its step loop (network build and indexing excluded, the run's setup force pass and its trace and broken-bond output included). The fast path is `--scheme fast` (GJF at dt = {}, validated in docs/accuracy.md). Ratios: the other way's time over the fast path's.\n", crate::scene::FAST_SCHEME.dt);
+        let _ = writeln!(
+            doc,
+            "\n## Time to the answer\n\nWall seconds per simulated tau on one \
+            thread, the same fracture scene (p = 0.65, T* = 1e-4, erate 0.001, rupture checks and \
+            trace rows every 0.1 tau, no equilibration) over the same simulated window in each \
+            way; LAMMPS timed by its own Loop time (its setup excluded, its output inside the \
+            loop included), serial; native from its step loop (network build and indexing \
+            excluded, the run's setup force pass and its trace and broken-bond output included). \
+            The fast path is `--scheme fast` (GJF at dt = {}, validated in docs/accuracy.md). \
+            Ratios: the other way's time over the fast path's.\n",
+            crate::scene::FAST_SCHEME.dt
+        );
         doc += &answer_table;
     }
     if let Some(figure) = figure {

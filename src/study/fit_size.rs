@@ -46,7 +46,10 @@ pub struct SizeFit {
 /// Why a fit failed.
 #[derive(Debug, Error, PartialEq)]
 pub enum FitError {
-    #[error("{0} sizes: the three-parameter law needs at least 4 distinct sizes to have an error estimate")]
+    #[error(
+        "{0} sizes: the three-parameter law needs at least 4 distinct sizes to have an error \
+        estimate"
+    )]
     TooFewSizes(usize),
     #[error("the fit did not converge ({0}); the data may not follow a power law plus a constant")]
     NoConvergence(String),

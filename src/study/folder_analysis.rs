@@ -34,7 +34,10 @@ pub enum AnalyzeError {
     Empty { dir: String },
     #[error("{file}: atom id {id} is not in the network; pass the run's data file with --network")]
     UnknownAtom { file: String, id: u64 },
-    #[error("{dir}: positions are in a dump but the network is unknown (no summary.json); pass --network")]
+    #[error(
+        "{dir}: positions are in a dump but the network is unknown (no summary.json); pass \
+        --network"
+    )]
     NoNetwork { dir: String },
     #[error("writing {file}: {error}")]
     Write { file: String, error: std::io::Error },

@@ -138,7 +138,8 @@ pub struct ModulusPoint<'a> {
     pub jobs: usize,
     /// Read back the networks already kept (native) and a modulus.json that holds this point.
     pub reuse: bool,
-    /// Stops LAMMPS runs (and their MPI ranks) when requested.
+    /// Stops the networks under way (native at their next step, LAMMPS with its MPI ranks)
+    /// when requested.
     pub stop: Option<&'a StopSignal>,
     /// Called once each network is done, for a progress bar.
     pub on_network_done: Option<&'a (dyn Fn() + Sync)>,
@@ -174,8 +175,8 @@ pub enum ModulusPointError {
     },
     /// Stopped by a signal, LAMMPS (and its MPI ranks) with it.
     #[error(
-        "{0}: stopped before it finished; run the same command again (finished networks are \
-         reused)"
+        "{0}: stopped before it finished; run the same command again with --reuse (the finished \
+         networks are kept)"
     )]
     Interrupted(String),
     /// A file of the point cannot be written.
@@ -236,7 +237,7 @@ pub fn measure_point(
                 ""
             }
         ),
-        resume: "run the same command again (finished networks are reused)".into(),
+        resume: "run the same command again with --reuse (the finished networks are kept)".into(),
         keep_checkpoint: false,
     };
     run_in_folder(out, on_interrupt, || measure_networks(point, out))

@@ -389,7 +389,10 @@ pub fn judge_grid(rows: &mut [GridRow], alpha: f64, margin_sd: f64) -> GridVerdi
 /// (mean ± SEM) and z; then the verdict.
 pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> String {
     use std::fmt::Write as _;
-    let mut md = format!("Scheme {scheme} against the paper's scheme (lammps, dt = 0.001), paired by network (independent noise).\n\n");
+    let mut md = format!(
+        "Scheme {scheme} against the paper's scheme (lammps, dt = 0.001), paired \
+        by network (independent noise).\n\n"
+    );
     let per_point = verdict.combined.len().max(1);
     md += "| T* | p |";
     for (o, ..) in &verdict.combined {
@@ -425,8 +428,18 @@ pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> S
     let worst = finite.iter().map(|r| r.z.abs()).fold(0.0, f64::max);
     let below_one = finite.iter().filter(|r| r.z.abs() < 1.0).count();
     let within = rows.iter().filter(|r| r.within_one_sem).count();
-    let _ = writeln!(md, "\nz = paired difference / its SEM. Worst |z| = {worst:.2}; |z| < 1 in {below_one} of {} rows (about 68 % expected without a bias).", finite.len());
-    let _ = writeln!(md, "Bias within one reference SEM (|difference| <= SEM of the paper's ensemble): {within} of {} rows.", rows.len());
+    let _ = writeln!(
+        md,
+        "\nz = paired difference / its SEM. Worst |z| = {worst:.2}; |z| < 1 in \
+        {below_one} of {} rows (about 68 % expected without a bias).",
+        finite.len()
+    );
+    let _ = writeln!(
+        md,
+        "Bias within one reference SEM (|difference| <= SEM of the paper's \
+        ensemble): {within} of {} rows.",
+        rows.len()
+    );
     let combined: Vec<String> = verdict
         .combined
         .iter()
@@ -438,7 +451,13 @@ pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> S
         combined.join(", ")
     );
     if verdict.untested > 0 {
-        let _ = writeln!(md, "{} of {} rows have fewer than two networks with the observable in both schemes: untested.", verdict.untested, rows.len());
+        let _ = writeln!(
+            md,
+            "{} of {} rows have fewer than two networks with the observable in \
+            both schemes: untested.",
+            verdict.untested,
+            rows.len()
+        );
     }
     let inside = rows
         .iter()
@@ -452,27 +471,41 @@ pub fn grid_markdown(rows: &[GridRow], scheme: &str, verdict: &GridVerdict) -> S
             .fold(0.0, f64::max);
         let _ = writeln!(
             md,
-            "{inside} rows differ within the margin of {} ensemble standard deviations (largest |difference| {largest:.3} SD).",
+            "{inside} rows differ within the margin of {} ensemble standard deviations (largest \
+                |difference| {largest:.3} SD).",
             verdict.margin_sd
         );
     }
     if verdict.reference_errors + verdict.scheme_errors > 0 {
         let _ = writeln!(
             md,
-            "Runs that stopped with an error (numerical failure or the jump detector): {} of the scheme's, {} of the paper's. The pairs left are a selection of the networks.",
+            "Runs that stopped with an error (numerical failure or the jump detector): {} of the \
+                scheme's, {} of the paper's. The pairs left are a selection of the networks.",
             verdict.scheme_errors, verdict.reference_errors
         );
     }
-    let text = match (verdict.agree, verdict.within_margin, verdict.untested, verdict.reference_errors + verdict.scheme_errors) {
+    let text = match (
+        verdict.agree,
+        verdict.within_margin,
+        verdict.untested,
+        verdict.reference_errors + verdict.scheme_errors,
+    ) {
         (true, false, ..) => "agrees with the paper's scheme everywhere",
-        (true, true, ..) => "agrees with the paper's scheme within the margin everywhere (differences found, each smaller)",
-        (false, _, _, stopped) if stopped > 0 => "is not shown to agree (runs stopped with an error)",
+        (true, true, ..) => {
+            "agrees with the paper's scheme within the margin everywhere \
+            (differences found, each smaller)"
+        }
+        (false, _, _, stopped) if stopped > 0 => {
+            "is not shown to agree (runs stopped with an \
+            error)"
+        }
         (false, _, 0, _) => "differs from the paper's scheme",
         (false, ..) => "is not shown to agree (untested rows)",
     };
     let _ = writeln!(
         md,
-        "Verdict at family-wise alpha = {} (alpha/2 for the {} rows, Holm; alpha/2 for the {} combined z's, Holm): the scheme {text}.",
+        "Verdict at family-wise alpha = {} (alpha/2 for the {} rows, Holm; alpha/2 for the {} \
+            combined z's, Holm): the scheme {text}.",
         verdict.alpha,
         rows.len(),
         verdict.combined.len()

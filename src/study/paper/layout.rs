@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 pub struct Layout {
     /// The output folder (runs/paper by default).
     pub out: PathBuf,
-    /// The solver of the fracture and unbreakable runs (each has a pool of its own).
+    /// The solver of the runs and modulus points (each solver has pools of its own).
     pub engine: Solver,
 }
 

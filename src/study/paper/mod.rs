@@ -213,7 +213,8 @@ impl Figure {
                     seeds: 10,
                     strain_rate: RATE,
                     damp: DAMP,
-                    source: "Fig 3(e): the (strain, p) plane at T* = 1e-3 against T* = 1e-8; our reading: the p list (not stated)".into(),
+                    source: "Fig 3(e): the (strain, p) plane at T* = 1e-3 against T* = 1e-8; our \
+                        reading: the p list (not stated)".into(),
                 },
             ],
             Figure::Macro | Figure::Damage => vec![fracture_l128()],

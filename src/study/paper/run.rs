@@ -62,6 +62,9 @@ pub enum PaperRunError {
     /// MPI ranks asked for native runs.
     #[error("--np {0}: MPI ranks are for --engine lammps; native runs take --threads")]
     NativeRanks(usize),
+    /// A LAMMPS executable given for native runs.
+    #[error("--lmp is for --engine lammps")]
+    NativeLmp,
     /// A folder or script cannot be written.
     #[error("{}: {source}", path.display())]
     Io {
@@ -171,6 +174,7 @@ fn lammps_of(settings: &Settings) -> Result<Option<Lammps>, PaperRunError> {
     match settings.engine {
         Solver::Lammps => Ok(Some(Lammps::locate(settings.lmp.as_deref(), settings.np)?)),
         Solver::Native if settings.np > 1 => Err(PaperRunError::NativeRanks(settings.np)),
+        Solver::Native if settings.lmp.is_some() => Err(PaperRunError::NativeLmp),
         Solver::Native => Ok(None),
     }
 }
@@ -231,9 +235,6 @@ fn run_modulus_job(job: &ModulusJob, run: &PartRun) -> Result<(), PaperRunError>
         .is_ok_and(|r| r.describes(&base, &protocol, settings.engine, job.part.seeds))
     {
         return Ok(());
-    }
-    if settings.engine == Solver::Native && settings.lmp.is_some() {
-        return Err(PaperRunError::NativeRanks(settings.np));
     }
     let lammps = lammps_of(settings)?;
     let per_network = lammps.as_ref().map_or(1, |l| l.np);

@@ -79,7 +79,10 @@ fn one_rank() -> usize {
 /// Sweep errors.
 #[derive(Debug, Error)]
 pub enum SweepError {
-    #[error("the grid is empty: give at least one value for each of --sizes, --p-values, --tstars, --lambdas and --seeds >= 1")]
+    #[error(
+        "the grid is empty: give at least one value for each of --sizes, --p-values, \
+        --tstars, --lambdas and --seeds >= 1"
+    )]
     EmptyGrid,
     #[error("{file}: {message}")]
     File { file: String, message: String },

@@ -53,14 +53,19 @@ pub fn slurm_script(plan: &Plan, exe: &Path, dir: &Path) -> String {
          #SBATCH --output={output}\n\
          set -euo pipefail\n\
          mkdir -p {dir}/slurm\n\
-         exec {exe} sweep --quiet --task \"${{SLURM_ARRAY_TASK_ID:?run under sbatch or set SLURM_ARRAY_TASK_ID}}\" {dir}\n",
+         exec {exe} sweep --quiet --task \"${{SLURM_ARRAY_TASK_ID:?run under sbatch or set \
+             SLURM_ARRAY_TASK_ID}}\" {dir}\n",
         script = dir.join(SLURM_FILE).display(),
         exe = shell_quote(exe),
         dir = shell_quote(dir),
         output = sbatch_output(&dir.join("slurm"), "task_%a.out"),
         last = n.saturating_sub(1),
         // A LAMMPS run under mpirun takes one Slurm task per rank.
-        ranks = if plan.engine == Solver::Lammps { plan.np.max(1) } else { 1 },
+        ranks = if plan.engine == Solver::Lammps {
+            plan.np.max(1)
+        } else {
+            1
+        },
     )
 }
 
