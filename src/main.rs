@@ -100,7 +100,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(failure) => {
-            eprintln!("springnet: error: {:#}", failure.error);
+            eprintln!("springnet: error: {failure}");
             ExitCode::from(failure.exit as u8)
         }
     }

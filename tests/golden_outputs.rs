@@ -131,10 +131,8 @@ fn a_sweep_and_its_charts_are_the_golden_ones() {
     }
 }
 
-#[test]
-fn a_modulus_point_is_the_golden_one() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("modulus");
+/// The modulus point of tests/golden/modulus/: two networks of L = 8 at p = 0.7, T* = 1e-5.
+fn measure_the_golden_modulus_point(out: &Path) {
     portable(&[
         "modulus",
         "--size",
@@ -151,6 +149,13 @@ fn a_modulus_point_is_the_golden_one() {
         "--out",
         out.to_str().unwrap(),
     ]);
+}
+
+#[test]
+fn a_modulus_point_is_the_golden_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("modulus");
+    measure_the_golden_modulus_point(&out);
     let volatile = ["network_seconds", "springnet_version"];
     assert_eq!(
         json_without(&out.join("modulus.json"), &volatile),
@@ -192,4 +197,175 @@ fn figure_7_at_a_small_scale_is_the_golden_one() {
         &fig.join("figures/size_p0.65_lam0.03.svg"),
         "reproduce_size/size_p0.65_lam0.03.svg",
     );
+}
+
+#[test]
+fn decks_are_the_golden_ones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scene();
+    let (paper, fast) = (tmp.path().join("deck"), tmp.path().join("deck_fast"));
+    portable(&[
+        "deck",
+        "--scene",
+        &s,
+        "--quiet",
+        "--out",
+        paper.to_str().unwrap(),
+    ]);
+    portable(&[
+        "deck",
+        "--scene",
+        &s,
+        "--scheme",
+        "fast",
+        "--quiet",
+        "--out",
+        fast.to_str().unwrap(),
+    ]);
+    same_bytes(&paper.join("network.data"), "deck/network.data");
+    same_bytes(&paper.join("in.springnet"), "deck/in.springnet");
+    same_bytes(&fast.join("in.springnet"), "deck/in.springnet.fast");
+}
+
+#[test]
+fn a_comparison_of_two_schemes_is_the_golden_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let s = scene();
+    let set = |name: &str, extra: &[&str]| {
+        let out = tmp.path().join(name);
+        let mut args = vec![
+            "sweep", "--scene", &s, "--sizes", "8", "--tstars", "1e-4", "--seeds", "3", "--quiet",
+        ];
+        args.extend_from_slice(extra);
+        args.extend(["--out", out.to_str().unwrap()]);
+        portable(&args);
+        out.join("runs")
+    };
+    let (paper, fast) = (
+        set("set_paper", &[]),
+        set("set_fast", &["--scheme", "fast"]),
+    );
+    let report = tmp.path().join("compare");
+    let o = springnet(&[
+        "--isa",
+        "portable",
+        "compare",
+        paper.to_str().unwrap(),
+        fast.to_str().unwrap(),
+        "--out",
+        report.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(
+        o.status.code().is_some_and(|c| c <= 1),
+        "{}",
+        support::text(&o)
+    );
+    for file in ["comparison.csv", "report.md", "stress_strain.svg"] {
+        same_bytes(&report.join(file), &format!("compare/{file}"));
+    }
+}
+
+#[test]
+fn the_protocol_scan_is_the_golden_one() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("scan");
+    let s = scene();
+    portable(&[
+        "accuracy",
+        "--scene",
+        &s,
+        "--scan",
+        "erate",
+        "--values",
+        "0.005,0.01",
+        "--tstars",
+        "1e-4",
+        "--seeds",
+        "2",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for file in ["scan.csv", "scan.svg"] {
+        same_bytes(&out.join(file), &format!("scan/{file}"));
+    }
+}
+
+#[test]
+fn figure_2_tables_and_one_runs_pictures_and_analysis_are_the_golden_ones() {
+    let tmp = tempfile::tempdir().unwrap();
+    let point = tmp.path().join("modulus");
+    measure_the_golden_modulus_point(&point);
+    let panels = tmp.path().join("plot_modulus");
+    portable(&[
+        "plot",
+        "--modulus",
+        point.to_str().unwrap(),
+        "--out",
+        panels.to_str().unwrap(),
+        "--quiet",
+    ]);
+    for file in [
+        "modulus.csv",
+        "modulus_power_law.csv",
+        "modulus_local_exponent.csv",
+        "modulus_vs_tstar.svg",
+    ] {
+        same_bytes(&panels.join(file), &format!("plot_modulus/{file}"));
+    }
+    let run = tmp.path().join("run_paper");
+    let s = scene();
+    portable(&[
+        "run",
+        "--scene",
+        &s,
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    let pictures = tmp.path().join("plot_run");
+    portable(&[
+        "plot",
+        "--run",
+        run.to_str().unwrap(),
+        "--out",
+        pictures.to_str().unwrap(),
+        "--quiet",
+    ]);
+    for file in ["extension_histogram.csv", "network_broken.svg"] {
+        same_bytes(&pictures.join(file), &format!("plot_run/{file}"));
+    }
+    portable(&["analyze", run.to_str().unwrap(), "--quiet"]);
+    same_bytes(&run.join("analysis.json"), "analyze/analysis.json");
+}
+
+#[test]
+fn figure_2_drawn_from_the_committed_pool_gives_the_committed_tables() {
+    // docs/paper/linear/ holds figure 2's 770 networks (the pool) and the tables drawn from
+    // them; drawing again from the pool must give the same tables to the byte.
+    let tmp = tempfile::tempdir().unwrap();
+    let paper = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/paper/linear");
+    std::os::unix::fs::symlink(paper.join("pool"), tmp.path().join("pool")).unwrap();
+    let o = springnet(&[
+        "reproduce",
+        "linear",
+        "--plot-only",
+        "--quiet",
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", support::text(&o));
+    for table in [
+        "modulus.csv",
+        "modulus_power_law.csv",
+        "modulus_local_exponent.csv",
+    ] {
+        let drawn = std::fs::read(tmp.path().join("linear/tables").join(table)).unwrap();
+        let committed = std::fs::read(paper.join("tables").join(table)).unwrap();
+        assert!(
+            drawn == committed,
+            "{table} differs from docs/paper/linear/tables/{table}"
+        );
+    }
 }

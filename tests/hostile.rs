@@ -417,3 +417,56 @@ fn a_lattice_that_cannot_fit_exits_2_with_the_estimate_and_writes_nothing_in_eve
         }
     }
 }
+
+#[test]
+fn an_out_folder_that_cannot_be_made_exits_2_naming_it_and_its_cause_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let blocker = tmp.path().join("a_file");
+    std::fs::write(&blocker, "not a folder").unwrap();
+    let out = blocker.join("out");
+    let scene = ["--size", "8", "--max-strain", "0.01", "--equilibrate", "0"];
+    let commands: [(&str, &[&str]); 6] = [
+        ("deck", &["--size", "8"]),
+        ("run", &scene),
+        ("sweep", &scene),
+        ("crosscheck", &scene),
+        ("accuracy", &scene),
+        (
+            "modulus",
+            &[
+                "--size",
+                "8",
+                "--p",
+                "0.9",
+                "--tstar",
+                "1e-4",
+                "--average",
+                "0.1",
+            ],
+        ),
+    ];
+    let mut failures = Vec::new();
+    for (command, args) in commands {
+        let o = support::command()
+            .arg(command)
+            .args(args)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        if o.status.code() != Some(2)
+            || !stderr.contains(&*blocker.to_string_lossy())
+            || stderr.matches("Not a directory").count() != 1
+            || stderr.contains("panicked")
+        {
+            failures.push(format!(
+                "{command}: exit {:?}: {}",
+                o.status.code(),
+                stderr.trim()
+            ));
+        }
+    }
+    assert!(std::fs::read_to_string(&blocker).unwrap() == "not a folder");
+    assert_all(failures);
+}

@@ -375,10 +375,14 @@ fn modulus_in_lammps_reports_a_failed_lammps_with_its_folder() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(3), "{err}");
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "a failed LAMMPS run is not a numerical failure: {err}"
+    );
     assert!(
-        err.contains("seed_0001") && err.contains("exited with status"),
-        "{err}"
+        err.contains("seed_0001") && err.matches("exited with status").count() == 1,
+        "named once, with its folder: {err}"
     );
     assert!(!out.join("modulus.json").exists(), "nothing half-written");
     let o = support::command()

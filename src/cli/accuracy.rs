@@ -290,8 +290,7 @@ fn grid(scheme: &RunConfig, args: &AccuracyArgs) -> Result<(), Failure> {
     let modulus = args.modulus.then(|| ModulusTimes {
         equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
         average_tau: args.modulus_average,
-        strain: 0.015,
-        sample_interval_tau: SAMPLE_INTERVAL_TAU,
+        ..ModulusTimes::PAPER
     });
     if tstars.iter().any(|t| !(t.is_finite() && *t >= 0.0))
         || args.p_values.iter().any(|p| !(0.0..=1.0).contains(p))

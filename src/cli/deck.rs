@@ -5,7 +5,7 @@ use super::run::prepare;
 use super::Failure;
 use clap::Args;
 use springnet::lammps::deck::{write_deck, DATA_FILE, INPUT_FILE};
-use springnet::protocol::modulus::{ModulusTimes, SAMPLE_INTERVAL_TAU};
+use springnet::protocol::modulus::ModulusTimes;
 use springnet::study::modulus_point::{write_decks, ModulusPoint};
 use std::path::PathBuf;
 
@@ -51,9 +51,7 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
         Some(DeckProtocol::Modulus) => {
             let times = ModulusTimes {
                 equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
-                average_tau: 1900.0,
-                strain: 0.015,
-                sample_interval_tau: SAMPLE_INTERVAL_TAU,
+                ..ModulusTimes::PAPER
             };
             let protocol = times.protocol(cfg.dt);
             cfg.equilibrate_steps = protocol.equilibrate_steps;

@@ -73,9 +73,28 @@ impl Failure {
     }
 }
 
+impl fmt::Display for Failure {
+    /// The error and its causes, each once: the library's errors name their cause in their own
+    /// message (so that `{}` alone says it all), the command line's contexts do not.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut text = String::new();
+        for cause in self.error.chain() {
+            let line = cause.to_string();
+            if text.contains(&line) {
+                continue;
+            }
+            if !text.is_empty() {
+                text.push_str(": ");
+            }
+            text.push_str(&line);
+        }
+        f.write_str(&text)
+    }
+}
+
 impl fmt::Debug for Failure {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{:#}", self.error)
+        fmt::Display::fmt(self, f)
     }
 }
 

@@ -9,7 +9,7 @@ use springnet::lammps::runner::Lammps;
 use springnet::protocol::modulus::{ModulusError, ModulusTimes};
 use springnet::rundir::{FolderError, StopSignal};
 use springnet::study::modulus_point::{
-    measure_point, write_decks, ModulusPoint, ModulusPointError, ModulusReport, REPORT_FILE,
+    is_measured, measure_point, write_decks, ModulusPoint, ModulusPointError, REPORT_FILE,
 };
 use springnet::study::Solver;
 use std::path::PathBuf;
@@ -98,30 +98,13 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
             args.seeds
         )));
     }
-    if !(args.strain.is_finite() && args.strain != 0.0 && args.strain.abs() < 0.5) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--strain {}: give a small non-zero strain such as 0.015",
-            args.strain
-        )));
-    }
-    if !(args.sample_interval > 0.0 && args.sample_interval.is_finite()) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--sample-interval {}: give a positive time in tau",
-            args.sample_interval
-        )));
-    }
-    if !(args.average > 0.0 && args.average.is_finite()) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--average {}: give a positive averaging time in tau",
-            args.average
-        )));
-    }
     let times = ModulusTimes {
         equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
         average_tau: args.average,
         strain: args.strain,
         sample_interval_tau: args.sample_interval,
     };
+    times.check().map_err(Failure::input)?;
     let mut protocol = times.protocol(base.dt);
     if let Some(n) = args.sample_every {
         protocol.sample_every = n.max(1);
@@ -137,9 +120,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     }
     base.equilibrate_steps = protocol.equilibrate_steps;
     if let (true, None, Some(out)) = (args.reuse, &args.deck, &args.out) {
-        if ModulusReport::read(out)
-            .is_ok_and(|r| r.describes(&base, &protocol, args.engine, args.seeds))
-        {
+        if is_measured(out, &base, &protocol, args.engine, args.seeds) {
             if !args.quiet {
                 eprintln!(
                     "{} already holds this protocol over {} network(s): kept (--reuse)",
@@ -179,7 +160,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         base,
         protocol,
         seeds: args.seeds,
-        engine: args.engine,
+        solver: args.engine,
         lammps: lammps.as_ref(),
         jobs: args
             .jobs
@@ -223,16 +204,14 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
 }
 
 /// The exit code of a modulus point that was not measured: 130 / 143 when stopped, 3 when the
-/// integration became unstable or LAMMPS failed, 2 otherwise.
+/// integration became unstable, 2 otherwise (bad input, or a failed LAMMPS run, as everywhere).
 pub fn point_failure(e: FolderError<ModulusPointError>, stop: Option<&StopSignal>) -> Failure {
     match (e, stop) {
         (FolderError::Work(e @ ModulusPointError::Interrupted(_)), Some(stop)) => {
             let context = format!("stopped by {}", stop.name());
             Failure::stopped(stop, anyhow::Error::new(e).context(context))
         }
-        (FolderError::Work(e @ ModulusPointError::Protocol(ModulusError::Unstable { .. })), _)
-        | (FolderError::Work(e @ ModulusPointError::Lammps { .. }), _)
-        | (FolderError::Work(e @ ModulusPointError::LammpsOutput { .. }), _) => {
+        (FolderError::Work(e @ ModulusPointError::Protocol(ModulusError::Unstable { .. })), _) => {
             Failure::numerical(e)
         }
         (other, _) => Failure::input(other),

@@ -83,7 +83,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         scheme: args.scheme,
         settings: Settings {
             jobs: args.jobs,
-            engine: args.engine,
+            solver: args.engine,
             np: args.np,
             lmp: args.lmp.clone(),
             emit: args.emit.is_some(),

@@ -6,11 +6,8 @@ use clap::Args;
 use springnet::lammps::data::read_data_file;
 use springnet::network::Network;
 use springnet::protocol::outcome::RunError;
-use springnet::rundir::{
-    self, FolderError, NativeRun, NativeRunError, Status, StopSignal, Summary,
-};
+use springnet::rundir::{self, FolderError, NativeRun, NativeRunError, StopSignal, Summary};
 use springnet::scene::RunConfig;
-use springnet::simd::Isa;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
 
@@ -159,32 +156,6 @@ fn describe(summary: &Summary) -> String {
     )
 }
 
-/// A resume on another vector unit continues the same physics, not the same last bits: says so,
-/// and how to get the bits back.
-fn warn_on_other_vector_unit(checkpoint: &springnet::protocol::checkpoint::Checkpoint, dir: &Path) {
-    let now = Isa::detect();
-    let Some(recorded) = checkpoint
-        .vector_unit
-        .as_deref()
-        .filter(|&r| r != now.name())
-    else {
-        return;
-    };
-    let how = match Isa::from_name(recorded) {
-        Some(isa) if isa.width() <= Isa::best().width() => {
-            format!("resume with --isa {recorded} to continue them bit for bit")
-        }
-        _ => format!("this CPU cannot run {recorded}, so the bits cannot be continued here"),
-    };
-    eprintln!(
-        "springnet: warning: {} was written by kernels on {recorded}, this run uses {}: the \
-         trajectory continues with the same physics but other last bits than an uninterrupted \
-         run; {how}",
-        dir.join(rundir::CHECKPOINT_FILE).display(),
-        now.name()
-    );
-}
-
 /// `springnet run --resume DIR`: the checkpoint's scene and state, the folder's outputs cut back
 /// to the checkpoint, and the rest of the run appended.
 fn resume(dir: &Path, args: &RunArgs, stop: &StopSignal) -> Result<Summary, Failure> {
@@ -195,20 +166,10 @@ fn resume(dir: &Path, args: &RunArgs, stop: &StopSignal) -> Result<Summary, Fail
             dir.display()
         )));
     }
-    if rundir::read_status(dir) == Some(Status::Finished) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--resume {}: this run has already finished",
-            dir.display()
-        )));
+    let checkpoint = rundir::checkpoint_to_resume(dir).map_err(Failure::input)?;
+    if let Some(warning) = rundir::vector_unit_warning(&checkpoint, dir) {
+        eprintln!("springnet: warning: {warning}");
     }
-    let checkpoint = rundir::read_checkpoint(dir).map_err(|e| {
-        Failure::input(anyhow::anyhow!(
-            "--resume {}: {e} (a run writes its checkpoint every --checkpoint-every tau and when \
-             interrupted)",
-            dir.display()
-        ))
-    })?;
-    warn_on_other_vector_unit(&checkpoint, dir);
     let cfg = checkpoint.scene.clone();
     let checkpoint_every = match args.checkpoint_every {
         Some(_) => checkpoint_steps(args.checkpoint_every, &cfg)?,

@@ -7,7 +7,7 @@ use super::{progress_bar, Failure};
 use clap::Args;
 use springnet::lammps::runner::Lammps;
 use springnet::rundir::{is_finished, StopSignal};
-use springnet::study::sweep::run::{run_one, run_plan, SweepRun};
+use springnet::study::sweep::run::{run_plan, run_task, SweepRun, TaskRun};
 use springnet::study::sweep::{
     run_dir, slurm, write_tables, Grid, Plan, RESULTS_FILE, SUMMARY_FILE,
 };
@@ -106,12 +106,12 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
         let plan = Plan::read(&dir).map_err(Failure::input)?;
         let run = plan.task(task).map_err(Failure::input)?;
         let lammps = locate(&plan, &args)?;
-        if is_finished(&run_dir(&dir, run)) {
+        let stop = StopSignal::install().map_err(Failure::input)?;
+        let result = run_task(&dir, &plan, task, lammps.as_ref(), &stop);
+        if let Ok(TaskRun::AlreadyFinished) = result {
             note(format!("task {task} ({}) is already finished", run.name));
             return Ok(());
         }
-        let stop = StopSignal::install().map_err(Failure::input)?;
-        let result = run_one(&dir, &plan, run, lammps.as_ref(), &stop);
         if stop.requested() {
             return Err(Failure::stopped(
                 &stop,
@@ -123,16 +123,15 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
                 ),
             ));
         }
-        return result.map_err(|e| {
+        return result.map(|_| ()).map_err(|e| {
             Failure::numerical(anyhow::Error::new(e).context(format!("task {task} ({})", run.name)))
         });
     }
     let mut plan = plan_from_flags(&args)?;
-    if plan.engine == Solver::Lammps {
+    if plan.solver == Solver::Lammps {
         // Checked now, not in the first task: the executable and mpirun must exist.
         let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
-        plan.lmp = args.lmp.is_some().then_some(lammps.lmp);
-        plan.np = lammps.np;
+        plan.use_lammps(&lammps, args.lmp.is_some());
     } else if args.np > 1 {
         return Err(Failure::input(anyhow::anyhow!(
             "--np {}: MPI ranks are for --engine lammps; native runs take --threads",
@@ -182,7 +181,7 @@ fn plan_from_flags(args: &SweepArgs) -> Result<Plan, Failure> {
 }
 
 fn locate(plan: &Plan, args: &SweepArgs) -> Result<Option<Lammps>, Failure> {
-    match plan.engine {
+    match plan.solver {
         Solver::Native => Ok(None),
         Solver::Lammps => Lammps::locate(args.lmp.as_deref().or(plan.lmp.as_deref()), plan.np)
             .map(Some)
@@ -229,6 +228,9 @@ fn run_all(dir: &std::path::Path, plan: &Plan, args: &SweepArgs) -> Result<(), F
     let outcome = run_plan(dir, plan, &options).map_err(Failure::input)?;
     if let Some(b) = bar {
         b.finish_and_clear();
+    }
+    for warning in &outcome.warnings {
+        eprintln!("springnet: warning: {warning}");
     }
     if !args.quiet {
         eprintln!(

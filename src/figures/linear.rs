@@ -6,7 +6,7 @@
 use super::chart::{LineChart, Series};
 use super::{label_tstar, At, FigureError};
 use crate::study::elasticity::{
-    fit_points, local_exponents, CriticalScaling, LocalExponent, ModulusPoint, PowerLaw,
+    fit_points, local_exponents, CriticalScaling, LocalExponent, ModulusRow, PowerLaw,
 };
 use std::path::{Path, PathBuf};
 
@@ -18,7 +18,7 @@ pub const POWER_LAW_TABLE: &str = "modulus_power_law.csv";
 pub const LOCAL_EXPONENT_TABLE: &str = "modulus_local_exponent.csv";
 
 /// The distinct values of `key` over `points`, sorted.
-fn distinct(points: &[ModulusPoint], key: impl Fn(&ModulusPoint) -> f64) -> Vec<f64> {
+fn distinct(points: &[ModulusRow], key: impl Fn(&ModulusRow) -> f64) -> Vec<f64> {
     let mut v: Vec<f64> = points.iter().map(key).collect();
     v.sort_by(f64::total_cmp);
     v.dedup();
@@ -27,11 +27,11 @@ fn distinct(points: &[ModulusPoint], key: impl Fn(&ModulusPoint) -> f64) -> Vec<
 
 /// One series per value of `group`, x = `x`, y and its SEM from `y`, sorted by x.
 fn series_by(
-    points: &[ModulusPoint],
-    group: impl Fn(&ModulusPoint) -> f64,
+    points: &[ModulusRow],
+    group: impl Fn(&ModulusRow) -> f64,
     label: impl Fn(f64) -> String,
-    x: impl Fn(&ModulusPoint) -> f64,
-    y: impl Fn(&ModulusPoint) -> (f64, f64),
+    x: impl Fn(&ModulusRow) -> f64,
+    y: impl Fn(&ModulusRow) -> (f64, f64),
 ) -> Vec<Series> {
     distinct(points, &group)
         .into_iter()
@@ -92,7 +92,7 @@ pub fn modulus_figures(
 ) -> Result<Vec<PathBuf>, FigureError> {
     let mut points = dirs
         .iter()
-        .map(|d| ModulusPoint::read(d))
+        .map(|d| ModulusRow::read(d))
         .collect::<Result<Vec<_>, _>>()?;
     points.sort_by(|a, b| a.p.total_cmp(&b.p).then(a.tstar.total_cmp(&b.tstar)));
     let sizes = distinct(&points, |q| q.size as f64);
@@ -133,7 +133,7 @@ pub fn modulus_figures(
     let size = sizes[0];
     let mut written = Vec::new();
 
-    let e = |q: &ModulusPoint| (q.youngs_modulus, q.youngs_modulus_sem);
+    let e = |q: &ModulusRow| (q.youngs_modulus, q.youngs_modulus_sem);
     let fits: Vec<PowerLaw> = distinct(&points, |q| q.p)
         .into_iter()
         .filter_map(|p| fit_points(p, &points.iter().filter(|q| q.p == p).collect::<Vec<_>>()))
@@ -152,7 +152,7 @@ pub fn modulus_figures(
         })
         .collect();
     let table = tables.join(POINTS_TABLE);
-    write_csv(&table, &ModulusPoint::COLUMNS, &points)?;
+    write_csv(&table, &ModulusRow::COLUMNS, &points)?;
     written.push(table);
     let table = tables.join(POWER_LAW_TABLE);
     write_csv(&table, &PowerLaw::COLUMNS, &fits)?;
@@ -233,7 +233,7 @@ pub fn modulus_figures(
         }
         _ => all_p.clone(),
     };
-    let in_b: Vec<ModulusPoint> = points
+    let in_b: Vec<ModulusRow> = points
         .iter()
         .filter(|q| shown.contains(&q.p))
         .cloned()

@@ -50,6 +50,19 @@ impl Interruption for LammpsRunError {
     }
 }
 
+/// What an interrupted LAMMPS run's status.json says: LAMMPS was stopped with it, and the run
+/// starts anew when the command is given again.
+pub fn interrupted_note(stop: Option<&StopSignal>) -> OnInterrupt {
+    OnInterrupt {
+        reason: format!(
+            "stopped by {}; LAMMPS was stopped too",
+            stop.map_or("a signal", StopSignal::name)
+        ),
+        resume: "run the same command again".into(),
+        keep_checkpoint: false,
+    }
+}
+
 /// Runs the scene `cfg` on `network` in LAMMPS in the folder `out`, stopping LAMMPS (with its
 /// MPI ranks) when `stop` is requested: status.json then says interrupted, and running the same
 /// command again starts the LAMMPS run anew.
@@ -60,54 +73,60 @@ pub fn run_lammps(
     out: &Path,
     stop: Option<&StopSignal>,
 ) -> Result<Summary, FolderError<LammpsRunError>> {
-    let on_interrupt = || OnInterrupt {
-        reason: format!(
-            "stopped by {}; LAMMPS was stopped too",
-            stop.map_or("a signal", StopSignal::name)
-        ),
-        resume: "run the same command again".into(),
-        keep_checkpoint: false,
+    run_in_folder(
+        out,
+        || interrupted_note(stop),
+        || record_lammps_run(cfg, network, lammps, out, stop),
+    )
+}
+
+/// The work of a LAMMPS run folder: the deck written, LAMMPS run on it, its trace and
+/// broken-bond frames turned into trace.csv, broken.csv and summary.json.
+pub fn record_lammps_run(
+    cfg: &RunConfig,
+    network: &Network,
+    lammps: &Lammps,
+    out: &Path,
+    stop: Option<&StopSignal>,
+) -> Result<Summary, LammpsRunError> {
+    write_deck(cfg, network, out)?;
+    let (timing, frames) = lammps.run_until(out, stop.map(StopSignal::flag))?;
+    let rows = read_trace_txt(&out.join(TRACE_FILE), cfg)?;
+    let (rows, broken, failure_strain) =
+        to_run_files(cfg, network, rows, &frames).map_err(LammpsRunError::Frames)?;
+    let write = || -> io::Result<()> {
+        let mut trace = CsvLog::create(&out.join("trace.csv"))?;
+        for r in &rows {
+            trace.row(r)?;
+        }
+        trace.flush()?;
+        if broken.is_empty() {
+            std::fs::write(out.join("broken.csv"), "step,strain,bond,i,j\n")?;
+        } else {
+            let mut b = CsvLog::create(&out.join("broken.csv"))?;
+            for r in &broken {
+                b.row(r)?;
+            }
+            b.flush()?;
+        }
+        Ok(())
     };
-    run_in_folder(out, on_interrupt, || {
-        write_deck(cfg, network, out)?;
-        let (timing, frames) = lammps.run_until(out, stop.map(StopSignal::flag))?;
-        let rows = read_trace_txt(&out.join(TRACE_FILE), cfg)?;
-        let (rows, broken, failure_strain) =
-            to_run_files(cfg, network, rows, &frames).map_err(LammpsRunError::Frames)?;
-        let write = || -> io::Result<()> {
-            let mut trace = CsvLog::create(&out.join("trace.csv"))?;
-            for r in &rows {
-                trace.row(r)?;
-            }
-            trace.flush()?;
-            if broken.is_empty() {
-                std::fs::write(out.join("broken.csv"), "step,strain,bond,i,j\n")?;
-            } else {
-                let mut b = CsvLog::create(&out.join("broken.csv"))?;
-                for r in &broken {
-                    b.row(r)?;
-                }
-                b.flush()?;
-            }
-            Ok(())
-        };
-        write().map_err(|source| LammpsRunError::Write {
-            dir: out.to_path_buf(),
-            source,
-        })?;
-        let totals = RunTotals {
-            n_nodes: network.n_nodes(),
-            n_bonds: network.bonds.len(),
-            failure_strain,
-            wall_seconds: timing.loop_seconds,
-            steps: cfg.equilibrate_steps + cfg.deform_steps,
-        };
-        let mut summary = summarise("lammps", cfg, totals, &rows);
-        summary.lammps_version = timing.version.clone();
-        write_summary(out, &summary).map_err(|source| LammpsRunError::Write {
-            dir: out.to_path_buf(),
-            source,
-        })?;
-        Ok(summary)
-    })
+    write().map_err(|source| LammpsRunError::Write {
+        dir: out.to_path_buf(),
+        source,
+    })?;
+    let totals = RunTotals {
+        n_nodes: network.n_nodes(),
+        n_bonds: network.bonds.len(),
+        failure_strain,
+        wall_seconds: timing.loop_seconds,
+        steps: cfg.equilibrate_steps + cfg.deform_steps,
+    };
+    let mut summary = summarise("lammps", cfg, totals, &rows);
+    summary.lammps_version = timing.version.clone();
+    write_summary(out, &summary).map_err(|source| LammpsRunError::Write {
+        dir: out.to_path_buf(),
+        source,
+    })?;
+    Ok(summary)
 }

@@ -62,6 +62,41 @@ pub struct ModulusTimes {
 }
 
 impl ModulusTimes {
+    /// The paper's: 100 tau to equilibrate and 1900 tau to average at 0 and at 1.5 % strain,
+    /// samples every [`SAMPLE_INTERVAL_TAU`].
+    pub const PAPER: ModulusTimes = ModulusTimes {
+        equilibrate_tau: 100.0,
+        average_tau: 1900.0,
+        strain: 0.015,
+        sample_interval_tau: SAMPLE_INTERVAL_TAU,
+    };
+
+    /// Refuses times that measure nothing: a strain that is not small and non-zero, or an
+    /// averaging time or sample interval that is not a positive time. Names the flag.
+    pub fn check(&self) -> Result<(), ModulusError> {
+        let bad = |flag: &'static str, value: f64, why: &'static str| ModulusError::Times {
+            flag,
+            value,
+            why,
+        };
+        if !(self.strain.is_finite() && self.strain != 0.0 && self.strain.abs() < 0.5) {
+            return Err(bad(
+                "--strain",
+                self.strain,
+                "give a small non-zero strain such as 0.015",
+            ));
+        }
+        if !(self.sample_interval_tau > 0.0 && self.sample_interval_tau.is_finite()) {
+            let why = "give a positive time in tau";
+            return Err(bad("--sample-interval", self.sample_interval_tau, why));
+        }
+        if !(self.average_tau > 0.0 && self.average_tau.is_finite()) {
+            let why = "give a positive averaging time in tau";
+            return Err(bad("--average", self.average_tau, why));
+        }
+        Ok(())
+    }
+
     /// The protocol in steps of `dt`.
     pub fn protocol(&self, dt: f64) -> ModulusProtocol {
         ModulusProtocol {
@@ -111,6 +146,12 @@ pub enum ModulusError {
     Noise(#[from] RanMarsError),
     #[error("seed {seed}: stopped before the protocol finished")]
     Interrupted { seed: u64 },
+    #[error("{flag} {value}: {why}")]
+    Times {
+        flag: &'static str,
+        value: f64,
+        why: &'static str,
+    },
 }
 
 /// The network restricted to the nodes and bonds kept by [`prune`], renumbered: nodes 0.. (tags

@@ -14,7 +14,8 @@ mod summary;
 pub use folder_sink::FolderSink;
 pub use lifecycle::{run_in_folder, FolderError, Interruption, OnInterrupt};
 pub use native::{
-    record_native_run, resume_native, run_native, run_native_perturbed, NativeRun, NativeRunError,
+    checkpoint_to_resume, record_native_run, resume_native, run_native, run_native_perturbed,
+    vector_unit_warning, NativeRun, NativeRunError, ResumeError,
 };
 pub use status::{is_finished, read_status, write_status, Status};
 pub use stop::StopSignal;

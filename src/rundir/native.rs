@@ -125,6 +125,67 @@ pub fn resume_native(
     )
 }
 
+/// Why a run folder cannot be resumed.
+#[derive(Debug, thiserror::Error)]
+pub enum ResumeError {
+    /// Its status says finished.
+    #[error("--resume {}: this run has already finished", dir.display())]
+    Finished {
+        /// The run folder.
+        dir: std::path::PathBuf,
+    },
+    /// It has no checkpoint that reads.
+    #[error(
+        "--resume {}: {message} (a run writes its checkpoint every --checkpoint-every tau and \
+         when interrupted)",
+        dir.display()
+    )]
+    NoCheckpoint {
+        /// The run folder.
+        dir: std::path::PathBuf,
+        /// What is wrong with its checkpoint.
+        message: String,
+    },
+}
+
+/// The checkpoint to resume the run in `dir` from; a finished run, or one without a checkpoint
+/// that reads, is refused.
+pub fn checkpoint_to_resume(dir: &Path) -> Result<Checkpoint, ResumeError> {
+    if super::read_status(dir) == Some(super::Status::Finished) {
+        return Err(ResumeError::Finished {
+            dir: dir.to_path_buf(),
+        });
+    }
+    super::read_checkpoint(dir).map_err(|message| ResumeError::NoCheckpoint {
+        dir: dir.to_path_buf(),
+        message,
+    })
+}
+
+/// A checkpoint written by kernels on another vector unit continues the same physics, not the
+/// same last bits: the warning that says so, and how to get the bits back (None on the same
+/// unit).
+pub fn vector_unit_warning(checkpoint: &Checkpoint, dir: &Path) -> Option<String> {
+    use crate::simd::Isa;
+    let now = Isa::detect();
+    let recorded = checkpoint
+        .vector_unit
+        .as_deref()
+        .filter(|&r| r != now.name())?;
+    let how = match Isa::from_name(recorded) {
+        Some(isa) if isa.width() <= Isa::best().width() => {
+            format!("resume with --isa {recorded} to continue them bit for bit")
+        }
+        _ => format!("this CPU cannot run {recorded}, so the bits cannot be continued here"),
+    };
+    Some(format!(
+        "{} was written by kernels on {recorded}, this run uses {}: the trajectory continues \
+         with the same physics but other last bits than an uninterrupted run; {how}",
+        dir.join(super::CHECKPOINT_FILE).display(),
+        now.name()
+    ))
+}
+
 /// The work of a native run folder: `simulate` into `sink`, the files flushed (an empty
 /// broken.csv gets its header), then summary.json. An interrupted run leaves its files as its
 /// checkpoint covers them.

@@ -6,13 +6,15 @@
 //! Units: E in units of mu (stress / mu per strain, kinetic part of the stress included, as in
 //! docs/model.md, "Stress and strain"), Gamma_mech in l0^2 per strain^2, dr_fluc in l0, T* = kT / (mu l0^2).
 
+use crate::study::modulus_point::ModulusReport;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use thiserror::Error;
 
-/// One point of the grid: the means and SEMs over its networks.
+/// One point of the grid as a row of figure 2's table (modulus.csv): the means and SEMs over
+/// its networks.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ModulusPoint {
+pub struct ModulusRow {
     /// Lattice size L.
     #[serde(rename = "L")]
     pub size: usize,
@@ -52,11 +54,12 @@ pub struct ModulusPoint {
 /// Why a point cannot be read.
 #[derive(Debug, Error)]
 pub enum ElasticityError {
-    #[error("{file}: {message}")]
-    Point { file: String, message: String },
+    /// Its modulus.json cannot be read (the message names the file).
+    #[error("{0}")]
+    Point(String),
 }
 
-impl ModulusPoint {
+impl ModulusRow {
     /// The CSV header of a table of points (the serialised field names).
     pub const COLUMNS: [&'static str; 12] = [
         "L",
@@ -73,71 +76,42 @@ impl ModulusPoint {
         "revision",
     ];
 
-    /// The point of the `modulus.json` in `dir`.
-    pub fn read(dir: &Path) -> Result<ModulusPoint, ElasticityError> {
-        let path = dir.join("modulus.json");
-        let fail = |message: String| ElasticityError::Point {
-            file: path.display().to_string(),
-            message,
-        };
-        let text =
-            std::fs::read_to_string(&path).map_err(|e| fail(format!("cannot read it: {e}")))?;
-        let v: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| fail(format!("not JSON: {e}")))?;
-        let num = |k: &str| {
-            v.pointer(k)
-                .and_then(|x| x.as_f64())
-                .ok_or_else(|| fail(format!("no number at {k}")))
-        };
-        let networks = num("/n_seeds")? as usize;
-        let non_percolating: Vec<u64> = v
-            .get("non_percolating_seeds")
-            .and_then(|s| s.as_array())
-            .map_or(Vec::new(), |s| {
-                s.iter().filter_map(|x| x.as_u64()).collect()
-            });
+    /// The row of the `modulus.json` in `dir`.
+    pub fn read(dir: &Path) -> Result<ModulusRow, ElasticityError> {
+        ModulusReport::read(dir)
+            .map(|report| ModulusRow::of(&report))
+            .map_err(ElasticityError::Point)
+    }
+
+    /// The row of a modulus point's report.
+    pub fn of(report: &ModulusReport) -> ModulusRow {
+        let networks = report.n_seeds;
+        let non_percolating = &report.non_percolating_seeds;
         let percolating = networks.saturating_sub(non_percolating.len());
-        let measured = v
-            .get("runs")
-            .and_then(|r| r.as_array())
-            .map_or(Vec::new(), |runs| {
-                runs.iter()
-                    .filter_map(|r| {
-                        Some((r.get("seed")?.as_u64()?, r.get("youngs_modulus")?.as_f64()?))
-                    })
-                    .collect()
-            });
-        let per_network: Vec<(u64, f64)> = measured
-            .into_iter()
-            .chain(non_percolating.iter().map(|&s| (s, 0.0)))
+        let per_network = report
+            .runs
+            .iter()
+            .map(|run| (run.seed, run.youngs_modulus))
+            .chain(non_percolating.iter().map(|&seed| (seed, 0.0)))
             .collect();
-        // A mean over one network has no standard error.
-        let sem = |k: &str, n: usize| -> Result<f64, ElasticityError> {
-            Ok(if n < 2 { f64::NAN } else { num(k)? })
-        };
-        Ok(ModulusPoint {
-            size: num("/scene/size")? as usize,
-            p: num("/scene/p")?,
-            tstar: num("/scene/tstar")?,
+        // A mean over one network has no standard error; nothing percolating, no mean.
+        let sem = |value: f64, n: usize| if n < 2 { f64::NAN } else { value };
+        let over_percolating = |value: f64| if percolating > 0 { value } else { f64::NAN };
+        ModulusRow {
+            size: report.scene.size,
+            p: report.scene.p,
+            tstar: report.scene.tstar,
             networks,
             percolating,
-            youngs_modulus: num("/youngs_modulus")?,
-            youngs_modulus_sem: sem("/youngs_modulus_sem", networks)?,
-            gamma_mech: if percolating > 0 {
-                num("/gamma_mech")?
-            } else {
-                f64::NAN
-            },
-            gamma_mech_sem: sem("/gamma_mech_sem", percolating)?,
-            dr_fluc: if percolating > 0 {
-                num("/dr_fluc")?
-            } else {
-                f64::NAN
-            },
-            dr_fluc_sem: sem("/dr_fluc_sem", percolating)?,
-            revision: v.get("revision").and_then(|r| r.as_u64()).unwrap_or(1) as u32,
+            youngs_modulus: report.youngs_modulus,
+            youngs_modulus_sem: sem(report.youngs_modulus_sem, networks),
+            gamma_mech: over_percolating(report.gamma_mech),
+            gamma_mech_sem: sem(report.gamma_mech_sem, percolating),
+            dr_fluc: over_percolating(report.dr_fluc),
+            dr_fluc_sem: sem(report.dr_fluc_sem, percolating),
+            revision: report.revision,
             per_network,
-        })
+        }
     }
 }
 
@@ -299,17 +273,17 @@ pub fn fit_power_law(p: f64, points: &[(f64, f64, f64)]) -> Option<PowerLaw> {
 /// networks (`alpha_se_networks`): each network seed in turn is left out of every point's mean
 /// E, the weights are kept, and both lines are fitted again; the jackknife error is
 /// sqrt((n - 1) / n sum (alpha_i - mean)^2) over the n seeds.
-pub fn fit_points(p: f64, points: &[&ModulusPoint]) -> Option<PowerLaw> {
+pub fn fit_points(p: f64, points: &[&ModulusRow]) -> Option<PowerLaw> {
     let triples: Vec<(f64, f64, f64)> = points
         .iter()
         .map(|q| (q.tstar, q.youngs_modulus, q.youngs_modulus_sem))
         .collect();
     let mut fit = fit_power_law(p, &triples)?;
-    let kept: Vec<&&ModulusPoint> = points
+    let kept: Vec<&&ModulusRow> = points
         .iter()
         .filter(|q| q.tstar > 0.0 && fittable(q.youngs_modulus, q.youngs_modulus_sem))
         .collect();
-    let seeds = |q: &ModulusPoint| {
+    let seeds = |q: &ModulusRow| {
         let mut s: Vec<u64> = q.per_network.iter().map(|n| n.0).collect();
         s.sort_unstable();
         s
@@ -325,7 +299,7 @@ pub fn fit_points(p: f64, points: &[&ModulusPoint]) -> Option<PowerLaw> {
     let n = common.len() as f64;
     let mut slopes: (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
     for &out in &common {
-        let without = |q: &ModulusPoint| {
+        let without = |q: &ModulusRow| {
             q.per_network
                 .iter()
                 .filter(|r| r.0 != out)
@@ -517,7 +491,7 @@ mod tests {
     }
 
     /// A point whose networks have E = c T*^alpha_k, with its mean and SEM.
-    fn point_of(tstar: f64, networks: &[(u64, f64, f64)]) -> ModulusPoint {
+    fn point_of(tstar: f64, networks: &[(u64, f64, f64)]) -> ModulusRow {
         let per_network: Vec<(u64, f64)> = networks
             .iter()
             .map(|&(seed, c, a)| (seed, c * tstar.powf(a)))
@@ -530,7 +504,7 @@ mod tests {
             .sum::<f64>()
             / (n - 1.0))
             .sqrt();
-        ModulusPoint {
+        ModulusRow {
             size: 16,
             p: 0.55,
             tstar,
@@ -559,7 +533,7 @@ mod tests {
             (3, 1.0, 0.86),
             (4, 1.0, 0.88),
         ];
-        let points: Vec<ModulusPoint> = [1e-6, 1e-5, 1e-4, 1e-3]
+        let points: Vec<ModulusRow> = [1e-6, 1e-5, 1e-4, 1e-3]
             .iter()
             .map(|&t| point_of(t, &networks))
             .collect();
@@ -580,7 +554,7 @@ mod tests {
         );
         // Networks of one exponent and different prefactors: every refit gives it exactly.
         let same = [(1, 1.0, 0.84), (2, 2.0, 0.84), (3, 0.5, 0.84)];
-        let points: Vec<ModulusPoint> = [1e-6, 1e-4, 1e-2]
+        let points: Vec<ModulusRow> = [1e-6, 1e-4, 1e-2]
             .iter()
             .map(|&t| point_of(t, &same))
             .collect();
@@ -646,7 +620,7 @@ mod tests {
                 .map(String::from)
                 .collect()
         }
-        let point = ModulusPoint {
+        let point = ModulusRow {
             size: 8,
             p: 0.6,
             tstar: 1e-4,
@@ -661,7 +635,7 @@ mod tests {
             revision: 2,
             per_network: vec![(1, 0.09), (2, 0.11)],
         };
-        assert_eq!(header(&point), ModulusPoint::COLUMNS);
+        assert_eq!(header(&point), ModulusRow::COLUMNS);
         let points: Vec<(f64, f64, f64)> = [1e-6, 1e-4, 1e-2]
             .iter()
             .map(|&t: &f64| (t, t.sqrt(), 0.1 * t.sqrt()))
@@ -679,15 +653,26 @@ mod tests {
     #[test]
     fn a_point_is_read_with_its_counts_and_an_old_report_is_revision_one() {
         let tmp = tempfile::tempdir().unwrap();
-        let report = serde_json::json!({
-            "scene": {"size": 16, "p": 0.6, "tstar": 1e-4},
-            "n_seeds": 3, "non_percolating_seeds": [2],
-            "youngs_modulus": 0.1, "youngs_modulus_sem": 0.05,
-            "gamma_mech": 2.0, "gamma_mech_sem": 0.5, "dr_fluc": 0.01, "dr_fluc_sem": 0.001,
-            "runs": [{"seed": 1, "youngs_modulus": 0.1}, {"seed": 3, "youngs_modulus": 0.2}],
-        });
+        // A committed report of figure 2's pool, cut to three networks of which the second does
+        // not percolate, and without the revision field that reports before revision 2 lack.
+        let committed = include_str!(
+            "../../docs/paper/linear/pool/modulus_unbreakable_rate0.001_damp0.1_fast_native/\
+             L128_p0.58_T1e-4/modulus.json"
+        );
+        let mut report: serde_json::Value = serde_json::from_str(committed).unwrap();
+        let mut runs: Vec<serde_json::Value> = report["runs"].as_array().unwrap()[..2].to_vec();
+        for (run, (seed, e)) in runs.iter_mut().zip([(1, 0.1), (3, 0.2)]) {
+            run["seed"] = seed.into();
+            run["youngs_modulus"] = e.into();
+        }
+        report["runs"] = runs.into();
+        report["n_seeds"] = 3.into();
+        report["non_percolating_seeds"] = serde_json::json!([2]);
+        report["gamma_mech_sem"] = 0.5.into();
+        report["scene"]["size"] = 16.into();
+        report.as_object_mut().unwrap().remove("revision");
         std::fs::write(tmp.path().join("modulus.json"), report.to_string()).unwrap();
-        let point = ModulusPoint::read(tmp.path()).unwrap();
+        let point = ModulusRow::read(tmp.path()).unwrap();
         assert_eq!(
             (
                 point.size,
@@ -706,13 +691,16 @@ mod tests {
         let mut one = report.clone();
         one["n_seeds"] = 2.into();
         std::fs::write(tmp.path().join("modulus.json"), one.to_string()).unwrap();
-        let point = ModulusPoint::read(tmp.path()).unwrap();
+        let point = ModulusRow::read(tmp.path()).unwrap();
         assert!(
             point.gamma_mech_sem.is_nan() && point.dr_fluc_sem.is_nan(),
             "one percolating network has no SEM"
         );
         std::fs::write(tmp.path().join("modulus.json"), "{}").unwrap();
-        let e = ModulusPoint::read(tmp.path()).unwrap_err().to_string();
-        assert!(e.contains("modulus.json") && e.contains("/n_seeds"), "{e}");
+        let e = ModulusRow::read(tmp.path()).unwrap_err().to_string();
+        assert!(
+            e.contains("modulus.json") && e.contains("missing field"),
+            "{e}"
+        );
     }
 }

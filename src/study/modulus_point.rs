@@ -38,31 +38,38 @@ pub struct ModulusReport {
     /// [`MODULUS_REVISION`] of the code that measured it (1 in reports older than the field).
     #[serde(default = "first_revision")]
     pub revision: u32,
-    /// The solver that ran the protocol.
-    pub engine: Solver,
+    /// The solver that ran the protocol ("engine" in modulus.json).
+    #[serde(rename = "engine")]
+    pub solver: Solver,
     /// LAMMPS's version line (--engine lammps).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps_version: Option<String>,
     /// Networks asked for.
     pub n_seeds: usize,
     /// Mean E over all seeds (a network with nothing percolating counts as E = 0), in mu.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub youngs_modulus: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub youngs_modulus_sem: f64,
     /// The other averages are over the networks that percolate. Gamma_mech in l0^2 per
     /// strain^2.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub gamma_mech: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub gamma_mech_sem: f64,
     /// Thermal fluctuation size at rest (l0).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub dr_fluc: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
     pub dr_fluc_sem: f64,
     /// Mean displacement of the rest positions from the lattice (l0).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "f64_or_nan")]
     pub rest_displacement: f64,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "f64_or_nan")]
     pub rest_displacement_sem: f64,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "f64_or_nan")]
     pub n_nodes_pruned: f64,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "f64_or_nan")]
     pub n_bonds_pruned: f64,
     /// Seeds whose pruned network has nothing percolating.
     #[serde(default)]
@@ -71,7 +78,7 @@ pub struct ModulusReport {
     /// cores it used (its threads, or LAMMPS's MPI ranks), summed. A native network read back
     /// from native/ counts the core-seconds it was measured in; a LAMMPS network whose outputs
     /// were reused counts only the reading. 0 in reports older than the field.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "f64_or_nan")]
     pub network_seconds: f64,
     /// The vector unit of the native spring kernels ("avx2", ...; --engine native). Their last
     /// bits depend on it, so the same seeds on another one give other draws of the same
@@ -89,6 +96,24 @@ fn first_revision() -> u32 {
     1
 }
 
+/// A number of the report, or NaN where it was not defined (JSON has no NaN: it was written as
+/// null, say the SEM of Gamma_mech when no network percolates).
+fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// Whether `out/modulus.json` already holds this measurement: this scene, protocol (and its
+/// revision), solver and network count.
+pub fn is_measured(
+    out: &Path,
+    scene: &RunConfig,
+    protocol: &ModulusProtocol,
+    solver: Solver,
+    seeds: u64,
+) -> bool {
+    ModulusReport::read(out).is_ok_and(|r| r.describes(scene, protocol, solver, seeds))
+}
+
 impl ModulusReport {
     /// Reads `DIR/modulus.json`.
     pub fn read(dir: &Path) -> Result<ModulusReport, String> {
@@ -104,13 +129,13 @@ impl ModulusReport {
         &self,
         scene: &RunConfig,
         protocol: &ModulusProtocol,
-        engine: Solver,
+        solver: Solver,
         seeds: u64,
     ) -> bool {
         self.scene == *scene
             && self.revision == MODULUS_REVISION
             && self.protocol == *protocol
-            && self.engine == engine
+            && self.solver == solver
             && self.n_seeds as u64 == seeds
     }
 }
@@ -131,7 +156,7 @@ pub struct ModulusPoint<'a> {
     /// network's is derived from its seed.
     pub keep_noise_seed: bool,
     /// The solver.
-    pub engine: Solver,
+    pub solver: Solver,
     /// The LAMMPS of `Solver::Lammps`.
     pub lammps: Option<&'a Lammps>,
     /// Networks at once.
@@ -204,7 +229,7 @@ impl<'a> ModulusPoint<'a> {
             seeds: 1,
             network_file: Some(network),
             keep_noise_seed: true,
-            engine: Solver::Lammps,
+            solver: Solver::Lammps,
             lammps: None,
             jobs: 1,
             reuse: false,
@@ -213,11 +238,9 @@ impl<'a> ModulusPoint<'a> {
         }
     }
 
-    /// Whether `out/modulus.json` already holds this point: its scene, protocol (and revision),
-    /// engine and network count.
+    /// Whether `out/modulus.json` already holds this point ([`is_measured`]).
     pub fn is_measured_in(&self, out: &Path) -> bool {
-        ModulusReport::read(out)
-            .is_ok_and(|r| r.describes(&self.base, &self.protocol, self.engine, self.seeds))
+        is_measured(out, &self.base, &self.protocol, self.solver, self.seeds)
     }
 }
 
@@ -295,7 +318,7 @@ fn measure_networks(point: &ModulusPoint, out: &Path) -> Result<ModulusReport, M
         scene: point.base.clone(),
         protocol: point.protocol,
         revision: MODULUS_REVISION,
-        engine: point.engine,
+        solver: point.solver,
         lammps_version: point
             .lammps
             .and(runs.first())
@@ -313,7 +336,7 @@ fn measure_networks(point: &ModulusPoint, out: &Path) -> Result<ModulusReport, M
         n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
         non_percolating_seeds: non_percolating,
         network_seconds,
-        vector_unit: (point.engine == Solver::Native)
+        vector_unit: (point.solver == Solver::Native)
             .then(|| crate::simd::Isa::detect().name().to_string()),
         runs,
         springnet_version: env!("CARGO_PKG_VERSION").into(),
@@ -551,4 +574,48 @@ pub fn write_decks(point: &ModulusPoint, dir: &Path) -> Result<u64, ModulusPoint
             .write(&folder)?;
     }
     Ok(point.seeds)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::modulus::ModulusTimes;
+    use crate::scene::Scene;
+
+    #[test]
+    fn a_report_whose_means_are_undefined_reads_back_and_describes_its_measurement() {
+        // Nothing percolates: Gamma_mech's and dr_fluc's means are NaN, written as null.
+        let scene = Scene::default_scene().validate().unwrap();
+        let protocol = ModulusTimes::PAPER.protocol(scene.dt);
+        let report = ModulusReport {
+            scene: scene.clone(),
+            protocol,
+            revision: MODULUS_REVISION,
+            solver: Solver::Native,
+            lammps_version: None,
+            n_seeds: 1,
+            youngs_modulus: 0.0,
+            youngs_modulus_sem: 0.0,
+            gamma_mech: f64::NAN,
+            gamma_mech_sem: f64::NAN,
+            dr_fluc: f64::NAN,
+            dr_fluc_sem: f64::NAN,
+            rest_displacement: f64::NAN,
+            rest_displacement_sem: f64::NAN,
+            n_nodes_pruned: f64::NAN,
+            n_bonds_pruned: f64::NAN,
+            non_percolating_seeds: vec![1],
+            network_seconds: 0.5,
+            vector_unit: Some("portable".into()),
+            runs: Vec::new(),
+            springnet_version: "test".into(),
+        };
+        let text = serde_json::to_string_pretty(&report).unwrap();
+        assert!(text.contains("\"gamma_mech\": null") && text.contains("\"engine\": \"native\""));
+        let back: ModulusReport = serde_json::from_str(&text).unwrap();
+        assert!(back.gamma_mech.is_nan() && back.dr_fluc_sem.is_nan());
+        assert!(back.describes(&scene, &protocol, Solver::Native, 1));
+        assert!(!back.describes(&scene, &protocol, Solver::Lammps, 1));
+        assert!(!back.describes(&scene, &protocol, Solver::Native, 2));
+    }
 }

@@ -139,7 +139,7 @@ impl Reproduce {
             .join("; ");
         let layout = Layout {
             out: self.out.clone(),
-            engine: self.settings.engine,
+            solver: self.settings.solver,
         };
         let fig_dir = layout.figure_dir(self.figure);
         let jobs = part_jobs(&layout, &fig_dir, &parts);
@@ -233,7 +233,7 @@ impl ReproducePlan {
             figure: figure.name(),
             paper_figure: figure.number(),
             scheme: self.request.scheme,
-            engine: self.request.settings.engine,
+            engine: self.request.settings.solver,
             scaled: &self.note,
             parts: &self
                 .parts

@@ -5,6 +5,7 @@
 
 use super::layout::Layout;
 use super::{Part, Protocol};
+use crate::protocol::modulus::ModulusTimes;
 use crate::scene::{Scene, Scheme};
 use crate::study::sweep::Grid;
 use crate::study::Solver;
@@ -15,8 +16,8 @@ use std::path::{Path, PathBuf};
 pub struct Settings {
     /// Runs (sweeps) or networks (modulus points) at once; `None`: as many as there are cores.
     pub jobs: Option<usize>,
-    /// The solver of the fracture and unbreakable runs, and of the modulus points.
-    pub engine: Solver,
+    /// The solver of the runs and of the modulus points.
+    pub solver: Solver,
     /// MPI ranks of each LAMMPS run.
     pub np: usize,
     /// The LAMMPS executable (`None`: lmp on the PATH).
@@ -125,7 +126,7 @@ fn common_flags(part: &Part, scheme: Scheme, settings: &Settings) -> Vec<String>
     if let Some(j) = settings.jobs {
         c.extend(["--jobs".into(), j.to_string()]);
     }
-    if settings.engine == Solver::Lammps {
+    if settings.solver == Solver::Lammps {
         c.extend(words(&["--engine", "lammps", "--np"]));
         c.push(settings.np.to_string());
         if let Some(lmp) = &settings.lmp {
@@ -235,13 +236,8 @@ impl ModulusJob {
         }
     }
 
-    /// The protocol's times: the paper's 100 tau + 1900 tau at 0 and 1.5 % strain.
-    pub fn times(&self) -> crate::protocol::modulus::ModulusTimes {
-        crate::protocol::modulus::ModulusTimes {
-            equilibrate_tau: 100.0,
-            average_tau: 1900.0,
-            strain: 0.015,
-            sample_interval_tau: crate::protocol::modulus::SAMPLE_INTERVAL_TAU,
-        }
+    /// The protocol's times: the paper's ([`ModulusTimes::PAPER`]).
+    pub fn times(&self) -> ModulusTimes {
+        ModulusTimes::PAPER
     }
 }

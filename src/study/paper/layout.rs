@@ -17,7 +17,7 @@ pub struct Layout {
     /// The output folder (runs/paper by default).
     pub out: PathBuf,
     /// The solver of the runs and modulus points (each solver has pools of its own).
-    pub engine: Solver,
+    pub solver: Solver,
 }
 
 impl Layout {
@@ -33,7 +33,7 @@ impl Layout {
 
     /// The pool of a part's runs on `scheme`.
     pub fn pool_dir(&self, part: &Part, scheme: Scheme) -> PathBuf {
-        let engine = match self.engine {
+        let engine = match self.solver {
             Solver::Native => "native",
             Solver::Lammps => "lammps",
         };

@@ -12,8 +12,10 @@ use crate::observe::files::write_atomic;
 use crate::protocol::modulus::ModulusError;
 use crate::rundir::{is_finished, FolderError, StopSignal, Summary};
 use crate::scene::{Scene, SceneError, Scheme};
-use crate::study::elasticity::ModulusPoint as PointReading;
-use crate::study::modulus_point::{measure_point, ModulusPoint, ModulusPointError, ModulusReport};
+use crate::study::elasticity::ModulusRow;
+use crate::study::modulus_point::{
+    is_measured, measure_point, ModulusPoint, ModulusPointError, ModulusReport,
+};
 use crate::study::sweep::run::{run_plan, SweepRun};
 use crate::study::sweep::slurm::{sbatch_output, shell_quote, write_array};
 use crate::study::sweep::{run_dir, Plan, SweepError, SLURM_FILE};
@@ -76,18 +78,14 @@ pub enum PaperRunError {
 }
 
 impl PaperRunError {
-    /// Whether the failure is numerical (a run became unstable, LAMMPS failed on a deck) rather
-    /// than bad input.
+    /// Whether the failure is numerical (a run failed: a sweep run, or a modulus point that
+    /// became unstable) rather than bad input or a failed LAMMPS run.
     pub fn is_numerical(&self) -> bool {
         match self {
             PaperRunError::RunsFailed { .. } => true,
             PaperRunError::Modulus { source, .. } => matches!(
                 source,
-                FolderError::Work(
-                    ModulusPointError::Protocol(ModulusError::Unstable { .. })
-                        | ModulusPointError::Lammps { .. }
-                        | ModulusPointError::LammpsOutput { .. }
-                )
+                FolderError::Work(ModulusPointError::Protocol(ModulusError::Unstable { .. }))
             ),
             _ => false,
         }
@@ -171,7 +169,7 @@ pub fn run_parts(
 /// The LAMMPS of the settings (located now: the executable and mpirun must exist), or none
 /// for native runs (which take no MPI ranks).
 fn lammps_of(settings: &Settings) -> Result<Option<Lammps>, PaperRunError> {
-    match settings.engine {
+    match settings.solver {
         Solver::Lammps => Ok(Some(Lammps::locate(settings.lmp.as_deref(), settings.np)?)),
         Solver::Native if settings.np > 1 => Err(PaperRunError::NativeRanks(settings.np)),
         Solver::Native if settings.lmp.is_some() => Err(PaperRunError::NativeLmp),
@@ -189,11 +187,10 @@ fn cores() -> usize {
 fn run_sweep_job(job: &SweepJob, run: &PartRun) -> Result<(), PaperRunError> {
     let settings = run.settings;
     let base = Scene::default_scene().overlay(&job.scene()).validate()?;
-    let mut plan = Plan::new(&base, &job.grid(&base), settings.engine)?;
+    let mut plan = Plan::new(&base, &job.grid(&base), settings.solver)?;
     let lammps = lammps_of(settings)?;
     if let Some(lammps) = &lammps {
-        plan.lmp = settings.lmp.is_some().then(|| lammps.lmp.clone());
-        plan.np = lammps.np;
+        plan.use_lammps(lammps, settings.lmp.is_some());
     }
     plan.write(&job.out)?;
     if settings.emit {
@@ -211,6 +208,9 @@ fn run_sweep_job(job: &SweepJob, run: &PartRun) -> Result<(), PaperRunError> {
         on_run_ended: None,
     };
     let outcome = run_plan(&job.out, &plan, &options)?;
+    for warning in &outcome.warnings {
+        (run.warn)(warning);
+    }
     if outcome.stopped {
         return Err(PaperRunError::Stopped);
     }
@@ -231,9 +231,7 @@ fn run_modulus_job(job: &ModulusJob, run: &PartRun) -> Result<(), PaperRunError>
     base.check_timestep()?;
     let protocol = job.times().protocol(base.dt);
     base.equilibrate_steps = protocol.equilibrate_steps;
-    if ModulusReport::read(&job.out)
-        .is_ok_and(|r| r.describes(&base, &protocol, settings.engine, job.part.seeds))
-    {
+    if is_measured(&job.out, &base, &protocol, settings.solver, job.part.seeds) {
         return Ok(());
     }
     let lammps = lammps_of(settings)?;
@@ -244,7 +242,7 @@ fn run_modulus_job(job: &ModulusJob, run: &PartRun) -> Result<(), PaperRunError>
         seeds: job.part.seeds,
         network_file: None,
         keep_noise_seed: false,
-        engine: settings.engine,
+        solver: settings.solver,
         lammps: lammps.as_ref(),
         jobs: settings.jobs.unwrap_or(cores() / per_network).max(1),
         reuse: true,
@@ -261,7 +259,7 @@ fn run_modulus_job(job: &ModulusJob, run: &PartRun) -> Result<(), PaperRunError>
 /// One line on a finished modulus point, for a log that has no progress bar (a batch job's):
 /// E, Gamma_mech, its networks and the wall time it took here (near zero when kept from before).
 fn point_summary(dir: &Path, wall: std::time::Duration) -> String {
-    match PointReading::read(dir) {
+    match ModulusRow::read(dir) {
         Ok(q) => format!(
             "    E / mu = {} ± {}, Gamma_mech = {} ± {}, {} networks ({} percolating), {:.0} s",
             sig(q.youngs_modulus),
@@ -295,7 +293,7 @@ fn write_modulus_array(
     // Each task runs --jobs networks at once (one without --jobs: the task's single CPU); in
     // LAMMPS each of them takes --np ranks, one Slurm task per rank.
     let jobs = settings.jobs.unwrap_or(1).max(1);
-    let (ranks, cpus) = if settings.engine == Solver::Lammps {
+    let (ranks, cpus) = if settings.solver == Solver::Lammps {
         (settings.np.max(1) * jobs, 1)
     } else {
         (1, jobs)

@@ -57,8 +57,9 @@ pub struct PlannedRun {
 /// `plan.json`: everything a task needs to run one entry.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Plan {
-    /// Solver.
-    pub engine: Solver,
+    /// The solver of its runs ("engine" in plan.json).
+    #[serde(rename = "engine")]
+    pub solver: Solver,
     /// The grid it was made from.
     pub grid: Grid,
     /// The runs, in task order.
@@ -117,11 +118,18 @@ pub fn run_name(cfg: &RunConfig) -> String {
 }
 
 impl Plan {
+    /// Runs the plan on `lammps`: its MPI ranks, and its executable when one was given
+    /// explicitly (`explicit_lmp`; otherwise each task takes lmp from its PATH).
+    pub fn use_lammps(&mut self, lammps: &crate::lammps::runner::Lammps, explicit_lmp: bool) {
+        self.lmp = explicit_lmp.then(|| lammps.lmp.clone());
+        self.np = lammps.np;
+    }
+
     /// The warning when `jobs` runs at once, each on its threads (native) or MPI ranks
     /// (LAMMPS), need more than `cores`: they share cores and each run slows down.
     pub fn oversubscription(&self, jobs: usize, cores: usize) -> Option<String> {
         let per_run = self.runs.first().map_or(1, |r| {
-            if self.engine == Solver::Lammps {
+            if self.solver == Solver::Lammps {
                 self.np
             } else {
                 r.scene.threads
@@ -138,7 +146,7 @@ impl Plan {
 
     /// The plan of `grid` around the validated base scene: each run gets its grid values, its
     /// seed and the noise seed derived from it. Every point is validated again.
-    pub fn new(base: &RunConfig, grid: &Grid, engine: Solver) -> Result<Plan, SweepError> {
+    pub fn new(base: &RunConfig, grid: &Grid, solver: Solver) -> Result<Plan, SweepError> {
         if grid.sizes.is_empty()
             || grid.p.is_empty()
             || grid.tstar.is_empty()
@@ -187,7 +195,7 @@ impl Plan {
             }
         }
         Ok(Plan {
-            engine,
+            solver,
             grid: grid.clone(),
             runs,
             lmp: None,

@@ -4,7 +4,7 @@
 //! (their folders say interrupted) and starts no new one; running the plan again does the rest.
 
 use super::{run_dir, write_tables, Plan, PlannedRun, ResultRow, Solver, SweepError};
-use crate::lammps::run_folder::{run_lammps, LammpsRunError};
+use crate::lammps::run_folder::{interrupted_note, record_lammps_run, LammpsRunError};
 use crate::lammps::runner::Lammps;
 use crate::network::{LatticeError, Network};
 use crate::observe::descriptors::sample_steps;
@@ -51,6 +51,18 @@ pub struct SweepOutcome {
     pub attempted: usize,
     /// Whether a stop request ended it.
     pub stopped: bool,
+    /// What went wrong on the way without failing a run (a table that could not be rewritten
+    /// while the runs went on; the tables are rewritten at the end).
+    pub warnings: Vec<String>,
+}
+
+/// What one task of a plan did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TaskRun {
+    /// The run had finished before.
+    AlreadyFinished,
+    /// The run was made.
+    Ran,
 }
 
 /// Why one run of a sweep did not finish.
@@ -59,15 +71,35 @@ pub enum SweepRunError {
     /// Its network cannot be built.
     #[error(transparent)]
     Network(#[from] LatticeError),
+    /// The task is not in the plan.
+    #[error(transparent)]
+    Plan(#[from] SweepError),
     /// The native run failed or was stopped.
     #[error(transparent)]
     Native(#[from] FolderError<NativeSweepError>),
-    /// The LAMMPS run failed or was stopped.
+    /// The LAMMPS run (or its analysis) failed or was stopped.
     #[error(transparent)]
-    Lammps(#[from] FolderError<LammpsRunError>),
-    /// The analysis of a finished LAMMPS run failed.
+    Lammps(#[from] FolderError<LammpsSweepError>),
+    /// A LAMMPS plan given no LAMMPS to run it.
+    #[error("the plan runs on LAMMPS and no LAMMPS was given")]
+    NoLammps,
+}
+
+/// Why a LAMMPS run of a sweep (the run and its analysis) did not finish.
+#[derive(Debug, Error)]
+pub enum LammpsSweepError {
+    /// The run failed or was stopped.
+    #[error(transparent)]
+    Run(#[from] LammpsRunError),
+    /// Its analysis cannot be written.
     #[error(transparent)]
     Analysis(#[from] AnalyzeError),
+}
+
+impl Interruption for LammpsSweepError {
+    fn is_interruption(&self) -> bool {
+        matches!(self, LammpsSweepError::Run(e) if e.is_interruption())
+    }
 }
 
 impl SweepRunError {
@@ -114,7 +146,7 @@ pub fn run_plan(dir: &Path, plan: &Plan, options: &SweepRun) -> Result<SweepOutc
             message: format!("starting {} worker threads: {e}", options.jobs),
         })?;
     // One writer of the tables at a time; each finished run is in them at once.
-    let tables = Mutex::new(());
+    let tables = Mutex::new(Vec::new());
     let failures: Vec<String> = pool.install(|| {
         todo.par_iter()
             .filter_map(|run| {
@@ -123,9 +155,9 @@ pub fn run_plan(dir: &Path, plan: &Plan, options: &SweepRun) -> Result<SweepOutc
                 }
                 let result = run_one(dir, plan, run, options.lammps, options.stop);
                 {
-                    let _guard = tables.lock().unwrap_or_else(|e| e.into_inner());
+                    let mut warnings = tables.lock().unwrap_or_else(|e| e.into_inner());
                     if let Err(e) = write_tables(dir, plan) {
-                        eprintln!("springnet: warning: {e}");
+                        warnings.push(e.to_string());
                     }
                 }
                 if let Some(ended) = options.on_run_ended {
@@ -143,7 +175,25 @@ pub fn run_plan(dir: &Path, plan: &Plan, options: &SweepRun) -> Result<SweepOutc
         failures,
         attempted: todo.len(),
         stopped: options.stop.requested(),
+        warnings: tables.into_inner().unwrap_or_else(|e| e.into_inner()),
     })
+}
+
+/// Task `task` of `plan` in the sweep folder `dir` (what one Slurm array task does): nothing
+/// when its run has finished before.
+pub fn run_task(
+    dir: &Path,
+    plan: &Plan,
+    task: usize,
+    lammps: Option<&Lammps>,
+    stop: &StopSignal,
+) -> Result<TaskRun, SweepRunError> {
+    let run = plan.task(task)?;
+    if is_finished(&run_dir(dir, run)) {
+        return Ok(TaskRun::AlreadyFinished);
+    }
+    run_one(dir, plan, run, lammps, stop)?;
+    Ok(TaskRun::Ran)
 }
 
 /// One planned run into its folder, then its analysis.json; stops early when `stop` asks.
@@ -157,12 +207,20 @@ pub fn run_one(
     let cfg = &run.scene;
     let out = run_dir(dir, run);
     let network = Network::triangular(cfg.size, cfg.p, cfg.seed)?;
-    match (plan.engine, lammps) {
+    match (plan.solver, lammps) {
         (Solver::Lammps, Some(lammps)) => {
-            run_lammps(cfg, &network, lammps, &out, Some(stop))?;
-            analyze_folder(&out, Some(&network), None, &AnalyzeOptions::default())?;
+            run_in_folder(
+                &out,
+                || interrupted_note(Some(stop)),
+                || {
+                    let summary = record_lammps_run(cfg, &network, lammps, &out, Some(stop))?;
+                    analyze_folder(&out, Some(&network), None, &AnalyzeOptions::default())?;
+                    Ok::<_, LammpsSweepError>(summary)
+                },
+            )?;
         }
-        _ => run_native_with_descriptors(cfg, &network, &out, stop)?,
+        (Solver::Lammps, None) => return Err(SweepRunError::NoLammps),
+        (Solver::Native, _) => run_native_with_descriptors(cfg, &network, &out, stop)?,
     }
     Ok(())
 }

@@ -36,7 +36,7 @@ fn set_executable(_path: &Path) {}
 /// the array is safe). `exe` and `dir` should be absolute.
 pub fn slurm_script(plan: &Plan, exe: &Path, dir: &Path) -> String {
     let n = plan.runs.len();
-    let engine = match plan.engine {
+    let engine = match plan.solver {
         Solver::Native => "native",
         Solver::Lammps => "lammps",
     };
@@ -61,7 +61,7 @@ pub fn slurm_script(plan: &Plan, exe: &Path, dir: &Path) -> String {
         output = sbatch_output(&dir.join("slurm"), "task_%a.out"),
         last = n.saturating_sub(1),
         // A LAMMPS run under mpirun takes one Slurm task per rank.
-        ranks = if plan.engine == Solver::Lammps {
+        ranks = if plan.solver == Solver::Lammps {
             plan.np.max(1)
         } else {
             1
