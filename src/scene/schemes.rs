@@ -85,7 +85,7 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
 /// failure strain over T* = 1e-7 ... 3e-4 and p = 0.55 ... 0.9 at L = 16, 32 networks per point:
 /// docs/accuracy.md, "The fast path"; unbreakable: the stress at 10 to 100 % strain over
 /// T* = 1e-8 ... 1e-2 and p = 0.56 ... 0.9, "Unbreakable networks"; the linear modulus protocol: E and
-/// Gamma_mech over T* = 1e-6 ... 1e-2, "The linear modulus protocol"), and against LAMMPS's own default scheme in
+/// Gamma_mech over T* = 1e-8 ... 1e-2, "The linear modulus protocol"), and against LAMMPS's own default scheme in
 /// `springnet crosscheck --lammps-integrator lammps --lammps-dt 0.001` (docs/crosscheck.md,
 /// reference_data/crosscheck_L128_T1e-4). Stable on every network of the triangular lattice at
 /// mu = 1000 ([`stable_on_any_network`]). The one place these values live.
@@ -97,10 +97,10 @@ pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
         paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = \
         0.55 ... 0.9, L = 16, 32 networks per point; lambda = 0.1, 0.15, 0.3 up to 2/3 of \
         lambda^2 / 2; unbreakable: the stress along the curve, T* = 1e-8 ... 1e-2; the modulus \
-        protocol's E and Gamma_mech, T* = 1e-6 ... 1e-2, 12 networks per point); \
+        protocol's E and Gamma_mech, T* = 1e-8 ... 1e-2, 12 networks per point); \
         docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4, crosscheck_L128_T1e-5 \
         against LAMMPS",
-    // The modulus grid: E and Gamma_mech over T* = 1e-6 ... 1e-2, p = 0.55 ... 0.9 (docs/accuracy.md,
+    // The modulus grid: E and Gamma_mech over T* = 1e-8 ... 1e-2, p = 0.55 ... 0.9 (docs/accuracy.md,
     // "The linear modulus protocol").
     max_validated_tstar_modulus: 1e-2,
     // T* = 3e-4 at lambda = 0.03 (2/3 of lambda^2 / 2), and the same fraction at lambda = 0.1,
