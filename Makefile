@@ -12,7 +12,7 @@ build:
 
 # The paper's figure 1(b) scene (L = 128, p = 0.65, T* = 1e-4, to failure), with a progress bar.
 run: build
-	$(BIN) run --out $(OUT)
+	$(BIN) run --overwrite --out $(OUT)
 	@echo "outputs: $(OUT)/trace.csv, $(OUT)/broken.csv, $(OUT)/summary.json"
 
 # Every test, the LAMMPS and Slurm ones included, after the formatter and the linter: installs

@@ -275,7 +275,7 @@ fn unreadable_network_paths_exit_2() {
         (
             "missing file",
             tmp.path().join("nope.data"),
-            "nope.data:0: cannot read the data file",
+            "nope.data: cannot read the data file",
         ),
         ("directory", tmp.path().to_path_buf(), "is a directory"),
     ] {

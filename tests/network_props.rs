@@ -83,7 +83,7 @@ proptest! {
             net.vx[k] = v[0] * (k as f64).sin();
             net.vy[k] = v[1] / (1.0 + k as f64);
         }
-        let back = parse_data(write_data(&net, "round trip").as_bytes(), "t.data").unwrap();
+        let back = parse_data(write_data(&net, "round trip").as_bytes(), "t.data").unwrap().network;
         prop_assert_eq!(&back.x, &net.x);
         prop_assert_eq!(&back.y, &net.y);
         prop_assert_eq!(&back.vx, &net.vx);

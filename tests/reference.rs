@@ -39,7 +39,7 @@ fn native_runs_reproduce_the_committed_lammps_trajectories() {
         assert_eq!(summary.engine, "lammps");
         let mut cfg = summary.scene.clone();
         cfg.noise = springnet::scene::NoiseKind::Lammps;
-        let network = read_data_file(&dir.join("network.data")).unwrap();
+        let network = read_data_file(&dir.join("network.data")).unwrap().network;
         let mut sink = MemorySink::default();
         run(&cfg, &network, &mut sink).unwrap();
         let reference = springnet::observe::files::read_trace(&dir.join("trace.csv")).unwrap();

@@ -407,3 +407,49 @@ fn bad_checkpoint_interval_exits_2_and_writes_nothing() {
         );
     }
 }
+
+#[test]
+fn the_same_command_again_resumes_a_killed_run_and_refuses_another_scene_or_a_finished_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let full = uninterrupted("fast", tmp.path());
+    let dir = tmp.path().join("again");
+    let command = run_args("fast", &dir, &["--checkpoint-every", "0.5"]);
+    let mut child = spawn(&command);
+    wait_for_rows(&mut child, &dir, 60);
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the run ended before row 60"
+    );
+    child.kill().unwrap(); // SIGKILL: status.json still says running
+    child.wait().unwrap();
+    assert!(dir.join("checkpoint.bin").exists());
+    // Another scene over it: refused, naming the key, and the checkpoint kept.
+    let other = run_args("lammps", &dir, &["--checkpoint-every", "0.5"]);
+    let o = springnet(&other);
+    assert_eq!(o.status.code(), Some(2), "{}", support::stderr(&o));
+    assert!(
+        support::stderr(&o).contains("interrupted run of another scene (noise: \"fast\" there"),
+        "{}",
+        support::stderr(&o)
+    );
+    assert!(
+        dir.join("checkpoint.bin").exists(),
+        "the refusal kept the checkpoint"
+    );
+    // The same command: resumed, and the outputs are those of the uninterrupted run.
+    let o = springnet(&command);
+    assert!(o.status.success(), "{}", support::stderr(&o));
+    assert!(
+        support::stderr(&o).contains("resuming it from its checkpoint"),
+        "{}",
+        support::stderr(&o)
+    );
+    assert_same_outputs(&full, &dir, "the same command again after SIGKILL");
+    // Once more over the finished run: refused; with --overwrite, run again from the start.
+    let o = springnet(&command);
+    assert_eq!(o.status.code(), Some(2), "{}", support::stderr(&o));
+    assert!(support::stderr(&o).contains("holds a finished run"));
+    let o = springnet(&[command.clone(), vec!["--overwrite".to_string()]].concat());
+    assert!(o.status.success(), "{}", support::stderr(&o));
+    assert_same_outputs(&full, &dir, "--overwrite over the finished run");
+}

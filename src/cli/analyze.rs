@@ -32,7 +32,7 @@ pub fn main(args: AnalyzeArgs) -> Result<(), Failure> {
     let network = args
         .network
         .as_deref()
-        .map(read_data_file)
+        .map(|path| read_data_file(path).map(|file| file.network))
         .transpose()
         .map_err(Failure::input)?;
     let options = AnalyzeOptions {

@@ -46,7 +46,7 @@ pub enum DeckProtocol {
 
 /// `springnet deck`.
 pub fn main(args: DeckArgs) -> Result<(), Failure> {
-    let (mut cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    let (mut cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
     match args.protocol {
         Some(DeckProtocol::Modulus) => {
             let times = ModulusTimes {
@@ -72,6 +72,10 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
         }
         Some(DeckProtocol::Unbreakable) => cfg.break_stretch = None,
         None => {}
+    }
+    if let Some(file) = &file {
+        file.record_in(&args.out, &cfg)
+            .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
     }
     write_deck(&cfg, &network, &args.out).map_err(Failure::input)?;
     if args.quiet {

@@ -53,7 +53,11 @@ pub fn lammps_failure(e: FolderError<LammpsRunError>, stop: &StopSignal, out: &P
 
 /// `springnet lammps`.
 pub fn main(args: LammpsArgs) -> Result<(), Failure> {
-    let (cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    let (cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    if let Some(file) = &file {
+        file.record_in(&args.out, &cfg)
+            .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
+    }
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
     let stop = StopSignal::install().map_err(Failure::input)?;
     let summary = run_lammps(&cfg, &network, &lammps, &args.out, Some(&stop))

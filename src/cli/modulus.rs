@@ -91,7 +91,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         unbreakable: true,
         ..args.scene.clone()
     };
-    let (mut base, network) = prepare(&scene, args.network.as_deref(), args.force)?;
+    let (mut base, network, _) = prepare(&scene, args.network.as_deref(), args.force)?;
     if args.seeds == 0 || (args.network.is_some() && args.seeds > 1) {
         return Err(Failure::input(anyhow::anyhow!(
             "--seeds {}: give at least 1, and only 1 with --network (a data file is one network)",

@@ -3,10 +3,10 @@
 use super::args::SceneArgs;
 use super::{progress_callback, Failure};
 use clap::Args;
-use springnet::lammps::data::read_data_file;
+use springnet::lammps::data::{read_data_file, record_lattice, DataFile};
 use springnet::network::Network;
 use springnet::protocol::outcome::RunError;
-use springnet::rundir::{self, FolderError, NativeRun, NativeRunError, StopSignal, Summary};
+use springnet::rundir::{self, FolderError, NativeRun, NativeRunError, Rerun, StopSignal, Summary};
 use springnet::scene::RunConfig;
 use std::borrow::Cow;
 use std::path::{Path, PathBuf};
@@ -37,19 +37,30 @@ pub struct RunArgs {
     /// DIR/dump.lammpstrj (deformation) and DIR/dump.equilibrate.lammpstrj, for OVITO or VMD.
     #[arg(long, value_name = "N", conflicts_with = "resume")]
     pub dump: Option<u64>,
+    /// Write DIR/network.data, the network at the start as a LAMMPS data file (LAMMPS and OVITO
+    /// read it); a --network run always writes it.
+    #[arg(long, conflicts_with = "resume")]
+    pub write_network: bool,
+    /// Replace what DIR holds (a finished, failed or interrupted run) with a run from the start.
+    /// Without it, an interrupted run of the same scene in DIR is resumed, and anything else
+    /// there is refused (exit 2).
+    #[arg(long, conflicts_with = "resume")]
+    pub overwrite: bool,
     /// Output folder (created; trace.csv, broken.csv, summary.json, status.json).
     #[arg(long, value_name = "DIR", required_unless_present = "resume")]
     pub out: Option<PathBuf>,
 }
 
-/// The validated scene and its network (generated, or read from `network`); warns when the
-/// scene melts, refuses a timestep above the stability limit unless `force`. Nothing is
-/// written.
+/// The validated scene and its network (generated, or read from `network` and held to the
+/// scene); warns when the scene melts or the file's bonds start beyond their rupture length,
+/// refuses a timestep above the stability limit unless `force`. Nothing is written: a network
+/// read from a file comes with its [`DataFile`] (without its network), for
+/// [`DataFile::record_in`] the run folder.
 pub fn prepare(
     scene: &SceneArgs,
     network: Option<&Path>,
     force: bool,
-) -> Result<(RunConfig, Network), Failure> {
+) -> Result<(RunConfig, Network, Option<DataFile>), Failure> {
     let cfg = scene
         .scene()
         .map_err(Failure::input)?
@@ -61,11 +72,19 @@ pub fn prepare(
     if let Some(warning) = cfg.melting_warning() {
         eprintln!("springnet: warning: {warning}");
     }
-    let network = match network {
-        Some(path) => read_data_file(path).map_err(Failure::input)?,
-        None => Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(Failure::input)?,
-    };
-    Ok((cfg, network))
+    match network {
+        Some(path) => {
+            let file = read_data_file(path).map_err(Failure::input)?;
+            for warning in file.check_against(&cfg).map_err(Failure::input)? {
+                eprintln!("springnet: warning: {warning}");
+            }
+            Ok((cfg, file.network.clone(), Some(file)))
+        }
+        None => {
+            let network = Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(Failure::input)?;
+            Ok((cfg, network, None))
+        }
+    }
 }
 
 /// The exit code and message of a native run folder that did not finish: 130 / 143 and the
@@ -116,12 +135,31 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
                 .out
                 .clone()
                 .expect("clap requires --out without --resume");
-            let (cfg, network) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+            let (cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+            let sha = file.as_ref().map(|f| f.sha256.as_str());
+            match rundir::rerun_of(&out, &cfg, sha, args.overwrite).map_err(Failure::input)? {
+                Rerun::Resume(checkpoint) => {
+                    eprintln!(
+                        "springnet: {} holds an interrupted run of this scene: resuming it from \
+                         its checkpoint",
+                        out.display()
+                    );
+                    let summary = resume_from(&out, *checkpoint, &args, &stop)?;
+                    return finish(&summary, &out, args.quiet);
+                }
+                Rerun::Fresh => {}
+            }
             let checkpoint_every = checkpoint_steps(args.checkpoint_every, &cfg)?;
             if let Some(n) = args.dump {
                 springnet::observe::dump::check_every(n, cfg.thermo)
                     .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
             }
+            match &file {
+                Some(file) => file.record_in(&out, &cfg),
+                None if args.write_network => record_lattice(&network, &cfg, &out),
+                None => Ok(()),
+            }
+            .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", out.display())))?;
             let size = (network.n_nodes() as f64).sqrt().round() as usize;
             let options = NativeRun {
                 checkpoint_every,
@@ -134,8 +172,13 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
             (summary, out)
         }
     };
-    if !args.quiet {
-        eprintln!("{}; outputs in {}", describe(&summary), out.display());
+    finish(&summary, &out, args.quiet)
+}
+
+/// The closing line of a finished run.
+fn finish(summary: &Summary, out: &Path, quiet: bool) -> Result<(), Failure> {
+    if !quiet {
+        eprintln!("{}; outputs in {}", describe(summary), out.display());
     }
     Ok(())
 }
@@ -167,6 +210,16 @@ fn resume(dir: &Path, args: &RunArgs, stop: &StopSignal) -> Result<Summary, Fail
         )));
     }
     let checkpoint = rundir::checkpoint_to_resume(dir).map_err(Failure::input)?;
+    resume_from(dir, checkpoint, args, stop)
+}
+
+/// Continues the run in `dir` from `checkpoint`.
+fn resume_from(
+    dir: &Path,
+    checkpoint: springnet::protocol::checkpoint::Checkpoint,
+    args: &RunArgs,
+    stop: &StopSignal,
+) -> Result<Summary, Failure> {
     if let Some(warning) = rundir::vector_unit_warning(&checkpoint, dir) {
         eprintln!("springnet: warning: {warning}");
     }

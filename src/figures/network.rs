@@ -46,6 +46,18 @@ impl SnapshotObserver for Capture {
     }
 }
 
+/// The network a run folder ran: its `network.data` when it has one (a `--network` run, a
+/// LAMMPS run's deck), else the generated lattice of its scene.
+fn network_of_folder(dir: &Path, cfg: &RunConfig) -> Result<Network, FigureError> {
+    let data = dir.join(crate::rundir::NETWORK_DATA_FILE);
+    if data.exists() {
+        return crate::lammps::data::read_data_file(&data)
+            .map(|file| file.network)
+            .map_err(|e| FigureError::Data(e.to_string()));
+    }
+    Ok(Network::triangular(cfg.size, cfg.p, cfg.seed)?)
+}
+
 /// The pictures of the run folder `dir` into `out`: its broken bonds on the rest network,
 /// coloured before / after the peak, and its bonds coloured by extension at `at_strain` (the
 /// run is replayed to that strain: the same scene and seeds give the same trajectory; default
@@ -58,7 +70,7 @@ pub fn network_figures(
     let summary = Summary::read(dir)
         .map_err(|e| FigureError::Data(format!("{e} (the pictures need the run's scene)")))?;
     let cfg = &summary.scene;
-    let network = Network::triangular(cfg.size, cfg.p, cfg.seed)?;
+    let network = network_of_folder(dir, cfg)?;
     let broken = read_broken(&dir.join("broken.csv")).map_err(FigureError::Data)?;
     let peak = summary.descriptors.peak_strain.unwrap_or(f64::INFINITY);
     let when: BTreeMap<u64, f64> = broken.iter().map(|b| (b.bond, b.strain)).collect();

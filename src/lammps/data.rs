@@ -1,10 +1,16 @@
 //! LAMMPS data files (atom_style bond, one atom type, one bond type, 2D): the writer the deck
 //! uses and a strict reader for `--network FILE`. The reader keeps the file's atom order (LAMMPS's
 //! local order on one rank) and puts the bonds in LAMMPS's bond-list order: by storing atom
-//! (atom1) in atom order, then in file order.
+//! (atom1) in atom order, then in file order. What the file says of the physics (its `Bond
+//! Coeffs`) is kept and held to the scene before a run ([`DataFile::check_against`]), with the
+//! network's geometry: nothing in the file is ignored without a word.
 
 use crate::cell::Cell;
 use crate::network::{Bond, Network};
+use crate::observe::files::write_atomic;
+use crate::rundir::{write_network_note, BondType, NetworkNote, NETWORK_DATA_FILE};
+use crate::scene::RunConfig;
+use crate::units::{lammps_bond_k, REST_LENGTH};
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -12,7 +18,7 @@ use thiserror::Error;
 
 /// A data file that cannot be used, with the file and line.
 #[derive(Debug, Error, PartialEq)]
-#[error("{file}:{line}: {message}")]
+#[error("{file}{}: {message}", if *line > 0 { format!(":{line}") } else { String::new() })]
 pub struct DataError {
     /// File name as given.
     pub file: String,
@@ -20,6 +26,249 @@ pub struct DataError {
     pub line: usize,
     /// What is wrong and what to do.
     pub message: String,
+}
+
+/// One `Bond Coeffs` line, read as `bond_style harmonic`: E = K (r - r0)^2.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BondCoeff {
+    /// 1-based line number in the file.
+    pub line: usize,
+    /// Bond type.
+    pub bond_type: u64,
+    /// K (energy / length^2), LAMMPS's convention: the spring constant is 2 K.
+    pub k: f64,
+    /// Rest length r0 (length units).
+    pub r0: f64,
+}
+
+/// A data file read: the network and what the file says of its springs.
+#[derive(Clone, Debug)]
+pub struct DataFile {
+    /// File name as given.
+    pub file: String,
+    /// The network, in LAMMPS's atom and bond-list order.
+    pub network: Network,
+    /// The `Bond Coeffs` lines, in file order (empty when the file has none).
+    pub bond_coeffs: Vec<BondCoeff>,
+    /// The line of each bond of `network.bonds`, in the same order.
+    pub bond_lines: Vec<usize>,
+    /// SHA-256 of the file's bytes (hex).
+    pub sha256: String,
+}
+
+/// Empty strips of the box narrower than this (length units, two rest lengths) are gaps of a
+/// network, not a box larger than the network.
+pub const EMPTY_STRIP: f64 = 2.0 * REST_LENGTH;
+
+/// Bonds of an unbreakable scene stretched beyond this fraction of their rest length start with
+/// enough stored energy to heat the network: they are named up front.
+pub const STRETCHED_UNBREAKABLE: f64 = 0.1;
+
+impl DataFile {
+    /// The line of the bond with this id (0 when it has none).
+    fn line_of_bond(&self, id: u64) -> usize {
+        self.network
+            .bonds
+            .iter()
+            .position(|b| b.id == id)
+            .map_or(0, |k| self.bond_lines[k])
+    }
+
+    fn error(&self, line: usize, message: String) -> DataError {
+        DataError {
+            file: self.file.clone(),
+            line,
+            message,
+        }
+    }
+
+    /// Holds the file to the scene before anything runs. Refused (with the line): a `Bond
+    /// Coeffs` K other than the scene's mu / 2 (the message gives the `--mu` that runs it), a
+    /// rest length other than 1, and a bond across an empty strip of the box (a sheet in a larger
+    /// box). Returned as warnings: bonds that start beyond their rupture length l0 + lambda (or,
+    /// unbreakable, stretched by more than 10 %), with their count and the first.
+    pub fn check_against(&self, cfg: &RunConfig) -> Result<Vec<String>, DataError> {
+        let k_scene = lammps_bond_k(cfg.mu);
+        for c in &self.bond_coeffs {
+            if c.r0 != REST_LENGTH {
+                return Err(self.error(
+                    c.line,
+                    format!(
+                        "Bond Coeffs {} {} {}: rest length r0 = {} is not l0 = 1; springnet runs \
+                         every spring at rest length 1 (lengths are in units of l0: scale the \
+                         coordinates and the box by 1 / {})",
+                        c.bond_type, c.k, c.r0, c.r0, c.r0
+                    ),
+                ));
+            }
+            if c.k != k_scene {
+                return Err(self.error(
+                    c.line,
+                    format!(
+                        "Bond Coeffs {} {} {}: K = {} (E = K (r - r0)^2) differs from the scene's \
+                         K = mu / 2 = {k_scene}; give --mu {} (or mu = {} in the scene file) to \
+                         run these springs, or drop the Bond Coeffs section to run mu = {}",
+                        c.bond_type,
+                        c.k,
+                        c.r0,
+                        c.k,
+                        2.0 * c.k,
+                        2.0 * c.k,
+                        cfg.mu
+                    ),
+                ));
+            }
+        }
+        let net = &self.network;
+        if let Some(c) = net.bond_across_empty_strip(EMPTY_STRIP) {
+            let axis = ["x", "y"][c.axis];
+            return Err(self.error(
+                self.line_of_bond(c.bond.id),
+                format!(
+                    "bond {} (atoms {}-{}) is {:.4} long and spans an empty strip {axis} in \
+                     ({}, {}) of a box {} long: the box is larger than the network along {axis}, \
+                     so its bonds across the boundary are stretched across the gap; give the box \
+                     the network's period along {axis}, or remove the bonds across it",
+                    c.bond.id,
+                    c.bond.atoms.0,
+                    c.bond.atoms.1,
+                    c.bond.length,
+                    c.strip.0,
+                    c.strip.1,
+                    c.box_length
+                ),
+            ));
+        }
+        let (limit, what) = match cfg.break_length() {
+            Some(l) => (
+                l,
+                format!("their rupture length l0 + lambda = {l}; they break at the first check"),
+            ),
+            None => (
+                REST_LENGTH * (1.0 + STRETCHED_UNBREAKABLE),
+                "1.1 l0 (10 % stretch); they start with stored elastic energy, which heats the \
+                 network"
+                    .to_string(),
+            ),
+        };
+        Ok(net
+            .bonds_longer_than(limit)
+            .map(|long| {
+                format!(
+                    "{}:{}: {} of {} bonds start longer than {what} (the first: bond {}, atoms \
+                     {}-{}, length {:.4})",
+                    self.file,
+                    self.line_of_bond(long.first.id),
+                    long.count,
+                    net.bonds.len(),
+                    long.first.id,
+                    long.first.atoms.0,
+                    long.first.atoms.1,
+                    long.first.length
+                )
+            })
+            .into_iter()
+            .collect())
+    }
+}
+
+impl DataFile {
+    /// What the records of a run on this file say of its network (`cfg`'s springs where the
+    /// file gives none).
+    pub fn note(&self, cfg: &RunConfig) -> NetworkNote {
+        let cell = &self.network.cell;
+        let bond_types = match self.bond_coeffs.as_slice() {
+            [] => vec![BondType {
+                bond_type: 1,
+                k: lammps_bond_k(cfg.mu),
+                r0: REST_LENGTH,
+                from_file: false,
+            }],
+            coeffs => coeffs
+                .iter()
+                .map(|c| BondType {
+                    bond_type: c.bond_type,
+                    k: c.k,
+                    r0: c.r0,
+                    from_file: true,
+                })
+                .collect(),
+        };
+        NetworkNote {
+            source: "file".into(),
+            path: self.file.clone(),
+            sha256: self.sha256.clone(),
+            n_nodes: self.network.n_nodes(),
+            n_bonds: self.network.bonds.len(),
+            box_bounds: [[cell.lo[0], cell.hi[0]], [cell.lo[1], cell.hi[1]]],
+            bond_types,
+        }
+    }
+
+    /// Where the network came from.
+    pub fn origin(&self) -> NetworkOrigin {
+        NetworkOrigin::File {
+            path: self.file.clone(),
+            sha256: self.sha256.clone(),
+        }
+    }
+
+    /// Writes into the run folder `dir`, before the run: `network.data` (the network as read, in
+    /// LAMMPS's order, for LAMMPS and OVITO) and `network.json` (its note).
+    pub fn record_in(&self, dir: &Path, cfg: &RunConfig) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        let data = write_data(&self.network, &self.origin().title(cfg));
+        write_atomic(&dir.join(NETWORK_DATA_FILE), data.as_bytes())?;
+        write_network_note(dir, &self.note(cfg))
+    }
+}
+
+/// Where a network came from, for a deck's header and the title of the data files written.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NetworkOrigin {
+    /// The generated lattice of the scene (its L, p and seed).
+    Lattice,
+    /// A data file, by path and SHA-256.
+    File {
+        /// The path as given.
+        path: String,
+        /// SHA-256 of its bytes (hex).
+        sha256: String,
+    },
+}
+
+impl NetworkOrigin {
+    /// "L = 16, p = 0.65, seed 1" or "read from tri8.data, sha256 ab12...".
+    pub fn describe(&self, cfg: &RunConfig) -> String {
+        match self {
+            NetworkOrigin::Lattice => format!("L = {}, p = {}, seed {}", cfg.size, cfg.p, cfg.seed),
+            NetworkOrigin::File { path, sha256 } => format!("read from {path}, sha256 {sha256}"),
+        }
+    }
+
+    /// The title line of a data file of this network.
+    pub fn title(&self, cfg: &RunConfig) -> String {
+        format!(
+            "springnet network: {} (atom_style bond)",
+            self.describe(cfg)
+        )
+    }
+}
+
+/// Writes the generated lattice of `cfg` as `DIR/network.data` (a run given `--write-network`).
+pub fn record_lattice(network: &Network, cfg: &RunConfig, dir: &Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let text = write_data(network, &NetworkOrigin::Lattice.title(cfg));
+    write_atomic(&dir.join(NETWORK_DATA_FILE), text.as_bytes())
+}
+
+/// SHA-256 of `bytes` as lower-case hex.
+fn hex_sha256(bytes: &[u8]) -> String {
+    use sha2::{Digest, Sha256};
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// Largest file the reader accepts (bytes); a network of 4096^2 nodes needs about 1.5 GB.
@@ -70,7 +319,7 @@ pub fn write_data(network: &Network, title: &str) -> String {
 }
 
 /// Reads a data file from disk.
-pub fn read_data_file(path: &Path) -> Result<Network, DataError> {
+pub fn read_data_file(path: &Path) -> Result<DataFile, DataError> {
     let file = path.display().to_string();
     let err = |message: String| DataError {
         file: file.clone(),
@@ -114,7 +363,7 @@ fn strip_comment(line: &str) -> &str {
 }
 
 /// Parses data-file bytes; `file` names the source in errors.
-pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
+pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
     let text = match std::str::from_utf8(bytes) {
         Ok(t) => t,
         Err(e) => {
@@ -255,6 +504,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
     let mut atoms: Option<AtomColumns> = None;
     let mut velocities: Option<Vec<(usize, u64, f64, f64)>> = None;
     let mut bonds: Option<Vec<(usize, u64, u64, u64)>> = None;
+    let mut bond_coeffs: Option<Vec<BondCoeff>> = None;
     while lines.pos < lines.lines.len() {
         let (ln, raw) = lines.lines[lines.pos];
         let line = strip_comment(raw);
@@ -269,6 +519,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
             "Atoms" => atoms.is_some(),
             "Velocities" => velocities.is_some(),
             "Bonds" => bonds.is_some(),
+            "Bond" => bond_coeffs.is_some(),
             _ => false,
         };
         if repeated {
@@ -432,8 +683,52 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
                 bonds = Some(b);
             }
             "Bond" if line.starts_with("Bond Coeffs") => {
-                // The scene's --mu sets the springs; coefficients in the file are not used.
-                section_rows(&mut lines, 1)?;
+                if !style_hint.is_empty() && style_hint != "harmonic" {
+                    return Err(lines.error(
+                        ln,
+                        format!(
+                            "Bond Coeffs of style '{style_hint}'; springnet's springs are \
+                             harmonic (Bond Coeffs # harmonic: 'type K r0')"
+                        ),
+                    ));
+                }
+                let mut coeffs = Vec::new();
+                for (l, w) in section_rows(&mut lines, 1)? {
+                    if w.len() != 3 {
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "a Bond Coeffs line is read as harmonic 'type K r0' (E = K (r - \
+                                 r0)^2, 3 fields), not {} fields",
+                                w.len()
+                            ),
+                        ));
+                    }
+                    if w[0] != "1" {
+                        return Err(lines.error(
+                            l,
+                            format!(
+                                "bond type '{}': springnet networks have one bond type, 1",
+                                w[0]
+                            ),
+                        ));
+                    }
+                    let k = parse_f64(&lines, l, w[1], "K")?;
+                    let r0 = parse_f64(&lines, l, w[2], "r0")?;
+                    if k <= 0.0 || r0 <= 0.0 {
+                        return Err(lines.error(
+                            l,
+                            format!("Bond Coeffs K = {k}, r0 = {r0}: both must be > 0"),
+                        ));
+                    }
+                    coeffs.push(BondCoeff {
+                        line: l,
+                        bond_type: 1,
+                        k,
+                        r0,
+                    });
+                }
+                bond_coeffs = Some(coeffs);
             }
             _ => {
                 return Err(lines.error(
@@ -516,22 +811,32 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<Network, DataError> {
                 ),
             ));
         }
-        list.push(Bond {
-            i: i as u32,
-            j: j as u32,
-            id,
-        });
+        list.push((
+            Bond {
+                i: i as u32,
+                j: j as u32,
+                id,
+            },
+            l,
+        ));
     }
     // LAMMPS's bond list: by storing atom in atom order, then in file order.
-    list.sort_by_key(|b| b.i);
-    Ok(Network {
-        cell,
-        x,
-        y,
-        vx,
-        vy,
-        tags,
-        bonds: list,
+    list.sort_by_key(|(b, _)| b.i);
+    let (list, bond_lines) = list.into_iter().unzip();
+    Ok(DataFile {
+        file: file.to_string(),
+        network: Network {
+            cell,
+            x,
+            y,
+            vx,
+            vy,
+            tags,
+            bonds: list,
+        },
+        bond_coeffs: bond_coeffs.unwrap_or_default(),
+        bond_lines,
+        sha256: hex_sha256(bytes),
     })
 }
 
@@ -621,7 +926,7 @@ mod tests {
     fn written_network_reads_back_identically() {
         let net = Network::triangular(8, 0.7, 4).unwrap();
         let text = write_data(&net, "test");
-        let back = parse_data(text.as_bytes(), "t.data").unwrap();
+        let back = parse_data(text.as_bytes(), "t.data").unwrap().network;
         assert_eq!(back.x, net.x);
         assert_eq!(back.y, net.y);
         assert_eq!(back.bonds, net.bonds);
@@ -634,7 +939,7 @@ mod tests {
         let text = "t\n\n3 atoms\n2 bonds\n1 atom types\n1 bond types\n0 10 xlo xhi\n0 10 ylo \
             yhi\n-0.5 0.5 zlo zhi\n\nAtoms # bond\n\n7 1 1 1 1 0\n3 1 1 2 1 0\n5 1 1 3 1 \
             0\n\nBonds\n\n1 1 3 5\n2 1 7 3\n";
-        let net = parse_data(text.as_bytes(), "t").unwrap();
+        let net = parse_data(text.as_bytes(), "t").unwrap().network;
         // Atom 7 is first in local order, so its bond (id 2) comes first.
         assert_eq!(
             net.bonds.iter().map(|b| b.id).collect::<Vec<_>>(),

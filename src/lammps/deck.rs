@@ -1,7 +1,7 @@
 //! LAMMPS decks: the data file of a network and the input script made from the commented
 //! templates in `lammps_inputs/`, one per protocol, with the scene's values filled in.
 
-use super::data::write_data;
+use super::data::{write_data, NetworkOrigin};
 use crate::integrate::IntegratorKind;
 use crate::network::Network;
 use crate::observe::files::write_atomic;
@@ -80,9 +80,18 @@ pub enum WriteDeckError {
     },
 }
 
-/// Writes the fracture (or unbreakable) deck of `cfg` on `network` into `dir`.
+/// Writes the fracture (or unbreakable) deck of `cfg` on `network` into `dir`. When `dir` holds
+/// a `network.json` (the network was read from a file), the deck's header and data-file title
+/// name that file; otherwise the generated lattice of `cfg`.
 pub fn write_deck(cfg: &RunConfig, network: &Network, dir: &Path) -> Result<(), WriteDeckError> {
-    render(cfg, network)?.write(dir)
+    let origin = match crate::rundir::read_network_note(dir) {
+        Ok(Some(note)) => NetworkOrigin::File {
+            path: note.path,
+            sha256: note.sha256,
+        },
+        _ => NetworkOrigin::Lattice,
+    };
+    render(cfg, network, &origin)?.write(dir)
 }
 
 /// Shortest decimal text that reads back as the same double (LAMMPS parses with strtod).
@@ -144,7 +153,11 @@ fn thermostat_fixes(cfg: &RunConfig) -> Result<String, DeckError> {
 }
 
 /// The deck of `cfg` on `network`.
-pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
+pub fn render(
+    cfg: &RunConfig,
+    network: &Network,
+    origin: &NetworkOrigin,
+) -> Result<Deck, DeckError> {
     let template = if cfg.break_stretch.is_some() {
         FRACTURE_TEMPLATE
     } else {
@@ -158,12 +171,10 @@ pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
     );
     let _ = writeln!(
         header,
-        "#   network: {} nodes, {} bonds (L = {}, p = {}, seed {})",
+        "#   network: {} nodes, {} bonds ({})",
         network.n_nodes(),
         network.bonds.len(),
-        cfg.size,
-        cfg.p,
-        cfg.seed
+        origin.describe(cfg)
     );
     let _ = writeln!(header, "#   T* = {}  ->  kT = {}", cfg.tstar, num(cfg.kt()));
     let _ = writeln!(
@@ -231,10 +242,7 @@ pub fn render(cfg: &RunConfig, network: &Network) -> Result<Deck, DeckError> {
         ("thermo", cfg.thermo.to_string()),
     ]);
     let input = fill(template, &fields);
-    let title = format!(
-        "springnet network: L = {}, p = {}, seed {} (atom_style bond)",
-        cfg.size, cfg.p, cfg.seed
-    );
+    let title = origin.title(cfg);
     Ok(Deck {
         data: write_data(network, &title),
         input,
@@ -256,7 +264,7 @@ mod tests {
             };
             let cfg = scene.validate().unwrap();
             let net = Network::triangular(8, 0.65, 1).unwrap();
-            let deck = render(&cfg, &net).unwrap();
+            let deck = render(&cfg, &net, &NetworkOrigin::Lattice).unwrap();
             assert!(!deck.input.contains("{{"), "{}", deck.input);
             assert!(deck.input.contains("bond_coeff      1 500.0 1.0"));
             assert_eq!(deck.input.contains("bond/break"), !unbreakable);

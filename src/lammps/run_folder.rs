@@ -124,6 +124,10 @@ pub fn record_lammps_run(
     };
     let mut summary = summarise("lammps", cfg, totals, &rows);
     summary.lammps_version = timing.version.clone();
+    summary.network = crate::rundir::read_network_note(out).map_err(|e| LammpsRunError::Write {
+        dir: out.to_path_buf(),
+        source: std::io::Error::other(e),
+    })?;
     write_summary(out, &summary).map_err(|source| LammpsRunError::Write {
         dir: out.to_path_buf(),
         source,

@@ -6,6 +6,8 @@
 //! node (i, j) as `j * L + i` (row-major, as the `Atoms` section of the deck); each node owns, in
 //! this order, the bond to its right neighbour, to its upper-left and to its upper-right neighbour.
 
+pub mod geometry;
+
 use crate::cell::Cell;
 use crate::units::{REST_LENGTH, ROW_SPACING};
 use rand::{Rng, SeedableRng};

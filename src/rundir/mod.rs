@@ -7,6 +7,8 @@
 mod folder_sink;
 mod lifecycle;
 mod native;
+mod network_note;
+mod rerun;
 mod status;
 mod stop;
 mod summary;
@@ -17,6 +19,11 @@ pub use native::{
     checkpoint_to_resume, record_native_run, resume_native, run_native, run_native_perturbed,
     vector_unit_warning, NativeRun, NativeRunError, ResumeError,
 };
+pub use network_note::{
+    read_network_note, write_network_note, BondType, NetworkNote, NETWORK_DATA_FILE,
+    NETWORK_NOTE_FILE,
+};
+pub use rerun::{rerun_of, Rerun, RerunError};
 pub use status::{is_finished, read_status, write_status, Status};
 pub use stop::StopSignal;
 pub use summary::{summarise, write_summary, RunTotals, SchemeNote, Summary};

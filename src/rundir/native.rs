@@ -202,7 +202,8 @@ pub fn record_native_run(
     let any_broken = sink.rows.last().is_some_and(|r| r.broken > 0);
     let _ = sink.finish(any_broken);
     let outcome = result?;
-    let summary = summarise("native", cfg, (&outcome).into(), &sink.rows);
+    let mut summary = summarise("native", cfg, (&outcome).into(), &sink.rows);
+    summary.network = super::read_network_note(out).map_err(std::io::Error::other)?;
     write_summary(out, &summary)?;
     Ok(summary)
 }

@@ -45,6 +45,11 @@ pub struct Summary {
     /// for native runs and in older summaries.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps_version: Option<String>,
+    /// The network when it was read from a file (`--network`): the file, its SHA-256, counts,
+    /// box and springs; the scene's size, p and seed then do not describe it. Absent for the
+    /// generated lattice the scene describes.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub network: Option<super::NetworkNote>,
 }
 
 /// The scheme a run used, spelled out for a reader of summary.json.
@@ -195,5 +200,6 @@ pub fn summarise(engine: &str, scene: &RunConfig, totals: RunTotals, rows: &[Tra
         springnet_version: env!("CARGO_PKG_VERSION").into(),
         vector_unit: (engine == "native").then(|| crate::simd::Isa::detect().name().to_string()),
         lammps_version: None,
+        network: None,
     }
 }

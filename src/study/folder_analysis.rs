@@ -278,8 +278,15 @@ pub fn analyze_folder(
         let network = match (network, &summary) {
             (Some(n), _) => n,
             (None, Some(s)) => {
-                rebuilt = Network::triangular(s.scene.size, s.scene.p, s.scene.seed)
-                    .map_err(|e| AnalyzeError::Read(e.to_string()))?;
+                let data = dir.join(crate::rundir::NETWORK_DATA_FILE);
+                rebuilt = if data.exists() {
+                    crate::lammps::data::read_data_file(&data)
+                        .map(|file| file.network)
+                        .map_err(|e| AnalyzeError::Read(e.to_string()))?
+                } else {
+                    Network::triangular(s.scene.size, s.scene.p, s.scene.seed)
+                        .map_err(|e| AnalyzeError::Read(e.to_string()))?
+                };
                 &rebuilt
             }
             (None, None) => {
