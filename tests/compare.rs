@@ -325,6 +325,7 @@ fn synthetic_set(dt_offset: f64, noise_sign: f64) -> Vec<RunData> {
                 n_bonds: 100,
                 trace,
                 broken: Vec::new(),
+                failure_strain: None,
             }
         })
         .collect()

@@ -5,6 +5,8 @@
 
 mod support;
 
+use std::path::Path;
+
 fn crosscheck(extra: &[&str]) -> (Option<i32>, String) {
     assert!(
         springnet::lammps::runner::which("lmp").is_some(),
@@ -170,7 +172,46 @@ fn the_fast_path_agrees_with_lammps_default_scheme_and_the_report_names_both_sch
     );
     assert_eq!(sides["native"]["validated_fast_path"], true);
     assert_eq!(sides["agree"], true);
+    // The LAMMPS that ran, by executable and by the version its runs printed.
+    let binary = &sides["lammps_binary"];
+    let executable = binary["executable"].as_str().unwrap();
+    assert!(
+        Path::new(executable).is_absolute() && Path::new(executable).exists(),
+        "{binary}"
+    );
+    let printed = support::read_json(&cc.join("lammps/seed_0001/summary.json"))["lammps_version"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert_eq!(
+        binary["versions"][0].as_str(),
+        Some(printed.as_str()),
+        "{binary}"
+    );
+    // What it could see: a resolution for the peak stress and the stress curve.
+    let resolution = sides["resolution"].as_array().unwrap();
+    let detectable = |name: &str| {
+        resolution
+            .iter()
+            .find(|r| r["quantity"] == name)
+            .and_then(|r| r["detectable"].as_f64())
+    };
+    assert!(
+        detectable("peak_stress").is_some_and(|d| d > 0.0),
+        "{resolution:?}"
+    );
+    assert!(
+        detectable("stress_curve").is_some_and(|d| d > 0.0),
+        "{resolution:?}"
+    );
     let report = std::fs::read_to_string(cc.join("report.md")).unwrap();
+    assert!(
+        report.contains(&format!("LAMMPS executable: {executable}"))
+            && report.contains(&printed)
+            && report.contains("peak_stress: B - A = ")
+            && report.contains("could detect"),
+        "{report}"
+    );
     assert!(
         report.contains("## Schemes")
             && report.contains(&format!("gjf, dt = {}", springnet::scene::FAST_SCHEME.dt))

@@ -155,3 +155,13 @@ impl SceneArgs {
         Ok(base.overlay(&flags))
     }
 }
+
+/// A percentage above 0 (`--resolve PCT`).
+pub fn percent(text: &str) -> Result<f64, String> {
+    match text.parse::<f64>() {
+        Ok(v) if v > 0.0 && v.is_finite() => Ok(v),
+        _ => Err(format!(
+            "'{text}' is not a percentage above 0 (e.g. 2 for 2 %)"
+        )),
+    }
+}

@@ -33,6 +33,11 @@ pub struct CompareArgs {
     /// Strain bin width.
     #[arg(long, value_name = "S", default_value_t = 0.01)]
     pub bin: f64,
+    /// Also say how many networks per set would detect a difference of PCT % of each headline
+    /// observable (peak stress, phi_p, failure strain, final broken fraction, temperature, the
+    /// stress curve), from the spreads measured here: a planning answer.
+    #[arg(long, value_name = "PCT", value_parser = super::args::percent)]
+    pub resolve: Option<f64>,
 }
 
 /// `springnet compare`.
@@ -41,6 +46,7 @@ pub fn main(args: CompareArgs) -> Result<(), Failure> {
         alpha: args.alpha,
         margin: args.margin,
         bin: args.bin,
+        resolve: args.resolve.map(|pct| pct / 100.0),
     };
     let out = args
         .out

@@ -40,6 +40,11 @@ pub struct CrosscheckArgs {
     /// Strain bin width.
     #[arg(long, default_value_t = 0.01, value_name = "S")]
     pub bin: f64,
+    /// Also say how many networks per set would detect a difference of PCT % of each headline
+    /// observable (peak stress, phi_p, failure strain, final broken fraction, temperature, the
+    /// stress curve), from the spreads measured here: a planning answer.
+    #[arg(long, value_name = "PCT", value_parser = super::args::percent)]
+    pub resolve: Option<f64>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -126,6 +131,7 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
             alpha: args.alpha,
             margin: args.margin,
             bin: args.bin,
+            resolve: args.resolve.map(|pct| pct / 100.0),
         },
         stop: &stop,
         on_run_ended: Some(&tick),

@@ -26,7 +26,10 @@
 //! the pooled strains are not independent and its p-value is an approximation (too small, if
 //! anything: it errs towards reporting a difference).
 
-use super::stats::{holm, ks_two_sample, mean_sem, paired_t, welch_t, MeanSem, TestOutcome};
+use super::stats::{
+    detectable_difference, holm, ks_two_sample, mean_sem, networks_for, paired_t, welch_t, MeanSem,
+    TestOutcome, RESOLUTION_POWER,
+};
 use crate::observe::trace_descriptors::{describe, Descriptors};
 use crate::observe::{BrokenRow, TraceRow};
 use serde::Serialize;
@@ -44,6 +47,8 @@ pub struct RunData {
     pub trace: Vec<TraceRow>,
     /// Every broken bond.
     pub broken: Vec<BrokenRow>,
+    /// Strain at which the network stopped percolating in y (None if it never did).
+    pub failure_strain: Option<f64>,
 }
 
 /// Settings of a comparison.
@@ -58,6 +63,10 @@ pub struct CompareOptions {
     pub margin: f64,
     /// Width of the strain bins.
     pub bin: f64,
+    /// A resolution asked for, as a fraction of each headline observable's mean in set A: the
+    /// report then says how many networks per set would detect it (a planning answer; `None`:
+    /// not asked).
+    pub resolve: Option<f64>,
 }
 
 impl Default for CompareOptions {
@@ -66,8 +75,33 @@ impl Default for CompareOptions {
             alpha: 0.05,
             margin: 0.05,
             bin: 0.01,
+            resolve: None,
         }
     }
+}
+
+/// The observables a comparison states its resolution for, with the stress curve.
+pub const HEADLINE: [&str; 5] = [
+    "peak_stress",
+    "broken_fraction_at_peak",
+    "failure_strain",
+    "broken_fraction_final",
+    "mean_temperature",
+];
+
+/// What a comparison could see in one headline observable, relative to set A's mean.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Resolution {
+    /// The observable ("peak_stress", ..., or "stress_curve": the median over the stress bins).
+    pub quantity: String,
+    /// (B - A) / |A| (NaN for the stress curve).
+    pub difference: f64,
+    /// Its 95 % confidence interval, relative to |A| (NaN for the stress curve).
+    pub ci95: (f64, f64),
+    /// The smallest |B - A| / |A| detected in 80 % of repetitions at Holm's strictest level.
+    pub detectable: f64,
+    /// Networks per set that would detect the resolution asked for (`resolve`), if asked.
+    pub networks_needed: Option<usize>,
 }
 
 /// Paired (same network seeds in both sets) or unpaired design.
@@ -139,6 +173,10 @@ pub struct QuantityRow {
     pub margin: Option<f64>,
     /// Holm-adjusted p-value over every test of the comparison.
     pub p_adjusted: f64,
+    /// The smallest |B - A| this test detects in 80 % of repetitions at Holm's strictest level
+    /// alpha / (tests in the family), from the measured spread and the network count; `None`
+    /// for KS and spread-free rows.
+    pub detectable: Option<f64>,
     /// Verdict.
     pub verdict: Verdict,
 }
@@ -194,6 +232,58 @@ impl Comparison {
                 Verdict::Equivalent | Verdict::DiffersWithinMargin
             )
         })
+    }
+
+    /// Holm's strictest level, alpha / (tests in the family): the level of the resolution.
+    pub fn strictest_level(&self) -> f64 {
+        self.options.alpha / self.rows.len().max(1) as f64
+    }
+
+    /// The resolution of each headline observable the comparison has ([`HEADLINE`]), then of
+    /// the stress curve (the median over its bins of each bin's resolution relative to its
+    /// mean in A).
+    pub fn resolution(&self) -> Vec<Resolution> {
+        let level = self.strictest_level();
+        let n = self.n_a.min(self.n_b);
+        let needed = |se: f64, scale: f64| {
+            self.options
+                .resolve
+                .and_then(|target| networks_for(se, n, target * scale, level, RESOLUTION_POWER))
+        };
+        let mut out: Vec<Resolution> = HEADLINE
+            .iter()
+            .filter_map(|&name| {
+                let row = self.rows.iter().find(|r| r.quantity == name)?;
+                let scale = row.a.mean.abs();
+                let detectable = row.detectable? / scale;
+                Some(Resolution {
+                    quantity: name.to_string(),
+                    difference: row.outcome.difference / scale,
+                    ci95: (row.outcome.ci95.0 / scale, row.outcome.ci95.1 / scale),
+                    detectable,
+                    networks_needed: needed(row.outcome.se, scale),
+                })
+            })
+            .filter(|r| r.detectable.is_finite())
+            .collect();
+        let mut bins: Vec<(f64, f64, f64)> = self
+            .rows
+            .iter()
+            .filter(|r| r.family == Family::StressBin && r.a.mean.abs() > 0.0)
+            .filter_map(|r| Some((r.detectable? / r.a.mean.abs(), r.outcome.se, r.a.mean.abs())))
+            .collect();
+        if !bins.is_empty() {
+            bins.sort_by(|x, y| x.0.total_cmp(&y.0));
+            let (detectable, se, scale) = bins[bins.len() / 2];
+            out.push(Resolution {
+                quantity: "stress_curve".into(),
+                difference: f64::NAN,
+                ci95: (f64::NAN, f64::NAN),
+                detectable,
+                networks_needed: needed(se, scale),
+            });
+        }
+        out
     }
 
     /// The rows that differ.
@@ -360,6 +450,7 @@ pub fn compare(
                 outcome,
                 margin,
                 p_adjusted: f64::NAN,
+                detectable: None,
                 verdict: Verdict::NoDetectableDifference,
             });
         };
@@ -425,15 +516,25 @@ pub fn compare(
     let of = |pick: fn(&Descriptors) -> Option<f64>| -> (Column, Column) {
         (da.iter().map(pick).collect(), db.iter().map(pick).collect())
     };
+    let failure: (Column, Column) = (
+        a.iter().map(|r| r.failure_strain).collect(),
+        b.iter().map(|r| r.failure_strain).collect(),
+    );
     let scalars = [
         ("peak_stress", of(|d| d.peak_stress)),
         ("peak_strain", of(|d| d.peak_strain)),
+        ("broken_fraction_at_peak", of(|d| d.broken_fraction_at_peak)),
+        ("failure_strain", failure),
         ("max_stress_drop", of(|d| d.max_stress_drop)),
         ("broken_fraction_final", (fa, fb)),
         ("mean_temperature", of(|d| d.mean_temperature)),
     ];
     for (name, (va, vb)) in scalars {
         let (xa, xb) = columns(design, &va, &vb);
+        if xa.len() < 2 || xb.len() < 2 {
+            // Too few runs have it (networks that never fail have no failure strain).
+            continue;
+        }
         let scale = mean_sem(&xa.iter().chain(&xb).map(|x| x.abs()).collect::<Vec<_>>()).mean;
         let margin = options.margin * scale;
         let outcome = test(design, &xa, &xb, margin);
@@ -456,8 +557,11 @@ pub fn compare(
     );
 
     let adjusted = holm(&rows.iter().map(|r| r.outcome.p_value).collect::<Vec<_>>());
+    let strictest = options.alpha / rows.len() as f64;
     for (row, p) in rows.iter_mut().zip(adjusted) {
         row.p_adjusted = p;
+        row.detectable =
+            detectable_difference(row.outcome.se, row.outcome.df, strictest, RESOLUTION_POWER);
         let within_margin = row.outcome.p_equivalence.is_some_and(|q| q < options.alpha);
         row.verdict = match (p < options.alpha, within_margin) {
             (true, true) => Verdict::DiffersWithinMargin,

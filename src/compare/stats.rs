@@ -77,6 +77,10 @@ pub struct TestOutcome {
     pub p_value: f64,
     /// TOST p-value of "|B - A| >= margin" (small = equivalent); None without a margin.
     pub p_equivalence: Option<f64>,
+    /// Standard error of the difference (0 for an exact comparison, NaN for KS).
+    pub se: f64,
+    /// Degrees of freedom of the t statistic (NaN for KS and exact comparisons).
+    pub df: f64,
 }
 
 /// Below this relative size a difference between spread-free sets counts as rounding.
@@ -100,6 +104,8 @@ fn t_outcome(
             statistic: if identical { 0.0 } else { f64::INFINITY },
             p_value: if identical { 1.0 } else { 0.0 },
             p_equivalence: Some(if difference.abs() <= margin { 0.0 } else { 1.0 }),
+            se: 0.0,
+            df: f64::NAN,
         };
     }
     let t = StudentsT::new(0.0, 1.0, df).expect("df >= 1");
@@ -116,7 +122,70 @@ fn t_outcome(
         statistic,
         p_value,
         p_equivalence: Some(p_lower.max(p_upper)),
+        se,
+        df,
     }
+}
+
+/// The power of the resolution a comparison states: a difference "it could detect" is one its
+/// test finds in 80 % of repetitions.
+pub const RESOLUTION_POWER: f64 = 0.8;
+
+/// The smallest true |difference| that a two-sided t-test with standard error `se` and `df`
+/// degrees of freedom detects with probability `power` at level `level`:
+/// (t_{1 - level/2} + t_{power}) se, the usual shifted-central-t approximation of the
+/// noncentral t (slightly optimistic below 5 degrees of freedom). `None` without a usable
+/// spread.
+pub fn detectable_difference(se: f64, df: f64, level: f64, power: f64) -> Option<f64> {
+    if !(se.is_finite() && se > 0.0 && df >= 1.0 && level > 0.0 && level < 1.0) {
+        return None;
+    }
+    // statrs's t quantiles lose accuracy at very many degrees of freedom, where the t is the
+    // normal to 1e-5.
+    let quantile = |q: f64| -> Option<f64> {
+        if df > 1e5 {
+            Some(
+                statrs::distribution::Normal::new(0.0, 1.0)
+                    .ok()?
+                    .inverse_cdf(q),
+            )
+        } else {
+            Some(StudentsT::new(0.0, 1.0, df).ok()?.inverse_cdf(q))
+        }
+    };
+    Some((quantile(1.0 - level / 2.0)? + quantile(power)?) * se)
+}
+
+/// How many networks per set a test whose standard error is `se` with `n` networks needs to
+/// detect a difference of `target` with probability `power` at `level` (the standard error
+/// shrinks as 1 / sqrt(n), the degrees of freedom are n - 1); `None` above a million.
+pub fn networks_for(se: f64, n: usize, target: f64, level: f64, power: f64) -> Option<usize> {
+    if !(target > 0.0 && se.is_finite() && se > 0.0 && n >= 2) {
+        return None;
+    }
+    let spread = se * (n as f64).sqrt();
+    let detects = |m: usize| {
+        detectable_difference(spread / (m as f64).sqrt(), m as f64 - 1.0, level, power)
+            .is_some_and(|d| d <= target)
+    };
+    // The detectable difference falls with m: double, then bisect.
+    let mut high = 2;
+    while !detects(high) {
+        high *= 2;
+        if high > 1 << 20 {
+            return None;
+        }
+    }
+    let mut low = high / 2;
+    while high - low > 1 {
+        let mid = (low + high) / 2;
+        if detects(mid) {
+            high = mid;
+        } else {
+            low = mid;
+        }
+    }
+    Some(high.max(2))
 }
 
 /// Paired t-test (and TOST with `margin`) of `b - a`, element by element.
@@ -203,6 +272,8 @@ pub fn ks_two_sample(a: &[f64], b: &[f64]) -> TestOutcome {
         statistic,
         p_value,
         p_equivalence: None,
+        se: f64::NAN,
+        df: f64::NAN,
     };
     match (a.is_empty(), b.is_empty()) {
         (true, true) => return outcome(0.0, 1.0),

@@ -4,7 +4,7 @@
 //! charts, crosscheck.json). Runs finished before with the same scene are kept, so a stopped
 //! cross-check resumes by running it again.
 
-use crate::compare::comparison::{CompareOptions, Comparison};
+use crate::compare::comparison::{CompareOptions, Comparison, Resolution};
 use crate::compare::report::{compare_sets, quantity_label, CompareError};
 use crate::figures::comparison::write_report;
 use crate::figures::FigureError;
@@ -222,7 +222,8 @@ pub fn crosscheck(check: &Crosscheck) -> Result<CrosscheckOutcome, CrosscheckErr
     let lammps_name = format!("LAMMPS ({})", lammps.short());
     let native_name = format!("native ({})", native.short());
     write_report(&comparison, &lammps_name, &native_name, &check.out)?;
-    write_schemes(&check.out, &native, &lammps, &comparison)?;
+    let binary = LammpsBinary::of(check.lammps, &sets.lammps);
+    write_schemes(&check.out, &native, &lammps, &binary, &comparison)?;
     Ok(CrosscheckOutcome {
         comparison,
         native,
@@ -232,7 +233,55 @@ pub fn crosscheck(check: &Crosscheck) -> Result<CrosscheckOutcome, CrosscheckErr
     })
 }
 
-/// crosscheck.json: each side's scheme and the verdict (keys in alphabetical order).
+/// The LAMMPS that ran the LAMMPS side: its executable, ranks, and the version its runs printed.
+#[derive(Serialize)]
+struct LammpsBinary {
+    /// The executable, as an absolute path where it resolves.
+    executable: String,
+    /// MPI ranks (1: serial).
+    ranks: usize,
+    /// The distinct version lines of the LAMMPS side's runs ("29 Sep 2021 - Update 2").
+    versions: Vec<String>,
+}
+
+impl LammpsBinary {
+    fn of(lammps: &Lammps, set: &Path) -> LammpsBinary {
+        let executable = std::fs::canonicalize(&lammps.lmp)
+            .unwrap_or_else(|_| lammps.lmp.clone())
+            .display()
+            .to_string();
+        let mut versions: Vec<String> = std::fs::read_dir(set)
+            .into_iter()
+            .flatten()
+            .flatten()
+            .filter_map(|entry| Summary::read(&entry.path()).ok()?.lammps_version)
+            .collect();
+        versions.sort();
+        versions.dedup();
+        LammpsBinary {
+            executable,
+            ranks: lammps.np,
+            versions,
+        }
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "{} ({} rank{}), version {}",
+            self.executable,
+            self.ranks,
+            if self.ranks == 1 { "" } else { "s" },
+            if self.versions.is_empty() {
+                "not printed".to_string()
+            } else {
+                self.versions.join(", ")
+            }
+        )
+    }
+}
+
+/// crosscheck.json: each side's scheme, the LAMMPS that ran, the verdict and its resolution
+/// (keys in alphabetical order).
 #[derive(Serialize)]
 struct Verdict<'a> {
     agree: bool,
@@ -240,7 +289,10 @@ struct Verdict<'a> {
     differing: Vec<String>,
     equivalent: bool,
     lammps: &'a SchemeNote,
+    lammps_binary: &'a LammpsBinary,
     native: &'a SchemeNote,
+    resolution: Vec<Resolution>,
+    resolution_level: f64,
 }
 
 /// Adds the two schemes to report.md and writes crosscheck.json.
@@ -248,6 +300,7 @@ fn write_schemes(
     out: &Path,
     native: &SchemeNote,
     lammps: &SchemeNote,
+    binary: &LammpsBinary,
     cmp: &Comparison,
 ) -> Result<(), CrosscheckError> {
     let io = |path: &Path| {
@@ -257,9 +310,10 @@ fn write_schemes(
     let report = out.join("report.md");
     let mut md = std::fs::read_to_string(&report).map_err(io(&report))?;
     md += &format!(
-        "## Schemes\n\n- native (B): {}\n- LAMMPS (A): {}\n",
+        "## Schemes\n\n- native (B): {}\n- LAMMPS (A): {}\n- LAMMPS executable: {}\n",
         native.describe(),
-        lammps.describe()
+        lammps.describe(),
+        binary.describe()
     );
     write_atomic(&report, md.as_bytes()).map_err(io(&report))?;
     let verdict = Verdict {
@@ -268,7 +322,10 @@ fn write_schemes(
         differing: cmp.differing().map(quantity_label).collect(),
         equivalent: cmp.equivalent(),
         lammps,
+        lammps_binary: binary,
         native,
+        resolution: cmp.resolution(),
+        resolution_level: cmp.strictest_level(),
     };
     let text = serde_json::to_string_pretty(&verdict).expect("the verdict serialises") + "\n";
     let path = out.join("crosscheck.json");

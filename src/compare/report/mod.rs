@@ -129,8 +129,59 @@ pub fn verdict_text(cmp: &Comparison) -> String {
             small.join("; ")
         );
     }
+    text += &resolution_text(cmp);
     for e in &cmp.excluded {
         let _ = writeln!(text, "left out: {e}");
+    }
+    text
+}
+
+/// What the comparison could see: for each headline observable, B - A relative to A with its
+/// 95 % interval and the smallest difference it would detect; with `resolve`, the networks per
+/// set a resolution needs.
+pub fn resolution_text(cmp: &Comparison) -> String {
+    let rows = cmp.resolution();
+    if rows.is_empty() {
+        return String::new();
+    }
+    let mut text = format!(
+        "Resolution: the smallest |B - A| each test detects in 80 % of repetitions at Holm's \
+         strictest level alpha / {} = {}, from the measured spread and {} network(s) per set; \
+         every test added to the family lowers that level and coarsens every row:\n",
+        cmp.rows.len(),
+        sig(cmp.strictest_level()),
+        cmp.n_a.min(cmp.n_b)
+    );
+    let pct = |x: f64| format!("{:.2} %", 100.0 * x);
+    let signed = |x: f64| format!("{:+.2} %", 100.0 * x);
+    for r in &rows {
+        let seen = if r.difference.is_finite() {
+            format!(
+                "B - A = {} of A (95 % CI {} to {}); ",
+                signed(r.difference),
+                signed(r.ci95.0),
+                signed(r.ci95.1)
+            )
+        } else {
+            "median over the stress bins: ".to_string()
+        };
+        let _ = write!(
+            text,
+            "- {}: {seen}could detect {}",
+            r.quantity,
+            pct(r.detectable)
+        );
+        if let Some(target) = cmp.options.resolve {
+            match r.networks_needed {
+                Some(n) => {
+                    let _ = write!(text, "; {} needs {n} networks per set", pct(target));
+                }
+                None => {
+                    let _ = write!(text, "; {} needs more than a million networks", pct(target));
+                }
+            }
+        }
+        text.push('\n');
     }
     text
 }

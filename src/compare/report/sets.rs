@@ -90,6 +90,7 @@ pub fn load_set(set: &Path) -> Result<LoadedSet, CompareError> {
             n_bonds: summary.n_bonds,
             trace,
             broken,
+            failure_strain: summary.failure_strain,
         });
     }
     Ok(loaded)
