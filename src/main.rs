@@ -28,6 +28,8 @@ enum Command {
     Deck(cli::deck::DeckArgs),
     /// Write the deck, run LAMMPS on it, and read its output into the same run files.
     Lammps(cli::lammps::LammpsArgs),
+    /// Read a deck that LAMMPS ran by hand back into trace.csv, broken.csv and summary.json.
+    Import(cli::import::ImportArgs),
     /// Compare two sets of run folders statistically (exit 1 when they differ).
     Compare(cli::compare::CompareArgs),
     /// Run the same networks natively and in LAMMPS and compare them statistically.
@@ -86,6 +88,7 @@ fn main() -> ExitCode {
         Command::Run(args) => cli::run::main(args),
         Command::Deck(args) => cli::deck::main(args),
         Command::Lammps(args) => cli::lammps::main(args),
+        Command::Import(args) => cli::import::main(args),
         Command::Compare(args) => cli::compare::main(args),
         Command::Crosscheck(args) => cli::crosscheck::main(args),
         Command::Accuracy(args) => cli::accuracy::main(args),

@@ -8,6 +8,7 @@ pub mod compare;
 pub mod crosscheck;
 pub mod deck;
 pub mod fit_size;
+pub mod import;
 pub mod lammps;
 pub mod modulus;
 pub mod plot;

@@ -19,6 +19,9 @@ pub const UNBREAKABLE_TEMPLATE: &str = include_str!("../../lammps_inputs/unbreak
 pub const DATA_FILE: &str = "network.data";
 /// The input script.
 pub const INPUT_FILE: &str = "in.springnet";
+/// The scene the deck was written for (a [`RunConfig`] as JSON), for `springnet import` to read
+/// the deck's output back with.
+pub const SCENE_FILE: &str = "scene.json";
 /// The trace the deck writes (fix print).
 pub const TRACE_FILE: &str = "trace.txt";
 /// The broken-bond frames the deck writes (dump local of the intact bonds every check).
@@ -91,7 +94,10 @@ pub fn write_deck(cfg: &RunConfig, network: &Network, dir: &Path) -> Result<(), 
         },
         _ => NetworkOrigin::Lattice,
     };
-    render(cfg, network, &origin)?.write(dir)
+    render(cfg, network, &origin)?.write(dir)?;
+    let path = dir.join(SCENE_FILE);
+    let text = serde_json::to_string_pretty(cfg).expect("a scene serialises") + "\n";
+    write_atomic(&path, text.as_bytes()).map_err(|source| WriteDeckError::Write { path, source })
 }
 
 /// Shortest decimal text that reads back as the same double (LAMMPS parses with strtod).

@@ -3,6 +3,7 @@
 
 pub mod data;
 pub mod deck;
+pub mod import;
 pub mod modulus_deck;
 pub mod modulus_output;
 pub mod output;

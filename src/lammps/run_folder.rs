@@ -3,8 +3,8 @@
 //! summary.json), through the run folder's lifecycle ([`run_in_folder`]).
 
 use super::deck::{write_deck, WriteDeckError, TRACE_FILE};
-use super::output::{read_trace_txt, to_run_files, OutputError};
-use super::runner::{Lammps, RunnerError};
+use super::output::{read_trace_txt, to_run_files, BondFrames, OutputError};
+use super::runner::{Lammps, LammpsTiming, RunnerError};
 use crate::network::Network;
 use crate::observe::files::CsvLog;
 use crate::rundir::{
@@ -91,9 +91,21 @@ pub fn record_lammps_run(
 ) -> Result<Summary, LammpsRunError> {
     write_deck(cfg, network, out)?;
     let (timing, frames) = lammps.run_until(out, stop.map(StopSignal::flag))?;
+    write_run_files(cfg, network, out, &timing, &frames)
+}
+
+/// Turns the output of a deck's LAMMPS run in `out` (its trace.txt, the broken-bond `frames`,
+/// its `timing`) into trace.csv, broken.csv and summary.json, as a native run writes them.
+pub fn write_run_files(
+    cfg: &RunConfig,
+    network: &Network,
+    out: &Path,
+    timing: &LammpsTiming,
+    frames: &BondFrames,
+) -> Result<Summary, LammpsRunError> {
     let rows = read_trace_txt(&out.join(TRACE_FILE), cfg)?;
     let (rows, broken, failure_strain) =
-        to_run_files(cfg, network, rows, &frames).map_err(LammpsRunError::Frames)?;
+        to_run_files(cfg, network, rows, frames).map_err(LammpsRunError::Frames)?;
     let write = || -> io::Result<()> {
         let mut trace = CsvLog::create(&out.join("trace.csv"))?;
         for r in &rows {

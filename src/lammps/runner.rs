@@ -241,16 +241,7 @@ impl Lammps {
                 log: log.display().to_string(),
             });
         }
-        let loop_seconds = output
-            .lines()
-            .filter_map(|l| {
-                l.strip_prefix("Loop time of ")?
-                    .split_whitespace()
-                    .next()?
-                    .parse::<f64>()
-                    .ok()
-            })
-            .sum();
+        let loop_seconds = loop_seconds_of_output(&output);
         let frames = frames.map_err(|e| RunnerError::BondDump {
             file: dir
                 .join(if have_fifo { "bonds.fifo" } else { BONDS_FILE })
@@ -281,6 +272,20 @@ impl Lammps {
             .map_while(Result::ok)
             .find(|l| l.starts_with("Large-scale") || l.contains("LAMMPS ("))
     }
+}
+
+/// The sum of LAMMPS's "Loop time of S on ..." lines: its own timing of its runs (seconds).
+pub fn loop_seconds_of_output(output: &str) -> f64 {
+    output
+        .lines()
+        .filter_map(|l| {
+            l.strip_prefix("Loop time of ")?
+                .split_whitespace()
+                .next()?
+                .parse::<f64>()
+                .ok()
+        })
+        .sum()
 }
 
 /// The version in LAMMPS's banner line "LAMMPS (29 Sep 2021 - Update 2)".
