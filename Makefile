@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/springnet
 OUT ?= runs/default
 
-.PHONY: all build run test lint lammps lammps-pypi slurm reference bench clean
+.PHONY: all build run test lint lammps lammps-pypi python slurm reference bench clean
 
 all: build
 
@@ -15,10 +15,10 @@ run: build
 	$(BIN) run --overwrite --out $(OUT)
 	@echo "outputs: $(OUT)/trace.csv, $(OUT)/broken.csv, $(OUT)/summary.json"
 
-# Every test, the LAMMPS and Slurm ones included, after the formatter and the linter: installs
-# Debian's lammps, slurm-wlm and munge first when they are missing (tests/slurm.rs brings up a
-# one-node cluster of its own).
-test: lint lammps lammps-pypi slurm
+# Every test, the LAMMPS, OVITO and Slurm ones included, after the formatter and the linter:
+# installs Debian's lammps, slurm-wlm and munge and the project's Python environment first when
+# they are missing (tests/slurm.rs brings up a one-node cluster of its own).
+test: lint lammps lammps-pypi python slurm
 	$(CARGO) test --release
 
 # Formatting (rustfmt.toml) and clippy, warnings as errors: unformatted code or a lint fails.
@@ -50,6 +50,18 @@ lammps-pypi:
 	  python3 -m venv $(LAMMPS_VENV) && \
 	  $(LAMMPS_VENV)/bin/pip install --quiet --disable-pip-version-check '$(LAMMPS_WHEEL)' '$(MPICH_WHEEL)' && \
 	  echo "" | $(LAMMPS_VENV)/bin/lmp -log none | head -1; \
+	fi
+
+# The project's Python environment .venv/ with PyPI's OVITO, which tests/ovito_cli.rs drives to
+# read a run's network, dumps and bond dumps. Only if missing.
+VENV ?= .venv
+OVITO_WHEEL ?= ovito==3.17.2
+python:
+	@if $(VENV)/bin/python -c "import ovito" >/dev/null 2>&1; then \
+	  echo "OVITO: $$($(VENV)/bin/python -c 'import ovito; print(ovito.version_string)')"; \
+	else \
+	  python3 -m venv $(VENV) && \
+	  $(VENV)/bin/pip install --quiet --disable-pip-version-check '$(OVITO_WHEEL)'; \
 	fi
 
 # Debian's Slurm (slurmctld, slurmd, sbatch) and munge, only if they are not there yet.

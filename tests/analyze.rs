@@ -8,7 +8,7 @@ use springnet::network::Network;
 use springnet::observe::descriptors::{sample_steps, DescriptorRow};
 use springnet::observe::TraceRow;
 use springnet::protocol::fracture;
-use springnet::protocol::observers::{DescriptorSampler, DumpWriter};
+use springnet::protocol::observers::{DescriptorSampler, DumpOptions, DumpWriter};
 use springnet::protocol::tap::Tap;
 use springnet::rundir::{self, FolderSink};
 use springnet::scene::Scene;
@@ -152,7 +152,15 @@ fn live_series_and_dump_series_agree_and_sample_every_percent() {
     let (outcome, live) = {
         let mut dump = Tap::new(
             &mut folder,
-            DumpWriter::create(&dir, every, cfg.equilibrate_steps > 0).unwrap(),
+            DumpWriter::create(
+                &dir,
+                DumpOptions {
+                    every,
+                    equilibrates: cfg.equilibrate_steps > 0,
+                    bonds_from: None,
+                },
+            )
+            .unwrap(),
         );
         let (outcome, live) = {
             let mut sink = Tap::new(&mut dump, DescriptorSampler::new(every, every));

@@ -35,7 +35,7 @@ fn dump_frames_follow_the_lammps_format_and_feed_the_analysis() {
     assert_eq!(head[3], "64");
     assert_eq!(head[4], "ITEM: BOX BOUNDS pp pp pp");
     assert_eq!(head[7], "-0.5 0.5");
-    assert_eq!(head[8], "ITEM: ATOMS id type x y z");
+    assert_eq!(head[8], "ITEM: ATOMS id type x y z ix iy iz");
     assert!(head[9].starts_with("1 1 "));
     let frames = read_frames(&out.join("dump.lammpstrj")).unwrap();
     assert_eq!(

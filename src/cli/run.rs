@@ -33,10 +33,16 @@ pub struct RunArgs {
     /// the checkpoint; no scene flags).
     #[arg(long, value_name = "DIR", conflicts_with_all = ["network", "out"])]
     pub resume: Option<PathBuf>,
-    /// Write LAMMPS dump snapshots (id type x y z) every N steps, a multiple of --thermo:
-    /// DIR/dump.lammpstrj (deformation) and DIR/dump.equilibrate.lammpstrj, for OVITO or VMD.
+    /// Write LAMMPS dump snapshots (id type x y z ix iy iz) every N steps, a multiple of
+    /// --thermo: DIR/dump.lammpstrj (deformation) and DIR/dump.equilibrate.lammpstrj, for OVITO
+    /// or VMD.
     #[arg(long, value_name = "N", conflicts_with = "resume")]
     pub dump: Option<u64>,
+    /// With --dump, also the intact bonds of each deformation frame as a LAMMPS dump local,
+    /// DIR/dump.bonds.lammpstrj (atom ids, length, extension beyond the rupture length), which
+    /// OVITO loads over network.data and dump.lammpstrj.
+    #[arg(long, requires = "dump")]
+    pub dump_bonds: bool,
     /// Write DIR/network.data, the network at the start as a LAMMPS data file (LAMMPS and OVITO
     /// read it); a --network run always writes it.
     #[arg(long, conflicts_with = "resume")]
@@ -164,6 +170,7 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
             let options = NativeRun {
                 checkpoint_every,
                 dump_every: args.dump,
+                dump_bonds: args.dump_bonds,
                 progress: progress_callback(args.quiet, cfg.total_steps(), &label(size, &cfg)),
                 stop: Some(&stop),
             };
@@ -231,6 +238,7 @@ fn resume_from(
     let options = NativeRun {
         checkpoint_every,
         dump_every: None,
+        dump_bonds: false,
         progress: progress_callback(
             args.quiet,
             cfg.total_steps(),

@@ -1,7 +1,10 @@
-//! Snapshots in LAMMPS's text dump format (`dump atom custom id type x y z`), which OVITO and VMD
-//! read: a writer that taps a run's snapshots (deformation frames in `dump.lammpstrj`,
-//! equilibration frames in `dump.equilibrate.lammpstrj`, each run numbered from its own step 0
-//! as LAMMPS's `reset_timestep 0` does), and a reader for the analysis.
+//! Snapshots in LAMMPS's text dump format (`dump custom id type x y z ix iy iz`: wrapped
+//! positions and image flags), which OVITO and VMD read: a writer that taps a run's snapshots
+//! (deformation frames in `dump.lammpstrj`, equilibration frames in
+//! `dump.equilibrate.lammpstrj`, each run numbered from its own step 0 as LAMMPS's
+//! `reset_timestep 0` does), the intact bonds of each frame as a LAMMPS `dump local`
+//! (`dump.bonds.lammpstrj`: the two atom ids, the length, the extension beyond the rupture
+//! length), and a reader for the analysis.
 
 use crate::cell::Cell;
 use std::fs::File;
@@ -12,9 +15,45 @@ use std::path::Path;
 pub const DUMP_FILE: &str = "dump.lammpstrj";
 /// Dump of the equilibration run.
 pub const EQUILIBRATE_DUMP_FILE: &str = "dump.equilibrate.lammpstrj";
+/// The intact bonds of each deformation frame (`--dump-bonds`).
+pub const BONDS_DUMP_FILE: &str = "dump.bonds.lammpstrj";
 
-/// Writes one frame: positions of every node with its atom id, z = 0, box z from -0.5 to 0.5 (as
-/// LAMMPS's 2D default).
+/// Image flags: how many box lengths each node has crossed since the first frame it was seen,
+/// counted from the jumps of its fractional coordinates between frames (a node moves far less
+/// than half a box between frames). Unwrapped position = x + ix Lx, y + iy Ly.
+#[derive(Clone, Debug, Default)]
+pub struct ImageFlags {
+    fraction: Vec<[f64; 2]>,
+    /// Per node, (ix, iy).
+    pub image: Vec<[i64; 2]>,
+}
+
+impl ImageFlags {
+    /// Updates the flags with the positions of a new frame.
+    pub fn update(&mut self, cell: &Cell, x: &[f64], y: &[f64]) {
+        let fraction = |k: usize| [cell.to_fraction(0, x[k]), cell.to_fraction(1, y[k])];
+        if self.fraction.len() != x.len() {
+            self.fraction = (0..x.len()).map(fraction).collect();
+            self.image = vec![[0, 0]; x.len()];
+            return;
+        }
+        for (k, (before, image)) in self.fraction.iter_mut().zip(&mut self.image).enumerate() {
+            let now = fraction(k);
+            for ((was, is), flag) in before.iter().zip(now).zip(image.iter_mut()) {
+                // Wrapped down by a box length (from near 1 to near 0): one box further up.
+                let jump = is - was;
+                if jump < -0.5 {
+                    *flag += 1;
+                } else if jump > 0.5 {
+                    *flag -= 1;
+                }
+            }
+            *before = now;
+        }
+    }
+}
+/// Writes one frame: positions of every node with its atom id and image flags, z = 0, box z from
+/// -0.5 to 0.5 (as LAMMPS's 2D default).
 pub fn write_frame(
     out: &mut impl Write,
     step: u64,
@@ -22,20 +61,62 @@ pub fn write_frame(
     tags: &[u64],
     x: &[f64],
     y: &[f64],
+    images: &ImageFlags,
+) -> io::Result<()> {
+    write_header(out, step, "ATOMS", x.len(), cell)?;
+    writeln!(out, "ITEM: ATOMS id type x y z ix iy iz")?;
+    for k in 0..x.len() {
+        let [ix, iy] = images.image.get(k).copied().unwrap_or([0, 0]);
+        writeln!(out, "{} 1 {:?} {:?} 0 {ix} {iy} 0", tags[k], x[k], y[k])?;
+    }
+    Ok(())
+}
+
+/// A frame's header: its step, its count of `what` (ATOMS, ENTRIES) and the periodic box, z
+/// from -0.5 to 0.5 (LAMMPS's 2D default).
+fn write_header(
+    out: &mut impl Write,
+    step: u64,
+    what: &str,
+    count: usize,
+    cell: &Cell,
 ) -> io::Result<()> {
     writeln!(
         out,
-        "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF ATOMS\n{}",
-        x.len()
-    )?;
-    writeln!(
-        out,
-        "ITEM: BOX BOUNDS pp pp pp\n{:?} {:?}\n{:?} {:?}\n-0.5 0.5",
+        "ITEM: TIMESTEP\n{step}\nITEM: NUMBER OF {what}\n{count}\nITEM: BOX BOUNDS pp pp pp\n{:?} \
+         {:?}\n{:?} {:?}\n-0.5 0.5",
         cell.lo[0], cell.hi[0], cell.lo[1], cell.hi[1]
-    )?;
-    writeln!(out, "ITEM: ATOMS id type x y z")?;
-    for k in 0..x.len() {
-        writeln!(out, "{} 1 {:?} {:?} 0", tags[k], x[k], y[k])?;
+    )
+}
+
+/// Writes the intact bonds of one frame as a LAMMPS `dump local` (OVITO's dump local reader loads
+/// it with the Load trajectory modifier): per bond the two atom ids, the minimum-image length
+/// and its extension `length - reference` (length units; `reference` is the rupture length
+/// l0 + lambda, or l0 when unbreakable: a bond breaks when its extension turns positive).
+#[allow(clippy::too_many_arguments)]
+pub fn write_bond_frame(
+    out: &mut impl Write,
+    step: u64,
+    cell: &Cell,
+    tags: &[u64],
+    x: &[f64],
+    y: &[f64],
+    bonds: &crate::forces::BondList,
+    reference: f64,
+) -> io::Result<()> {
+    write_header(out, step, "ENTRIES", bonds.len(), cell)?;
+    writeln!(out, "ITEM: ENTRIES batom1 batom2 length extension")?;
+    for k in 0..bonds.len() {
+        let (i, j) = (bonds.i[k] as usize, bonds.j[k] as usize);
+        let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
+        let length = dx.hypot(dy);
+        writeln!(
+            out,
+            "{} {} {length:?} {:?}",
+            tags[i],
+            tags[j],
+            length - reference
+        )?;
     }
     Ok(())
 }
@@ -162,13 +243,44 @@ mod tests {
     }
 
     #[test]
+    fn image_flags_count_the_box_crossings() {
+        let cell = Cell::new(4.0, 4.0);
+        let mut images = ImageFlags::default();
+        // Node 0 walks right across x = 4 (wrapped to 0.1), node 1 down across y = 0.
+        images.update(&cell, &[3.9, 1.0], &[1.0, 0.1]);
+        images.update(&cell, &[0.1, 1.0], &[1.0, 3.9]);
+        assert_eq!(images.image, vec![[1, 0], [0, -1]]);
+        images.update(&cell, &[3.95, 1.0], &[1.0, 0.2]);
+        assert_eq!(images.image, vec![[0, 0], [0, 0]]);
+    }
+
+    #[test]
     fn frames_round_trip() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("d.lammpstrj");
         let cell = Cell::from_bounds([0.0, -0.1], [4.0, 3.6]);
         let mut f = File::create(&path).unwrap();
-        write_frame(&mut f, 0, &cell, &[1, 2], &[0.1, 1.0 / 3.0], &[0.5, 2.25]).unwrap();
-        write_frame(&mut f, 100, &cell, &[1, 2], &[0.2, 1.0], &[0.6, 2.0]).unwrap();
+        let images = ImageFlags::default();
+        write_frame(
+            &mut f,
+            0,
+            &cell,
+            &[1, 2],
+            &[0.1, 1.0 / 3.0],
+            &[0.5, 2.25],
+            &images,
+        )
+        .unwrap();
+        write_frame(
+            &mut f,
+            100,
+            &cell,
+            &[1, 2],
+            &[0.2, 1.0],
+            &[0.6, 2.0],
+            &images,
+        )
+        .unwrap();
         drop(f);
         let frames = read_frames(&path).unwrap();
         assert_eq!(frames.len(), 2);

@@ -6,7 +6,9 @@ use super::phase::Phase;
 use super::sink::{RunSink, Snapshot};
 use super::tap::{SnapshotObserver, Tap};
 use crate::observe::descriptors::StrainSeries;
-use crate::observe::dump::{write_frame, DUMP_FILE, EQUILIBRATE_DUMP_FILE};
+use crate::observe::dump::{
+    write_bond_frame, write_frame, ImageFlags, BONDS_DUMP_FILE, DUMP_FILE, EQUILIBRATE_DUMP_FILE,
+};
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
@@ -60,6 +62,23 @@ pub struct DumpWriter {
     deform: BufWriter<File>,
     /// None when the run has no equilibration (no empty file is left behind).
     equilibrate: Option<BufWriter<File>>,
+    /// The intact bonds of each deformation frame, and the length their extension is measured
+    /// from (the rupture length, or l0 when unbreakable); None without `--dump-bonds`.
+    bonds: Option<(BufWriter<File>, f64)>,
+    /// Image flags over every frame written, both runs.
+    images: ImageFlags,
+}
+
+/// What a run's dumps hold.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DumpOptions {
+    /// Steps between frames.
+    pub every: u64,
+    /// Whether the run equilibrates (then dump.equilibrate.lammpstrj is written too).
+    pub equilibrates: bool,
+    /// With the intact bonds of each deformation frame (dump.bonds.lammpstrj): the length their
+    /// extension is measured from.
+    pub bonds_from: Option<f64>,
 }
 
 /// A run sink that also writes dumps.
@@ -68,7 +87,19 @@ pub type DumpSink<'a> = Tap<'a, DumpWriter>;
 impl DumpWriter {
     /// Creates the dump files in `dir`: the deformation's, and the equilibration's if the run
     /// `equilibrates`.
-    pub fn create(dir: &Path, every: u64, equilibrates: bool) -> io::Result<Self> {
+    pub fn create(dir: &Path, options: DumpOptions) -> io::Result<Self> {
+        let DumpOptions {
+            every,
+            equilibrates,
+            bonds_from,
+        } = options;
+        let bonds = match bonds_from {
+            Some(reference) => Some((
+                BufWriter::new(File::create(dir.join(BONDS_DUMP_FILE))?),
+                reference,
+            )),
+            None => None,
+        };
         let equilibrate = if equilibrates {
             Some(BufWriter::new(File::create(
                 dir.join(EQUILIBRATE_DUMP_FILE),
@@ -80,12 +111,17 @@ impl DumpWriter {
             every: every.max(1),
             deform: BufWriter::new(File::create(dir.join(DUMP_FILE))?),
             equilibrate,
+            bonds,
+            images: ImageFlags::default(),
         })
     }
 
     /// Flushes the files.
     pub fn finish(&mut self) -> io::Result<()> {
         self.deform.flush()?;
+        if let Some((file, _)) = self.bonds.as_mut() {
+            file.flush()?;
+        }
         self.equilibrate.as_mut().map_or(Ok(()), |f| f.flush())
     }
 }
@@ -102,21 +138,25 @@ impl SnapshotObserver for DumpWriter {
                 None => return Ok(()),
             },
         };
-        write_frame(out, s.step, s.cell, s.tags, s.x, s.y)?;
-        out.flush()
+        self.images.update(s.cell, s.x, s.y);
+        write_frame(out, s.step, s.cell, s.tags, s.x, s.y, &self.images)?;
+        out.flush()?;
+        if let (Phase::Deform, Some((file, reference))) = (s.phase, self.bonds.as_mut()) {
+            write_bond_frame(file, s.step, s.cell, s.tags, s.x, s.y, s.bonds, *reference)?;
+            file.flush()?;
+        }
+        Ok(())
     }
 }
 
-/// Runs `run` with a [`DumpWriter`] of every `every` steps in front of `sink`, writing into `dir`
-/// (an equilibration dump only if the run `equilibrates`).
+/// Runs `run` with a [`DumpWriter`] in front of `sink`, writing into `dir` as `options` say.
 pub fn with_dump<T, E: From<io::Error>>(
     dir: &Path,
-    every: u64,
-    equilibrates: bool,
+    options: DumpOptions,
     sink: &mut dyn RunSink,
     run: impl FnOnce(&mut dyn RunSink) -> Result<T, E>,
 ) -> Result<T, E> {
-    let mut tap = Tap::new(sink, DumpWriter::create(dir, every, equilibrates)?);
+    let mut tap = Tap::new(sink, DumpWriter::create(dir, options)?);
     let result = run(&mut tap);
     tap.observer.finish()?;
     result

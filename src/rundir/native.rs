@@ -9,7 +9,7 @@ use super::summary::{summarise, write_summary, Summary};
 use crate::network::Network;
 use crate::protocol::checkpoint::Checkpoint;
 use crate::protocol::fracture::{self, Control, Perturbation};
-use crate::protocol::observers::with_dump;
+use crate::protocol::observers::{with_dump, DumpOptions};
 use crate::protocol::outcome::{RunError, RunOutcome};
 use crate::protocol::sink::RunSink;
 use crate::scene::RunConfig;
@@ -25,6 +25,9 @@ pub struct NativeRun<'a> {
     /// Steps between LAMMPS dump snapshots (DIR/dump.lammpstrj, and dump.equilibrate.lammpstrj
     /// when the scene equilibrates), a multiple of the trace interval; `None`: no dumps.
     pub dump_every: Option<u64>,
+    /// With `dump_every`, also the intact bonds of each deformation frame
+    /// (DIR/dump.bonds.lammpstrj).
+    pub dump_bonds: bool,
     /// Called with (steps done, steps in all) as the run goes.
     pub progress: Option<Box<dyn FnMut(u64, u64)>>,
     /// Stops the run (checkpoint written, status interrupted) when requested.
@@ -71,6 +74,7 @@ fn run_native_model(
     let NativeRun {
         checkpoint_every,
         dump_every,
+        dump_bonds,
         progress,
         stop,
     } = options;
@@ -87,7 +91,15 @@ fn run_native_model(
                     None => fracture::run_controlled(cfg, network, control, sink),
                 };
                 match dump_every {
-                    Some(n) => with_dump(out, n, cfg.equilibrate_steps > 0, sink, simulate),
+                    Some(every) => {
+                        let options = DumpOptions {
+                            every,
+                            equilibrates: cfg.equilibrate_steps > 0,
+                            bonds_from: dump_bonds
+                                .then(|| cfg.break_length().unwrap_or(crate::units::REST_LENGTH)),
+                        };
+                        with_dump(out, options, sink, simulate)
+                    }
                     None => simulate(sink),
                 }
             })

@@ -1,0 +1,100 @@
+//! OVITO reads what a run writes for it, for real: `springnet run --dump N --dump-bonds
+//! --write-network` gives network.data (the topology), dump.lammpstrj (positions with image
+//! flags) and dump.bonds.lammpstrj (the intact bonds of each frame with their extension), and
+//! OVITO's Python module (`make python` installs it in .venv/) loads the three and holds, at the
+//! last frame, the run's bonds less the broken ones.
+
+mod support;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use support::{read_json, springnet, stderr};
+
+fn python() -> PathBuf {
+    let python = Path::new(env!("CARGO_MANIFEST_DIR")).join(".venv/bin/python");
+    assert!(
+        python.exists(),
+        "{} is missing: run `make python` (make test does)",
+        python.display()
+    );
+    python
+}
+
+/// The last frame's lines of a dump, after its ITEM: ATOMS header.
+fn last_frame_atoms(dump: &str) -> Vec<&str> {
+    let start = dump.rfind("ITEM: ATOMS").unwrap();
+    dump[start..].lines().skip(1).collect()
+}
+
+#[test]
+fn ovito_loads_the_network_the_trajectory_and_the_bonds_of_each_frame() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = springnet(&[
+        "run",
+        "--size",
+        "16",
+        "--tstar",
+        "1e-4",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.2",
+        "--equilibrate",
+        "2",
+        "--dump",
+        "1000",
+        "--dump-bonds",
+        "--write-network",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/ovito/read_run.py");
+    let o = Command::new(python())
+        .arg(&script)
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let seen: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let dump = std::fs::read_to_string(out.join("dump.lammpstrj")).unwrap();
+    let frames = dump.matches("ITEM: TIMESTEP").count() as u64;
+    assert_eq!(seen["frames"].as_u64(), Some(frames), "{seen}");
+    let summary = read_json(&out.join("summary.json"));
+    assert_eq!(seen["particles"], summary["n_nodes"], "{seen}");
+    // The bonds at the last frame: the run's bonds less those broken by that step.
+    let step = seen["timestep"].as_u64().unwrap();
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let broken: u64 = trace
+        .lines()
+        .skip(1)
+        .find(|l| l.split(',').next() == Some(&step.to_string()))
+        .map(|l| l.split(',').nth(5).unwrap().parse().unwrap())
+        .unwrap();
+    assert!(broken > 0, "the run breaks bonds by its last frame");
+    assert_eq!(
+        seen["bonds"].as_u64(),
+        Some(summary["n_bonds"].as_u64().unwrap() - broken),
+        "{seen}"
+    );
+    let properties = seen["bond_properties"].as_array().unwrap();
+    for name in ["Length", "Extension"] {
+        assert!(properties.iter().any(|p| p == name), "{seen}");
+    }
+    // The image flags OVITO read are those of the dump, and some nodes crossed the box.
+    let crossed = last_frame_atoms(&dump)
+        .iter()
+        .filter(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            w[5] != "0" || w[6] != "0"
+        })
+        .count() as u64;
+    assert!(crossed > 0);
+    assert_eq!(
+        seen["nodes_with_image_flags"].as_u64(),
+        Some(crossed),
+        "{seen}"
+    );
+}
