@@ -67,6 +67,20 @@ fn a_deck_run_by_hand_imports_to_the_files_springnet_lammps_writes() {
         );
     }
     assert_eq!(summary_without_timing(&hand), summary_without_timing(&auto));
+    // `springnet lammps` again over its finished run: refused; with --overwrite, run again.
+    let o = springnet(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("holds a finished run"),
+        "{}",
+        stderr(&o)
+    );
+    let o = springnet(&[args.clone(), vec!["--overwrite"]].concat());
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(hand.join("trace.csv")).unwrap(),
+        std::fs::read(auto.join("trace.csv")).unwrap()
+    );
     assert!(std::fs::read_to_string(hand.join("status.json"))
         .unwrap()
         .contains("finished"));

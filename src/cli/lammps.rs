@@ -33,6 +33,10 @@ pub struct LammpsArgs {
     /// Output folder: the deck, LAMMPS's log, and the run files.
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
+    /// Replace a finished run in DIR (without it, a finished run there is refused, exit 2; an
+    /// interrupted or failed one is run again from the start).
+    #[arg(long)]
+    pub overwrite: bool,
 }
 
 /// The exit code and message of a LAMMPS run folder that did not finish: 130 / 143 when
@@ -54,6 +58,7 @@ pub fn lammps_failure(e: FolderError<LammpsRunError>, stop: &StopSignal, out: &P
 /// `springnet lammps`.
 pub fn main(args: LammpsArgs) -> Result<(), Failure> {
     let (cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    springnet::rundir::start_anew_in(&args.out, args.overwrite).map_err(Failure::input)?;
     if let Some(file) = &file {
         file.record_in(&args.out, &cfg)
             .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;

@@ -23,7 +23,7 @@ pub use network_note::{
     read_network_note, write_network_note, BondType, NetworkNote, NETWORK_DATA_FILE,
     NETWORK_NOTE_FILE,
 };
-pub use rerun::{rerun_of, Rerun, RerunError};
+pub use rerun::{rerun_of, start_anew_in, Rerun, RerunError};
 pub use status::{is_finished, read_status, write_status, Status};
 pub use stop::StopSignal;
 pub use summary::{summarise, write_summary, RunTotals, SchemeNote, Summary};

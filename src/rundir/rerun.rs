@@ -130,6 +130,22 @@ pub fn rerun_of(
     }
 }
 
+/// For a run that cannot be resumed (a LAMMPS run, which starts anew): a folder that holds a
+/// finished run is refused unless `overwrite`; anything else there is run again from the start
+/// (its earlier outputs removed when `overwrite`).
+pub fn start_anew_in(dir: &Path, overwrite: bool) -> Result<(), RerunError> {
+    match read_status(dir) {
+        Some(Status::Finished) if !overwrite => Err(RerunError::Finished {
+            dir: dir.to_path_buf(),
+        }),
+        Some(_) if overwrite => {
+            remove_outputs(dir);
+            Ok(())
+        }
+        _ => Ok(()),
+    }
+}
+
 /// The first key (in the scene's own order) whose value differs, with both values; the worker
 /// thread count is not the scene (traces are the same on any count).
 fn first_difference(was: &RunConfig, now: &RunConfig) -> Option<(String, String, String)> {
