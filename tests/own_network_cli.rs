@@ -308,3 +308,72 @@ fn plot_run_draws_the_network_that_ran() {
     // 192 bonds, against the 3 x 128^2 x 0.65 of the generated lattice.
     assert!((192..=220).contains(&drawn), "{drawn} polylines");
 }
+
+/// The text with atoms of even id given type 2 and bonds of even id type 2, and the header's
+/// counts raised to 2.
+fn two_types(text: String) -> String {
+    let mut section = "";
+    text.lines()
+        .map(|line| {
+            let w: Vec<&str> = line.split_whitespace().collect();
+            if line.starts_with("Atoms") || line.starts_with("Bonds") || line.starts_with("Masses")
+            {
+                section = w[0];
+            }
+            let even = |id: &str| id.parse::<u64>().is_ok_and(|v| v % 2 == 0);
+            match (section, w.len()) {
+                _ if line == "1 atom types" => "2 atom types".to_string(),
+                _ if line == "1 bond types" => "2 bond types".to_string(),
+                ("Masses", 2) => format!("{line}\n2 1.0"),
+                ("Atoms", 6) if even(w[0]) => {
+                    format!("{} {} 2 {} {} {}", w[0], w[1], w[3], w[4], w[5])
+                }
+                ("Bonds", 4) if even(w[0]) => format!("{} 2 {} {}", w[0], w[2], w[3]),
+                _ => line.to_string(),
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+        + "\n"
+}
+
+#[test]
+fn several_atom_and_bond_types_of_the_same_physics_run_as_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let one = data_file(dir.path(), "one.data", |t| t);
+    let two = data_file(dir.path(), "two.data", |t| {
+        with_coeffs("Bond Coeffs # harmonic\n\n1 500.0 1.0\n2 500.0 1.0")(two_types(t))
+    });
+    let (a, b) = (dir.path().join("one"), dir.path().join("two"));
+    assert_eq!(run(&one, &a, &[]).status.code(), Some(0));
+    let o = run(&two, &b, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(
+        std::fs::read(a.join("trace.csv")).unwrap(),
+        std::fs::read(b.join("trace.csv")).unwrap()
+    );
+    let note = &read_json(&b.join("summary.json"))["network"];
+    assert_eq!(note["atom_types"], 2);
+    assert_eq!(note["bond_types"].as_array().unwrap().len(), 2);
+    // A second type with another spring is refused on its own line; a missing one too.
+    let other = data_file(dir.path(), "other.data", |t| {
+        with_coeffs("Bond Coeffs # harmonic\n\n1 500.0 1.0\n2 250.0 1.0")(two_types(t))
+    });
+    let o = run(&other, &dir.path().join("other"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("Bond Coeffs 2 250 1: K = 250"),
+        "{}",
+        stderr(&o)
+    );
+    let missing = data_file(dir.path(), "missing.data", |t| {
+        with_coeffs("Bond Coeffs # harmonic\n\n1 500.0 1.0")(two_types(t))
+    });
+    let o = run(&missing, &dir.path().join("missing"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("no line for bond type 2"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -1,5 +1,7 @@
-//! LAMMPS data files (atom_style bond, one atom type, one bond type, 2D): the writer the deck
-//! uses and a strict reader for `--network FILE`. The reader keeps the file's atom order (LAMMPS's
+//! LAMMPS data files (atom_style bond, 2D): the writer the deck uses (one atom type, one bond
+//! type) and a strict reader for `--network FILE` (any number of atom and bond types, as long as
+//! their masses are 1 and their springs the scene's: the nodes and bonds are then alike, and the
+//! decks written from the file use one type of each). The reader keeps the file's atom order (LAMMPS's
 //! local order on one rank) and puts the bonds in LAMMPS's bond-list order: by storing atom
 //! (atom1) in atom order, then in file order. What the file says of the physics (its `Bond
 //! Coeffs`) is kept and held to the scene before a run ([`DataFile::check_against`]), with the
@@ -54,6 +56,10 @@ pub struct DataFile {
     pub bond_lines: Vec<usize>,
     /// SHA-256 of the file's bytes (hex).
     pub sha256: String,
+    /// Atom types the header declares (their masses are all 1: the nodes are alike).
+    pub atom_types: usize,
+    /// Bond types the header declares (their springs are all the scene's: the bonds are alike).
+    pub bond_types: usize,
 }
 
 /// Empty strips of the box narrower than this (length units, two rest lengths) are gaps of a
@@ -178,12 +184,14 @@ impl DataFile {
     pub fn note(&self, cfg: &RunConfig) -> NetworkNote {
         let cell = &self.network.cell;
         let bond_types = match self.bond_coeffs.as_slice() {
-            [] => vec![BondType {
-                bond_type: 1,
-                k: lammps_bond_k(cfg.mu),
-                r0: REST_LENGTH,
-                from_file: false,
-            }],
+            [] => (1..=self.bond_types as u64)
+                .map(|bond_type| BondType {
+                    bond_type,
+                    k: lammps_bond_k(cfg.mu),
+                    r0: REST_LENGTH,
+                    from_file: false,
+                })
+                .collect(),
             coeffs => coeffs
                 .iter()
                 .map(|c| BondType {
@@ -201,6 +209,7 @@ impl DataFile {
             n_nodes: self.network.n_nodes(),
             n_bonds: self.network.bonds.len(),
             box_bounds: [[cell.lo[0], cell.hi[0]], [cell.lo[1], cell.hi[1]]],
+            atom_types: self.atom_types,
             bond_types,
         }
     }
@@ -403,6 +412,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
     // Header: everything up to the first section keyword.
     let mut n_atoms: Option<usize> = None;
     let mut n_bonds: Option<usize> = None;
+    let (mut n_atom_types, mut n_bond_types) = (1usize, 1usize);
     let mut bounds: [Option<(f64, f64)>; 3] = [None; 3];
     while lines.pos < lines.lines.len() {
         let (ln, raw) = lines.lines[lines.pos];
@@ -441,14 +451,14 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
             "atoms" => n_atoms = Some(count(&lines, "atoms")?),
             "bonds" => n_bonds = Some(count(&lines, "bonds")?),
             "atom types" | "bond types" => {
-                if count(&lines, &rest)? != 1 {
-                    return Err(lines.error(
-                        ln,
-                        format!(
-                            "{line}: springnet networks have exactly 1 {}",
-                            &rest[..rest.len() - 1]
-                        ),
-                    ));
+                let n = count(&lines, &rest)?;
+                if n == 0 {
+                    return Err(lines.error(ln, format!("{line}: a network needs at least 1")));
+                }
+                if rest == "atom types" {
+                    n_atom_types = n;
+                } else {
+                    n_bond_types = n;
                 }
             }
             "angles" | "dihedrals" | "impropers" | "angle types" | "dihedral types"
@@ -530,10 +540,11 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
         }
         match section {
             "Masses" => {
-                for (l, w) in section_rows(&mut lines, 1)? {
+                for (l, w) in section_rows(&mut lines, n_atom_types)? {
                     if w.len() < 2 {
                         return Err(lines.error(l, "a Masses line needs 'type mass'"));
                     }
+                    parse_type(&lines, l, w[0], "atom", n_atom_types)?;
                     let m = parse_f64(&lines, l, w[1], "mass")?;
                     if m != crate::units::MASS {
                         return Err(lines.error(
@@ -578,16 +589,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                             Err(lines.error(l, format!("'{}' is not a molecule id", w[1])))
                         }
                     })?;
-                    if w[2] != "1" {
-                        return Err(lines.error(
-                            l,
-                            format!(
-                                "atom type '{}': springnet networks \
-                            have one atom type, 1",
-                                w[2]
-                            ),
-                        ));
-                    }
+                    parse_type(&lines, l, w[2], "atom", n_atom_types)?;
                     let (mut px, mut py) = (
                         parse_f64(&lines, l, w[3], "x")?,
                         parse_f64(&lines, l, w[4], "y")?,
@@ -661,16 +663,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                             ),
                         ));
                     }
-                    if w[1] != "1" {
-                        return Err(lines.error(
-                            l,
-                            format!(
-                                "bond type '{}': springnet networks \
-                            have one bond type, 1",
-                                w[1]
-                            ),
-                        ));
-                    }
+                    parse_type(&lines, l, w[1], "bond", n_bond_types)?;
                     let (a1, a2) = (
                         parse_id(&lines, l, w[2], "atom id")?,
                         parse_id(&lines, l, w[3], "atom id")?,
@@ -693,7 +686,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                     ));
                 }
                 let mut coeffs = Vec::new();
-                for (l, w) in section_rows(&mut lines, 1)? {
+                for (l, w) in section_rows(&mut lines, n_bond_types)? {
                     if w.len() != 3 {
                         return Err(lines.error(
                             l,
@@ -704,13 +697,11 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                             ),
                         ));
                     }
-                    if w[0] != "1" {
+                    let bond_type = parse_type(&lines, l, w[0], "bond", n_bond_types)?;
+                    if coeffs.iter().any(|c: &BondCoeff| c.bond_type == bond_type) {
                         return Err(lines.error(
                             l,
-                            format!(
-                                "bond type '{}': springnet networks have one bond type, 1",
-                                w[0]
-                            ),
+                            format!("a second Bond Coeffs line for bond type {bond_type}"),
                         ));
                     }
                     let k = parse_f64(&lines, l, w[1], "K")?;
@@ -723,7 +714,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                     }
                     coeffs.push(BondCoeff {
                         line: l,
-                        bond_type: 1,
+                        bond_type,
                         k,
                         r0,
                     });
@@ -742,6 +733,16 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
         }
     }
     let last = lines.lines.len();
+    if let Some(coeffs) = &bond_coeffs {
+        if let Some(missing) =
+            (1..=n_bond_types as u64).find(|t| !coeffs.iter().any(|c| c.bond_type == *t))
+        {
+            return Err(lines.error(
+                coeffs.first().map_or(last, |c| c.line),
+                format!("the Bond Coeffs section has no line for bond type {missing}"),
+            ));
+        }
+    }
     let (tags, x, y, atom_lines) = atoms.ok_or_else(|| lines.error(last, "no Atoms section"))?;
     if tags.len() != n_atoms {
         return Err(lines.error(
@@ -836,6 +837,8 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
         },
         bond_coeffs: bond_coeffs.unwrap_or_default(),
         bond_lines,
+        atom_types: n_atom_types,
+        bond_types: n_bond_types,
         sha256: hex_sha256(bytes),
     })
 }
@@ -893,6 +896,26 @@ fn section_rows<'a>(
         lines.pos += 1;
     }
     Ok(rows)
+}
+
+/// An atom or bond type: a whole number from 1 to the header's count of them.
+fn parse_type(
+    lines: &Lines,
+    ln: usize,
+    word: &str,
+    what: &str,
+    count: usize,
+) -> Result<u64, DataError> {
+    match word.parse::<u64>() {
+        Ok(t) if (1..=count as u64).contains(&t) => Ok(t),
+        _ => Err(lines.error(
+            ln,
+            format!(
+                "{what} type '{word}': the header declares {count} {what} type{} (1 to {count})",
+                if count == 1 { "" } else { "s" }
+            ),
+        )),
+    }
 }
 
 fn parse_f64(lines: &Lines, ln: usize, word: &str, what: &str) -> Result<f64, DataError> {

@@ -31,10 +31,17 @@ pub struct NetworkNote {
     pub n_bonds: usize,
     /// Box bounds [[xlo, xhi], [ylo, yhi]] (length units).
     pub box_bounds: [[f64; 2]; 2],
+    /// Atom types in the file (every mass 1).
+    #[serde(default = "one")]
+    pub atom_types: usize,
     /// The springs per bond type, `bond_style harmonic`: type, K (E = K (r - r0)^2, so the
     /// spring constant is 2 K) and r0. From the file's Bond Coeffs, or the scene's when it has
     /// none.
     pub bond_types: Vec<BondType>,
+}
+
+fn one() -> usize {
+    1
 }
 
 /// One bond type's harmonic coefficients.
