@@ -174,15 +174,20 @@ fn the_fast_path_agrees_with_lammps_default_scheme_and_the_report_names_both_sch
     assert_eq!(sides["agree"], true);
     // The LAMMPS that ran, by executable and by the version its runs printed.
     let binary = &sides["lammps_binary"];
-    let executable = binary["executable"].as_str().unwrap();
+    let executable = binary["executables"][0].as_str().unwrap();
+    assert_eq!(
+        binary["executables"].as_array().unwrap().len(),
+        1,
+        "{binary}"
+    );
+    assert_eq!(binary["ranks"][0], 1, "{binary}");
     assert!(
         Path::new(executable).is_absolute() && Path::new(executable).exists(),
         "{binary}"
     );
-    let printed = support::read_json(&cc.join("lammps/seed_0001/summary.json"))["lammps_version"]
-        .as_str()
-        .unwrap()
-        .to_string();
+    let run = support::read_json(&cc.join("lammps/seed_0001/summary.json"));
+    let printed = run["lammps_version"].as_str().unwrap().to_string();
+    assert_eq!(run["lammps_executable"].as_str(), Some(executable), "{run}");
     assert_eq!(
         binary["versions"][0].as_str(),
         Some(printed.as_str()),

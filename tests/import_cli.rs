@@ -38,9 +38,16 @@ fn deck_run_by_hand(dir: &Path) {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
 }
 
+/// summary.json without the wall times and without the executable `springnet lammps` records
+/// (a hand run's is not known).
 fn summary_without_timing(dir: &Path) -> serde_json::Value {
     let mut v = support::read_json(&dir.join("summary.json"));
-    for key in ["wall_seconds", "ns_per_atom_step"] {
+    for key in [
+        "wall_seconds",
+        "ns_per_atom_step",
+        "lammps_executable",
+        "lammps_ranks",
+    ] {
         v.as_object_mut().unwrap().remove(key);
     }
     v
@@ -118,6 +125,18 @@ fn a_hand_run_that_did_not_finish_or_lost_its_files_is_refused_by_name() {
         stderr(&o)
     );
     std::fs::write(hand.join("log.lammps"), &log).unwrap();
+    // A dump moved with -var bondfile, named as LAMMPS was told (from the deck's folder).
+    std::fs::rename(hand.join("bonds.dump"), hand.join("moved.dump")).unwrap();
+    let o = springnet(&[
+        "import",
+        hand.to_str().unwrap(),
+        "--bonds",
+        "moved.dump",
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    std::fs::rename(hand.join("moved.dump"), hand.join("bonds.dump")).unwrap();
+    std::fs::remove_file(hand.join("summary.json")).unwrap();
     // A deck without its scene (written by another tool).
     std::fs::remove_file(hand.join("scene.json")).unwrap();
     let o = import();

@@ -282,6 +282,19 @@ fn the_deck_of_a_network_file_names_the_file_not_a_generated_lattice() {
     assert!(!input.contains("L = 128"), "{input}");
     let data = std::fs::read_to_string(deck.join("network.data")).unwrap();
     assert!(!data.lines().next().unwrap().contains("L = "), "{data}");
+    // The generated lattice's deck written over it names no file.
+    let o = springnet(&[
+        "deck",
+        "--size",
+        "8",
+        "--out",
+        deck.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let input = std::fs::read_to_string(deck.join("in.springnet")).unwrap();
+    assert!(input.contains("(L = 8, p = 0.65, seed 1)"), "{input}");
+    assert!(!deck.join("network.json").exists());
 }
 
 #[test]

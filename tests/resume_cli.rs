@@ -408,8 +408,15 @@ fn bad_checkpoint_interval_exits_2_and_writes_nothing() {
     }
 }
 
-#[test]
-fn the_same_command_again_resumes_a_killed_run_and_refuses_another_scene_or_a_finished_run() {
+/// An uninterrupted run to compare with, and the same run started into `again/` and still
+/// running at trace row 60 (with its command).
+fn started_again() -> (
+    tempfile::TempDir,
+    std::path::PathBuf,
+    std::path::PathBuf,
+    Vec<String>,
+    Child,
+) {
     let tmp = tempfile::tempdir().unwrap();
     let full = uninterrupted("fast", tmp.path());
     let dir = tmp.path().join("again");
@@ -420,6 +427,12 @@ fn the_same_command_again_resumes_a_killed_run_and_refuses_another_scene_or_a_fi
         child.try_wait().unwrap().is_none(),
         "the run ended before row 60"
     );
+    (tmp, full, dir, command, child)
+}
+
+#[test]
+fn the_same_command_again_resumes_a_killed_run_and_refuses_another_scene_or_a_finished_run() {
+    let (_tmp, full, dir, command, mut child) = started_again();
     child.kill().unwrap(); // SIGKILL: status.json still says running
     child.wait().unwrap();
     assert!(dir.join("checkpoint.bin").exists());
@@ -452,4 +465,54 @@ fn the_same_command_again_resumes_a_killed_run_and_refuses_another_scene_or_a_fi
     let o = springnet(&[command.clone(), vec!["--overwrite".to_string()]].concat());
     assert!(o.status.success(), "{}", support::stderr(&o));
     assert_same_outputs(&full, &dir, "--overwrite over the finished run");
+}
+
+#[test]
+fn a_killed_run_without_its_status_is_resumed_and_a_running_one_is_left_alone() {
+    let (_tmp, full, dir, command, mut child) = started_again();
+    // While it runs, the same command is refused, and an --overwrite deletes nothing.
+    for extra in [&[][..], &["--overwrite"][..]] {
+        let o = springnet(
+            &[
+                command.clone(),
+                extra.iter().map(|s| s.to_string()).collect(),
+            ]
+            .concat(),
+        );
+        assert_eq!(o.status.code(), Some(2), "{}", support::stderr(&o));
+        assert!(
+            support::stderr(&o).contains("another springnet process is running"),
+            "{}",
+            support::stderr(&o)
+        );
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // A folder that lost its status.json but kept its checkpoint is resumed, not wiped.
+    std::fs::remove_file(dir.join("status.json")).unwrap();
+    let o = springnet(&command);
+    assert!(o.status.success(), "{}", support::stderr(&o));
+    assert!(
+        support::stderr(&o).contains("resuming"),
+        "{}",
+        support::stderr(&o)
+    );
+    assert_same_outputs(
+        &full,
+        &dir,
+        "the same command after SIGKILL and a lost status.json",
+    );
+    // Bad flags are refused before --overwrite removes anything.
+    let o = springnet(
+        &[
+            command.clone(),
+            vec!["--overwrite".into(), "--dump".into(), "7".into()],
+        ]
+        .concat(),
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", support::stderr(&o));
+    assert!(
+        dir.join("summary.json").exists(),
+        "the finished run is kept"
+    );
 }

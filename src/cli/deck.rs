@@ -73,10 +73,8 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
         Some(DeckProtocol::Unbreakable) => cfg.break_stretch = None,
         None => {}
     }
-    if let Some(file) = &file {
-        file.record_in(&args.out, &cfg)
-            .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
-    }
+    springnet::lammps::data::record_origin(&args.out, file.as_ref(), &cfg)
+        .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
     write_deck(&cfg, &network, &args.out).map_err(Failure::input)?;
     if args.quiet {
         return Ok(());

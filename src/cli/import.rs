@@ -12,12 +12,12 @@ pub struct ImportArgs {
     /// The deck's folder, where LAMMPS ran (in.springnet, network.data, scene.json, trace.txt).
     #[arg(value_name = "DIR")]
     pub dir: PathBuf,
-    /// The broken-bond dump, if the run moved it with `-var bondfile PATH` [default:
-    /// DIR/bonds.dump].
+    /// The broken-bond dump, if the run moved it with `-var bondfile PATH` (a relative path from
+    /// here, or else from DIR) [default: DIR/bonds.dump].
     #[arg(long, value_name = "FILE")]
     pub bonds: Option<PathBuf>,
-    /// LAMMPS's log or its captured screen output, for the version and the loop time [default:
-    /// DIR/log.lammps].
+    /// LAMMPS's log or its captured screen output, for the version and the loop time (a
+    /// relative path from here, or else from DIR) [default: DIR/log.lammps].
     #[arg(long, value_name = "FILE")]
     pub log: Option<PathBuf>,
     /// Print nothing.
@@ -28,11 +28,20 @@ pub struct ImportArgs {
 /// `springnet import`.
 pub fn main(args: ImportArgs) -> Result<(), Failure> {
     let mut run = HandRun::in_folder(&args.dir);
-    if let Some(bonds) = args.bonds {
-        run.bonds = bonds;
+    // A relative path is the shell's (from here), or else LAMMPS's (from the deck's folder,
+    // where `-var bondfile PATH` and `-log PATH` are read).
+    let resolve = |path: PathBuf| {
+        if path.is_relative() && !path.exists() && args.dir.join(&path).exists() {
+            args.dir.join(path)
+        } else {
+            path
+        }
+    };
+    if let Some(bonds) = args.bonds.clone() {
+        run.bonds = resolve(bonds);
     }
-    if let Some(log) = args.log {
-        run.log = log;
+    if let Some(log) = args.log.clone() {
+        run.log = resolve(log);
     }
     let summary = import_run(&run).map_err(Failure::input)?;
     if !args.quiet {

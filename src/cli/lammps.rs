@@ -58,12 +58,10 @@ pub fn lammps_failure(e: FolderError<LammpsRunError>, stop: &StopSignal, out: &P
 /// `springnet lammps`.
 pub fn main(args: LammpsArgs) -> Result<(), Failure> {
     let (cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
-    springnet::rundir::start_anew_in(&args.out, args.overwrite).map_err(Failure::input)?;
-    if let Some(file) = &file {
-        file.record_in(&args.out, &cfg)
-            .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
-    }
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
+    springnet::rundir::start_anew_in(&args.out, args.overwrite).map_err(Failure::input)?;
+    springnet::lammps::data::record_origin(&args.out, file.as_ref(), &cfg)
+        .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
     let stop = StopSignal::install().map_err(Failure::input)?;
     let summary = run_lammps(&cfg, &network, &lammps, &args.out, Some(&stop))
         .map_err(|e| lammps_failure(e, &stop, &args.out))?;

@@ -3,7 +3,7 @@
 use super::args::SceneArgs;
 use super::{progress_callback, Failure};
 use clap::Args;
-use springnet::lammps::data::{read_data_file, record_lattice, DataFile};
+use springnet::lammps::data::{read_data_file, record_lattice, record_origin, DataFile};
 use springnet::network::Network;
 use springnet::protocol::outcome::RunError;
 use springnet::rundir::{self, FolderError, NativeRun, NativeRunError, Rerun, StopSignal, Summary};
@@ -142,9 +142,21 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
                 .clone()
                 .expect("clap requires --out without --resume");
             let (cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+            let checkpoint_every = checkpoint_steps(args.checkpoint_every, &cfg)?;
+            if let Some(n) = args.dump {
+                springnet::observe::dump::check_every(n, cfg.thermo)
+                    .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
+            }
             let sha = file.as_ref().map(|f| f.sha256.as_str());
             match rundir::rerun_of(&out, &cfg, sha, args.overwrite).map_err(Failure::input)? {
                 Rerun::Resume(checkpoint) => {
+                    if args.dump.is_some() || args.write_network {
+                        eprintln!(
+                            "springnet: warning: the resumed part of a run writes no dump and no \
+                             network.data (--dump, --dump-bonds, --write-network apply to a run \
+                             from the start: give --overwrite for that)"
+                        );
+                    }
                     eprintln!(
                         "springnet: {} holds an interrupted run of this scene: resuming it from \
                          its checkpoint",
@@ -155,17 +167,12 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
                 }
                 Rerun::Fresh => {}
             }
-            let checkpoint_every = checkpoint_steps(args.checkpoint_every, &cfg)?;
-            if let Some(n) = args.dump {
-                springnet::observe::dump::check_every(n, cfg.thermo)
-                    .map_err(|e| Failure::input(anyhow::anyhow!(e)))?;
-            }
-            match &file {
-                Some(file) => file.record_in(&out, &cfg),
-                None if args.write_network => record_lattice(&network, &cfg, &out),
-                None => Ok(()),
-            }
-            .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", out.display())))?;
+            record_origin(&out, file.as_ref(), &cfg)
+                .and_then(|()| match (&file, args.write_network) {
+                    (None, true) => record_lattice(&network, &cfg, &out),
+                    _ => Ok(()),
+                })
+                .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", out.display())))?;
             let size = (network.n_nodes() as f64).sqrt().round() as usize;
             let options = NativeRun {
                 checkpoint_every,

@@ -215,6 +215,8 @@ pub struct Comparison {
     pub curves: BinCurves,
     /// Runs left out (by the caller), with the reason, for the report.
     pub excluded: Vec<String>,
+    /// Quantities not compared because too few runs have them, with the counts.
+    pub not_compared: Vec<String>,
 }
 
 impl Comparison {
@@ -244,11 +246,11 @@ impl Comparison {
     /// mean in A).
     pub fn resolution(&self) -> Vec<Resolution> {
         let level = self.strictest_level();
-        let n = self.n_a.min(self.n_b);
-        let needed = |se: f64, scale: f64| {
-            self.options
-                .resolve
-                .and_then(|target| networks_for(se, n, target * scale, level, RESOLUTION_POWER))
+        let needed = |row: &QuantityRow, scale: f64| {
+            let n = row.a.n.min(row.b.n);
+            self.options.resolve.and_then(|target| {
+                networks_for(row.outcome.se, n, target * scale, level, RESOLUTION_POWER)
+            })
         };
         let mut out: Vec<Resolution> = HEADLINE
             .iter()
@@ -261,26 +263,26 @@ impl Comparison {
                     difference: row.outcome.difference / scale,
                     ci95: (row.outcome.ci95.0 / scale, row.outcome.ci95.1 / scale),
                     detectable,
-                    networks_needed: needed(row.outcome.se, scale),
+                    networks_needed: needed(row, scale),
                 })
             })
             .filter(|r| r.detectable.is_finite())
             .collect();
-        let mut bins: Vec<(f64, f64, f64)> = self
+        let mut bins: Vec<(f64, &QuantityRow)> = self
             .rows
             .iter()
             .filter(|r| r.family == Family::StressBin && r.a.mean.abs() > 0.0)
-            .filter_map(|r| Some((r.detectable? / r.a.mean.abs(), r.outcome.se, r.a.mean.abs())))
+            .filter_map(|r| Some((r.detectable? / r.a.mean.abs(), r)))
             .collect();
         if !bins.is_empty() {
             bins.sort_by(|x, y| x.0.total_cmp(&y.0));
-            let (detectable, se, scale) = bins[bins.len() / 2];
+            let (detectable, row) = bins[bins.len() / 2];
             out.push(Resolution {
                 quantity: "stress_curve".into(),
                 difference: f64::NAN,
                 ci95: (f64::NAN, f64::NAN),
                 detectable,
-                networks_needed: needed(se, scale),
+                networks_needed: needed(row, row.a.mean.abs()),
             });
         }
         out
@@ -520,6 +522,7 @@ pub fn compare(
         a.iter().map(|r| r.failure_strain).collect(),
         b.iter().map(|r| r.failure_strain).collect(),
     );
+    let mut not_compared = Vec::new();
     let scalars = [
         ("peak_stress", of(|d| d.peak_stress)),
         ("peak_strain", of(|d| d.peak_strain)),
@@ -533,6 +536,19 @@ pub fn compare(
         let (xa, xb) = columns(design, &va, &vb);
         if xa.len() < 2 || xb.len() < 2 {
             // Too few runs have it (networks that never fail have no failure strain).
+            let has = |v: &Column| v.iter().flatten().count();
+            not_compared.push(format!(
+                "{name}: {} of {} runs in A and {} of {} in B have it{}",
+                has(&va),
+                va.len(),
+                has(&vb),
+                vb.len(),
+                if design == Design::Paired {
+                    " (pairs need it on both sides)"
+                } else {
+                    ""
+                }
+            ));
             continue;
         }
         let scale = mean_sem(&xa.iter().chain(&xb).map(|x| x.abs()).collect::<Vec<_>>()).mean;
@@ -579,5 +595,6 @@ pub fn compare(
         rows,
         curves,
         excluded: Vec::new(),
+        not_compared,
     })
 }

@@ -264,6 +264,20 @@ impl NetworkOrigin {
     }
 }
 
+/// Records in the folder `dir` where its run's network comes from: a file's `network.data` and
+/// `network.json` ([`DataFile::record_in`]), or, for the generated lattice, no `network.json`
+/// (one left by an earlier run on a file is removed, so no record names a file that did not
+/// run).
+pub fn record_origin(dir: &Path, file: Option<&DataFile>, cfg: &RunConfig) -> std::io::Result<()> {
+    match file {
+        Some(file) => file.record_in(dir, cfg),
+        None => match std::fs::remove_file(dir.join(crate::rundir::NETWORK_NOTE_FILE)) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e),
+            _ => Ok(()),
+        },
+    }
+}
+
 /// Writes the generated lattice of `cfg` as `DIR/network.data` (a run given `--write-network`).
 pub fn record_lattice(network: &Network, cfg: &RunConfig, dir: &Path) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
@@ -279,6 +293,9 @@ fn hex_sha256(bytes: &[u8]) -> String {
         .map(|b| format!("{b:02x}"))
         .collect()
 }
+
+/// Most atom or bond types a data file may declare.
+pub const MAX_TYPES: usize = 1024;
 
 /// Largest file the reader accepts (bytes); a network of 4096^2 nodes needs about 1.5 GB.
 pub const MAX_DATA_FILE_BYTES: u64 = 4 << 30;
@@ -454,6 +471,12 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                 let n = count(&lines, &rest)?;
                 if n == 0 {
                     return Err(lines.error(ln, format!("{line}: a network needs at least 1")));
+                }
+                if n > MAX_TYPES {
+                    return Err(lines.error(
+                        ln,
+                        format!("{line}: more than this tool reads ({MAX_TYPES} at most)"),
+                    ));
                 }
                 if rest == "atom types" {
                     n_atom_types = n;
@@ -969,6 +992,14 @@ mod tests {
             vec![2, 1]
         );
         assert_eq!(net.tags, vec![7, 3, 5]);
+    }
+
+    #[test]
+    fn a_type_count_beyond_the_limit_is_refused_with_its_line() {
+        let text = "t\n\n2 atoms\n1 bonds\n2147483648 bond types\n0 10 xlo xhi\n0 10 ylo yhi\n";
+        let e = parse_data(text.as_bytes(), "f.data").unwrap_err();
+        assert_eq!(e.line, 5, "{e}");
+        assert!(e.message.contains("1024 at most"), "{e}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ use thiserror::Error;
 /// The log LAMMPS writes by default in its working folder.
 pub const LOG_FILE: &str = "log.lammps";
 
-/// Where the output of a hand-run deck is (each relative to the deck's folder unless absolute).
+/// Where the output of a hand-run deck is.
 #[derive(Clone, Debug, PartialEq)]
 pub struct HandRun {
     /// The deck's folder: in.springnet, network.data, scene.json, trace.txt.
@@ -125,5 +125,8 @@ fn read_back(run: &HandRun) -> Result<Summary, ImportError> {
         wall_seconds: loop_seconds,
         version: version_of_output(&log),
     };
-    Ok(write_run_files(&cfg, &network, &run.dir, &timing, &frames)?)
+    let ran = super::run_folder::LammpsRan::default();
+    Ok(write_run_files(
+        &cfg, &network, &run.dir, &timing, &frames, &ran,
+    )?)
 }

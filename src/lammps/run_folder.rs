@@ -91,7 +91,21 @@ pub fn record_lammps_run(
 ) -> Result<Summary, LammpsRunError> {
     write_deck(cfg, network, out)?;
     let (timing, frames) = lammps.run_until(out, stop.map(StopSignal::flag))?;
-    write_run_files(cfg, network, out, &timing, &frames)
+    let executable = std::fs::canonicalize(&lammps.lmp).unwrap_or_else(|_| lammps.lmp.clone());
+    let ran = LammpsRan {
+        executable: Some(executable.display().to_string()),
+        ranks: Some(lammps.np),
+    };
+    write_run_files(cfg, network, out, &timing, &frames, &ran)
+}
+
+/// Which LAMMPS ran a deck, for summary.json (unknown for a deck run by hand).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LammpsRan {
+    /// The executable, as an absolute path where it resolves.
+    pub executable: Option<String>,
+    /// MPI ranks.
+    pub ranks: Option<usize>,
 }
 
 /// Turns the output of a deck's LAMMPS run in `out` (its trace.txt, the broken-bond `frames`,
@@ -102,6 +116,7 @@ pub fn write_run_files(
     out: &Path,
     timing: &LammpsTiming,
     frames: &BondFrames,
+    ran: &LammpsRan,
 ) -> Result<Summary, LammpsRunError> {
     let rows = read_trace_txt(&out.join(TRACE_FILE), cfg)?;
     let (rows, broken, failure_strain) =
@@ -136,6 +151,8 @@ pub fn write_run_files(
     };
     let mut summary = summarise("lammps", cfg, totals, &rows);
     summary.lammps_version = timing.version.clone();
+    summary.lammps_executable = ran.executable.clone();
+    summary.lammps_ranks = ran.ranks;
     summary.network = crate::rundir::read_network_note(out).map_err(|e| LammpsRunError::Write {
         dir: out.to_path_buf(),
         source: std::io::Error::other(e),

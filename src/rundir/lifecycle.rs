@@ -42,6 +42,17 @@ pub enum FolderError<E: std::error::Error> {
         /// What the system said.
         source: io::Error,
     },
+    /// Another process is running in it.
+    #[error(
+        "{}: another springnet process is running in this folder (it holds {}); wait for it or \
+         stop it",
+        path.display(),
+        LOCK_FILE
+    )]
+    Busy {
+        /// The folder.
+        path: PathBuf,
+    },
     /// Its status.json cannot be written.
     #[error("writing {}: {source}", path.display())]
     Status {
@@ -79,6 +90,7 @@ pub fn run_in_folder<T, E: std::error::Error + Interruption>(
         path: dir.join("status.json"),
         source,
     };
+    let _lock = FolderLock::take(dir)?;
     write_status(dir, &Status::Running).map_err(status)?;
     match work() {
         Ok(done) => {
@@ -108,6 +120,45 @@ pub fn run_in_folder<T, E: std::error::Error + Interruption>(
             Err(FolderError::Work(e))
         }
     }
+}
+
+/// The file a running process holds locked in its run folder.
+pub const LOCK_FILE: &str = ".springnet.lock";
+
+/// An exclusive lock on a run folder for as long as it lives (released when dropped, and by the
+/// system when the process dies, so a killed run leaves no stale lock).
+pub struct FolderLock {
+    _file: std::fs::File,
+}
+
+impl FolderLock {
+    /// Takes the folder's lock, or answers [`FolderError::Busy`] when another process holds it.
+    pub fn take<E: std::error::Error>(dir: &Path) -> Result<FolderLock, FolderError<E>> {
+        use std::os::unix::io::AsRawFd;
+        let path = dir.join(LOCK_FILE);
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .map_err(|source| FolderError::Status { path, source })?;
+        // SAFETY: flock on a descriptor this function owns.
+        if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
+            return Err(FolderError::Busy {
+                path: dir.to_path_buf(),
+            });
+        }
+        Ok(FolderLock { _file: file })
+    }
+}
+
+/// Whether another process holds the folder's lock (is running in it now).
+pub fn folder_in_use(dir: &Path) -> bool {
+    dir.join(LOCK_FILE).exists()
+        && matches!(
+            FolderLock::take::<std::io::Error>(dir),
+            Err(FolderError::Busy { .. })
+        )
 }
 
 impl Interruption for crate::protocol::outcome::RunError {

@@ -14,7 +14,9 @@ mod stop;
 mod summary;
 
 pub use folder_sink::FolderSink;
-pub use lifecycle::{run_in_folder, FolderError, Interruption, OnInterrupt};
+pub use lifecycle::{
+    folder_in_use, run_in_folder, FolderError, FolderLock, Interruption, OnInterrupt, LOCK_FILE,
+};
 pub use native::{
     checkpoint_to_resume, record_native_run, resume_native, run_native, run_native_perturbed,
     vector_unit_warning, NativeRun, NativeRunError, ResumeError,

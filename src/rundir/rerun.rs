@@ -22,6 +22,27 @@ pub enum Rerun {
 /// Why a run folder is not written over.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum RerunError {
+    /// A process is running in it now.
+    #[error(
+        "{}: another springnet process is running in this folder; wait for it, stop it, or give \
+         another --out",
+        dir.display()
+    )]
+    InUse {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// It holds an interrupted native run, which a LAMMPS run would replace.
+    #[error(
+        "{}: holds an interrupted native run with its checkpoint (`springnet run --resume {}` \
+         continues it); give --overwrite to replace it with this run, or another --out",
+        dir.display(),
+        dir.display()
+    )]
+    NativeCheckpoint {
+        /// The folder.
+        dir: PathBuf,
+    },
     /// It holds a finished run.
     #[error(
         "{}: holds a finished run (status.json: finished); give --overwrite to run it again \
@@ -84,15 +105,32 @@ pub fn rerun_of(
     network_sha256: Option<&str>,
     overwrite: bool,
 ) -> Result<Rerun, RerunError> {
+    let dir_buf = dir.to_path_buf();
+    if super::folder_in_use(dir) {
+        return Err(RerunError::InUse { dir: dir_buf });
+    }
     let status = read_status(dir);
-    if overwrite || status.is_none() {
-        if status.is_some() || dir.join(CHECKPOINT_FILE).exists() {
-            remove_outputs(dir);
-        }
+    let has_checkpoint = dir.join(CHECKPOINT_FILE).exists();
+    if overwrite {
+        remove_outputs(dir);
         return Ok(Rerun::Fresh);
     }
-    let dir_buf = dir.to_path_buf();
-    match status.expect("checked above") {
+    let status = match status {
+        Some(status) => status,
+        // No status but a checkpoint: a run killed before it could say so.
+        None if has_checkpoint => Status::Running,
+        None if ["trace.csv", "summary.json"]
+            .iter()
+            .any(|f| dir.join(f).exists()) =>
+        {
+            return Err(RerunError::NoCheckpoint {
+                dir: dir_buf,
+                message: "it holds a trace without a status.json".into(),
+            })
+        }
+        None => return Ok(Rerun::Fresh),
+    };
+    match status {
         Status::Finished => Err(RerunError::Finished { dir: dir_buf }),
         Status::Failed { reason } => Err(RerunError::Failed {
             dir: dir_buf,
@@ -134,13 +172,18 @@ pub fn rerun_of(
 /// finished run is refused unless `overwrite`; anything else there is run again from the start
 /// (its earlier outputs removed when `overwrite`).
 pub fn start_anew_in(dir: &Path, overwrite: bool) -> Result<(), RerunError> {
+    let dir_buf = dir.to_path_buf();
+    if super::folder_in_use(dir) {
+        return Err(RerunError::InUse { dir: dir_buf });
+    }
+    if overwrite {
+        remove_outputs(dir);
+        return Ok(());
+    }
     match read_status(dir) {
-        Some(Status::Finished) if !overwrite => Err(RerunError::Finished {
-            dir: dir.to_path_buf(),
-        }),
-        Some(_) if overwrite => {
-            remove_outputs(dir);
-            Ok(())
+        Some(Status::Finished) => Err(RerunError::Finished { dir: dir_buf }),
+        _ if dir.join(CHECKPOINT_FILE).exists() => {
+            Err(RerunError::NativeCheckpoint { dir: dir_buf })
         }
         _ => Ok(()),
     }
@@ -175,6 +218,7 @@ fn remove_outputs(dir: &Path) {
         "broken.csv",
         crate::observe::dump::DUMP_FILE,
         crate::observe::dump::EQUILIBRATE_DUMP_FILE,
+        crate::observe::dump::BONDS_DUMP_FILE,
     ];
     for name in files {
         let _ = std::fs::remove_file(dir.join(name));

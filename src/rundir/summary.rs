@@ -45,6 +45,12 @@ pub struct Summary {
     /// for native runs and in older summaries.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lammps_version: Option<String>,
+    /// The LAMMPS executable that ran (an absolute path where it resolved) and its MPI ranks.
+    /// Absent for native runs, imported hand runs and older summaries.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps_executable: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub lammps_ranks: Option<usize>,
     /// The network when it was read from a file (`--network`): the file, its SHA-256, counts,
     /// box and springs; the scene's size, p and seed then do not describe it. Absent for the
     /// generated lattice the scene describes.
@@ -200,6 +206,8 @@ pub fn summarise(engine: &str, scene: &RunConfig, totals: RunTotals, rows: &[Tra
         springnet_version: env!("CARGO_PKG_VERSION").into(),
         vector_unit: (engine == "native").then(|| crate::simd::Isa::detect().name().to_string()),
         lammps_version: None,
+        lammps_executable: None,
+        lammps_ranks: None,
         network: None,
     }
 }

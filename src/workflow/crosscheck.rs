@@ -222,7 +222,7 @@ pub fn crosscheck(check: &Crosscheck) -> Result<CrosscheckOutcome, CrosscheckErr
     let lammps_name = format!("LAMMPS ({})", lammps.short());
     let native_name = format!("native ({})", native.short());
     write_report(&comparison, &lammps_name, &native_name, &check.out)?;
-    let binary = LammpsBinary::of(check.lammps, &sets.lammps);
+    let binary = LammpsBinary::of(&sets.lammps);
     write_schemes(&check.out, &native, &lammps, &binary, &comparison)?;
     Ok(CrosscheckOutcome {
         comparison,
@@ -233,49 +233,67 @@ pub fn crosscheck(check: &Crosscheck) -> Result<CrosscheckOutcome, CrosscheckErr
     })
 }
 
-/// The LAMMPS that ran the LAMMPS side: its executable, ranks, and the version its runs printed.
+/// The LAMMPS that ran the LAMMPS side, as its runs' summaries record it (runs kept from an
+/// earlier cross-check keep the LAMMPS that made them): the distinct executables, rank counts and
+/// printed versions.
 #[derive(Serialize)]
 struct LammpsBinary {
-    /// The executable, as an absolute path where it resolves.
-    executable: String,
-    /// MPI ranks (1: serial).
-    ranks: usize,
-    /// The distinct version lines of the LAMMPS side's runs ("29 Sep 2021 - Update 2").
+    /// The executables, as absolute paths ("not recorded" for runs of older versions).
+    executables: Vec<String>,
+    /// MPI rank counts (1: serial).
+    ranks: Vec<usize>,
+    /// The version lines the runs printed ("29 Sep 2021 - Update 2").
     versions: Vec<String>,
 }
 
 impl LammpsBinary {
-    fn of(lammps: &Lammps, set: &Path) -> LammpsBinary {
-        let executable = std::fs::canonicalize(&lammps.lmp)
-            .unwrap_or_else(|_| lammps.lmp.clone())
-            .display()
-            .to_string();
-        let mut versions: Vec<String> = std::fs::read_dir(set)
+    fn of(set: &Path) -> LammpsBinary {
+        let summaries: Vec<Summary> = std::fs::read_dir(set)
             .into_iter()
             .flatten()
             .flatten()
-            .filter_map(|entry| Summary::read(&entry.path()).ok()?.lammps_version)
+            .filter_map(|entry| Summary::read(&entry.path()).ok())
             .collect();
-        versions.sort();
-        versions.dedup();
+        fn distinct<T: Ord>(mut v: Vec<T>) -> Vec<T> {
+            v.sort();
+            v.dedup();
+            v
+        }
         LammpsBinary {
-            executable,
-            ranks: lammps.np,
-            versions,
+            executables: distinct(
+                summaries
+                    .iter()
+                    .map(|s| {
+                        s.lammps_executable
+                            .clone()
+                            .unwrap_or_else(|| "not recorded".into())
+                    })
+                    .collect(),
+            ),
+            ranks: distinct(summaries.iter().filter_map(|s| s.lammps_ranks).collect()),
+            versions: distinct(
+                summaries
+                    .iter()
+                    .filter_map(|s| s.lammps_version.clone())
+                    .collect(),
+            ),
         }
     }
 
     fn describe(&self) -> String {
-        format!(
-            "{} ({} rank{}), version {}",
-            self.executable,
-            self.ranks,
-            if self.ranks == 1 { "" } else { "s" },
-            if self.versions.is_empty() {
-                "not printed".to_string()
+        let list = |v: &[String]| {
+            if v.is_empty() {
+                "not recorded".to_string()
             } else {
-                self.versions.join(", ")
+                v.join(", ")
             }
+        };
+        let ranks: Vec<String> = self.ranks.iter().map(usize::to_string).collect();
+        format!(
+            "{} (ranks {}), version {}",
+            list(&self.executables),
+            list(&ranks),
+            list(&self.versions)
         )
     }
 }

@@ -130,6 +130,9 @@ pub fn verdict_text(cmp: &Comparison) -> String {
         );
     }
     text += &resolution_text(cmp);
+    for q in &cmp.not_compared {
+        let _ = writeln!(text, "not compared: {q}");
+    }
     for e in &cmp.excluded {
         let _ = writeln!(text, "left out: {e}");
     }
