@@ -97,4 +97,25 @@ fn ovito_loads_the_network_the_trajectory_and_the_bonds_of_each_frame() {
         Some(crossed),
         "{seen}"
     );
+    // Run again from the start without dumps: no dump of the earlier run is left to be read as
+    // this one's.
+    let o = springnet(&[
+        "run",
+        "--size",
+        "16",
+        "--max-strain",
+        "0.05",
+        "--overwrite",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for file in [
+        "dump.lammpstrj",
+        "dump.equilibrate.lammpstrj",
+        "dump.bonds.lammpstrj",
+    ] {
+        assert!(!out.join(file).exists(), "{file} survived --overwrite");
+    }
 }
