@@ -126,7 +126,8 @@ pub fn run_in_folder<T, E: std::error::Error + Interruption>(
 pub const LOCK_FILE: &str = ".springnet.lock";
 
 /// An exclusive lock on a run folder for as long as it lives (released when dropped, and by the
-/// system when the process dies, so a killed run leaves no stale lock).
+/// system when the process dies, so a killed run leaves no stale lock). On a file system that
+/// has no locks, the folder runs unguarded.
 pub struct FolderLock {
     _file: std::fs::File,
 }
@@ -144,9 +145,13 @@ impl FolderLock {
             .map_err(|source| FolderError::Status { path, source })?;
         // SAFETY: flock on a descriptor this function owns.
         if unsafe { libc::flock(file.as_raw_fd(), libc::LOCK_EX | libc::LOCK_NB) } != 0 {
-            return Err(FolderError::Busy {
-                path: dir.to_path_buf(),
-            });
+            // Held by another process. A file system without locks (some network mounts answer
+            // ENOLCK) runs unguarded rather than refusing every run.
+            if std::io::Error::last_os_error().raw_os_error() == Some(libc::EWOULDBLOCK) {
+                return Err(FolderError::Busy {
+                    path: dir.to_path_buf(),
+                });
+            }
         }
         Ok(FolderLock { _file: file })
     }
