@@ -66,8 +66,8 @@ fn main() {
         bonds.len()
     );
     time("springs (bond order, LAMMPS mirror)", n, reps, || {
-        springs::<false>(
-            spring,
+        springs::<false, _>(
+            &spring,
             &net.cell,
             &nodes.x,
             &nodes.y,
@@ -81,7 +81,7 @@ fn main() {
         let mut g = GatherForces::new(n, &bonds);
         time(&format!("gather forces, {t} thread(s)"), n, reps, || {
             g.forces(
-                spring,
+                &[spring],
                 &net.cell,
                 &nodes.x,
                 &nodes.y,

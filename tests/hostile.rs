@@ -174,7 +174,14 @@ const DATA_CASES: &[(&str, &str)] = &[
         "second_atoms_section",
         "second_atoms_section.data:23: a second Atoms section",
     ),
-    ("mass_not_one", "mass_not_one.data:14: mass 2"),
+    (
+        "masses_differ",
+        "masses_differ.data:15: atom type 2 has mass 2, atom type 1 mass 1",
+    ),
+    (
+        "mass_not_positive",
+        "mass_not_positive.data:14: mass -1: must be finite and > 0",
+    ),
     (
         "unknown_header",
         "unknown_header.data:5: unknown header line '1 atom kinds'",

@@ -26,7 +26,13 @@ fn dimer() -> Network {
         vx: vec![0.0; 2],
         vy: vec![0.0; 2],
         tags: vec![1, 2],
-        bonds: vec![Bond { i: 0, j: 1, id: 1 }],
+        bonds: vec![Bond {
+            i: 0,
+            j: 1,
+            id: 1,
+            kind: 0,
+        }],
+        coeffs: vec![],
     }
 }
 

@@ -183,27 +183,59 @@ fn unbreakable_run_matches_lammps() {
     ]);
 }
 
+/// What a hand-written data file states beyond the geometry.
+#[derive(Clone, Copy)]
+struct Physics {
+    /// Two atom types of this mass, three bond types of other K and r0 (else one type each,
+    /// mass 1, no Bond Coeffs).
+    typed: Option<f64>,
+    /// Each coordinate moved by up to this much (a disordered network).
+    jitter: f64,
+}
+
 /// A data file the deck writer did not make: atoms in another order with other ids, bonds
-/// shuffled with atom1 and atom2 swapped in some, image flags, comments, velocities.
-fn foreign_data_file(path: &Path) {
+/// shuffled with atom1 and atom2 swapped in some, image flags, comments, velocities; the
+/// lattice of L = `size`, with `physics`.
+fn foreign_data_file(path: &Path, size: usize, physics: Physics) {
     use rand::seq::SliceRandom;
     use rand::{Rng, SeedableRng};
-    let net = springnet::network::Network::triangular(16, 0.65, 11).unwrap();
+    let mut net = springnet::network::Network::triangular(size, 0.65, 11).unwrap();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
     let n = net.n_nodes();
+    for k in 0..n {
+        net.x[k] += physics.jitter * rng.gen_range(-1.0..1.0);
+        net.y[k] += physics.jitter * rng.gen_range(-1.0..1.0);
+    }
     let mut order: Vec<usize> = (0..n).collect();
     order.shuffle(&mut rng);
     let tag = |k: usize| 1000 + 3 * k as u64; // new ids, not 1..N
+    let (atom_types, bond_types) = if physics.typed.is_some() {
+        (2, 3)
+    } else {
+        (1, 1)
+    };
     let mut s = String::from("LAMMPS data file written by hand for a springnet test\n\n");
     s += &format!(
-        "{n} atoms\n{} bonds\n1 atom types\n1 bond types\n\n",
+        "{n} atoms\n{} bonds\n{atom_types} atom types\n{bond_types} bond types\n\n",
         net.bonds.len()
     );
-    s += &format!("0.0 {:?} xlo xhi\n0.0 {:?} ylo yhi\n-0.5 0.5 zlo zhi\n\nMasses\n\n1 1.0\n\nAtoms # bond\n\n", net.cell.hi[0], net.cell.hi[1]);
+    s += &format!(
+        "0.0 {:?} xlo xhi\n0.0 {:?} ylo yhi\n-0.5 0.5 zlo zhi\n\nMasses\n\n",
+        net.cell.hi[0], net.cell.hi[1]
+    );
+    match physics.typed {
+        Some(m) => {
+            s += &format!("1 {m:?}\n2 {m:?}\n\nBond Coeffs # harmonic\n\n");
+            s += "1 500.0 1.0\n2 350.0 1.01\n3 650.0 0.99\n";
+        }
+        None => s += "1 1.0\n",
+    }
+    s += "\nAtoms # bond\n\n";
     for &k in &order {
         s += &format!(
-            "{} 1 1 {:?} {:?} 0.0 0 0 0  # node {k}\n",
+            "{} 1 {} {:?} {:?} 0.0 0 0 0  # node {k}\n",
             tag(k),
+            1 + k % atom_types,
             net.x[k],
             net.y[k]
         );
@@ -226,7 +258,13 @@ fn foreign_data_file(path: &Path) {
         } else {
             (b.j, b.i)
         };
-        s += &format!("{} 1 {} {}\n", 5 + 2 * k, tag(a as usize), tag(c as usize));
+        s += &format!(
+            "{} {} {} {}\n",
+            5 + 2 * k,
+            1 + k % bond_types,
+            tag(a as usize),
+            tag(c as usize)
+        );
     }
     std::fs::write(path, s).unwrap();
 }
@@ -235,7 +273,11 @@ fn foreign_data_file(path: &Path) {
 fn foreign_network_file_matches_lammps() {
     let tmp = tempfile::tempdir().unwrap();
     let file = tmp.path().join("foreign.data");
-    foreign_data_file(&file);
+    let plain = Physics {
+        typed: None,
+        jitter: 0.0,
+    };
+    foreign_data_file(&file, 16, plain);
     let f = file.display().to_string();
     assert_mirror(&[
         "--tstar",
@@ -244,6 +286,61 @@ fn foreign_network_file_matches_lammps() {
         "1",
         "--seed",
         "6",
+        "--network",
+        &f,
+    ]);
+}
+
+#[test]
+fn three_bond_types_of_other_springs_two_atom_types_and_mass_2_5_match_lammps() {
+    // K, r0 and the rupture stretch differ by type ([break_stretch_by_type] gives type 3 its
+    // own); every node has mass 2.5.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("typed.data");
+    let typed = Physics {
+        typed: Some(2.5),
+        jitter: 0.0,
+    };
+    foreign_data_file(&file, 16, typed);
+    let scene = tmp.path().join("typed.toml");
+    std::fs::write(&scene, "[break_stretch_by_type]\n3 = 0.036\n").unwrap();
+    let (f, s) = (file.display().to_string(), scene.display().to_string());
+    for tstar in ["0", "1e-4"] {
+        assert_mirror(&[
+            "--scene",
+            &s,
+            "--tstar",
+            tstar,
+            "--equilibrate",
+            "1",
+            "--seed",
+            "7",
+            "--network",
+            &f,
+        ]);
+    }
+}
+
+#[test]
+fn rest_lengths_from_a_disordered_networks_geometry_match_lammps() {
+    // Every bond at rest at its own length: one LAMMPS bond type per distinct length.
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("disordered.data");
+    let disordered = Physics {
+        typed: Some(1.5),
+        jitter: 0.08,
+    };
+    foreign_data_file(&file, 8, disordered);
+    let f = file.display().to_string();
+    assert_mirror(&[
+        "--rest-length",
+        "initial",
+        "--tstar",
+        "1e-5",
+        "--equilibrate",
+        "1",
+        "--seed",
+        "8",
         "--network",
         &f,
     ]);

@@ -14,7 +14,18 @@ use support::{read_json, springnet, stderr};
 
 /// The full 8 x 8 lattice as a data file, with `edit` applied to its text.
 fn data_file(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
-    let net = Network::triangular(8, 1.0, 1).unwrap();
+    lattice_file(dir, name, 8, 1.0, edit)
+}
+
+/// The L x L lattice at bond probability p (seed 1) as a data file, with `edit` applied.
+fn lattice_file(
+    dir: &Path,
+    name: &str,
+    size: usize,
+    p: f64,
+    edit: impl Fn(String) -> String,
+) -> PathBuf {
+    let net = Network::triangular(size, p, 1).unwrap();
     let path = dir.join(name);
     std::fs::write(&path, edit(write_data(&net, "test network"))).unwrap();
     path
@@ -69,58 +80,118 @@ fn run(network: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     springnet(&args)
 }
 
+/// An athermal run of `network` into `out`: no noise, so traces of equivalent physics can be
+/// compared value by value.
+fn run_athermal(network: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let mut args = vec![
+        "run".to_string(),
+        "--network".into(),
+        network.display().to_string(),
+        "--tstar".into(),
+        "0".into(),
+        "--equilibrate".into(),
+        "0".into(),
+        "--erate".into(),
+        "0.01".into(),
+        "--max-strain".into(),
+        "0.08".into(),
+        "--full-strain".into(),
+        "--quiet".into(),
+        "--out".into(),
+        out.display().to_string(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    springnet(&args)
+}
+
+/// A column of a run's trace.csv.
+fn column(dir: &Path, name: &str) -> Vec<f64> {
+    let mut r = csv::Reader::from_path(dir.join("trace.csv")).unwrap();
+    let k = r.headers().unwrap().iter().position(|h| h == name).unwrap();
+    r.records()
+        .map(|row| row.unwrap()[k].parse().unwrap())
+        .collect()
+}
+
 #[test]
-fn bond_coeffs_other_than_the_scenes_springs_are_refused_naming_the_line() {
+fn a_data_files_bond_coeffs_are_the_springs_that_run() {
     let dir = tempfile::tempdir().unwrap();
-    // K = 50, r0 = 1: the message gives the --mu that runs these springs.
+    // K = 250 under the scene's mu = 1000 is the plain lattice's force field at mu = 500: the
+    // same trajectory, and a stress (-P_yy / mu with mu = 1000) exactly half of mu = 500's.
     let soft = data_file(
         dir.path(),
         "soft.data",
-        with_coeffs("Bond Coeffs # harmonic\n\n1 50 1.0"),
+        with_coeffs("Bond Coeffs # harmonic\n\n1 250 1.0"),
     );
-    let o = run(&soft, &dir.path().join("soft"), &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    let line = std::fs::read_to_string(&soft)
-        .unwrap()
-        .lines()
-        .position(|l| l == "1 50 1.0")
-        .unwrap()
-        + 1;
-    assert!(
-        stderr(&o).contains(&format!("soft.data:{line}: Bond Coeffs 1 50 1: K = 50"))
-            && stderr(&o).contains("--mu 100"),
-        "{}",
-        stderr(&o)
-    );
-    assert!(!dir.path().join("soft").exists(), "nothing is written");
-    // With that --mu the same file runs, and its deck carries K = 50.
-    let o = run(
-        &soft,
-        &dir.path().join("soft_mu"),
-        &["--mu", "100", "--dt", "0.001"],
-    );
+    let plain = data_file(dir.path(), "plain.data", |t| t);
+    let (a, b) = (dir.path().join("soft"), dir.path().join("plain500"));
+    let o = run_athermal(&soft, &a, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = run_athermal(&plain, &b, &["--mu", "500"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    for name in ["stress", "stress_virial"] {
+        let (s, p) = (column(&a, name), column(&b, name));
+        assert_eq!(s.len(), p.len());
+        assert!(
+            p.iter().any(|&v| v > 1e-4),
+            "{name}: the network is stretched"
+        );
+        for (x, y) in s.iter().zip(&p) {
+            assert_eq!(*x, 0.5 * y, "{name}");
+        }
+    }
+    assert_eq!(column(&a, "broken"), column(&b, "broken"));
+    let note = &read_json(&a.join("summary.json"))["network"];
+    assert_eq!(note["bond_types"][0]["k"], 250.0);
     let deck = dir.path().join("soft_deck");
     let o = springnet(&[
         "deck",
         "--network",
         soft.to_str().unwrap(),
-        "--mu",
-        "100",
         "--out",
         deck.to_str().unwrap(),
         "--quiet",
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     let input = std::fs::read_to_string(deck.join("in.springnet")).unwrap();
-    assert!(input.contains("bond_coeff      1 50.0 1.0"), "{input}");
-    // A rest length other than 1, another bond style, another count of numbers: refused.
+    assert!(input.contains("bond_coeff      1 250.0 1.0"), "{input}");
+
+    // r0 = 1.2 on a diluted lattice scaled by 1.2, lambda 1.2 x 0.03: the unscaled lattice's
+    // physics in other length units, so the same stress and the same bonds broken at the same
+    // checks (diluted, so that no two bonds reach rupture together, as in a full lattice).
+    let long = lattice_file(dir.path(), "long.data", 12, 0.8, |t| {
+        with_coeffs("Bond Coeffs # harmonic\n\n1 500 1.2")(scaled(1.2)(t))
+    });
+    let diluted = lattice_file(dir.path(), "diluted.data", 12, 0.8, |t| t);
+    let (c, d) = (dir.path().join("long"), dir.path().join("plain"));
+    let o = run_athermal(&long, &c, &["--lambda", "0.036"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    let o = run_athermal(&diluted, &d, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let (sl, sp) = (column(&c, "stress"), column(&d, "stress"));
+    let scale = sp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (x, y) in sl.iter().zip(&sp) {
+        assert!((x - y).abs() <= 1e-8 * scale, "{x} against {y}");
+    }
+    assert!(
+        column(&d, "broken").last() > Some(&0.0),
+        "the plain run breaks"
+    );
+    assert_eq!(column(&c, "broken"), column(&d, "broken"));
+    let step_and_bond = |dir: &Path| {
+        let mut r = csv::Reader::from_path(dir.join("broken.csv")).unwrap();
+        r.records()
+            .map(|row| {
+                let row = row.unwrap();
+                (row[0].to_string(), row[2].to_string())
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(step_and_bond(&c), step_and_bond(&d));
+
+    // Another bond style or another count of numbers: refused, naming the file.
     for (name, section, says) in [
-        (
-            "long.data",
-            "Bond Coeffs\n\n1 500 1.2",
-            "rest length r0 = 1.2",
-        ),
         (
             "fene.data",
             "Bond Coeffs # fene\n\n1 30 1.5 1 1",
@@ -143,14 +214,176 @@ fn bond_coeffs_other_than_the_scenes_springs_are_refused_naming_the_line() {
         "same.data",
         with_coeffs("Bond Coeffs # harmonic\n\n1 500.0 1.0"),
     );
-    let plain = data_file(dir.path(), "plain.data", |t| t);
-    let (a, b) = (dir.path().join("same"), dir.path().join("plain"));
-    assert_eq!(run(&same, &a, &[]).status.code(), Some(0));
-    assert_eq!(run(&plain, &b, &[]).status.code(), Some(0));
+    let (e, f) = (dir.path().join("same"), dir.path().join("plain_t"));
+    assert_eq!(run(&same, &e, &[]).status.code(), Some(0));
+    assert_eq!(run(&plain, &f, &[]).status.code(), Some(0));
     assert_eq!(
-        std::fs::read(a.join("trace.csv")).unwrap(),
-        std::fs::read(b.join("trace.csv")).unwrap()
+        std::fs::read(e.join("trace.csv")).unwrap(),
+        std::fs::read(f.join("trace.csv")).unwrap()
     );
+}
+
+#[test]
+fn one_mass_for_all_atom_types_runs_and_masses_that_differ_are_refused_by_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let heavy = data_file(dir.path(), "heavy.data", |t| {
+        two_types(t).replace("\n1 1.0\n2 1.0", "\n1 2.5\n2 2.5")
+    });
+    let out = dir.path().join("heavy");
+    let o = run(&heavy, &out, &[]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let summary = read_json(&out.join("summary.json"));
+    assert_eq!(summary["network"]["mass"], 2.5);
+    assert_eq!(summary["scene"]["mass"], 2.5);
+    let data = std::fs::read_to_string(out.join("network.data")).unwrap();
+    assert!(data.contains("Masses\n\n1 2.5\n"), "{data}");
+    // The mass changes the dynamics (a heavier node answers the same force more slowly).
+    let light = data_file(dir.path(), "light.data", |t| t);
+    let o = run(&light, &dir.path().join("light"), &[]);
+    assert_eq!(o.status.code(), Some(0));
+    assert_ne!(
+        column(&out, "stress"),
+        column(&dir.path().join("light"), "stress")
+    );
+    let mixed = data_file(dir.path(), "mixed.data", |t| {
+        two_types(t).replace("\n1 1.0\n2 1.0", "\n1 1.0\n2 3.0")
+    });
+    let o = run(&mixed, &dir.path().join("mixed"), &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let line = std::fs::read_to_string(&mixed)
+        .unwrap()
+        .lines()
+        .position(|l| l == "2 3.0")
+        .unwrap()
+        + 1;
+    assert!(
+        stderr(&o).contains(&format!("mixed.data:{line}: atom type 2 has mass 3"))
+            && stderr(&o).contains("one mass"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!dir.path().join("mixed").exists(), "nothing is written");
+}
+
+#[test]
+fn break_stretch_by_type_names_only_types_the_network_has() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = data_file(dir.path(), "two.data", two_types);
+    let scene = |name: &str, text: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, text).unwrap();
+        path.display().to_string()
+    };
+    let third = scene("third.toml", "[break_stretch_by_type]\n3 = 0.05\n");
+    let o = run(&two, &dir.path().join("a"), &["--scene", &third]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("[break_stretch_by_type] names bond type 3")
+            && stderr(&o).contains("2 bond types"),
+        "{}",
+        stderr(&o)
+    );
+    // A generated lattice has one bond type.
+    let second = scene(
+        "second.toml",
+        "size = 8\n[break_stretch_by_type]\n2 = 0.05\n",
+    );
+    let o = springnet(&[
+        "run",
+        "--scene",
+        &second,
+        "--max-strain",
+        "0.01",
+        "--quiet",
+        "--out",
+        dir.path().join("b").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("bond type 2"), "{}", stderr(&o));
+    let bad = scene("bad.toml", "[break_stretch_by_type]\nx = 0.05\n");
+    let o = run(&two, &dir.path().join("c"), &["--scene", &bad]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("whole numbers >= 1"), "{}", stderr(&o));
+    let o = run(
+        &two,
+        &dir.path().join("d"),
+        &["--scene", &third, "--unbreakable"],
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    // A type it has: its bonds break later (here: none of type 2 breaks at all).
+    let late = scene("late.toml", "[break_stretch_by_type]\n2 = 0.5\n");
+    let (e, f) = (dir.path().join("e"), dir.path().join("f"));
+    assert_eq!(
+        run_athermal(&two, &e, &["--scene", &late]).status.code(),
+        Some(0)
+    );
+    assert_eq!(run_athermal(&two, &f, &[]).status.code(), Some(0));
+    let even_broken = |dir: &Path| {
+        let mut r = csv::Reader::from_path(dir.join("broken.csv")).unwrap();
+        let k = r
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == "bond")
+            .unwrap();
+        r.records()
+            .filter(|row| row.as_ref().unwrap()[k].parse::<u64>().unwrap() % 2 == 0)
+            .count()
+    };
+    assert!(even_broken(&f) > 0, "type-2 bonds break at lambda 0.03");
+    assert_eq!(even_broken(&e), 0, "and not at 0.5");
+}
+
+#[test]
+fn initial_rest_lengths_put_a_scaled_network_at_rest_and_a_deck_of_too_many_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // Scaled by 1.5, every bond starts beyond rupture at r0 = 1; at its own length it is at rest.
+    let file = data_file(dir.path(), "scaled.data", scaled(1.5));
+    let out = dir.path().join("rest");
+    let o = run_athermal(&file, &out, &["--rest-length", "initial"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
+    assert_eq!(column(&out, "stress")[0], 0.0);
+    assert_eq!(
+        read_json(&out.join("summary.json"))["scene"]["rest_length"],
+        "initial"
+    );
+    // A disordered network: each bond its own length, so its own LAMMPS bond type; beyond the
+    // deck's limit the deck is refused by name and the native run goes on.
+    let net = {
+        let mut net = Network::triangular(16, 1.0, 1).unwrap();
+        for k in 0..net.n_nodes() {
+            net.x[k] += 0.01 * (k as f64 * 0.37).sin();
+            net.y[k] += 0.01 * (k as f64 * 0.53).cos();
+        }
+        net
+    };
+    let disordered = dir.path().join("disordered.data");
+    std::fs::write(&disordered, write_data(&net, "disordered")).unwrap();
+    let deck = dir.path().join("deck");
+    let o = springnet(&[
+        "deck",
+        "--network",
+        disordered.to_str().unwrap(),
+        "--rest-length",
+        "initial",
+        "--out",
+        deck.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("runs natively only") && stderr(&o).contains("--rest-length initial"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!deck.join("in.springnet").exists(), "no deck is written");
+    let o = run_athermal(
+        &disordered,
+        &dir.path().join("native"),
+        &["--rest-length", "initial"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
 
 #[test]
@@ -162,10 +395,8 @@ fn bonds_that_start_beyond_their_rupture_length_are_named_before_the_run() {
     let err = stderr(&o);
     assert!(
         err.contains("warning: ")
-            && err.contains(
-                "192 of 192 bonds start longer than their rupture length l0 + lambda = 1.03"
-            )
-            && err.contains("the first: bond 1, atoms 1-2, length 1.5000"),
+            && err.contains("192 of 192 bonds start longer than their rupture length r0 + lambda")
+            && err.contains("the first: bond 1, atoms 1-2, length 1.5000 against 1.03"),
         "{err}"
     );
     // The lattice as generated: no warning.
@@ -368,16 +599,32 @@ fn several_atom_and_bond_types_of_the_same_physics_run_as_one() {
     let note = &read_json(&b.join("summary.json"))["network"];
     assert_eq!(note["atom_types"], 2);
     assert_eq!(note["bond_types"].as_array().unwrap().len(), 2);
-    // A second type with another spring is refused on its own line; a missing one too.
+    // A second type with another spring runs as a second type (its deck: two bond_coeff lines,
+    // a fix bond/break each); a missing Bond Coeffs line is refused.
     let other = data_file(dir.path(), "other.data", |t| {
         with_coeffs("Bond Coeffs # harmonic\n\n1 500.0 1.0\n2 250.0 1.0")(two_types(t))
     });
     let o = run(&other, &dir.path().join("other"), &[]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_ne!(
+        std::fs::read(a.join("trace.csv")).unwrap(),
+        std::fs::read(dir.path().join("other").join("trace.csv")).unwrap()
+    );
+    let deck = dir.path().join("other_deck");
+    let o = springnet(&[
+        "deck",
+        "--network",
+        other.to_str().unwrap(),
+        "--out",
+        deck.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let input = std::fs::read_to_string(deck.join("in.springnet")).unwrap();
     assert!(
-        stderr(&o).contains("Bond Coeffs 2 250 1: K = 250"),
-        "{}",
-        stderr(&o)
+        input.contains("bond_coeff      2 250.0 1.0")
+            && input.contains("fix             5_2 all bond/break 100 2 1.03"),
+        "{input}"
     );
     let missing = data_file(dir.path(), "missing.data", |t| {
         with_coeffs("Bond Coeffs # harmonic\n\n1 500.0 1.0")(two_types(t))
@@ -389,4 +636,93 @@ fn several_atom_and_bond_types_of_the_same_physics_run_as_one() {
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn the_modulus_protocol_refuses_a_network_of_other_springs_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let soft = data_file(
+        dir.path(),
+        "soft.data",
+        with_coeffs("Bond Coeffs # harmonic\n\n1 250 1.0"),
+    );
+    let out = dir.path().join("modulus");
+    let o = springnet(&[
+        "modulus",
+        "--network",
+        soft.to_str().unwrap(),
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("K = 250")
+            && stderr(&o).contains("modulus protocol runs the scene's spring"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!out.exists(), "nothing is written");
+}
+
+#[test]
+fn a_decks_data_file_and_scene_run_the_physics_of_the_network_it_was_written_from() {
+    use springnet::lammps::data::NetworkOrigin;
+    use springnet::network::Harmonic;
+    use springnet::protocol::bond_types::BondTypes;
+    // Three file types (two of one physics), a rupture stretch for the third, rest lengths from
+    // a jiggled geometry: the deck renumbers the types, and its network.data and scene.json
+    // must give every bond the same spring and rupture length, to the bit.
+    let mut net = Network::triangular(8, 0.9, 2).unwrap();
+    for k in 0..net.n_nodes() {
+        net.y[k] += 0.01 * (k as f64 * 0.71).sin();
+    }
+    for (b, bond) in net.bonds.iter_mut().enumerate() {
+        bond.kind = (b % 3) as u32;
+    }
+    net.coeffs = vec![
+        Harmonic { k: 500.0, r0: 1.0 },
+        Harmonic { k: 500.0, r0: 1.0 },
+        Harmonic { k: 250.0, r0: 1.1 },
+    ];
+    for initial in [false, true] {
+        let mut text = "size = 8\n[break_stretch_by_type]\n3 = 0.05\n".to_string();
+        if initial {
+            text = format!("rest_length = \"initial\"\n{text}");
+        }
+        let mut cfg = springnet::scene::Scene::from_toml(&text, "s.toml")
+            .unwrap()
+            .validate()
+            .unwrap();
+        cfg.mass = 1.5;
+        let deck = springnet::lammps::deck::render(&cfg, &net, &NetworkOrigin::Lattice).unwrap();
+        assert!(deck.data.contains("Bond Coeffs # harmonic"));
+        assert!(deck.data.contains("Masses\n\n1 1.5\n"));
+        let back = parse_data(deck.data.as_bytes(), "deck").unwrap();
+        let (a, b) = (
+            BondTypes::of(&cfg, &net).unwrap(),
+            BondTypes::of(&deck.scene, &back.network).unwrap(),
+        );
+        let of = |types: &BondTypes, network: &Network| {
+            let mut v: Vec<_> = network
+                .bonds
+                .iter()
+                .zip(&types.kind)
+                .map(|(bond, &k)| {
+                    let t = &types.types[k as usize];
+                    (
+                        bond.id,
+                        t.spring.k.to_bits(),
+                        t.spring.rest_length.to_bits(),
+                        t.break_length.map(f64::to_bits),
+                    )
+                })
+                .collect();
+            v.sort();
+            v
+        };
+        assert_eq!(of(&a, &net), of(&b, &back.network), "initial = {initial}");
+        assert_eq!(a.types.len(), b.types.len(), "initial = {initial}");
+        assert!(initial || a.types.len() == 2, "types 1 and 2 share one");
+    }
 }

@@ -148,7 +148,8 @@ fn rupture_in_a_run_never_takes_two_bonds_of_one_node_per_check_or_a_short_bond(
         langevin: springnet::integrate::lammps::Langevin::new(cfg.kt(), cfg.damp, cfg.dt),
     };
     let mut engine =
-        springnet::protocol::fracture::engine_for(&cfg, &net, CounterNoise::new(9), scheme);
+        springnet::protocol::fracture::engine_for(&cfg, &net, CounterNoise::new(9), scheme)
+            .expect("the lattice has bond types");
     engine.breaker = Some(springnet::protocol::breaking::Breaker::new(100, 1.03));
     let deform = springnet::protocol::deform::Deform::new(
         &engine.cell,
@@ -181,8 +182,8 @@ fn rupture_in_a_run_never_takes_two_bonds_of_one_node_per_check_or_a_short_bond(
     assert!(total > 10, "the test must see breaks ({total})");
     // Forces after all that are still a sum of pair forces: zero total.
     let (mut fx, mut fy) = (vec![0.0; net.n_nodes()], vec![0.0; net.n_nodes()]);
-    forces::springs::<false>(
-        SPRING,
+    forces::springs::<false, _>(
+        &SPRING,
         &engine.cell,
         &engine.nodes.x,
         &engine.nodes.y,

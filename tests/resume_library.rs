@@ -42,6 +42,11 @@ impl RunSink for Capture {
 }
 
 fn check_every_resume(noise: NoiseKind, tstar: f64) {
+    let (cfg, network) = scene_and_lattice(noise, tstar);
+    check_resumes(&cfg, &network, &format!("{noise:?} T* = {tstar}"));
+}
+
+fn scene_and_lattice(noise: NoiseKind, tstar: f64) -> (springnet::scene::RunConfig, Network) {
     let scene = Scene {
         size: Some(16),
         p: Some(0.8),
@@ -55,18 +60,19 @@ fn check_every_resume(noise: NoiseKind, tstar: f64) {
     };
     let cfg = scene.validate().unwrap();
     let network = Network::triangular(cfg.size, cfg.p, cfg.seed).unwrap();
+    (cfg, network)
+}
+
+/// Every checkpoint of the run of `cfg` on `network` resumes to the uninterrupted run's rows.
+fn check_resumes(cfg: &springnet::scene::RunConfig, network: &Network, label: &str) {
     let mut full = Capture::default();
     let control = Control {
         checkpoint_every: Some(700),
         stop: None,
     };
-    let outcome = fracture::run_controlled(
-        &cfg,
-        std::borrow::Cow::Borrowed(&network),
-        control,
-        &mut full,
-    )
-    .unwrap();
+    let outcome =
+        fracture::run_controlled(cfg, std::borrow::Cow::Borrowed(network), control, &mut full)
+            .unwrap();
     assert!(full
         .checkpoints
         .iter()
@@ -78,7 +84,7 @@ fn check_every_resume(noise: NoiseKind, tstar: f64) {
     assert!(!full.broken.is_empty(), "the scene should break bonds");
     for cp in &full.checkpoints {
         let what = format!(
-            "{noise:?} T* = {tstar}, from the {:?} step {}",
+            "{label}, from the {:?} step {}",
             cp.progress.phase, cp.progress.step
         );
         let mut resumed = Capture {
@@ -120,4 +126,31 @@ fn every_checkpoint_resumes_to_the_same_rows_with_lammps_noise() {
 #[test]
 fn every_checkpoint_resumes_to_the_same_rows_at_zero_temperature() {
     check_every_resume(NoiseKind::Fast, 0.0);
+}
+
+#[test]
+fn a_network_of_its_own_springs_resumes_with_them() {
+    use springnet::network::Harmonic;
+    // One bond type, not the scene's spring: a resume that fell back to K = mu / 2 would differ.
+    let (cfg, mut network) = scene_and_lattice(NoiseKind::Fast, 1e-4);
+    network.coeffs = vec![Harmonic { k: 350.0, r0: 1.01 }];
+    check_resumes(&cfg, &network, "one type of its own");
+    // Three types, their rest lengths from the (jiggled) geometry, a rupture stretch by type,
+    // mass 2: a resume must not take rest lengths from the checkpoint's deformed geometry.
+    let (mut cfg, mut network) = scene_and_lattice(NoiseKind::Lammps, 1e-4);
+    for k in 0..network.n_nodes() {
+        network.x[k] += 0.02 * (k as f64 * 0.37).sin();
+    }
+    for (b, bond) in network.bonds.iter_mut().enumerate() {
+        bond.kind = (b % 3) as u32;
+    }
+    network.coeffs = vec![
+        Harmonic { k: 500.0, r0: 1.0 },
+        Harmonic { k: 300.0, r0: 1.0 },
+        Harmonic { k: 700.0, r0: 1.0 },
+    ];
+    cfg.rest_length = springnet::scene::RestLength::Initial;
+    cfg.break_stretch_by_type.insert(2, 0.04);
+    cfg.mass = 2.0;
+    check_resumes(&cfg, &network, "three types, initial rest lengths, mass 2");
 }

@@ -105,6 +105,11 @@ pub struct SceneArgs {
     /// Not together with --integrator or --dt (to refine a scheme, give those two instead).
     #[arg(long, value_enum, conflicts_with_all = ["integrator", "dt"])]
     pub scheme: Option<springnet::scene::Scheme>,
+    /// Where each bond's rest length r0 comes from: coeffs (its type's Bond Coeffs r0, else
+    /// l0 = 1; the default) or initial (its length in the --network data file: a network at
+    /// rest as built). Per-type rupture stretches are a scene table, [break_stretch_by_type].
+    #[arg(long, value_enum, value_name = "FROM")]
+    pub rest_length: Option<springnet::scene::RestLength>,
 }
 
 impl SceneArgs {
@@ -151,6 +156,8 @@ impl SceneArgs {
             },
             threads: self.threads,
             integrator: self.integrator,
+            break_stretch_by_type: None,
+            rest_length: self.rest_length,
         };
         Ok(base.overlay(&flags))
     }

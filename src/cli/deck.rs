@@ -49,6 +49,8 @@ pub fn main(args: DeckArgs) -> Result<(), Failure> {
     let (mut cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
     match args.protocol {
         Some(DeckProtocol::Modulus) => {
+            springnet::protocol::modulus::check_scene_physics(&cfg, &network)
+                .map_err(Failure::input)?;
             let times = ModulusTimes {
                 equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
                 ..ModulusTimes::PAPER

@@ -92,6 +92,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         ..args.scene.clone()
     };
     let (mut base, network, _) = prepare(&scene, args.network.as_deref(), args.force)?;
+    springnet::protocol::modulus::check_scene_physics(&base, &network).map_err(Failure::input)?;
     if args.seeds == 0 || (args.network.is_some() && args.seeds > 1) {
         return Err(Failure::input(anyhow::anyhow!(
             "--seeds {}: give at least 1, and only 1 with --network (a data file is one network)",

@@ -5,6 +5,7 @@ use super::{progress_callback, Failure};
 use clap::Args;
 use springnet::lammps::data::{read_data_file, record_lattice, record_origin, DataFile};
 use springnet::network::Network;
+use springnet::protocol::bond_types::BondTypes;
 use springnet::protocol::outcome::RunError;
 use springnet::rundir::{self, FolderError, NativeRun, NativeRunError, Rerun, StopSignal, Summary};
 use springnet::scene::RunConfig;
@@ -67,30 +68,39 @@ pub fn prepare(
     network: Option<&Path>,
     force: bool,
 ) -> Result<(RunConfig, Network, Option<DataFile>), Failure> {
-    let cfg = scene
+    let mut cfg = scene
         .scene()
         .map_err(Failure::input)?
         .validate()
         .map_err(Failure::input)?;
+    let (network, file) = match network {
+        Some(path) => {
+            let file = read_data_file(path).map_err(Failure::input)?;
+            cfg.mass = file.mass;
+            for warning in file.check_against(&cfg).map_err(Failure::input)? {
+                eprintln!("springnet: warning: {warning}");
+            }
+            (file.network.clone(), Some(file))
+        }
+        None => {
+            BondTypes::check_lattice_table(&cfg).map_err(Failure::input)?;
+            let network = Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(Failure::input)?;
+            (network, None)
+        }
+    };
+    let types = BondTypes::of(&cfg, &network).map_err(Failure::input)?;
     if !force {
-        cfg.check_timestep().map_err(Failure::input)?;
+        let stiffest = types
+            .types
+            .iter()
+            .map(|t| 2.0 * t.spring.k)
+            .fold(0.0, f64::max);
+        cfg.check_timestep_for(stiffest).map_err(Failure::input)?;
     }
     if let Some(warning) = cfg.melting_warning() {
         eprintln!("springnet: warning: {warning}");
     }
-    match network {
-        Some(path) => {
-            let file = read_data_file(path).map_err(Failure::input)?;
-            for warning in file.check_against(&cfg).map_err(Failure::input)? {
-                eprintln!("springnet: warning: {warning}");
-            }
-            Ok((cfg, file.network.clone(), Some(file)))
-        }
-        None => {
-            let network = Network::triangular(cfg.size, cfg.p, cfg.seed).map_err(Failure::input)?;
-            Ok((cfg, network, None))
-        }
-    }
+    Ok((cfg, network, file))
 }
 
 /// The exit code and message of a native run folder that did not finish: 130 / 143 and the

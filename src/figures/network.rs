@@ -9,6 +9,7 @@ use crate::forces::BondList;
 use crate::network::Network;
 use crate::observe::files::read_broken;
 use crate::observe::kurtosis::bond_lengths;
+use crate::protocol::bond_types::BondTypes;
 use crate::protocol::fracture;
 use crate::protocol::phase::Phase;
 use crate::protocol::sink::{MemorySink, Snapshot};
@@ -46,16 +47,30 @@ impl SnapshotObserver for Capture {
     }
 }
 
-/// The network a run folder ran: its `network.data` when it has one (a `--network` run, a
-/// LAMMPS run's deck), else the generated lattice of its scene.
-fn network_of_folder(dir: &Path, cfg: &RunConfig) -> Result<Network, FigureError> {
+/// The network a run folder ran and the scene that runs it again: its `network.data` when it
+/// has one (a `--network` run's copy of the file, or a deck's, whose `scene.json` numbers the
+/// bond types as its data file does), else the generated lattice of its scene.
+fn network_of_folder(dir: &Path, summary: &Summary) -> Result<(Network, RunConfig), FigureError> {
     let data = dir.join(crate::rundir::NETWORK_DATA_FILE);
+    let deck_scene = dir.join(crate::lammps::deck::SCENE_FILE);
+    let cfg = match std::fs::read_to_string(&deck_scene) {
+        Ok(text) if data.exists() => {
+            let cfg: RunConfig = serde_json::from_str(&text)
+                .map_err(|e| FigureError::Data(format!("{}: {e}", deck_scene.display())))?;
+            cfg.check()
+                .map_err(|e| FigureError::Data(format!("{}: {e}", deck_scene.display())))?;
+            cfg
+        }
+        _ => summary.scene.clone(),
+    };
     if data.exists() {
-        return crate::lammps::data::read_data_file(&data)
+        let network = crate::lammps::data::read_data_file(&data)
             .map(|file| file.network)
-            .map_err(|e| FigureError::Data(e.to_string()));
+            .map_err(|e| FigureError::Data(e.to_string()))?;
+        return Ok((network, cfg));
     }
-    Ok(Network::triangular(cfg.size, cfg.p, cfg.seed)?)
+    let network = Network::triangular(cfg.size, cfg.p, cfg.seed)?;
+    Ok((network, cfg))
 }
 
 /// The pictures of the run folder `dir` into `out`: its broken bonds on the rest network,
@@ -69,8 +84,12 @@ pub fn network_figures(
 ) -> Result<Vec<PathBuf>, FigureError> {
     let summary = Summary::read(dir)
         .map_err(|e| FigureError::Data(format!("{e} (the pictures need the run's scene)")))?;
-    let cfg = &summary.scene;
-    let network = network_of_folder(dir, cfg)?;
+    let (network, cfg) = network_of_folder(dir, &summary)?;
+    let cfg = &cfg;
+    let what = match &summary.network {
+        Some(note) => note.path.clone(),
+        None => format!("L = {}, p = {}", cfg.size, cfg.p),
+    };
     let broken = read_broken(&dir.join("broken.csv")).map_err(FigureError::Data)?;
     let peak = summary.descriptors.peak_strain.unwrap_or(f64::INFINITY);
     let when: BTreeMap<u64, f64> = broken.iter().map(|b| (b.bond, b.strain)).collect();
@@ -103,8 +122,8 @@ pub fn network_figures(
     network_picture(
         &first,
         &format!(
-            "Broken bonds on the rest network (L = {}, p = {}, T* = {:e}, seed {})",
-            cfg.size, cfg.p, cfg.tstar, cfg.seed
+            "Broken bonds on the rest network ({what}, T* = {:e}, seed {})",
+            cfg.tstar, cfg.seed
         ),
         &[
             (format!("broken up to the peak ({n_before})"), before),
@@ -132,14 +151,27 @@ pub fn network_figures(
     let Some((strain, cell, x, y, intact)) = tap.observer.state.take() else {
         bail!("the run ended before strain {target}");
     };
-    let lambda = cfg.break_stretch.unwrap_or(0.03);
+    // Each bond's extension (l - r0) / lambda by its own type (lambda 0.03 when nothing breaks).
+    let types = BondTypes::of(cfg, &network).map_err(|e| FigureError::Data(e.to_string()))?;
     let lengths = bond_lengths(&cell, &x, &y, &intact);
+    let extensions: Vec<f64> = (0..intact.len())
+        .map(|k| {
+            let t = &types.types[intact.kind[k] as usize];
+            let r0 = t.spring.rest_length;
+            let lambda = t
+                .file_types
+                .first()
+                .and_then(|&f| cfg.break_stretch_of(f))
+                .unwrap_or(0.03);
+            (lengths[k] - r0) / lambda
+        })
+        .collect();
     let (lo, hi) = (-0.5, 1.0);
     let drawn: Vec<DrawnBond> = (0..intact.len())
         .map(|k| DrawnBond {
             i: intact.i[k] as usize,
             j: intact.j[k] as usize,
-            color: viridis(((lengths[k] - 1.0) / lambda - lo) / (hi - lo)),
+            color: viridis((extensions[k] - lo) / (hi - lo)),
             width: 2,
         })
         .collect();
@@ -147,8 +179,8 @@ pub fn network_figures(
     network_picture(
         &second,
         &format!(
-            "Bond extension (l - l0) / lambda at strain {strain:.3} (L = {}, p = {}, T* = {:e})",
-            cfg.size, cfg.p, cfg.tstar
+            "Bond extension (l - r0) / lambda at strain {strain:.3} ({what}, T* = {:e})",
+            cfg.tstar
         ),
         &[
             ("-0.5 or less (compressed)".into(), viridis(0.0)),
@@ -161,22 +193,22 @@ pub fn network_figures(
         &drawn,
     )
     .at(&second)?;
-    let extensions: Vec<f64> = lengths.iter().map(|l| (l - 1.0) / lambda).collect();
-    let (table, chart) = extension_histogram(&extensions, strain, cfg, out)?;
+    let (table, chart) = extension_histogram(&extensions, strain, cfg, &what, out)?;
     Ok(vec![first, second, table, chart])
 }
 
-/// Bins of the extension histogram: (l - l0) / lambda from -1 to 1.5 (values outside go to the
+/// Bins of the extension histogram: (l - r0) / lambda from -1 to 1.5 (values outside go to the
 /// end bins; a bond can sit beyond 1 between two rupture checks).
 const EXTENSION_BINS: (f64, f64, usize) = (-1.0, 1.5, 50);
 
-/// The distribution of bond extension (l - l0) / lambda over the intact bonds, as
+/// The distribution of bond extension (l - r0) / lambda over the intact bonds, as
 /// `extension_histogram.csv` (bin centre, count, probability density) and its chart (the
 /// histograms of the paper's figure 8(b, d)).
 fn extension_histogram(
     extensions: &[f64],
     strain: f64,
     cfg: &RunConfig,
+    what: &str,
     out: &Path,
 ) -> Result<(PathBuf, PathBuf), FigureError> {
     let (lo, hi, n) = EXTENSION_BINS;
@@ -202,13 +234,11 @@ fn extension_histogram(
     w.flush().at(&table)?;
     let chart = LineChart {
         title: format!(
-            "Bond extension at strain {strain:.3} (L = {}, p = {}, T* = {:e}, {} intact bonds)",
-            cfg.size,
-            cfg.p,
+            "Bond extension at strain {strain:.3} ({what}, T* = {:e}, {} intact bonds)",
             cfg.tstar,
             extensions.len()
         ),
-        x_label: "(l - l0) / lambda".into(),
+        x_label: "(l - r0) / lambda".into(),
         y_label: "probability density".into(),
         log_x: false,
         log_y: false,

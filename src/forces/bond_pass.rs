@@ -77,6 +77,30 @@ pub unsafe fn gathered(
     }
 }
 
+/// [`gathered`] for bonds of several springs: bond b takes the constants `c[kind[b]]`. The
+/// portable formula only (the vector paths hold one spring in their registers).
+///
+/// # Panics
+/// If an index in `bi`, `bj` is out of the columns or a kind out of `c`.
+pub fn gathered_by_kind(
+    c: &[BondConsts],
+    x: &[f64],
+    y: &[f64],
+    bi: &[u32],
+    bj: &[u32],
+    kind: &[u32],
+    p: &mut [[f64; 2]],
+) {
+    for (b, out) in p.iter_mut().enumerate().take(bi.len().min(bj.len())) {
+        let (i, j, c) = (bi[b] as usize, bj[b] as usize, &c[kind[b] as usize]);
+        let (dx, dy) = (
+            fold(x[i] - x[j], c.len[0], c.half[0]),
+            fold(y[i] - y[j], c.len[1], c.half[1]),
+        );
+        *out = exact(c, dx, dy);
+    }
+}
+
 /// Bond forces for bonds whose ends lie side by side in columns: bond b joins
 /// (ends[0][b], ends[1][b]) to (ends[2][b], ends[3][b]) if `present[b]` is non-zero; absent
 /// bonds get zero force.

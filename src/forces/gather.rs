@@ -5,7 +5,7 @@
 //! ([`super::bond_pass`]), so forces differ from [`super::springs`] in the last bits; the exact
 //! LAMMPS mirror (`--noise lammps`) keeps [`super::springs`].
 
-use super::bond_pass::{gathered, BondConsts};
+use super::bond_pass::{gathered, gathered_by_kind, BondConsts};
 use super::{BondList, Spring};
 use crate::cell::Cell;
 use crate::parallel::{Shared, Threads};
@@ -22,6 +22,10 @@ pub struct GatherForces {
     /// The storing and partner node of each indexed bond.
     bi: Vec<u32>,
     bj: Vec<u32>,
+    /// The spring kind of each indexed bond.
+    kind: Vec<u32>,
+    /// The constants of each spring kind for the current box (reused, not reallocated).
+    consts: Vec<BondConsts>,
     /// Each node's bonds as `bond << 1 | is_partner`, in list order.
     incidence: Incidence,
     n_nodes: usize,
@@ -110,6 +114,7 @@ impl GatherForces {
         };
         self.bi.clone_from(&bonds.i);
         self.bj.clone_from(&bonds.j);
+        self.kind.clone_from(&bonds.kind);
         self.p.resize(bonds.len() + 1, [0.0; 2]);
         self.p[bonds.len()] = [0.0; 2];
     }
@@ -120,11 +125,13 @@ impl GatherForces {
         self.p.len() == bonds.len() + 1
     }
 
-    /// Spring forces on every node into `fx`, `fy` (overwritten), from the bonds last indexed.
+    /// Spring forces on every node into `fx`, `fy` (overwritten), from the bonds last indexed;
+    /// each bond's spring is `springs[its kind]` (one entry: every bond alike, on the vector
+    /// unit).
     #[allow(clippy::too_many_arguments)]
     pub fn forces(
         &mut self,
-        spring: Spring,
+        springs: &[Spring],
         cell: &Cell,
         x: &[f64],
         y: &[f64],
@@ -134,22 +141,21 @@ impl GatherForces {
     ) {
         let n = x.len();
         assert!(y.len() == n && fx.len() == n && fy.len() == n && self.n_nodes == n);
-        let (isa, consts) = (Isa::detect(), BondConsts::new(spring, cell));
-        let (bi, bj) = (&self.bi, &self.bj);
+        let isa = Isa::detect();
+        self.consts.clear();
+        self.consts
+            .extend(springs.iter().map(|&s| BondConsts::new(s, cell)));
+        let (bi, bj, kind, consts) = (&self.bi, &self.bj, &self.kind, &self.consts);
         let p = Shared::new(&mut self.p);
         threads.for_ranges(bi.len(), |lo, hi| {
             // SAFETY: ranges are disjoint, every node index of our own copy was checked at
             // reindex, and the ISA is this CPU's.
             unsafe {
-                gathered(
-                    isa,
-                    &consts,
-                    x,
-                    y,
-                    &bi[lo..hi],
-                    &bj[lo..hi],
-                    p.slice(lo, hi),
-                )
+                let (bi, bj, p) = (&bi[lo..hi], &bj[lo..hi], p.slice(lo, hi));
+                match consts.as_slice() {
+                    [one] => gathered(isa, one, x, y, bi, bj, p),
+                    table => gathered_by_kind(table, x, y, bi, bj, &kind[lo..hi], p),
+                }
             }
         });
         let (incidence, p) = (&self.incidence, &self.p);
@@ -266,6 +272,7 @@ mod tests {
                 i: 0,
                 j,
                 id: j as u64,
+                kind: 0,
             })
             .collect();
         let bonds = BondList::from_bonds(&hub);
@@ -282,8 +289,8 @@ mod tests {
         };
         let (mut gx, mut gy, mut sx, mut sy) =
             (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        g.forces(spring, &cell, &x, &y, &mut gx, &mut gy, &Threads::new(2));
-        crate::forces::springs::<false>(spring, &cell, &x, &y, &bonds, &mut sx, &mut sy);
+        g.forces(&[spring], &cell, &x, &y, &mut gx, &mut gy, &Threads::new(2));
+        crate::forces::springs::<false, _>(&spring, &cell, &x, &y, &bonds, &mut sx, &mut sy);
         for k in 0..n {
             assert!(
                 (gx[k] - sx[k]).abs() <= 1e-9 * (1.0 + sx[k].abs())
@@ -307,13 +314,15 @@ mod tests {
         };
         let n = net.n_nodes();
         let (mut ax, mut ay) = (vec![0.0; n], vec![0.0; n]);
-        super::super::springs::<false>(spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay);
+        super::super::springs::<false, _>(
+            &spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay,
+        );
         let mut results = Vec::new();
         for t in [1, 2, 3] {
             let mut g = GatherForces::new(n, &bonds);
             let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
             g.forces(
-                spring,
+                &[spring],
                 &net.cell,
                 &net.x,
                 &net.y,
@@ -330,5 +339,59 @@ mod tests {
             results.windows(2).all(|w| w[0] == w[1]),
             "thread count changed the forces"
         );
+    }
+
+    #[test]
+    fn bonds_of_several_springs_take_each_their_own_on_any_thread_count() {
+        let mut net = Network::triangular(16, 0.7, 4).unwrap();
+        for k in 0..net.n_nodes() {
+            net.x[k] += 0.1 * ((k * 7919 % 101) as f64 / 101.0 - 0.5);
+        }
+        let mut bonds = BondList::from_bonds(&net.bonds);
+        bonds.kind = (0..bonds.len() as u32).map(|b| b % 3).collect();
+        let table = [
+            Spring {
+                k: 500.0,
+                rest_length: 1.0,
+            },
+            Spring {
+                k: 120.0,
+                rest_length: 1.1,
+            },
+            Spring {
+                k: 900.0,
+                rest_length: 0.95,
+            },
+        ];
+        let n = net.n_nodes();
+        let (mut ax, mut ay) = (vec![0.0; n], vec![0.0; n]);
+        super::super::springs::<false, [Spring]>(
+            &table, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay,
+        );
+        // One spring for all gives other forces: the kinds are looked at.
+        let (mut ux, mut uy) = (vec![0.0; n], vec![0.0; n]);
+        super::super::springs::<false, _>(
+            &table[0], &net.cell, &net.x, &net.y, &bonds, &mut ux, &mut uy,
+        );
+        assert!(ax.iter().zip(&ux).any(|(a, u)| (a - u).abs() > 1.0));
+        let mut results = Vec::new();
+        for t in [1, 2, 3] {
+            let mut g = GatherForces::new(n, &bonds);
+            let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
+            g.forces(
+                &table,
+                &net.cell,
+                &net.x,
+                &net.y,
+                &mut bx,
+                &mut by,
+                &Threads::new(t),
+            );
+            for k in 0..n {
+                assert!((ax[k] - bx[k]).abs() < 1e-10 && (ay[k] - by[k]).abs() < 1e-10);
+            }
+            results.push((bx, by));
+        }
+        assert!(results.windows(2).all(|w| w[0] == w[1]));
     }
 }

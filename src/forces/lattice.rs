@@ -452,8 +452,8 @@ mod tests {
                 rest_length: 1.0,
             };
             let (mut ax, mut ay) = (vec![0.0; n], vec![0.0; n]);
-            let want = super::super::springs::<true>(
-                spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay,
+            let want = super::super::springs::<true, _>(
+                &spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay,
             );
             let mut kernel = LatticeForces::new(n, &bonds).expect("a lattice");
             let mut results = Vec::new();

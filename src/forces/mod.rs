@@ -16,6 +16,9 @@ pub struct BondList {
     pub j: Vec<u32>,
     /// Bond id of the data file (1-based).
     pub id: Vec<u64>,
+    /// Each bond's spring, as an index into the run's spring table (all 0 where every bond is
+    /// alike).
+    pub kind: Vec<u32>,
 }
 
 impl BondList {
@@ -25,6 +28,7 @@ impl BondList {
             i: bonds.iter().map(|b| b.i).collect(),
             j: bonds.iter().map(|b| b.j).collect(),
             id: bonds.iter().map(|b| b.id).collect(),
+            kind: bonds.iter().map(|b| b.kind).collect(),
         }
     }
 
@@ -45,6 +49,7 @@ impl BondList {
                 i: self.i[k],
                 j: self.j[k],
                 id: self.id[k],
+                kind: self.kind[k],
             })
             .collect()
     }
@@ -55,6 +60,12 @@ impl BondList {
         retain_except(&mut self.i, gone);
         retain_except(&mut self.j, gone);
         retain_except(&mut self.id, gone);
+        retain_except(&mut self.kind, gone);
+    }
+
+    /// Whether every bond has spring 0.
+    pub fn is_uniform(&self) -> bool {
+        self.kind.iter().all(|&k| k == 0)
     }
 }
 
@@ -71,12 +82,33 @@ fn retain_except<T: Copy>(v: &mut Vec<T>, gone: &[usize]) {
 }
 
 /// The spring parameters.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Spring {
     /// LAMMPS's harmonic coefficient K = mu / 2 (energy / length^2).
     pub k: f64,
     /// Rest length r0 (length).
     pub rest_length: f64,
+}
+
+/// A bond's spring: one for all ([`Spring`]) or looked up by the bond's kind (`[Spring]`, a
+/// table by [`BondList::kind`]).
+pub trait SpringOf {
+    /// The spring of a bond of kind `kind`.
+    fn of(&self, kind: u32) -> Spring;
+}
+
+impl SpringOf for Spring {
+    #[inline(always)]
+    fn of(&self, _: u32) -> Spring {
+        *self
+    }
+}
+
+impl SpringOf for [Spring] {
+    #[inline(always)]
+    fn of(&self, kind: u32) -> Spring {
+        self[kind as usize]
+    }
 }
 
 /// What a tallying force pass measures besides the forces.
@@ -121,14 +153,15 @@ impl Height<'_> {
     }
 }
 
-/// Spring forces on every node, overwriting `fx`, `fy`. With `TALLY` it also returns energy,
+/// Spring forces on every node, overwriting `fx`, `fy`; each bond's spring is `spring.of(its
+/// kind)`. With `TALLY` it also returns energy,
 /// virial and the longest bond; without, the tally is all zero and costs nothing.
 ///
 /// Per bond (i, j), in list order, as LAMMPS does: d = x_i - x_j (minimum image), r = |d|,
 /// fbond = -2 K (r - r0) / r, f_i += d fbond, f_j -= d fbond.
 #[inline(never)]
-pub fn springs<const TALLY: bool>(
-    spring: Spring,
+pub fn springs<const TALLY: bool, S: SpringOf + ?Sized>(
+    spring: &S,
     cell: &Cell,
     x: &[f64],
     y: &[f64],
@@ -136,15 +169,15 @@ pub fn springs<const TALLY: bool>(
     fx: &mut [f64],
     fy: &mut [f64],
 ) -> SpringTally {
-    springs_with_height::<TALLY>(spring, cell, x, y, None, bonds, fx, fy)
+    springs_with_height::<TALLY, S>(spring, cell, x, y, None, bonds, fx, fy)
 }
 
 /// [`springs`] in three dimensions when `height` is given: d includes z_i - z_j, and the z
 /// forces go to `height.fz`.
 #[inline(never)]
 #[allow(clippy::too_many_arguments)]
-pub fn springs_with_height<const TALLY: bool>(
-    spring: Spring,
+pub fn springs_with_height<const TALLY: bool, S: SpringOf + ?Sized>(
+    spring: &S,
     cell: &Cell,
     x: &[f64],
     y: &[f64],
@@ -164,8 +197,13 @@ pub fn springs_with_height<const TALLY: bool>(
         y.len() == n && fx.len() == n && fy.len() == n,
         "node columns differ in length"
     );
-    for (&bi, &bj) in bonds.i.iter().zip(&bonds.j) {
+    assert!(
+        bonds.kind.len() == bonds.len(),
+        "bond kinds differ in length from the bonds"
+    );
+    for ((&bi, &bj), &kind) in bonds.i.iter().zip(&bonds.j).zip(&bonds.kind) {
         let (i, j) = (bi as usize, bj as usize);
+        let spring = spring.of(kind);
         let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
         let dz = height.as_ref().map_or(0.0, |h| h.z[i] - h.z[j]);
         // LAMMPS's (dx dx + dy dy) + dz dz; adding 0 * 0 in 2D changes no bit.
@@ -220,11 +258,11 @@ mod tests {
         let (mut net, bonds) = jiggled(6, 0.8, 0.2);
         let n = net.n_nodes();
         let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
-        springs::<true>(SPRING, &net.cell, &net.x, &net.y, &bonds, &mut fx, &mut fy);
+        springs::<true, _>(&SPRING, &net.cell, &net.x, &net.y, &bonds, &mut fx, &mut fy);
         let h = 1e-6;
         let energy = |net: &Network| {
             let (mut gx, mut gy) = (vec![0.0; n], vec![0.0; n]);
-            springs::<true>(SPRING, &net.cell, &net.x, &net.y, &bonds, &mut gx, &mut gy).energy
+            springs::<true, _>(&SPRING, &net.cell, &net.x, &net.y, &bonds, &mut gx, &mut gy).energy
         };
         for k in [0, 5, 17, n - 1] {
             net.x[k] += h;
@@ -256,6 +294,7 @@ mod tests {
                 i: (0..10).collect(),
                 j: (10..20).collect(),
                 id: (1..11).collect(),
+                kind: vec![0; 10],
             };
             bonds.remove_at(&gone);
             let kept: Vec<u32> = (0..10).filter(|k| !gone.contains(&(*k as usize))).collect();
@@ -273,7 +312,7 @@ mod tests {
         let (net, bonds) = jiggled(8, 0.7, 0.3);
         let n = net.n_nodes();
         let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
-        springs::<false>(SPRING, &net.cell, &net.x, &net.y, &bonds, &mut fx, &mut fy);
+        springs::<false, _>(&SPRING, &net.cell, &net.x, &net.y, &bonds, &mut fx, &mut fy);
         assert!(fx.iter().sum::<f64>().abs() < 1e-9);
         assert!(fy.iter().sum::<f64>().abs() < 1e-9);
         assert!(fx.iter().any(|f| f.abs() > 1.0));
@@ -293,7 +332,7 @@ mod tests {
                 .map(|&y| net.cell.lo[1] + (y - net.cell.lo[1]) * (1.0 + e))
                 .collect();
             let (mut fx, mut fy) = (vec![0.0; n], vec![0.0; n]);
-            springs::<true>(SPRING, &cell, &net.x, &y, &bonds, &mut fx, &mut fy)
+            springs::<true, _>(&SPRING, &cell, &net.x, &y, &bonds, &mut fx, &mut fy)
         };
         let h = 1e-6;
         let derivative = (energy_at(h).energy - energy_at(-h).energy) / (2.0 * h);

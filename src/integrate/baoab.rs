@@ -16,16 +16,24 @@ pub struct Baoab {
     decay: f64,
     /// sqrt(kT/m (1 - decay^2)): the O step's random velocity (length / tau).
     kick: f64,
+    /// Node mass m (mass units).
+    mass: f64,
 }
 
 impl Baoab {
     /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
     pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
+        Self::with_mass(dt, damp, kt, MASS)
+    }
+
+    /// [`Baoab::new`] for nodes of mass `m` (mass units).
+    pub fn with_mass(dt: f64, damp: f64, kt: f64, m: f64) -> Self {
         let decay = (-dt / damp).exp();
         Baoab {
             dt,
             decay,
-            kick: (kt / MASS * (1.0 - decay * decay)).sqrt(),
+            kick: (kt / m * (1.0 - decay * decay)).sqrt(),
+            mass: m,
         }
     }
 }
@@ -34,7 +42,7 @@ impl Integrator for Baoab {
     type Rows<'a> = VelocityVerlet;
 
     fn rows(&mut self) -> VelocityVerlet {
-        VelocityVerlet::new(self.dt)
+        VelocityVerlet::with_mass(self.dt, self.mass)
     }
 
     fn blockwise<N: Noise + IsSilent>(&self, _noise: &N) -> bool {
@@ -48,7 +56,7 @@ impl Integrator for Baoab {
         noise: &mut N,
         _threads: &Threads,
     ) {
-        let (h, half_dt) = (0.5 * self.dt / MASS, 0.5 * self.dt);
+        let (h, half_dt) = (0.5 * self.dt / self.mass, 0.5 * self.dt);
         if !N::SILENT {
             noise.begin_call();
         }
@@ -83,6 +91,6 @@ impl Integrator for Baoab {
 
     fn second_half(&mut self, nodes: &mut Nodes, threads: &Threads) {
         // The closing half kick is velocity Verlet's.
-        VelocityVerlet::new(self.dt).second_half(nodes, threads);
+        VelocityVerlet::with_mass(self.dt, self.mass).second_half(nodes, threads);
     }
 }

@@ -19,7 +19,12 @@ pub struct Brownian {
 impl Brownian {
     /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
     pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
-        let gamma = crate::units::friction_from_damp(damp);
+        Self::with_mass(dt, damp, kt, crate::units::MASS)
+    }
+
+    /// [`Brownian::new`] for nodes of mass `m` (mass units): gamma = m / damp.
+    pub fn with_mass(dt: f64, damp: f64, kt: f64, m: f64) -> Self {
+        let gamma = m / damp;
         Brownian {
             mobility_dt: dt / gamma,
             step: (2.0 * kt * dt / gamma).sqrt(),

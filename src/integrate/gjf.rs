@@ -67,19 +67,22 @@ pub struct GjfConsts {
     pub drag: f64,
     /// sqrt(m) sqrt(2 kT / damp / dt): the standard deviation of one step's random force.
     pub kick: f64,
+    /// The node mass m (mass units).
+    pub mass: f64,
 }
 
 impl GjfConsts {
-    /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
-    pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
+    /// For timestep `dt`, damping time `damp` (tau), thermal energy `kt` and node mass `m`.
+    pub fn new(dt: f64, damp: f64, kt: f64, m: f64) -> Self {
         let a = (1.0 - dt / 2.0 / damp) / (1.0 + dt / 2.0 / damp);
         GjfConsts {
-            half_kick: 0.5 * dt / MASS,
+            half_kick: 0.5 * dt / m,
             a,
             inv_a: 1.0 / a,
             sib: (1.0 + dt / 2.0 / damp).sqrt(),
-            drag: -MASS / damp,
-            kick: MASS.sqrt() * (2.0 / damp / dt).sqrt() * kt.sqrt(),
+            drag: -m / damp,
+            kick: m.sqrt() * (2.0 / damp / dt).sqrt() * kt.sqrt(),
+            mass: m,
         }
     }
 
@@ -146,11 +149,16 @@ impl ZState {
 }
 
 impl Gjf {
-    /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`.
+    /// For timestep `dt`, damping time `damp` (tau) and thermal energy `kt`; nodes of mass 1.
     pub fn new(dt: f64, damp: f64, kt: f64) -> Self {
+        Self::with_mass(dt, damp, kt, MASS)
+    }
+
+    /// [`Gjf::new`] for nodes of mass `m` (mass units).
+    pub fn with_mass(dt: f64, damp: f64, kt: f64, m: f64) -> Self {
         Gjf {
-            verlet: VelocityVerlet::new(dt),
-            consts: GjfConsts::new(dt, damp, kt),
+            verlet: VelocityVerlet::with_mass(dt, m),
+            consts: GjfConsts::new(dt, damp, kt, m),
             prev: Default::default(),
             reported: Default::default(),
             z: None,
@@ -424,9 +432,9 @@ impl Integrator for Gjf {
     }
 
     fn reported_z_kinetic(&self) -> f64 {
-        self.z
-            .as_ref()
-            .map_or(0.0, |z| z.reported.iter().map(|v| MASS * v * v).sum())
+        self.z.as_ref().map_or(0.0, |z| {
+            z.reported.iter().map(|v| self.consts.mass * v * v).sum()
+        })
     }
 }
 
@@ -672,7 +680,7 @@ mod tests {
     #[test]
     fn constants_are_lammps_doubles() {
         // As fix langevin computes them for dt = 0.001, damp = 0.1, kT = 0.1.
-        let c = GjfConsts::new(0.001, 0.1, 0.1);
+        let c = GjfConsts::new(0.001, 0.1, 0.1, 1.0);
         assert_eq!(c.a, (1.0 - 0.001 / 2.0 / 0.1) / (1.0 + 0.001 / 2.0 / 0.1));
         assert_eq!(c.sib, (1.0f64 + 0.005).sqrt());
         assert_eq!(c.drag, -10.0);
@@ -683,7 +691,7 @@ mod tests {
     fn every_vector_unit_gives_the_baseline_bits() {
         let n = 1003;
         let wave = |a: f64| (0..n).map(|k| (k as f64 * a).sin()).collect::<Vec<f64>>();
-        let c = GjfConsts::new(0.01, 0.1, 0.1);
+        let c = GjfConsts::new(0.01, 0.1, 0.1, 1.0);
         let mut noise = CounterNoise::new(9);
         noise.begin_call();
         let (vx, vy) = (wave(0.1), wave(0.2));

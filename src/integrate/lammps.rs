@@ -17,11 +17,16 @@ pub struct VelocityVerlet {
 }
 
 impl VelocityVerlet {
-    /// For timestep `dt` (tau).
+    /// For timestep `dt` (tau), nodes of mass 1.
     pub fn new(dt: f64) -> Self {
+        Self::with_mass(dt, MASS)
+    }
+
+    /// For timestep `dt` (tau) and nodes of mass `m` (mass units).
+    pub fn with_mass(dt: f64, m: f64) -> Self {
         VelocityVerlet {
             dt,
-            half_kick: 0.5 * dt / MASS,
+            half_kick: 0.5 * dt / m,
         }
     }
 
@@ -233,8 +238,13 @@ impl Langevin {
     /// For thermal energy `kt`, damping time `damp` and timestep `dt`, computed in LAMMPS's
     /// operation order so the factors are the same doubles.
     pub fn new(kt: f64, damp: f64, dt: f64) -> Self {
-        let gfactor1 = -MASS / damp;
-        let gfactor2 = MASS.sqrt() * (24.0 / damp / dt).sqrt();
+        Self::with_mass(kt, damp, dt, MASS)
+    }
+
+    /// [`Langevin::new`] for nodes of mass `m` (mass units).
+    pub fn with_mass(kt: f64, damp: f64, dt: f64, m: f64) -> Self {
+        let gfactor1 = -m / damp;
+        let gfactor2 = m.sqrt() * (24.0 / damp / dt).sqrt();
         Langevin {
             drag: gfactor1,
             kick: gfactor2 * kt.sqrt(),

@@ -218,22 +218,22 @@ pub struct Nodes {
     pub fy: Vec<f64>,
 }
 
-/// Kinetic tensor (sum m vx^2, sum m vy^2) of velocity columns, in node order.
-pub fn kinetic_tensor_of(vx: &[f64], vy: &[f64]) -> (f64, f64) {
-    let m = crate::units::MASS;
+/// Kinetic tensor (sum m vx^2, sum m vy^2) of velocity columns of nodes of mass `m`, in node
+/// order, as LAMMPS's `compute temp` vector forms it (m vx vx per node).
+pub fn kinetic_tensor_of(vx: &[f64], vy: &[f64], m: f64) -> (f64, f64) {
     (
         vx.iter().fold(0.0, |s, v| s + m * v * v),
         vy.iter().fold(0.0, |s, v| s + m * v * v),
     )
 }
 
-/// Kinetic temperature sum m v^2 / (2N - 2) of velocity columns (LAMMPS's `temp` in 2D).
-pub fn temperature_of(vx: &[f64], vy: &[f64]) -> f64 {
-    let m = crate::units::MASS;
+/// Kinetic temperature sum m v^2 / (2N - 2) of velocity columns of nodes of mass `m` (LAMMPS's
+/// `temp` in 2D: (vx vx + vy vy) m per node).
+pub fn temperature_of(vx: &[f64], vy: &[f64], m: f64) -> f64 {
     let sum = vx
         .iter()
         .zip(vy)
-        .fold(0.0, |s, (a, b)| s + (m * a * a + m * b * b));
+        .fold(0.0, |s, (a, b)| s + (a * a + b * b) * m);
     let dof = 2.0 * vx.len() as f64 - 2.0;
     if dof > 0.0 {
         sum * (1.0 / dof)
@@ -268,13 +268,15 @@ impl Nodes {
 
     /// Kinetic tensor components (sum m vx^2, sum m vy^2) in node order, as LAMMPS's
     /// `thermo_temp` vector (no 1/2, no degrees of freedom).
+    /// Nodes of mass 1.
     pub fn kinetic_tensor(&self) -> (f64, f64) {
-        kinetic_tensor_of(&self.vx, &self.vy)
+        kinetic_tensor_of(&self.vx, &self.vy, crate::units::MASS)
     }
 
-    /// Kinetic temperature sum m v^2 / (2 N - 2) (energy units, kB = 1), LAMMPS's `temp` in 2D.
+    /// Kinetic temperature sum m v^2 / (2 N - 2) (energy units, kB = 1), LAMMPS's `temp` in 2D;
+    /// nodes of mass 1.
     pub fn temperature(&self) -> f64 {
-        temperature_of(&self.vx, &self.vy)
+        temperature_of(&self.vx, &self.vy, crate::units::MASS)
     }
 }
 
@@ -284,25 +286,25 @@ impl Nodes {
 macro_rules! with_integrator {
     ($cfg:expr, $damp:expr, $integrator:ident => $body:expr) => {{
         use $crate::integrate::IntegratorKind;
-        let (dt, damp, kt) = ($cfg.dt, $damp, $cfg.kt());
+        let (dt, damp, kt, m) = ($cfg.dt, $damp, $cfg.kt(), $cfg.mass);
         match $cfg.integrator {
             IntegratorKind::Lammps => {
                 let $integrator = $crate::integrate::lammps::LammpsScheme {
-                    verlet: $crate::integrate::lammps::VelocityVerlet::new(dt),
-                    langevin: $crate::integrate::lammps::Langevin::new(kt, damp, dt),
+                    verlet: $crate::integrate::lammps::VelocityVerlet::with_mass(dt, m),
+                    langevin: $crate::integrate::lammps::Langevin::with_mass(kt, damp, dt, m),
                 };
                 $body
             }
             IntegratorKind::Gjf => {
-                let $integrator = $crate::integrate::gjf::Gjf::new(dt, damp, kt);
+                let $integrator = $crate::integrate::gjf::Gjf::with_mass(dt, damp, kt, m);
                 $body
             }
             IntegratorKind::Baoab => {
-                let $integrator = $crate::integrate::baoab::Baoab::new(dt, damp, kt);
+                let $integrator = $crate::integrate::baoab::Baoab::with_mass(dt, damp, kt, m);
                 $body
             }
             IntegratorKind::Bd => {
-                let $integrator = $crate::integrate::brownian::Brownian::new(dt, damp, kt);
+                let $integrator = $crate::integrate::brownian::Brownian::with_mass(dt, damp, kt, m);
                 $body
             }
         }

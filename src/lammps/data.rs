@@ -8,8 +8,9 @@
 //! network's geometry: nothing in the file is ignored without a word.
 
 use crate::cell::Cell;
-use crate::network::{Bond, Network};
+use crate::network::{Bond, Harmonic, Network};
 use crate::observe::files::write_atomic;
+use crate::protocol::bond_types::BondTypes;
 use crate::rundir::{write_network_note, BondType, NetworkNote, NETWORK_DATA_FILE};
 use crate::scene::RunConfig;
 use crate::units::{lammps_bond_k, REST_LENGTH};
@@ -56,10 +57,13 @@ pub struct DataFile {
     pub bond_lines: Vec<usize>,
     /// SHA-256 of the file's bytes (hex).
     pub sha256: String,
-    /// Atom types the header declares (their masses are all 1: the nodes are alike).
+    /// Atom types the header declares (their masses are all one, [`DataFile::mass`]).
     pub atom_types: usize,
-    /// Bond types the header declares (their springs are all the scene's: the bonds are alike).
+    /// Bond types the header declares (each bond's type is its [`crate::network::Bond::kind`]
+    /// + 1; their springs are in `network.coeffs`, or the scene's where the file has none).
     pub bond_types: usize,
+    /// The mass of every node (mass units): the `Masses` section's one value, 1 without it.
+    pub mass: f64,
 }
 
 /// Empty strips of the box narrower than this (length units, two rest lengths) are gaps of a
@@ -88,42 +92,26 @@ impl DataFile {
         }
     }
 
-    /// Holds the file to the scene before anything runs. Refused (with the line): a `Bond
-    /// Coeffs` K other than the scene's mu / 2 (the message gives the `--mu` that runs it), a
-    /// rest length other than 1, and a bond across an empty strip of the box (a sheet in a larger
-    /// box). Returned as warnings: bonds that start beyond their rupture length l0 + lambda (or,
-    /// unbreakable, stretched by more than 10 %), with their count and the first.
+    /// Holds the file to the scene before anything runs. Refused: a `[break_stretch_by_type]`
+    /// type the file does not declare, and a bond across an empty strip of the box (a sheet in
+    /// a larger box), with the line. Returned as warnings: bonds that start beyond their rupture
+    /// length r0 + lambda (or, unbreakable, stretched by more than 10 % of r0), with their count
+    /// and the first.
     pub fn check_against(&self, cfg: &RunConfig) -> Result<Vec<String>, DataError> {
-        let k_scene = lammps_bond_k(cfg.mu);
-        for c in &self.bond_coeffs {
-            if c.r0 != REST_LENGTH {
-                return Err(self.error(
-                    c.line,
-                    format!(
-                        "Bond Coeffs {} {} {}: rest length r0 = {} is not l0 = 1; springnet runs \
-                         every spring at rest length 1 (lengths are in units of l0: scale the \
-                         coordinates and the box by 1 / {})",
-                        c.bond_type, c.k, c.r0, c.r0, c.r0
-                    ),
-                ));
-            }
-            if c.k != k_scene {
-                return Err(self.error(
-                    c.line,
-                    format!(
-                        "Bond Coeffs {} {} {}: K = {} (E = K (r - r0)^2) differs from the scene's \
-                         K = mu / 2 = {k_scene}; give --mu {} (or mu = {} in the scene file) to \
-                         run these springs, or drop the Bond Coeffs section to run mu = {}",
-                        c.bond_type,
-                        c.k,
-                        c.r0,
-                        c.k,
-                        2.0 * c.k,
-                        2.0 * c.k,
-                        cfg.mu
-                    ),
-                ));
-            }
+        if let Some(t) = cfg
+            .break_stretch_by_type
+            .keys()
+            .find(|&&t| t as usize > self.bond_types)
+        {
+            return Err(self.error(
+                0,
+                format!(
+                    "the scene's [break_stretch_by_type] names bond type {t}; this file declares \
+                     {} bond type{}",
+                    self.bond_types,
+                    if self.bond_types == 1 { "" } else { "s" }
+                ),
+            ));
         }
         let net = &self.network;
         if let Some(c) = net.bond_across_empty_strip(EMPTY_STRIP) {
@@ -145,24 +133,26 @@ impl DataFile {
                 ),
             ));
         }
-        let (limit, what) = match cfg.break_length() {
-            Some(l) => (
-                l,
-                format!("their rupture length l0 + lambda = {l}; they break at the first check"),
-            ),
-            None => (
-                REST_LENGTH * (1.0 + STRETCHED_UNBREAKABLE),
-                "1.1 l0 (10 % stretch); they start with stored elastic energy, which heats the \
+        let types = BondTypes::of(cfg, net).map_err(|e| self.error(0, e.to_string()))?;
+        let type_of = |k: usize| &types.types[types.kind[k] as usize];
+        let limit = |k: usize| match cfg.break_stretch {
+            Some(_) => type_of(k).break_length.unwrap_or(f64::INFINITY),
+            None => type_of(k).spring.rest_length * (1.0 + STRETCHED_UNBREAKABLE),
+        };
+        let what = match cfg.break_stretch {
+            Some(_) => "their rupture length r0 + lambda; they break at the first check",
+            None => {
+                "1.1 r0 (10 % stretch); they start with stored elastic energy, which heats the \
                  network"
-                    .to_string(),
-            ),
+            }
         };
         Ok(net
             .bonds_longer_than(limit)
             .map(|long| {
+                let first = net.bonds.iter().position(|b| b.id == long.first.id);
                 format!(
                     "{}:{}: {} of {} bonds start longer than {what} (the first: bond {}, atoms \
-                     {}-{}, length {:.4})",
+                     {}-{}, length {:.4} against {})",
                     self.file,
                     self.line_of_bond(long.first.id),
                     long.count,
@@ -170,7 +160,8 @@ impl DataFile {
                     long.first.id,
                     long.first.atoms.0,
                     long.first.atoms.1,
-                    long.first.length
+                    long.first.length,
+                    first.map_or(f64::NAN, limit)
                 )
             })
             .into_iter()
@@ -210,6 +201,7 @@ impl DataFile {
             n_bonds: self.network.bonds.len(),
             box_bounds: [[cell.lo[0], cell.hi[0]], [cell.lo[1], cell.hi[1]]],
             atom_types: self.atom_types,
+            mass: self.mass,
             bond_types,
         }
     }
@@ -226,7 +218,14 @@ impl DataFile {
     /// LAMMPS's order, for LAMMPS and OVITO) and `network.json` (its note).
     pub fn record_in(&self, dir: &Path, cfg: &RunConfig) -> std::io::Result<()> {
         std::fs::create_dir_all(dir)?;
-        let data = write_data(&self.network, &self.origin().title(cfg));
+        let kinds: Vec<u32> = self.network.bonds.iter().map(|b| b.kind).collect();
+        let layout = DataLayout {
+            bond_kind: &kinds,
+            bond_types: self.bond_types,
+            mass: self.mass,
+            coeffs: &self.network.coeffs,
+        };
+        let data = write_data_with(&self.network, &self.origin().title(cfg), &layout);
         write_atomic(&dir.join(NETWORK_DATA_FILE), data.as_bytes())?;
         write_network_note(dir, &self.note(cfg))
     }
@@ -300,8 +299,38 @@ pub const MAX_TYPES: usize = 1024;
 /// Largest file the reader accepts (bytes); a network of 4096^2 nodes needs about 1.5 GB.
 pub const MAX_DATA_FILE_BYTES: u64 = 4 << 30;
 
+/// How a data file states its network's types: bond types, mass, coefficients.
+#[derive(Clone, Copy, Debug)]
+pub struct DataLayout<'a> {
+    /// Each bond's type, 0-based, in list order (written + 1); empty: every bond type 1.
+    pub bond_kind: &'a [u32],
+    /// Bond types the header declares.
+    pub bond_types: usize,
+    /// The mass of every node (one atom type).
+    pub mass: f64,
+    /// A `Bond Coeffs # harmonic` section by type; empty: none (the deck's `bond_coeff` lines
+    /// give them; a data file with the section needs `bond_style harmonic` before `read_data`).
+    pub coeffs: &'a [Harmonic],
+}
+
+impl DataLayout<'static> {
+    /// One bond type, mass 1, no coefficients: the generated lattice.
+    pub const PLAIN: DataLayout<'static> = DataLayout {
+        bond_kind: &[],
+        bond_types: 1,
+        mass: crate::units::MASS,
+        coeffs: &[],
+    };
+}
+
 /// Writes `network` as a data file; numbers are written so they read back as the same doubles.
+/// One atom type of mass 1, one bond type.
 pub fn write_data(network: &Network, title: &str) -> String {
+    write_data_with(network, title, &DataLayout::PLAIN)
+}
+
+/// [`write_data`] with the types of `layout`.
+pub fn write_data_with(network: &Network, title: &str, layout: &DataLayout) -> String {
     let mut s = String::with_capacity(64 * (network.n_nodes() + network.bonds.len()) + 512);
     let c = &network.cell;
     let _ = writeln!(s, "{}", title.replace('\n', " "));
@@ -309,12 +338,18 @@ pub fn write_data(network: &Network, title: &str) -> String {
     let _ = writeln!(s, "{} atoms", network.n_nodes());
     let _ = writeln!(s, "{} bonds", network.bonds.len());
     let _ = writeln!(s, "1 atom types");
-    let _ = writeln!(s, "1 bond types");
+    let _ = writeln!(s, "{} bond types", layout.bond_types);
     let _ = writeln!(s);
     let _ = writeln!(s, "{:?} {:?} xlo xhi", c.lo[0], c.hi[0]);
     let _ = writeln!(s, "{:?} {:?} ylo yhi", c.lo[1], c.hi[1]);
     let _ = writeln!(s, "-0.5 0.5 zlo zhi");
-    let _ = writeln!(s, "\nMasses\n\n1 {:?}", crate::units::MASS);
+    let _ = writeln!(s, "\nMasses\n\n1 {:?}", layout.mass);
+    if !layout.coeffs.is_empty() {
+        let _ = writeln!(s, "\nBond Coeffs # harmonic\n");
+        for (t, c) in layout.coeffs.iter().enumerate() {
+            let _ = writeln!(s, "{} {:?} {:?}", t + 1, c.k, c.r0);
+        }
+    }
     let _ = writeln!(s, "\nAtoms # bond\n");
     for k in 0..network.n_nodes() {
         let _ = writeln!(
@@ -334,11 +369,14 @@ pub fn write_data(network: &Network, title: &str) -> String {
         }
     }
     let _ = writeln!(s, "\nBonds\n");
-    for b in &network.bonds {
+    for (k, b) in network.bonds.iter().enumerate() {
         let _ = writeln!(
             s,
-            "{} 1 {} {}",
-            b.id, network.tags[b.i as usize], network.tags[b.j as usize]
+            "{} {} {} {}",
+            b.id,
+            layout.bond_kind.get(k).map_or(1, |t| t + 1),
+            network.tags[b.i as usize],
+            network.tags[b.j as usize]
         );
     }
     s
@@ -536,8 +574,9 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
 
     let mut atoms: Option<AtomColumns> = None;
     let mut velocities: Option<Vec<(usize, u64, f64, f64)>> = None;
-    let mut bonds: Option<Vec<(usize, u64, u64, u64)>> = None;
+    let mut bonds: Option<Vec<BondRow>> = None;
     let mut bond_coeffs: Option<Vec<BondCoeff>> = None;
+    let mut mass: Option<f64> = None;
     while lines.pos < lines.lines.len() {
         let (ln, raw) = lines.lines[lines.pos];
         let line = strip_comment(raw);
@@ -553,6 +592,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
             "Velocities" => velocities.is_some(),
             "Bonds" => bonds.is_some(),
             "Bond" => bond_coeffs.is_some(),
+            "Masses" => mass.is_some(),
             _ => false,
         };
         if repeated {
@@ -563,22 +603,45 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
         }
         match section {
             "Masses" => {
+                let mut first: Option<(u64, f64)> = None;
+                let mut given = vec![false; n_atom_types];
                 for (l, w) in section_rows(&mut lines, n_atom_types)? {
                     if w.len() < 2 {
                         return Err(lines.error(l, "a Masses line needs 'type mass'"));
                     }
-                    parse_type(&lines, l, w[0], "atom", n_atom_types)?;
+                    let t = parse_type(&lines, l, w[0], "atom", n_atom_types)?;
+                    given[t as usize - 1] = true;
                     let m = parse_f64(&lines, l, w[1], "mass")?;
-                    if m != crate::units::MASS {
-                        return Err(lines.error(
-                            l,
-                            format!(
-                                "mass {m}: springnet's nodes have mass \
-                            1 (reduced units)"
-                            ),
-                        ));
+                    if !(m > 0.0 && m.is_finite()) {
+                        return Err(lines.error(l, format!("mass {m}: must be finite and > 0")));
+                    }
+                    match first {
+                        None => first = Some((t, m)),
+                        Some((t0, m0)) if m0 != m => {
+                            return Err(lines.error(
+                                l,
+                                format!(
+                                    "atom type {t} has mass {m}, atom type {t0} mass {m0}: \
+                                     springnet gives every node one mass (a mass per type would \
+                                     cost a lookup per node in every step); give the types one \
+                                     mass"
+                                ),
+                            ))
+                        }
+                        Some(_) => {}
                     }
                 }
+                if let Some(t) = given.iter().position(|&g| !g) {
+                    return Err(lines.error(
+                        ln,
+                        format!(
+                            "the Masses section has no line for atom type {} (LAMMPS needs every \
+                             type's mass)",
+                            t + 1
+                        ),
+                    ));
+                }
+                mass = first.map(|(_, m)| m);
             }
             "Atoms" => {
                 if !style_hint.is_empty() && style_hint != "bond" {
@@ -686,7 +749,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                             ),
                         ));
                     }
-                    parse_type(&lines, l, w[1], "bond", n_bond_types)?;
+                    let bond_type = parse_type(&lines, l, w[1], "bond", n_bond_types)?;
                     let (a1, a2) = (
                         parse_id(&lines, l, w[2], "atom id")?,
                         parse_id(&lines, l, w[3], "atom id")?,
@@ -694,7 +757,12 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                     if a1 == a2 {
                         return Err(lines.error(l, format!("bond from atom {a1} to itself")));
                     }
-                    b.push((l, parse_id(&lines, l, w[0], "bond id")?, a1, a2));
+                    b.push(BondRow {
+                        line: l,
+                        id: parse_id(&lines, l, w[0], "bond id")?,
+                        atoms: (a1, a2),
+                        bond_type,
+                    });
                 }
                 bonds = Some(b);
             }
@@ -810,7 +878,13 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
     }
     let mut list = Vec::with_capacity(rows.len());
     let mut seen_ids = std::collections::HashSet::with_capacity(rows.len());
-    for (l, id, a1, a2) in rows {
+    for BondRow {
+        line: l,
+        id,
+        atoms: (a1, a2),
+        bond_type,
+    } in rows
+    {
         let i = *index.get(&a1).ok_or_else(|| {
             lines.error(
                 l,
@@ -840,6 +914,7 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
                 i: i as u32,
                 j: j as u32,
                 id,
+                kind: (bond_type - 1) as u32,
             },
             l,
         ));
@@ -847,6 +922,13 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
     // LAMMPS's bond list: by storing atom in atom order, then in file order.
     list.sort_by_key(|(b, _)| b.i);
     let (list, bond_lines) = list.into_iter().unzip();
+    let bond_coeffs = bond_coeffs.unwrap_or_default();
+    let mut coeffs: Vec<&BondCoeff> = bond_coeffs.iter().collect();
+    coeffs.sort_by_key(|c| c.bond_type);
+    let coeffs = coeffs
+        .into_iter()
+        .map(|c| Harmonic { k: c.k, r0: c.r0 })
+        .collect();
     Ok(DataFile {
         file: file.to_string(),
         network: Network {
@@ -857,13 +939,23 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
             vy,
             tags,
             bonds: list,
+            coeffs,
         },
-        bond_coeffs: bond_coeffs.unwrap_or_default(),
+        bond_coeffs,
         bond_lines,
         atom_types: n_atom_types,
         bond_types: n_bond_types,
+        mass: mass.unwrap_or(crate::units::MASS),
         sha256: hex_sha256(bytes),
     })
+}
+
+/// One line of a Bonds section as read.
+struct BondRow {
+    line: usize,
+    id: u64,
+    atoms: (u64, u64),
+    bond_type: u64,
 }
 
 fn is_section(line: &str) -> bool {

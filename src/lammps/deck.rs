@@ -1,10 +1,12 @@
 //! LAMMPS decks: the data file of a network and the input script made from the commented
 //! templates in `lammps_inputs/`, one per protocol, with the scene's values filled in.
 
-use super::data::{write_data, NetworkOrigin};
+use super::data::{write_data_with, DataLayout, NetworkOrigin};
 use crate::integrate::IntegratorKind;
+use crate::network::Harmonic;
 use crate::network::Network;
 use crate::observe::files::write_atomic;
+use crate::protocol::bond_types::{BondType, BondTypes};
 use crate::scene::RunConfig;
 use std::fmt::Write as _;
 use std::io;
@@ -34,6 +36,11 @@ pub struct Deck {
     pub data: String,
     /// `in.springnet`.
     pub input: String,
+    /// The scene as the deck states it (`scene.json`): the bond types numbered as the deck
+    /// numbers them, their rest lengths in its `Bond Coeffs`, so that the deck's `network.data`
+    /// and `scene.json` read back run the deck's physics. The scene itself for a network whose
+    /// bonds are the scene's spring.
+    pub scene: RunConfig,
 }
 
 impl Deck {
@@ -94,9 +101,10 @@ pub fn write_deck(cfg: &RunConfig, network: &Network, dir: &Path) -> Result<(), 
         },
         _ => NetworkOrigin::Lattice,
     };
-    render(cfg, network, &origin)?.write(dir)?;
+    let deck = render(cfg, network, &origin)?;
+    deck.write(dir)?;
     let path = dir.join(SCENE_FILE);
-    let text = serde_json::to_string_pretty(cfg).expect("a scene serialises") + "\n";
+    let text = serde_json::to_string_pretty(&deck.scene).expect("a scene serialises") + "\n";
     write_atomic(&path, text.as_bytes()).map_err(|source| WriteDeckError::Write { path, source })
 }
 
@@ -113,7 +121,23 @@ pub enum DeckError {
         fix langevin) and gjf (fix langevin ... gjf vhalf)"
     )]
     NoLammpsIntegrator(&'static str),
+    #[error(transparent)]
+    BondTypes(#[from] crate::protocol::bond_types::BondTypesError),
+    #[error(
+        "the network's bonds have {types} distinct springs and rupture lengths, each a LAMMPS \
+         bond type with its own fix bond/break (a pass over every bond at each check); a deck \
+         holds at most {max}: this scene runs natively only (`springnet run`){hint}"
+    )]
+    TooManyBondTypes {
+        types: usize,
+        max: usize,
+        hint: &'static str,
+    },
 }
+
+/// Most bond types a fracture deck is written with: LAMMPS runs one `fix bond/break` per type,
+/// each a pass over all bonds at every check with three per-atom arrays of its own.
+pub const DECK_MAX_BOND_TYPES: usize = 256;
 
 /// Template fields every protocol's deck shares: springs, timestep and the integration fixes.
 pub(crate) fn common_fields(cfg: &RunConfig) -> Result<Vec<(&'static str, String)>, DeckError> {
@@ -169,6 +193,18 @@ pub fn render(
     } else {
         UNBREAKABLE_TEMPLATE
     };
+    let types = BondTypes::of(cfg, network)?;
+    if cfg.break_stretch.is_some() && types.types.len() > DECK_MAX_BOND_TYPES {
+        return Err(DeckError::TooManyBondTypes {
+            types: types.types.len(),
+            max: DECK_MAX_BOND_TYPES,
+            hint: if cfg.rest_length == crate::scene::RestLength::Initial {
+                " (--rest-length initial gives each bond length its own type)"
+            } else {
+                ""
+            },
+        });
+    }
     let mut header = String::new();
     let _ = writeln!(header, "#");
     let _ = writeln!(
@@ -208,6 +244,16 @@ pub fn render(
             let _ = writeln!(header, "#   unbreakable springs");
         }
     }
+    if !(types.is_uniform() && is_scene_spring(cfg, &types.types[0])) || cfg.mass != 1.0 {
+        let _ = writeln!(
+            header,
+            "#   the data file's physics: {} bond type{} (bond_coeff lines below; rupture beyond \
+             each type's r0 + lambda), node mass m = {}",
+            types.types.len(),
+            if types.types.len() == 1 { "" } else { "s" },
+            num(cfg.mass)
+        );
+    }
     let _ = writeln!(
         header,
         "#   equilibration {} steps, trace every {} steps ({} tau), noise seed {}",
@@ -243,16 +289,151 @@ pub fn render(
         ("equilibrate", equilibrate),
         ("erate", num(cfg.strain_rate)),
         ("break_every", cfg.break_every.to_string()),
-        ("break_length", num(cfg.break_length().unwrap_or(0.0))),
         ("deform_steps", cfg.deform_steps.to_string()),
         ("thermo", cfg.thermo.to_string()),
     ]);
+    fields.extend(bond_type_fields(cfg, &types));
     let input = fill(template, &fields);
     let title = origin.title(cfg);
+    let coeffs: Vec<Harmonic> = match needs_coeffs(cfg, &types) {
+        true => types
+            .types
+            .iter()
+            .map(|t| Harmonic {
+                k: t.spring.k,
+                r0: t.spring.rest_length,
+            })
+            .collect(),
+        false => Vec::new(),
+    };
+    let layout = DataLayout {
+        bond_kind: &types.kind,
+        bond_types: types.types.len(),
+        mass: cfg.mass,
+        coeffs: &coeffs,
+    };
     Ok(Deck {
-        data: write_data(network, &title),
+        data: write_data_with(network, &title, &layout),
         input,
+        scene: deck_scene(cfg, &types),
     })
+}
+
+/// Whether the bonds are not all the scene's spring: the deck's data file then states each bond
+/// type's spring (`Bond Coeffs`), as its script does.
+fn needs_coeffs(cfg: &RunConfig, types: &BondTypes) -> bool {
+    !(types.is_uniform() && is_scene_spring(cfg, &types.types[0]))
+}
+
+/// [`Deck::scene`]: `cfg` with `[break_stretch_by_type]` keyed by the deck's bond types and the
+/// rest lengths those types' r0 (each rupture length r0 + lambda is then the same double).
+fn deck_scene(cfg: &RunConfig, types: &BondTypes) -> RunConfig {
+    if !needs_coeffs(cfg, types) {
+        return cfg.clone();
+    }
+    let mut scene = cfg.clone();
+    scene.rest_length = crate::scene::RestLength::Coeffs;
+    scene.break_stretch_by_type = types
+        .types
+        .iter()
+        .enumerate()
+        .filter_map(|(t, ty)| {
+            let lambda = cfg.break_stretch_of(*ty.file_types.first()?)?;
+            (Some(lambda) != cfg.break_stretch).then_some((t as u64 + 1, lambda))
+        })
+        .collect();
+    scene
+}
+
+/// The scene's own spring (K = mu / 2, r0 = l0): a deck of it alone reads as before types.
+fn is_scene_spring(cfg: &RunConfig, t: &BondType) -> bool {
+    t.spring.k == crate::units::lammps_bond_k(cfg.mu)
+        && t.spring.rest_length == crate::units::REST_LENGTH
+}
+
+/// The deck's lines for its bond types: `bond_coeff` per type, the ghost cutoff that
+/// bond/break needs under MPI, one `fix bond/break` per type and the broken count they sum to.
+fn bond_type_fields(cfg: &RunConfig, types: &BondTypes) -> Vec<(&'static str, String)> {
+    let plain = types.is_uniform() && is_scene_spring(cfg, &types.types[0]);
+    let coeffs = if plain {
+        format!(
+            "bond_coeff      1 {} {}   # K = mu/2: LAMMPS's harmonic energy is K (r - r0)^2",
+            num(types.types[0].spring.k),
+            num(types.types[0].spring.rest_length)
+        )
+    } else {
+        let mut s = String::from(
+            "# E = K (r - r0)^2 per bond type (type, K, r0); from the data file's types:",
+        );
+        for (t, ty) in types.types.iter().enumerate() {
+            let from: Vec<String> = ty.file_types.iter().map(u64::to_string).collect();
+            let _ = write!(
+                s,
+                "\nbond_coeff      {} {} {}   # {}",
+                t + 1,
+                num(ty.spring.k),
+                num(ty.spring.rest_length),
+                from.join(" ")
+            );
+        }
+        s
+    };
+    // Second neighbours across a node are at most two bonds at their rupture length.
+    let longest = types
+        .types
+        .iter()
+        .map(|t| t.break_length.unwrap_or(t.spring.rest_length))
+        .fold(0.0, f64::max);
+    let second = 2.0 * longest;
+    let comm_cutoff = if second <= 2.06 { 2.5 } else { second + 0.5 };
+    let (fixes, broken) = match types.break_lengths() {
+        Some(lengths) if lengths.len() == 1 => (
+            format!(
+                "fix             5 all bond/break {} 1 {}",
+                cfg.break_every,
+                num(lengths[0])
+            ),
+            "f_5[2]".to_string(),
+        ),
+        Some(lengths) => {
+            let fixes: Vec<String> = lengths
+                .iter()
+                .enumerate()
+                .map(|(t, &l)| {
+                    format!(
+                        "fix             5_{} all bond/break {} {} {}",
+                        t + 1,
+                        cfg.break_every,
+                        t + 1,
+                        num(l)
+                    )
+                })
+                .collect();
+            let sum: Vec<String> = (1..=lengths.len()).map(|t| format!("f_5_{t}[2]")).collect();
+            (fixes.join("\n"), sum.join("+"))
+        }
+        None => (String::new(), "0".to_string()),
+    };
+    let (prelude, style) = match plain {
+        true => (String::new(), "bond_style      harmonic".to_string()),
+        false => (
+            "bond_style      harmonic   # before read_data: the data file holds Bond Coeffs\n"
+                .to_string(),
+            "# (bond_style harmonic is set before read_data)".to_string(),
+        ),
+    };
+    vec![
+        ("data_prelude", prelude),
+        ("bond_style", style),
+        ("bond_coeffs", coeffs),
+        (
+            "comm_cutoff",
+            num(comm_cutoff).trim_end_matches(".0").to_string(),
+        ),
+        ("second_neighbours", format!("{:.2}", second.max(2.06))),
+        ("break_fixes", fixes),
+        ("broken_count", broken),
+    ]
 }
 
 #[cfg(test)]

@@ -62,6 +62,7 @@ pub fn render_modulus(
     Ok(Deck {
         data: write_data(pruned, &title),
         input,
+        scene: cfg.clone(),
     })
 }
 

@@ -285,6 +285,7 @@ mod tests {
             vy: vec![0.0; 2],
             tags: vec![1, 2],
             bonds: vec![],
+            coeffs: vec![],
         };
         let protocol = ModulusProtocol {
             equilibrate_steps: 10,

@@ -40,25 +40,33 @@ pub struct StripCrossing {
 }
 
 impl Network {
-    fn bond_at(&self, k: usize) -> BondAt {
+    /// The minimum-image length of bond `k` (list position), as the spring kernel measures it:
+    /// sqrt(dx dx + dy dy).
+    pub fn bond_length(&self, k: usize) -> f64 {
         let b = self.bonds[k];
         let (i, j) = (b.i as usize, b.j as usize);
         let (dx, dy) = self
             .cell
             .displacement(self.x[i], self.y[i], self.x[j], self.y[j]);
+        (dx * dx + dy * dy).sqrt()
+    }
+
+    fn bond_at(&self, k: usize) -> BondAt {
+        let b = self.bonds[k];
         BondAt {
             id: b.id,
-            atoms: (self.tags[i], self.tags[j]),
-            length: dx.hypot(dy),
+            atoms: (self.tags[b.i as usize], self.tags[b.j as usize]),
+            length: self.bond_length(k),
         }
     }
 
-    /// The bonds whose minimum-image length exceeds `length`, or `None` when there are none.
-    pub fn bonds_longer_than(&self, length: f64) -> Option<LongBonds> {
+    /// The bonds whose minimum-image length exceeds `limit(list position)`, or `None` when
+    /// there are none.
+    pub fn bonds_longer_than(&self, limit: impl Fn(usize) -> f64) -> Option<LongBonds> {
         let mut found: Option<LongBonds> = None;
         for k in 0..self.bonds.len() {
             let bond = self.bond_at(k);
-            if bond.length > length {
+            if bond.length > limit(k) {
                 match &mut found {
                     Some(f) => f.count += 1,
                     None => {
@@ -146,6 +154,7 @@ mod tests {
                 i: k as u32,
                 j: ((k + 1) % n) as u32,
                 id: k as u64 + 1,
+                kind: 0,
             })
             .collect();
         Network {
@@ -156,13 +165,14 @@ mod tests {
             vy: vec![0.0; n],
             tags: (1..=n as u64).collect(),
             bonds,
+            coeffs: Vec::new(),
         }
     }
 
     #[test]
     fn a_generated_lattice_has_no_long_bond_and_no_empty_strip() {
         let net = Network::triangular(16, 0.8, 3).unwrap();
-        assert_eq!(net.bonds_longer_than(1.0 + 1e-9), None);
+        assert_eq!(net.bonds_longer_than(|_| 1.0 + 1e-9), None);
         assert_eq!(net.bond_across_empty_strip(2.0), None);
     }
 
@@ -180,7 +190,7 @@ mod tests {
         assert_eq!(crossing.bond.id, 8);
         assert_eq!(crossing.bond.atoms, (8, 1));
         assert!((crossing.bond.length - 5.0).abs() < 1e-12);
-        let long = net.bonds_longer_than(1.5).unwrap();
+        let long = net.bonds_longer_than(|_| 1.5).unwrap();
         assert_eq!((long.count, long.first.id), (1, 8));
     }
 }

@@ -23,6 +23,18 @@ pub struct Bond {
     pub j: u32,
     /// Bond id as in the data file (1-based); generated lattices number bonds 1.. in order.
     pub id: u64,
+    /// The bond's type, 0-based (a data file's bond type minus 1); 0 in generated lattices.
+    pub kind: u32,
+}
+
+/// A spring as LAMMPS's `bond_style harmonic` states it: E = K (r - r0)^2, so the spring
+/// constant is 2 K.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Harmonic {
+    /// K (energy / length^2), LAMMPS's convention: half the spring constant.
+    pub k: f64,
+    /// Rest length r0 (length).
+    pub r0: f64,
 }
 
 /// A network ready to simulate: nodes in LAMMPS atom order, bonds in LAMMPS bond-list order.
@@ -42,6 +54,9 @@ pub struct Network {
     pub tags: Vec<u64>,
     /// Bonds in bond-list order.
     pub bonds: Vec<Bond>,
+    /// The spring of each bond type (index = [`Bond::kind`]) where a data file states them;
+    /// empty: every bond is the scene's spring (K = mu / 2, r0 = l0).
+    pub coeffs: Vec<Harmonic>,
 }
 
 /// Invalid lattice parameters.
@@ -102,6 +117,7 @@ impl Network {
                             i: index(i, j),
                             j: partner,
                             id,
+                            kind: 0,
                         });
                     }
                 }
@@ -115,6 +131,7 @@ impl Network {
             x,
             y,
             bonds,
+            coeffs: Vec::new(),
         })
     }
 

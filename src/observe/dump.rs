@@ -91,8 +91,9 @@ fn write_header(
 
 /// Writes the intact bonds of one frame as a LAMMPS `dump local` (OVITO's dump local reader loads
 /// it with the Load trajectory modifier): per bond the two atom ids, the minimum-image length
-/// and its extension `length - reference` (length units; `reference` is the rupture length
-/// l0 + lambda, or l0 when unbreakable: a bond breaks when its extension turns positive).
+/// and its extension `length - reference[its kind]` (length units; the reference is the bond's
+/// rupture length r0 + lambda, or r0 when unbreakable: a bond breaks when its extension turns
+/// positive).
 #[allow(clippy::too_many_arguments)]
 pub fn write_bond_frame(
     out: &mut impl Write,
@@ -102,7 +103,7 @@ pub fn write_bond_frame(
     x: &[f64],
     y: &[f64],
     bonds: &crate::forces::BondList,
-    reference: f64,
+    reference: &[f64],
 ) -> io::Result<()> {
     write_header(out, step, "ENTRIES", bonds.len(), cell)?;
     writeln!(out, "ITEM: ENTRIES batom1 batom2 length extension")?;
@@ -115,7 +116,7 @@ pub fn write_bond_frame(
             "{} {} {length:?} {:?}",
             tags[i],
             tags[j],
-            length - reference
+            length - reference[bonds.kind[k] as usize]
         )?;
     }
     Ok(())

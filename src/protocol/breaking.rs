@@ -1,6 +1,8 @@
 //! Bond rupture with LAMMPS's `fix bond/break` rule: every N steps, each node picks its longest
 //! bond among those stretched beyond the threshold; a bond breaks when both its nodes picked it.
 //! So a node loses at most one bond per check, and a bond exactly at the threshold survives.
+//! Bonds of several kinds with their own thresholds are checked kind by kind, in kind order, as
+//! one `fix bond/break` per bond type does (a node may lose one bond of each kind per check).
 
 use crate::cell::Cell;
 use crate::forces::BondList;
@@ -27,6 +29,8 @@ pub struct Breaker {
     pub every: u64,
     /// Squared break length (l0 + lambda)^2; a bond breaks only if r^2 is strictly larger.
     pub max_length_sq: f64,
+    /// Squared break length of each bond kind, when the kinds have their own (else empty).
+    by_kind_sq: Vec<f64>,
     /// Bonds beyond the threshold in this check: (list position, r^2), in list order.
     candidates: Vec<(usize, f64)>,
     /// Each candidate node's pick: (longest r^2, partner).
@@ -39,9 +43,25 @@ impl Breaker {
         Breaker {
             every,
             max_length_sq: break_length * break_length,
+            by_kind_sq: Vec::new(),
             candidates: Vec::new(),
             picks: HashMap::new(),
         }
+    }
+
+    /// Checks every `every` steps, kind by kind: a bond of kind t breaks beyond
+    /// `break_lengths[t]` (its own r0 + lambda). One kind is [`Breaker::new`].
+    pub fn by_kind(every: u64, break_lengths: &[f64]) -> Self {
+        let mut b = Breaker::new(every, break_lengths.iter().copied().fold(0.0, f64::max));
+        if break_lengths.len() > 1 {
+            b.by_kind_sq = break_lengths.iter().map(|l| l * l).collect();
+        }
+        b
+    }
+
+    /// Whether the bond kinds have their own thresholds (no shortcut list serves then).
+    pub fn is_by_kind(&self) -> bool {
+        !self.by_kind_sq.is_empty()
     }
 
     /// Whether step `n` (LAMMPS's step counter) is a check step.
@@ -72,11 +92,25 @@ impl Breaker {
         bonds: &mut BondList,
         broken: &mut Vec<BrokenBond>,
     ) -> usize {
-        self.candidates.clear();
-        for k in 0..bonds.len() {
-            self.measure(cell, x, y, z, bonds, k);
+        if self.by_kind_sq.is_empty() {
+            self.candidates.clear();
+            for k in 0..bonds.len() {
+                self.measure(cell, x, y, z, bonds, k, self.max_length_sq);
+            }
+            return self.break_candidates(bonds, broken);
         }
-        self.break_candidates(bonds, broken)
+        let mut count = 0;
+        for t in 0..self.by_kind_sq.len() {
+            let threshold = self.by_kind_sq[t];
+            self.candidates.clear();
+            for k in 0..bonds.len() {
+                if bonds.kind[k] as usize == t {
+                    self.measure(cell, x, y, z, bonds, k, threshold);
+                }
+            }
+            count += self.break_candidates(bonds, broken);
+        }
+        count
     }
 
     /// [`Breaker::check`] where only the bonds at list positions `maybe` (increasing) can be
@@ -91,15 +125,17 @@ impl Breaker {
         bonds: &mut BondList,
         broken: &mut Vec<BrokenBond>,
     ) -> usize {
+        assert!(!self.is_by_kind(), "a listed check has one threshold");
         self.candidates.clear();
         for &k in maybe {
-            self.measure(cell, x, y, None, bonds, k);
+            self.measure(cell, x, y, None, bonds, k, self.max_length_sq);
         }
         self.break_candidates(bonds, broken)
     }
 
-    /// Adds the bond at list position k to the candidates if it is beyond the threshold.
+    /// Adds the bond at list position k to the candidates if r^2 is beyond `threshold_sq`.
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     fn measure(
         &mut self,
         cell: &Cell,
@@ -108,12 +144,13 @@ impl Breaker {
         z: Option<&[f64]>,
         bonds: &BondList,
         k: usize,
+        threshold_sq: f64,
     ) {
         let (i, j) = (bonds.i[k] as usize, bonds.j[k] as usize);
         let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
         let dz = z.map_or(0.0, |z| z[i] - z[j]);
         let rsq = dx * dx + dy * dy + dz * dz;
-        if rsq > self.max_length_sq {
+        if rsq > threshold_sq {
             self.candidates.push((k, rsq));
         }
     }
@@ -176,6 +213,7 @@ mod tests {
             i: (0..n as u32 - 1).collect(),
             j: (1..n as u32).collect(),
             id: (1..n as u64).collect(),
+            kind: vec![0; n - 1],
         };
         (Cell::new(100.0, 100.0), x, vec![1.0; n], bonds)
     }
@@ -202,6 +240,7 @@ mod tests {
             i: vec![0, 0],
             j: vec![1, 1],
             id: vec![1, 2],
+            kind: vec![0; 2],
         };
         let mut broken = Vec::new();
         assert_eq!(b.check(&cell, &x, &y, &mut same, &mut broken), 1);
@@ -210,9 +249,36 @@ mod tests {
             i: vec![0, 1],
             j: vec![1, 0],
             id: vec![1, 2],
+            kind: vec![0; 2],
         };
         assert_eq!(b.check(&cell, &x, &y, &mut both, &mut broken), 2);
         assert!(both.is_empty());
+    }
+
+    #[test]
+    fn kinds_are_checked_one_after_the_other_each_with_its_own_threshold() {
+        // 0-1 (kind 0) and 1-2 (kind 1) both beyond their thresholds: one rule for both breaks
+        // only the longer, a rule per kind breaks both (node 1 loses one bond of each kind).
+        let (cell, x, y, mut bonds) = chain(&[1.05, 1.06, 1.0]);
+        bonds.kind = vec![0, 1, 1];
+        let mut broken = Vec::new();
+        let mut by_kind = Breaker::by_kind(100, &[1.03, 1.04]);
+        assert_eq!(by_kind.check(&cell, &x, &y, &mut bonds, &mut broken), 2);
+        assert_eq!(broken.iter().map(|b| b.id).collect::<Vec<_>>(), vec![1, 2]);
+        assert_eq!((bonds.id.clone(), bonds.kind.clone()), (vec![3], vec![1]));
+        // Kind 1's threshold above 1.06: only the kind-0 bond breaks.
+        let (cell, x, y, mut bonds) = chain(&[1.05, 1.06, 1.0]);
+        bonds.kind = vec![0, 1, 1];
+        let mut b = Breaker::by_kind(100, &[1.03, 1.07]);
+        broken.clear();
+        assert_eq!(b.check(&cell, &x, &y, &mut bonds, &mut broken), 1);
+        assert_eq!(broken[0].id, 1);
+        let (cell, x, y, mut bonds) = chain(&[1.05, 1.06, 1.0]);
+        broken.clear();
+        assert_eq!(
+            Breaker::new(100, 1.03).check(&cell, &x, &y, &mut bonds, &mut broken),
+            1
+        );
     }
 
     #[test]

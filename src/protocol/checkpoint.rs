@@ -11,11 +11,13 @@
 //!                                           force, reported velocity); none in older files
 //! u64 x n tags                              atom ids
 //! u32 x m bond i, u32 x m bond j, u64 x m bond id   intact bonds in bond-list order
+//! u32 x m bond kind                         only when the header lists bond types
 //! u64 FNV-1a 64 of everything before it
 //! ```
 //! Floats in the JSON header round-trip exactly (serde_json's `float_roundtrip`). This module
 //! turns state into bytes and back; the run folder writes them atomically.
 
+use super::bond_types::BondType;
 use super::engine::KernelKind;
 use super::phase::Phase;
 use super::rebuild::RebuildState;
@@ -117,6 +119,9 @@ pub struct Checkpoint {
     /// resume on another one continues the physics but not the same last bits. `None` in
     /// checkpoints of older builds.
     pub vector_unit: Option<String>,
+    /// The run's bond types (the bonds' kinds index them), as the run started with them;
+    /// `None` in checkpoints of older builds, whose bonds were all the scene's spring.
+    pub bond_types: Option<Vec<BondType>>,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -141,6 +146,8 @@ struct Header {
     integrator_columns: u64,
     #[serde(default)]
     vector_unit: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    bond_types: Option<Vec<BondType>>,
     n_nodes: u64,
     n_bonds: u64,
 }
@@ -180,6 +187,7 @@ impl Checkpoint {
             kernel: self.kernel,
             integrator_columns: self.integrator.len() as u64,
             vector_unit: self.vector_unit.clone(),
+            bond_types: self.bond_types.clone(),
             n_nodes: self.tags.len() as u64,
             n_bonds: self.bonds.len() as u64,
         };
@@ -220,6 +228,12 @@ impl Checkpoint {
             .id
             .iter()
             .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+        if self.bond_types.is_some() {
+            self.bonds
+                .kind
+                .iter()
+                .for_each(|v| out.extend_from_slice(&v.to_le_bytes()));
+        }
         let sum = fnv1a(&out);
         out.extend_from_slice(&sum.to_le_bytes());
         out
@@ -284,6 +298,22 @@ impl Checkpoint {
         let i = reader.u32s(m).ok_or_else(short)?;
         let j = reader.u32s(m).ok_or_else(short)?;
         let id = reader.u64s(m).ok_or_else(short)?;
+        let kind = match &h.bond_types {
+            Some(types) if types.is_empty() => {
+                return Err(fail("the header lists no bond types".into()));
+            }
+            Some(types) => {
+                let kind = reader.u32s(m).ok_or_else(short)?;
+                if kind.iter().any(|&k| k as usize >= types.len()) {
+                    return Err(fail(format!(
+                        "a bond has a kind beyond the {} bond types of the header",
+                        types.len()
+                    )));
+                }
+                kind
+            }
+            None => vec![0; i.len()],
+        };
         if !reader.bytes.is_empty() {
             return Err(fail("trailing bytes after the bonds".into()));
         }
@@ -309,7 +339,7 @@ impl Checkpoint {
             noise: h.noise,
             cell: Cell::from_bounds(h.cell_lo, h.cell_hi),
             nodes,
-            bonds: BondList { i, j, id },
+            bonds: BondList { i, j, id, kind },
             tags,
             rebuild: RebuildState {
                 ago: h.rebuild_ago,
@@ -323,6 +353,7 @@ impl Checkpoint {
             kernel: h.kernel,
             vector_unit: h.vector_unit,
             integrator,
+            bond_types: h.bond_types,
         })
     }
 }
@@ -411,6 +442,7 @@ mod tests {
             kernel: Some(KernelKind::Lattice),
             integrator: vec![vec![0.5; n], vec![-1.0 / 3.0; n]],
             vector_unit: Some("avx2".into()),
+            bond_types: None,
         }
     }
 
@@ -418,6 +450,32 @@ mod tests {
     fn bytes_round_trip_exactly() {
         let cp = sample();
         assert_eq!(Checkpoint::from_bytes(&cp.to_bytes(), "c").unwrap(), cp);
+    }
+
+    #[test]
+    fn bond_types_and_kinds_round_trip_and_a_kind_beyond_them_is_refused() {
+        let mut cp = sample();
+        let spring = |k| crate::forces::Spring {
+            k,
+            rest_length: 1.1,
+        };
+        cp.bond_types = Some(vec![
+            BondType {
+                spring: spring(500.0),
+                break_length: Some(1.13),
+                file_types: vec![1],
+            },
+            BondType {
+                spring: spring(0.1 + 0.2),
+                break_length: Some(1.1 + 0.05),
+                file_types: vec![2, 3],
+            },
+        ]);
+        cp.bonds.kind = (0..cp.bonds.len() as u32).map(|b| b % 2).collect();
+        assert_eq!(Checkpoint::from_bytes(&cp.to_bytes(), "c").unwrap(), cp);
+        cp.bonds.kind[0] = 2;
+        let e = Checkpoint::from_bytes(&cp.to_bytes(), "c").unwrap_err();
+        assert!(e.message.contains("beyond the 2 bond types"), "{e}");
     }
 
     #[test]

@@ -23,8 +23,8 @@ pub struct Engine<N: Noise + IsSilent, I: Integrator = LammpsScheme> {
     pub bonds: BondList,
     /// The current box.
     pub cell: Cell,
-    /// Spring parameters.
-    pub spring: Spring,
+    /// The spring of each bond kind ([`BondList::kind`]); one entry when every bond is alike.
+    springs: Vec<Spring>,
     /// The integrator (for LAMMPS's scheme: `fix nve` and `fix langevin`).
     pub integrator: I,
     /// Random numbers for the Langevin force.
@@ -41,6 +41,9 @@ pub struct Engine<N: Noise + IsSilent, I: Integrator = LammpsScheme> {
     pub tally: SpringTally,
     /// The mu that stresses are divided by (the scene's; the springs may differ in validation runs).
     pub stress_unit: f64,
+    /// Node mass m (mass units), for the kinetic temperature and stress; the integrator holds
+    /// its own copy.
+    pub mass: f64,
     /// The spring kernel (tallying steps of the gather kernel sum in bond order; the lattice
     /// kernel tallies in its row pass).
     pub kernel: Kernel,
@@ -122,6 +125,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             vy,
             tags,
             bonds,
+            ..
         } = network;
         let bonds = BondList::from_bonds(&bonds);
         (
@@ -150,7 +154,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             nodes,
             bonds,
             cell,
-            spring,
+            springs: vec![spring],
             integrator,
             noise,
             breaker: None,
@@ -159,19 +163,50 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             broken_now: Vec::new(),
             tally: SpringTally::default(),
             stress_unit: 2.0 * spring.k,
+            mass: crate::units::MASS,
             kernel: Kernel::BondOrder,
             threads: crate::parallel::Threads::new(1),
             fuse: true,
         }
     }
 
+    /// Gives the bonds several springs: bond b gets `springs[bonds.kind[b]]` (the bond list's
+    /// kinds must index the table). One spring makes every bond alike again.
+    ///
+    /// # Panics
+    /// If `springs` is empty or a bond's kind is beyond it.
+    pub fn set_springs(&mut self, springs: Vec<Spring>) {
+        assert!(
+            !springs.is_empty()
+                && self
+                    .bonds
+                    .kind
+                    .iter()
+                    .all(|&k| (k as usize) < springs.len()),
+            "every bond kind needs a spring"
+        );
+        self.springs = springs;
+        if self.springs.len() > 1 && matches!(self.kernel, Kernel::Lattice(_)) {
+            self.kernel = Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds));
+        }
+    }
+
+    /// The springs by bond kind.
+    pub fn springs(&self) -> &[Spring] {
+        &self.springs
+    }
+
     /// Switches to the fastest kernel for this network on `threads` threads: the lattice
-    /// kernel when the network is the triangular lattice in its node order, else the gather
-    /// kernel (results independent of the count; not LAMMPS's summation order, so not for the
-    /// exact mirror).
+    /// kernel when the network is the triangular lattice in its node order and its bonds are
+    /// alike, else the gather kernel (results independent of the count; not LAMMPS's summation
+    /// order, so not for the exact mirror).
     pub fn use_fast_kernel(&mut self, threads: usize) {
         let threads = Self::useful_threads(threads, self.nodes.len());
-        self.kernel = match LatticeForces::new(self.nodes.len(), &self.bonds) {
+        let lattice = match self.springs.len() {
+            1 => LatticeForces::new(self.nodes.len(), &self.bonds),
+            _ => None,
+        };
+        self.kernel = match lattice {
             Some(lattice) => Kernel::Lattice(lattice),
             None => Kernel::Gather(GatherForces::new(self.nodes.len(), &self.bonds)),
         };
@@ -229,11 +264,12 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         self.reindex();
         let Nodes { x, y, fx, fy, .. } = &mut self.nodes;
         let height = self.integrator.height();
-        let t = match (&mut self.kernel, tally) {
+        let (cell, bonds) = (&self.cell, &self.bonds);
+        let t = match (&mut self.kernel, tally, self.springs.as_slice()) {
             // The lattice kernel tallies in its row pass (it never runs with LAMMPS's z).
-            (Kernel::Lattice(l), _) if height.is_none() => l.forces(
-                self.spring,
-                &self.cell,
+            (Kernel::Lattice(l), _, &[spring]) if height.is_none() => l.forces(
+                spring,
+                cell,
                 x,
                 y,
                 fx,
@@ -242,30 +278,22 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
                 tally,
                 &|_, _, _, _| {},
             ),
-            (_, true) => forces::springs_with_height::<true>(
-                self.spring,
-                &self.cell,
-                x,
-                y,
-                height,
-                &self.bonds,
-                fx,
-                fy,
-            ),
-            (Kernel::Gather(g), false) => {
-                g.forces(self.spring, &self.cell, x, y, fx, fy, &self.threads);
+            (Kernel::Gather(g), false, springs) => {
+                g.forces(springs, cell, x, y, fx, fy, &self.threads);
                 SpringTally::default()
             }
-            (_, false) => forces::springs_with_height::<false>(
-                self.spring,
-                &self.cell,
-                x,
-                y,
-                height,
-                &self.bonds,
-                fx,
-                fy,
-            ),
+            (_, true, [spring]) => {
+                forces::springs_with_height::<true, _>(spring, cell, x, y, height, bonds, fx, fy)
+            }
+            (_, false, [spring]) => {
+                forces::springs_with_height::<false, _>(spring, cell, x, y, height, bonds, fx, fy)
+            }
+            (_, true, springs) => {
+                forces::springs_with_height::<true, _>(springs, cell, x, y, height, bonds, fx, fy)
+            }
+            (_, false, springs) => {
+                forces::springs_with_height::<false, _>(springs, cell, x, y, height, bonds, fx, fy)
+            }
         };
         if tally {
             self.tally = t;
@@ -297,7 +325,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         };
         let t = match &mut self.kernel {
             Kernel::Lattice(l) => l.forces(
-                self.spring,
+                self.springs[0],
                 &self.cell,
                 x,
                 y,
@@ -342,7 +370,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             let (cell, x, y) = (&self.cell, &self.nodes.x, &self.nodes.y);
             // The lattice kernel narrows the check to the bonds its slots find stretched.
             let maybe = match &mut self.kernel {
-                Kernel::Lattice(l) if z.is_none() => {
+                Kernel::Lattice(l) if z.is_none() && !breaker.is_by_kind() => {
                     l.stretched_bonds(cell, x, y, &self.bonds, breaker.max_length_sq)
                 }
                 _ => None,
@@ -419,7 +447,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         let (vx, vy) = self.reported_velocities();
         let z_part = self.integrator.reported_z_kinetic();
         let dof = 2.0 * vx.len() as f64 - 2.0;
-        crate::integrate::temperature_of(vx, vy) + if dof > 0.0 { z_part / dof } else { 0.0 }
+        crate::integrate::temperature_of(vx, vy, self.mass)
+            + if dof > 0.0 { z_part / dof } else { 0.0 }
     }
 
     /// The tensile stress -P_yy / mu of the last tallied step, with the kinetic part, and its
@@ -428,7 +457,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// velocities after the step, the area after the step's deformation.
     pub fn stress(&self) -> (f64, f64) {
         let (vx, vy) = self.reported_velocities();
-        let (_, kyy) = crate::integrate::kinetic_tensor_of(vx, vy);
+        let (_, kyy) = crate::integrate::kinetic_tensor_of(vx, vy, self.mass);
         (
             self.tensile(kyy + self.tally.virial_yy),
             self.tensile(self.tally.virial_yy),
@@ -440,7 +469,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// protocol), so neither their motion nor their count enters P_yy.
     pub fn stress_of(&self, nodes: &[usize]) -> f64 {
         let (_, vy) = self.reported_velocities();
-        let m = crate::units::MASS;
+        let m = self.mass;
         let kyy = nodes.iter().fold(0.0, |s, &k| s + m * vy[k] * vy[k]);
         self.tensile(kyy + self.tally.virial_yy)
     }

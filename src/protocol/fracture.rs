@@ -3,6 +3,7 @@
 //! `run` commands with `reset_timestep 0` between them, so that step 0 is the start of the
 //! deformation.
 
+use super::bond_types::BondTypes;
 use super::breaking::Breaker;
 use super::checkpoint::{Checkpoint, OutputMarks, Progress};
 use super::deform::Deform;
@@ -12,7 +13,6 @@ use super::phase::Phase;
 use super::sink::{RunSink, Snapshot};
 use super::stability::{check_stable, jump_limit, Limits};
 use crate::cell::Cell;
-use crate::forces::Spring;
 use crate::integrate::with_integrator;
 use crate::integrate::Integrator;
 use crate::network::{percolates_y, Network};
@@ -157,24 +157,37 @@ pub fn engine_for<N: Noise + IsSilent, I: Integrator>(
     network: &Network,
     noise: N,
     integrator: I,
-) -> Engine<N, I> {
-    build_engine(cfg, network.clone(), noise, integrator, &Perturbation::NONE).0
+) -> Result<Engine<N, I>, RunError> {
+    let types = BondTypes::of(cfg, network)?;
+    Ok(engine_with(cfg, network, &types, noise, integrator))
 }
 
-/// The engine of a scene on `network`, and the network's atom tags (what the run keeps of it).
-fn build_engine<N: Noise + IsSilent, I: Integrator>(
+/// [`engine_for`] with the bond types `types` made from `network`.
+pub fn engine_with<N: Noise + IsSilent, I: Integrator>(
     cfg: &RunConfig,
-    network: Network,
+    network: &Network,
+    types: &BondTypes,
     noise: N,
     integrator: I,
-    perturbation: &Perturbation,
+) -> Engine<N, I> {
+    build_engine(cfg, network.clone(), types, noise, integrator).0
+}
+
+/// The engine of a scene on `network` whose bonds have the run types `types` (made from this
+/// network at the start of the run), and the network's atom tags (what the run keeps of it).
+fn build_engine<N: Noise + IsSilent, I: Integrator>(
+    cfg: &RunConfig,
+    mut network: Network,
+    types: &BondTypes,
+    noise: N,
+    integrator: I,
 ) -> (Engine<N, I>, Vec<u64>) {
-    let spring = Spring {
-        k: crate::units::lammps_bond_k(cfg.mu) * perturbation.spring_factor,
-        rest_length: crate::units::REST_LENGTH,
-    };
-    let (mut engine, tags) = Engine::from_network(network, spring, integrator, noise);
+    types.assign(&mut network);
+    let springs = types.springs();
+    let (mut engine, tags) = Engine::from_network(network, springs[0], integrator, noise);
+    engine.set_springs(springs);
     engine.stress_unit = cfg.mu;
+    engine.mass = cfg.mass;
     if cfg.noise == NoiseKind::Fast {
         // The exact mirror keeps LAMMPS's summation order; the default run may use threads.
         engine.use_fast_kernel(cfg.threads);
@@ -191,10 +204,16 @@ fn run_with<N: Noise + IsSilent, I: Integrator>(
     control: Control,
     sink: &mut dyn RunSink,
 ) -> Result<RunOutcome, RunError> {
-    let (engine, tags) = build_engine(cfg, network.into_owned(), noise, integrator, perturbation);
+    let types = BondTypes::of(cfg, &network)?
+        .perturbed(perturbation.spring_factor, perturbation.break_stretch);
+    let (engine, tags) = build_engine(cfg, network.into_owned(), &types, noise, integrator);
+    let kept = Kept {
+        tags: &tags,
+        types: &types,
+    };
     drive(
         cfg,
-        &tags,
+        kept,
         engine,
         Progress::start(),
         perturbation,
@@ -256,6 +275,7 @@ fn resume_engine<N: Noise + IsSilent, I: Integrator>(
         rebuild,
         kernel,
         integrator: columns,
+        bond_types,
         ..
     } = checkpoint;
     let network = Network {
@@ -266,8 +286,18 @@ fn resume_engine<N: Noise + IsSilent, I: Integrator>(
         vy: nodes.vy,
         tags,
         bonds: bonds.to_bonds(),
+        coeffs: Vec::new(),
     };
-    let (mut engine, tags) = build_engine(&scene, network, noise, integrator, &Perturbation::NONE);
+    // The types the run started with (the bonds carry their kinds): a rest length taken from
+    // the geometry is the start's, not the checkpoint's.
+    let types = match bond_types {
+        Some(types) => BondTypes {
+            types,
+            kind: network.bonds.iter().map(|b| b.kind).collect(),
+        },
+        None => BondTypes::of(&scene, &network)?,
+    };
+    let (mut engine, tags) = build_engine(&scene, network, &types, noise, integrator);
     engine.nodes.fx = nodes.fx;
     engine.nodes.fy = nodes.fy;
     engine
@@ -279,9 +309,13 @@ fn resume_engine<N: Noise + IsSilent, I: Integrator>(
         engine.keep_kernel(kind);
     }
     engine.step = progress.step;
+    let kept = Kept {
+        tags: &tags,
+        types: &types,
+    };
     drive(
         &scene,
-        &tags,
+        kept,
         engine,
         progress,
         &Perturbation::NONE,
@@ -290,27 +324,42 @@ fn resume_engine<N: Noise + IsSilent, I: Integrator>(
     )
 }
 
+/// What a run keeps of its network besides the engine's state: the atom ids and the bond types
+/// it started with.
+#[derive(Clone, Copy)]
+struct Kept<'a> {
+    tags: &'a [u64],
+    types: &'a BondTypes,
+}
+
 /// The two runs of the protocol from wherever `at` stands (the start, or a checkpoint).
 fn drive<N: Noise + IsSilent, I: Integrator>(
     cfg: &RunConfig,
-    tags: &[u64],
+    kept: Kept<'_>,
     mut engine: Engine<N, I>,
     mut at: Progress,
     perturbation: &Perturbation,
     control: Control,
     sink: &mut dyn RunSink,
 ) -> Result<RunOutcome, RunError> {
+    let Kept { tags, types } = kept;
     let started = Instant::now();
     let total = cfg.equilibrate_steps + cfg.deform_steps;
     let progress_every = (total / 200).max(1000);
     let limit = Limits {
         dt: cfg
             .integrator
-            .stability_limit(cfg.mu, crate::units::friction_from_damp(cfg.damp)),
-        jump: jump_limit(cfg, engine.rebuild.delay),
+            .stability_limit(types.stiffest() / cfg.mass, 1.0 / cfg.damp),
+        jump: jump_limit(
+            cfg,
+            engine.rebuild.delay,
+            types.stiffest(),
+            types.largest_stretch(),
+        ),
     };
     let schedule = CheckpointSchedule {
         cfg,
+        types,
         tags,
         control,
         started,
@@ -352,13 +401,10 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             sink.snapshot(&snapshot(&engine, Phase::Deform, 0, 0.0, tags))?;
         }
     }
-    let break_length = cfg.break_length().map(|l| {
-        perturbation
-            .break_stretch
-            .map_or(l, |x| crate::units::REST_LENGTH + x)
-    });
     let break_every = perturbation.break_every.unwrap_or(cfg.break_every);
-    engine.breaker = break_length.map(|l| Breaker::new(break_every, l));
+    engine.breaker = types
+        .break_lengths()
+        .map(|lengths| Breaker::by_kind(break_every, &lengths));
     let start_box = Cell::from_bounds(
         [engine.cell.lo[0], at.deform_y[0]],
         [engine.cell.hi[0], at.deform_y[1]],
@@ -435,6 +481,7 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
 /// per step.
 struct CheckpointSchedule<'a> {
     cfg: &'a RunConfig,
+    types: &'a BondTypes,
     tags: &'a [u64],
     control: Control<'a>,
     started: Instant,
@@ -475,6 +522,7 @@ impl CheckpointSchedule<'_> {
                 kernel: Some(engine.kernel_kind()),
                 integrator: engine.integrator.columns(),
                 vector_unit: Some(crate::simd::Isa::detect().name().to_string()),
+                bond_types: Some(self.types.types.clone()),
             };
             sink.checkpoint(&mut checkpoint)?;
         }

@@ -3,6 +3,7 @@
 //! timestep ([`engine`]), the deformation ([`deform`]), rupture ([`breaking`]) and LAMMPS's
 //! rebuild schedule ([`rebuild`]).
 
+pub mod bond_types;
 pub mod breaking;
 pub mod checkpoint;
 pub mod deform;

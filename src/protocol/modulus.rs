@@ -7,9 +7,10 @@
 //! (average), an affine `change_box y ... remap`, then `run` (equilibrate) and `run` (average)
 //! again; every run starts at step 0 with the engine's setup. Nothing breaks.
 
+use super::bond_types::BondTypes;
 use super::deform::Deform;
 use super::engine::Engine;
-use super::fracture::engine_for;
+use super::fracture::engine_with;
 use crate::cell::Cell;
 use crate::integrate::with_integrator;
 use crate::integrate::Integrator;
@@ -146,6 +147,13 @@ pub enum ModulusError {
     Noise(#[from] RanMarsError),
     #[error("seed {seed}: stopped before the protocol finished")]
     Interrupted { seed: u64 },
+    #[error(
+        "the modulus protocol runs the scene's spring (K = mu / 2, r0 = l0) and mass 1; this \
+         network has {what} (`springnet run --network` honours them)"
+    )]
+    OwnPhysics { what: String },
+    #[error(transparent)]
+    BondTypes(#[from] crate::protocol::bond_types::BondTypesError),
     #[error("{flag} {value}: {why}")]
     Times {
         flag: &'static str,
@@ -186,9 +194,11 @@ fn renumbered(network: &Network, kept: &Pruned) -> Network {
                     i: new_index[bond.i as usize],
                     j: new_index[bond.j as usize],
                     id: k as u64 + 1,
+                    kind: bond.kind,
                 }
             })
             .collect(),
+        coeffs: network.coeffs.clone(),
     }
 }
 
@@ -359,7 +369,33 @@ fn measure_with<N: Noise + IsSilent>(
     noise: N,
     protocol: &ModulusProtocol,
 ) -> Result<ModulusRun, ModulusError> {
-    with_integrator!(cfg, cfg.damp, integrator => measure_on(engine_for(cfg, layout.engine_network, noise, integrator), cfg, layout, protocol))
+    check_scene_physics(cfg, layout.engine_network)?;
+    let types = BondTypes::of(cfg, layout.engine_network)?;
+    with_integrator!(cfg, cfg.damp, integrator => measure_on(engine_with(cfg, layout.engine_network, &types, noise, integrator), cfg, layout, protocol))
+}
+
+/// Refuses a network whose springs or mass are not the scene's (its deck and its modulus are
+/// those of one spring).
+pub fn check_scene_physics(cfg: &RunConfig, network: &Network) -> Result<(), ModulusError> {
+    let scene = crate::forces::Spring {
+        k: crate::units::lammps_bond_k(cfg.mu),
+        rest_length: crate::units::REST_LENGTH,
+    };
+    let what = if cfg.mass != crate::units::MASS {
+        Some(format!("nodes of mass {}", cfg.mass))
+    } else if cfg.rest_length != crate::scene::RestLength::Coeffs {
+        Some("rest lengths taken from its geometry".to_string())
+    } else {
+        network
+            .coeffs
+            .iter()
+            .find(|c| c.k != scene.k || c.r0 != scene.rest_length)
+            .map(|c| format!("a bond type with K = {}, r0 = {}", c.k, c.r0))
+    };
+    match what {
+        Some(what) => Err(ModulusError::OwnPhysics { what }),
+        None => Ok(()),
+    }
 }
 
 fn measure_on<N: Noise + IsSilent, I: Integrator>(

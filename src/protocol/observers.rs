@@ -63,22 +63,23 @@ pub struct DumpWriter {
     /// None when the run has no equilibration (no empty file is left behind).
     equilibrate: Option<BufWriter<File>>,
     /// The intact bonds of each deformation frame, and the length their extension is measured
-    /// from (the rupture length, or l0 when unbreakable); None without `--dump-bonds`.
-    bonds: Option<(BufWriter<File>, f64)>,
+    /// from, by bond kind (the rupture length, or r0 when unbreakable); None without
+    /// `--dump-bonds`.
+    bonds: Option<(BufWriter<File>, Vec<f64>)>,
     /// Image flags over every frame written, both runs.
     images: ImageFlags,
 }
 
 /// What a run's dumps hold.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct DumpOptions {
     /// Steps between frames.
     pub every: u64,
     /// Whether the run equilibrates (then dump.equilibrate.lammpstrj is written too).
     pub equilibrates: bool,
     /// With the intact bonds of each deformation frame (dump.bonds.lammpstrj): the length their
-    /// extension is measured from.
-    pub bonds_from: Option<f64>,
+    /// extension is measured from, by bond kind ([`crate::forces::BondList::kind`]).
+    pub bonds_from: Option<Vec<f64>>,
 }
 
 /// A run sink that also writes dumps.
@@ -142,7 +143,7 @@ impl SnapshotObserver for DumpWriter {
         write_frame(out, s.step, s.cell, s.tags, s.x, s.y, &self.images)?;
         out.flush()?;
         if let (Phase::Deform, Some((file, reference))) = (s.phase, self.bonds.as_mut()) {
-            write_bond_frame(file, s.step, s.cell, s.tags, s.x, s.y, s.bonds, *reference)?;
+            write_bond_frame(file, s.step, s.cell, s.tags, s.x, s.y, s.bonds, reference)?;
             file.flush()?;
         }
         Ok(())

@@ -49,6 +49,8 @@ pub enum RunError {
     Checkpoint(String),
     #[error(transparent)]
     Noise(#[from] RanMarsError),
+    #[error(transparent)]
+    BondTypes(#[from] super::bond_types::BondTypesError),
     #[error("writing the run's output: {0}")]
     Io(#[from] io::Error),
 }

@@ -29,12 +29,14 @@ pub(crate) struct Limits {
 ///
 /// On the paper's scheme (dt = 0.001) and on the fast path at lambda = 0.03 and T* <= 1e-4 both
 /// reaches are below one rest length.
-pub(crate) fn jump_limit(cfg: &RunConfig, delay: u64) -> f64 {
+///
+/// `stiffest` is the largest spring constant 2 K of the network's bonds (the scene's mu on a
+/// generated lattice) and `stretch` the largest rupture stretch lambda of its bond types (`None`
+/// when nothing breaks).
+pub(crate) fn jump_limit(cfg: &RunConfig, delay: u64, stiffest: f64, stretch: Option<f64>) -> f64 {
     let window = (delay + 1) as f64 * cfg.dt;
-    let thermal_speed = (cfg.kt() / crate::units::MASS).sqrt();
-    let rupture_speed = cfg.break_stretch.map_or(0.0, |lambda| {
-        (6.0 * cfg.mu / crate::units::MASS).sqrt() * lambda
-    });
+    let thermal_speed = (cfg.kt() / cfg.mass).sqrt();
+    let rupture_speed = stretch.map_or(0.0, |lambda| (6.0 * stiffest / cfg.mass).sqrt() * lambda);
     (8.0 * thermal_speed * window)
         .max(rupture_speed * window)
         .max(crate::units::REST_LENGTH)
@@ -83,7 +85,7 @@ mod tests {
         let mut cfg = Scene::default_scene().validate().unwrap();
         let at = |cfg: &mut RunConfig, tstar: f64, dt: f64| {
             (cfg.tstar, cfg.dt) = (tstar, dt);
-            jump_limit(cfg, 10)
+            jump_limit(cfg, 10, cfg.mu, cfg.break_stretch)
         };
         // The paper's scheme at any T* of the paper, the fast path up to T* = 1e-4: one l0.
         assert_eq!(at(&mut cfg, 1e-2, 0.001), 1.0);

@@ -7,6 +7,7 @@ use super::lifecycle::{run_in_folder, FolderError, OnInterrupt};
 use super::stop::StopSignal;
 use super::summary::{summarise, write_summary, Summary};
 use crate::network::Network;
+use crate::protocol::bond_types::BondTypes;
 use crate::protocol::checkpoint::Checkpoint;
 use crate::protocol::fracture::{self, Control, Perturbation};
 use crate::protocol::observers::{with_dump, DumpOptions};
@@ -79,6 +80,16 @@ fn run_native_model(
         stop,
     } = options;
     let control = control(stop, checkpoint_every);
+    // The length each bond kind's extension is measured from in the bond dump: its rupture
+    // length, or its rest length when nothing breaks.
+    let references: Vec<f64> = match BondTypes::of(cfg, &network) {
+        Ok(types) => types
+            .types
+            .iter()
+            .map(|t| t.break_length.unwrap_or(t.spring.rest_length))
+            .collect(),
+        Err(_) => Vec::new(), // the run itself refuses the scene
+    };
     run_in_folder(
         out,
         || interrupted_note(stop, out),
@@ -95,8 +106,7 @@ fn run_native_model(
                         let options = DumpOptions {
                             every,
                             equilibrates: cfg.equilibrate_steps > 0,
-                            bonds_from: dump_bonds
-                                .then(|| cfg.break_length().unwrap_or(crate::units::REST_LENGTH)),
+                            bonds_from: dump_bonds.then(|| references.clone()),
                         };
                         with_dump(out, options, sink, simulate)
                     }

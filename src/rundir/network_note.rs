@@ -31,9 +31,12 @@ pub struct NetworkNote {
     pub n_bonds: usize,
     /// Box bounds [[xlo, xhi], [ylo, yhi]] (length units).
     pub box_bounds: [[f64; 2]; 2],
-    /// Atom types in the file (every mass 1).
+    /// Atom types in the file (all of mass `mass`).
     #[serde(default = "one")]
     pub atom_types: usize,
+    /// The mass of every node (mass units).
+    #[serde(default = "unit_mass")]
+    pub mass: f64,
     /// The springs per bond type, `bond_style harmonic`: type, K (E = K (r - r0)^2, so the
     /// spring constant is 2 K) and r0. From the file's Bond Coeffs, or the scene's when it has
     /// none.
@@ -42,6 +45,10 @@ pub struct NetworkNote {
 
 fn one() -> usize {
     1
+}
+
+fn unit_mass() -> f64 {
+    crate::units::MASS
 }
 
 /// One bond type's harmonic coefficients.

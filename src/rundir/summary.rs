@@ -140,8 +140,11 @@ impl Summary {
         let path = dir.join("summary.json");
         let text =
             std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let summary: Summary = serde_json::from_str(&text)
+        let mut value: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| format!("{}:{}: {e}", path.display(), e.line()))?;
+        restore_lattice_keys(&mut value);
+        let summary: Summary =
+            serde_json::from_value(value).map_err(|e| format!("{}: {e}", path.display()))?;
         summary
             .scene
             .check()
@@ -150,10 +153,36 @@ impl Summary {
     }
 }
 
-/// Writes `summary.json` atomically.
+/// The generated lattice's keys of a scene: a run on a data file writes none of them.
+const LATTICE_KEYS: [&str; 2] = ["size", "p"];
+
+/// Writes `summary.json` atomically. A run on a data file records its network under `network`
+/// and no lattice size or bond probability in its scene (the seed stays: the noise seed derives
+/// from it).
 pub fn write_summary(dir: &Path, summary: &Summary) -> io::Result<()> {
-    let text = serde_json::to_string_pretty(summary).expect("summary serialises") + "\n";
+    let mut value = serde_json::to_value(summary).expect("summary serialises");
+    if summary.network.is_some() {
+        if let Some(scene) = value["scene"].as_object_mut() {
+            for key in LATTICE_KEYS {
+                scene.remove(key);
+            }
+        }
+    }
+    let text = serde_json::to_string_pretty(&value).expect("summary serialises") + "\n";
     write_atomic(&dir.join("summary.json"), text.as_bytes())
+}
+
+/// A file run's summary read back: its scene gets the lattice keys it has no use for, at the
+/// built-in defaults (L = 128, p = 0.65), so that it reads as every scene does; its `network`
+/// says what ran.
+fn restore_lattice_keys(value: &mut serde_json::Value) {
+    if value.get("network").is_none_or(|n| n.is_null()) {
+        return;
+    }
+    if let Some(scene) = value["scene"].as_object_mut() {
+        scene.entry("size").or_insert(128.into());
+        scene.entry("p").or_insert(0.65.into());
+    }
 }
 
 /// The totals of a finished run that its summary records besides its trace.

@@ -18,6 +18,18 @@ pub enum NoiseKind {
     Lammps,
 }
 
+/// Where each bond's rest length r0 comes from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum RestLength {
+    /// Its bond type's: the data file's `Bond Coeffs` r0, else l0 = 1.
+    #[default]
+    Coeffs,
+    /// Its own length in the network as given (a data file's geometry): a network at rest as
+    /// built, the way a disordered network from a packing is.
+    Initial,
+}
+
 /// The noise seed used when none is given: a hash of the network seed into RanMars's range.
 pub fn derived_noise_seed(seed: u64) -> u64 {
     let mut z = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -80,20 +92,54 @@ pub struct RunConfig {
     /// The named scheme that `integrator` at `dt` is (paper, fast), if any.
     #[serde(default)]
     pub scheme: Option<Scheme>,
+    /// Rupture stretch by bond type (the data file's bond type, 1-based: lambda in length
+    /// units), replacing `break_stretch` for the types it names.
+    #[serde(default, skip_serializing_if = "std::collections::BTreeMap::is_empty")]
+    pub break_stretch_by_type: std::collections::BTreeMap<u64, f64>,
+    /// Where each bond's rest length comes from.
+    #[serde(default, skip_serializing_if = "RestLength::is_default")]
+    pub rest_length: RestLength,
+    /// Node mass m (mass units): 1, or the mass of every node that a data file's `Masses` give.
+    /// Not a scene key: it comes with the network.
+    #[serde(default = "unit_mass", skip_serializing_if = "is_unit_mass")]
+    pub mass: f64,
+}
+
+fn unit_mass() -> f64 {
+    crate::units::MASS
+}
+
+fn is_unit_mass(m: &f64) -> bool {
+    *m == crate::units::MASS
+}
+
+impl RestLength {
+    fn is_default(&self) -> bool {
+        *self == RestLength::Coeffs
+    }
 }
 
 impl RunConfig {
     /// Refuses a timestep above the integrator's stability limit on the full lattice (the
     /// stiffest network: dilution cannot raise it). Runs check it unless told to try anyway.
     pub fn check_timestep(&self) -> Result<(), SceneError> {
-        let friction = crate::units::friction_from_damp(self.damp);
-        let limit = self.integrator.stability_limit(self.mu, friction);
+        self.check_timestep_for(self.mu)
+    }
+
+    /// [`RunConfig::check_timestep`] for a network whose stiffest spring constant (2 K of its
+    /// stiffest bond type, energy / length^2) is `stiffest`, on nodes of mass `self.mass`.
+    pub fn check_timestep_for(&self, stiffest: f64) -> Result<(), SceneError> {
+        // The limits scale with the spring constant per mass (friction per mass: 1 / damp).
+        let friction_per_mass = crate::units::friction_from_damp(self.damp) / crate::units::MASS;
+        let limit = self
+            .integrator
+            .stability_limit(stiffest / self.mass, friction_per_mass);
         if self.dt > limit {
             return Err(SceneError::AboveStabilityLimit {
                 dt: self.dt,
                 limit,
                 integrator: self.integrator,
-                mu: self.mu,
+                mu: stiffest,
             });
         }
         Ok(())
@@ -126,6 +172,13 @@ impl RunConfig {
     /// Break length l0 + lambda (length), if bonds can break.
     pub fn break_length(&self) -> Option<f64> {
         self.break_stretch.map(|l| crate::units::REST_LENGTH + l)
+    }
+
+    /// The rupture stretch lambda of bonds of the data file's `bond_type` (1-based), if bonds
+    /// can break: `break_stretch_by_type`'s, else `break_stretch`.
+    pub fn break_stretch_of(&self, bond_type: u64) -> Option<f64> {
+        self.break_stretch
+            .map(|l| *self.break_stretch_by_type.get(&bond_type).unwrap_or(&l))
     }
 
     /// Checks a scene read back from a file the tool wrote (checkpoint.bin, plan.json,
@@ -194,6 +247,20 @@ impl RunConfig {
                 "deform_steps",
                 &self.deform_steps.max(self.equilibrate_steps),
                 "more than 1e13 steps",
+            );
+        }
+        if !positive(self.mass) {
+            return fail("mass", &self.mass, "must be finite and > 0");
+        }
+        if let Some((t, l)) = self
+            .break_stretch_by_type
+            .iter()
+            .find(|(&t, &l)| t == 0 || !positive(l))
+        {
+            return fail(
+                "break_stretch_by_type",
+                &format!("{t} = {l}"),
+                "types are >= 1 and stretches finite and > 0",
             );
         }
         check_lattice_fits(self.size, self.p, available_memory())

@@ -60,6 +60,12 @@ pub struct Scene {
     pub threads: Option<usize>,
     /// Integrator (lammps, gjf, baoab, bd).
     pub integrator: Option<crate::integrate::IntegratorKind>,
+    /// Rupture stretch per bond type of the network's data file, a table of `type = lambda`
+    /// (`[break_stretch_by_type]` with `2 = 0.05`); the other types keep `lambda`.
+    pub break_stretch_by_type: Option<std::collections::BTreeMap<String, f64>>,
+    /// Where each bond's rest length comes from: `coeffs` (its type's r0) or `initial` (its
+    /// length in the data file).
+    pub rest_length: Option<super::config::RestLength>,
 }
 
 impl Scene {
@@ -128,7 +134,9 @@ impl Scene {
             noise,
             until_failure,
             threads,
-            integrator
+            integrator,
+            break_stretch_by_type,
+            rest_length
         );
         // An explicit lambda means breakable, an explicit --unbreakable the opposite.
         if over.lambda.is_some() && over.unbreakable.is_none() {

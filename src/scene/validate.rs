@@ -193,6 +193,52 @@ impl Scene {
             threads,
             integrator,
             scheme: Scheme::matching(integrator, dt),
+            break_stretch_by_type: self.break_stretch_by_type(unbreakable)?,
+            rest_length: self.rest_length.unwrap_or_default(),
+            mass: crate::units::MASS,
         })
+    }
+
+    /// The `[break_stretch_by_type]` table, its keys read as bond types (whole numbers >= 1)
+    /// and its values held to lambda's rules.
+    fn break_stretch_by_type(
+        &self,
+        unbreakable: bool,
+    ) -> Result<std::collections::BTreeMap<u64, f64>, SceneError> {
+        let Some(table) = &self.break_stretch_by_type else {
+            return Ok(Default::default());
+        };
+        if unbreakable && !table.is_empty() {
+            return Err(bad(
+                "break_stretch_by_type",
+                table.keys().cloned().collect::<Vec<_>>().join(", "),
+                "an unbreakable scene has no rupture stretch to set per type",
+            ));
+        }
+        table
+            .iter()
+            .map(|(key, &lambda)| {
+                let bond_type = key
+                    .trim()
+                    .parse::<u64>()
+                    .ok()
+                    .filter(|&t| t >= 1)
+                    .ok_or_else(|| {
+                        bad(
+                            "break_stretch_by_type",
+                            key,
+                            "its keys are bond types, whole numbers >= 1",
+                        )
+                    })?;
+                if !(lambda > 0.0 && lambda.is_finite()) {
+                    return Err(bad(
+                        "break_stretch_by_type",
+                        format!("{key} = {lambda}"),
+                        "a rupture stretch must be finite and > 0",
+                    ));
+                }
+                Ok((bond_type, lambda))
+            })
+            .collect()
     }
 }
