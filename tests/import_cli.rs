@@ -24,9 +24,15 @@ const SCENE: [&str; 10] = [
 
 /// `springnet deck` into `dir`, then `lmp -in in.springnet` there, as by hand.
 fn deck_run_by_hand(dir: &Path) {
+    deck_run_by_hand_with(dir, &[]);
+}
+
+/// [`deck_run_by_hand`] with more flags for `springnet deck`.
+fn deck_run_by_hand_with(dir: &Path, extra: &[&str]) {
     let lmp = springnet::lammps::runner::which("lmp").expect("lmp is installed (make lammps)");
     let mut args = vec!["deck"];
     args.extend(SCENE);
+    args.extend(extra);
     args.extend(["--quiet", "--out", dir.to_str().unwrap()]);
     let o = springnet(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -53,6 +59,19 @@ fn summary_without_timing(dir: &Path) -> serde_json::Value {
     v
 }
 
+/// The imported hand run in `hand` and `springnet lammps`'s run in `auto` hold the same
+/// trace.csv and broken.csv, byte for byte, and the same summary.json but for timing.
+fn assert_same_run_files(hand: &Path, auto: &Path) {
+    for file in ["trace.csv", "broken.csv"] {
+        assert_eq!(
+            std::fs::read(hand.join(file)).unwrap(),
+            std::fs::read(auto.join(file)).unwrap(),
+            "{file}"
+        );
+    }
+    assert_eq!(summary_without_timing(hand), summary_without_timing(auto));
+}
+
 #[test]
 fn a_deck_run_by_hand_imports_to_the_files_springnet_lammps_writes() {
     let tmp = tempfile::tempdir().unwrap();
@@ -66,14 +85,7 @@ fn a_deck_run_by_hand_imports_to_the_files_springnet_lammps_writes() {
     args.extend(["--quiet", "--out", auto.to_str().unwrap()]);
     let o = springnet(&args);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    for file in ["trace.csv", "broken.csv"] {
-        assert_eq!(
-            std::fs::read(hand.join(file)).unwrap(),
-            std::fs::read(auto.join(file)).unwrap(),
-            "{file}"
-        );
-    }
-    assert_eq!(summary_without_timing(&hand), summary_without_timing(&auto));
+    assert_same_run_files(&hand, &auto);
     // `springnet lammps` again over its finished run: refused; with --overwrite, run again.
     let o = springnet(&args);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
@@ -143,4 +155,47 @@ fn a_hand_run_that_did_not_finish_or_lost_its_files_is_refused_by_name() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("scene.json"), "{}", stderr(&o));
     assert!(!hand.join("summary.json").exists(), "nothing is written");
+}
+
+#[test]
+fn a_hand_run_deck_of_a_network_with_its_own_springs_and_mass_imports_as_springnet_lammps() {
+    use springnet::lammps::data::{write_data_with, DataLayout};
+    use springnet::network::{Harmonic, Network};
+    let tmp = tempfile::tempdir().unwrap();
+    let net = Network::triangular(16, 0.65, 3).unwrap();
+    let kinds: Vec<u32> = (0..net.bonds.len() as u32).map(|b| b % 2).collect();
+    let coeffs = [
+        Harmonic { k: 500.0, r0: 1.0 },
+        Harmonic { k: 300.0, r0: 1.02 },
+    ];
+    let layout = DataLayout {
+        bond_kind: &kinds,
+        bond_types: 2,
+        mass: 2.0,
+        coeffs: &coeffs,
+    };
+    let file = tmp.path().join("typed.data");
+    std::fs::write(&file, write_data_with(&net, "typed", &layout)).unwrap();
+    let f = file.to_str().unwrap();
+    let hand = tmp.path().join("hand");
+    deck_run_by_hand_with(&hand, &["--network", f]);
+    let o = springnet(&["import", hand.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let auto = tmp.path().join("auto");
+    let mut args = vec!["lammps"];
+    args.extend(SCENE);
+    args.extend(["--network", f, "--quiet", "--out", auto.to_str().unwrap()]);
+    let o = springnet(&args);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_same_run_files(&hand, &auto);
+    assert_eq!(summary_without_timing(&auto)["network"]["mass"], 2.0);
+    // The folder's network.data and scene.json replay the deck's physics for the pictures.
+    let o = springnet(&[
+        "plot",
+        "--run",
+        auto.to_str().unwrap(),
+        "--out",
+        tmp.path().join("figures").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }

@@ -136,9 +136,18 @@ fn checkpoint_steps(flag: Option<f64>, cfg: &RunConfig) -> Result<Option<u64>, F
     Ok((tau > 0.0).then(|| ((tau / cfg.dt).round() as u64).max(1)))
 }
 
-/// The progress bar's label: "L=16 p=0.65 T*=0.0001".
-fn label(size: usize, cfg: &RunConfig) -> String {
-    format!("L={size} p={} T*={}", cfg.p, cfg.tstar)
+/// The progress bar's label: "L=16 p=0.65 T*=0.0001", or for a data file "tri8.data
+/// T*=0.0001".
+fn label(file: Option<&str>, cfg: &RunConfig) -> String {
+    match file {
+        Some(f) => {
+            let name = Path::new(f)
+                .file_name()
+                .map_or_else(|| f.to_string(), |n| n.to_string_lossy().into_owned());
+            format!("{name} T*={}", cfg.tstar)
+        }
+        None => format!("L={} p={} T*={}", cfg.size, cfg.p, cfg.tstar),
+    }
 }
 
 /// `springnet run`.
@@ -183,12 +192,15 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
                     _ => Ok(()),
                 })
                 .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", out.display())))?;
-            let size = (network.n_nodes() as f64).sqrt().round() as usize;
             let options = NativeRun {
                 checkpoint_every,
                 dump_every: args.dump,
                 dump_bonds: args.dump_bonds,
-                progress: progress_callback(args.quiet, cfg.total_steps(), &label(size, &cfg)),
+                progress: progress_callback(
+                    args.quiet,
+                    cfg.total_steps(),
+                    &label(file.as_ref().map(|f| f.file.as_str()), &cfg),
+                ),
                 stop: Some(&stop),
             };
             let summary = rundir::run_native(&cfg, Cow::Owned(network), &out, options)
@@ -248,6 +260,10 @@ fn resume_from(
         eprintln!("springnet: warning: {warning}");
     }
     let cfg = checkpoint.scene.clone();
+    let file = rundir::read_network_note(dir)
+        .ok()
+        .flatten()
+        .map(|note| note.path);
     let checkpoint_every = match args.checkpoint_every {
         Some(_) => checkpoint_steps(args.checkpoint_every, &cfg)?,
         None => checkpoint.checkpoint_every,
@@ -259,7 +275,7 @@ fn resume_from(
         progress: progress_callback(
             args.quiet,
             cfg.total_steps(),
-            &format!("{} (resumed)", label(cfg.size, &cfg)),
+            &format!("{} (resumed)", label(file.as_deref(), &cfg)),
         ),
         stop: Some(stop),
     };
