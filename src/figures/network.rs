@@ -53,15 +53,11 @@ impl SnapshotObserver for Capture {
 fn network_of_folder(dir: &Path, summary: &Summary) -> Result<(Network, RunConfig), FigureError> {
     let data = dir.join(crate::rundir::NETWORK_DATA_FILE);
     let deck_scene = dir.join(crate::lammps::deck::SCENE_FILE);
-    let cfg = match std::fs::read_to_string(&deck_scene) {
-        Ok(text) if data.exists() => {
-            let cfg: RunConfig = serde_json::from_str(&text)
-                .map_err(|e| FigureError::Data(format!("{}: {e}", deck_scene.display())))?;
-            cfg.check()
-                .map_err(|e| FigureError::Data(format!("{}: {e}", deck_scene.display())))?;
-            cfg
-        }
-        _ => summary.scene.clone(),
+    let cfg = if data.exists() && deck_scene.exists() {
+        crate::lammps::deck::read_scene(&deck_scene)
+            .map_err(|e| FigureError::Data(format!("{}: {e}", deck_scene.display())))?
+    } else {
+        summary.scene.clone()
     };
     if data.exists() {
         let network = crate::lammps::data::read_data_file(&data)

@@ -317,28 +317,7 @@ mod tests {
         super::super::springs::<false, _>(
             &spring, &net.cell, &net.x, &net.y, &bonds, &mut ax, &mut ay,
         );
-        let mut results = Vec::new();
-        for t in [1, 2, 3] {
-            let mut g = GatherForces::new(n, &bonds);
-            let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
-            g.forces(
-                &[spring],
-                &net.cell,
-                &net.x,
-                &net.y,
-                &mut bx,
-                &mut by,
-                &Threads::new(t),
-            );
-            for k in 0..n {
-                assert!((ax[k] - bx[k]).abs() < 1e-10 && (ay[k] - by[k]).abs() < 1e-10);
-            }
-            results.push((bx, by));
-        }
-        assert!(
-            results.windows(2).all(|w| w[0] == w[1]),
-            "thread count changed the forces"
-        );
+        assert_gather_gives(&[spring], &net, &bonds, (&ax, &ay));
     }
 
     #[test]
@@ -374,24 +353,34 @@ mod tests {
             &table[0], &net.cell, &net.x, &net.y, &bonds, &mut ux, &mut uy,
         );
         assert!(ax.iter().zip(&ux).any(|(a, u)| (a - u).abs() > 1.0));
+        assert_gather_gives(&table, &net, &bonds, (&ax, &ay));
+    }
+
+    /// The gather kernel on 1, 2 and 3 threads gives `want` to rounding, and the same bits on
+    /// every thread count.
+    fn assert_gather_gives(
+        springs: &[Spring],
+        net: &Network,
+        bonds: &BondList,
+        want: (&[f64], &[f64]),
+    ) {
+        let n = net.n_nodes();
         let mut results = Vec::new();
         for t in [1, 2, 3] {
-            let mut g = GatherForces::new(n, &bonds);
+            let mut g = GatherForces::new(n, bonds);
             let (mut bx, mut by) = (vec![0.0; n], vec![0.0; n]);
+            let threads = Threads::new(t);
             g.forces(
-                &table,
-                &net.cell,
-                &net.x,
-                &net.y,
-                &mut bx,
-                &mut by,
-                &Threads::new(t),
+                springs, &net.cell, &net.x, &net.y, &mut bx, &mut by, &threads,
             );
             for k in 0..n {
-                assert!((ax[k] - bx[k]).abs() < 1e-10 && (ay[k] - by[k]).abs() < 1e-10);
+                assert!((want.0[k] - bx[k]).abs() < 1e-10 && (want.1[k] - by[k]).abs() < 1e-10);
             }
             results.push((bx, by));
         }
-        assert!(results.windows(2).all(|w| w[0] == w[1]));
+        assert!(
+            results.windows(2).all(|w| w[0] == w[1]),
+            "thread count changed the forces"
+        );
     }
 }

@@ -90,14 +90,27 @@ pub struct Spring {
     pub rest_length: f64,
 }
 
+impl Spring {
+    /// The scene's spring of spring constant `mu`: K = mu / 2, r0 = l0.
+    pub fn of_mu(mu: f64) -> Spring {
+        Spring {
+            k: crate::units::lammps_bond_k(mu),
+            rest_length: crate::units::REST_LENGTH,
+        }
+    }
+}
+
 /// A bond's spring: one for all ([`Spring`]) or looked up by the bond's kind (`[Spring]`, a
 /// table by [`BondList::kind`]).
 pub trait SpringOf {
+    /// Whether the spring depends on the kind (else the kernels never read the kinds).
+    const BY_KIND: bool;
     /// The spring of a bond of kind `kind`.
     fn of(&self, kind: u32) -> Spring;
 }
 
 impl SpringOf for Spring {
+    const BY_KIND: bool = false;
     #[inline(always)]
     fn of(&self, _: u32) -> Spring {
         *self
@@ -105,6 +118,7 @@ impl SpringOf for Spring {
 }
 
 impl SpringOf for [Spring] {
+    const BY_KIND: bool = true;
     #[inline(always)]
     fn of(&self, kind: u32) -> Spring {
         self[kind as usize]
@@ -198,12 +212,12 @@ pub fn springs_with_height<const TALLY: bool, S: SpringOf + ?Sized>(
         "node columns differ in length"
     );
     assert!(
-        bonds.kind.len() == bonds.len(),
+        !S::BY_KIND || bonds.kind.len() == bonds.len(),
         "bond kinds differ in length from the bonds"
     );
-    for ((&bi, &bj), &kind) in bonds.i.iter().zip(&bonds.j).zip(&bonds.kind) {
+    for (b, (&bi, &bj)) in bonds.i.iter().zip(&bonds.j).enumerate() {
         let (i, j) = (bi as usize, bj as usize);
-        let spring = spring.of(kind);
+        let spring = spring.of(if S::BY_KIND { bonds.kind[b] } else { 0 });
         let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
         let dz = height.as_ref().map_or(0.0, |h| h.z[i] - h.z[j]);
         // LAMMPS's (dx dx + dy dy) + dz dz; adding 0 * 0 in 2D changes no bit.

@@ -6,7 +6,7 @@ use crate::integrate::IntegratorKind;
 use crate::network::Harmonic;
 use crate::network::Network;
 use crate::observe::files::write_atomic;
-use crate::protocol::bond_types::{BondType, BondTypes};
+use crate::protocol::bond_types::BondTypes;
 use crate::scene::RunConfig;
 use std::fmt::Write as _;
 use std::io;
@@ -106,6 +106,16 @@ pub fn write_deck(cfg: &RunConfig, network: &Network, dir: &Path) -> Result<(), 
     let path = dir.join(SCENE_FILE);
     let text = serde_json::to_string_pretty(&deck.scene).expect("a scene serialises") + "\n";
     write_atomic(&path, text.as_bytes()).map_err(|source| WriteDeckError::Write { path, source })
+}
+
+/// Reads a deck's `scene.json` and checks it as a scene the tool wrote; the error says what is
+/// wrong (the caller names the file).
+pub fn read_scene(path: &Path) -> Result<RunConfig, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| e.to_string())?;
+    let cfg: RunConfig =
+        serde_json::from_str(&text).map_err(|e| format!("line {}: {e}", e.line()))?;
+    cfg.check().map_err(|e| e.to_string())?;
+    Ok(cfg)
 }
 
 /// Shortest decimal text that reads back as the same double (LAMMPS parses with strtod).
@@ -244,7 +254,7 @@ pub fn render(
             let _ = writeln!(header, "#   unbreakable springs");
         }
     }
-    if !(types.is_uniform() && is_scene_spring(cfg, &types.types[0])) || cfg.mass != 1.0 {
+    if needs_coeffs(cfg, &types) || cfg.mass != crate::units::MASS {
         let _ = writeln!(
             header,
             "#   the data file's physics: {} bond type{} (bond_coeff lines below; rupture beyond \
@@ -322,7 +332,7 @@ pub fn render(
 /// Whether the bonds are not all the scene's spring: the deck's data file then states each bond
 /// type's spring (`Bond Coeffs`), as its script does.
 fn needs_coeffs(cfg: &RunConfig, types: &BondTypes) -> bool {
-    !(types.is_uniform() && is_scene_spring(cfg, &types.types[0]))
+    !(types.is_uniform() && types.types[0].spring == crate::forces::Spring::of_mu(cfg.mu))
 }
 
 /// [`Deck::scene`]: `cfg` with `[break_stretch_by_type]` keyed by the deck's bond types and the
@@ -345,16 +355,10 @@ fn deck_scene(cfg: &RunConfig, types: &BondTypes) -> RunConfig {
     scene
 }
 
-/// The scene's own spring (K = mu / 2, r0 = l0): a deck of it alone reads as before types.
-fn is_scene_spring(cfg: &RunConfig, t: &BondType) -> bool {
-    t.spring.k == crate::units::lammps_bond_k(cfg.mu)
-        && t.spring.rest_length == crate::units::REST_LENGTH
-}
-
 /// The deck's lines for its bond types: `bond_coeff` per type, the ghost cutoff that
 /// bond/break needs under MPI, one `fix bond/break` per type and the broken count they sum to.
 fn bond_type_fields(cfg: &RunConfig, types: &BondTypes) -> Vec<(&'static str, String)> {
-    let plain = types.is_uniform() && is_scene_spring(cfg, &types.types[0]);
+    let plain = !needs_coeffs(cfg, types);
     let coeffs = if plain {
         format!(
             "bond_coeff      1 {} {}   # K = mu/2: LAMMPS's harmonic energy is K (r - r0)^2",

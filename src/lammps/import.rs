@@ -9,7 +9,6 @@ use super::output::BondFrames;
 use super::run_folder::{write_run_files, LammpsRunError};
 use super::runner::{loop_seconds_of_output, version_of_output, LammpsTiming};
 use crate::rundir::{run_in_folder, FolderError, Interruption, OnInterrupt, Summary};
-use crate::scene::RunConfig;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
@@ -95,10 +94,7 @@ fn read_back(run: &HandRun) -> Result<Summary, ImportError> {
         path: scene_path.clone(),
         message,
     };
-    let text = std::fs::read_to_string(&scene_path).map_err(|e| scene_error(e.to_string()))?;
-    let cfg: RunConfig =
-        serde_json::from_str(&text).map_err(|e| scene_error(format!("line {}: {e}", e.line())))?;
-    cfg.check().map_err(|e| scene_error(e.to_string()))?;
+    let cfg = super::deck::read_scene(&scene_path).map_err(scene_error)?;
     let network = read_data_file(&run.dir.join(super::deck::DATA_FILE))?.network;
     let file_error = |path: &Path| {
         let path = path.to_path_buf();

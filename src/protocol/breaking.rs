@@ -27,41 +27,46 @@ pub struct BrokenBond {
 pub struct Breaker {
     /// Checks happen at steps that are multiples of this.
     pub every: u64,
-    /// Squared break length (l0 + lambda)^2; a bond breaks only if r^2 is strictly larger.
+    /// Squared break length (r0 + lambda)^2, the largest of the kinds'; a bond breaks only if
+    /// r^2 is strictly larger than its kind's.
     pub max_length_sq: f64,
-    /// Squared break length of each bond kind, when the kinds have their own (else empty).
+    /// Squared break length of each bond kind (one entry when the bonds are alike).
     by_kind_sq: Vec<f64>,
-    /// Bonds beyond the threshold in this check: (list position, r^2), in list order.
+    /// Bonds beyond their threshold in this check: (list position, r^2), in list order.
     candidates: Vec<(usize, f64)>,
     /// Each candidate node's pick: (longest r^2, partner).
     picks: HashMap<u32, (f64, u32)>,
+    /// List positions of the bonds that break in this check.
+    gone: Vec<usize>,
 }
 
 impl Breaker {
     /// Checks every `every` steps for bonds longer than `break_length` (= l0 + lambda).
     pub fn new(every: u64, break_length: f64) -> Self {
-        Breaker {
-            every,
-            max_length_sq: break_length * break_length,
-            by_kind_sq: Vec::new(),
-            candidates: Vec::new(),
-            picks: HashMap::new(),
-        }
+        Breaker::by_kind(every, &[break_length])
     }
 
     /// Checks every `every` steps, kind by kind: a bond of kind t breaks beyond
     /// `break_lengths[t]` (its own r0 + lambda). One kind is [`Breaker::new`].
+    ///
+    /// # Panics
+    /// If `break_lengths` is empty.
     pub fn by_kind(every: u64, break_lengths: &[f64]) -> Self {
-        let mut b = Breaker::new(every, break_lengths.iter().copied().fold(0.0, f64::max));
-        if break_lengths.len() > 1 {
-            b.by_kind_sq = break_lengths.iter().map(|l| l * l).collect();
+        assert!(!break_lengths.is_empty(), "a breaker needs a break length");
+        let by_kind_sq: Vec<f64> = break_lengths.iter().map(|l| l * l).collect();
+        Breaker {
+            every,
+            max_length_sq: by_kind_sq.iter().copied().fold(0.0, f64::max),
+            by_kind_sq,
+            candidates: Vec::new(),
+            picks: HashMap::new(),
+            gone: Vec::new(),
         }
-        b
     }
 
     /// Whether the bond kinds have their own thresholds (no shortcut list serves then).
     pub fn is_by_kind(&self) -> bool {
-        !self.by_kind_sq.is_empty()
+        self.by_kind_sq.len() > 1
     }
 
     /// Whether step `n` (LAMMPS's step counter) is a check step.
@@ -92,25 +97,11 @@ impl Breaker {
         bonds: &mut BondList,
         broken: &mut Vec<BrokenBond>,
     ) -> usize {
-        if self.by_kind_sq.is_empty() {
-            self.candidates.clear();
-            for k in 0..bonds.len() {
-                self.measure(cell, x, y, z, bonds, k, self.max_length_sq);
-            }
-            return self.break_candidates(bonds, broken);
+        self.candidates.clear();
+        for k in 0..bonds.len() {
+            self.measure(cell, x, y, z, bonds, k);
         }
-        let mut count = 0;
-        for t in 0..self.by_kind_sq.len() {
-            let threshold = self.by_kind_sq[t];
-            self.candidates.clear();
-            for k in 0..bonds.len() {
-                if bonds.kind[k] as usize == t {
-                    self.measure(cell, x, y, z, bonds, k, threshold);
-                }
-            }
-            count += self.break_candidates(bonds, broken);
-        }
-        count
+        self.break_candidates(bonds, broken)
     }
 
     /// [`Breaker::check`] where only the bonds at list positions `maybe` (increasing) can be
@@ -128,14 +119,13 @@ impl Breaker {
         assert!(!self.is_by_kind(), "a listed check has one threshold");
         self.candidates.clear();
         for &k in maybe {
-            self.measure(cell, x, y, None, bonds, k, self.max_length_sq);
+            self.measure(cell, x, y, None, bonds, k);
         }
         self.break_candidates(bonds, broken)
     }
 
-    /// Adds the bond at list position k to the candidates if r^2 is beyond `threshold_sq`.
+    /// Adds the bond at list position k to the candidates if it is beyond its kind's threshold.
     #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
     fn measure(
         &mut self,
         cell: &Cell,
@@ -144,56 +134,86 @@ impl Breaker {
         z: Option<&[f64]>,
         bonds: &BondList,
         k: usize,
-        threshold_sq: f64,
     ) {
         let (i, j) = (bonds.i[k] as usize, bonds.j[k] as usize);
         let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
         let dz = z.map_or(0.0, |z| z[i] - z[j]);
         let rsq = dx * dx + dy * dy + dz * dz;
-        if rsq > threshold_sq {
+        let threshold = match self.by_kind_sq.as_slice() {
+            [one] => *one,
+            by_kind => by_kind[bonds.kind[k] as usize],
+        };
+        if rsq > threshold {
             self.candidates.push((k, rsq));
         }
     }
 
-    /// The rule on the candidates (in list order): removes the bonds that break and appends
+    /// The rule on the candidates, kind by kind in kind order (each kind's in list order), as
+    /// one `fix bond/break` per type: the positions do not move between them, so each kind's
+    /// candidates are those of one measuring pass. Removes the bonds that break and appends
     /// them to `broken`; returns how many broke.
     fn break_candidates(&mut self, bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
         if self.candidates.is_empty() {
             return 0;
         }
-        // Each node picks its longest candidate; strict comparison: on a tie the bond earlier in
-        // the list keeps the pick.
-        self.picks.clear();
-        for &(k, rsq) in &self.candidates {
-            let (i, j) = (bonds.i[k], bonds.j[k]);
-            for (node, other) in [(i, j), (j, i)] {
-                let pick = self.picks.entry(node).or_insert((0.0, NO_PARTNER));
-                if rsq > pick.0 {
-                    *pick = (rsq, other);
-                }
-            }
-        }
-        // A pair breaks when both its nodes picked it (only candidates can be picked). As in
-        // LAMMPS, each of the two nodes then deletes the first copy of the bond it stores: a
-        // pair stored twice by the same node loses one copy per check, a pair stored once by
-        // each node loses both.
+        let Breaker {
+            by_kind_sq,
+            candidates,
+            picks,
+            gone,
+            ..
+        } = self;
         let before = broken.len();
-        let mut gone = Vec::new();
-        let mut deleted = std::collections::HashSet::new();
-        for &(k, rsq) in &self.candidates {
-            let (i, j) = (bonds.i[k], bonds.j[k]);
-            if self.picks[&i].1 == j && self.picks[&j].1 == i && deleted.insert((i, j)) {
-                gone.push(k);
-                broken.push(BrokenBond {
-                    id: bonds.id[k],
-                    i,
-                    j,
-                    length: rsq.sqrt(),
-                });
+        gone.clear();
+        if by_kind_sq.len() == 1 {
+            break_pairs(candidates, bonds, picks, broken, gone);
+        } else {
+            candidates.sort_by_key(|&(k, _)| bonds.kind[k]); // stable: list order within a kind
+            for kind in candidates.chunk_by(|a, b| bonds.kind[a.0] == bonds.kind[b.0]) {
+                break_pairs(kind, bonds, picks, broken, gone);
             }
         }
-        bonds.remove_at(&gone);
+        gone.sort_unstable();
+        bonds.remove_at(gone);
         broken.len() - before
+    }
+}
+
+/// The rule on one kind's candidates (in list order): each node picks its longest candidate
+/// (strict comparison: on a tie the bond earlier in the list keeps the pick), and a pair breaks
+/// when both its nodes picked it. As in LAMMPS, each of the two nodes then deletes the first
+/// copy of the bond it stores: a pair stored twice by the same node loses one copy per check, a
+/// pair stored once by each node loses both. Appends the breaks to `broken` and their list
+/// positions to `gone`.
+fn break_pairs(
+    candidates: &[(usize, f64)],
+    bonds: &BondList,
+    picks: &mut HashMap<u32, (f64, u32)>,
+    broken: &mut Vec<BrokenBond>,
+    gone: &mut Vec<usize>,
+) {
+    picks.clear();
+    for &(k, rsq) in candidates {
+        let (i, j) = (bonds.i[k], bonds.j[k]);
+        for (node, other) in [(i, j), (j, i)] {
+            let pick = picks.entry(node).or_insert((0.0, NO_PARTNER));
+            if rsq > pick.0 {
+                *pick = (rsq, other);
+            }
+        }
+    }
+    let mut deleted = std::collections::HashSet::new();
+    for &(k, rsq) in candidates {
+        let (i, j) = (bonds.i[k], bonds.j[k]);
+        if picks[&i].1 == j && picks[&j].1 == i && deleted.insert((i, j)) {
+            gone.push(k);
+            broken.push(BrokenBond {
+                id: bonds.id[k],
+                i,
+                j,
+                length: rsq.sqrt(),
+            });
+        }
     }
 }
 
