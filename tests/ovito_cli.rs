@@ -119,3 +119,81 @@ fn ovito_loads_the_network_the_trajectory_and_the_bonds_of_each_frame() {
         assert!(!out.join(file).exists(), "{file} survived --overwrite");
     }
 }
+
+#[test]
+fn ovito_loads_a_network_file_with_bond_coeffs_and_each_bonds_extension_is_its_types() {
+    use springnet::lammps::data::{write_data_with, DataLayout};
+    use springnet::network::{Harmonic, Network};
+    let tmp = tempfile::tempdir().unwrap();
+    let net = Network::triangular(16, 0.7, 5).unwrap();
+    let kinds: Vec<u32> = (0..net.bonds.len() as u32).map(|b| b % 2).collect();
+    let coeffs = [
+        Harmonic { k: 500.0, r0: 1.0 },
+        Harmonic { k: 300.0, r0: 1.02 },
+    ];
+    let layout = DataLayout {
+        bond_kind: &kinds,
+        bond_types: 2,
+        mass: 2.0,
+        coeffs: &coeffs,
+    };
+    let file = tmp.path().join("typed.data");
+    std::fs::write(&file, write_data_with(&net, "typed", &layout)).unwrap();
+    let out = tmp.path().join("run");
+    let o = springnet(&[
+        "run",
+        "--network",
+        file.to_str().unwrap(),
+        "--tstar",
+        "1e-4",
+        "--erate",
+        "0.01",
+        "--max-strain",
+        "0.2",
+        "--equilibrate",
+        "0",
+        "--dump",
+        "1000",
+        "--dump-bonds",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    // The run folder's network.data keeps the file's Bond Coeffs section; OVITO reads it.
+    let data = std::fs::read_to_string(out.join("network.data")).unwrap();
+    assert!(data.contains("Bond Coeffs # harmonic"), "{data}");
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/ovito/read_run.py");
+    let o = Command::new(python())
+        .arg(&script)
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let seen: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        seen["particles"].as_u64(),
+        Some(net.n_nodes() as u64),
+        "{seen}"
+    );
+    // Each bond's extension is measured from its own type's rupture length r0 + lambda.
+    let kind_of: std::collections::HashMap<(u64, u64), u32> = net
+        .bonds
+        .iter()
+        .zip(&kinds)
+        .map(|(b, &k)| ((net.tags[b.i as usize], net.tags[b.j as usize]), k))
+        .collect();
+    let bonds = std::fs::read_to_string(out.join("dump.bonds.lammpstrj")).unwrap();
+    let last = &bonds[bonds.rfind("ITEM: ENTRIES").unwrap()..];
+    let mut seen_kinds = [0usize; 2];
+    for line in last.lines().skip(1) {
+        let w: Vec<&str> = line.split_whitespace().collect();
+        let (a, b): (u64, u64) = (w[0].parse().unwrap(), w[1].parse().unwrap());
+        let (length, extension): (f64, f64) = (w[2].parse().unwrap(), w[3].parse().unwrap());
+        let kind = kind_of[&(a, b)] as usize;
+        seen_kinds[kind] += 1;
+        let rupture = coeffs[kind].r0 + 0.03;
+        assert!((length - rupture - extension).abs() < 1e-12, "{line}");
+    }
+    assert!(seen_kinds.iter().all(|&n| n > 0), "{seen_kinds:?}");
+}
