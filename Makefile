@@ -3,7 +3,7 @@ CARGO ?= cargo
 BIN := target/release/springnet
 OUT ?= runs/default
 
-.PHONY: all build run test lint lammps lammps-pypi python slurm reference bench clean
+.PHONY: all build run test lint lammps lammps-pypi python wheel slurm reference bench clean
 
 all: build
 
@@ -17,16 +17,19 @@ run: build
 
 # Every test, the LAMMPS, OVITO and Slurm ones included, after the formatter and the linter:
 # installs Debian's lammps, slurm-wlm and munge and the project's Python environment first when
-# they are missing (tests/slurm.rs brings up a one-node cluster of its own).
+# they are missing (tests/slurm.rs brings up a one-node cluster of its own); then the Python
+# module's tests (python/tests) against the command line and Debian's LAMMPS.
 test: lint lammps lammps-pypi python slurm
 	$(CARGO) test --release
+	$(CARGO) build --release --bin springnet
+	$(VENV)/bin/python -m pytest -q python/tests
 
 # Formatting (rustfmt.toml) and clippy, warnings as errors: unformatted code or a lint fails.
 lint:
 	@$(CARGO) fmt --version >/dev/null 2>&1 || rustup component add rustfmt
 	@$(CARGO) clippy --version >/dev/null 2>&1 || rustup component add clippy
-	$(CARGO) fmt --check
-	$(CARGO) clippy --release --all-targets -- -D warnings
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --release --workspace --all-targets -- -D warnings
 
 # Debian's LAMMPS (lmp, with Open MPI's mpirun), only if it is not there yet.
 lammps:
@@ -52,17 +55,26 @@ lammps-pypi:
 	  echo "" | $(LAMMPS_VENV)/bin/lmp -log none | head -1; \
 	fi
 
-# The project's Python environment .venv/ with PyPI's OVITO, which tests/ovito_cli.rs drives to
-# read a run's network, dumps and bond dumps. Only if missing.
+# The project's Python environment .venv/ (created when missing, from PyPI: OVITO, which
+# tests/ovito_cli.rs drives, and maturin, numpy and pytest), and the springnet Python module
+# (python/, PyO3) built into it by maturin, in the same target folder and release profile as the
+# command line. Use it with `.venv/bin/python -c "import springnet"`.
 VENV ?= .venv
 OVITO_WHEEL ?= ovito==3.17.2
+PY_TOOLS ?= 'maturin>=1.5,<2' numpy pytest
 python:
-	@if $(VENV)/bin/python -c "import ovito" >/dev/null 2>&1; then \
+	@if $(VENV)/bin/python -c "import ovito, numpy, pytest" >/dev/null 2>&1 && [ -x $(VENV)/bin/maturin ]; then \
 	  echo "OVITO: $$($(VENV)/bin/python -c 'import ovito; print(ovito.version_string)')"; \
 	else \
 	  python3 -m venv $(VENV) && \
-	  $(VENV)/bin/pip install --quiet --disable-pip-version-check '$(OVITO_WHEEL)'; \
+	  $(VENV)/bin/pip install --quiet --disable-pip-version-check '$(OVITO_WHEEL)' $(PY_TOOLS); \
 	fi
+	VIRTUAL_ENV=$(abspath $(VENV)) $(VENV)/bin/maturin develop --release --quiet -m python/Cargo.toml
+
+# A wheel of the Python module for another environment (abi3: CPython 3.9 and later), in
+# target/wheels/.
+wheel: python
+	$(VENV)/bin/maturin build --release -m python/Cargo.toml
 
 # Debian's Slurm (slurmctld, slurmd, sbatch) and munge, only if they are not there yet.
 slurm:

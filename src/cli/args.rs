@@ -116,15 +116,7 @@ impl SceneArgs {
     /// The scene file (or the embedded default) with the flags laid over it.
     pub fn scene(&self) -> Result<Scene, SceneError> {
         let base = match &self.scene {
-            Some(path) => {
-                let file = path.display().to_string();
-                let text = std::fs::read_to_string(path).map_err(|e| SceneError::File {
-                    file: file.clone(),
-                    line: 0,
-                    message: format!("cannot read the scene file: {e}"),
-                })?;
-                Scene::from_toml(&text, &file)?
-            }
+            Some(path) => Scene::from_file(path)?,
             None => Scene::default_scene(),
         };
         let flags = Scene {

@@ -4,9 +4,8 @@ use super::args::SceneArgs;
 use super::run::prepare;
 use super::Failure;
 use clap::Args;
-use springnet::lammps::deck::{write_deck, DATA_FILE, INPUT_FILE};
-use springnet::protocol::modulus::ModulusTimes;
-use springnet::study::modulus_point::{write_decks, ModulusPoint};
+use springnet::lammps::deck::{DATA_FILE, INPUT_FILE};
+use springnet::workflow::deck::{write_scene_deck, DeckProtocol};
 use std::path::PathBuf;
 
 /// Flags of `springnet deck`.
@@ -33,57 +32,30 @@ pub struct DeckArgs {
     pub out: PathBuf,
 }
 
-/// The protocols that have a deck template in lammps_inputs/.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum DeckProtocol {
-    /// Extension with rupture (lammps_inputs/fracture.in).
-    Fracture,
-    /// Extension without rupture (lammps_inputs/unbreakable.in).
-    Unbreakable,
-    /// The linear modulus on the pruned network (lammps_inputs/modulus.in).
-    Modulus,
-}
-
 /// `springnet deck`.
 pub fn main(args: DeckArgs) -> Result<(), Failure> {
-    let (mut cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
-    match args.protocol {
-        Some(DeckProtocol::Modulus) => {
-            springnet::protocol::modulus::check_scene_physics(&cfg, &network)
-                .map_err(Failure::input)?;
-            let times = ModulusTimes {
-                equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
-                ..ModulusTimes::PAPER
-            };
-            let protocol = times.protocol(cfg.dt);
-            cfg.equilibrate_steps = protocol.equilibrate_steps;
-            let point = ModulusPoint::deck_of(cfg, protocol, network);
-            write_decks(&point, &args.out).map_err(Failure::input)?;
-            if !args.quiet {
-                eprintln!(
-                    "wrote 1 modulus deck(s) under {}; run each with: lmp -in {INPUT_FILE}",
-                    args.out.display()
-                );
-            }
-            return Ok(());
-        }
-        Some(DeckProtocol::Fracture) => {
-            cfg.break_stretch = cfg
-                .break_stretch
-                .or(Some(args.scene.lambda.unwrap_or(0.03)))
-        }
-        Some(DeckProtocol::Unbreakable) => cfg.break_stretch = None,
-        None => {}
-    }
-    springnet::lammps::data::record_origin(&args.out, file.as_ref(), &cfg)
-        .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
-    write_deck(&cfg, &network, &args.out).map_err(Failure::input)?;
+    let prepared = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    write_scene_deck(
+        prepared,
+        args.protocol,
+        args.scene.lambda,
+        args.scene.equilibrate,
+        &args.out,
+    )
+    .map_err(Failure::input)?;
     if args.quiet {
         return Ok(());
     }
-    eprintln!(
-        "wrote {0}/{DATA_FILE} and {0}/{INPUT_FILE}; run it with: cd {0} && lmp -in {INPUT_FILE}",
-        args.out.display()
-    );
+    match args.protocol {
+        Some(DeckProtocol::Modulus) => eprintln!(
+            "wrote 1 modulus deck(s) under {}; run each with: lmp -in {INPUT_FILE}",
+            args.out.display()
+        ),
+        _ => eprintln!(
+            "wrote {0}/{DATA_FILE} and {0}/{INPUT_FILE}; run it with: cd {0} && lmp -in \
+             {INPUT_FILE}",
+            args.out.display()
+        ),
+    }
     Ok(())
 }

@@ -5,9 +5,9 @@ use super::args::SceneArgs;
 use super::run::prepare;
 use super::Failure;
 use clap::Args;
-use springnet::lammps::run_folder::{run_lammps, LammpsRunError};
 use springnet::lammps::runner::Lammps;
-use springnet::rundir::{FolderError, StopSignal};
+use springnet::rundir::StopSignal;
+use springnet::workflow::deck::{run_scene_in_lammps, LammpsFailure};
 use std::path::{Path, PathBuf};
 
 /// Flags of `springnet lammps`.
@@ -41,7 +41,11 @@ pub struct LammpsArgs {
 
 /// The exit code and message of a LAMMPS run folder that did not finish: 130 / 143 when
 /// stopped (LAMMPS with it), 2 otherwise.
-pub fn lammps_failure(e: FolderError<LammpsRunError>, stop: &StopSignal, out: &Path) -> Failure {
+pub fn lammps_failure(e: LammpsFailure, stop: &StopSignal, out: &Path) -> Failure {
+    let e = match e {
+        LammpsFailure::Input(e) => return Failure::input(e),
+        LammpsFailure::Run(e) => e,
+    };
     if e.is_interruption() {
         return Failure::stopped(
             stop,
@@ -57,13 +61,10 @@ pub fn lammps_failure(e: FolderError<LammpsRunError>, stop: &StopSignal, out: &P
 
 /// `springnet lammps`.
 pub fn main(args: LammpsArgs) -> Result<(), Failure> {
-    let (cfg, network, file) = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    let prepared = prepare(&args.scene, args.network.as_deref(), args.force)?;
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
-    springnet::rundir::start_anew_in(&args.out, args.overwrite).map_err(Failure::input)?;
-    springnet::lammps::data::record_origin(&args.out, file.as_ref(), &cfg)
-        .map_err(|e| Failure::input(anyhow::anyhow!("writing {}: {e}", args.out.display())))?;
     let stop = StopSignal::install().map_err(Failure::input)?;
-    let summary = run_lammps(&cfg, &network, &lammps, &args.out, Some(&stop))
+    let summary = run_scene_in_lammps(&prepared, &lammps, &args.out, args.overwrite, Some(&stop))
         .map_err(|e| lammps_failure(e, &stop, &args.out))?;
     if args.quiet {
         return Ok(());

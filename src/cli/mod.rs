@@ -78,18 +78,7 @@ impl fmt::Display for Failure {
     /// The error and its causes, each once: the library's errors name their cause in their own
     /// message (so that `{}` alone says it all), the command line's contexts do not.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let mut text = String::new();
-        for cause in self.error.chain() {
-            let line = cause.to_string();
-            if text.contains(&line) {
-                continue;
-            }
-            if !text.is_empty() {
-                text.push_str(": ");
-            }
-            text.push_str(&line);
-        }
-        f.write_str(&text)
+        f.write_str(&springnet::workflow::front_end::error_message(&self.error))
     }
 }
 
@@ -105,27 +94,12 @@ pub fn progress_bar(quiet: bool, total: u64, what: &str) -> Option<indicatif::Pr
     if quiet || !std::io::stderr().is_terminal() {
         return None;
     }
-    let bar = indicatif::ProgressBar::new(total);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:40.cyan/blue}] {percent:>3}% {elapsed_precise} ETA {eta_precise}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_message(what.to_string());
-    Some(bar)
+    Some(springnet::workflow::front_end::progress_bar(total, what))
 }
 
 /// A progress callback for a run's (steps done, steps in all), drawing a bar as
 /// [`progress_bar`] does.
 pub fn progress_callback(quiet: bool, total: u64, what: &str) -> Option<Box<dyn FnMut(u64, u64)>> {
     let bar = progress_bar(quiet, total, what)?;
-    Some(Box::new(move |done, total| {
-        bar.set_length(total);
-        bar.set_position(done);
-        if done >= total {
-            bar.finish_and_clear();
-        }
-    }))
+    Some(springnet::workflow::front_end::progress_callback(bar))
 }

@@ -12,6 +12,7 @@ use springnet::study::modulus_point::{
     is_measured, measure_point, write_decks, ModulusPoint, ModulusPointError, REPORT_FILE,
 };
 use springnet::study::Solver;
+use springnet::workflow::modulus::{modulus_spec, ModulusSpec};
 use std::path::PathBuf;
 
 /// Flags of `springnet modulus`. `--equilibrate` (a scene flag) here means the equilibration at
@@ -91,35 +92,18 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         unbreakable: true,
         ..args.scene.clone()
     };
-    let (mut base, network, _) = prepare(&scene, args.network.as_deref(), args.force)?;
-    springnet::protocol::modulus::check_scene_physics(&base, &network).map_err(Failure::input)?;
-    if args.seeds == 0 || (args.network.is_some() && args.seeds > 1) {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--seeds {}: give at least 1, and only 1 with --network (a data file is one network)",
-            args.seeds
-        )));
-    }
+    let prepared = prepare(&scene, args.network.as_deref(), args.force)?;
     let times = ModulusTimes {
         equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
         average_tau: args.average,
         strain: args.strain,
         sample_interval_tau: args.sample_interval,
     };
-    times.check().map_err(Failure::input)?;
-    let mut protocol = times.protocol(base.dt);
-    if let Some(n) = args.sample_every {
-        protocol.sample_every = n.max(1);
-    }
-    if protocol.average_steps < protocol.sample_every {
-        return Err(Failure::input(anyhow::anyhow!(
-            "--average {} tau is shorter than one sample interval ({} steps of dt = {}): nothing \
-             would be averaged; give a longer --average or a shorter --sample-interval",
-            args.average,
-            protocol.sample_every,
-            base.dt
-        )));
-    }
-    base.equilibrate_steps = protocol.equilibrate_steps;
+    let ModulusSpec {
+        base,
+        protocol,
+        network_file,
+    } = modulus_spec(prepared, &times, args.sample_every, args.seeds).map_err(Failure::input)?;
     if let (true, None, Some(out)) = (args.reuse, &args.deck, &args.out) {
         if is_measured(out, &base, &protocol, args.engine, args.seeds) {
             if !args.quiet {
@@ -157,7 +141,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     };
     let point = ModulusPoint {
         keep_noise_seed: args.scene.noise_seed.is_some() && args.seeds == 1,
-        network_file: args.network.is_some().then_some(network),
+        network_file,
         base,
         protocol,
         seeds: args.seeds,

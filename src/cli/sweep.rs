@@ -160,23 +160,14 @@ fn plan_from_flags(args: &SweepArgs) -> Result<Plan, Failure> {
         .map_err(Failure::input)?
         .validate()
         .map_err(Failure::input)?;
-    let or_base = |v: &Vec<f64>, b: f64| if v.is_empty() { vec![b] } else { v.clone() };
-    let grid = Grid {
-        sizes: if args.sizes.is_empty() {
-            vec![base.size]
-        } else {
-            args.sizes.clone()
-        },
-        p: or_base(&args.p_values, base.p),
-        tstar: or_base(&args.tstars, base.tstar),
-        lambda: if args.lambdas.is_empty() {
-            vec![base.break_stretch]
-        } else {
-            args.lambdas.iter().map(|&l| Some(l)).collect()
-        },
-        seeds: args.seeds,
-        first_seed: base.seed,
-    };
+    let grid = Grid::around(
+        &base,
+        &args.sizes,
+        &args.p_values,
+        &args.tstars,
+        &args.lambdas,
+        args.seeds,
+    );
     Plan::new(&base, &grid, args.engine).map_err(Failure::input)
 }
 

@@ -11,7 +11,10 @@ use crate::cell::Cell;
 use crate::network::{Bond, Harmonic, Network};
 use crate::observe::files::write_atomic;
 use crate::protocol::bond_types::BondTypes;
-use crate::rundir::{write_network_note, BondType, NetworkNote, NETWORK_DATA_FILE};
+use crate::protocol::sink::Snapshot;
+use crate::rundir::{
+    write_network_note, BondType, EndHook, NetworkNote, FINAL_DATA_FILE, NETWORK_DATA_FILE,
+};
 use crate::scene::RunConfig;
 use crate::units::{lammps_bond_k, REST_LENGTH};
 use std::collections::HashMap;
@@ -282,6 +285,58 @@ pub fn record_lattice(network: &Network, cfg: &RunConfig, dir: &Path) -> std::io
     std::fs::create_dir_all(dir)?;
     let text = write_data(network, &NetworkOrigin::Lattice.title(cfg));
     write_atomic(&dir.join(NETWORK_DATA_FILE), text.as_bytes())
+}
+
+/// A hook for a native run ([`crate::rundir::NativeRun::on_finished`]) that writes the state at
+/// the end of the run as `dir/final.data`: positions wrapped into the final box, velocities,
+/// the intact bonds with their ids and atom ids, one bond type per run type of `types` with its
+/// `Bond Coeffs`, and the nodes' `mass`. Written atomically, so a killed run leaves none.
+pub fn final_network_hook(dir: &Path, types: &BondTypes, mass: f64) -> EndHook {
+    let path = dir.join(FINAL_DATA_FILE);
+    let coeffs: Vec<Harmonic> = types
+        .types
+        .iter()
+        .map(|t| Harmonic {
+            k: t.spring.k,
+            r0: t.spring.rest_length,
+        })
+        .collect();
+    Box::new(move |end: &Snapshot| {
+        let cell = end.cell.clone();
+        let wrap = |axis: usize, v: &[f64]| -> Vec<f64> {
+            v.iter().map(|&c| cell.wrap(axis, c)).collect()
+        };
+        let b = end.bonds;
+        let network = Network {
+            x: wrap(0, end.x),
+            y: wrap(1, end.y),
+            vx: end.vx.to_vec(),
+            vy: end.vy.to_vec(),
+            tags: end.tags.to_vec(),
+            bonds: (0..b.i.len())
+                .map(|k| Bond {
+                    i: b.i[k],
+                    j: b.j[k],
+                    id: b.id[k],
+                    kind: b.kind[k],
+                })
+                .collect(),
+            coeffs: coeffs.clone(),
+            cell,
+        };
+        let layout = DataLayout {
+            bond_kind: &b.kind,
+            bond_types: coeffs.len().max(1),
+            mass,
+            coeffs: &coeffs,
+        };
+        let title = format!(
+            "springnet network at the end of the run: step {} of the deformation, strain {:?} \
+             (atom_style bond)",
+            end.step, end.strain
+        );
+        write_atomic(&path, write_data_with(&network, &title, &layout).as_bytes())
+    })
 }
 
 /// SHA-256 of `bytes` as lower-case hex.

@@ -467,6 +467,8 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
         }
     }
     sink.progress(total, total);
+    let strain = (engine.cell.len[1] - ly0) / ly0;
+    sink.finished(&snapshot(&engine, Phase::Deform, at.step, strain, tags))?;
     Ok(RunOutcome {
         n_nodes: tags.len(),
         n_bonds: at.n_bonds,

@@ -95,6 +95,10 @@ impl ModulusTimes {
             let why = "give a positive averaging time in tau";
             return Err(bad("--average", self.average_tau, why));
         }
+        if !(self.equilibrate_tau >= 0.0 && self.equilibrate_tau.is_finite()) {
+            let why = "give a time in tau, finite and >= 0";
+            return Err(bad("--equilibrate", self.equilibrate_tau, why));
+        }
         Ok(())
     }
 

@@ -36,6 +36,11 @@ pub trait RunSink {
     fn checkpoint(&mut self, _checkpoint: &mut Checkpoint) -> io::Result<()> {
         Ok(())
     }
+    /// The state at the end of the run (the last step simulated, trace row or not), once, after
+    /// the last row. Default: ignored.
+    fn finished(&mut self, _end: &Snapshot) -> io::Result<()> {
+        Ok(())
+    }
 }
 
 /// The state at one step, borrowed from the engine: observers read it and never mutate it.

@@ -62,4 +62,7 @@ impl<O: SnapshotObserver> RunSink for Tap<'_, O> {
     fn checkpoint(&mut self, checkpoint: &mut Checkpoint) -> io::Result<()> {
         self.inner.checkpoint(checkpoint)
     }
+    fn finished(&mut self, end: &Snapshot) -> io::Result<()> {
+        self.inner.finished(end)
+    }
 }

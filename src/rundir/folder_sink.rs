@@ -5,7 +5,7 @@ use super::CHECKPOINT_FILE;
 use crate::observe::files::{write_atomic, CsvLog};
 use crate::observe::{BrokenRow, TraceRow};
 use crate::protocol::checkpoint::{Checkpoint, OutputMarks};
-use crate::protocol::sink::RunSink;
+use crate::protocol::sink::{RunSink, Snapshot};
 use std::io;
 use std::path::{Path, PathBuf};
 
@@ -22,7 +22,12 @@ pub struct FolderSink {
     broken_rows: u64,
     /// Progress callback (done, total).
     pub on_progress: Option<Box<dyn FnMut(u64, u64)>>,
+    /// Called with the state at the end of the run (e.g. to write it as a data file).
+    pub on_finished: Option<EndHook>,
 }
+
+/// What a run folder does with the state at the end of its run.
+pub type EndHook = Box<dyn FnMut(&Snapshot) -> io::Result<()>>;
 
 impl FolderSink {
     /// Creates the folder's trace and broken-bond files (headers are written with the first row;
@@ -36,6 +41,7 @@ impl FolderSink {
             rows: Vec::new(),
             broken_rows: 0,
             on_progress: None,
+            on_finished: None,
         })
     }
 
@@ -84,6 +90,7 @@ impl FolderSink {
             rows,
             broken_rows: marks.broken_rows,
             on_progress: None,
+            on_finished: None,
         })
     }
 
@@ -131,6 +138,13 @@ impl RunSink for FolderSink {
     fn progress(&mut self, done: u64, total: u64) {
         if let Some(p) = self.on_progress.as_mut() {
             p(done, total);
+        }
+    }
+
+    fn finished(&mut self, end: &Snapshot) -> io::Result<()> {
+        match self.on_finished.as_mut() {
+            Some(hook) => hook(end),
+            None => Ok(()),
         }
     }
 }

@@ -13,7 +13,7 @@ mod status;
 mod stop;
 mod summary;
 
-pub use folder_sink::FolderSink;
+pub use folder_sink::{EndHook, FolderSink};
 pub use lifecycle::{
     folder_in_use, run_in_folder, FolderError, FolderLock, Interruption, OnInterrupt, LOCK_FILE,
 };
@@ -32,6 +32,10 @@ pub use summary::{summarise, write_summary, RunTotals, SchemeNote, Summary};
 
 use crate::protocol::checkpoint::Checkpoint;
 use std::path::Path;
+
+/// The data file in which a run folder keeps its network at the end of the run
+/// (`springnet run --write-final`; written by [`crate::lammps::data::final_network_hook`]).
+pub const FINAL_DATA_FILE: &str = "final.data";
 
 /// The checkpoint file of a run folder.
 pub const CHECKPOINT_FILE: &str = "checkpoint.bin";

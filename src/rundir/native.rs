@@ -2,7 +2,7 @@
 //! asked), then summary.json, through the folder's lifecycle ([`run_in_folder`]); and the
 //! resume of an interrupted run from its checkpoint.
 
-use super::folder_sink::FolderSink;
+use super::folder_sink::{EndHook, FolderSink};
 use super::lifecycle::{run_in_folder, FolderError, OnInterrupt};
 use super::stop::StopSignal;
 use super::summary::{summarise, write_summary, Summary};
@@ -33,6 +33,8 @@ pub struct NativeRun<'a> {
     pub progress: Option<Box<dyn FnMut(u64, u64)>>,
     /// Stops the run (checkpoint written, status interrupted) when requested.
     pub stop: Option<&'a StopSignal>,
+    /// Called once with the state at the end of the run, before summary.json is written.
+    pub on_finished: Option<EndHook>,
 }
 
 /// A native run folder that could not be written, or whose run failed or was stopped.
@@ -78,6 +80,7 @@ fn run_native_model(
         dump_bonds,
         progress,
         stop,
+        on_finished,
     } = options;
     let control = control(stop, checkpoint_every);
     // The length each bond kind's extension is measured from in the bond dump: its rupture
@@ -96,6 +99,7 @@ fn run_native_model(
         || {
             let mut sink = FolderSink::create(out)?;
             sink.on_progress = progress;
+            sink.on_finished = on_finished;
             record_native_run(cfg, out, sink, |sink| {
                 let simulate = move |sink: &mut dyn RunSink| match perturbation {
                     Some(p) => fracture::run_perturbed(cfg, &network, p, control, sink),
@@ -129,6 +133,7 @@ pub fn resume_native(
         checkpoint_every,
         progress,
         stop,
+        on_finished,
         ..
     } = options;
     let cfg = checkpoint.scene.clone();
@@ -140,6 +145,7 @@ pub fn resume_native(
             let mut sink = FolderSink::resume(dir, &checkpoint.outputs)
                 .map_err(|e| RunError::Checkpoint(format!("{}: {e}", dir.display())))?;
             sink.on_progress = progress;
+            sink.on_finished = on_finished;
             record_native_run(&cfg, dir, sink, |sink| {
                 fracture::resume(checkpoint, control, sink)
             })

@@ -214,6 +214,7 @@ fn remove_outputs(dir: &Path) {
         CHECKPOINT_FILE,
         NETWORK_NOTE_FILE,
         NETWORK_DATA_FILE,
+        super::FINAL_DATA_FILE,
         "trace.csv",
         "broken.csv",
         crate::observe::dump::DUMP_FILE,

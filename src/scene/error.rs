@@ -11,6 +11,8 @@ pub enum SceneError {
         line: usize,
         message: String,
     },
+    #[error("{origin}: {message}")]
+    Keys { origin: String, message: String },
     #[error("--size {size}: the network of {nodes} nodes needs about {} of memory, more than this \
         machine has available ({}); use a smaller --size", gigabytes(*needed), gigabytes(*available))]
     Memory {

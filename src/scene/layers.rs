@@ -102,6 +102,39 @@ impl Scene {
         Ok(scene)
     }
 
+    /// Reads a scene file; errors name the file and the line.
+    pub fn from_file(path: &std::path::Path) -> Result<Scene, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError::File {
+            file: file.clone(),
+            line: 0,
+            message: format!("cannot read the scene file: {e}"),
+        })?;
+        Scene::from_toml(&text, &file)
+    }
+
+    /// A scene from keys another front end parsed (a Python call's keyword arguments), with
+    /// the checks of a scene file; `origin` names them in errors.
+    pub fn from_keys(keys: toml::Table, origin: &str) -> Result<Scene, SceneError> {
+        let error = |message: String| SceneError::Keys {
+            origin: origin.to_string(),
+            message,
+        };
+        let scene =
+            Scene::deserialize(toml::Value::Table(keys)).map_err(|e| error(e.to_string()))?;
+        match scene.conflict() {
+            Some((first, second)) => {
+                let key = |flag: &str| flag.trim_start_matches("--").replace('-', "_");
+                Err(error(format!(
+                    "{} and {} set the same thing; keep one of them",
+                    key(second),
+                    key(first)
+                )))
+            }
+            None => Ok(scene),
+        }
+    }
+
     /// The embedded default scene.
     pub fn default_scene() -> Scene {
         Scene::from_toml(DEFAULT_SCENE, "scenes/fig1b.toml").expect("the embedded scene parses")

@@ -45,6 +45,38 @@ pub struct Grid {
     pub first_seed: u64,
 }
 
+impl Grid {
+    /// The grid around `base`: each list that is empty takes the base scene's one value
+    /// (`lambdas` empty: the base's rupture stretch, or unbreakable), with `seeds` networks
+    /// from the base's seed.
+    pub fn around(
+        base: &RunConfig,
+        sizes: &[usize],
+        p: &[f64],
+        tstar: &[f64],
+        lambdas: &[f64],
+        seeds: u64,
+    ) -> Grid {
+        let or_base = |v: &[f64], b: f64| if v.is_empty() { vec![b] } else { v.to_vec() };
+        Grid {
+            sizes: if sizes.is_empty() {
+                vec![base.size]
+            } else {
+                sizes.to_vec()
+            },
+            p: or_base(p, base.p),
+            tstar: or_base(tstar, base.tstar),
+            lambda: if lambdas.is_empty() {
+                vec![base.break_stretch]
+            } else {
+                lambdas.iter().map(|&l| Some(l)).collect()
+            },
+            seeds,
+            first_seed: base.seed,
+        }
+    }
+}
+
 /// One run of the plan.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PlannedRun {
