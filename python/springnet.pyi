@@ -50,6 +50,7 @@ _SceneKeys = TypedDict(
         "dt": float | None,
         "damp": float | None,
         "mu": float | None,
+        "bond_coeff": float | None,
         "break_interval": float | None,
         "thermo_interval": float | None,
         "break_every": int | None,
@@ -109,7 +110,10 @@ class Scene:
     - equilibrate (float, tau): equilibration at the rest box before pulling.
     - dt (float, tau): timestep; must divide the intervals.
     - damp (float, tau): Langevin damping time m / gamma (friction gamma = 10 at damp = 0.1).
-    - mu (float, energy / l0^2): spring constant, also the unit of stress.
+    - mu (float, energy / l0^2): spring constant, also the unit of stress and of T*.
+    - bond_coeff (float, energy / l0^2): LAMMPS's harmonic K of the scene's spring,
+      E = K (r - r0)^2, so the force constant is 2 K; default mu / 2. A data file's own Bond
+      Coeffs win.
     - break_interval (float, tau): time between rupture checks.
     - thermo_interval (float, tau): time between trace rows.
     - break_every (int, steps): rupture checks every N steps, whatever dt is.

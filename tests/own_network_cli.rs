@@ -10,7 +10,7 @@ use sha2::{Digest, Sha256};
 use springnet::lammps::data::{parse_data, write_data};
 use springnet::network::Network;
 use std::path::{Path, PathBuf};
-use support::{read_json, springnet, stderr};
+use support::{read_json, springnet, stderr, trace_column};
 
 /// The full 8 x 8 lattice as a data file, with `edit` applied to its text.
 fn data_file(dir: &Path, name: &str, edit: impl Fn(String) -> String) -> PathBuf {
@@ -104,15 +104,6 @@ fn run_athermal(network: &Path, out: &Path, extra: &[&str]) -> std::process::Out
     springnet(&args)
 }
 
-/// A column of a run's trace.csv.
-fn column(dir: &Path, name: &str) -> Vec<f64> {
-    let mut r = csv::Reader::from_path(dir.join("trace.csv")).unwrap();
-    let k = r.headers().unwrap().iter().position(|h| h == name).unwrap();
-    r.records()
-        .map(|row| row.unwrap()[k].parse().unwrap())
-        .collect()
-}
-
 #[test]
 fn a_data_files_bond_coeffs_are_the_springs_that_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -130,7 +121,7 @@ fn a_data_files_bond_coeffs_are_the_springs_that_run() {
     let o = run_athermal(&plain, &b, &["--mu", "500"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     for name in ["stress", "stress_virial"] {
-        let (s, p) = (column(&a, name), column(&b, name));
+        let (s, p) = (trace_column(&a, name), trace_column(&b, name));
         assert_eq!(s.len(), p.len());
         assert!(
             p.iter().any(|&v| v > 1e-4),
@@ -140,7 +131,7 @@ fn a_data_files_bond_coeffs_are_the_springs_that_run() {
             assert_eq!(*x, 0.5 * y, "{name}");
         }
     }
-    assert_eq!(column(&a, "broken"), column(&b, "broken"));
+    assert_eq!(trace_column(&a, "broken"), trace_column(&b, "broken"));
     let note = &read_json(&a.join("summary.json"))["network"];
     assert_eq!(note["bond_types"][0]["k"], 250.0);
     let deck = dir.path().join("soft_deck");
@@ -169,16 +160,16 @@ fn a_data_files_bond_coeffs_are_the_springs_that_run() {
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
     let o = run_athermal(&diluted, &d, &[]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
-    let (sl, sp) = (column(&c, "stress"), column(&d, "stress"));
+    let (sl, sp) = (trace_column(&c, "stress"), trace_column(&d, "stress"));
     let scale = sp.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (x, y) in sl.iter().zip(&sp) {
         assert!((x - y).abs() <= 1e-8 * scale, "{x} against {y}");
     }
     assert!(
-        column(&d, "broken").last() > Some(&0.0),
+        trace_column(&d, "broken").last() > Some(&0.0),
         "the plain run breaks"
     );
-    assert_eq!(column(&c, "broken"), column(&d, "broken"));
+    assert_eq!(trace_column(&c, "broken"), trace_column(&d, "broken"));
     let step_and_bond = |dir: &Path| {
         let mut r = csv::Reader::from_path(dir.join("broken.csv")).unwrap();
         r.records()
@@ -242,8 +233,8 @@ fn one_mass_for_all_atom_types_runs_and_masses_that_differ_are_refused_by_line()
     let o = run(&light, &dir.path().join("light"), &[]);
     assert_eq!(o.status.code(), Some(0));
     assert_ne!(
-        column(&out, "stress"),
-        column(&dir.path().join("light"), "stress")
+        trace_column(&out, "stress"),
+        trace_column(&dir.path().join("light"), "stress")
     );
     let mixed = data_file(dir.path(), "mixed.data", |t| {
         two_types(t).replace("\n1 1.0\n2 1.0", "\n1 1.0\n2 3.0")
@@ -343,7 +334,7 @@ fn initial_rest_lengths_put_a_scaled_network_at_rest_and_a_deck_of_too_many_is_r
     let o = run_athermal(&file, &out, &["--rest-length", "initial"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
     assert!(!stderr(&o).contains("warning"), "{}", stderr(&o));
-    assert_eq!(column(&out, "stress")[0], 0.0);
+    assert_eq!(trace_column(&out, "stress")[0], 0.0);
     assert_eq!(
         read_json(&out.join("summary.json"))["scene"]["rest_length"],
         "initial"

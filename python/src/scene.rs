@@ -15,7 +15,8 @@ use springnet::scene::Scene as CoreScene;
 /// probability), tstar (T* = kT / (mu l0^2)), lambda or lambda_ (rupture stretch, l0: bonds
 /// break beyond l0 + lambda), unbreakable (bool), erate (engineering strain rate, 1/tau),
 /// max_strain, equilibrate (tau), dt (tau), damp (Langevin damping time m/gamma, tau), mu
-/// (spring constant, energy/l0^2; the stress unit), break_interval and thermo_interval (tau),
+/// (spring constant, energy/l0^2; the unit of stress and of T*), bond_coeff (LAMMPS's K of the
+/// scene's spring, E = K (r - r0)^2, energy/l0^2; default mu / 2), break_interval and thermo_interval (tau),
 /// break_every and thermo (steps), scheme ("paper" or "fast"), seed (network seed), noise_seed,
 /// noise ("fast" or "lammps"), until_failure (bool), threads (int), integrator ("lammps",
 /// "gjf", "baoab", "bd"), break_stretch_by_type ({bond type: lambda}), rest_length ("coeffs" or

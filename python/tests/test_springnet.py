@@ -145,7 +145,8 @@ def test_network_arrays_are_checked():
 # Between them, every key of a scene file (two scenes: some keys exclude each other).
 EVERY_KEY = [
     dict(size=8, p=0.7, tstar=1e-5, lambda_=0.04, unbreakable=False, erate=0.002,
-         max_strain=0.5, equilibrate=1.0, dt=0.002, damp=0.2, mu=500.0, break_interval=0.2,
+         max_strain=0.5, equilibrate=1.0, dt=0.002, damp=0.2, mu=500.0, bond_coeff=400.0,
+         break_interval=0.2,
          thermo_interval=0.2, seed=3, noise_seed=77, noise="lammps", until_failure=False,
          threads=1, integrator="gjf", break_stretch_by_type={"1": 0.05},
          rest_length="initial"),

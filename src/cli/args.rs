@@ -48,9 +48,13 @@ pub struct SceneArgs {
     /// Langevin damping time m/gamma, tau [default: 0.1].
     #[arg(long, value_name = "D", allow_hyphen_values = true)]
     pub damp: Option<f64>,
-    /// Spring constant mu [default: 1000].
+    /// Spring constant mu [default: 1000]: the unit of the stress and of T* = kT / mu.
     #[arg(long, value_name = "MU", allow_hyphen_values = true)]
     pub mu: Option<f64>,
+    /// LAMMPS's bond_coeff K of the scene's spring, E = K (r - r0)^2, force constant 2 K
+    /// [default: mu / 2]; mu stays the unit of stress and T*. A data file's Bond Coeffs win.
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
+    pub bond_coeff: Option<f64>,
     /// Time between rupture checks, tau [default: 0.1, the paper's 100 steps at dt = 0.001];
     /// the step count is interval / dt, and a --dt that does not divide it is refused.
     #[arg(
@@ -131,6 +135,7 @@ impl SceneArgs {
             dt: self.dt,
             damp: self.damp,
             mu: self.mu,
+            bond_coeff: self.bond_coeff,
             break_interval: self.break_interval,
             thermo_interval: self.thermo_interval,
             break_every: self.break_every,

@@ -35,6 +35,12 @@ pub struct ReproduceArgs {
     /// paper: LAMMPS's scheme at dt = 0.001.
     #[arg(long, value_enum, default_value = "fast")]
     pub scheme: Scheme,
+    /// LAMMPS's bond_coeff K of every spring, E = K (r - r0)^2 [default: mu / 2]; mu stays the
+    /// unit of stress and T*. Its figures and pools are folders of their own (FIGURE_K1000,
+    /// pool/..._K1000), and every part runs the paper's scheme (the fast path is validated at
+    /// K = mu / 2 only).
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
+    pub bond_coeff: Option<f64>,
     /// Solver of the runs and of the modulus points.
     #[arg(long, value_enum, default_value = "native")]
     pub engine: Solver,
@@ -87,6 +93,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
             np: args.np,
             lmp: args.lmp.clone(),
             emit: args.emit.is_some(),
+            bond_coeff: args.bond_coeff,
         },
         out: args.out.clone(),
     };

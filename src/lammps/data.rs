@@ -16,7 +16,7 @@ use crate::rundir::{
     write_network_note, BondType, EndHook, NetworkNote, FINAL_DATA_FILE, NETWORK_DATA_FILE,
 };
 use crate::scene::RunConfig;
-use crate::units::{lammps_bond_k, REST_LENGTH};
+use crate::units::REST_LENGTH;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -181,7 +181,7 @@ impl DataFile {
             [] => (1..=self.bond_types as u64)
                 .map(|bond_type| BondType {
                     bond_type,
-                    k: lammps_bond_k(cfg.mu),
+                    k: cfg.spring_k(),
                     r0: REST_LENGTH,
                     from_file: false,
                 })

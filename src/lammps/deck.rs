@@ -153,7 +153,7 @@ pub const DECK_MAX_BOND_TYPES: usize = 256;
 pub(crate) fn common_fields(cfg: &RunConfig) -> Result<Vec<(&'static str, String)>, DeckError> {
     Ok(vec![
         ("thermostat", thermostat_fixes(cfg)?),
-        ("bond_k", num(crate::units::lammps_bond_k(cfg.mu))),
+        ("bond_k", num(cfg.spring_k())),
         ("rest_length", num(crate::units::REST_LENGTH)),
         ("dt", num(cfg.dt)),
         ("kt", num(cfg.kt())),
@@ -229,9 +229,13 @@ pub fn render(
         origin.describe(cfg)
     );
     let _ = writeln!(header, "#   T* = {}  ->  kT = {}", cfg.tstar, num(cfg.kt()));
+    let spring = match cfg.bond_coeff {
+        None => "bond_coeff K = mu/2".to_string(),
+        Some(k) => format!("bond_coeff K = {}, not mu/2", num(k)),
+    };
     let _ = writeln!(
         header,
-        "#   mu = {} (bond_coeff K = mu/2), damp = {} tau (friction m/damp), dt = {} tau",
+        "#   mu = {} ({spring}), damp = {} tau (friction m/damp), dt = {} tau",
         cfg.mu, cfg.damp, cfg.dt
     );
     let _ = writeln!(
@@ -332,7 +336,7 @@ pub fn render(
 /// Whether the bonds are not all the scene's spring: the deck's data file then states each bond
 /// type's spring (`Bond Coeffs`), as its script does.
 fn needs_coeffs(cfg: &RunConfig, types: &BondTypes) -> bool {
-    !(types.is_uniform() && types.types[0].spring == crate::forces::Spring::of_mu(cfg.mu))
+    !(types.is_uniform() && types.types[0].spring == cfg.spring())
 }
 
 /// [`Deck::scene`]: `cfg` with `[break_stretch_by_type]` keyed by the deck's bond types and the
@@ -361,9 +365,14 @@ fn bond_type_fields(cfg: &RunConfig, types: &BondTypes) -> Vec<(&'static str, St
     let plain = !needs_coeffs(cfg, types);
     let coeffs = if plain {
         format!(
-            "bond_coeff      1 {} {}   # K = mu/2: LAMMPS's harmonic energy is K (r - r0)^2",
+            "bond_coeff      1 {} {}   # K = {}: LAMMPS's harmonic energy is K (r - r0)^2",
             num(types.types[0].spring.k),
-            num(types.types[0].spring.rest_length)
+            num(types.types[0].spring.rest_length),
+            if cfg.bond_coeff.is_some() {
+                "bond_coeff"
+            } else {
+                "mu/2"
+            }
         )
     } else {
         let mut s = String::from(

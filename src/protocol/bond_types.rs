@@ -63,7 +63,7 @@ impl BondTypes {
     /// has changes nothing (a data file's declared types are checked against it where the file
     /// is read; [`BondTypes::check_lattice_table`] for the generated lattice).
     pub fn of(cfg: &RunConfig, network: &Network) -> Result<BondTypes, BondTypesError> {
-        let scene_spring = Spring::of_mu(cfg.mu);
+        let scene_spring = cfg.spring();
         let spring_of_file_type = |kind: u32| {
             network
                 .coeffs

@@ -381,7 +381,7 @@ fn measure_with<N: Noise + IsSilent>(
 /// Refuses a network whose springs or mass are not the scene's (its deck and its modulus are
 /// those of one spring).
 pub fn check_scene_physics(cfg: &RunConfig, network: &Network) -> Result<(), ModulusError> {
-    let scene = crate::forces::Spring::of_mu(cfg.mu);
+    let scene = cfg.spring();
     let what = if cfg.mass != crate::units::MASS {
         Some(format!("nodes of mass {}", cfg.mass))
     } else if cfg.rest_length != crate::scene::RestLength::Coeffs {

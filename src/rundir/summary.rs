@@ -115,6 +115,7 @@ impl SchemeNote {
         let fast = cfg.scheme == Some(Scheme::Fast)
             && (cfg.break_interval / DEFAULT_BREAK_INTERVAL - 1.0).abs() < 1e-9
             && cfg.mu == FAST_SCHEME_MU
+            && cfg.bond_coeff.is_none()
             && cfg.tstar
                 <= Scheme::Fast.spec().validated_up_to(
                     cfg.break_stretch

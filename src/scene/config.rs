@@ -62,8 +62,12 @@ pub struct RunConfig {
     pub dt: f64,
     /// Langevin damping time (tau); friction gamma = m / damp.
     pub damp: f64,
-    /// Spring constant mu (energy / length^2).
+    /// Spring constant mu (energy / length^2): the unit of the stress (-P_yy / mu) and of T*.
     pub mu: f64,
+    /// LAMMPS's harmonic coefficient K of the scene's spring (E = K (r - r0)^2, energy /
+    /// length^2) when it is not mu / 2; `None`: K = mu / 2, the force constant mu.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bond_coeff: Option<f64>,
     /// Break checks every N steps (derived from `break_interval` and dt, or given explicitly).
     pub break_every: u64,
     /// Trace rows every N steps (derived from `thermo_interval` and dt, or given explicitly).
@@ -123,7 +127,22 @@ impl RunConfig {
     /// Refuses a timestep above the integrator's stability limit on the full lattice (the
     /// stiffest network: dilution cannot raise it). Runs check it unless told to try anyway.
     pub fn check_timestep(&self) -> Result<(), SceneError> {
-        self.check_timestep_for(self.mu)
+        self.check_timestep_for(2.0 * self.spring_k())
+    }
+
+    /// LAMMPS's K of the scene's spring (energy / length^2): `bond_coeff`, or mu / 2.
+    pub fn spring_k(&self) -> f64 {
+        self.bond_coeff
+            .unwrap_or_else(|| crate::units::lammps_bond_k(self.mu))
+    }
+
+    /// The scene's spring: K = [`RunConfig::spring_k`], r0 = l0. Every bond of a generated
+    /// lattice, and of a data file without Bond Coeffs, is this spring.
+    pub fn spring(&self) -> crate::forces::Spring {
+        crate::forces::Spring {
+            k: self.spring_k(),
+            rest_length: crate::units::REST_LENGTH,
+        }
     }
 
     /// [`RunConfig::check_timestep`] for a network whose stiffest spring constant (2 K of its
@@ -149,11 +168,12 @@ impl RunConfig {
     /// scene: springs then break without strain.
     pub fn melting_warning(&self) -> Option<String> {
         let lambda = self.break_stretch?;
-        let melt = crate::units::melting_tstar(lambda);
+        // kT against the spring's K lambda^2: lambda^2 / 2 at K = mu / 2.
+        let melt = crate::units::melting_tstar(lambda) * 2.0 * self.spring_k() / self.mu;
         (self.tstar >= melt).then(|| {
             format!(
-                "T* = {} is at or above the melting temperature lambda^2/2 = {melt:.3e}: springs \
-                    break spontaneously, without strain",
+                "T* = {} is at or above the melting temperature (K / mu) lambda^2 = {melt:.3e}: \
+                    springs break spontaneously, without strain",
                 self.tstar
             )
         })
@@ -218,6 +238,7 @@ impl RunConfig {
             ("dt", self.dt),
             ("damp", self.damp),
             ("mu", self.mu),
+            ("bond_coeff", self.spring_k()),
         ] {
             if !positive(v) {
                 return fail(key, &v, "must be finite and > 0");

@@ -34,8 +34,11 @@ pub struct Scene {
     pub dt: Option<f64>,
     /// Langevin damping time m / gamma (tau).
     pub damp: Option<f64>,
-    /// Spring constant mu (energy / length^2).
+    /// Spring constant mu (energy / length^2): the unit of the stress and of T*.
     pub mu: Option<f64>,
+    /// LAMMPS's harmonic coefficient K of the scene's spring (E = K (r - r0)^2, so the force
+    /// constant is 2 K; energy / length^2) [default mu / 2]. A data file's own Bond Coeffs win.
+    pub bond_coeff: Option<f64>,
     /// Time between rupture checks (tau) [default 0.1]; the step count is derived from dt.
     pub break_interval: Option<f64>,
     /// Time between trace rows (tau) [default 0.1]; the step count is derived from dt.
@@ -157,6 +160,7 @@ impl Scene {
             dt,
             damp,
             mu,
+            bond_coeff,
             break_interval,
             thermo_interval,
             break_every,

@@ -97,10 +97,21 @@ impl Scene {
             ));
         }
         let mu = positive("--mu", self.mu.unwrap_or(1000.0))?;
-        if self.scheme == Some(Scheme::Fast) && !stable_on_any_network(dt, mu) {
+        let bond_coeff = match self.bond_coeff {
+            Some(k) => Some(positive("--bond-coeff", k)?),
+            None => None,
+        }
+        // K = mu / 2 given explicitly is the default scene spring, recorded as such.
+        .filter(|&k| k != crate::units::lammps_bond_k(mu));
+        let force_constant = bond_coeff.map_or(mu, |k| 2.0 * k);
+        if self.scheme == Some(Scheme::Fast) && !stable_on_any_network(dt, force_constant) {
+            let (flag, value) = match bond_coeff {
+                Some(k) => ("--bond-coeff", k),
+                None => ("--mu", mu),
+            };
             return Err(bad(
-                "--mu",
-                mu,
+                flag,
+                value,
                 "too stiff for the fast path's dt: dt < 2 / sqrt(9 mu) keeps it stable on every \
                     network (docs/accuracy.md); give --integrator gjf and a smaller --dt, or \
                     --scheme paper",
@@ -174,6 +185,7 @@ impl Scene {
             dt,
             damp,
             mu,
+            bond_coeff,
             break_every,
             thermo,
             break_interval: if self.break_every.is_some() {

@@ -130,8 +130,26 @@ impl Reproduce {
         if scale.seeds == Some(0) || scale.sizes.iter().flatten().any(bad_size) {
             return Err(PaperError::BadScale);
         }
+        if let Some(k) = self
+            .settings
+            .bond_coeff
+            .filter(|k| !(*k > 0.0 && k.is_finite()))
+        {
+            return Err(PaperError::BadBondCoeff(k));
+        }
         let (scaled, scale_note) = scale.apply(&self.figure.parts())?;
-        let (parts, scheme_note) = with_schemes(&scaled, self.scheme);
+        // The fast path is validated at K = mu / 2 only: another K runs the paper's scheme.
+        let (parts, scheme_note) = match self.settings.bond_coeff {
+            Some(k) if self.scheme != Scheme::Paper => {
+                let (parts, _) = with_schemes(&scaled, Scheme::Paper);
+                let note = format!(
+                    "every part on the paper's scheme: the fast path is validated at K = mu / 2, \
+                     not at --bond-coeff {k}"
+                );
+                (parts, note)
+            }
+            _ => with_schemes(&scaled, self.scheme),
+        };
         let note = [scale_note, scheme_note]
             .into_iter()
             .filter(|n| !n.is_empty())
@@ -140,6 +158,7 @@ impl Reproduce {
         let layout = Layout {
             out: self.out.clone(),
             solver: self.settings.solver,
+            bond_coeff: self.settings.bond_coeff,
         };
         let fig_dir = layout.figure_dir(self.figure);
         let jobs = part_jobs(&layout, &fig_dir, &parts);

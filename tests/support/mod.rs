@@ -42,6 +42,15 @@ pub fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// A column of `dir/trace.csv`, as numbers.
+pub fn trace_column(dir: &Path, name: &str) -> Vec<f64> {
+    let mut r = csv::Reader::from_path(dir.join("trace.csv")).unwrap();
+    let k = r.headers().unwrap().iter().position(|h| h == name).unwrap();
+    r.records()
+        .map(|row| row.unwrap()[k].parse().unwrap())
+        .collect()
+}
+
 /// Lines of `dir/trace.csv`, its header included; 0 while there is no such file.
 pub fn trace_lines(dir: &Path) -> usize {
     std::fs::read_to_string(dir.join("trace.csv"))

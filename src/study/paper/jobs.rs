@@ -24,6 +24,8 @@ pub struct Settings {
     pub lmp: Option<PathBuf>,
     /// Write Slurm arrays instead of running.
     pub emit: bool,
+    /// LAMMPS's K of the scene's spring (`--bond-coeff`); `None`: mu / 2.
+    pub bond_coeff: Option<f64>,
 }
 
 /// One sweep of a part, into its part folder.
@@ -33,6 +35,8 @@ pub struct SweepJob {
     pub part: Part,
     /// The scheme it runs on.
     pub scheme: Scheme,
+    /// LAMMPS's K of its spring; `None`: mu / 2.
+    pub bond_coeff: Option<f64>,
     /// Its folder (FIGURE/partK).
     pub out: PathBuf,
 }
@@ -44,6 +48,8 @@ pub struct ModulusJob {
     pub part: Part,
     /// The scheme it runs on.
     pub scheme: Scheme,
+    /// LAMMPS's K of its spring; `None`: mu / 2.
+    pub bond_coeff: Option<f64>,
     /// Its lattice size, bond probability and reduced temperature.
     pub size: usize,
     pub p: f64,
@@ -75,6 +81,7 @@ pub fn part_jobs(layout: &Layout, fig_dir: &Path, parts: &[(Part, Scheme)]) -> V
                             points.push(ModulusJob {
                                 part: part.clone(),
                                 scheme: *scheme,
+                                bond_coeff: layout.bond_coeff,
                                 size,
                                 p,
                                 tstar,
@@ -88,6 +95,7 @@ pub fn part_jobs(layout: &Layout, fig_dir: &Path, parts: &[(Part, Scheme)]) -> V
             Protocol::Fracture | Protocol::Unbreakable => PartJobs::Sweep(SweepJob {
                 part: part.clone(),
                 scheme: *scheme,
+                bond_coeff: layout.bond_coeff,
                 out: Layout::part_dir(fig_dir, k),
             }),
         })
@@ -123,6 +131,9 @@ fn common_flags(part: &Part, scheme: Scheme, settings: &Settings) -> Vec<String>
     c.push("--damp".into());
     c.push(part.damp.to_string());
     c.extend(words(&["--scheme", scheme.spec().name, "--quiet"]));
+    if let Some(k) = settings.bond_coeff {
+        c.extend(["--bond-coeff".into(), k.to_string()]);
+    }
     if let Some(j) = settings.jobs {
         c.extend(["--jobs".into(), j.to_string()]);
     }
@@ -137,13 +148,14 @@ fn common_flags(part: &Part, scheme: Scheme, settings: &Settings) -> Vec<String>
 }
 
 /// The scene flags of a part's jobs as a scene: the figure's network seed, strain rate,
-/// damping and scheme.
-fn part_scene(part: &Part, scheme: Scheme) -> Scene {
+/// damping, scheme and spring.
+fn part_scene(part: &Part, scheme: Scheme, bond_coeff: Option<f64>) -> Scene {
     Scene {
         seed: Some(1),
         erate: Some(part.strain_rate),
         damp: Some(part.damp),
         scheme: Some(scheme),
+        bond_coeff,
         ..Default::default()
     }
 }
@@ -174,7 +186,7 @@ impl SweepJob {
 
     /// The base scene of its plan, as `springnet sweep` makes it from those flags.
     pub fn scene(&self) -> Scene {
-        let mut scene = part_scene(&self.part, self.scheme);
+        let mut scene = part_scene(&self.part, self.scheme, self.bond_coeff);
         if self.part.lambda.is_none() {
             scene.unbreakable = Some(true);
             scene.max_strain = Some(1.0);
@@ -232,7 +244,7 @@ impl ModulusJob {
             tstar: Some(self.tstar),
             equilibrate: Some(100.0),
             unbreakable: Some(true),
-            ..part_scene(&self.part, self.scheme)
+            ..part_scene(&self.part, self.scheme, self.bond_coeff)
         }
     }
 

@@ -18,12 +18,21 @@ pub struct Layout {
     pub out: PathBuf,
     /// The solver of the runs and modulus points (each solver has pools of its own).
     pub solver: Solver,
+    /// LAMMPS's K of the spring when it is not mu / 2 (`--bond-coeff`): its figures and pools
+    /// have folders of their own, named with `_K` and the value.
+    pub bond_coeff: Option<f64>,
 }
 
 impl Layout {
     /// The folder of one figure: its parts, panels, tables and reproduce.json.
     pub fn figure_dir(&self, figure: Figure) -> PathBuf {
-        self.out.join(figure.name())
+        self.out
+            .join(format!("{}{}", figure.name(), self.spring_suffix()))
+    }
+
+    /// "" for K = mu / 2, else "_K" and the value ("_K1000").
+    fn spring_suffix(&self) -> String {
+        self.bond_coeff.map_or(String::new(), |k| format!("_K{k}"))
     }
 
     /// Part `k` (0-based) of the figure in `fig_dir`: `partK`, K from 1.
@@ -37,9 +46,11 @@ impl Layout {
             Solver::Native => "native",
             Solver::Lammps => "lammps",
         };
-        self.out
-            .join("pool")
-            .join(part.pool(scheme.spec().name, engine))
+        self.out.join("pool").join(format!(
+            "{}{}",
+            part.pool(scheme.spec().name, engine),
+            self.spring_suffix()
+        ))
     }
 
     /// The folder of one point (L, p, T*) of a modulus part, in its pool.

@@ -31,6 +31,9 @@ pub enum PaperError {
     /// A scale that makes no runs.
     #[error("--seeds must be at least 1 and --sizes even and at least 4")]
     BadScale,
+    /// A spring coefficient that is no spring.
+    #[error("--bond-coeff {0}: must be finite and > 0")]
+    BadBondCoeff(f64),
 }
 
 /// A figure of the paper, in its order.
