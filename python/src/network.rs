@@ -220,7 +220,7 @@ impl Network {
         };
         let text = write_data_with(&network, &format!("{ARRAYS} (atom_style bond)"), &layout);
         let bytes = text.into_bytes();
-        let file = parse_data(&bytes, ARRAYS).map_err(bad_input)?;
+        let file = parse_data(&bytes, ARRAYS).map_err(|e| array_error(&text_of(&bytes), e))?;
         Ok(Network {
             name: ARRAYS.to_string(),
             bytes,
@@ -306,6 +306,35 @@ impl Network {
             self.name
         )
     }
+}
+
+fn text_of(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// A data-file error of the file an array network is written as, told by the arrays: the row
+/// of `positions`, `velocities` or `bonds` its line holds (atom and bond ids in the message are
+/// those rows + 1), or the box.
+fn array_error(text: &str, e: springnet::lammps::data::DataError) -> PyErr {
+    let lines: Vec<&str> = text.lines().collect();
+    let what = lines.get(e.line.wrapping_sub(1)).copied().unwrap_or("");
+    let arrays = [
+        ("Atoms", "positions"),
+        ("Velocities", "velocities"),
+        ("Bonds", "bonds"),
+    ];
+    // The 1-based line of each section's first row: its header, a blank line, then the rows.
+    let row_of = arrays.iter().filter_map(|(section, name)| {
+        let header = lines.iter().position(|l| l.starts_with(section))?;
+        let first = header + 3;
+        (e.line >= first).then_some((first, *name))
+    });
+    let place = match row_of.max_by_key(|(first, _)| *first) {
+        Some((first, name)) => format!("{name}[{}]", e.line - first),
+        None if what.contains("xlo") || what.contains("ylo") => "box".to_string(),
+        None => ARRAYS.to_string(),
+    };
+    PyValueError::new_err(format!("{ARRAYS}: {place}: {}", e.message))
 }
 
 /// (N, 2) float64 from x and y columns.

@@ -412,3 +412,12 @@ def test_an_empty_column_is_nan_not_text(tmp_path):
     results = springnet.load_sweep(tmp_path / "sweep").results
     assert isinstance(results["failure_strain"], np.ndarray)
     assert np.all(np.isnan(results["failure_strain"]))
+
+
+def test_network_errors_name_the_array_row():
+    xy = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    with pytest.raises(ValueError, match=r"bonds\[1\]"):
+        springnet.Network(xy, np.array([[0, 1], [2, 2]]), (4.0, 4.0))  # a self bond
+    with pytest.raises(ValueError, match=r"positions\[2\]"):
+        springnet.Network(np.array([[0.0, 0.0], [1.0, 0.0], [np.nan, 1.0]]),
+                          np.array([[0, 1]]), (4.0, 4.0))
