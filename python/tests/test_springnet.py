@@ -421,3 +421,16 @@ def test_network_errors_name_the_array_row():
     with pytest.raises(ValueError, match=r"positions\[2\]"):
         springnet.Network(np.array([[0.0, 0.0], [1.0, 0.0], [np.nan, 1.0]]),
                           np.array([[0, 1]]), (4.0, 4.0))
+
+
+def test_lammps_reads_the_final_network(tmp_path):
+    run = springnet.run(springnet.Scene.from_toml(SMALL), out=tmp_path / "run")
+    (tmp_path / "in.check").write_text(
+        "units lj\ndimension 2\natom_style bond\nboundary p p p\nbond_style harmonic\n"
+        "comm_modify cutoff 3.0\nread_data run/final.data\nrun 0\n"
+        'print "COUNTS $(atoms) $(bonds)"\n')
+    done = subprocess.run(["lmp", "-in", "in.check", "-log", "none"], cwd=tmp_path,
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    counts = [line for line in done.stdout.splitlines() if line.startswith("COUNTS")][-1]
+    assert counts.split()[1:] == [str(len(run.positions)), str(len(run.bonds))]
