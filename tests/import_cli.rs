@@ -159,23 +159,8 @@ fn a_hand_run_that_did_not_finish_or_lost_its_files_is_refused_by_name() {
 
 #[test]
 fn a_hand_run_deck_of_a_network_with_its_own_springs_and_mass_imports_as_springnet_lammps() {
-    use springnet::lammps::data::{write_data_with, DataLayout};
-    use springnet::network::{Harmonic, Network};
     let tmp = tempfile::tempdir().unwrap();
-    let net = Network::triangular(16, 0.65, 3).unwrap();
-    let kinds: Vec<u32> = (0..net.bonds.len() as u32).map(|b| b % 2).collect();
-    let coeffs = [
-        Harmonic { k: 500.0, r0: 1.0 },
-        Harmonic { k: 300.0, r0: 1.02 },
-    ];
-    let layout = DataLayout {
-        bond_kind: &kinds,
-        bond_types: 2,
-        mass: 2.0,
-        coeffs: &coeffs,
-    };
-    let file = tmp.path().join("typed.data");
-    std::fs::write(&file, write_data_with(&net, "typed", &layout)).unwrap();
+    let file = support::two_type_network_file(tmp.path(), 16, 0.65, 3);
     let f = file.to_str().unwrap();
     let hand = tmp.path().join("hand");
     deck_run_by_hand_with(&hand, &["--network", f]);

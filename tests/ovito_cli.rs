@@ -122,23 +122,13 @@ fn ovito_loads_the_network_the_trajectory_and_the_bonds_of_each_frame() {
 
 #[test]
 fn ovito_loads_a_network_file_with_bond_coeffs_and_each_bonds_extension_is_its_types() {
-    use springnet::lammps::data::{write_data_with, DataLayout};
-    use springnet::network::{Harmonic, Network};
     let tmp = tempfile::tempdir().unwrap();
-    let net = Network::triangular(16, 0.7, 5).unwrap();
-    let kinds: Vec<u32> = (0..net.bonds.len() as u32).map(|b| b % 2).collect();
-    let coeffs = [
-        Harmonic { k: 500.0, r0: 1.0 },
-        Harmonic { k: 300.0, r0: 1.02 },
-    ];
-    let layout = DataLayout {
-        bond_kind: &kinds,
-        bond_types: 2,
-        mass: 2.0,
-        coeffs: &coeffs,
-    };
-    let file = tmp.path().join("typed.data");
-    std::fs::write(&file, write_data_with(&net, "typed", &layout)).unwrap();
+    let file = support::two_type_network_file(tmp.path(), 16, 0.7, 5);
+    let net = springnet::lammps::data::read_data_file(&file)
+        .unwrap()
+        .network;
+    let kinds: Vec<u32> = net.bonds.iter().map(|b| b.kind).collect();
+    let coeffs = net.coeffs.clone();
     let out = tmp.path().join("run");
     let o = springnet(&[
         "run",

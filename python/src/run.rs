@@ -1,7 +1,7 @@
 //! `springnet.run`, `springnet.load`, `springnet.deck`, `springnet.lammps` and `springnet.Run`:
 //! one run into a folder (a temporary one when none is asked for), read back as numpy arrays.
 
-use crate::errors::{bad_input, failed, message, NumericalError};
+use crate::errors::{bad_input, failed, NumericalError};
 use crate::interrupt::interruptible;
 use crate::network::{bonds_array, positions_array, Network};
 use crate::scene::Scene;
@@ -130,6 +130,21 @@ pub fn load_run(py: Python<'_>, dir: &Path, out: Option<&Path>) -> PyResult<Run>
     })
 }
 
+/// The folder a call writes: `out`, or `name` in a temporary folder, removed when the returned
+/// guard drops.
+pub fn folder_or_temporary(
+    out: Option<&Path>,
+    name: &str,
+) -> PyResult<(PathBuf, Option<tempfile::TempDir>)> {
+    match out {
+        Some(out) => Ok((out.to_path_buf(), None)),
+        None => {
+            let temporary = tempfile::tempdir().map_err(failed)?;
+            Ok((temporary.path().join(name), Some(temporary)))
+        }
+    }
+}
+
 /// Where a run's network comes from: None (the scene's lattice), a data-file path, or a
 /// springnet.Network.
 fn source_of(network: Option<&Bound<'_, PyAny>>) -> PyResult<NetworkSource> {
@@ -213,15 +228,7 @@ pub fn run(
     checkpoint_every: Option<f64>,
 ) -> PyResult<Run> {
     let prepared = prepared(py, scene, network, threads, force)?;
-    let temporary = match &out {
-        Some(_) => None,
-        None => Some(tempfile::tempdir().map_err(failed)?),
-    };
-    let dir: PathBuf = match (&out, &temporary) {
-        (Some(o), _) => o.clone(),
-        (None, Some(t)) => t.path().join("run"),
-        (None, None) => unreachable!("a temporary folder without out"),
-    };
+    let (dir, _temporary) = folder_or_temporary(out.as_deref(), "run")?;
     let stop = StopSignal::new();
     let notices = Mutex::new(Vec::<String>::new());
     let label = prepared.label();
@@ -336,6 +343,6 @@ pub fn lammps(
     match result {
         Ok(_) => load_run(py, &out, Some(&out)),
         Err(LammpsFailure::Input(e)) => Err(bad_input(e)),
-        Err(LammpsFailure::Run(e)) => Err(failed(anyhow::anyhow!(message(&anyhow::Error::new(e))))),
+        Err(LammpsFailure::Run(e)) => Err(failed(e)),
     }
 }

@@ -351,15 +351,7 @@ pub fn modulus(
         sample_interval_tau: sample_interval,
     };
     let spec = modulus_spec(prepared, &times, None, seeds).map_err(bad_input)?;
-    let temporary = match &out {
-        Some(_) => None,
-        None => Some(tempfile::tempdir().map_err(failed)?),
-    };
-    let dir = match (&out, &temporary) {
-        (Some(o), _) => o.clone(),
-        (_, Some(t)) => t.path().join("modulus"),
-        _ => unreachable!("a temporary folder without out"),
-    };
+    let (dir, _temporary) = crate::run::folder_or_temporary(out.as_deref(), "modulus")?;
     let report = dir.join(REPORT_FILE);
     if reuse && is_measured(&dir, &spec.base, &spec.protocol, solver, seeds) {
         return Ok(crate::tables::read_json(py, &report)?.unbind());

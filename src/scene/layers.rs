@@ -85,9 +85,7 @@ impl Scene {
                 message: e.message().to_string(),
             }
         })?;
-        if let Some((first, second)) = scene.conflict() {
-            let key = |flag: &str| flag.trim_start_matches("--").replace('-', "_");
-            let (a, b) = (key(first), key(second));
+        if let Some((b, message)) = scene.conflict_message() {
             let line = text
                 .lines()
                 .position(|l| {
@@ -99,7 +97,7 @@ impl Scene {
             return Err(SceneError::File {
                 file: file.to_string(),
                 line,
-                message: format!("{b} and {a} set the same thing; keep one of them"),
+                message,
             });
         }
         Ok(scene)
@@ -125,15 +123,8 @@ impl Scene {
         };
         let scene =
             Scene::deserialize(toml::Value::Table(keys)).map_err(|e| error(e.to_string()))?;
-        match scene.conflict() {
-            Some((first, second)) => {
-                let key = |flag: &str| flag.trim_start_matches("--").replace('-', "_");
-                Err(error(format!(
-                    "{} and {} set the same thing; keep one of them",
-                    key(second),
-                    key(first)
-                )))
-            }
+        match scene.conflict_message() {
+            Some((_, message)) => Err(error(message)),
             None => Ok(scene),
         }
     }
@@ -199,6 +190,16 @@ impl Scene {
             s.dt = over.dt.or(Some(lower.spec().dt));
         }
         s
+    }
+
+    /// Keys of one layer that set the same thing twice, as scene-file keys: the second one and
+    /// the message that names both.
+    fn conflict_message(&self) -> Option<(String, String)> {
+        let (first, second) = self.conflict()?;
+        let key = |flag: &str| flag.trim_start_matches("--").replace('-', "_");
+        let (a, b) = (key(first), key(second));
+        let message = format!("{b} and {a} set the same thing; keep one of them");
+        Some((b, message))
     }
 
     /// Keys of one layer that set the same thing twice: (first, second) flag names.

@@ -57,21 +57,20 @@ impl Prepared {
 pub fn prepare(scene: &Scene, source: &NetworkSource, force: bool) -> anyhow::Result<Prepared> {
     let mut cfg = scene.validate()?;
     let mut warnings = Vec::new();
-    let (network, file) = match source {
-        NetworkSource::Lattice => {
-            BondTypes::check_lattice_table(&cfg)?;
-            let network = Network::triangular(cfg.size, cfg.p, cfg.seed)?;
-            (network, None)
-        }
-        NetworkSource::File(_) | NetworkSource::Text { .. } => {
-            let file = match source {
-                NetworkSource::File(path) => read_data_file(path)?,
-                NetworkSource::Text { name, bytes } => parse_data(bytes, name)?,
-                NetworkSource::Lattice => unreachable!("matched above"),
-            };
+    let file = match source {
+        NetworkSource::Lattice => None,
+        NetworkSource::File(path) => Some(read_data_file(path)?),
+        NetworkSource::Text { name, bytes } => Some(parse_data(bytes, name)?),
+    };
+    let network = match &file {
+        Some(file) => {
             cfg.mass = file.mass;
             warnings.extend(file.check_against(&cfg)?);
-            (file.network.clone(), Some(file))
+            file.network.clone()
+        }
+        None => {
+            BondTypes::check_lattice_table(&cfg)?;
+            Network::triangular(cfg.size, cfg.p, cfg.seed)?
         }
     };
     let types = BondTypes::of(&cfg, &network)?;

@@ -42,6 +42,28 @@ pub fn read_json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&text).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
+/// The L x L lattice at bond probability p (network seed `seed`) as `dir/typed.data`, with two
+/// bond types taken in turn (K = 500, r0 = 1 and K = 300, r0 = 1.02) and mass 2.
+pub fn two_type_network_file(dir: &Path, size: usize, p: f64, seed: u64) -> std::path::PathBuf {
+    use springnet::lammps::data::{write_data_with, DataLayout};
+    use springnet::network::{Harmonic, Network};
+    let net = Network::triangular(size, p, seed).unwrap();
+    let kinds: Vec<u32> = (0..net.bonds.len() as u32).map(|b| b % 2).collect();
+    let coeffs = [
+        Harmonic { k: 500.0, r0: 1.0 },
+        Harmonic { k: 300.0, r0: 1.02 },
+    ];
+    let layout = DataLayout {
+        bond_kind: &kinds,
+        bond_types: 2,
+        mass: 2.0,
+        coeffs: &coeffs,
+    };
+    let file = dir.join("typed.data");
+    std::fs::write(&file, write_data_with(&net, "typed", &layout)).unwrap();
+    file
+}
+
 /// A column of `dir/trace.csv`, as numbers.
 pub fn trace_column(dir: &Path, name: &str) -> Vec<f64> {
     let mut r = csv::Reader::from_path(dir.join("trace.csv")).unwrap();
