@@ -141,7 +141,7 @@ impl Lammps {
                 .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
             c
         } else {
-            Command::new(&self.lmp)
+            serial(&self.lmp)
         };
         let out = std::fs::File::create(dir.join("lmp.out"))?;
         if stop.is_some() {
@@ -262,7 +262,7 @@ impl Lammps {
 
     /// The version line LAMMPS prints ("LAMMPS (29 Sep 2021 - Update 2)").
     pub fn version(&self) -> Option<String> {
-        let out = Command::new(&self.lmp)
+        let out = serial(&self.lmp)
             .arg("-h")
             .stdin(Stdio::null())
             .output()
@@ -294,6 +294,20 @@ pub fn version_of_output(output: &str) -> Option<String> {
         .lines()
         .find_map(|l| l.trim().strip_prefix("LAMMPS (")?.strip_suffix(')'))
         .map(str::to_string)
+}
+
+/// A serial `lmp` command. Open MPI (Debian's LAMMPS links it) starts a helper daemon, `orted`,
+/// for a program launched without mpirun: it costs about 2.4 s per launch and runs in its own
+/// session, out of reach of a stop sent to the run's process group. Told to stay isolated, the
+/// singleton starts none; a value the user set in the environment is kept. Other MPI
+/// implementations ignore the variable.
+fn serial(lmp: &Path) -> Command {
+    let mut cmd = Command::new(lmp);
+    const ISOLATED: &str = "OMPI_MCA_ess_singleton_isolated";
+    if std::env::var_os(ISOLATED).is_none() {
+        cmd.env(ISOLATED, "1");
+    }
+    cmd
 }
 
 /// SIGTERM to the child's process group, SIGKILL after two seconds if it is still there.
