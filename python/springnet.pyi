@@ -60,6 +60,7 @@ _SceneKeys = TypedDict(
         "noise_seed": int | None,
         "noise": Literal["fast", "lammps"] | None,
         "until_failure": bool | None,
+        "break_during_equilibration": bool | None,
         "threads": int | None,
         "integrator": Literal["lammps", "gjf", "baoab", "bd"] | None,
         "break_stretch_by_type": _StretchByType | None,
@@ -126,6 +127,10 @@ class Scene:
       (LAMMPS's RanMars in fix langevin's order, one thread).
     - until_failure (bool): stop once the network no longer percolates in y; False runs on to
       max_strain (the command line's --full-strain).
+    - break_during_equilibration (bool): rupture checks during the equilibration too (False:
+      bonds break only once the deformation starts); bonds broken then are in Run.broken at
+      steps up to 0 (step 0 is the deformation's start) and strain 0. The equilibration must
+      be a whole number of rupture and trace intervals.
     - threads (int): worker threads of one native run; the trace does not depend on it.
     - integrator (str): "lammps" (fix nve + fix langevin), "gjf", "baoab" or "bd"
       (overdamped); only "lammps" and "gjf" have LAMMPS decks.

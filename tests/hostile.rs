@@ -376,6 +376,14 @@ fn bad_flag_values_exit_2_naming_the_flag() {
         (&["--lambda", "0"], "--lambda 0"),
         (&["--checkpoint-every", "-1"], "--checkpoint-every -1"),
         (&["--seed", "-1"], "'--seed <N>'"),
+        (
+            &["--break-during-equilibration", "--unbreakable"],
+            "--break-during-equilibration true: an unbreakable scene",
+        ),
+        (
+            &["--break-during-equilibration", "--equilibrate", "0.15"],
+            "--equilibrate 0.15 (150 steps; rupture checks every 100",
+        ),
     ];
     let mut failures = Vec::new();
     for (k, (flags, fragment)) in cases.iter().enumerate() {

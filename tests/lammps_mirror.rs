@@ -170,6 +170,40 @@ fn equilibration_before_the_deformation_matches_lammps() {
     assert_mirror(&["--tstar", "1e-4", "--equilibrate", "2", "--seed", "4"]);
 }
 
+/// With rupture on during the equilibration, LAMMPS's bond dump spans both runs: the bonds
+/// broken before the timestep reset are at negative steps on both sides, and the trace's
+/// broken count starts from them.
+#[test]
+fn breaking_during_the_equilibration_matches_lammps() {
+    let extra = [
+        "--tstar",
+        "3e-4",
+        "--equilibrate",
+        "2",
+        "--seed",
+        "5",
+        "--break-during-equilibration",
+    ];
+    assert_mirror(&extra);
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut native = extra.to_vec();
+    native.extend(["--noise", "lammps"]);
+    assert!(springnet(&args("run", &native, &dir)).status.success());
+    let broken = read_csv(&dir.join("broken.csv"));
+    let during: Vec<i64> = broken
+        .iter()
+        .map(|r| r[0].parse::<i64>().unwrap())
+        .filter(|&step| step <= 0)
+        .collect();
+    assert!(!during.is_empty(), "no bond broke during the equilibration");
+    assert!(during
+        .iter()
+        .all(|&s| (-2000..=0).contains(&s) && s % 100 == 0));
+    let first_row = &read_csv(&dir.join("trace.csv"))[0];
+    assert_eq!(first_row[5].parse::<usize>().unwrap(), during.len());
+}
+
 #[test]
 fn unbreakable_run_matches_lammps() {
     assert_mirror(&[

@@ -154,3 +154,41 @@ fn a_network_of_its_own_springs_resumes_with_them() {
     cfg.mass = 2.0;
     check_resumes(&cfg, &network, "three types, initial rest lengths, mass 2");
 }
+
+/// Rupture on during the equilibration: checkpoints taken after bonds broke there resume to
+/// the same rows, and the broken rows of the equilibration carry steps up to 0.
+#[test]
+fn every_checkpoint_resumes_with_rupture_during_the_equilibration() {
+    for noise in [NoiseKind::Fast, NoiseKind::Lammps] {
+        let (mut cfg, network) = scene_and_lattice(noise, 3e-4);
+        (cfg.break_during_equilibration, cfg.until_failure) = (true, false);
+        let mut full = Capture::default();
+        fracture::run(&cfg, &network, &mut full).unwrap();
+        let during = full.broken.iter().filter(|b| b.step <= 0).count();
+        assert!(
+            during > 0,
+            "{noise:?}: nothing broke during the equilibration"
+        );
+        assert!(full.broken.iter().all(|b| b.step > 0 || b.strain == 0.0));
+        assert_eq!(full.rows[0].broken, during as u64, "{noise:?}");
+        check_resumes(
+            &cfg,
+            &network,
+            &format!("{noise:?}, rupture in equilibration"),
+        );
+    }
+}
+
+/// A network that melts during the equilibration fails there: at strain 0, and a run to
+/// failure stops at the deformation's first trace row.
+#[test]
+fn a_network_that_fails_during_the_equilibration_stops_at_the_first_row() {
+    let (mut cfg, network) = scene_and_lattice(NoiseKind::Fast, 3e-3);
+    cfg.break_during_equilibration = true;
+    let mut capture = Capture::default();
+    let outcome = fracture::run(&cfg, &network, &mut capture).unwrap();
+    assert_eq!(outcome.failure_strain, Some(0.0));
+    assert_eq!(capture.rows.len(), 1);
+    assert!(capture.broken.iter().all(|b| b.step <= 0));
+    assert_eq!(outcome.n_bonds, network.bonds.len());
+}

@@ -18,7 +18,8 @@ use springnet::scene::Scene as CoreScene;
 /// (spring constant, energy/l0^2; the unit of stress and of T*), bond_coeff (LAMMPS's K of the
 /// scene's spring, E = K (r - r0)^2, energy/l0^2; default mu / 2), break_interval and thermo_interval (tau),
 /// break_every and thermo (steps), scheme ("paper" or "fast"), seed (network seed), noise_seed,
-/// noise ("fast" or "lammps"), until_failure (bool), threads (int), integrator ("lammps",
+/// noise ("fast" or "lammps"), until_failure (bool), break_during_equilibration (bool: rupture
+/// checks in the equilibration too), threads (int), integrator ("lammps",
 /// "gjf", "baoab", "bd"), break_stretch_by_type ({bond type: lambda}), rest_length ("coeffs" or
 /// "initial"). A key set to None is left unset. Bad keys or values raise ValueError with the
 /// command line's message.

@@ -148,7 +148,7 @@ EVERY_KEY = [
          max_strain=0.5, equilibrate=1.0, dt=0.002, damp=0.2, mu=500.0, bond_coeff=400.0,
          break_interval=0.2,
          thermo_interval=0.2, seed=3, noise_seed=77, noise="lammps", until_failure=False,
-         threads=1, integrator="gjf", break_stretch_by_type={"1": 0.05},
+         break_during_equilibration=True, threads=1, integrator="gjf", break_stretch_by_type={"1": 0.05},
          rest_length="initial"),
     dict(scheme="fast", break_every=10, thermo=20, unbreakable=True),
 ]

@@ -96,6 +96,11 @@ pub struct SceneArgs {
     /// Run to --max-strain even after failure.
     #[arg(long)]
     pub full_strain: bool,
+    /// Rupture checks during the equilibration too (by default bonds break only once the
+    /// deformation starts). Bonds broken then are in broken.csv at negative steps (step 0 is the
+    /// start of the deformation), strain 0.
+    #[arg(long)]
+    pub break_during_equilibration: bool,
     /// Worker threads for one run [default: 1]. The trace does not depend on the count; worth it
     /// from about L = 256. `--noise lammps` (the exact mirror) always runs on one thread.
     #[arg(long, value_name = "N", allow_hyphen_values = true)]
@@ -151,6 +156,7 @@ impl SceneArgs {
             } else {
                 None
             },
+            break_during_equilibration: self.break_during_equilibration.then_some(true),
             threads: self.threads,
             integrator: self.integrator,
             break_stretch_by_type: None,

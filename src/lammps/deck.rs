@@ -162,6 +162,17 @@ pub(crate) fn common_fields(cfg: &RunConfig) -> Result<Vec<(&'static str, String
     ])
 }
 
+/// LAMMPS's timestep at the start of the deformation in the deck of `cfg`: 0 after the deck's
+/// `reset_timestep 0`, or the equilibration's steps when bonds break in both runs. The bond dump
+/// is then active across the two, and LAMMPS (since 2023) refuses to reset the timestep under an
+/// active dump; the deck then keeps counting, and its outputs are read back shifted by this.
+pub fn deformation_start(cfg: &RunConfig) -> u64 {
+    match cfg.break_during_equilibration {
+        true => cfg.equilibrate_steps,
+        false => 0,
+    }
+}
+
 /// `template` with every `{{key}}` replaced by its value.
 pub(crate) fn fill(template: &str, fields: &[(&'static str, String)]) -> String {
     let mut input = template.to_string();
@@ -270,8 +281,13 @@ pub fn render(
     }
     let _ = writeln!(
         header,
-        "#   equilibration {} steps, trace every {} steps ({} tau), noise seed {}",
+        "#   equilibration {} steps{}, trace every {} steps ({} tau), noise seed {}",
         cfg.equilibrate_steps,
+        if cfg.break_during_equilibration {
+            " with rupture on"
+        } else {
+            ""
+        },
         cfg.thermo,
         cfg.thermo as f64 * cfg.dt,
         cfg.noise_seed
@@ -301,8 +317,24 @@ pub fn render(
         ("header", header),
         ("thermo_screen", screen_every.to_string()),
         ("equilibrate", equilibrate),
+        (
+            "deformation_numbering",
+            match deformation_start(cfg) {
+                0 => "step 0 is its start".to_string(),
+                start => {
+                    format!("its steps go on from the equilibration's, step {start} is its start")
+                }
+            },
+        ),
+        (
+            "reset_timestep",
+            match deformation_start(cfg) {
+                0 => "reset_timestep  0".to_string(),
+                _ => "# (no reset_timestep: LAMMPS refuses it while the bond dump is active)"
+                    .to_string(),
+            },
+        ),
         ("erate", num(cfg.strain_rate)),
-        ("break_every", cfg.break_every.to_string()),
         ("deform_steps", cfg.deform_steps.to_string()),
         ("thermo", cfg.thermo.to_string()),
     ]);
@@ -427,6 +459,30 @@ fn bond_type_fields(cfg: &RunConfig, types: &BondTypes) -> Vec<(&'static str, St
         }
         None => (String::new(), "0".to_string()),
     };
+    // The bond dump records what breaks: from the first run on when bonds break in both.
+    let bond_dump = format!(
+        "compute         bl all property/local batom1 batom2\n\
+         dump            bl all local {} ${{bondfile}} c_bl[1] c_bl[2]\n\
+         dump_modify     bl format float %.0f",
+        cfg.break_every
+    );
+    let (equilibration_breaking, equilibration_fixes, fixes, bond_dump) =
+        match cfg.break_during_equilibration {
+            false => (
+                " (nothing breaks)".to_string(),
+                String::new(),
+                fixes,
+                bond_dump,
+            ),
+            true => (
+                ": bonds break from its first step on (break_during_equilibration); it ends on a \
+                 check step"
+                    .to_string(),
+                format!("{fixes}\n{bond_dump}\n"),
+                "# (bond/break and the bond dump are defined before the equilibration)".to_string(),
+                String::new(),
+            ),
+        };
     let (prelude, style) = match plain {
         true => (String::new(), "bond_style      harmonic".to_string()),
         false => (
@@ -444,7 +500,10 @@ fn bond_type_fields(cfg: &RunConfig, types: &BondTypes) -> Vec<(&'static str, St
             num(comm_cutoff).trim_end_matches(".0").to_string(),
         ),
         ("second_neighbours", format!("{:.2}", second.max(2.06))),
+        ("equilibration_breaking", equilibration_breaking),
+        ("equilibration_fixes", equilibration_fixes),
         ("break_fixes", fixes),
+        ("bond_dump", bond_dump),
         ("broken_count", broken),
     ]
 }

@@ -2,6 +2,7 @@
 //! trace (step, P_yy, Ly, T, cumulative breaks, virial-only P_yy) and the broken bonds, found as
 //! the difference between consecutive frames of the intact-bond dump.
 
+use super::deck::deformation_start;
 use crate::network::{clusters, Bond, Network};
 use crate::observe::{BrokenRow, TraceRow};
 use crate::protocol::deform::Deform;
@@ -36,7 +37,7 @@ pub enum OutputError {
 /// Bonds that disappeared between consecutive dump frames: (check step, atom id, atom id).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct BondFrames {
-    /// Broken bonds, in step order, atom ids with the smaller first.
+    /// Broken bonds, in step order (LAMMPS's timestep), atom ids with the smaller first.
     pub broken: Vec<(u64, u64, u64)>,
     /// Frames read.
     pub frames: usize,
@@ -165,6 +166,7 @@ pub fn read_trace_txt(path: &Path, cfg: &RunConfig) -> Result<Vec<TraceRow>, Out
     let text = std::fs::read_to_string(path).map_err(|_| OutputError::Missing(file.clone()))?;
     let mut rows = Vec::new();
     let mut ly0 = None;
+    let start = deformation_start(cfg);
     for (k, line) in text.lines().enumerate() {
         if line.starts_with('#') || line.trim().is_empty() {
             continue;
@@ -187,7 +189,9 @@ pub fn read_trace_txt(path: &Path, cfg: &RunConfig) -> Result<Vec<TraceRow>, Out
         };
         let step = w[0]
             .parse::<u64>()
-            .map_err(|_| bad(format!("'{}' is not a step", w[0])))?;
+            .ok()
+            .and_then(|s| s.checked_sub(start))
+            .ok_or_else(|| bad(format!("'{}' is not a step of the deformation", w[0])))?;
         let (pyy, ly, temp, broken, pv) = (f(1)?, f(2)?, f(3)?, f(4)?, f(5)?);
         let ly0 = *ly0.get_or_insert(ly);
         rows.push(TraceRow {
@@ -235,12 +239,17 @@ pub fn to_run_files(
     let mut alive = vec![true; network.bonds.len()];
     let mut broken = Vec::with_capacity(frames.broken.len());
     let mut failure = None;
+    // Check steps from the deformation's start: before it, when bonds break in the
+    // equilibration too.
+    let start = deformation_start(cfg) as i64;
+    let step_of = |k: usize| frames.broken[k].0 as i64 - start;
     let mut k = 0;
     while k < frames.broken.len() {
-        let step = frames.broken[k].0;
-        let (lo, hi) = deform.bounds_at(step.saturating_sub(1));
+        let step = step_of(k);
+        // A check sees the box of the step before it; the equilibration's box is the rest box.
+        let (lo, hi) = deform.bounds_at((step - 1).max(0) as u64);
         let strain = (hi - lo - ly0) / ly0;
-        while k < frames.broken.len() && frames.broken[k].0 == step {
+        while k < frames.broken.len() && step_of(k) == step {
             let (_, a, c) = frames.broken[k];
             let bond = by_pair
                 .get(&(a, c))
@@ -286,10 +295,10 @@ pub fn to_run_files(
     }
     if let (Some((fail_step, _)), true) = (failure, cfg.until_failure) {
         // The native solver stops at the first trace row after the failing check.
-        if let Some(pos) = rows.iter().position(|r| r.step >= fail_step) {
+        if let Some(pos) = rows.iter().position(|r| r.step as i64 >= fail_step) {
             rows.truncate(pos + 1);
         }
-        broken.retain(|b| rows.last().is_some_and(|r| b.step <= r.step));
+        broken.retain(|b| rows.last().is_some_and(|r| b.step <= r.step as i64));
     }
     Ok((rows, broken, failure.map(|(_, strain)| strain)))
 }

@@ -40,8 +40,9 @@ pub struct TraceRow {
 /// One row of `broken.csv`: a bond that broke at a check.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct BrokenRow {
-    /// Check step (deformation numbering).
-    pub step: u64,
+    /// Check step, numbered from the start of the deformation: a bond broken during the
+    /// equilibration (`break_during_equilibration`) has a step in -equilibrate_steps..=0.
+    pub step: i64,
     /// Strain at the check (of the box the check saw).
     pub strain: f64,
     /// Bond id (data-file numbering, 1-based).

@@ -366,16 +366,35 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
         wall_before: at.wall_seconds,
     };
 
+    let break_every = perturbation.break_every.unwrap_or(cfg.break_every);
+    let breaker = || {
+        types
+            .break_lengths()
+            .map(|lengths| Breaker::by_kind(break_every, &lengths))
+    };
+    let mut breaks = Breaks::default();
+    let mut deformation_done = false;
     if at.phase == Phase::Equilibrate {
-        // Run 1: equilibration at the rest box; nothing breaks.
-        if at.step == 0 && cfg.equilibrate_steps > 0 {
-            engine.setup();
+        // Run 1: equilibration at the rest box; bonds break only when the scene says so.
+        if at.step == 0 {
+            at.n_bonds = engine.bonds.len();
+            if cfg.equilibrate_steps > 0 {
+                engine.setup();
+            }
         }
+        if cfg.break_during_equilibration {
+            engine.breaker = breaker();
+        }
+        let equilibrate_steps = cfg.equilibrate_steps as i64;
         for n in at.step + 1..=cfg.equilibrate_steps {
             let tally = n % cfg.thermo == 0 || n == cfg.equilibrate_steps;
             engine.step(None, tally);
             at.step = n;
             at.steps_done += 1;
+            if !engine.broken_now.is_empty() {
+                let step = n as i64 - equilibrate_steps;
+                breaks.record(&mut engine, tags, &mut at, cfg, (step, 0.0), sink)?;
+            }
             if tally {
                 check_stable(&engine, n, 0.0, limit)?;
                 if n % cfg.thermo == 0 && sink.wants_snapshot(Phase::Equilibrate, n) {
@@ -394,26 +413,30 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
         at.step = 0;
         at.ly0 = engine.cell.len[1];
         at.deform_y = [engine.cell.lo[1], engine.cell.hi[1]];
-        at.n_bonds = engine.bonds.len();
+        if !cfg.break_during_equilibration {
+            at.n_bonds = engine.bonds.len();
+        }
         engine.setup();
         sink.row(&trace_row(&engine, 0, cfg.dt, at.ly0, at.broken_total))?;
         if sink.wants_snapshot(Phase::Deform, 0) {
             sink.snapshot(&snapshot(&engine, Phase::Deform, 0, 0.0, tags))?;
         }
+        // A network that failed during the equilibration stops at the deformation's first row.
+        deformation_done = at.stop_at_next_row;
     }
-    let break_every = perturbation.break_every.unwrap_or(cfg.break_every);
-    engine.breaker = types
-        .break_lengths()
-        .map(|lengths| Breaker::by_kind(break_every, &lengths));
+    engine.breaker = breaker();
     let start_box = Cell::from_bounds(
         [engine.cell.lo[0], at.deform_y[0]],
         [engine.cell.hi[0], at.deform_y[1]],
     );
     let deform = Deform::new(&start_box, cfg.strain_rate, cfg.dt, cfg.deform_steps);
     let ly0 = at.ly0;
-    let mut broken_rows = Vec::new();
-    let mut percolating_confirmed = false;
-    for n in at.step + 1..=cfg.deform_steps {
+    let first = if deformation_done {
+        cfg.deform_steps + 1
+    } else {
+        at.step + 1
+    };
+    for n in first..=cfg.deform_steps {
         let tally = n % cfg.thermo == 0;
         let strain_at_check = {
             let (lo, hi) = deform.bounds_at(n - 1);
@@ -423,30 +446,14 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
         at.step = n;
         at.steps_done += 1;
         if !engine.broken_now.is_empty() {
-            at.broken_total += engine.broken_now.len() as u64;
-            broken_rows.clear();
-            broken_rows.extend(engine.broken_now.iter().map(|b| BrokenRow {
-                step: n,
-                strain: strain_at_check,
-                bond: b.id,
-                i: tags[b.i as usize],
-                j: tags[b.j as usize],
-            }));
-            broken_rows.sort_by_key(|r| r.bond);
-            sink.broken(&broken_rows)?;
-            // Once a full check found the network percolating, breaks with detours cannot
-            // change that (the same answer, without the check).
-            if at.failure_strain.is_none()
-                && !(percolating_confirmed && engine.breaks_keep_percolation())
-            {
-                let (nodes, bonds) = (&engine.nodes, &engine.bonds);
-                if percolates_y(&engine.cell, &nodes.x, &nodes.y, &bonds.i, &bonds.j) {
-                    percolating_confirmed = true;
-                } else {
-                    at.failure_strain = Some(strain_at_check);
-                    at.stop_at_next_row = cfg.until_failure;
-                }
-            }
+            breaks.record(
+                &mut engine,
+                tags,
+                &mut at,
+                cfg,
+                (n as i64, strain_at_check),
+                sink,
+            )?;
         }
         if tally {
             sink.row(&trace_row(&engine, n, cfg.dt, ly0, at.broken_total))?;
@@ -477,6 +484,57 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
         wall_seconds: schedule.wall_seconds(),
         rebuilds: engine.rebuild.count,
     })
+}
+
+/// What the driver keeps between the steps that break bonds.
+#[derive(Default)]
+struct Breaks {
+    /// The broken rows of one step (a buffer reused from step to step).
+    rows: Vec<BrokenRow>,
+    /// A full check found the network percolating since the last break without a detour.
+    percolating_confirmed: bool,
+}
+
+impl Breaks {
+    /// The bonds the engine's last step broke: counted, sent to `sink` as broken rows at
+    /// `(step, strain)` (the step numbered from the deformation's start, the strain of the box
+    /// the check saw), and the network's percolation in y checked until it fails.
+    fn record<N: Noise + IsSilent, I: Integrator>(
+        &mut self,
+        engine: &mut Engine<N, I>,
+        tags: &[u64],
+        at: &mut Progress,
+        cfg: &RunConfig,
+        (step, strain): (i64, f64),
+        sink: &mut dyn RunSink,
+    ) -> Result<(), RunError> {
+        at.broken_total += engine.broken_now.len() as u64;
+        self.rows.clear();
+        self.rows
+            .extend(engine.broken_now.iter().map(|b| BrokenRow {
+                step,
+                strain,
+                bond: b.id,
+                i: tags[b.i as usize],
+                j: tags[b.j as usize],
+            }));
+        self.rows.sort_by_key(|r| r.bond);
+        sink.broken(&self.rows)?;
+        // Once a full check found the network percolating, breaks with detours cannot change
+        // that (the same answer, without the check).
+        if at.failure_strain.is_none()
+            && !(self.percolating_confirmed && engine.breaks_keep_percolation())
+        {
+            let (nodes, bonds) = (&engine.nodes, &engine.bonds);
+            if percolates_y(&engine.cell, &nodes.x, &nodes.y, &bonds.i, &bonds.j) {
+                self.percolating_confirmed = true;
+            } else {
+                at.failure_strain = Some(strain);
+                at.stop_at_next_row = cfg.until_failure;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The driver's outside schedule: periodic checkpoints and the interrupt flag, looked at once

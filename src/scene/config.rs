@@ -88,6 +88,11 @@ pub struct RunConfig {
     pub noise: NoiseKind,
     /// Stop once the network no longer percolates in y.
     pub until_failure: bool,
+    /// Rupture checks during the equilibration too (false: from the deformation's first step
+    /// on). Bonds broken then are in broken.csv at steps -equilibrate_steps..=0 and strain 0,
+    /// and in the trace's cumulative broken count from its first row.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub break_during_equilibration: bool,
     /// Worker threads for one run.
     pub threads: usize,
     /// Integrator.

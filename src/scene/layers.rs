@@ -59,6 +59,9 @@ pub struct Scene {
     pub noise: Option<NoiseKind>,
     /// Stop once the network no longer percolates in y.
     pub until_failure: Option<bool>,
+    /// Rupture checks during the equilibration too [default false: bonds break only once the
+    /// deformation starts].
+    pub break_during_equilibration: Option<bool>,
     /// Worker threads for one run.
     pub threads: Option<usize>,
     /// Integrator (lammps, gjf, baoab, bd).
@@ -161,6 +164,7 @@ impl Scene {
             noise_seed,
             noise,
             until_failure,
+            break_during_equilibration,
             threads,
             integrator,
             break_stretch_by_type,

@@ -166,6 +166,29 @@ impl Scene {
             ));
         }
         let equilibrate_steps = (equilibrate / dt).round();
+        let break_during_equilibration = self.break_during_equilibration.unwrap_or(false);
+        if break_during_equilibration && unbreakable {
+            return Err(bad(
+                "--break-during-equilibration",
+                true,
+                "an unbreakable scene has no rupture to switch on",
+            ));
+        }
+        // The deck's timestep then runs on through the deformation (no reset under the bond
+        // dump): its checks and trace rows fall where they would after a reset only when the
+        // equilibration is a whole number of both intervals.
+        let whole = |every: u64| (equilibrate_steps as u64).is_multiple_of(every);
+        if break_during_equilibration && !(whole(break_every) && whole(thermo)) {
+            return Err(bad(
+                "--equilibrate",
+                format!(
+                    "{equilibrate} ({equilibrate_steps} steps; rupture checks every {break_every}, \
+                     trace rows every {thermo})"
+                ),
+                "with --break-during-equilibration the equilibration must be a whole number of \
+                 rupture intervals and of trace intervals",
+            ));
+        }
         if equilibrate_steps > 1e13 {
             return Err(bad(
                 "--equilibrate",
@@ -202,6 +225,7 @@ impl Scene {
             noise_seed,
             noise: self.noise.unwrap_or(NoiseKind::Fast),
             until_failure: self.until_failure.unwrap_or(false),
+            break_during_equilibration,
             threads,
             integrator,
             scheme: Scheme::matching(integrator, dt),

@@ -200,7 +200,7 @@ pub fn series_from_frames(
     let mut gone = HashSet::new();
     let mut next = 0;
     for f in deform {
-        while next < broken_sorted.len() && broken_sorted[next].step <= f.step {
+        while next < broken_sorted.len() && broken_sorted[next].step <= f.step as i64 {
             gone.insert(broken_sorted[next].bond);
             next += 1;
         }
