@@ -684,3 +684,103 @@ fn emitting_slurm_writes_an_array_per_part_and_a_submit_script() {
         "nothing drawn before the arrays ran"
     );
 }
+
+/// `reproduce all --dry-run` prints every figure's parts with an estimate and one total line,
+/// from a calibration it caches in --out and measures again for another binary; after a real
+/// run the finished runs are counted as done, and reproduce.json holds the estimate made
+/// before the runs next to what they cost.
+#[test]
+fn the_estimate_counts_every_figure_caches_its_calibration_and_learns_from_finished_runs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().to_str().unwrap();
+    let scale = ["--seeds", "1", "--sizes", "8", "--p-values", "0.65"];
+    let dry = |figure: &str, extra: &[&str]| {
+        let mut args = vec!["reproduce", figure];
+        args.extend(extra);
+        args.extend(["--dry-run", "--out", out]);
+        let o = springnet(&args);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        (
+            String::from_utf8_lossy(&o.stdout).to_string(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    let (plan, notes) = dry("all", &["--seeds", "1", "--sizes", "8"]);
+    for figure in Figure::ALL {
+        assert!(
+            plan.contains(&format!(
+                "reproduce {} (figure {})",
+                figure.name(),
+                figure.number()
+            )),
+            "{plan}"
+        );
+    }
+    // Figure 5 draws on figure 4's runs: counted once.
+    let figure5 = plan
+        .lines()
+        .find(|l| l.starts_with("  figure 5: "))
+        .unwrap();
+    assert!(
+        figure5.contains("counted in an earlier part") && figure5.contains(": 0 core-hours"),
+        "{figure5}"
+    );
+    let parts = plan
+        .lines()
+        .filter(|l| l.contains(" runs (") && l.contains(" scheme): "))
+        .count();
+    let estimates = plan
+        .lines()
+        .filter(|l| l.trim_start().starts_with("estimate: "))
+        .count();
+    assert_eq!(parts, estimates, "{plan}");
+    let total = plan.lines().last().unwrap();
+    let hours: f64 = total
+        .strip_prefix("total: ")
+        .and_then(|t| t.split(" core-hours").next())
+        .and_then(|h| h.parse().ok())
+        .unwrap_or_else(|| panic!("no total line: {total}"));
+    assert!(hours > 0.0, "{total}");
+    assert!(
+        notes.contains("calibrating: two short runs at L = 8"),
+        "{notes}"
+    );
+    let calibration = tmp.path().join("calibration.json");
+    let cached = std::fs::read_to_string(&calibration).unwrap();
+    assert!(cached.contains("\"L8 fast\""), "{cached}");
+
+    // Cached: no new measurement; another binary's calibration is measured again.
+    let (_, notes) = dry("macro", &scale);
+    assert!(!notes.contains("calibrating"), "{notes}");
+    std::fs::write(
+        &calibration,
+        cached.replace("springnet ", "springnet-other "),
+    )
+    .unwrap();
+    let (_, notes) = dry("macro", &scale);
+    assert!(notes.contains("calibrating"), "{notes}");
+
+    // A real run of part of the grid: its runs are finished in the estimate of a larger one.
+    let mut args = vec!["reproduce", "macro"];
+    args.extend(scale);
+    args.extend(["--quiet", "--out", out]);
+    let o = springnet(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let record: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(tmp.path().join("macro/reproduce.json")).unwrap(),
+    )
+    .unwrap();
+    let estimate = &record["estimate"];
+    assert_eq!(estimate["runs"], 7, "{record}");
+    assert_eq!(estimate["finished"], 0, "{record}");
+    assert!(estimate["core_seconds"].as_f64().unwrap() > 0.0, "{record}");
+    assert!(
+        record["run_core_seconds"].as_f64().unwrap() > 0.0,
+        "{record}"
+    );
+    let (plan, _) = dry(
+        "macro",
+        &["--seeds", "2", "--sizes", "8", "--p-values", "0.65"],
+    );
+    assert!(plan.contains("14 runs (7 finished)"), "{plan}");
+}

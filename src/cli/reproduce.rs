@@ -3,9 +3,14 @@
 
 use super::sweep::Emit;
 use super::Failure;
+use clap::builder::{PossibleValue, PossibleValuesParser};
 use clap::Args;
+use clap::ValueEnum;
 use springnet::rundir::StopSignal;
 use springnet::scene::Scheme;
+use springnet::study::paper::estimate::{
+    hours, Calibration, Estimator, PartEstimate, CALIBRATION_FILE,
+};
 use springnet::study::paper::jobs::Settings;
 use springnet::study::paper::run::PartRun;
 use springnet::study::paper::{Figure, Scale};
@@ -17,9 +22,9 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct ReproduceArgs {
     /// The figure, in the paper's order: linear (fig. 2), nonlinear (3), macro (4), damage (5),
-    /// patterns (6), size (7), heterogeneity (8), driving (supplement S4).
-    #[arg(value_enum)]
-    pub figure: Figure,
+    /// patterns (6), size (7), heterogeneity (8), driving (supplement S4); or all of them.
+    #[arg(value_parser = figure_values())]
+    pub figure: String,
     /// Networks per point, at most [default: the paper's]; the figures say so when fewer.
     #[arg(long, value_name = "N")]
     pub seeds: Option<u64>,
@@ -60,7 +65,8 @@ pub struct ReproduceArgs {
     /// Draw the figure from the runs already there (after a Slurm array), run nothing.
     #[arg(long, conflicts_with = "emit")]
     pub plot_only: bool,
-    /// Print the grid and the number of runs, run nothing.
+    /// Print the grid, its runs and their estimated core-hours on this machine, run nothing.
+    /// The estimate's calibration (a short run per lattice size and scheme) is cached in --out.
     #[arg(long)]
     pub dry_run: bool,
     /// No progress bars or messages.
@@ -78,9 +84,115 @@ fn nonempty<T: Clone>(v: &[T]) -> Option<Vec<T>> {
 
 /// `springnet reproduce`.
 pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
-    let started = std::time::Instant::now();
-    let request = Reproduce {
-        figure: args.figure,
+    let quiet = args.quiet;
+    let note = |message: &str| {
+        if !quiet {
+            eprintln!("{message}");
+        }
+    };
+    let plans = figures(&args.figure)
+        .into_iter()
+        .map(|figure| request(&args, figure).plan())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(Failure::input)?;
+    let mut calibration = Calibration::load(&args.out);
+    if !quiet {
+        calibration.note = |message| eprintln!("{message}");
+    }
+    if args.dry_run {
+        let mut estimator = Estimator::new(&mut calibration);
+        let mut all = Vec::new();
+        for plan in &plans {
+            let estimates = plan.estimate(&mut estimator).map_err(Failure::input)?;
+            print!("{}", plan.describe(Some(&estimates)));
+            all.extend(estimates);
+        }
+        save(&calibration, &args.out);
+        let total = PartEstimate::total(&all);
+        let cores = springnet::study::machine::cores();
+        println!(
+            "total: {} core-hours ({} hours on this machine's {cores} cores); {}",
+            hours(total.core_hours()),
+            hours(total.core_hours() / cores as f64),
+            total.describe()
+        );
+        return Ok(());
+    }
+    let stop = StopSignal::install().map_err(Failure::input)?;
+    for plan in &plans {
+        let started = std::time::Instant::now();
+        let runs_here = !args.plot_only && args.emit.is_none();
+        let estimates = match runs_here {
+            true => {
+                // Each figure's own estimate: the figures before it have run.
+                let mut estimator = Estimator::new(&mut calibration);
+                let estimates = plan.estimate(&mut estimator).map_err(Failure::input)?;
+                save(&calibration, &args.out);
+                note(&format!(
+                    "{}: {}",
+                    plan.request.figure.name(),
+                    PartEstimate::total(&estimates).describe()
+                ));
+                Some(estimates)
+            }
+            false => None,
+        };
+        if !args.plot_only {
+            let exe = std::env::current_exe().map_err(Failure::input)?;
+            let warn = |message: &str| eprintln!("springnet: warning: {message}");
+            let run = PartRun {
+                settings: &plan.request.settings,
+                stop: &stop,
+                exe: &exe,
+                note: &note,
+                warn: &warn,
+            };
+            match plan.run(&run) {
+                Ok(Some(script)) => {
+                    note(&format!(
+                        "submit with: bash {}; then draw with: springnet reproduce {} --plot-only \
+                         --out {}",
+                        script.display(),
+                        plan.request.figure.name(),
+                        args.out.display()
+                    ));
+                    continue;
+                }
+                Ok(None) => {}
+                Err(e) if e.is_stop() => {
+                    let context = format!("stopped by {}", stop.name());
+                    return Err(Failure::stopped(
+                        &stop,
+                        anyhow::Error::new(e).context(context),
+                    ));
+                }
+                Err(e) if e.is_numerical() => return Err(Failure::numerical(e)),
+                Err(e) => return Err(Failure::input(e)),
+            }
+        }
+        let estimate = estimates.as_deref().map(|e| (e, &calibration));
+        let figures = plan.draw(started, estimate).map_err(Failure::input)?;
+        if !quiet {
+            for f in &figures {
+                println!("{}", f.display());
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The figures `FIGURE` names: one, or every figure in the paper's order for `all`.
+fn figures(name: &str) -> Vec<Figure> {
+    match name {
+        ALL => Figure::ALL.to_vec(),
+        one => vec![Figure::from_str(one, true).expect("clap accepted only figure names")],
+    }
+}
+
+/// The request for one figure from the flags.
+fn request(args: &ReproduceArgs, figure: Figure) -> Reproduce {
+    Reproduce {
+        figure,
         scale: Scale {
             seeds: args.seeds,
             sizes: nonempty(&args.sizes),
@@ -96,57 +208,28 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
             bond_coeff: args.bond_coeff,
         },
         out: args.out.clone(),
-    };
-    let plan = request.plan().map_err(Failure::input)?;
-    if args.dry_run {
-        print!("{}", plan.describe());
-        return Ok(());
     }
-    let quiet = args.quiet;
-    let note = |message: &str| {
-        if !quiet {
-            eprintln!("{message}");
-        }
-    };
-    if !args.plot_only {
-        let stop = StopSignal::install().map_err(Failure::input)?;
-        let exe = std::env::current_exe().map_err(Failure::input)?;
-        let warn = |message: &str| eprintln!("springnet: warning: {message}");
-        let run = PartRun {
-            settings: &request.settings,
-            stop: &stop,
-            exe: &exe,
-            note: &note,
-            warn: &warn,
-        };
-        match plan.run(&run) {
-            Ok(Some(script)) => {
-                note(&format!(
-                    "submit with: bash {}; then draw with: springnet reproduce {} --plot-only \
-                     --out {}",
-                    script.display(),
-                    args.figure.name(),
-                    args.out.display()
-                ));
-                return Ok(());
-            }
-            Ok(None) => {}
-            Err(e) if e.is_stop() => {
-                let context = format!("stopped by {}", stop.name());
-                return Err(Failure::stopped(
-                    &stop,
-                    anyhow::Error::new(e).context(context),
-                ));
-            }
-            Err(e) if e.is_numerical() => return Err(Failure::numerical(e)),
-            Err(e) => return Err(Failure::input(e)),
-        }
-    }
-    let figures = plan.draw(started).map_err(Failure::input)?;
-    if !args.quiet {
-        for f in &figures {
-            println!("{}", f.display());
-        }
-    }
-    Ok(())
 }
+
+/// Caches the calibration in the output folder; one that cannot be written is measured again
+/// next time.
+fn save(calibration: &Calibration, out: &std::path::Path) {
+    if let Err(e) = calibration.save(out) {
+        eprintln!(
+            "springnet: warning: {}: the calibration is not cached: {e}",
+            out.join(CALIBRATION_FILE).display()
+        );
+    }
+}
+
+/// `FIGURE`'s values: the figures' names and `all`.
+fn figure_values() -> PossibleValuesParser {
+    let mut values: Vec<PossibleValue> = Figure::ALL
+        .iter()
+        .filter_map(|f| f.to_possible_value())
+        .collect();
+    values.push(PossibleValue::new(ALL).help("Every figure, in the paper's order"));
+    PossibleValuesParser::new(values)
+}
+
+const ALL: &str = "all";

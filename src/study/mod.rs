@@ -9,6 +9,7 @@ pub mod bench;
 pub mod elasticity;
 pub mod fit_size;
 pub mod folder_analysis;
+pub mod machine;
 pub mod modulus_point;
 pub mod paper;
 pub mod stress_ratio;

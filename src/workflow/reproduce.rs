@@ -8,6 +8,7 @@ use crate::figures::paper::draw;
 use crate::figures::FigureError;
 use crate::observe::files::write_atomic;
 use crate::scene::Scheme;
+use crate::study::paper::estimate::{Calibration, EstimateError, Estimator, PartEstimate};
 use crate::study::paper::jobs::{part_jobs, PartJobs, Settings};
 use crate::study::paper::layout::Layout;
 use crate::study::paper::run::{run_cost, run_parts, PaperRunError, PartRun};
@@ -110,8 +111,25 @@ struct Record<'a> {
     run_core_seconds: f64,
     /// The finished runs (a modulus point: its percolating networks) that sum counts.
     runs_finished: usize,
+    /// What this invocation expected the runs still to do to cost, before it ran them
+    /// (`reproduce --dry-run` prints the same), when it ran any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    estimate: Option<EstimateRecord<'a>>,
     cores: usize,
     figures: Vec<String>,
+}
+
+/// The estimate made before the runs, next to what they cost.
+#[derive(Serialize)]
+struct EstimateRecord<'a> {
+    /// The whole figure: runs, finished before this invocation, core-seconds to go, runs
+    /// counted to their largest strain.
+    #[serde(flatten)]
+    total: PartEstimate,
+    /// Each part's.
+    parts: &'a [PartEstimate],
+    /// The calibration the core-seconds come from (one core's wall seconds per simulated tau).
+    seconds_per_tau: &'a std::collections::BTreeMap<String, f64>,
 }
 
 /// A part and the scheme that ran it.
@@ -174,13 +192,23 @@ impl Reproduce {
 }
 
 impl ReproducePlan {
+    /// Each part's estimate from the runs already in the pool, by `estimator` (which counts a
+    /// run shared with a part it estimated before only once).
+    pub fn estimate(&self, estimator: &mut Estimator) -> Result<Vec<PartEstimate>, EstimateError> {
+        self.jobs
+            .iter()
+            .map(|jobs| estimator.part(&self.layout, jobs))
+            .collect()
+    }
+
     /// Runs in the figure's grid.
     pub fn total_runs(&self) -> u64 {
         self.parts.iter().map(|(p, _)| p.runs()).sum()
     }
 
-    /// The grid, part by part, with the equivalent `springnet` commands (one a line).
-    pub fn describe(&self) -> String {
+    /// The grid, part by part, with the equivalent `springnet` commands (one a line) and, when
+    /// given, each part's estimate and the figure's.
+    pub fn describe(&self, estimates: Option<&[PartEstimate]>) -> String {
         let figure = self.request.figure;
         let mut text = format!(
             "reproduce {} (figure {}): {} parts, {} runs{}\n",
@@ -194,7 +222,7 @@ impl ReproducePlan {
                 format!("; {}", self.note)
             }
         );
-        for ((part, scheme), jobs) in self.parts.iter().zip(&self.jobs) {
+        for (k, ((part, scheme), jobs)) in self.parts.iter().zip(&self.jobs).enumerate() {
             let _ = writeln!(
                 text,
                 "  {} runs ({} scheme): {}",
@@ -202,11 +230,22 @@ impl ReproducePlan {
                 scheme.spec().name,
                 part.source
             );
+            if let Some(estimate) = estimates.and_then(|e| e.get(k)) {
+                let _ = writeln!(text, "    estimate: {}", estimate.describe());
+            }
             for command in jobs.commands(&self.request.settings) {
                 let quoted: Vec<String> =
                     command.iter().map(|w| shell_quote(Path::new(w))).collect();
                 let _ = writeln!(text, "    {}", quoted.join(" "));
             }
+        }
+        if let Some(estimates) = estimates {
+            let _ = writeln!(
+                text,
+                "  figure {}: {}",
+                figure.number(),
+                PartEstimate::total(estimates).describe()
+            );
         }
         text
     }
@@ -241,9 +280,14 @@ impl ReproducePlan {
     }
 
     /// Draws the figure from the runs there and writes FIGURE/reproduce.json (its wall_seconds:
-    /// the time since `started`, when this invocation began). Returns the figures and tables
-    /// written.
-    pub fn draw(&self, started: std::time::Instant) -> Result<Vec<PathBuf>, ReproduceError> {
+    /// the time since `started`, when this invocation began; its estimate: `estimate`, the
+    /// parts' estimates made before the runs and the calibration they used). Returns the
+    /// figures and tables written.
+    pub fn draw(
+        &self,
+        started: std::time::Instant,
+        estimate: Option<(&[PartEstimate], &Calibration)>,
+    ) -> Result<Vec<PathBuf>, ReproduceError> {
         self.create_fig_dir()?;
         let figure = self.request.figure;
         let figures = draw(figure, &self.layout, &self.fig_dir, &self.parts, &self.note)?;
@@ -266,9 +310,12 @@ impl ReproducePlan {
             wall_seconds: started.elapsed().as_secs_f64(),
             run_core_seconds,
             runs_finished,
-            cores: std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1),
+            estimate: estimate.map(|(parts, calibration)| EstimateRecord {
+                total: PartEstimate::total(parts),
+                parts,
+                seconds_per_tau: &calibration.seconds_per_tau,
+            }),
+            cores: crate::study::machine::cores(),
             figures: figures.iter().map(|f| f.display().to_string()).collect(),
         };
         let text = serde_json::to_string_pretty(&record).expect("record serialises") + "\n";

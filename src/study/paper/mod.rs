@@ -9,6 +9,7 @@
 //! 0.001 / tau with Lx fixed, 50 tau of equilibration before the deformation, runs up to 100 %
 //! strain; the linear modulus from 100 tau + 1900 tau at 0 % and 1.5 % strain.
 
+pub mod estimate;
 pub mod jobs;
 pub mod layout;
 pub mod run;
