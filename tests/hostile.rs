@@ -378,7 +378,7 @@ fn bad_flag_values_exit_2_naming_the_flag() {
         (&["--seed", "-1"], "'--seed <N>'"),
         (
             &["--break-during-equilibration", "--unbreakable"],
-            "--break-during-equilibration true: an unbreakable scene",
+            "--break-during-equilibration true: a scene without rupture",
         ),
         (
             &["--break-during-equilibration", "--equilibrate", "0.15"],

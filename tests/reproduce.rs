@@ -742,7 +742,7 @@ fn the_estimate_counts_every_figure_caches_its_calibration_and_learns_from_finis
         .unwrap_or_else(|| panic!("no total line: {total}"));
     assert!(hours > 0.0, "{total}");
     assert!(
-        notes.contains("calibrating: two short runs at L = 8"),
+        notes.contains("calibrating: three pairs of short runs at L = 8"),
         "{notes}"
     );
     let calibration = tmp.path().join("calibration.json");

@@ -103,9 +103,7 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
         return Err(Failure::input(CrosscheckError::TooFewSeeds(args.seeds)));
     }
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let cores = springnet::study::machine::cores();
     // SIGINT / SIGTERM: the runs under way stop (LAMMPS with its ranks), say interrupted in
     // their status.json, and no new run starts; a rerun keeps the finished runs.
     let stop = StopSignal::install().map_err(Failure::input)?;

@@ -130,9 +130,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
     // SIGINT / SIGTERM stop the networks under way (LAMMPS with its MPI ranks); the finished
     // ones are kept, and running the same command again measures the others.
     let stop = Some(StopSignal::install().map_err(Failure::input)?);
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let cores = springnet::study::machine::cores();
     let bar = progress_bar(args.quiet || args.deck.is_some(), args.seeds, "networks");
     let tick = || {
         if let Some(b) = &bar {

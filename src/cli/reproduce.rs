@@ -8,9 +8,7 @@ use clap::Args;
 use clap::ValueEnum;
 use springnet::rundir::StopSignal;
 use springnet::scene::Scheme;
-use springnet::study::paper::estimate::{
-    hours, Calibration, Estimator, PartEstimate, CALIBRATION_FILE,
-};
+use springnet::study::paper::estimate::{hours, EstimateError, Estimator, PartEstimate};
 use springnet::study::paper::jobs::Settings;
 use springnet::study::paper::run::PartRun;
 use springnet::study::paper::{Figure, Scale};
@@ -65,8 +63,9 @@ pub struct ReproduceArgs {
     /// Draw the figure from the runs already there (after a Slurm array), run nothing.
     #[arg(long, conflicts_with = "emit")]
     pub plot_only: bool,
-    /// Print the grid, its runs and their estimated core-hours on this machine, run nothing.
-    /// The estimate's calibration (a short run per lattice size and scheme) is cached in --out.
+    /// Print the grid, its runs and their estimated core-hours on this machine; run none of
+    /// them. The estimate's calibration (three pairs of short native runs per lattice size and
+    /// scheme) is cached in --out/calibration.json.
     #[arg(long)]
     pub dry_run: bool,
     /// No progress bars or messages.
@@ -95,19 +94,23 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         .map(|figure| request(&args, figure).plan())
         .collect::<Result<Vec<_>, _>>()
         .map_err(Failure::input)?;
-    let mut calibration = Calibration::load(&args.out);
-    if !quiet {
-        calibration.note = |message| eprintln!("{message}");
-    }
     if args.dry_run {
-        let mut estimator = Estimator::new(&mut calibration);
+        let stop = StopSignal::install().map_err(Failure::input)?;
+        let mut estimator = Estimator::new(&args.out, &note, Some(stop.flag()));
         let mut all = Vec::new();
         for plan in &plans {
-            let estimates = plan.estimate(&mut estimator).map_err(Failure::input)?;
-            print!("{}", plan.describe(Some(&estimates)));
-            all.extend(estimates);
+            let estimates = plan
+                .estimate(&mut estimator)
+                .map_err(|e| estimate_failure(e, &stop))?;
+            print!("{}", plan.describe(estimates.as_deref()));
+            match estimates {
+                Some(estimates) => all.extend(estimates),
+                None => {
+                    println!("{NOT_ESTIMATED}");
+                    return Ok(());
+                }
+            }
         }
-        save(&calibration, &args.out);
         let total = PartEstimate::total(&all);
         let cores = springnet::study::machine::cores();
         println!(
@@ -119,21 +122,26 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         return Ok(());
     }
     let stop = StopSignal::install().map_err(Failure::input)?;
+    let mut estimator = Estimator::new(&args.out, &note, Some(stop.flag()));
     for plan in &plans {
         let started = std::time::Instant::now();
         let runs_here = !args.plot_only && args.emit.is_none();
         let estimates = match runs_here {
             true => {
                 // Each figure's own estimate: the figures before it have run.
-                let mut estimator = Estimator::new(&mut calibration);
-                let estimates = plan.estimate(&mut estimator).map_err(Failure::input)?;
-                save(&calibration, &args.out);
+                estimator.forget_counted();
+                let estimates = plan
+                    .estimate(&mut estimator)
+                    .map_err(|e| estimate_failure(e, &stop))?;
+                let described = estimates
+                    .as_deref()
+                    .map(|e| PartEstimate::total(e).describe());
                 note(&format!(
                     "{}: {}",
                     plan.request.figure.name(),
-                    PartEstimate::total(&estimates).describe()
+                    described.as_deref().unwrap_or(NOT_ESTIMATED)
                 ));
-                Some(estimates)
+                estimates
             }
             false => None,
         };
@@ -170,7 +178,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
                 Err(e) => return Err(Failure::input(e)),
             }
         }
-        let estimate = estimates.as_deref().map(|e| (e, &calibration));
+        let estimate = estimates.as_deref().map(|e| (e, estimator.calibration()));
         let figures = plan.draw(started, estimate).map_err(Failure::input)?;
         if !quiet {
             for f in &figures {
@@ -211,14 +219,20 @@ fn request(args: &ReproduceArgs, figure: Figure) -> Reproduce {
     }
 }
 
-/// Caches the calibration in the output folder; one that cannot be written is measured again
-/// next time.
-fn save(calibration: &Calibration, out: &std::path::Path) {
-    if let Err(e) = calibration.save(out) {
-        eprintln!(
-            "springnet: warning: {}: the calibration is not cached: {e}",
-            out.join(CALIBRATION_FILE).display()
-        );
+/// What the estimate says of LAMMPS runs.
+const NOT_ESTIMATED: &str = "estimate: not made for --engine lammps (the calibration times the \
+                             native solver)";
+
+/// The exit of an estimate that failed: stopped (130/143), a calibration run that became
+/// unstable (3), else bad input (2).
+fn estimate_failure(e: EstimateError, stop: &StopSignal) -> Failure {
+    if e.is_stop() {
+        let context = format!("stopped by {}", stop.name());
+        Failure::stopped(stop, anyhow::Error::new(e).context(context))
+    } else if e.is_numerical() {
+        Failure::numerical(e)
+    } else {
+        Failure::input(e)
     }
 }
 

@@ -194,9 +194,7 @@ fn run_all(dir: &std::path::Path, plan: &Plan, args: &SweepArgs) -> Result<(), F
             plan.runs.len()
         );
     }
-    let cores = std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1);
+    let cores = springnet::study::machine::cores();
     let jobs = args.jobs.unwrap_or(cores).max(1);
     if let Some(warning) = plan.oversubscription(jobs, cores) {
         eprintln!("springnet: warning: {warning}");

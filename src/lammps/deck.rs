@@ -164,7 +164,7 @@ pub(crate) fn common_fields(cfg: &RunConfig) -> Result<Vec<(&'static str, String
 
 /// LAMMPS's timestep at the start of the deformation in the deck of `cfg`: 0 after the deck's
 /// `reset_timestep 0`, or the equilibration's steps when bonds break in both runs. The bond dump
-/// is then active across the two, and LAMMPS (since 2023) refuses to reset the timestep under an
+/// is then active across the two, and LAMMPS (22 Jul 2025; 29 Sep 2021 allows it) refuses to reset the timestep under an
 /// active dump; the deck then keeps counting, and its outputs are read back shifted by this.
 pub fn deformation_start(cfg: &RunConfig) -> u64 {
     match cfg.break_during_equilibration {
@@ -475,9 +475,7 @@ fn bond_type_fields(cfg: &RunConfig, types: &BondTypes) -> Vec<(&'static str, St
                 bond_dump,
             ),
             true => (
-                ": bonds break from its first step on (break_during_equilibration); it ends on a \
-                 check step"
-                    .to_string(),
+                ": bonds break from its first step on (break_during_equilibration)".to_string(),
                 format!("{fixes}\n{bond_dump}\n"),
                 "# (bond/break and the bond dump are defined before the equilibration)".to_string(),
                 String::new(),

@@ -69,7 +69,8 @@ pub struct Descriptors {
     pub mean_temperature: Option<f64>,
 }
 
-/// Descriptors of a trace; `n_bonds` is the bond count at the start of the deformation.
+/// Descriptors of a trace; `n_bonds` is the network's bond count at the start of the run
+/// (before the equilibration).
 pub fn describe(rows: &[TraceRow], n_bonds: usize) -> Descriptors {
     let stress: Vec<f64> = rows.iter().map(|r| r.stress).collect();
     let Some(peak) = peak_index(&stress) else {

@@ -46,7 +46,7 @@ pub struct Progress {
     pub failure_strain: Option<f64>,
     /// The run stops at the next trace row (failure seen with `until_failure`).
     pub stop_at_next_row: bool,
-    /// Bonds at the start of the deformation (0 before it).
+    /// The network's bonds at the start of the run (before the equilibration).
     pub n_bonds: usize,
     /// Ly at the start of the deformation (length; 0 before it).
     pub ly0: f64,

@@ -1,7 +1,8 @@
 //! The fracture protocol (and its unbreakable variant): equilibrate at the rest box, then extend
 //! along y at a constant engineering strain rate with periodic rupture checks, as two LAMMPS
-//! `run` commands with `reset_timestep 0` between them, so that step 0 is the start of the
-//! deformation.
+//! `run` commands; step 0 is the start of the deformation (the deck's `reset_timestep 0`, or,
+//! with rupture during the equilibration too, its steps read back shifted). Bonds broken during
+//! the equilibration (`break_during_equilibration`) are numbered -E ... 0.
 
 use super::bond_types::BondTypes;
 use super::breaking::Breaker;

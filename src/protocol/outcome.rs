@@ -10,7 +10,7 @@ use thiserror::Error;
 pub struct RunOutcome {
     /// Nodes simulated.
     pub n_nodes: usize,
-    /// Bonds at the start of the deformation.
+    /// The network's bonds at the start of the run (before the equilibration).
     pub n_bonds: usize,
     /// Strain at the check where the network stopped percolating in y, if it did.
     pub failure_strain: Option<f64>,

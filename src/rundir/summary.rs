@@ -22,7 +22,7 @@ pub struct Summary {
     pub scheme: Option<SchemeNote>,
     /// Nodes.
     pub n_nodes: usize,
-    /// Bonds at the start of the deformation.
+    /// The network's bonds at the start of the run (before the equilibration).
     pub n_bonds: usize,
     /// Peak stress, drops, broken fractions.
     #[serde(flatten)]
@@ -191,7 +191,7 @@ fn restore_lattice_keys(value: &mut serde_json::Value) {
 pub struct RunTotals {
     /// Nodes simulated.
     pub n_nodes: usize,
-    /// Bonds at the start of the deformation.
+    /// The network's bonds at the start of the run (before the equilibration).
     pub n_bonds: usize,
     /// Strain at which the network stopped percolating in y, if it did.
     pub failure_strain: Option<f64>,

@@ -171,7 +171,8 @@ impl Scene {
             return Err(bad(
                 "--break-during-equilibration",
                 true,
-                "an unbreakable scene has no rupture to switch on",
+                "a scene without rupture (--unbreakable, or the modulus protocol) has none to \
+                 switch on",
             ));
         }
         // The deck's timestep then runs on through the deformation (no reset under the bond

@@ -112,7 +112,8 @@ struct Record<'a> {
     /// The finished runs (a modulus point: its percolating networks) that sum counts.
     runs_finished: usize,
     /// What this invocation expected the runs still to do to cost, before it ran them
-    /// (`reproduce --dry-run` prints the same), when it ran any.
+    /// (`reproduce --dry-run` prints the same); only when it ran the figure here with the
+    /// native solver.
     #[serde(skip_serializing_if = "Option::is_none")]
     estimate: Option<EstimateRecord<'a>>,
     cores: usize,
@@ -128,8 +129,10 @@ struct EstimateRecord<'a> {
     total: PartEstimate,
     /// Each part's.
     parts: &'a [PartEstimate],
-    /// The calibration the core-seconds come from (one core's wall seconds per simulated tau).
+    /// The calibration the core-seconds come from: one core's wall seconds per simulated tau,
+    /// and per run besides its steps.
     seconds_per_tau: &'a std::collections::BTreeMap<String, f64>,
+    seconds_per_run: &'a std::collections::BTreeMap<String, f64>,
 }
 
 /// A part and the scheme that ran it.
@@ -193,12 +196,18 @@ impl Reproduce {
 
 impl ReproducePlan {
     /// Each part's estimate from the runs already in the pool, by `estimator` (which counts a
-    /// run shared with a part it estimated before only once).
-    pub fn estimate(&self, estimator: &mut Estimator) -> Result<Vec<PartEstimate>, EstimateError> {
-        self.jobs
+    /// run shared with a part it estimated before only once); `None` for LAMMPS runs, which
+    /// the calibration does not time.
+    pub fn estimate(
+        &self,
+        estimator: &mut Estimator,
+    ) -> Result<Option<Vec<PartEstimate>>, EstimateError> {
+        let parts = self
+            .jobs
             .iter()
             .map(|jobs| estimator.part(&self.layout, jobs))
-            .collect()
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(parts.into_iter().collect())
     }
 
     /// Runs in the figure's grid.
@@ -314,6 +323,7 @@ impl ReproducePlan {
                 total: PartEstimate::total(parts),
                 parts,
                 seconds_per_tau: &calibration.seconds_per_tau,
+                seconds_per_run: &calibration.seconds_per_run,
             }),
             cores: crate::study::machine::cores(),
             figures: figures.iter().map(|f| f.display().to_string()).collect(),

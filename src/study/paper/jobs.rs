@@ -5,8 +5,9 @@
 
 use super::layout::Layout;
 use super::{Part, Protocol};
-use crate::protocol::modulus::ModulusTimes;
-use crate::scene::{Scene, Scheme};
+use crate::protocol::modulus::{ModulusProtocol, ModulusTimes};
+use crate::scene::{RunConfig, Scene, SceneError, Scheme};
+use crate::study::modulus_point::is_measured;
 use crate::study::sweep::Grid;
 use crate::study::Solver;
 use std::path::{Path, PathBuf};
@@ -251,5 +252,27 @@ impl ModulusJob {
     /// The protocol's times: the paper's ([`ModulusTimes::PAPER`]).
     pub fn times(&self) -> ModulusTimes {
         ModulusTimes::PAPER
+    }
+
+    /// Its first network's validated scene and the protocol in steps, as the point runs them.
+    pub fn base_and_protocol(&self) -> Result<(RunConfig, ModulusProtocol), SceneError> {
+        let mut base = Scene::default_scene().overlay(&self.scene()).validate()?;
+        base.check_timestep()?;
+        let protocol = self.times().protocol(base.dt);
+        base.equilibrate_steps = protocol.equilibrate_steps;
+        Ok((base, protocol))
+    }
+
+    /// Whether its folder already holds this measurement by `solver`: what a run keeps
+    /// ([`is_measured`]).
+    pub fn is_measured(&self, solver: Solver) -> Result<bool, SceneError> {
+        let (base, protocol) = self.base_and_protocol()?;
+        Ok(is_measured(
+            &self.out,
+            &base,
+            &protocol,
+            solver,
+            self.part.seeds,
+        ))
     }
 }

@@ -13,9 +13,7 @@ use crate::protocol::modulus::ModulusError;
 use crate::rundir::{is_finished, FolderError, StopSignal, Summary};
 use crate::scene::{Scene, SceneError, Scheme};
 use crate::study::elasticity::ModulusRow;
-use crate::study::modulus_point::{
-    is_measured, measure_point, ModulusPoint, ModulusPointError, ModulusReport,
-};
+use crate::study::modulus_point::{measure_point, ModulusPoint, ModulusPointError, ModulusReport};
 use crate::study::sweep::run::{run_plan, SweepRun};
 use crate::study::sweep::slurm::{sbatch_output, shell_quote, write_array};
 use crate::study::sweep::{run_dir, Plan, SweepError, SLURM_FILE};
@@ -177,12 +175,6 @@ fn lammps_of(settings: &Settings) -> Result<Option<Lammps>, PaperRunError> {
     }
 }
 
-fn cores() -> usize {
-    std::thread::available_parallelism()
-        .map(|n| n.get())
-        .unwrap_or(1)
-}
-
 /// One sweep of a part: its plan written, then its runs (or its Slurm array).
 fn run_sweep_job(job: &SweepJob, run: &PartRun) -> Result<(), PaperRunError> {
     let settings = run.settings;
@@ -197,8 +189,11 @@ fn run_sweep_job(job: &SweepJob, run: &PartRun) -> Result<(), PaperRunError> {
         write_array(&plan, run.exe, &job.out)?;
         return Ok(());
     }
-    let jobs = settings.jobs.unwrap_or(cores()).max(1);
-    if let Some(warning) = plan.oversubscription(jobs, cores()) {
+    let jobs = settings
+        .jobs
+        .unwrap_or(crate::study::machine::cores())
+        .max(1);
+    if let Some(warning) = plan.oversubscription(jobs, crate::study::machine::cores()) {
         (run.warn)(&warning);
     }
     let options = SweepRun {
@@ -227,11 +222,8 @@ fn run_sweep_job(job: &SweepJob, run: &PartRun) -> Result<(), PaperRunError> {
 /// One modulus point, kept when its modulus.json already holds it.
 fn run_modulus_job(job: &ModulusJob, run: &PartRun) -> Result<(), PaperRunError> {
     let settings = run.settings;
-    let mut base = Scene::default_scene().overlay(&job.scene()).validate()?;
-    base.check_timestep()?;
-    let protocol = job.times().protocol(base.dt);
-    base.equilibrate_steps = protocol.equilibrate_steps;
-    if is_measured(&job.out, &base, &protocol, settings.solver, job.part.seeds) {
+    let (base, protocol) = job.base_and_protocol()?;
+    if job.is_measured(settings.solver)? {
         return Ok(());
     }
     let lammps = lammps_of(settings)?;
@@ -244,7 +236,10 @@ fn run_modulus_job(job: &ModulusJob, run: &PartRun) -> Result<(), PaperRunError>
         keep_noise_seed: false,
         solver: settings.solver,
         lammps: lammps.as_ref(),
-        jobs: settings.jobs.unwrap_or(cores() / per_network).max(1),
+        jobs: settings
+            .jobs
+            .unwrap_or(crate::study::machine::cores() / per_network)
+            .max(1),
         reuse: true,
         stop: Some(run.stop),
         on_network_done: None,
