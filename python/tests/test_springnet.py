@@ -232,7 +232,13 @@ def test_ctrl_c_interrupts_and_the_folder_resumes(tmp_path):
     sent = []
 
     def interrupt():
-        time.sleep(0.7)
+        # Once the run is under way: its trace has rows (a few ms into a run of seconds).
+        trace = out / "trace.csv"
+        deadline = time.perf_counter() + 60
+        while time.perf_counter() < deadline:
+            if trace.exists() and trace.read_text().count("\n") > 2:
+                break
+            time.sleep(0.01)
         sent.append(time.perf_counter())
         signal.pthread_kill(main, signal.SIGINT)
 
