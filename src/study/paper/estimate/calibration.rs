@@ -16,10 +16,15 @@ use thiserror::Error;
 /// The calibration's file in the output folder.
 pub const CALIBRATION_FILE: &str = "calibration.json";
 
-/// The network a calibration runs on: p = 0.65, lambda = 0.03, T* = 1e-5, rupture checks on (at
-/// rest, where nothing breaks at this T*). The cost of a step grows with the bonds: at p = 0.90
-/// a network has 1.4 times as many, at 0.50 0.8 times.
+/// The network a calibration runs on: p = 0.65, lambda = 0.03, T* = 1e-5, pulled with rupture
+/// checks as a fracture run is, but slowly enough ([`CALIBRATION_RATE`]) to stay far from
+/// failure. The cost of a step grows with the bonds: at p = 0.90 a network has 1.4 times as
+/// many, at 0.50 0.8 times.
 const CALIBRATION_P: f64 = 0.65;
+
+/// The calibration's strain rate (1 / tau): its longest run (1e5 steps at dt = 0.02) ends at
+/// 2 % strain, before any network it runs fails.
+const CALIBRATION_RATE: f64 = 1e-5;
 
 /// A calibration could not be made.
 #[derive(Debug, Error)]
@@ -186,7 +191,7 @@ fn this_cpu() -> String {
 }
 
 /// Pairs of short runs at `size` on `scheme`, of n and 2n steps (n about 1e7 node-steps, at
-/// least 50 steps, a whole number of rupture intervals): a pair's difference is the cost of n
+/// least 50 steps, a whole number of trace intervals): a pair's difference is the cost of n
 /// steps, and what the shorter run took beyond that its cost besides the steps. The median of
 /// three pairs: one run's time varies by about 20 % on a shared machine. A difference that
 /// noise makes smaller than half the longer run's mean rate is taken at that floor.
@@ -198,7 +203,7 @@ fn measure(
     let base = calibration_scene(size, scheme, 0.0).validate();
     let every = base
         .map_err(|source| CalibrationError::Scene { size, source })?
-        .break_every as f64;
+        .thermo as f64;
     let n = ((1e7 / (size * size) as f64).clamp(50.0, 50_000.0) / every).ceil() * every;
     let tau = n * scheme.spec().dt;
     let mut per_tau = Vec::new();
@@ -220,8 +225,8 @@ fn measure(
     })
 }
 
-/// The calibration's scene: `steps` steps at rest with rupture checks (an equilibration with
-/// breaking on), then one trace interval of extension.
+/// The calibration's scene: `steps` steps of slow extension with rupture checks, no
+/// equilibration.
 fn calibration_scene(size: usize, scheme: Scheme, steps: f64) -> Scene {
     let dt = scheme.spec().dt;
     Scene::default_scene().overlay(&Scene {
@@ -229,10 +234,9 @@ fn calibration_scene(size: usize, scheme: Scheme, steps: f64) -> Scene {
         p: Some(CALIBRATION_P),
         tstar: Some(1e-5),
         lambda: Some(0.03),
-        erate: Some(super::super::RATE),
-        max_strain: Some(0.1 * super::super::RATE),
-        equilibrate: Some(steps * dt),
-        break_during_equilibration: Some(true),
+        erate: Some(CALIBRATION_RATE),
+        max_strain: Some(steps.max(1.0) * dt * CALIBRATION_RATE),
+        equilibrate: Some(0.0),
         until_failure: Some(false),
         scheme: Some(scheme),
         seed: Some(1),
@@ -240,7 +244,7 @@ fn calibration_scene(size: usize, scheme: Scheme, steps: f64) -> Scene {
     })
 }
 
-/// Wall seconds of the calibration's run of `steps` steps at rest at `size` on `scheme`.
+/// Wall seconds of the calibration's run of `steps` steps at `size` on `scheme`.
 fn timed_run(
     size: usize,
     scheme: Scheme,
