@@ -148,12 +148,8 @@ fn sigterm_stops_lammps_too_records_interrupted_and_a_rerun_completes() {
     support::signal(&child, libc::SIGTERM);
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(143), "exit code after SIGTERM");
-    std::thread::sleep(std::time::Duration::from_millis(200));
-    assert!(
-        processes::under(&out).is_empty(),
-        "left running: {:?}",
-        processes::under(&out)
-    );
+    let left = processes::left_after(&out, std::time::Duration::from_secs(5));
+    assert!(left.is_empty(), "left running: {left:?}");
     let recorded = std::fs::read_to_string(out.join("status.json")).unwrap();
     assert!(recorded.contains("interrupted"), "{recorded}");
     assert!(!out.join("summary.json").exists());

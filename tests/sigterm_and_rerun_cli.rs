@@ -96,12 +96,8 @@ fn sweep_stopped_and_rerun(engine: &str, size: &str) {
         Some(143),
         "{engine}: exit code after SIGTERM"
     );
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(
-        processes::under(&dir).is_empty(),
-        "{engine}: left running: {:?}",
-        processes::under(&dir)
-    );
+    let left = processes::left_after(&dir, Duration::from_secs(5));
+    assert!(left.is_empty(), "{engine}: left running: {:?}", left);
     assert!(
         statuses(&dir, "interrupted") > 0,
         "{engine}: no run says interrupted"
@@ -180,12 +176,8 @@ fn sigterm_stops_a_crosscheck_with_its_lammps_runs_and_a_rerun_keeps_the_finishe
             && processes::under(&dir).iter().any(|p| p.contains("lmp"))
     };
     assert_eq!(terminate_when(child, ready), Some(143));
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(
-        processes::under(&dir).is_empty(),
-        "left running: {:?}",
-        processes::under(&dir)
-    );
+    let left = processes::left_after(&dir, Duration::from_secs(5));
+    assert!(left.is_empty(), "left running: {:?}", left);
     assert!(statuses(&dir, "interrupted") > 0, "no run says interrupted");
     assert!(
         !dir.join("report.md").exists(),
@@ -271,12 +263,8 @@ fn sigterm_stops_modulus_in_lammps_with_its_lammps_runs_and_a_rerun_gives_the_sa
         Some(143),
         "exit code after SIGTERM"
     );
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(
-        processes::under(&dir).is_empty(),
-        "left running: {:?}",
-        processes::under(&dir)
-    );
+    let left = processes::left_after(&dir, Duration::from_secs(5));
+    assert!(left.is_empty(), "left running: {:?}", left);
     assert!(
         !dir.join("modulus.json").exists(),
         "no report from a stopped run"

@@ -38,9 +38,15 @@ pub enum RunnerError {
     #[error("LAMMPS stopped with an error: {line}\n  (log: {log})")]
     LammpsError { line: String, log: String },
     #[error(
-        "LAMMPS exited with status {status} without an ERROR line (killed or crashed?); log: {log}"
+        "LAMMPS exited with status {status} without an ERROR line (killed or crashed?); log: \
+         {log}; the end of its output:\n{tail}"
     )]
-    Crashed { status: String, log: String },
+    Crashed {
+        status: String,
+        log: String,
+        /// The last lines LAMMPS (and MPI) printed, from lmp.out.
+        tail: String,
+    },
     #[error("starting LAMMPS: {0}")]
     Io(#[from] std::io::Error),
     /// Stopped by a signal: LAMMPS (and everything it started) was stopped too.
@@ -141,7 +147,7 @@ impl Lammps {
                 .env("OMPI_MCA_rmaps_base_oversubscribe", "1");
             c
         } else {
-            serial(&self.lmp)
+            Command::new(&self.lmp)
         };
         let out = std::fs::File::create(dir.join("lmp.out"))?;
         if stop.is_some() {
@@ -236,9 +242,11 @@ impl Lammps {
             });
         }
         if !status.success() {
+            let lines: Vec<&str> = output.lines().filter(|l| !l.trim().is_empty()).collect();
             return Err(RunnerError::Crashed {
                 status: status.to_string(),
                 log: log.display().to_string(),
+                tail: lines[lines.len().saturating_sub(8)..].join("\n"),
             });
         }
         let loop_seconds = loop_seconds_of_output(&output);
@@ -262,7 +270,7 @@ impl Lammps {
 
     /// The version line LAMMPS prints ("LAMMPS (29 Sep 2021 - Update 2)").
     pub fn version(&self) -> Option<String> {
-        let out = serial(&self.lmp)
+        let out = Command::new(&self.lmp)
             .arg("-h")
             .stdin(Stdio::null())
             .output()
@@ -294,20 +302,6 @@ pub fn version_of_output(output: &str) -> Option<String> {
         .lines()
         .find_map(|l| l.trim().strip_prefix("LAMMPS (")?.strip_suffix(')'))
         .map(str::to_string)
-}
-
-/// A serial `lmp` command. Open MPI (Debian's LAMMPS links it) starts a helper daemon, `orted`,
-/// for a program launched without mpirun: it costs about 2.4 s per launch and runs in its own
-/// session, out of reach of a stop sent to the run's process group. Told to stay isolated, the
-/// singleton starts none; a value the user set in the environment is kept. Other MPI
-/// implementations ignore the variable.
-fn serial(lmp: &Path) -> Command {
-    let mut cmd = Command::new(lmp);
-    const ISOLATED: &str = "OMPI_MCA_ess_singleton_isolated";
-    if std::env::var_os(ISOLATED).is_none() {
-        cmd.env(ISOLATED, "1");
-    }
-    cmd
 }
 
 /// SIGTERM to the child's process group, SIGKILL after two seconds if it is still there.

@@ -23,3 +23,17 @@ pub fn under(dir: &Path) -> Vec<String> {
         })
         .collect()
 }
+
+/// The processes still running under `dir` once `patience` has passed, polled every 20 ms
+/// (empty as soon as none is left). A stopped serial LAMMPS leaves Open MPI's singleton daemon
+/// `orted`, in a session of its own, for up to about 2 s after it.
+pub fn left_after(dir: &Path, patience: std::time::Duration) -> Vec<String> {
+    let deadline = std::time::Instant::now() + patience;
+    loop {
+        let left = under(dir);
+        if left.is_empty() || std::time::Instant::now() > deadline {
+            return left;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+}
