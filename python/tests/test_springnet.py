@@ -225,7 +225,16 @@ def test_bad_files_raise_the_command_line_message(tmp_path):
 # --- a well-behaved extension -------------------------------------------------------------
 
 
-def test_ctrl_c_interrupts_and_the_folder_resumes(tmp_path):
+@pytest.fixture
+def python_ctrl_c():
+    """Python's own Ctrl-C handler, as an interactive session has it: a process started in the
+    background (`make test &`) inherits SIGINT ignored, and Python then installs none."""
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, previous)
+
+
+def test_ctrl_c_interrupts_and_the_folder_resumes(tmp_path, python_ctrl_c):
     scene = springnet.Scene(**LONG)
     out = tmp_path / "run"
     main = threading.main_thread().ident
