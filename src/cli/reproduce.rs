@@ -167,15 +167,7 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
                     continue;
                 }
                 Ok(None) => {}
-                Err(e) if e.is_stop() => {
-                    let context = format!("stopped by {}", stop.name());
-                    return Err(Failure::stopped(
-                        &stop,
-                        anyhow::Error::new(e).context(context),
-                    ));
-                }
-                Err(e) if e.is_numerical() => return Err(Failure::numerical(e)),
-                Err(e) => return Err(Failure::input(e)),
+                Err(e) => return Err(failure((e.is_stop(), e.is_numerical()), e, &stop)),
             }
         }
         let estimate = estimates.as_deref().map(|e| (e, estimator.calibration()));
@@ -223,13 +215,22 @@ fn request(args: &ReproduceArgs, figure: Figure) -> Reproduce {
 const NOT_ESTIMATED: &str = "estimate: not made for --engine lammps (the calibration times the \
                              native solver)";
 
-/// The exit of an estimate that failed: stopped (130/143), a calibration run that became
-/// unstable (3), else bad input (2).
+/// The exit of an estimate that failed ([`failure`]).
 fn estimate_failure(e: EstimateError, stop: &StopSignal) -> Failure {
-    if e.is_stop() {
+    failure((e.is_stop(), e.is_numerical()), e, stop)
+}
+
+/// The exit of a failure that is `(stopped, numerical)`: stopped by a signal (130/143), a run
+/// that became unstable (3), else bad input (2).
+fn failure(
+    (stopped, numerical): (bool, bool),
+    e: impl std::error::Error + Send + Sync + 'static,
+    stop: &StopSignal,
+) -> Failure {
+    if stopped {
         let context = format!("stopped by {}", stop.name());
         Failure::stopped(stop, anyhow::Error::new(e).context(context))
-    } else if e.is_numerical() {
+    } else if numerical {
         Failure::numerical(e)
     } else {
         Failure::input(e)

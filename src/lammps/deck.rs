@@ -312,28 +312,23 @@ pub fn render(
         "# (none: --equilibrate 0)".to_string()
     };
     let screen_every = (cfg.deform_steps / 20).max(cfg.thermo).max(1);
+    let (numbering, reset) = match deformation_start(cfg) {
+        0 => (
+            "step 0 is its start".to_string(),
+            "reset_timestep  0".to_string(),
+        ),
+        start => (
+            format!("its steps go on from the equilibration's, step {start} is its start"),
+            "# (no reset_timestep: LAMMPS refuses it while the bond dump is active)".to_string(),
+        ),
+    };
     let mut fields = common_fields(cfg)?;
     fields.extend([
         ("header", header),
         ("thermo_screen", screen_every.to_string()),
         ("equilibrate", equilibrate),
-        (
-            "deformation_numbering",
-            match deformation_start(cfg) {
-                0 => "step 0 is its start".to_string(),
-                start => {
-                    format!("its steps go on from the equilibration's, step {start} is its start")
-                }
-            },
-        ),
-        (
-            "reset_timestep",
-            match deformation_start(cfg) {
-                0 => "reset_timestep  0".to_string(),
-                _ => "# (no reset_timestep: LAMMPS refuses it while the bond dump is active)"
-                    .to_string(),
-            },
-        ),
+        ("deformation_numbering", numbering),
+        ("reset_timestep", reset),
         ("erate", num(cfg.strain_rate)),
         ("deform_steps", cfg.deform_steps.to_string()),
         ("thermo", cfg.thermo.to_string()),

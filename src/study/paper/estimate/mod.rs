@@ -165,6 +165,21 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
     (n > 0).then(|| sum / n as f64)
 }
 
+/// The mean of `value` over the `runs` (each at its lattice size `size_of`) at the size nearest
+/// `size`; `None` without runs.
+fn mean_at_nearest_size<'r, R: 'r>(
+    runs: impl Iterator<Item = &'r R> + Clone,
+    size: usize,
+    size_of: impl Fn(&R) -> usize,
+    value: impl Fn(&R) -> f64,
+) -> Option<f64> {
+    let nearest = runs
+        .clone()
+        .map(&size_of)
+        .min_by_key(|&l| l.abs_diff(size))?;
+    mean(runs.filter(|r| size_of(r) == nearest).map(value))
+}
+
 /// An estimate over several parts: the machine's calibration (measuring the sizes and schemes
 /// it lacks, cached in the output folder after each), and the runs counted so far (a run that
 /// two parts or figures share, in one pool, is counted once).
@@ -335,17 +350,11 @@ fn run_tau(
     if let Some(tau) = mean(here.iter().map(|f| f.tau)) {
         return Some(tau);
     }
-    let nearest = finished
-        .iter()
-        .filter(&same)
-        .map(|f| f.size)
-        .min_by_key(|&l| l.abs_diff(cfg.size))?;
-    mean(
-        finished
-            .iter()
-            .filter(&same)
-            .filter(|f| f.size == nearest)
-            .map(|f| f.tau),
+    mean_at_nearest_size(
+        finished.iter().filter(&same),
+        cfg.size,
+        |f| f.size,
+        |f| f.tau,
     )
 }
 

@@ -3,7 +3,7 @@
 //! finished run of.
 
 use super::super::Part;
-use super::mean;
+use super::mean_at_nearest_size;
 use crate::scene::RunConfig;
 use serde::Deserialize;
 
@@ -94,24 +94,18 @@ pub(super) fn prior_tau(part: &Part, cfg: &RunConfig, prior: &[PriorRun]) -> Opt
             && r.strain_rate == part.strain_rate
             && r.damp == part.damp
     };
-    let nearest = prior
-        .iter()
-        .filter(same)
-        .map(|r| r.size)
-        .min_by_key(|&l| l.abs_diff(cfg.size))?;
     let equilibration = cfg.equilibrate_steps as f64 * cfg.dt;
     let deformation = cfg.deform_steps as f64 * cfg.dt;
-    mean(
-        prior
-            .iter()
-            .filter(same)
-            .filter(|r| r.size == nearest)
-            .map(|r| {
-                let strain = r
-                    .failure_strain
-                    .map_or(cfg.max_strain, |s| s.min(cfg.max_strain));
-                equilibration + (strain / cfg.strain_rate).min(deformation)
-            }),
+    mean_at_nearest_size(
+        prior.iter().filter(same),
+        cfg.size,
+        |r| r.size,
+        |r| {
+            let strain = r
+                .failure_strain
+                .map_or(cfg.max_strain, |s| s.min(cfg.max_strain));
+            equilibration + (strain / cfg.strain_rate).min(deformation)
+        },
     )
 }
 
