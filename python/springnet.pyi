@@ -120,7 +120,7 @@ class Scene:
     - break_every (int, steps): rupture checks every N steps, whatever dt is.
     - thermo (int, steps): trace rows every N steps, whatever dt is.
     - scheme (str): "paper" (the lammps integrator at dt = 0.001 tau) or "fast" (GJF at
-      dt = 0.02 tau, the validated fast path).
+      dt = 0.02 tau, 0.01 tau below damp = 0.02 tau: the validated fast path).
     - seed (int): network seed (which bonds are kept).
     - noise_seed (int): thermal-noise seed, 1 ... 900000000; derived from seed when not set.
     - noise (str): "fast" (counter-based, independent of the thread count) or "lammps"

@@ -425,3 +425,64 @@ fn the_physics_of_the_small_scene_does_not_change_with_dt() {
         "rupture checks every 1 tau should differ:\n{text}"
     );
 }
+
+#[test]
+fn scheme_fast_against_a_strong_friction_takes_its_smaller_step_and_lammps_runs_its_deck() {
+    use springnet::scene::FAST_SCHEME;
+    let tmp = tempfile::tempdir().unwrap();
+    let dt = FAST_SCHEME.dt_at(0.01).unwrap();
+    assert!(
+        dt < FAST_SCHEME.dt,
+        "a smaller step than at the paper's friction"
+    );
+    let fast = tmp.path().join("fast");
+    let o = run(&fast, &["--scheme", "fast", "--damp", "0.01"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s = summary(&fast);
+    assert_eq!(
+        (
+            s["scheme"]["name"].as_str(),
+            s["scheme"]["integrator"].as_str(),
+            s["scheme"]["dt"].as_f64(),
+            s["scheme"]["break_every"].as_u64()
+        ),
+        (
+            Some("fast"),
+            Some("gjf"),
+            Some(dt),
+            Some((0.1 / dt).round() as u64)
+        )
+    );
+    // A stronger friction than validated is refused, naming the flag, with nothing written.
+    let refused = tmp.path().join("refused");
+    let o = run(&refused, &["--scheme", "fast", "--damp", "0.005"]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("--damp 0.005"), "{stderr}");
+    assert!(!refused.exists());
+    // The deck says which step it chose, and LAMMPS runs it with the same trace rows.
+    let lmp = tmp.path().join("lmp");
+    let mut args = vec!["lammps"];
+    args.extend_from_slice(TINY);
+    args.extend_from_slice(&["--scheme", "fast", "--damp", "0.01", "--out"]);
+    args.push(lmp.to_str().unwrap());
+    let o = springnet(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let input = std::fs::read_to_string(lmp.join("deck/in.springnet"))
+        .or_else(|_| std::fs::read_to_string(lmp.join("in.springnet")))
+        .unwrap();
+    assert!(
+        input.contains(&format!("timestep        {dt}"))
+            && input.contains("gjf vhalf")
+            && input.contains(&format!("scheme fast: Gjf integrator at dt = {dt} tau")),
+        "{input}"
+    );
+    let rows = |dir: &Path| {
+        let text = std::fs::read_to_string(dir.join("trace.csv")).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').next().unwrap().to_string())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(rows(&lmp), rows(&fast), "the same trace rows (steps)");
+}

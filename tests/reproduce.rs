@@ -647,8 +647,8 @@ fn emitting_slurm_writes_an_array_per_part_and_a_submit_script() {
         "{array}"
     );
     assert!(!tmp.path().join("linear/part2").exists());
-    // A part the fast path is not defined for goes to the paper's scheme: the supplement's
-    // friction damp = 0.01 (GJF needs dt < 2 damp).
+    // Every friction of the supplement's figure S4 runs on the fast path, damp = 0.01 included
+    // (at its smaller step, which the run folder's summary states).
     let o = springnet(&[
         "reproduce",
         "driving",
@@ -667,18 +667,11 @@ fn emitting_slurm_writes_an_array_per_part_and_a_submit_script() {
         .filter(|l| l.trim_start().starts_with("sweep "))
         .collect();
     assert!(
-        sweeps
-            .iter()
-            .any(|c| c.contains("--damp 0.01 ") && c.contains("--scheme paper")),
+        sweeps.iter().any(|c| c.contains("--damp 0.01 "))
+            && sweeps.iter().all(|c| c.contains("--scheme fast")),
         "{plan}"
     );
-    assert!(
-        sweeps
-            .iter()
-            .filter(|c| !c.contains("--damp 0.01 "))
-            .all(|c| c.contains("--scheme fast")),
-        "{plan}"
-    );
+    assert!(!plan.contains("run on the paper's scheme"), "{plan}");
     assert!(
         !fig.join("figures").exists(),
         "nothing drawn before the arrays ran"

@@ -190,6 +190,22 @@ impl Scene {
         py.import("json")?.call_method1("loads", (text,))
     }
 
+    /// A scene from the text of a scene file (what pickling a scene stores).
+    #[staticmethod]
+    fn _from_toml_text(text: &str) -> PyResult<Scene> {
+        let scene = Scene {
+            inner: CoreScene::from_toml(text, "springnet.Scene").map_err(bad_input)?,
+        };
+        scene.validated()?;
+        Ok(scene)
+    }
+
+    /// Pickling (multiprocessing, concurrent.futures): the scene as its scene-file text.
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let rebuild = slf.get_type().getattr("_from_toml_text")?;
+        Ok((rebuild, (slf.get().to_toml()?,)))
+    }
+
     fn __repr__(&self) -> PyResult<String> {
         let value =
             toml::Value::try_from(&self.inner).map_err(|e| PyValueError::new_err(e.to_string()))?;

@@ -180,6 +180,20 @@ def test_every_scene_key_round_trips_through_toml(tmp_path):
     assert springnet.Scene(size=None) == springnet.Scene()
 
 
+def test_a_scene_pickles_so_that_a_process_pool_can_take_it():
+    import multiprocessing
+    import pickle
+    from concurrent.futures import ProcessPoolExecutor
+
+    for keys in EVERY_KEY:
+        scene = springnet.Scene(**keys)
+        assert pickle.loads(pickle.dumps(scene)) == scene
+    scene = springnet.Scene(size=8, tstar=1e-5, seed=3)
+    spawn = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=spawn) as pool:
+        assert pool.submit(springnet.Scene.as_dict, scene).result() == scene.as_dict()
+
+
 BAD_FLAGS = [
     (["--size", "3"], dict(size=3)),
     (["--tstar", "-1"], dict(tstar=-1.0)),

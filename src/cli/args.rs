@@ -110,7 +110,8 @@ pub struct SceneArgs {
     #[arg(long, value_enum)]
     pub integrator: Option<springnet::integrate::IntegratorKind>,
     /// Integrator and timestep by name: paper (lammps at dt = 0.001, the default: what LAMMPS
-    /// users compare with) or fast (gjf at dt = 0.02, the validated fast path: docs/accuracy.md).
+    /// users compare with) or fast (gjf at dt = 0.02, 0.01 below damp = 0.02; the validated
+    /// fast path: docs/accuracy.md).
     /// Not together with --integrator or --dt (to refine a scheme, give those two instead).
     #[arg(long, value_enum, conflicts_with_all = ["integrator", "dt"])]
     pub scheme: Option<springnet::scene::Scheme>,

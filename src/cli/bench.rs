@@ -23,9 +23,20 @@ pub struct BenchArgs {
     pub report: PathBuf,
     /// Lattice sizes of the time-to-answer table (wall seconds per simulated tau: LAMMPS with the
     /// paper's scheme, LAMMPS's own gjf at the fast path's dt, the native mirror, the native fast
-    /// path), comma-separated; empty to skip it.
-    #[arg(long, value_delimiter = ',', default_value = "64,128,256,512")]
+    /// path), comma-separated; the flag alone (no sizes) skips it.
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "64,128,256,512")]
     pub answer_sizes: Vec<usize>,
+    /// Lattice sizes of the time-to-answer table at figure S4's strongest friction, damp = 0.01
+    /// (the fast path's smallest validated damping time), comma-separated; the flag alone skips it.
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "128")]
+    pub strong_friction_sizes: Vec<usize>,
+    /// Lattice sizes of the two-thread table (one fast-path run on 1 and on 2 threads, in
+    /// alternating pairs), comma-separated; the flag alone skips it.
+    #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "512,1024")]
+    pub thread_sizes: Vec<usize>,
+    /// Alternating pairs of 1- and 2-thread runs per size of the two-thread table.
+    #[arg(long, default_value_t = 5)]
+    pub thread_pairs: usize,
     /// Print only the file written (the tables go to the report all the same).
     #[arg(long)]
     pub quiet: bool,
@@ -44,6 +55,9 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
         report: args.report,
         answer_sizes: args.answer_sizes,
         figure_run: args.figure_run,
+        strong_friction_sizes: args.strong_friction_sizes,
+        thread_sizes: args.thread_sizes,
+        thread_pairs: args.thread_pairs,
         exe: std::env::current_exe().map_err(Failure::input)?,
     };
     let quiet = args.quiet;

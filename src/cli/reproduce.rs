@@ -34,7 +34,8 @@ pub struct ReproduceArgs {
     /// (p, lambda) pair each); the figures say so.
     #[arg(long, value_delimiter = ',', value_name = "P,...")]
     pub p_values: Vec<f64>,
-    /// fast: GJF at dt = 0.02, validated against the paper's scheme (docs/accuracy.md);
+    /// fast: GJF at dt = 0.02 (0.01 at damp = 0.01), validated against the paper's scheme
+    /// (docs/accuracy.md);
     /// paper: LAMMPS's scheme at dt = 0.001.
     #[arg(long, value_enum, default_value = "fast")]
     pub scheme: Scheme,

@@ -50,9 +50,8 @@ pub struct LatticeForces {
     /// Whether every bond is stored by its slot's owner and the list runs in slot order (owner,
     /// then direction), as generated networks have it: then a slot finds its list position.
     owners_store: bool,
-    /// Scratch of [`LatticeForces::stretched_bonds`]: list positions, flags of one row.
+    /// Scratch of [`LatticeForces::stretched_bonds`]: the list positions found.
     stretched: Vec<usize>,
-    flags: Vec<u8>,
 }
 
 /// Column offset of the partner of direction `d` (0 east, 1 upper-left, 2 upper-right) in the
@@ -83,7 +82,6 @@ impl LatticeForces {
             row_tallies: Vec::new(),
             owners_store: false,
             stretched: Vec::new(),
-            flags: Vec::new(),
         };
         kernel.reindex(bonds).then_some(kernel)
     }

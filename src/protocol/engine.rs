@@ -345,7 +345,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// The setup at the start of every LAMMPS `run`: wrap and build, spring forces with the
     /// virial, then the thermostat's force (which draws one set of random numbers).
     pub fn setup(&mut self) {
-        self.rebuild.build(&self.cell, &mut self.nodes);
+        self.rebuild
+            .build(&self.cell, &mut self.nodes, &self.threads);
         self.spring_forces(true);
         self.integrator
             .setup(&mut self.nodes, &mut self.noise, &self.threads);
@@ -370,9 +371,14 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             let (cell, x, y) = (&self.cell, &self.nodes.x, &self.nodes.y);
             // The lattice kernel narrows the check to the bonds its slots find stretched.
             let maybe = match &mut self.kernel {
-                Kernel::Lattice(l) if z.is_none() && !breaker.is_by_kind() => {
-                    l.stretched_bonds(cell, x, y, &self.bonds, breaker.max_length_sq)
-                }
+                Kernel::Lattice(l) if z.is_none() && !breaker.is_by_kind() => l.stretched_bonds(
+                    cell,
+                    x,
+                    y,
+                    &self.bonds,
+                    breaker.max_length_sq,
+                    &self.threads,
+                ),
                 _ => None,
             };
             match maybe {
@@ -395,7 +401,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             &self.threads,
             seen,
         ) {
-            self.rebuild.build(&self.cell, &mut self.nodes);
+            self.rebuild
+                .build(&self.cell, &mut self.nodes, &self.threads);
         }
         self.reindex();
         let fused = self.fuse

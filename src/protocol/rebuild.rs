@@ -6,8 +6,9 @@
 
 use crate::cell::Cell;
 use crate::integrate::{beyond, Nodes, Watch};
-use crate::parallel::Threads;
+use crate::parallel::{Shared, Threads};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 
 crate::simd::multiversion! {
     /// Whether any node moved farther than sqrt(limit) from where it was held (no early exit,
@@ -161,37 +162,59 @@ impl Rebuild {
     /// Largest squared displacement of a node between two builds (length^2): since the last
     /// build, or between any two earlier ones (so a check right after a build still sees a
     /// jump before it).
-    pub fn largest_move_sq(&self, nodes: &Nodes) -> f64 {
-        self.move_since_build_sq(nodes)
+    pub fn largest_move_sq(&self, nodes: &Nodes, threads: &Threads) -> f64 {
+        self.move_since_build_sq(nodes, threads)
             .max(self.largest_build_move_sq)
     }
 
-    fn move_since_build_sq(&self, nodes: &Nodes) -> f64 {
-        let moved = nodes
-            .x
-            .iter()
-            .zip(&nodes.y)
-            .zip(self.x_hold.iter().zip(&self.y_hold));
-        moved.fold(0.0f64, |m, ((x, y), (hx, hy))| {
-            m.max((x - hx) * (x - hx) + (y - hy) * (y - hy))
-        })
+    /// The largest squared move since the last build, over node ranges on `threads` (a maximum
+    /// is the same in any grouping).
+    fn move_since_build_sq(&self, nodes: &Nodes, threads: &Threads) -> f64 {
+        let largest = Mutex::new(0.0f64);
+        threads.for_ranges(nodes.len(), |lo, hi| {
+            let moved = nodes.x[lo..hi]
+                .iter()
+                .zip(&nodes.y[lo..hi])
+                .zip(self.x_hold[lo..hi].iter().zip(&self.y_hold[lo..hi]));
+            let part = moved.fold(0.0f64, |m, ((x, y), (hx, hy))| {
+                m.max((x - hx) * (x - hx) + (y - hy) * (y - hy))
+            });
+            let mut largest = largest.lock().unwrap_or_else(|e| e.into_inner());
+            *largest = largest.max(part);
+        });
+        largest.into_inner().unwrap_or_else(|e| e.into_inner())
     }
 
-    /// A build: wrap every node into the box (LAMMPS `Domain::pbc`) and remember positions and box.
-    pub fn build(&mut self, cell: &Cell, nodes: &mut Nodes) {
+    /// A build: wrap every node into the box (LAMMPS `Domain::pbc`) and remember positions and
+    /// box; node by node, over ranges on `threads`.
+    pub fn build(&mut self, cell: &Cell, nodes: &mut Nodes, threads: &Threads) {
         if self.count > 0 {
             self.largest_build_move_sq = self
                 .largest_build_move_sq
-                .max(self.move_since_build_sq(nodes));
+                .max(self.move_since_build_sq(nodes, threads));
         }
-        for x in nodes.x.iter_mut() {
-            *x = cell.wrap(0, *x);
-        }
-        for y in nodes.y.iter_mut() {
-            *y = cell.wrap(1, *y);
-        }
-        self.x_hold.copy_from_slice(&nodes.x);
-        self.y_hold.copy_from_slice(&nodes.y);
+        let n = nodes.len();
+        let (xs, ys) = (Shared::new(&mut nodes.x), Shared::new(&mut nodes.y));
+        let (hx, hy) = (Shared::new(&mut self.x_hold), Shared::new(&mut self.y_hold));
+        threads.for_ranges(n, |lo, hi| {
+            // SAFETY: disjoint ranges of four columns of n nodes each.
+            let (xs, ys, hx, hy) = unsafe {
+                (
+                    xs.slice(lo, hi),
+                    ys.slice(lo, hi),
+                    hx.slice(lo, hi),
+                    hy.slice(lo, hi),
+                )
+            };
+            for (x, held) in xs.iter_mut().zip(hx.iter_mut()) {
+                *x = cell.wrap(0, *x);
+                *held = *x;
+            }
+            for (y, held) in ys.iter_mut().zip(hy.iter_mut()) {
+                *y = cell.wrap(1, *y);
+                *held = *y;
+            }
+        });
         self.lo_hold = cell.lo;
         self.hi_hold = cell.hi;
         self.ago = 0;

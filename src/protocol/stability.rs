@@ -57,7 +57,11 @@ pub(crate) fn check_stable<N: Noise + IsSilent, I: Integrator>(
         "positions or velocities are no longer finite"
     } else if max_length > half_box {
         "a bond is longer than half the box"
-    } else if engine.rebuild.largest_move_sq(&engine.nodes) > limits.jump * limits.jump {
+    } else if engine
+        .rebuild
+        .largest_move_sq(&engine.nodes, &engine.threads)
+        > limits.jump * limits.jump
+    {
         // Stable dynamics move a node less than the skin (0.3) between list rebuilds (hot
         // ones: less than the thermal reach); an unstable map can stay bounded (springs
         // folding through each other) but jumps.

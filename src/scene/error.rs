@@ -42,6 +42,16 @@ pub enum SceneError {
         ratio: String,
         fits: String,
     },
+    #[error(
+        "--damp {damp}: below the {scheme} scheme's smallest validated damping time, {min_damp} \
+            tau (docs/accuracy.md, \"Other frictions\"); give --scheme paper, or --integrator \
+            and a --dt of your own"
+    )]
+    BelowSchemesFriction {
+        damp: f64,
+        scheme: &'static str,
+        min_damp: f64,
+    },
     #[error("{first} and {second} set the same thing; give one of them")]
     Conflict {
         first: &'static str,

@@ -213,6 +213,40 @@ mod tests {
     }
 
     #[test]
+    fn the_fast_path_takes_a_smaller_step_against_a_strong_friction_and_refuses_a_stronger_one() {
+        let fast_at = |damp: f64| {
+            Scene::default_scene()
+                .overlay(&Scene {
+                    scheme: Some(Scheme::Fast),
+                    damp: Some(damp),
+                    ..Default::default()
+                })
+                .validate()
+        };
+        for (damp, dt) in [
+            (1.0, 0.02),
+            (0.1, 0.02),
+            (0.02, 0.02),
+            (0.019, 0.01),
+            (0.01, 0.01),
+        ] {
+            let c = fast_at(damp).unwrap();
+            assert_eq!((c.dt, c.scheme), (dt, Some(Scheme::Fast)), "damp {damp}");
+            // The rupture checks and trace rows stay every 0.1 tau.
+            assert_eq!(c.break_every, (0.1 / dt).round() as u64);
+        }
+        let err = fast_at(0.009).unwrap_err();
+        assert!(
+            matches!(err, SceneError::BelowSchemesFriction { .. })
+                && err.to_string().starts_with("--damp 0.009: ")
+                && err.to_string().contains("0.01 tau"),
+            "{err}"
+        );
+        assert_eq!(FAST_SCHEME.min_damp(), 0.01);
+        assert_eq!(PAPER_SCHEME.dt_at(1e-4), Some(PAPER_SCHEME.dt));
+    }
+
+    #[test]
     fn schemes_select_integrator_and_dt_and_a_lower_layers_scheme_can_be_refined() {
         use crate::integrate::IntegratorKind;
         let c = Scene::default_scene()
@@ -271,7 +305,7 @@ mod tests {
 
     #[test]
     fn gjf_needs_dt_below_twice_the_damping_time_and_the_fast_path_a_stable_mu() {
-        let err = scene("size = 8\nscheme = \"fast\"\ndamp = 0.01\n")
+        let err = scene("size = 8\nintegrator = \"gjf\"\ndt = 0.02\ndamp = 0.01\n")
             .validate()
             .unwrap_err();
         assert!(

@@ -1,6 +1,7 @@
 //! The named schemes: `paper` (LAMMPS's fix nve + fix langevin at dt = 0.001 tau, the
-//! reference) and `fast` (GJF at dt = 0.02 tau, the validated fast path), what validated each and
-//! up to which T*, and the stability rules behind them.
+//! reference) and `fast` (GJF at dt = 0.02 tau, 0.01 tau against a strong friction, the
+//! validated fast path), what validated each and up to which T*, and the stability rules behind
+//! them.
 
 use serde::{Deserialize, Serialize};
 
@@ -11,7 +12,8 @@ use serde::{Deserialize, Serialize};
 pub enum Scheme {
     /// The paper's scheme: LAMMPS's fix nve + fix langevin at dt = 0.001 tau (the mirror).
     Paper,
-    /// The validated fast path: GJF at dt = 0.02 tau ([`FAST_SCHEME`], docs/accuracy.md).
+    /// The validated fast path: GJF at dt = 0.02 tau, 0.01 tau below damp = 0.02 tau
+    /// ([`FAST_SCHEME`], docs/accuracy.md).
     Fast,
 }
 
@@ -22,8 +24,16 @@ pub struct SchemeSpec {
     pub name: &'static str,
     /// Integrator.
     pub integrator: crate::integrate::IntegratorKind,
-    /// Timestep (tau).
+    /// Timestep (tau) at the paper's friction (damp = 0.1 tau); [`SchemeSpec::dt_at`] gives the
+    /// one at any damp.
     pub dt: f64,
+    /// The smaller timesteps (tau) it falls back to, largest first, when `dt` would take a
+    /// larger step against the friction than validated (`max_damping_step`).
+    pub smaller_dts: &'static [f64],
+    /// The largest dt / (2 damp) at which it is validated (the friction's share of one step:
+    /// GJF's a = (1 - g) / (1 + g) with g = dt / (2 damp) must stay above 0); infinite for a
+    /// scheme whose step does not depend on the friction.
+    pub max_damping_step: f64,
     /// What validated it (or why it is the reference).
     pub validated_by: &'static str,
     /// The highest T* at which it was validated for the linear modulus protocol (infinite for
@@ -50,6 +60,21 @@ pub enum RunKind {
 }
 
 impl SchemeSpec {
+    /// The timestep (tau) this scheme takes at Langevin damping time `damp` (tau): the largest of
+    /// `dt` and `smaller_dts` whose dt / (2 damp) is at most `max_damping_step`, or `None`
+    /// (no validated step at so strong a friction).
+    pub fn dt_at(&self, damp: f64) -> Option<f64> {
+        std::iter::once(self.dt)
+            .chain(self.smaller_dts.iter().copied())
+            .find(|dt| dt / (2.0 * damp) <= self.max_damping_step * (1.0 + 1e-9))
+    }
+
+    /// The smallest damping time (tau) at which the scheme has a validated step.
+    pub fn min_damp(&self) -> f64 {
+        let smallest = self.smaller_dts.iter().copied().fold(self.dt, f64::min);
+        smallest / (2.0 * self.max_damping_step)
+    }
+
     /// The highest T* at which this scheme is validated for `kind`.
     pub fn validated_up_to(&self, kind: RunKind) -> f64 {
         match kind {
@@ -71,6 +96,8 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
     name: "paper",
     integrator: crate::integrate::IntegratorKind::Lammps,
     dt: 0.001,
+    smaller_dts: &[],
+    max_damping_step: f64::INFINITY,
     validated_by: "the reference: the paper's settings; serial LAMMPS follows it to 1e-8 \
         (tests/lammps_mirror.rs)",
     max_validated_tstar_modulus: f64::INFINITY,
@@ -80,7 +107,9 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
 };
 
 /// The validated fast path: GJF at dt = 0.02 tau (20x fewer steps than the paper's scheme),
-/// rupture checks and trace rows every 0.1 tau (5 steps) as in the paper. Validated by
+/// rupture checks and trace rows every 0.1 tau (5 steps) as in the paper; against a friction
+/// stronger than damp = 0.02 tau (figure S4's damp = 0.01), dt = 0.01 tau (10 steps per
+/// interval), validated down to damp = 0.01 tau. Validated by
 /// `springnet accuracy --grid` against the paper's scheme at dt = 0.001 (peak stress, phi_p and
 /// failure strain over T* = 1e-7 ... 3e-4 and p = 0.55 ... 0.9 at L = 16, 32 networks per point:
 /// docs/accuracy.md, "The fast path"; unbreakable: the stress at 10 to 100 % strain over
@@ -93,12 +122,18 @@ pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
     name: "fast",
     integrator: crate::integrate::IntegratorKind::Gjf,
     dt: 0.02,
+    // damp = 0.01 (figure S4's zeta = 100) at dt = 0.01, g = 0.5: docs/accuracy.md, "Other
+    // frictions" (dt = 0.0125, g = 0.625, differs there). Below damp = 0.02, dt = 0.02 would take
+    // a larger g than validated.
+    smaller_dts: &[0.01],
+    max_damping_step: 0.5,
     validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the \
         paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = \
         0.55 ... 0.9, L = 16, 32 networks per point; lambda = 0.1, 0.15, 0.3 up to 2/3 of \
         lambda^2 / 2; unbreakable: the stress along the curve, T* = 1e-8 ... 1e-2; the modulus \
-        protocol's E and Gamma_mech, T* = 1e-8 ... 1e-2, 12 networks per point); \
-        docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4, crosscheck_L128_T1e-5 \
+        protocol's E and Gamma_mech, T* = 1e-8 ... 1e-2, 12 networks per point; the frictions \
+        damp = 0.03 ... 1 at dt = 0.02 and damp = 0.01 at dt = 0.01, T* = 1e-9 and 1e-5, erate \
+        0.001, \"Other frictions\"); docs/crosscheck.md and reference_data/crosscheck_L128_T1e-4, crosscheck_L128_T1e-5 \
         against LAMMPS",
     // The modulus grid: E and Gamma_mech over T* = 1e-8 ... 1e-2, p = 0.55 ... 0.9 (docs/accuracy.md,
     // "The linear modulus protocol").
@@ -142,10 +177,14 @@ impl Scheme {
         }
     }
 
-    /// The named scheme that `integrator` at `dt` is, if any.
-    pub fn matching(integrator: crate::integrate::IntegratorKind, dt: f64) -> Option<Scheme> {
+    /// The named scheme that `integrator` at `dt` is at damping time `damp` (tau), if any.
+    pub fn matching(
+        integrator: crate::integrate::IntegratorKind,
+        dt: f64,
+        damp: f64,
+    ) -> Option<Scheme> {
         [Scheme::Paper, Scheme::Fast]
             .into_iter()
-            .find(|s| s.spec().integrator == integrator && s.spec().dt == dt)
+            .find(|s| s.spec().integrator == integrator && s.spec().dt_at(damp) == Some(dt))
     }
 }

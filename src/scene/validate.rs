@@ -70,8 +70,17 @@ impl Scene {
         if let Some((first, second)) = self.conflict() {
             return Err(SceneError::Conflict { first, second });
         }
+        let damp = positive("--damp", self.damp.unwrap_or(0.1))?;
         let (integrator, dt) = match self.scheme {
-            Some(scheme) => (scheme.spec().integrator, scheme.spec().dt),
+            Some(scheme) => {
+                let spec = scheme.spec();
+                let dt = spec.dt_at(damp).ok_or(SceneError::BelowSchemesFriction {
+                    damp,
+                    scheme: spec.name,
+                    min_damp: spec.min_damp(),
+                })?;
+                (spec.integrator, dt)
+            }
             None => (
                 self.integrator.unwrap_or_default(),
                 self.dt.unwrap_or(PAPER_SCHEME.dt),
@@ -86,7 +95,6 @@ impl Scene {
                 "must be finite and >= 0 (tau)",
             ));
         }
-        let damp = positive("--damp", self.damp.unwrap_or(0.1))?;
         if integrator == crate::integrate::IntegratorKind::Gjf && !gjf_defined(dt, damp) {
             return Err(bad(
                 "--damp",
@@ -229,7 +237,7 @@ impl Scene {
             break_during_equilibration,
             threads,
             integrator,
-            scheme: Scheme::matching(integrator, dt),
+            scheme: Scheme::matching(integrator, dt, damp),
             break_stretch_by_type: self.break_stretch_by_type(unbreakable)?,
             rest_length: self.rest_length.unwrap_or_default(),
             mass: crate::units::MASS,

@@ -26,6 +26,14 @@ pub struct BenchOptions {
     pub answer_sizes: Vec<usize>,
     /// Also time the whole figure-1(b) fracture run natively both methods.
     pub figure_run: bool,
+    /// Lattice sizes of the time-to-answer table at the fast path's strongest validated friction
+    /// (figure S4's damp = 0.01); empty to skip it.
+    pub strong_friction_sizes: Vec<usize>,
+    /// Lattice sizes of the two-thread table (one fast-path run on 1 and on 2 threads); empty
+    /// to skip it.
+    pub thread_sizes: Vec<usize>,
+    /// Alternating pairs of 1- and 2-thread runs per size of that table.
+    pub thread_pairs: usize,
     /// The springnet binary whose whole-process runs are timed.
     pub exe: PathBuf,
 }
@@ -130,38 +138,42 @@ struct Method {
     dt: f64,
 }
 
-fn methods() -> Vec<Method> {
-    let fast = crate::scene::FAST_SCHEME;
-    let fast_flags = vec![
-        "--integrator".to_string(),
-        "gjf".to_string(),
-        "--dt".to_string(),
-        fast.dt.to_string(),
-    ];
+/// The four ways at Langevin damping time `damp` (tau): each scheme at its step for that
+/// friction ([`crate::scene::SchemeSpec::dt_at`]).
+fn methods(damp: f64) -> Vec<Method> {
+    let paper = crate::scene::PAPER_SCHEME.dt;
+    let fast = crate::scene::FAST_SCHEME
+        .dt_at(damp)
+        .unwrap_or(crate::scene::FAST_SCHEME.dt);
+    let with_damp = |flags: &[&str]| -> Vec<String> {
+        let mut v: Vec<String> = flags.iter().map(|s| s.to_string()).collect();
+        v.extend(["--damp".to_string(), damp.to_string()]);
+        v
+    };
     vec![
         Method {
             label: "LAMMPS, paper's scheme (dt 0.001)",
             command: "lammps",
-            flags: vec!["--scheme".into(), "paper".into()],
-            dt: crate::scene::PAPER_SCHEME.dt,
+            flags: with_damp(&["--scheme", "paper"]),
+            dt: paper,
         },
         Method {
             label: "LAMMPS gjf vhalf at the fast dt",
             command: "lammps",
-            flags: fast_flags,
-            dt: fast.dt,
+            flags: with_damp(&["--integrator", "gjf", "--dt", &fast.to_string()]),
+            dt: fast,
         },
         Method {
             label: "native mirror (paper's scheme)",
             command: "run",
-            flags: vec!["--scheme".into(), "paper".into()],
-            dt: crate::scene::PAPER_SCHEME.dt,
+            flags: with_damp(&["--scheme", "paper"]),
+            dt: paper,
         },
         Method {
             label: "native fast path (--scheme fast)",
             command: "run",
-            flags: vec!["--scheme".into(), "fast".into()],
-            dt: fast.dt,
+            flags: with_damp(&["--scheme", "fast"]),
+            dt: fast,
         },
     ]
 }
@@ -178,16 +190,17 @@ fn answer_window(atom_steps: f64, atoms: f64) -> f64 {
         .clamp(1.0, 50.0)
 }
 
-/// The time-to-answer table: wall seconds per simulated tau for each way, measured side by
-/// side at each size over the same simulated window ([`answer_window`]), with the ratios of
-/// LAMMPS's to the fast path's.
+/// The time-to-answer table at damping time `damp` (tau): wall seconds per simulated tau for
+/// each way, measured side by side at each of `sizes` over the same simulated window
+/// ([`answer_window`]), with the ratios of LAMMPS's to the fast path's.
 fn time_to_answer(
     options: &BenchOptions,
+    (sizes, damp): (&[usize], f64),
     tmp: &Path,
     have_lammps: bool,
     print_line: &dyn Fn(&str),
 ) -> Result<(String, Rates), BenchError> {
-    let methods = methods();
+    let methods = methods(damp);
     let mut table = String::from("| L | simulated tau (every way) | ");
     for w in &methods {
         let _ = write!(table, "{} (s/tau) | ", w.label);
@@ -197,7 +210,7 @@ fn time_to_answer(
     table += &"---|".repeat(methods.len() + 5);
     table += "\n";
     let mut rates = Vec::new();
-    for &size in &options.answer_sizes {
+    for &size in sizes {
         let atoms = (size * size) as f64;
         let window = answer_window(options.atom_steps, atoms);
         let mut row = Vec::new();
@@ -210,12 +223,12 @@ fn time_to_answer(
             let mut a = vec![w.command.to_string()];
             a.extend(scene_args_at(size, steps, w.dt));
             a.extend(w.flags.iter().cloned());
-            let out = tmp.join(format!("answer{size}_{k}"));
+            let out = tmp.join(format!("answer{size}_{damp}_{k}"));
             let t = timed_run(&options.exe, &a, &out)
                 .map_err(failed(format!("time to answer, L = {size}, {}", w.label)))?;
             row.push(t.ns * 1e-9 * atoms / w.dt);
         }
-        print_line(&format!("L = {size}: s/tau {row:?}"));
+        print_line(&format!("L = {size}, damp = {damp}: s/tau {row:?}"));
         let _ = write!(table, "| {size} | {window} | ");
         for r in &row {
             let _ = write!(table, "{} | ", crate::compare::report::sig(*r));
@@ -232,6 +245,72 @@ fn time_to_answer(
         rates.push((size, row));
     }
     Ok((table, rates))
+}
+
+/// The two-thread table: one fast-path run on 1 and on 2 threads, `thread_pairs` pairs per size
+/// in alternating order (1 then 2, 2 then 1, ...) so that a drift of the machine's speed falls on
+/// both sides, each pair's ratio, their median, and whether the pair's traces were identical.
+fn two_threads(
+    options: &BenchOptions,
+    tmp: &Path,
+    print_line: &dyn Fn(&str),
+) -> Result<String, BenchError> {
+    let dt = crate::scene::FAST_SCHEME.dt;
+    let mut table = String::from(
+        "| L | steps | pairs | 1T ns/atom-step (median) | 2T ns/atom-step (median) | ratio of \
+        each pair (1T / 2T) | median ratio | traces identical |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for &size in &options.thread_sizes {
+        let steps = ((options.atom_steps / (size * size) as f64) as u64)
+            .max(200)
+            .div_ceil(50)
+            * 50;
+        let mut base = vec!["run".to_string()];
+        base.extend(scene_args_at(size, steps, dt));
+        base.extend(["--scheme".to_string(), "fast".to_string()]);
+        let (mut one, mut two, mut ratios) = (Vec::new(), Vec::new(), Vec::new());
+        let mut identical = true;
+        for pair in 0..options.thread_pairs {
+            let mut ns = [0.0; 2];
+            let order = if pair % 2 == 0 { [1, 2] } else { [2, 1] };
+            for threads in order {
+                let mut a = base.clone();
+                a.extend(["--threads".to_string(), threads.to_string()]);
+                let out = tmp.join(format!("threads{size}_{pair}_{threads}"));
+                let what = format!("two threads, L = {size}, pair {}, {threads}T", pair + 1);
+                ns[threads - 1] = timed_run(&options.exe, &a, &out).map_err(failed(what))?.ns;
+            }
+            let trace = |t: usize| {
+                std::fs::read(tmp.join(format!("threads{size}_{pair}_{t}/trace.csv"))).ok()
+            };
+            identical &= trace(1).is_some() && trace(1) == trace(2);
+            one.push(ns[0]);
+            two.push(ns[1]);
+            ratios.push(ns[0] / ns[1]);
+        }
+        let list: Vec<String> = ratios.iter().map(|r| format!("{r:.2}")).collect();
+        print_line(&format!(
+            "L = {size}: 2 threads against 1, pair by pair: {}",
+            list.join(", ")
+        ));
+        let _ = writeln!(
+            table,
+            "| {size} | {steps} | {} | {:.2} | {:.2} | {} | {:.2}x | {} |",
+            ratios.len(),
+            median(one),
+            median(two),
+            list.join(", "),
+            median(ratios),
+            if identical { "yes" } else { "no" }
+        );
+    }
+    Ok(table)
+}
+
+/// The median; NaN of nothing.
+fn median(v: Vec<f64>) -> f64 {
+    use statrs::statistics::{Data, OrderStatistics};
+    Data::new(v).median()
 }
 
 /// The whole figure-1(b) run (L = 128, to failure) natively both ways; LAMMPS's from its rate.
@@ -378,7 +457,20 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
     let (answer_table, rates) = if args.answer_sizes.is_empty() {
         (String::new(), Vec::new())
     } else {
-        time_to_answer(args, tmp.path(), have_lammps, print_line)?
+        let sizes = (args.answer_sizes.as_slice(), 0.1);
+        time_to_answer(args, sizes, tmp.path(), have_lammps, print_line)?
+    };
+    let strong_friction = crate::scene::FAST_SCHEME.min_damp();
+    let (friction_table, _) = if args.strong_friction_sizes.is_empty() {
+        (String::new(), Vec::new())
+    } else {
+        let sizes = (args.strong_friction_sizes.as_slice(), strong_friction);
+        time_to_answer(args, sizes, tmp.path(), have_lammps, print_line)?
+    };
+    let threads_table = if args.thread_sizes.is_empty() || args.thread_pairs == 0 {
+        String::new()
+    } else {
+        two_threads(args, tmp.path(), print_line)?
     };
     let figure = if args.figure_run {
         Some(figure_run(&args.exe, tmp.path(), &rates)?)
@@ -420,6 +512,29 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
             crate::scene::FAST_SCHEME.dt
         );
         doc += &answer_table;
+    }
+    if !friction_table.is_empty() {
+        let _ = writeln!(
+            doc,
+            "\n### At figure S4's strongest friction (damp = {strong_friction}, zeta = {})\n\n\
+            The same table with `--damp {strong_friction}`: the fast path takes GJF at dt = {} \
+            there (docs/accuracy.md, \"Other frictions\"); LAMMPS's gjf at that dt.\n",
+            1.0 / strong_friction,
+            crate::scene::FAST_SCHEME
+                .dt_at(strong_friction)
+                .unwrap_or(f64::NAN)
+        );
+        doc += &friction_table;
+    }
+    if !threads_table.is_empty() {
+        let _ = writeln!(
+            doc,
+            "\n## Two threads on one run\n\nThe fast path (`--scheme fast`, GJF at dt = {}) on \
+            the scene above, one run on 1 and on 2 threads (`--threads 2`), in alternating pairs; \
+            ns per atom-step from the step loop. The traces of a pair must be byte-identical.\n",
+            crate::scene::FAST_SCHEME.dt
+        );
+        doc += &threads_table;
     }
     if let Some(figure) = figure {
         let _ = writeln!(

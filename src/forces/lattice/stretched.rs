@@ -9,6 +9,8 @@ use super::super::bond_pass::{fold, BondConsts};
 use super::super::BondList;
 use super::{partner_offset, LatticeForces, DIRECTIONS};
 use crate::cell::Cell;
+use crate::parallel::{Threads, MIN_RANGE};
+use std::sync::Mutex;
 
 /// Relative margin of the narrowing: r^2 computed here and by the exact check differ by a few
 /// ulps (1e-15 relative), far below it.
@@ -65,7 +67,8 @@ impl LatticeForces {
     /// sqrt(`max_length_sq`) at positions `x`, `y` in `cell`: a superset of those that are.
     /// `None` if the list is not in the slot order that lets a slot find its bond (each owner
     /// storing its bonds, owners in node order: every generated network), for which the caller
-    /// measures the whole list.
+    /// measures the whole list. Rows in ranges on `threads`; the positions found are sorted, so
+    /// the answer does not depend on the split.
     pub fn stretched_bonds(
         &mut self,
         cell: &Cell,
@@ -73,6 +76,7 @@ impl LatticeForces {
         y: &[f64],
         bonds: &BondList,
         max_length_sq: f64,
+        threads: &Threads,
     ) -> Option<&[usize]> {
         if !self.owners_store {
             return None;
@@ -88,46 +92,68 @@ impl LatticeForces {
         };
         let mut found = std::mem::take(&mut self.stretched);
         found.clear();
-        let mut flags = std::mem::take(&mut self.flags);
-        flags.resize(l, 0);
-        for r in 0..l {
-            let odd = r % 2 == 1;
-            for d in 0..DIRECTIONS {
-                let partner_row = if d == 0 { r } else { (r + 1) % l };
-                let offset = partner_offset(d, odd);
-                let present = &self.present[d][r * l..(r + 1) * l];
-                // Columns lo..hi, whose partners need no wrap, side by side; the one that does
-                // (offset -1: column 0, +1: column L - 1), alone.
-                let (lo, hi) = (offset.min(0).unsigned_abs(), l - offset.max(0) as usize);
-                let (mine, theirs) = (
-                    r * l + lo,
-                    (partner_row * l + lo).wrapping_add_signed(offset),
-                );
-                let span = hi - lo;
-                let ends = [
-                    &x[mine..mine + span],
-                    &y[mine..mine + span],
-                    &x[theirs..theirs + span],
-                    &y[theirs..theirs + span],
-                ];
-                if flag_may_break(&bound, ends, &present[lo..hi], &mut flags[..span]) > 0 {
-                    for (k, _) in flags[..span].iter().enumerate().filter(|(_, &f)| f != 0) {
-                        found.push(self.list_position(bonds, mine + k, d));
-                    }
-                }
-                if offset != 0 {
-                    let c = if offset < 0 { 0 } else { l - 1 };
-                    let (owner, partner) = (r * l + c, self.partner(r * l + c, d));
-                    if bound.may_break(x[owner] - x[partner], y[owner] - y[partner], present[c]) {
-                        found.push(self.list_position(bonds, owner, d));
-                    }
-                }
+        let parts = Mutex::new(Vec::new());
+        let this = &*self;
+        threads.for_blocks(l, (MIN_RANGE / l).max(1), |first, last| {
+            let mut mine = Vec::new();
+            let mut flags = vec![0u8; l];
+            for r in first..last {
+                this.stretched_in_row(r, &bound, [x, y], bonds, &mut flags, &mut mine);
             }
+            parts.lock().unwrap_or_else(|e| e.into_inner()).push(mine);
+        });
+        for part in parts.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            found.extend(part);
         }
         found.sort_unstable();
         self.stretched = found;
-        self.flags = flags;
         Some(&self.stretched)
+    }
+
+    /// Appends to `found` the list positions of row `r`'s slots that may break, with `flags` (L
+    /// long) as scratch.
+    fn stretched_in_row(
+        &self,
+        r: usize,
+        bound: &Bound,
+        [x, y]: [&[f64]; 2],
+        bonds: &BondList,
+        flags: &mut [u8],
+        found: &mut Vec<usize>,
+    ) {
+        let l = self.size;
+        let odd = r % 2 == 1;
+        for d in 0..DIRECTIONS {
+            let partner_row = if d == 0 { r } else { (r + 1) % l };
+            let offset = partner_offset(d, odd);
+            let present = &self.present[d][r * l..(r + 1) * l];
+            // Columns lo..hi, whose partners need no wrap, side by side; the one that does
+            // (offset -1: column 0, +1: column L - 1), alone.
+            let (lo, hi) = (offset.min(0).unsigned_abs(), l - offset.max(0) as usize);
+            let (mine, theirs) = (
+                r * l + lo,
+                (partner_row * l + lo).wrapping_add_signed(offset),
+            );
+            let span = hi - lo;
+            let ends = [
+                &x[mine..mine + span],
+                &y[mine..mine + span],
+                &x[theirs..theirs + span],
+                &y[theirs..theirs + span],
+            ];
+            if flag_may_break(bound, ends, &present[lo..hi], &mut flags[..span]) > 0 {
+                for (k, _) in flags[..span].iter().enumerate().filter(|(_, &f)| f != 0) {
+                    found.push(self.list_position(bonds, mine + k, d));
+                }
+            }
+            if offset != 0 {
+                let c = if offset < 0 { 0 } else { l - 1 };
+                let (owner, partner) = (r * l + c, self.partner(r * l + c, d));
+                if bound.may_break(x[owner] - x[partner], y[owner] - y[partner], present[c]) {
+                    found.push(self.list_position(bonds, owner, d));
+                }
+            }
+        }
     }
 
     /// Where the intact bond of slot (`owner`, `d`) sits in `bonds` (owners store their bonds,
@@ -149,7 +175,7 @@ mod tests {
 
     #[test]
     fn the_narrowed_check_breaks_the_bonds_of_the_full_check() {
-        for (size, p, seed) in [(8, 0.9, 1), (16, 0.7, 2), (64, 0.65, 3)] {
+        for (size, p, seed) in [(8, 0.9, 1), (16, 0.7, 2), (64, 0.65, 3), (128, 0.65, 4)] {
             let net = super::super::tests::jiggled(size, p, seed, 0.06);
             let n = net.n_nodes();
             for break_length in [1.0, 1.02, 1.04] {
@@ -161,10 +187,16 @@ mod tests {
                 let (mut a, mut b) = (Vec::new(), Vec::new());
                 Breaker::new(1, break_length).check(&net.cell, &net.x, &net.y, &mut full, &mut a);
                 let mut breaker = Breaker::new(1, break_length);
-                let maybe = kernel
-                    .stretched_bonds(&net.cell, &net.x, &net.y, &narrowed, breaker.max_length_sq)
-                    .expect("a generated network")
-                    .to_vec();
+                let stretched = |kernel: &mut LatticeForces, threads: usize| {
+                    let threads = crate::parallel::Threads::new(threads);
+                    let (x, y, max) = (&net.x, &net.y, breaker.max_length_sq);
+                    kernel
+                        .stretched_bonds(&net.cell, x, y, &narrowed, max, &threads)
+                        .expect("a generated network")
+                        .to_vec()
+                };
+                let maybe = stretched(&mut kernel, 1);
+                assert_eq!(stretched(&mut kernel, 2), maybe, "L {size}: two threads");
                 breaker.check_listed(&net.cell, &net.x, &net.y, &maybe, &mut narrowed, &mut b);
                 assert!(
                     !a.is_empty() || break_length > 1.03,

@@ -495,10 +495,8 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
     let mut moved = Vec::new();
     let mut too_damped = Vec::new();
     for part in parts {
-        // GJF is not defined at dt >= 2 damp: such a part runs wholly on the paper's scheme.
-        if spec.integrator == crate::integrate::IntegratorKind::Gjf
-            && !crate::scene::gjf_defined(spec.dt, part.damp)
-        {
+        // A friction the scheme has no validated step for: the part runs wholly on the paper's.
+        if spec.dt_at(part.damp).is_none() {
             too_damped.push(format!("{}", part.damp));
             out.push((part.clone(), Scheme::Paper));
             continue;
@@ -549,9 +547,11 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
     }
     if !too_damped.is_empty() {
         notes.push(format!(
-            "damp = {} run on the paper's scheme (GJF at dt = {} needs damp > dt / 2)",
+            "damp = {} run on the paper's scheme (below the {} scheme's smallest validated \
+                damping time, {})",
             too_damped.join(", "),
-            spec.dt
+            spec.name,
+            spec.min_damp()
         ));
     }
     (out, notes.join("; "))
@@ -562,25 +562,24 @@ mod tests {
     use super::*;
 
     #[test]
-    fn parts_too_damped_for_the_fast_paths_gjf_run_on_the_papers_scheme() {
+    fn every_friction_of_figure_s4_runs_on_the_fast_path_and_a_stronger_one_on_the_papers() {
         let (parts, note) = with_schemes(&Figure::Driving.parts(), Scheme::Fast);
-        let fast_dt = Scheme::Fast.spec().dt;
-        for (part, scheme) in &parts {
-            let gjf_ok = crate::scene::gjf_defined(fast_dt, part.damp);
-            assert!(
-                gjf_ok || *scheme == Scheme::Paper,
-                "damp {} on {scheme:?}",
-                part.damp
-            );
-        }
+        assert!(parts.iter().all(|(_, s)| *s == Scheme::Fast), "{parts:?}");
+        assert!(note.is_empty(), "{note}");
         assert!(
-            parts
-                .iter()
-                .any(|(p, s)| *s == Scheme::Paper && !crate::scene::gjf_defined(fast_dt, p.damp)),
+            Figure::Driving.parts().iter().any(|p| p.damp == 0.01),
             "the grid has a damp of 0.01"
         );
+        let stronger = Part {
+            damp: 0.005,
+            ..Figure::Driving.parts()[0].clone()
+        };
+        let (parts, note) = with_schemes(&[stronger], Scheme::Fast);
+        assert_eq!(parts.len(), 1);
+        assert_eq!(parts[0].1, Scheme::Paper);
         assert!(
-            note.contains("damp = 0.01 run on the paper's scheme"),
+            note.contains("damp = 0.005 run on the paper's scheme")
+                && note.contains("damping time, 0.01"),
             "{note}"
         );
     }

@@ -19,8 +19,8 @@ use crate::rundir::{
 use crate::study::folder_analysis::{
     analyze_folder, write_csv_atomic, AnalyzeError, AnalyzeOptions, DESCRIPTORS_FILE,
 };
-use rayon::prelude::*;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 use thiserror::Error;
 
@@ -130,14 +130,24 @@ impl Interruption for NativeSweepError {
     }
 }
 
-/// Runs every unfinished run of `plan` in the sweep folder `dir`, `options.jobs` at a time; the
-/// tables are rewritten as each run ends and once more at the end.
+/// The work of one run, for ordering only: nodes times steps (the deformation's steps are
+/// those to the final strain, an upper bound for a run that stops at failure).
+fn expected_work(run: &PlannedRun) -> f64 {
+    let nodes = (run.scene.size * run.scene.size) as f64;
+    nodes * (run.scene.equilibrate_steps + run.scene.deform_steps) as f64
+}
+
+/// Runs every unfinished run of `plan` in the sweep folder `dir`, `options.jobs` at a time,
+/// the largest first (so that the workers finish together rather than one of them running the
+/// largest run alone at the end), ties in the plan's order; the tables are rewritten as each
+/// run ends and once more at the end.
 pub fn run_plan(dir: &Path, plan: &Plan, options: &SweepRun) -> Result<SweepOutcome, SweepError> {
-    let todo: Vec<&PlannedRun> = plan
+    let mut todo: Vec<&PlannedRun> = plan
         .runs
         .iter()
         .filter(|r| !is_finished(&run_dir(dir, r)))
         .collect();
+    todo.sort_by(|a, b| expected_work(b).total_cmp(&expected_work(a)));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs.max(1))
         .build()
@@ -147,26 +157,36 @@ pub fn run_plan(dir: &Path, plan: &Plan, options: &SweepRun) -> Result<SweepOutc
         })?;
     // One writer of the tables at a time; each finished run is in them at once.
     let tables = Mutex::new(Vec::new());
-    let failures: Vec<String> = pool.install(|| {
-        todo.par_iter()
-            .filter_map(|run| {
-                if options.stop.requested() {
-                    return None;
+    // Each worker takes the next run of the ordered list when its last one ends.
+    let next = AtomicUsize::new(0);
+    let failures = Mutex::new(Vec::new());
+    let worker = || {
+        while let Some(run) = todo.get(next.fetch_add(1, Ordering::Relaxed)) {
+            if options.stop.requested() {
+                return;
+            }
+            let result = run_one(dir, plan, run, options.lammps, options.stop);
+            {
+                let mut warnings = tables.lock().unwrap_or_else(|e| e.into_inner());
+                if let Err(e) = write_tables(dir, plan) {
+                    warnings.push(e.to_string());
                 }
-                let result = run_one(dir, plan, run, options.lammps, options.stop);
-                {
-                    let mut warnings = tables.lock().unwrap_or_else(|e| e.into_inner());
-                    if let Err(e) = write_tables(dir, plan) {
-                        warnings.push(e.to_string());
-                    }
-                }
-                if let Some(ended) = options.on_run_ended {
-                    ended();
-                }
-                result.err().map(|e| format!("{}: {e:#}", run.name))
-            })
-            .collect()
+            }
+            if let Some(ended) = options.on_run_ended {
+                ended();
+            }
+            if let Err(e) = result {
+                let mut failures = failures.lock().unwrap_or_else(|e| e.into_inner());
+                failures.push(format!("{}: {e:#}", run.name));
+            }
+        }
+    };
+    pool.scope(|s| {
+        for _ in 0..options.jobs.max(1) {
+            s.spawn(|_| worker());
+        }
     });
+    let failures = failures.into_inner().unwrap_or_else(|e| e.into_inner());
     let rows = write_tables(dir, plan)?;
     Ok(SweepOutcome {
         runs: plan.runs.len(),
@@ -260,4 +280,59 @@ fn run_native_with_descriptors(
         Ok(summary)
     })
     .map(|_| ())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+    use crate::study::sweep::Grid;
+
+    #[test]
+    fn the_largest_runs_go_first_ties_in_the_plans_order() {
+        let base = Scene::default_scene()
+            .overlay(&Scene {
+                tstar: Some(0.0),
+                erate: Some(0.01),
+                max_strain: Some(0.002),
+                equilibrate: Some(0.0),
+                until_failure: Some(false),
+                ..Default::default()
+            })
+            .validate()
+            .unwrap();
+        let grid = Grid {
+            sizes: vec![8, 12, 16],
+            p: vec![0.9],
+            tstar: vec![0.0],
+            lambda: vec![Some(0.03)],
+            seeds: 2,
+            first_seed: 1,
+        };
+        let plan = Plan::new(&base, &grid, Solver::Native).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let order = Mutex::new(Vec::new());
+        let ended = || {
+            // The run that just ended is the one finished folder not yet seen.
+            let mut order = order.lock().unwrap();
+            let newly = plan
+                .runs
+                .iter()
+                .find(|r| is_finished(&run_dir(dir.path(), r)) && !order.contains(&r.name));
+            order.push(newly.map(|r| r.name.clone()).unwrap_or_default());
+        };
+        let stop = StopSignal::new();
+        let options = SweepRun {
+            jobs: 1,
+            lammps: None,
+            stop: &stop,
+            on_run_ended: Some(&ended),
+        };
+        let outcome = run_plan(dir.path(), &plan, &options).unwrap();
+        assert!(outcome.failures.is_empty(), "{:?}", outcome.failures);
+        let order = order.into_inner().unwrap();
+        let sizes: Vec<&str> = order.iter().map(|n| &n[..n.find('_').unwrap()]).collect();
+        assert_eq!(sizes, ["L16", "L16", "L12", "L12", "L8", "L8"], "{order:?}");
+        assert!(order[0].ends_with("s0001") && order[1].ends_with("s0002"));
+    }
 }

@@ -93,6 +93,14 @@ impl Cost {
     pub fn of(self, runs: u64, tau: f64) -> f64 {
         runs as f64 * (self.per_run + tau * self.per_tau)
     }
+
+    /// The cost of a run that takes `factor` times as many steps per tau.
+    pub fn per_step_scaled(self, factor: f64) -> Cost {
+        Cost {
+            per_tau: self.per_tau * factor,
+            ..self
+        }
+    }
 }
 
 /// One core's cost of a native run on this machine, by lattice size and scheme, and what
@@ -215,9 +223,9 @@ fn measure(
         per_tau.push(marginal);
         per_run.push((short - marginal * tau).max(0.0));
     }
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+    let median = |v: Vec<f64>| {
+        use statrs::statistics::{Data, OrderStatistics};
+        Data::new(v).median()
     };
     Ok(Cost {
         per_tau: median(per_tau),

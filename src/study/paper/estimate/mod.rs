@@ -327,7 +327,13 @@ impl<'a> Estimator<'a> {
                             (cfg.equilibrate_steps + cfg.deform_steps) as f64 * cfg.dt
                         }
                     };
-                    estimate.core_seconds += self.cost(size, job.scheme)?.of(to_do, tau);
+                    // Calibrated at the scheme's step at the paper's friction; a part whose
+                    // friction takes a smaller step pays for its steps.
+                    let steps_per_tau = job.scheme.spec().dt / cfg.dt;
+                    estimate.core_seconds += self
+                        .cost(size, job.scheme)?
+                        .per_step_scaled(steps_per_tau)
+                        .of(to_do, tau);
                 }
             }
         }

@@ -1,6 +1,6 @@
-//! The committed study's fracture runs (docs/paper/: figures 4, 7, 8 and S4 at reduced counts,
-//! L = 8 ... 256), embedded: where they failed, the prior of a run's length that the pool has no
-//! finished run of.
+//! The committed study's fracture runs (docs/paper/: figures 4, 7 (all four pairs), 8 and S4 at
+//! reduced counts, L = 8 ... 256), embedded: where they failed, the prior of a run's length that
+//! the pool has no finished run of.
 
 use super::super::Part;
 use super::mean_at_nearest_size;
@@ -20,13 +20,15 @@ pub(super) struct PriorRun {
 }
 
 /// The committed study's fracture tables at the paper's rate and friction.
-const PRIOR_AT_PAPER_DRIVING: [&str; 6] = [
+const PRIOR_AT_PAPER_DRIVING: [&str; 8] = [
     include_str!("../../../../docs/paper/macro/tables/part1_results.csv"),
     include_str!("../../../../docs/paper/heterogeneity/tables/part1_results.csv"),
     include_str!("../../../../docs/paper/size/tables/part1_results.csv"),
     include_str!("../../../../docs/paper/size/tables/part2_results.csv"),
     include_str!("../../../../docs/paper/size/tables/part3_results.csv"),
     include_str!("../../../../docs/paper/size/tables/part4_results.csv"),
+    include_str!("../../../../docs/paper/size_other_pairs/tables/part1_results.csv"),
+    include_str!("../../../../docs/paper/size_other_pairs/tables/part2_results.csv"),
 ];
 
 /// Figure S4's tables, one per part of [`super::super::Figure::Driving`] in its order (each its own
