@@ -168,8 +168,8 @@ fn the_fast_path_and_a_bad_coefficient_are_refused_by_name() {
     let out = tmp.path().join("x").display().to_string();
     for (flags, says) in [
         (
-            vec!["--scheme", "fast", "--bond-coeff", "1000"],
-            "--bond-coeff 1000: too stiff",
+            vec!["--scheme", "fast", "--bond-coeff", "2500"],
+            "--bond-coeff 2500: too stiff",
         ),
         (
             vec!["--bond-coeff", "0"],
@@ -183,6 +183,31 @@ fn the_fast_path_and_a_bad_coefficient_are_refused_by_name() {
         assert_eq!(o.status.code(), Some(2), "{flags:?}");
         assert!(stderr(&o).contains(says), "{flags:?}: {}", stderr(&o));
     }
+    // The fast path takes K = 1000 at its smaller step, validated there.
+    let o = springnet(&[
+        "run",
+        "--size",
+        "8",
+        "--bond-coeff",
+        "1000",
+        "--scheme",
+        "fast",
+        "--max-strain",
+        "0.01",
+        "--quiet",
+        "--out",
+        &out,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = read_json(&std::path::Path::new(&out).join("summary.json"));
+    assert_eq!(
+        (
+            s["scheme"]["dt"].as_f64(),
+            s["scheme"]["validated_fast_path"].as_bool()
+        ),
+        (Some(0.01), Some(true))
+    );
+    std::fs::remove_dir_all(&out).unwrap();
     // The paper's scheme takes K = 1000 (the velocity-Verlet limit 2 / sqrt(6 x 2000) = 0.018).
     let o = springnet(&[
         "run",
@@ -258,12 +283,25 @@ fn reproduce_runs_a_figure_at_another_coefficient_in_folders_of_its_own() {
     let o = springnet(&[&args[..], &["--dry-run"]].concat());
     assert!(o.status.success(), "{}", stderr(&o));
     let plan = String::from_utf8_lossy(&o.stdout).to_string();
+    // K = 1000 is validated on the fast path (at its smaller step).
     assert!(
-        plan.contains("--scheme paper --quiet --bond-coeff 1000"),
+        plan.contains("--scheme fast --quiet --bond-coeff 1000"),
         "{plan}"
     );
-    assert!(!plan.contains("--scheme fast"), "{plan}");
-    assert!(plan.contains("validated at K = mu / 2"), "{plan}");
+    assert!(!plan.contains("--scheme paper"), "{plan}");
+    // A K it was not validated at runs the paper's scheme, and the plan says why.
+    let other: Vec<&str> = args
+        .iter()
+        .map(|a| if *a == "1000" { "700" } else { a })
+        .collect();
+    let o = springnet(&[&other[..], &["--dry-run"]].concat());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let plan700 = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        plan700.contains("--scheme paper --quiet --bond-coeff 700")
+            && plan700.contains("validated at K = mu / 2 and 1000, not at --bond-coeff 700"),
+        "{plan700}"
+    );
     assert!(plan.contains("damage_K1000"), "{plan}");
 
     let o = springnet(&args);
@@ -289,7 +327,10 @@ fn reproduce_runs_a_figure_at_another_coefficient_in_folders_of_its_own() {
     assert_eq!(summaries.len(), 7, "one run per T* of the figure");
     for s in &summaries {
         assert_eq!(s["scene"]["bond_coeff"], 1000.0);
-        assert_eq!(s["scene"]["integrator"], "lammps");
+        assert_eq!(
+            (s["scene"]["integrator"].as_str(), s["scene"]["dt"].as_f64()),
+            (Some("gjf"), Some(0.01))
+        );
     }
     let o = springnet(&[
         "reproduce",

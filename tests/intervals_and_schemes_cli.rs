@@ -430,7 +430,7 @@ fn the_physics_of_the_small_scene_does_not_change_with_dt() {
 fn scheme_fast_against_a_strong_friction_takes_its_smaller_step_and_lammps_runs_its_deck() {
     use springnet::scene::FAST_SCHEME;
     let tmp = tempfile::tempdir().unwrap();
-    let dt = FAST_SCHEME.dt_at(0.01).unwrap();
+    let dt = FAST_SCHEME.dt_at_friction(0.01).unwrap();
     assert!(
         dt < FAST_SCHEME.dt,
         "a smaller step than at the paper's friction"

@@ -41,8 +41,8 @@ pub struct ReproduceArgs {
     pub scheme: Scheme,
     /// LAMMPS's bond_coeff K of every spring, E = K (r - r0)^2 [default: mu / 2]; mu stays the
     /// unit of stress and T*. Its figures and pools are folders of their own (FIGURE_K1000,
-    /// pool/..._K1000), and every part runs the paper's scheme (the fast path is validated at
-    /// K = mu / 2 only).
+    /// pool/..._K1000). At K = 1000 the parts run on the fast path at dt = 0.01 (validated
+    /// there); at any other K every part runs the paper's scheme.
     #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub bond_coeff: Option<f64>,
     /// Solver of the runs and of the modulus points.

@@ -115,7 +115,9 @@ impl SchemeNote {
         let fast = cfg.scheme == Some(Scheme::Fast)
             && (cfg.break_interval / DEFAULT_BREAK_INTERVAL - 1.0).abs() < 1e-9
             && cfg.mu == FAST_SCHEME_MU
-            && cfg.bond_coeff.is_none()
+            && Scheme::Fast
+                .spec()
+                .validated_at_force_constant(2.0 * cfg.spring_k(), cfg.mu)
             && cfg.tstar
                 <= Scheme::Fast.spec().validated_up_to(
                     cfg.break_stretch

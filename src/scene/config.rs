@@ -323,7 +323,7 @@ impl RunConfig {
         Ok(RunConfig {
             dt,
             integrator,
-            scheme: Scheme::matching(integrator, dt, self.damp),
+            scheme: Scheme::matching(integrator, dt, self.damp, 2.0 * self.spring_k()),
             break_every: steps_of(break_interval, dt),
             thermo: steps_of(thermo_interval, dt),
             break_interval,

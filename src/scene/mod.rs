@@ -243,7 +243,7 @@ mod tests {
             "{err}"
         );
         assert_eq!(FAST_SCHEME.min_damp(), 0.01);
-        assert_eq!(PAPER_SCHEME.dt_at(1e-4), Some(PAPER_SCHEME.dt));
+        assert_eq!(PAPER_SCHEME.dt_at(1e-4, 1e6), Some(PAPER_SCHEME.dt));
     }
 
     #[test]
@@ -322,15 +322,23 @@ mod tests {
         );
         // The paper's scheme has no such limit.
         assert!(scene("size = 8\ndamp = 0.0004\n").validate().is_ok());
-        // The fast path refuses a mu at which dt = 0.02 exceeds the bound of every network.
+        // A mu at which dt = 0.02 exceeds the bound of every network takes the fast path's
+        // smaller step; one too stiff for that too is refused.
         assert!(
             stable_on_any_network(FAST_SCHEME.dt, 1000.0)
                 && !stable_on_any_network(FAST_SCHEME.dt, 1200.0)
         );
-        let err = scene("size = 8\nscheme = \"fast\"\nmu = 1200.0\n")
+        let stiffer = scene("size = 8\nscheme = \"fast\"\nmu = 1200.0\n").validate();
+        assert_eq!(
+            stiffer.map(|c| (c.dt, c.scheme)),
+            Ok((0.01, Some(Scheme::Fast)))
+        );
+        let k1000 = scene("size = 8\nscheme = \"fast\"\nbond_coeff = 1000.0\n").validate();
+        assert_eq!(k1000.map(|c| c.dt), Ok(0.01));
+        let err = scene("size = 8\nscheme = \"fast\"\nmu = 5000.0\n")
             .validate()
             .unwrap_err();
-        assert!(err.to_string().contains("--mu"), "{err}");
+        assert!(err.to_string().starts_with("--mu 5000: too stiff"), "{err}");
         assert!(
             scene("size = 8\nintegrator = \"gjf\"\ndt = 0.01\nmu = 1200.0\n")
                 .validate()

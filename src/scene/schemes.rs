@@ -34,6 +34,11 @@ pub struct SchemeSpec {
     /// GJF's a = (1 - g) / (1 + g) with g = dt / (2 damp) must stay above 0); infinite for a
     /// scheme whose step does not depend on the friction.
     pub max_damping_step: f64,
+    /// Whether its step must be stable on every network of the scene's springs (a large-step
+    /// scheme: a stiffer spring makes it take a smaller step of `smaller_dts`).
+    pub stable_on_every_network: bool,
+    /// LAMMPS bond coefficients K besides mu / 2 at which it was validated (at mu = 1000).
+    pub validated_bond_coeffs: &'static [f64],
     /// What validated it (or why it is the reference).
     pub validated_by: &'static str,
     /// The highest T* at which it was validated for the linear modulus protocol (infinite for
@@ -60,13 +65,33 @@ pub enum RunKind {
 }
 
 impl SchemeSpec {
-    /// The timestep (tau) this scheme takes at Langevin damping time `damp` (tau): the largest of
-    /// `dt` and `smaller_dts` whose dt / (2 damp) is at most `max_damping_step`, or `None`
-    /// (no validated step at so strong a friction).
-    pub fn dt_at(&self, damp: f64) -> Option<f64> {
+    /// The timestep (tau) this scheme takes at Langevin damping time `damp` (tau) with springs
+    /// of force constant `force_constant` (2 K, energy / length^2): the largest of `dt` and
+    /// `smaller_dts` whose dt / (2 damp) is at most `max_damping_step` and, for a scheme that
+    /// needs it, that is stable on every network ([`stable_on_any_network`]); `None` if none is.
+    pub fn dt_at(&self, damp: f64, force_constant: f64) -> Option<f64> {
         std::iter::once(self.dt)
             .chain(self.smaller_dts.iter().copied())
+            .filter(|dt| {
+                !self.stable_on_every_network || stable_on_any_network(*dt, force_constant)
+            })
             .find(|dt| dt / (2.0 * damp) <= self.max_damping_step * (1.0 + 1e-9))
+    }
+
+    /// The timestep at damping time `damp` whatever the springs: [`SchemeSpec::dt_at`] on the
+    /// friction's rule alone (`None`: the friction is stronger than validated).
+    pub fn dt_at_friction(&self, damp: f64) -> Option<f64> {
+        self.dt_at(damp, 0.0)
+    }
+
+    /// Whether `force_constant` (2 K) is one the scheme was validated at: the scene's default
+    /// spring (mu) or one of `validated_bond_coeffs`.
+    pub fn validated_at_force_constant(&self, force_constant: f64, mu: f64) -> bool {
+        force_constant == mu
+            || self
+                .validated_bond_coeffs
+                .iter()
+                .any(|k| 2.0 * k == force_constant)
     }
 
     /// The smallest damping time (tau) at which the scheme has a validated step.
@@ -98,6 +123,8 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
     dt: 0.001,
     smaller_dts: &[],
     max_damping_step: f64::INFINITY,
+    stable_on_every_network: false,
+    validated_bond_coeffs: &[],
     validated_by: "the reference: the paper's settings; serial LAMMPS follows it to 1e-8 \
         (tests/lammps_mirror.rs)",
     max_validated_tstar_modulus: f64::INFINITY,
@@ -116,8 +143,10 @@ pub const PAPER_SCHEME: SchemeSpec = SchemeSpec {
 /// T* = 1e-8 ... 1e-2 and p = 0.56 ... 0.9, "Unbreakable networks"; the linear modulus protocol: E and
 /// Gamma_mech over T* = 1e-8 ... 1e-2, "The linear modulus protocol"), and against LAMMPS's own default scheme in
 /// `springnet crosscheck --lammps-integrator lammps --lammps-dt 0.001` (docs/crosscheck.md,
-/// reference_data/crosscheck_L128_T1e-4). Stable on every network of the triangular lattice at
-/// mu = 1000 ([`stable_on_any_network`]). The one place these values live.
+/// reference_data/crosscheck_L128_T1e-4). Its step is stable on every network of the triangular
+/// lattice ([`stable_on_any_network`]): dt = 0.02 at mu = 1000, dt = 0.01 for a stiffer spring
+/// (K = 1000, validated on the fracture grid: docs/accuracy.md, "The spring constant K = 1000").
+/// The one place these values live.
 pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
     name: "fast",
     integrator: crate::integrate::IntegratorKind::Gjf,
@@ -127,6 +156,10 @@ pub const FAST_SCHEME: SchemeSpec = SchemeSpec {
     // a larger g than validated.
     smaller_dts: &[0.01],
     max_damping_step: 0.5,
+    stable_on_every_network: true,
+    // K = 1000 (force constant 2000), where dt = 0.02 is not stable on every network and the
+    // fast path takes dt = 0.01: docs/accuracy.md, "The spring constant K = 1000".
+    validated_bond_coeffs: &[1000.0],
     validated_by: "docs/accuracy.md, \"The fast path\": springnet accuracy --grid against the \
         paper's scheme at dt = 0.001 (peak stress, phi_p, failure strain; T* = 1e-7 ... 3e-4, p = \
         0.55 ... 0.9, L = 16, 32 networks per point; lambda = 0.1, 0.15, 0.3 up to 2/3 of \
@@ -177,14 +210,16 @@ impl Scheme {
         }
     }
 
-    /// The named scheme that `integrator` at `dt` is at damping time `damp` (tau), if any.
+    /// The named scheme that `integrator` at `dt` is at damping time `damp` (tau) with springs
+    /// of force constant `force_constant` (2 K), if any.
     pub fn matching(
         integrator: crate::integrate::IntegratorKind,
         dt: f64,
         damp: f64,
+        force_constant: f64,
     ) -> Option<Scheme> {
-        [Scheme::Paper, Scheme::Fast]
-            .into_iter()
-            .find(|s| s.spec().integrator == integrator && s.spec().dt_at(damp) == Some(dt))
+        [Scheme::Paper, Scheme::Fast].into_iter().find(|s| {
+            s.spec().integrator == integrator && s.spec().dt_at(damp, force_constant) == Some(dt)
+        })
     }
 }

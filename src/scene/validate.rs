@@ -9,7 +9,7 @@ use super::intervals::{
 };
 use super::layers::Scene;
 use super::memory::{available_memory, check_lattice_fits};
-use super::schemes::{gjf_defined, stable_on_any_network, Scheme, PAPER_SCHEME};
+use super::schemes::{gjf_defined, Scheme, PAPER_SCHEME};
 
 impl Scene {
     /// Checks every value and fills the built-in defaults.
@@ -71,14 +71,41 @@ impl Scene {
             return Err(SceneError::Conflict { first, second });
         }
         let damp = positive("--damp", self.damp.unwrap_or(0.1))?;
+        let mu = positive("--mu", self.mu.unwrap_or(1000.0))?;
+        let bond_coeff = match self.bond_coeff {
+            Some(k) => Some(positive("--bond-coeff", k)?),
+            None => None,
+        }
+        // K = mu / 2 given explicitly is the default scene spring, recorded as such.
+        .filter(|&k| k != crate::units::lammps_bond_k(mu));
+        let force_constant = bond_coeff.map_or(mu, |k| 2.0 * k);
         let (integrator, dt) = match self.scheme {
             Some(scheme) => {
                 let spec = scheme.spec();
-                let dt = spec.dt_at(damp).ok_or(SceneError::BelowSchemesFriction {
-                    damp,
-                    scheme: spec.name,
-                    min_damp: spec.min_damp(),
-                })?;
+                let too_stiff = || {
+                    let (flag, value) = match bond_coeff {
+                        Some(k) => ("--bond-coeff", k),
+                        None => ("--mu", mu),
+                    };
+                    bad(
+                        flag,
+                        value,
+                        "too stiff for every step of the fast path: dt < 2 / sqrt(9 mu) keeps a \
+                            step stable on every network (docs/accuracy.md); give --integrator \
+                            gjf and a smaller --dt, or --scheme paper",
+                    )
+                };
+                let dt = match spec.dt_at(damp, force_constant) {
+                    Some(dt) => dt,
+                    None if spec.dt_at_friction(damp).is_some() => return Err(too_stiff()),
+                    None => {
+                        return Err(SceneError::BelowSchemesFriction {
+                            damp,
+                            scheme: spec.name,
+                            min_damp: spec.min_damp(),
+                        })
+                    }
+                };
                 (spec.integrator, dt)
             }
             None => (
@@ -102,27 +129,6 @@ impl Scene {
                 "too small for GJF at this dt: LAMMPS's GJF divides by a = (1 - dt/(2 damp)) / (1 \
                     + dt/(2 damp)), so it needs dt < 2 damp; give a smaller --dt, or --integrator \
                     lammps (--scheme paper)",
-            ));
-        }
-        let mu = positive("--mu", self.mu.unwrap_or(1000.0))?;
-        let bond_coeff = match self.bond_coeff {
-            Some(k) => Some(positive("--bond-coeff", k)?),
-            None => None,
-        }
-        // K = mu / 2 given explicitly is the default scene spring, recorded as such.
-        .filter(|&k| k != crate::units::lammps_bond_k(mu));
-        let force_constant = bond_coeff.map_or(mu, |k| 2.0 * k);
-        if self.scheme == Some(Scheme::Fast) && !stable_on_any_network(dt, force_constant) {
-            let (flag, value) = match bond_coeff {
-                Some(k) => ("--bond-coeff", k),
-                None => ("--mu", mu),
-            };
-            return Err(bad(
-                flag,
-                value,
-                "too stiff for the fast path's dt: dt < 2 / sqrt(9 mu) keeps it stable on every \
-                    network (docs/accuracy.md); give --integrator gjf and a smaller --dt, or \
-                    --scheme paper",
             ));
         }
         let break_interval = positive(
@@ -237,7 +243,7 @@ impl Scene {
             break_during_equilibration,
             threads,
             integrator,
-            scheme: Scheme::matching(integrator, dt, damp),
+            scheme: Scheme::matching(integrator, dt, damp, force_constant),
             break_stretch_by_type: self.break_stretch_by_type(unbreakable)?,
             rest_length: self.rest_length.unwrap_or_default(),
             mass: crate::units::MASS,

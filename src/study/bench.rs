@@ -143,7 +143,7 @@ struct Method {
 fn methods(damp: f64) -> Vec<Method> {
     let paper = crate::scene::PAPER_SCHEME.dt;
     let fast = crate::scene::FAST_SCHEME
-        .dt_at(damp)
+        .dt_at(damp, crate::scene::FAST_SCHEME_MU)
         .unwrap_or(crate::scene::FAST_SCHEME.dt);
     let with_damp = |flags: &[&str]| -> Vec<String> {
         let mut v: Vec<String> = flags.iter().map(|s| s.to_string()).collect();
@@ -521,7 +521,7 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
             there (docs/accuracy.md, \"Other frictions\"); LAMMPS's gjf at that dt.\n",
             1.0 / strong_friction,
             crate::scene::FAST_SCHEME
-                .dt_at(strong_friction)
+                .dt_at(strong_friction, crate::scene::FAST_SCHEME_MU)
                 .unwrap_or(f64::NAN)
         );
         doc += &friction_table;

@@ -7,7 +7,7 @@
 use crate::figures::paper::draw;
 use crate::figures::FigureError;
 use crate::observe::files::write_atomic;
-use crate::scene::Scheme;
+use crate::scene::{Scheme, FAST_SCHEME_MU};
 use crate::study::paper::estimate::{Calibration, EstimateError, Estimator, PartEstimate};
 use crate::study::paper::jobs::{part_jobs, PartJobs, Settings};
 use crate::study::paper::layout::Layout;
@@ -159,13 +159,23 @@ impl Reproduce {
             return Err(PaperError::BadBondCoeff(k));
         }
         let (scaled, scale_note) = scale.apply(&self.figure.parts())?;
-        // The fast path is validated at K = mu / 2 only: another K runs the paper's scheme.
+        // A K the fast path was not validated at runs the paper's scheme.
+        let fast = Scheme::Fast.spec();
         let (parts, scheme_note) = match self.settings.bond_coeff {
-            Some(k) if self.scheme != Scheme::Paper => {
+            Some(k)
+                if self.scheme != Scheme::Paper
+                    && !fast.validated_at_force_constant(2.0 * k, FAST_SCHEME_MU) =>
+            {
                 let (parts, _) = with_schemes(&scaled, Scheme::Paper);
+                let validated: Vec<String> = fast
+                    .validated_bond_coeffs
+                    .iter()
+                    .map(|k| k.to_string())
+                    .collect();
                 let note = format!(
-                    "every part on the paper's scheme: the fast path is validated at K = mu / 2, \
-                     not at --bond-coeff {k}"
+                    "every part on the paper's scheme: the fast path is validated at K = mu / 2 \
+                     and {}, not at --bond-coeff {k}",
+                    validated.join(", ")
                 );
                 (parts, note)
             }

@@ -496,7 +496,7 @@ pub fn with_schemes(parts: &[Part], wanted: Scheme) -> (Vec<(Part, Scheme)>, Str
     let mut too_damped = Vec::new();
     for part in parts {
         // A friction the scheme has no validated step for: the part runs wholly on the paper's.
-        if spec.dt_at(part.damp).is_none() {
+        if spec.dt_at_friction(part.damp).is_none() {
             too_damped.push(format!("{}", part.damp));
             out.push((part.clone(), Scheme::Paper));
             continue;
