@@ -183,45 +183,35 @@ fn the_fast_path_and_a_bad_coefficient_are_refused_by_name() {
         assert_eq!(o.status.code(), Some(2), "{flags:?}");
         assert!(stderr(&o).contains(says), "{flags:?}: {}", stderr(&o));
     }
-    // The fast path takes K = 1000 at its smaller step, validated there.
-    let o = springnet(&[
-        "run",
-        "--size",
-        "8",
-        "--bond-coeff",
-        "1000",
-        "--scheme",
-        "fast",
-        "--max-strain",
-        "0.01",
-        "--quiet",
-        "--out",
-        &out,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let s = read_json(&std::path::Path::new(&out).join("summary.json"));
-    assert_eq!(
-        (
-            s["scheme"]["dt"].as_f64(),
-            s["scheme"]["validated_fast_path"].as_bool()
-        ),
-        (Some(0.01), Some(true))
-    );
-    std::fs::remove_dir_all(&out).unwrap();
-    // The paper's scheme takes K = 1000 (the velocity-Verlet limit 2 / sqrt(6 x 2000) = 0.018).
-    let o = springnet(&[
-        "run",
-        "--size",
-        "8",
-        "--bond-coeff",
-        "1000",
-        "--max-strain",
-        "0.01",
-        "--quiet",
-        "--out",
-        &out,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    // Both schemes take K = 1000: the fast path at its smaller step, validated there; the
+    // paper's at its own (the velocity-Verlet limit 2 / sqrt(6 x 2000) = 0.018).
+    for (scheme, dt, validated) in [("fast", 0.01, true), ("paper", 0.001, false)] {
+        let o = springnet(&[
+            "run",
+            "--size",
+            "8",
+            "--bond-coeff",
+            "1000",
+            "--scheme",
+            scheme,
+            "--max-strain",
+            "0.01",
+            "--quiet",
+            "--out",
+            &out,
+        ]);
+        assert!(o.status.success(), "{scheme}: {}", stderr(&o));
+        let s = read_json(&std::path::Path::new(&out).join("summary.json"));
+        assert_eq!(
+            (
+                s["scheme"]["dt"].as_f64(),
+                s["scheme"]["validated_fast_path"].as_bool()
+            ),
+            (Some(dt), Some(validated)),
+            "{scheme}"
+        );
+        std::fs::remove_dir_all(&out).unwrap();
+    }
 }
 
 #[test]
