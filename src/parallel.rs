@@ -196,6 +196,28 @@ impl Threads {
         }
     }
 
+    /// As [`Threads::for_blocks`], each range returning a value: the values in range order (so
+    /// a reduction over them does not depend on the thread count when it does not depend on
+    /// the grouping).
+    pub fn map_blocks<T: Send>(
+        &self,
+        len: usize,
+        min: usize,
+        f: impl Fn(usize, usize) -> T + Sync,
+    ) -> Vec<T> {
+        let parts = std::sync::Mutex::new(Vec::new());
+        self.for_blocks(len, min, |lo, hi| {
+            let value = f(lo, hi);
+            parts
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push((lo, value));
+        });
+        let mut parts = parts.into_inner().unwrap_or_else(|e| e.into_inner());
+        parts.sort_by_key(|(lo, _)| *lo);
+        parts.into_iter().map(|(_, value)| value).collect()
+    }
+
     /// Starts the next epoch (a job, or the stop) and wakes the helpers that parked.
     fn publish(&self, board: &Board) {
         board.epoch.fetch_add(1, Ordering::SeqCst);

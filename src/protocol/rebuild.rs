@@ -6,9 +6,8 @@
 
 use crate::cell::Cell;
 use crate::integrate::{beyond, Nodes, Watch};
-use crate::parallel::{Shared, Threads};
+use crate::parallel::{Shared, Threads, MIN_RANGE};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Mutex;
 
 crate::simd::multiversion! {
     /// Whether any node moved farther than sqrt(limit) from where it was held (no early exit,
@@ -25,6 +24,16 @@ fn moved_beyond_generic(now: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool
         count += beyond(x[k] - hx[k], y[k] - hy[k], limit);
     }
     count > 0
+}
+
+/// The largest squared distance of a node from where it was held (0 for no node; a NaN
+/// distance is passed over, in any grouping).
+fn farthest_sq(now: [&[f64]; 2], held: [&[f64]; 2]) -> f64 {
+    let ([x, y], [hx, hy]) = (now, held);
+    let moved = x.iter().zip(y).zip(hx.iter().zip(hy));
+    moved.fold(0.0f64, |m, ((x, y), (hx, hy))| {
+        m.max((x - hx) * (x - hx) + (y - hy) * (y - hy))
+    })
 }
 
 /// LAMMPS's rebuild decision and the state it keeps between builds.
@@ -170,33 +179,23 @@ impl Rebuild {
     /// The largest squared move since the last build, over node ranges on `threads` (a maximum
     /// is the same in any grouping).
     fn move_since_build_sq(&self, nodes: &Nodes, threads: &Threads) -> f64 {
-        let largest = Mutex::new(0.0f64);
-        threads.for_ranges(nodes.len(), |lo, hi| {
-            let moved = nodes.x[lo..hi]
-                .iter()
-                .zip(&nodes.y[lo..hi])
-                .zip(self.x_hold[lo..hi].iter().zip(&self.y_hold[lo..hi]));
-            let part = moved.fold(0.0f64, |m, ((x, y), (hx, hy))| {
-                m.max((x - hx) * (x - hx) + (y - hy) * (y - hy))
-            });
-            let mut largest = largest.lock().unwrap_or_else(|e| e.into_inner());
-            *largest = largest.max(part);
+        let parts = threads.map_blocks(nodes.len(), MIN_RANGE, |lo, hi| {
+            farthest_sq(
+                [&nodes.x[lo..hi], &nodes.y[lo..hi]],
+                [&self.x_hold[lo..hi], &self.y_hold[lo..hi]],
+            )
         });
-        largest.into_inner().unwrap_or_else(|e| e.into_inner())
+        parts.into_iter().fold(0.0, f64::max)
     }
 
     /// A build: wrap every node into the box (LAMMPS `Domain::pbc`) and remember positions and
-    /// box; node by node, over ranges on `threads`.
+    /// box; node by node, over ranges on `threads`, in one pass with the largest move since the
+    /// last build.
     pub fn build(&mut self, cell: &Cell, nodes: &mut Nodes, threads: &Threads) {
-        if self.count > 0 {
-            self.largest_build_move_sq = self
-                .largest_build_move_sq
-                .max(self.move_since_build_sq(nodes, threads));
-        }
         let n = nodes.len();
         let (xs, ys) = (Shared::new(&mut nodes.x), Shared::new(&mut nodes.y));
         let (hx, hy) = (Shared::new(&mut self.x_hold), Shared::new(&mut self.y_hold));
-        threads.for_ranges(n, |lo, hi| {
+        let moved = threads.map_blocks(n, MIN_RANGE, |lo, hi| {
             // SAFETY: disjoint ranges of four columns of n nodes each.
             let (xs, ys, hx, hy) = unsafe {
                 (
@@ -206,6 +205,7 @@ impl Rebuild {
                     hy.slice(lo, hi),
                 )
             };
+            let moved = farthest_sq([xs, ys], [hx, hy]);
             for (x, held) in xs.iter_mut().zip(hx.iter_mut()) {
                 *x = cell.wrap(0, *x);
                 *held = *x;
@@ -214,7 +214,12 @@ impl Rebuild {
                 *y = cell.wrap(1, *y);
                 *held = *y;
             }
+            moved
         });
+        if self.count > 0 {
+            let moved = moved.into_iter().fold(0.0, f64::max);
+            self.largest_build_move_sq = self.largest_build_move_sq.max(moved);
+        }
         self.lo_hold = cell.lo;
         self.hi_hold = cell.hi;
         self.ago = 0;

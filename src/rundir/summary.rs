@@ -117,7 +117,7 @@ impl SchemeNote {
             && cfg.mu == FAST_SCHEME_MU
             && Scheme::Fast
                 .spec()
-                .validated_at_force_constant(2.0 * cfg.spring_k(), cfg.mu)
+                .validated_at_force_constant(cfg.force_constant(), cfg.mu)
             && cfg.tstar
                 <= Scheme::Fast.spec().validated_up_to(
                     cfg.break_stretch

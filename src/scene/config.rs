@@ -132,13 +132,18 @@ impl RunConfig {
     /// Refuses a timestep above the integrator's stability limit on the full lattice (the
     /// stiffest network: dilution cannot raise it). Runs check it unless told to try anyway.
     pub fn check_timestep(&self) -> Result<(), SceneError> {
-        self.check_timestep_for(2.0 * self.spring_k())
+        self.check_timestep_for(self.force_constant())
     }
 
     /// LAMMPS's K of the scene's spring (energy / length^2): `bond_coeff`, or mu / 2.
     pub fn spring_k(&self) -> f64 {
         self.bond_coeff
             .unwrap_or_else(|| crate::units::lammps_bond_k(self.mu))
+    }
+
+    /// The scene's spring's force constant 2 K (energy / length^2): mu by default.
+    pub fn force_constant(&self) -> f64 {
+        2.0 * self.spring_k()
     }
 
     /// The scene's spring: K = [`RunConfig::spring_k`], r0 = l0. Every bond of a generated
@@ -174,7 +179,7 @@ impl RunConfig {
     pub fn melting_warning(&self) -> Option<String> {
         let lambda = self.break_stretch?;
         // kT against the spring's K lambda^2: lambda^2 / 2 at K = mu / 2.
-        let melt = crate::units::melting_tstar(lambda) * 2.0 * self.spring_k() / self.mu;
+        let melt = crate::units::melting_tstar(lambda) * self.force_constant() / self.mu;
         (self.tstar >= melt).then(|| {
             format!(
                 "T* = {} is at or above the melting temperature (K / mu) lambda^2 = {melt:.3e}: \
@@ -323,7 +328,7 @@ impl RunConfig {
         Ok(RunConfig {
             dt,
             integrator,
-            scheme: Scheme::matching(integrator, dt, self.damp, 2.0 * self.spring_k()),
+            scheme: Scheme::matching(integrator, dt, self.damp, self.force_constant()),
             break_every: steps_of(break_interval, dt),
             thermo: steps_of(thermo_interval, dt),
             break_interval,

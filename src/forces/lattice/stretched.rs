@@ -10,7 +10,6 @@ use super::super::BondList;
 use super::{partner_offset, LatticeForces, DIRECTIONS};
 use crate::cell::Cell;
 use crate::parallel::{Threads, MIN_RANGE};
-use std::sync::Mutex;
 
 /// Relative margin of the narrowing: r^2 computed here and by the exact check differ by a few
 /// ulps (1e-15 relative), far below it.
@@ -92,19 +91,16 @@ impl LatticeForces {
         };
         let mut found = std::mem::take(&mut self.stretched);
         found.clear();
-        let parts = Mutex::new(Vec::new());
         let this = &*self;
-        threads.for_blocks(l, (MIN_RANGE / l).max(1), |first, last| {
+        let parts = threads.map_blocks(l, (MIN_RANGE / l).max(1), |first, last| {
             let mut mine = Vec::new();
             let mut flags = vec![0u8; l];
             for r in first..last {
                 this.stretched_in_row(r, &bound, [x, y], bonds, &mut flags, &mut mine);
             }
-            parts.lock().unwrap_or_else(|e| e.into_inner()).push(mine);
+            mine
         });
-        for part in parts.into_inner().unwrap_or_else(|e| e.into_inner()) {
-            found.extend(part);
-        }
+        found.extend(parts.into_iter().flatten());
         found.sort_unstable();
         self.stretched = found;
         Some(&self.stretched)
