@@ -125,6 +125,10 @@ const DATA_CASES: &[(&str, &str)] = &[
         "duplicate_bond_id.data:21: bond id 1 appears twice",
     ),
     (
+        "pair_bonded_twice",
+        "pair_bonded_twice.data:21: bond 2 joins atoms 2 and 1, which bond 1 joins already",
+    ),
+    (
         "atom_outside_box",
         "atom_outside_box.data:16: atom 3 at y = 100 lies more than a box length outside",
     ),

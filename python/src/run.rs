@@ -2,7 +2,7 @@
 //! one run into a folder (a temporary one when none is asked for), read back as numpy arrays.
 
 use crate::errors::{bad_input, failed, NumericalError};
-use crate::interrupt::interruptible;
+use crate::interrupt::{abandonable, interruptible};
 use crate::network::{bonds_array, positions_array, Network};
 use crate::scene::Scene;
 use crate::tables::{read_json, read_table, Numbers};
@@ -178,9 +178,8 @@ pub fn prepared(
         scene.threads = threads;
     }
     let source = source_of(network)?;
-    let prepared = py
-        .detach(|| prepare(&scene, &source, force))
-        .map_err(bad_input)?;
+    // A large lattice takes seconds to make; Ctrl-C meanwhile drops it unfinished.
+    let prepared = abandonable(py, move || prepare(&scene, &source, force))?.map_err(bad_input)?;
     for warning in &prepared.warnings {
         warn(py, warning)?;
     }

@@ -3,7 +3,7 @@
 //! natively and in LAMMPS compared, and a grid of runs with its tables.
 
 use crate::errors::{bad_input, failed, NumericalError};
-use crate::interrupt::interruptible;
+use crate::interrupt::{abandonable, interruptible};
 use crate::run::load_run;
 use crate::scene::Scene;
 use crate::tables::{read_table, Numbers};
@@ -11,6 +11,7 @@ use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use serde::Deserialize;
 use springnet::compare::comparison::{CompareOptions, Comparison as CoreComparison};
+use springnet::compare::report::compare_sets;
 use springnet::compare::report::{quantity_label, verdict_text};
 use springnet::integrate::IntegratorKind;
 use springnet::lammps::runner::Lammps;
@@ -19,7 +20,7 @@ use springnet::rundir::{is_finished, StopSignal};
 use springnet::study::sweep::run::{run_plan, SweepRun};
 use springnet::study::sweep::{run_dir, Grid, Plan, RESULTS_FILE, SUMMARY_FILE};
 use springnet::study::Solver;
-use springnet::workflow::compare::{compare_folders, default_report_dir};
+use springnet::workflow::compare::{default_report_dir, report_comparison};
 use springnet::workflow::crosscheck::{
     crosscheck as core_crosscheck, lammps_side, Crosscheck, CrosscheckError,
 };
@@ -97,8 +98,11 @@ pub fn compare(
 ) -> PyResult<Comparison> {
     let out = out.unwrap_or_else(|| default_report_dir(&set_a, &set_b));
     let options = options(alpha, margin, bin);
-    let cmp = py
-        .detach(|| compare_folders(&set_a, &set_b, &options, &out))
+    // Reading the sets can take a while; Ctrl-C drops what was read, before anything is
+    // written.
+    let (a, b) = (set_a.clone(), set_b.clone());
+    let cmp = abandonable(py, move || compare_sets(&a, &b, &options))?.map_err(bad_input)?;
+    py.detach(|| report_comparison(&cmp, &set_a, &set_b, &out))
         .map_err(bad_input)?;
     comparison(py, &cmp, &out)
 }
@@ -137,6 +141,10 @@ pub fn crosscheck(
     lammps_integrator: Option<String>,
     lammps_dt: Option<f64>,
 ) -> PyResult<Comparison> {
+    scene
+        .inner
+        .refuse_noise_seed("crosscheck")
+        .map_err(bad_input)?;
     let native = scene.validated()?;
     let lammps_scene =
         lammps_side(&native, integrator(lammps_integrator)?, lammps_dt).map_err(bad_input)?;
@@ -219,6 +227,7 @@ pub fn sweep(
     lmp: Option<PathBuf>,
     np: usize,
 ) -> PyResult<Py<PyAny>> {
+    scene.inner.refuse_noise_seed("sweep").map_err(bad_input)?;
     let base = scene.validated()?;
     let solver = solver_of(engine)?;
     let grid = Grid::around(
@@ -336,6 +345,12 @@ pub fn modulus(
     use springnet::study::modulus_point::{is_measured, measure_point, ModulusPoint, REPORT_FILE};
     use springnet::workflow::modulus::modulus_spec;
     let solver = solver_of(engine)?;
+    if seeds > 1 {
+        scene
+            .inner
+            .refuse_noise_seed("modulus over several networks")
+            .map_err(bad_input)?;
+    }
     // Nothing breaks in the linear protocol, whatever the scene says.
     let unbreakable = Scene {
         inner: springnet::scene::Scene {

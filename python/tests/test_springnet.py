@@ -8,6 +8,7 @@ import ast
 import inspect
 import json
 import os
+import shutil
 import signal
 import subprocess
 import threading
@@ -203,6 +204,23 @@ BAD_FLAGS = [
 ]
 
 
+@pytest.mark.parametrize("command,function,extra", [
+    ("sweep", springnet.sweep, dict()),
+    ("modulus", springnet.modulus, dict(seeds=2)),
+    ("crosscheck", springnet.crosscheck, dict(seeds=2)),
+])
+def test_a_noise_seed_for_several_networks_is_refused_as_on_the_command_line(
+        tmp_path, command, function, extra):
+    flags = ["--seeds", "2"] if extra else []
+    code, _, err = cli(command, "--size", "8", "--noise-seed", "5", *flags,
+                       "--out", tmp_path / "cli")
+    assert code == 2 and "--noise-seed 5" in err
+    with pytest.raises(ValueError) as error:
+        function(springnet.Scene(size=8, noise_seed=5), out=tmp_path / "py", **extra)
+    assert str(error.value) in err
+    assert not (tmp_path / "py").exists() and not (tmp_path / "cli").exists()
+
+
 @pytest.mark.parametrize("flags,keys", BAD_FLAGS)
 def test_bad_values_raise_the_command_line_message(tmp_path, flags, keys):
     code, _, err = cli("run", *flags, "--out", tmp_path / "cli")
@@ -284,6 +302,56 @@ def test_ctrl_c_interrupts_and_the_folder_resumes(tmp_path, python_ctrl_c):
     whole = springnet.run(scene, out=tmp_path / "whole")
     assert (out / "trace.csv").read_bytes() == (tmp_path / "whole" / "trace.csv").read_bytes()
     assert (out / "broken.csv").read_bytes() == (tmp_path / "whole" / "broken.csv").read_bytes()
+
+
+def interrupt_after(seconds):
+    """Sends SIGINT to the main thread `seconds` from now; the list gets the time it was sent."""
+    main = threading.main_thread().ident
+    sent = []
+
+    def interrupt():
+        time.sleep(seconds)
+        sent.append(time.perf_counter())
+        signal.pthread_kill(main, signal.SIGINT)
+
+    threading.Thread(target=interrupt, daemon=True).start()
+    return sent
+
+
+def test_ctrl_c_while_a_large_lattice_is_made_stops_at_once_and_writes_nothing(
+        tmp_path, python_ctrl_c):
+    # A million nodes: making the lattice takes far longer than the 20 ms before the signal.
+    scene = springnet.Scene(size=1024, p=0.9, tstar=1e-5, max_strain=0.01)
+    out = tmp_path / "run"
+    sent = interrupt_after(0.02)
+    with pytest.raises(KeyboardInterrupt):
+        springnet.run(scene, out=out)
+    stopped_after = time.perf_counter() - sent[0]
+    assert stopped_after < 0.5, f"KeyboardInterrupt {stopped_after:.2f} s after SIGINT"
+    assert not out.exists()
+
+
+def test_ctrl_c_while_compare_reads_its_sets_stops_at_once_and_writes_nothing(
+        tmp_path, python_ctrl_c):
+    # Twelve networks a side of a trace row every step, about 2 s to read: copies of one run,
+    # each given its own seed.
+    scene = springnet.Scene(size=8, p=0.9, tstar=1e-5, thermo=1, max_strain=0.1,
+                            until_failure=False, equilibrate=0.0)
+    springnet.run(scene, out=tmp_path / "base")
+    for side in ("a", "b"):
+        for seed in range(1, 13):
+            run = tmp_path / side / f"s{seed}"
+            shutil.copytree(tmp_path / "base", run)
+            summary = json.loads((run / "summary.json").read_text())
+            summary["scene"]["seed"] = seed
+            (run / "summary.json").write_text(json.dumps(summary))
+    report = tmp_path / "report"
+    sent = interrupt_after(0.3)
+    with pytest.raises(KeyboardInterrupt):
+        springnet.compare(tmp_path / "a", tmp_path / "b", out=report)
+    stopped_after = time.perf_counter() - sent[0]
+    assert stopped_after < 0.5, f"KeyboardInterrupt {stopped_after:.2f} s after SIGINT"
+    assert not report.exists()
 
 
 def test_the_gil_is_released_while_a_run_computes():
@@ -447,6 +515,8 @@ def test_network_errors_name_the_array_row():
     xy = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     with pytest.raises(ValueError, match=r"bonds\[1\]"):
         springnet.Network(xy, np.array([[0, 1], [2, 2]]), (4.0, 4.0))  # a self bond
+    with pytest.raises(ValueError, match=r"bonds\[2\]: bond 3 joins atoms 2 and 1, which bond 1"):
+        springnet.Network(xy, np.array([[0, 1], [1, 2], [1, 0]]), (4.0, 4.0))  # a pair twice
     with pytest.raises(ValueError, match=r"positions\[2\]"):
         springnet.Network(np.array([[0.0, 0.0], [1.0, 0.0], [np.nan, 1.0]]),
                           np.array([[0, 1]]), (4.0, 4.0))

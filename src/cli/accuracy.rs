@@ -112,12 +112,11 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
         println!("wrote {}", svg.display());
         return Ok(());
     }
-    let base = args
-        .scene
-        .scene()
-        .map_err(Failure::input)?
-        .validate()
+    let scene = args.scene.scene().map_err(Failure::input)?;
+    scene
+        .refuse_noise_seed("accuracy")
         .map_err(Failure::input)?;
+    let base = scene.validate().map_err(Failure::input)?;
     if base.tstar <= 0.0 {
         return Err(Failure::input(anyhow::anyhow!(
             "--tstar {}: the equilibrium errors need T* > 0",

@@ -91,12 +91,11 @@ fn lammps_integrator() -> impl clap::builder::TypedValueParser<Value = Integrato
 
 /// `springnet crosscheck`.
 pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
-    let native = args
-        .scene
-        .scene()
-        .map_err(Failure::input)?
-        .validate()
+    let scene = args.scene.scene().map_err(Failure::input)?;
+    scene
+        .refuse_noise_seed("crosscheck")
         .map_err(Failure::input)?;
+    let native = scene.validate().map_err(Failure::input)?;
     let lammps_side =
         lammps_side(&native, args.lammps_integrator, args.lammps_dt).map_err(Failure::input)?;
     if args.seeds < 2 {

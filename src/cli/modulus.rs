@@ -92,6 +92,13 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         unbreakable: true,
         ..args.scene.clone()
     };
+    let noise_seed = scene.scene().map_err(Failure::input)?.noise_seed;
+    if args.seeds > 1 {
+        scene
+            .scene()
+            .and_then(|s| s.refuse_noise_seed("modulus over several networks"))
+            .map_err(Failure::input)?;
+    }
     let prepared = prepare(&scene, args.network.as_deref(), args.force)?;
     let times = ModulusTimes {
         equilibrate_tau: args.scene.equilibrate.unwrap_or(100.0),
@@ -138,7 +145,7 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         }
     };
     let point = ModulusPoint {
-        keep_noise_seed: args.scene.noise_seed.is_some() && args.seeds == 1,
+        keep_noise_seed: noise_seed.is_some() && args.seeds == 1,
         network_file,
         base,
         protocol,

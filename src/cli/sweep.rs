@@ -154,12 +154,9 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
 }
 
 fn plan_from_flags(args: &SweepArgs) -> Result<Plan, Failure> {
-    let base = args
-        .scene
-        .scene()
-        .map_err(Failure::input)?
-        .validate()
-        .map_err(Failure::input)?;
+    let scene = args.scene.scene().map_err(Failure::input)?;
+    scene.refuse_noise_seed("sweep").map_err(Failure::input)?;
+    let base = scene.validate().map_err(Failure::input)?;
     let grid = Grid::around(
         &base,
         &args.sizes,

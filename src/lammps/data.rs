@@ -933,6 +933,8 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
     }
     let mut list = Vec::with_capacity(rows.len());
     let mut seen_ids = std::collections::HashSet::with_capacity(rows.len());
+    // Each pair of atoms once: the first bond id on each.
+    let mut seen_pairs = std::collections::HashMap::with_capacity(rows.len());
     for BondRow {
         line: l,
         id,
@@ -954,6 +956,15 @@ pub fn parse_data(bytes: &[u8], file: &str) -> Result<DataFile, DataError> {
         })?;
         if !seen_ids.insert(id) {
             return Err(lines.error(l, format!("bond id {id} appears twice")));
+        }
+        if let Some(first) = seen_pairs.insert((a1.min(a2), a1.max(a2)), id) {
+            return Err(lines.error(
+                l,
+                format!(
+                    "bond {id} joins atoms {a1} and {a2}, which bond {first} joins already: \
+                     LAMMPS would run two springs on the pair; give each pair once"
+                ),
+            ));
         }
         let (dx, dy) = cell.displacement(x[i], y[i], x[j], y[j]);
         if dx.abs() >= 0.5 * cell.len[0] || dy.abs() >= 0.5 * cell.len[1] {

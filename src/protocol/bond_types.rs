@@ -79,6 +79,7 @@ impl BondTypes {
         let mut types: Vec<BondType> = Vec::new();
         let mut index: HashMap<[u64; 3], u32> = HashMap::new();
         let mut kind = vec![0u32; network.bonds.len()];
+        let mut last: Option<([u64; 3], u32)> = None;
         for b in order {
             let bond = network.bonds[b];
             let mut spring = spring_of_file_type(bond.kind);
@@ -98,16 +99,22 @@ impl BondTypes {
                 spring.rest_length.to_bits(),
                 break_length.map_or(u64::MAX, f64::to_bits),
             ];
-            let t = *index.entry(key).or_insert_with(|| {
-                types.push(BondType {
-                    spring,
-                    break_length,
-                    file_types: Vec::new(),
-                });
-                types.len() as u32 - 1
-            });
+            // Bonds of one file type mostly share one run type: the last one found is looked
+            // at before the map.
+            let t = match last {
+                Some((k, t)) if k == key => t,
+                _ => *index.entry(key).or_insert_with(|| {
+                    types.push(BondType {
+                        spring,
+                        break_length,
+                        file_types: Vec::new(),
+                    });
+                    types.len() as u32 - 1
+                }),
+            };
+            last = Some((key, t));
             let file_types = &mut types[t as usize].file_types;
-            if !file_types.contains(&file_type) {
+            if file_types.last() != Some(&file_type) && !file_types.contains(&file_type) {
                 file_types.push(file_type);
             }
             kind[b] = t;

@@ -52,6 +52,12 @@ pub enum SceneError {
         scheme: &'static str,
         min_damp: f64,
     },
+    #[error(
+        "--noise-seed {seed} (scene key noise_seed): {study} gives each of its networks the \
+         noise seed derived from its own network seed, so one noise seed would not be used; \
+         leave it out, or run one network (`springnet run`)"
+    )]
+    NoiseSeedPerNetwork { seed: u64, study: &'static str },
     #[error("{first} and {second} set the same thing; give one of them")]
     Conflict {
         first: &'static str,

@@ -75,6 +75,16 @@ pub struct Scene {
 }
 
 impl Scene {
+    /// Refuses a noise seed for a study of several networks (`study`: the command, named in the
+    /// message): each of its networks takes the noise seed derived from its own network seed,
+    /// so a noise seed given for all would be dropped without a word.
+    pub fn refuse_noise_seed(&self, study: &'static str) -> Result<(), SceneError> {
+        match self.noise_seed {
+            Some(seed) => Err(SceneError::NoiseSeedPerNetwork { seed, study }),
+            None => Ok(()),
+        }
+    }
+
     /// Parses TOML text; errors name `file` and the line.
     pub fn from_toml(text: &str, file: &str) -> Result<Scene, SceneError> {
         let scene: Scene = toml::from_str(text).map_err(|e| {

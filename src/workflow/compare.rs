@@ -48,6 +48,19 @@ pub fn compare_folders(
     out: &Path,
 ) -> Result<Comparison, CompareSetsError> {
     let cmp = compare_sets(set_a, set_b, options)?;
-    write_report(&cmp, &set_name(set_a), &set_name(set_b), out)?;
+    report_comparison(&cmp, set_a, set_b, out)?;
     Ok(cmp)
+}
+
+/// Writes the report of `cmp`, the comparison of set B with set A, into `out`: the second half
+/// of [`compare_folders`], for a front end that reads the sets apart from writing (the
+/// reading can be dropped unfinished, the writing is not).
+pub fn report_comparison(
+    cmp: &Comparison,
+    set_a: &Path,
+    set_b: &Path,
+    out: &Path,
+) -> Result<(), CompareSetsError> {
+    write_report(cmp, &set_name(set_a), &set_name(set_b), out)?;
+    Ok(())
 }
