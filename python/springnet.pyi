@@ -376,6 +376,10 @@ class Comparison:
     out: str
     """The folder with report.md, comparison.csv and the charts."""
 
+    def __bool__(self) -> bool:
+        """`agree`: `if springnet.compare(a, b): ...`."""
+        ...
+
 class Sweep:
     """A sweep folder read back: its tables and its finished runs."""
 
@@ -467,9 +471,9 @@ def deck(
 def lammps(
     scene: Scene,
     out: _Path,
-    network: _Path | Network | None = None,
     lmp: _Path | None = None,
     np: int = 1,
+    network: _Path | Network | None = None,
     overwrite: bool = False,
     force: bool = False,
 ) -> Run:

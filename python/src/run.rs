@@ -81,7 +81,11 @@ pub fn load_run(py: Python<'_>, dir: &Path, out: Option<&Path>) -> PyResult<Run>
         )));
     }
     let trace = read_table(py, &dir.join("trace.csv"), Numbers::Float)?;
-    let broken = read_table(py, &dir.join("broken.csv"), Numbers::Typed)?;
+    let broken = read_table(
+        py,
+        &dir.join("broken.csv"),
+        Numbers::Integers(&["step", "bond", "i", "j"]),
+    )?;
     let summary_path = dir.join("summary.json");
     let summary = match summary_path.exists() {
         true => read_json(py, &summary_path)?.unbind(),
@@ -321,15 +325,15 @@ pub fn deck(
 /// write the deck even for a timestep far above the stability limit. Ctrl-C
 /// stops LAMMPS and raises KeyboardInterrupt, the folder saying interrupted.
 #[pyfunction]
-#[pyo3(signature = (scene, out, network=None, lmp=None, np=1, overwrite=false, force=false))]
+#[pyo3(signature = (scene, out, lmp=None, np=1, network=None, overwrite=false, force=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn lammps(
     py: Python<'_>,
     scene: &Scene,
     out: PathBuf,
-    network: Option<&Bound<'_, PyAny>>,
     lmp: Option<PathBuf>,
     np: usize,
+    network: Option<&Bound<'_, PyAny>>,
     overwrite: bool,
     force: bool,
 ) -> PyResult<Run> {

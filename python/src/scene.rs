@@ -14,11 +14,11 @@ use springnet::scene::Scene as CoreScene;
 /// The keys are those of a scene file: size (int, nodes per side L, even >= 4), p (bond
 /// probability), tstar (T* = kT / (mu l0^2)), lambda or lambda_ (rupture stretch, l0: bonds
 /// break beyond l0 + lambda), unbreakable (bool), erate (engineering strain rate, 1/tau),
-/// max_strain, equilibrate (tau), dt (tau), damp (Langevin damping time m/gamma, tau), mu
+/// max_strain (the last strain (Ly - Ly0) / Ly0, dimensionless), equilibrate (tau), dt (tau), damp (Langevin damping time m/gamma, tau), mu
 /// (spring constant, energy/l0^2; the unit of stress and of T*), bond_coeff (LAMMPS's K of the
 /// scene's spring, E = K (r - r0)^2, energy/l0^2; default mu / 2), break_interval and thermo_interval (tau),
-/// break_every and thermo (steps), scheme ("paper" or "fast"), seed (network seed), noise_seed,
-/// noise ("fast" or "lammps"), until_failure (bool), break_during_equilibration (bool: rupture
+/// break_every and thermo (steps), scheme ("paper" or "fast"), seed (network seed), noise_seed (the
+/// thermal-noise seed, 1 ... 900000000; derived from seed when not set), noise ("fast" or "lammps"), until_failure (bool), break_during_equilibration (bool: rupture
 /// checks in the equilibration too), threads (int), integrator ("lammps",
 /// "gjf", "baoab", "bd"), break_stretch_by_type ({bond type: lambda}), rest_length ("coeffs" or
 /// "initial"). A key set to None is left unset. Bad keys or values raise ValueError with the

@@ -49,7 +49,8 @@ impl Comparison {
     fn __repr__(&self) -> String {
         format!(
             "springnet.Comparison(agree={}, report={:?})",
-            self.agree, self.report
+            if self.agree { "True" } else { "False" },
+            self.report
         )
     }
     fn __bool__(&self) -> bool {

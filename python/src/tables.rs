@@ -14,6 +14,8 @@ pub enum Numbers {
     Float,
     /// Integer columns int64, the others float64.
     Typed,
+    /// The named columns int64 (also when the table has no rows), the others float64.
+    Integers(&'static [&'static str]),
 }
 
 /// Reads `path` into {column: array or list}; an empty file (no header) is an empty dict.
@@ -39,9 +41,31 @@ pub fn read_table<'py>(
     }
     let table = PyDict::new(py);
     for (name, column) in header.iter().zip(columns) {
-        table.set_item(name, column_object(py, column, numbers)?)?;
+        let column = match numbers {
+            Numbers::Integers(names) if names.contains(&name.as_str()) => {
+                integer_column(py, column, path, name)?
+            }
+            Numbers::Integers(_) => column_object(py, column, Numbers::Float)?,
+            other => column_object(py, column, other)?,
+        };
+        table.set_item(name, column)?;
     }
     Ok(table)
+}
+
+/// A column that holds integers by its table's schema: int64, also when it has no rows.
+fn integer_column(
+    py: Python<'_>,
+    column: Vec<String>,
+    path: &Path,
+    name: &str,
+) -> PyResult<Py<PyAny>> {
+    let ints = column
+        .iter()
+        .map(|v| v.parse::<i64>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| PyOSError::new_err(format!("{}: column {name}: {e}", path.display())))?;
+    Ok(ints.into_pyarray(py).into_any().unbind())
 }
 
 fn column_object(py: Python<'_>, column: Vec<String>, numbers: Numbers) -> PyResult<Py<PyAny>> {

@@ -126,6 +126,29 @@ def test_network_from_arrays_runs_as_its_data_file(tmp_path):
     plain_run = springnet.run(scene.replace(tstar=0.0, max_strain=0.005), network=from_file)
     assert stiff_run.summary["network"]["mass"] == 2.0
     assert stiff_run.trace["broken"][-1] == 0 and plain_run.trace["broken"][-1] == 0
+    # No bond broke: an empty table, its whole-number columns still int64.
+    assert len(plain_run.broken["step"]) == 0
+    assert plain_run.broken["step"].dtype == np.int64 and plain_run.broken["bond"].dtype == np.int64
+    ratio = stiff_run.trace["stress_virial"][-1] / plain_run.trace["stress_virial"][-1]
+    assert 1.9 < ratio < 2.1, f"twice the K gave {ratio:.3f} times the stress"
+
+    # Bond types with their own rest lengths, and velocities: the same run as the data file the
+    # arrays are written as.
+    kinds = np.where(np.arange(from_file.n_bonds) % 3 == 0, 2, 1)
+    moving = springnet.Network(from_file.positions, from_file.bonds, from_file.box,
+                               bond_types=kinds, bond_coeffs={1: (500.0, 1.0), 2: (500.0, 1.05)},
+                               velocities=np.random.default_rng(5).normal(
+                                   0.0, 0.01, (from_file.n_nodes, 2)))
+    moving.to_data(tmp_path / "moving.data")
+    short = scene.replace(max_strain=0.005)
+    by_arrays = springnet.run(short, network=moving, out=tmp_path / "moving_arrays")
+    cli_ok("run", "--scene", SMALL, "--max-strain", "0.005", "--quiet",
+           "--network", tmp_path / "moving.data", "--out", tmp_path / "moving_file")
+    assert (tmp_path / "moving_arrays" / "trace.csv").read_bytes() == \
+        (tmp_path / "moving_file" / "trace.csv").read_bytes()
+    # A third of the bonds 5 % short of their rest length push the box apart from the start.
+    plain = springnet.run(short, network=from_file)
+    assert by_arrays.trace["stress_virial"][0] < plain.trace["stress_virial"][0] - 1e-3
 
 
 def test_network_arrays_are_checked():
