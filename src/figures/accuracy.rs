@@ -174,6 +174,21 @@ fn panel(
             }
         }
     }
+    // How far each integrator's timestep goes before its error leaves the band: the largest dt
+    // up to which every one of its points lies inside, written in the panel's lower left.
+    for (c, kind) in kinds.iter().enumerate() {
+        let reach = inside_band_up_to(&shown, kind, floor);
+        let text = match reach {
+            Some(dt) => format!("{kind}: inside the band up to dt = {dt}"),
+            None => format!("{kind}: outside the band from its smallest dt"),
+        };
+        let style =
+            TextStyle::from(("sans-serif", 13).into_font()).color(&COLORS[c % COLORS.len()]);
+        let y = ymin * 1.25 * 1.9f64.powi((kinds.len() - 1 - c) as i32);
+        chart
+            .draw_series(std::iter::once(Text::new(text, (xmin / 1.4, y), style)))
+            .map_err(|e| e.to_string())?;
+    }
     // The legend: a colour per integrator, a marker per timestep (each point is one of each).
     for (c, kind) in kinds.iter().enumerate() {
         let color = COLORS[c % COLORS.len()];
@@ -203,6 +218,17 @@ fn panel(
     Ok(())
 }
 
+/// The largest timestep of `kind` up to which each of its points' |error| is at most `floor`
+/// (None: not even its smallest).
+fn inside_band_up_to(points: &[&Point], kind: &str, floor: f64) -> Option<f64> {
+    let mut mine: Vec<&&Point> = points.iter().filter(|p| p.integrator == kind).collect();
+    mine.sort_by(|a, b| a.dt.total_cmp(&b.dt));
+    mine.iter()
+        .take_while(|p| p.error.abs() <= floor)
+        .last()
+        .map(|p| p.dt)
+}
+
 /// Writes the chart to `path` (SVG).
 pub fn write_accuracy_chart(rows: &[AccuracyRow], path: &Path) -> io::Result<()> {
     let stable: Vec<&AccuracyRow> = rows.iter().filter(|r| r.stable).collect();
@@ -225,17 +251,32 @@ pub fn write_accuracy_chart(rows: &[AccuracyRow], path: &Path) -> io::Result<()>
             sem: r.config_error_sem,
         })
         .collect();
+    // Paired by network where the rows have it (the same networks at every point), else the
+    // difference of the means (files written before pairing was recorded).
+    let paired = stable
+        .iter()
+        .any(|r| r.peak_stress_paired_error.is_finite());
     let peak: Vec<Point> = match reference {
         Some(reference) if reference.peak_stress > 0.0 => stable
             .iter()
             .filter(|r| !std::ptr::eq(**r, reference))
-            .map(|r| Point {
-                integrator: r.integrator.clone(),
-                dt: r.dt,
-                cost: r.seconds_per_tau,
-                error: (r.peak_stress - reference.peak_stress) / reference.peak_stress,
-                sem: (r.peak_stress_sem.powi(2) + reference.peak_stress_sem.powi(2)).sqrt()
-                    / reference.peak_stress,
+            .map(|r| {
+                let (error, sem) = if paired {
+                    (r.peak_stress_paired_error, r.peak_stress_paired_error_sem)
+                } else {
+                    (
+                        (r.peak_stress - reference.peak_stress) / reference.peak_stress,
+                        (r.peak_stress_sem.powi(2) + reference.peak_stress_sem.powi(2)).sqrt()
+                            / reference.peak_stress,
+                    )
+                };
+                Point {
+                    integrator: r.integrator.clone(),
+                    dt: r.dt,
+                    cost: r.seconds_per_tau,
+                    error,
+                    sem,
+                }
             })
             .collect(),
         _ => Vec::new(),
@@ -255,12 +296,17 @@ pub fn write_accuracy_chart(rows: &[AccuracyRow], path: &Path) -> io::Result<()>
         fast_dt,
     )
     .map_err(io::Error::other)?;
+    let peak_label = if paired {
+        "|mean over the networks of peak / reference peak - 1|"
+    } else {
+        "|relative difference| of the mean peak stress"
+    };
     panel(
         &right,
         &peak,
         &dts,
         &format!("peak stress ({ringed})"),
-        "|relative difference| of the mean peak stress",
+        peak_label,
         fast_dt,
     )
     .map_err(io::Error::other)?;
@@ -389,6 +435,8 @@ mod tests {
             peak_stress: peak,
             peak_stress_sem: 1e-4,
             stable: true,
+            peak_stress_paired_error: peak / 0.01 - 1.0,
+            peak_stress_paired_error_sem: 2e-3,
         }
     }
 
@@ -413,6 +461,8 @@ mod tests {
             "gjf",
             "wall seconds per simulated tau",
             "peak stress",
+            "gjf: inside the band up to dt = 0.01",
+            "lammps: outside the band from its smallest dt",
         ] {
             assert!(svg.contains(text), "the chart lacks {text:?}");
         }

@@ -52,6 +52,9 @@ pub struct LadderPoint {
     pub spring_energy: MeanSem,
     /// Peak stress (stress / mu).
     pub peak_stress: MeanSem,
+    /// Each network's peak stress (stress / mu), by network seed from the first: NaN where the
+    /// run gave none. The same networks at every point, so that differences pair.
+    pub peak_stress_by_network: Vec<f64>,
     /// Peak strain.
     pub peak_strain: MeanSem,
     /// Broken fraction at each of `LadderOptions::broken_at`.
@@ -193,17 +196,18 @@ pub fn run_ladder(base: &RunConfig, opts: &LadderOptions) -> Vec<LadderPoint> {
     let mut points = Vec::new();
     for &kind in &opts.integrators {
         for &dt in &opts.dts {
-            let mine: Vec<&Outcome> = tasks
+            let mine: Vec<(u64, &Outcome)> = tasks
                 .iter()
                 .zip(&outcomes)
                 .filter(|((k, d, _, _), _)| *k == kind && *d == dt)
-                .map(|(_, o)| o)
+                .map(|((_, _, seed, _), o)| (seed - base.seed, o))
                 .collect();
-            let stable = !mine.iter().any(|o| matches!(o, Outcome::Unstable));
+            let stable = !mine.iter().any(|(_, o)| matches!(o, Outcome::Unstable));
             let (mut temps, mut energies, mut peaks, mut peak_strains, mut ns, mut spt) =
                 (vec![], vec![], vec![], vec![], vec![], vec![]);
+            let mut by_network = vec![f64::NAN; opts.seeds as usize];
             let mut broken: Vec<Vec<f64>> = vec![vec![]; opts.broken_at.len()];
-            for o in &mine {
+            for &(network, o) in &mine {
                 match o {
                     Outcome::Rest {
                         temperature,
@@ -220,6 +224,7 @@ pub fn run_ladder(base: &RunConfig, opts: &LadderOptions) -> Vec<LadderPoint> {
                     } => {
                         let d = describe(rows, *n_bonds);
                         peaks.push(d.peak_stress.unwrap_or(f64::NAN));
+                        by_network[network as usize] = d.peak_stress.unwrap_or(f64::NAN);
                         peak_strains.push(d.peak_strain.unwrap_or(f64::NAN));
                         for (b, &s) in broken.iter_mut().zip(&opts.broken_at) {
                             b.push(broken_fraction_at(rows, *n_bonds, s));
@@ -239,6 +244,7 @@ pub fn run_ladder(base: &RunConfig, opts: &LadderOptions) -> Vec<LadderPoint> {
                 temperature: mean_sem(&temps),
                 spring_energy: mean_sem(&energies),
                 peak_stress: mean_sem(&peaks),
+                peak_stress_by_network: by_network,
                 peak_strain: mean_sem(&peak_strains),
                 broken_fraction: broken.iter().map(|b| mean_sem(b)).collect(),
             });
@@ -271,6 +277,30 @@ pub struct AccuracyRow {
     pub peak_stress: f64,
     pub peak_stress_sem: f64,
     pub stable: bool,
+    /// The peak stress's error paired by network: the mean over the networks of peak / (the
+    /// reference's peak on the same network) - 1, and its standard error. The difference of
+    /// two noisy runs of one network, without the network-to-network spread. NaN at the
+    /// reference itself and in files written before it was recorded.
+    #[serde(default = "not_recorded")]
+    pub peak_stress_paired_error: f64,
+    #[serde(default = "not_recorded")]
+    pub peak_stress_paired_error_sem: f64,
+}
+
+fn not_recorded() -> f64 {
+    f64::NAN
+}
+
+/// The mean and standard error over the networks of `a / reference - 1`, for the networks that
+/// both have.
+fn paired_relative(a: &[f64], reference: &[f64]) -> MeanSem {
+    let ratios: Vec<f64> = a
+        .iter()
+        .zip(reference)
+        .filter(|(x, r)| x.is_finite() && r.is_finite() && **r != 0.0)
+        .map(|(x, r)| x / r - 1.0)
+        .collect();
+    mean_sem(&ratios)
 }
 
 fn in_sems(a: &MeanSem, reference: &MeanSem) -> f64 {
@@ -325,6 +355,12 @@ pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
                 ),
                 None => (f64::NAN, f64::NAN, f64::NAN),
             };
+            let paired = match fracture_ref {
+                Some(r) if !std::ptr::eq(r, p) => {
+                    paired_relative(&p.peak_stress_by_network, &r.peak_stress_by_network)
+                }
+                _ => mean_sem(&[]),
+            };
             AccuracyRow {
                 integrator: format!("{:?}", p.integrator).to_lowercase(),
                 dt: p.dt,
@@ -340,6 +376,8 @@ pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
                 peak_stress: p.peak_stress.mean,
                 peak_stress_sem: p.peak_stress.sem,
                 stable: p.stable,
+                peak_stress_paired_error: paired.mean,
+                peak_stress_paired_error_sem: paired.sem,
             }
         })
         .collect()
