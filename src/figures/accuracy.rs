@@ -2,9 +2,11 @@
 //! seconds per simulated tau (log) measured on the runs that produced the error, one colour per
 //! integrator and one marker per timestep (legend), the noise floor (two standard errors of the
 //! difference: an error below it cannot be told from zero) as a grey band, the paper's dt =
-//! 0.001 and the fast path's dt ringed. Left: configurational error at rest (relative mean
-//! spring energy); right: peak-stress error relative to the reference (the LAMMPS scheme at the
-//! smallest dt).
+//! 0.001 and the fast path's dt ringed, and for each integrator the largest dt up to which its
+//! points stay in the band. Left: configurational error at rest (relative mean spring energy);
+//! right: peak-stress error, paired by network against each network's mean peak over the
+//! integrators at the smallest dt (in tables written before the pairing was recorded: the
+//! difference of the means against the LAMMPS scheme at the smallest dt).
 
 use crate::study::accuracy::AccuracyRow;
 use plotters::prelude::*;
@@ -297,7 +299,7 @@ pub fn write_accuracy_chart(rows: &[AccuracyRow], path: &Path) -> io::Result<()>
     )
     .map_err(io::Error::other)?;
     let peak_label = if paired {
-        "|mean over the networks of peak / reference peak - 1|"
+        "|mean over the networks of peak / its peak at the smallest dt - 1|"
     } else {
         "|relative difference| of the mean peak stress"
     };

@@ -8,9 +8,9 @@ use crate::integrate::IntegratorKind;
 use crate::observe::files::write_atomic;
 use crate::scene::{RunConfig, SceneError};
 use crate::study::accuracy::{
-    accuracy_rows, grid_markdown, judge_grid, run_ladder, run_scan, run_scheme_grid,
-    stability_limits, AccuracyRow, GridOptions, GridRow, GridVerdict, LadderOptions, ScanParameter,
-    ScanRow, StabilityRow,
+    accuracy_rows, grid_markdown, judge_grid, network_peak_rows, run_ladder, run_scan,
+    run_scheme_grid, stability_limits, AccuracyRow, GridOptions, GridRow, GridVerdict,
+    LadderOptions, ScanParameter, ScanRow, StabilityRow,
 };
 use serde::Serialize;
 use std::io;
@@ -70,14 +70,21 @@ fn write_table<T: Serialize>(out: &Path, name: &str, rows: &[T]) -> Result<PathB
     Ok(path)
 }
 
-/// The timestep ladder of `opts` on `base` into `out`: accuracy.csv and accuracy.svg.
+/// The timestep ladder of `opts` on `base` into `out`: accuracy.csv, accuracy_networks.csv
+/// (every network's peak stress at every point) and accuracy.svg.
 pub fn ladder(
     base: &RunConfig,
     opts: &LadderOptions,
     out: &Path,
 ) -> Result<Vec<AccuracyRow>, AccuracyError> {
-    let rows = accuracy_rows(&run_ladder(base, opts));
+    let points = run_ladder(base, opts);
+    let rows = accuracy_rows(&points);
     write_table(out, "accuracy.csv", &rows)?;
+    write_table(
+        out,
+        "accuracy_networks.csv",
+        &network_peak_rows(&points, base.seed),
+    )?;
     let svg = out.join("accuracy.svg");
     write_accuracy_chart(&rows, &svg).map_err(io_at(&svg))?;
     Ok(rows)

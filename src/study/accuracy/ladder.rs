@@ -278,9 +278,11 @@ pub struct AccuracyRow {
     pub peak_stress_sem: f64,
     pub stable: bool,
     /// The peak stress's error paired by network: the mean over the networks of peak / (the
-    /// reference's peak on the same network) - 1, and its standard error. The difference of
-    /// two noisy runs of one network, without the network-to-network spread. NaN at the
-    /// reference itself and in files written before it was recorded.
+    /// network's reference peak) - 1, and its standard error. The reference peak of a network is
+    /// the mean of its peaks at the ladder's smallest dt over the integrators run there (a point
+    /// at that dt is then compared with a mean that holds it). The difference of noisy runs of
+    /// one network, without the network-to-network spread. NaN in files written before it was
+    /// recorded.
     #[serde(default = "not_recorded")]
     pub peak_stress_paired_error: f64,
     #[serde(default = "not_recorded")]
@@ -289,6 +291,65 @@ pub struct AccuracyRow {
 
 fn not_recorded() -> f64 {
     f64::NAN
+}
+
+/// Each network's reference peak stress: the mean of its peaks at the smallest stable dt over
+/// the integrators run there (NaN for a network none of them gave a peak).
+fn pooled_reference(points: &[LadderPoint]) -> Vec<f64> {
+    let smallest = points
+        .iter()
+        .filter(|p| p.stable)
+        .map(|p| p.dt)
+        .min_by(f64::total_cmp);
+    let at_smallest: Vec<&LadderPoint> = points
+        .iter()
+        .filter(|p| p.stable && Some(p.dt) == smallest)
+        .collect();
+    let networks = points
+        .iter()
+        .map(|p| p.peak_stress_by_network.len())
+        .max()
+        .unwrap_or(0);
+    (0..networks)
+        .map(|k| {
+            let peaks: Vec<f64> = at_smallest
+                .iter()
+                .filter_map(|p| p.peak_stress_by_network.get(k).copied())
+                .filter(|v| v.is_finite())
+                .collect();
+            mean_sem(&peaks).mean
+        })
+        .collect()
+}
+
+/// One network's peak stress at one point of the ladder: a row of `accuracy_networks.csv`, so
+/// that other pairings can be made from the runs.
+#[derive(Clone, Debug, Serialize)]
+pub struct NetworkPeakRow {
+    pub integrator: String,
+    pub dt: f64,
+    /// Network seed.
+    pub seed: u64,
+    /// Peak stress (stress / mu); NaN when the run gave none.
+    pub peak_stress: f64,
+}
+
+/// Every network's peak stress at every point, networks numbered from `first_seed`.
+pub fn network_peak_rows(points: &[LadderPoint], first_seed: u64) -> Vec<NetworkPeakRow> {
+    points
+        .iter()
+        .flat_map(|p| {
+            p.peak_stress_by_network
+                .iter()
+                .enumerate()
+                .map(move |(k, &peak)| NetworkPeakRow {
+                    integrator: format!("{:?}", p.integrator).to_lowercase(),
+                    dt: p.dt,
+                    seed: first_seed + k as u64,
+                    peak_stress: peak,
+                })
+        })
+        .collect()
 }
 
 /// The mean and standard error over the networks of `a / reference - 1`, for the networks that
@@ -331,6 +392,7 @@ pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
             .filter(|p| p.stable)
             .min_by(|a, b| a.dt.total_cmp(&b.dt))
     });
+    let pooled = pooled_reference(points);
     points
         .iter()
         .map(|p| {
@@ -355,12 +417,7 @@ pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
                 ),
                 None => (f64::NAN, f64::NAN, f64::NAN),
             };
-            let paired = match fracture_ref {
-                Some(r) if !std::ptr::eq(r, p) => {
-                    paired_relative(&p.peak_stress_by_network, &r.peak_stress_by_network)
-                }
-                _ => mean_sem(&[]),
-            };
+            let paired = paired_relative(&p.peak_stress_by_network, &pooled);
             AccuracyRow {
                 integrator: format!("{:?}", p.integrator).to_lowercase(),
                 dt: p.dt,
@@ -381,4 +438,68 @@ pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(integrator: IntegratorKind, dt: f64, peaks: &[f64]) -> LadderPoint {
+        let rest = mean_sem(&[1.0, 1.0]);
+        LadderPoint {
+            integrator,
+            dt,
+            stable: true,
+            ns_per_atom_step: 1.0,
+            seconds_per_tau: 1.0 / dt,
+            temperature: rest,
+            spring_energy: rest,
+            peak_stress: mean_sem(peaks),
+            peak_stress_by_network: peaks.to_vec(),
+            peak_strain: mean_sem(peaks),
+            broken_fraction: vec![],
+        }
+    }
+
+    #[test]
+    fn the_paired_error_leaves_out_the_spread_between_networks() {
+        // Networks whose peaks differ by a factor of 3; the larger steps raise each by 1 %, and
+        // the second network has no peak at one of them.
+        let reference = point(IntegratorKind::Lammps, 0.0005, &[1.0, 2.0, 3.0]);
+        let coarse = point(IntegratorKind::Gjf, 0.02, &[1.01, 2.02, 3.03]);
+        let gap = point(IntegratorKind::Gjf, 0.01, &[1.01, f64::NAN, 3.03]);
+        let rows = accuracy_rows(&[reference, coarse, gap]);
+        approx::assert_relative_eq!(rows[2].peak_stress_paired_error, 0.01, max_relative = 1e-12);
+        // The only integrator at the smallest dt is the reference by itself.
+        assert_eq!(rows[0].peak_stress_paired_error, 0.0);
+        approx::assert_relative_eq!(rows[1].peak_stress_paired_error, 0.01, max_relative = 1e-12);
+        assert!(rows[1].peak_stress_paired_error_sem < 1e-12);
+        // Unpaired, the 1 % is lost in the spread.
+        let unpaired_sem = rows[1].peak_stress_sem / 2.0;
+        assert!(unpaired_sem > 0.1, "{unpaired_sem}");
+    }
+
+    #[test]
+    fn the_reference_pools_every_integrator_at_the_smallest_dt() {
+        // Two integrators at the smallest dt, 2 % apart on every network: the reference is
+        // their mean, 1 % from each.
+        let a = point(IntegratorKind::Lammps, 0.001, &[1.0, 2.0]);
+        let b = point(IntegratorKind::Gjf, 0.001, &[1.02, 2.04]);
+        let c = point(IntegratorKind::Gjf, 0.02, &[1.01, 2.02]);
+        let rows = accuracy_rows(&[a, b, c]);
+        approx::assert_relative_eq!(
+            rows[0].peak_stress_paired_error,
+            -1.0 / 101.0,
+            max_relative = 1e-9
+        );
+        approx::assert_relative_eq!(
+            rows[1].peak_stress_paired_error,
+            1.0 / 101.0,
+            max_relative = 1e-9
+        );
+        assert!(rows[2].peak_stress_paired_error.abs() < 1e-12);
+        let table = network_peak_rows(&[point(IntegratorKind::Gjf, 0.02, &[1.5, f64::NAN])], 7);
+        assert_eq!((table[0].seed, table[1].seed), (7, 8));
+        assert!(table[1].peak_stress.is_nan());
+    }
 }

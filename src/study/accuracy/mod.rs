@@ -14,7 +14,10 @@ pub use grid::{
     grid_markdown, judge_grid, run_scheme_grid, GridOptions, GridRow, GridVerdict, GRID_MARGIN_SD,
     UNBREAKABLE_STRAIN_FRACTIONS,
 };
-pub use ladder::{accuracy_rows, run_ladder, AccuracyRow, LadderOptions, LadderPoint};
+pub use ladder::{
+    accuracy_rows, network_peak_rows, run_ladder, AccuracyRow, LadderOptions, LadderPoint,
+    NetworkPeakRow,
+};
 pub use scan::{run_scan, ScanParameter, ScanRow};
 pub use stability::{stability_limits, StabilityRow};
 
