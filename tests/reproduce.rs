@@ -589,6 +589,28 @@ fn p_values_and_sizes_pick_part_of_a_figure_with_the_papers_network_counts() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(err.contains("--p-values") && err.contains("0.61"), "{err}");
+    // MPI ranks for native runs: refused before a calibration is made or cached.
+    let fresh = tempfile::tempdir().unwrap();
+    let o = springnet(&[
+        "reproduce",
+        "nonlinear",
+        "--np",
+        "2",
+        "--dry-run",
+        "--out",
+        fresh.path().to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--np and --lmp are for --engine lammps"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read_dir(fresh.path()).unwrap().count(),
+        0,
+        "something was written"
+    );
 }
 
 #[test]

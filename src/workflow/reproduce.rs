@@ -158,6 +158,11 @@ impl Reproduce {
         {
             return Err(PaperError::BadBondCoeff(k));
         }
+        // Refused before any calibration or estimate, not when the first run starts.
+        let lammps_flags = self.settings.np > 1 || self.settings.lmp.is_some();
+        if self.settings.solver == Solver::Native && lammps_flags {
+            return Err(PaperError::LammpsFlagsForNative);
+        }
         let (scaled, scale_note) = scale.apply(&self.figure.parts())?;
         // A K the fast path was not validated at runs the paper's scheme.
         let fast = Scheme::Fast.spec();

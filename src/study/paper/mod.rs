@@ -35,6 +35,9 @@ pub enum PaperError {
     /// A spring coefficient that is no spring.
     #[error("--bond-coeff {0}: must be finite and > 0")]
     BadBondCoeff(f64),
+    /// LAMMPS's flags for runs on the native solver.
+    #[error("--np and --lmp are for --engine lammps; native runs take --jobs")]
+    LammpsFlagsForNative,
 }
 
 /// A figure of the paper, in its order.
