@@ -586,8 +586,7 @@ fn p_values_and_sizes_pick_part_of_a_figure_with_the_papers_network_counts() {
         "--out",
         out,
     ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let err = refused(&o);
     assert!(err.contains("--p-values") && err.contains("0.61"), "{err}");
     // MPI ranks for native runs: refused before a calibration is made or cached.
     let fresh = tempfile::tempdir().unwrap();
@@ -600,8 +599,7 @@ fn p_values_and_sizes_pick_part_of_a_figure_with_the_papers_network_counts() {
         "--out",
         fresh.path().to_str().unwrap(),
     ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "{err}");
+    let err = refused(&o);
     assert!(
         err.contains("--np and --lmp are for --engine lammps"),
         "{err}"
@@ -611,6 +609,13 @@ fn p_values_and_sizes_pick_part_of_a_figure_with_the_papers_network_counts() {
         0,
         "something was written"
     );
+}
+
+/// The stderr of a command that must have been refused as bad input (exit 2).
+fn refused(o: &std::process::Output) -> String {
+    let err = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    err
 }
 
 #[test]

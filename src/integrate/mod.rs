@@ -175,6 +175,16 @@ pub enum IntegratorKind {
 }
 
 impl IntegratorKind {
+    /// Its name in scene files, flags and tables (`lammps`, `gjf`, `baoab`, `bd`).
+    pub fn name(self) -> &'static str {
+        match self {
+            IntegratorKind::Lammps => "lammps",
+            IntegratorKind::Gjf => "gjf",
+            IntegratorKind::Baoab => "baoab",
+            IntegratorKind::Bd => "bd",
+        }
+    }
+
     /// Largest stable timestep of this integrator on a lattice of spring constant `mu` and
     /// friction `gamma` (analytic, for the stiffest mode omega_max^2 = 6 mu / m of the full
     /// triangular lattice; dilution cannot raise it).

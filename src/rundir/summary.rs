@@ -83,11 +83,7 @@ pub struct SchemeNote {
 impl SchemeNote {
     /// "gjf, dt = 0.02": for chart legends and titles.
     pub fn short(&self) -> String {
-        format!(
-            "{}, dt = {}",
-            format!("{:?}", self.integrator).to_lowercase(),
-            self.dt
-        )
+        format!("{}, dt = {}", self.integrator.name(), self.dt)
     }
 
     /// One line: scheme, integrator, dt and the rupture-check and trace intervals.

@@ -343,7 +343,7 @@ pub fn network_peak_rows(points: &[LadderPoint], first_seed: u64) -> Vec<Network
                 .iter()
                 .enumerate()
                 .map(move |(k, &peak)| NetworkPeakRow {
-                    integrator: format!("{:?}", p.integrator).to_lowercase(),
+                    integrator: p.integrator.name().to_string(),
                     dt: p.dt,
                     seed: first_seed + k as u64,
                     peak_stress: peak,
@@ -419,7 +419,7 @@ pub fn accuracy_rows(points: &[LadderPoint]) -> Vec<AccuracyRow> {
             };
             let paired = paired_relative(&p.peak_stress_by_network, &pooled);
             AccuracyRow {
-                integrator: format!("{:?}", p.integrator).to_lowercase(),
+                integrator: p.integrator.name().to_string(),
                 dt: p.dt,
                 ns_per_atom_step: p.ns_per_atom_step,
                 seconds_per_tau: p.seconds_per_tau,

@@ -83,7 +83,7 @@ pub fn stability_limits(
                 }
             }
             StabilityRow {
-                integrator: format!("{kind:?}").to_lowercase(),
+                integrator: kind.name().to_string(),
                 p,
                 largest_stable_dt: lo,
                 smallest_unstable_dt: hi,
