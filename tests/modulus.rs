@@ -521,3 +521,32 @@ fn reuse_keeps_a_report_of_the_same_protocol_only() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
 }
+
+#[test]
+fn thinned_samples_give_what_a_run_sampling_that_often_gives() {
+    // The same trajectory sampled every 0.1 tau (thinned to every 10 tau) and every 10 tau:
+    // sampling does not touch the trajectory, so the thinned Gamma_mech is the sparse run's.
+    let c = cfg(1e-5);
+    let net = Network::triangular(8, 0.8, 2).unwrap();
+    let steps = |tau: f64| (tau / c.dt).round() as u64;
+    let dense = ModulusProtocol {
+        equilibrate_steps: steps(1.0),
+        average_steps: steps(20.0),
+        strain: 0.015,
+        sample_every: steps(0.1),
+    };
+    let sparse = ModulusProtocol {
+        sample_every: steps(10.0),
+        ..dense
+    };
+    let dense = measure(&c, &net, &dense).unwrap();
+    let sparse = measure(&c, &net, &sparse).unwrap();
+    // 10 tau is in, 100 tau leaves fewer than two samples of 20 tau and is left out.
+    assert_eq!(dense.thinned.len(), 1, "{:?}", dense.thinned);
+    let thinned = &dense.thinned[0];
+    assert_eq!((thinned.interval_tau, thinned.samples), (10.0, 2));
+    assert_eq!(thinned.gamma_mech, sparse.gamma_mech);
+    assert_eq!(thinned.dr_fluc, sparse.dr_fluc);
+    assert_ne!(thinned.gamma_mech, dense.gamma_mech);
+    assert!(sparse.thinned.is_empty(), "{:?}", sparse.thinned);
+}

@@ -189,6 +189,12 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
             report.n_seeds,
             out.join(REPORT_FILE).display()
         );
+        for t in &report.thinned {
+            eprintln!(
+                "  sampled every {} tau ({} samples): Gamma_mech = {:.4} +- {:.4}",
+                t.interval_tau, t.samples, t.gamma_mech, t.gamma_mech_sem
+            );
+        }
     }
     Ok(())
 }

@@ -35,6 +35,12 @@ pub const MODULUS_REVISION: u32 = 2;
 /// samples add nothing.
 pub const SAMPLE_INTERVAL_TAU: f64 = 0.1;
 
+/// Sparser sample intervals, tau, at which the same trajectory's Gamma_mech is also reported
+/// ([`ModulusRun::thinned`]): a time average of N nearly independent samples keeps a residual
+/// variance of about dr_fluc^2 / N per node, which adds to Gamma_mech, so the thinned values
+/// show how much of Gamma_mech a sparser sampling (the paper does not state its own) would add.
+pub const THINNED_SAMPLE_INTERVALS_TAU: [f64; 2] = [10.0, 100.0];
+
 /// Lengths of the linear protocol, in steps.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ModulusProtocol {
@@ -135,6 +141,24 @@ pub struct ModulusRun {
     pub dr_fluc: f64,
     /// Mean distance of the time-averaged rest positions from the lattice sites (length).
     pub rest_displacement: f64,
+    /// Gamma_mech and dr_fluc of the same trajectory from every k-th sample only, at the
+    /// intervals of [`THINNED_SAMPLE_INTERVALS_TAU`] that are a multiple of two or more sample
+    /// intervals (empty where none is, and from LAMMPS, whose deck samples once).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub thinned: Vec<Thinned>,
+}
+
+/// Gamma_mech of a trajectory from a sparser subset of its samples.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Thinned {
+    /// Time between the samples used (tau).
+    pub interval_tau: f64,
+    /// Samples in each held strain's average.
+    pub samples: u64,
+    /// Gamma_mech from those samples (length^2 / strain^2).
+    pub gamma_mech: f64,
+    /// dr_fluc at rest from those samples (length).
+    pub dr_fluc: f64,
 }
 
 /// Why the protocol cannot run on a network.
@@ -307,6 +331,8 @@ struct Layout<'a> {
 struct Held {
     stress: f64,
     positions: PositionAverage,
+    /// The positions averaged over every k-th sample, one per thinning factor k.
+    thinned: Vec<PositionAverage>,
 }
 
 /// One held strain as the deck runs it: `run` (equilibrate), `reset_timestep 0`, `run`
@@ -317,6 +343,7 @@ fn hold<N: Noise + IsSilent, I: Integrator>(
     engine: &mut Engine<N, I>,
     layout: Layout,
     protocol: &ModulusProtocol,
+    thinning: &[(f64, u64)],
     seed: u64,
 ) -> Result<Held, ModulusError> {
     let members = layout.members;
@@ -335,6 +362,7 @@ fn hold<N: Noise + IsSilent, I: Integrator>(
         &members.pick(&engine.nodes.x),
         &members.pick(&engine.nodes.y),
     );
+    let mut thinned = vec![positions.clone(); thinning.len()];
     let (mut sum, mut samples) = (0.0, 0u64);
     let every = protocol.sample_every.max(1);
     for n in 1..=protocol.average_steps {
@@ -353,16 +381,19 @@ fn hold<N: Noise + IsSilent, I: Integrator>(
             }
             sum += stress;
             samples += 1;
-            positions.sample(
-                &engine.cell,
-                &members.pick(&engine.nodes.x),
-                &members.pick(&engine.nodes.y),
-            );
+            let (x, y) = (members.pick(&engine.nodes.x), members.pick(&engine.nodes.y));
+            positions.sample(&engine.cell, &x, &y);
+            for (average, &(_, k)) in thinned.iter_mut().zip(thinning) {
+                if samples % k == 0 {
+                    average.sample(&engine.cell, &x, &y);
+                }
+            }
         }
     }
     Ok(Held {
         stress: sum / samples.max(1) as f64,
         positions,
+        thinned,
     })
 }
 
@@ -405,7 +436,8 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(
     layout: Layout,
     protocol: &ModulusProtocol,
 ) -> Result<ModulusRun, ModulusError> {
-    let rest = hold(&mut engine, layout, protocol, cfg.seed)?;
+    let thinning = thinning_factors(protocol, cfg.dt);
+    let rest = hold(&mut engine, layout, protocol, &thinning, cfg.seed)?;
     let rest_cell = engine.cell.clone();
 
     // The affine step: one deformation step of the whole strain, the same remap as fix deform.
@@ -414,7 +446,7 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(
         &mut engine.cell,
         &mut engine.nodes,
     );
-    let strained = hold(&mut engine, layout, protocol, cfg.seed)?;
+    let strained = hold(&mut engine, layout, protocol, &thinning, cfg.seed)?;
 
     let (rest_x, rest_y) = rest.positions.mean();
     let (strained_x, strained_y) = strained.positions.mean();
@@ -427,14 +459,59 @@ fn measure_on<N: Noise + IsSilent, I: Integrator>(
         strained_y,
         dr_fluc: rest.positions.fluctuation(),
     };
-    Ok(ModulusRun::from_averages(
+    let mut run = ModulusRun::from_averages(
         cfg.seed,
         layout.pruned,
         &rest_cell,
         &engine.cell,
         protocol.strain,
         &averages,
-    ))
+    );
+    run.thinned = (thinning.iter().zip(rest.thinned).zip(strained.thinned))
+        .map(|((&(interval_tau, _), rest), strained)| {
+            let (rest_x, rest_y) = rest.mean();
+            let (strained_x, strained_y) = strained.mean();
+            Thinned {
+                interval_tau,
+                samples: rest.samples,
+                gamma_mech: non_affinity(
+                    &rest_cell,
+                    &engine.cell,
+                    protocol.strain,
+                    (&rest_x, &rest_y),
+                    (&strained_x, &strained_y),
+                ),
+                dr_fluc: rest.fluctuation(),
+            }
+        })
+        .collect();
+    Ok(run)
+}
+
+/// For each of [`THINNED_SAMPLE_INTERVALS_TAU`] that is k >= 2 sample intervals of `protocol`
+/// at `dt` (to the step) and leaves at least two samples: the interval and k.
+fn thinning_factors(protocol: &ModulusProtocol, dt: f64) -> Vec<(f64, u64)> {
+    let every = protocol.sample_every.max(1);
+    THINNED_SAMPLE_INTERVALS_TAU
+        .iter()
+        .map(|&tau| (tau, crate::scene::steps_of(tau, dt)))
+        .filter(|&(_, steps)| steps % every == 0 && steps / every >= 2)
+        .map(|(tau, steps)| (tau, steps / every))
+        .filter(|&(_, k)| protocol.average_steps / every / k >= 2)
+        .collect()
+}
+
+/// Gamma_mech: the mean squared deviation of the strained positions from the affine image of
+/// the rest positions, per strain^2 (length^2 / strain^2).
+fn non_affinity(
+    rest_cell: &Cell,
+    strained_cell: &Cell,
+    strain: f64,
+    rest: (&[f64], &[f64]),
+    strained: (&[f64], &[f64]),
+) -> f64 {
+    let (ax, ay) = affine_image(rest_cell, strained_cell, rest.0, rest.1);
+    mean_squared_deviation(strained_cell, strained.0, strained.1, &ax, &ay) / strain.powi(2)
 }
 
 /// The time averages of the two held strains, whichever engine took them (this protocol, or
@@ -469,10 +546,13 @@ impl ModulusRun {
         strain: f64,
         a: &HeldAverages,
     ) -> ModulusRun {
-        let (ax, ay) = affine_image(rest_cell, strained_cell, &a.rest_x, &a.rest_y);
-        let gamma_mech =
-            mean_squared_deviation(strained_cell, &a.strained_x, &a.strained_y, &ax, &ay)
-                / strain.powi(2);
+        let gamma_mech = non_affinity(
+            rest_cell,
+            strained_cell,
+            strain,
+            (&a.rest_x, &a.rest_y),
+            (&a.strained_x, &a.strained_y),
+        );
         ModulusRun {
             seed,
             n_nodes_pruned: pruned.n_nodes(),
@@ -485,6 +565,7 @@ impl ModulusRun {
             rest_displacement: mean_deviation(
                 rest_cell, &a.rest_x, &a.rest_y, &pruned.x, &pruned.y,
             ),
+            thinned: Vec::new(),
         }
     }
 }

@@ -74,6 +74,11 @@ pub struct ModulusReport {
     /// Seeds whose pruned network has nothing percolating.
     #[serde(default)]
     pub non_percolating_seeds: Vec<u64>,
+    /// Gamma_mech and dr_fluc of the same trajectories from sparser samples
+    /// ([`crate::protocol::modulus::Thinned`]), means and SEMs over the networks that percolate,
+    /// at the intervals every one of them has.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub thinned: Vec<ThinnedMean>,
     /// Core-seconds of the networks' measurements: each network's wall seconds times the
     /// cores it used (its threads, or LAMMPS's MPI ranks), summed. A native network read back
     /// from native/ counts the core-seconds it was measured in; a LAMMPS network whose outputs
@@ -90,6 +95,51 @@ pub struct ModulusReport {
     /// springnet version that wrote it.
     #[serde(default)]
     pub springnet_version: String,
+}
+
+/// Gamma_mech and dr_fluc from every k-th sample, over the networks.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ThinnedMean {
+    /// Time between the samples used (tau).
+    pub interval_tau: f64,
+    /// Samples in each held strain's average.
+    pub samples: u64,
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub gamma_mech: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub gamma_mech_sem: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub dr_fluc: f64,
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub dr_fluc_sem: f64,
+}
+
+/// The thinned means at each interval that every run of `runs` has (none when there are no runs).
+fn thinned_means(runs: &[ModulusRun]) -> Vec<ThinnedMean> {
+    let Some(first) = runs.first() else {
+        return Vec::new();
+    };
+    first
+        .thinned
+        .iter()
+        .filter_map(|t| {
+            let of_runs: Option<Vec<_>> = runs
+                .iter()
+                .map(|r| r.thinned.iter().find(|u| u.interval_tau == t.interval_tau))
+                .collect();
+            let of_runs = of_runs?;
+            let g = mean_sem(&of_runs.iter().map(|u| u.gamma_mech).collect::<Vec<_>>());
+            let d = mean_sem(&of_runs.iter().map(|u| u.dr_fluc).collect::<Vec<_>>());
+            Some(ThinnedMean {
+                interval_tau: t.interval_tau,
+                samples: t.samples,
+                gamma_mech: g.mean,
+                gamma_mech_sem: g.sem,
+                dr_fluc: d.mean,
+                dr_fluc_sem: d.sem,
+            })
+        })
+        .collect()
 }
 
 fn first_revision() -> u32 {
@@ -335,6 +385,7 @@ fn measure_networks(point: &ModulusPoint, out: &Path) -> Result<ModulusReport, M
         n_nodes_pruned: of(|r| r.n_nodes_pruned as f64).mean,
         n_bonds_pruned: of(|r| r.n_bonds_pruned as f64).mean,
         non_percolating_seeds: non_percolating,
+        thinned: thinned_means(&runs),
         network_seconds,
         vector_unit: (point.solver == Solver::Native)
             .then(|| crate::simd::Isa::detect().name().to_string()),
@@ -605,6 +656,7 @@ mod tests {
             n_nodes_pruned: f64::NAN,
             n_bonds_pruned: f64::NAN,
             non_percolating_seeds: vec![1],
+            thinned: Vec::new(),
             network_seconds: 0.5,
             vector_unit: Some("portable".into()),
             runs: Vec::new(),
