@@ -65,6 +65,9 @@ _SceneKeys = TypedDict(
         "integrator": Literal["lammps", "gjf", "baoab", "bd"] | None,
         "break_stretch_by_type": _StretchByType | None,
         "rest_length": Literal["coeffs", "initial"] | None,
+        "protocol": Literal["dynamics", "aqs"] | None,
+        "aqs_strain_step": float | None,
+        "fire_force_tolerance": float | None,
     },
     total=False,
 )
@@ -138,6 +141,12 @@ class Scene:
       a data file; the other types break beyond r0 + lambda.
     - rest_length (str): "coeffs" (each bond's rest length is its type's r0) or "initial" (its
       length in the data file).
+    - protocol (str): "dynamics" (Langevin dynamics at erate, the paper's; the default) or
+      "aqs" (athermal quasi-static: strain steps, each followed by a FIRE minimisation and the
+      rupture rule, the furthest bond beyond its rupture length breaking first; T* = 0 only).
+    - aqs_strain_step (float): strain added per AQS step (default 1e-3).
+    - fire_force_tolerance (float): FIRE stops when no node feels a force above this
+      (energy / l0; default 1e-4).
 
     A key given as None is left unset. Keys that set the same thing are refused together in one
     call, as on one command line: scheme with integrator or dt, break_every with break_interval,

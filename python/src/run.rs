@@ -262,12 +262,12 @@ pub fn run(
 fn run_error(e: RunFailure, out: Option<&Path>) -> PyErr {
     match e {
         RunFailure::Input(e) => bad_input(e),
-        RunFailure::Run(FolderError::Work(e @ RunError::Unstable { .. })) => {
-            NumericalError::new_err(match out {
-                Some(dir) => format!("{e}: trace so far kept in {}", dir.display()),
-                None => e.to_string(),
-            })
-        }
+        RunFailure::Run(FolderError::Work(
+            e @ (RunError::Unstable { .. } | RunError::Minimisation { .. }),
+        )) => NumericalError::new_err(match out {
+            Some(dir) => format!("{e}: trace so far kept in {}", dir.display()),
+            None => e.to_string(),
+        }),
         RunFailure::Run(FolderError::Work(e @ RunError::Interrupted { .. })) => {
             PyKeyboardInterrupt::new_err(e.to_string())
         }

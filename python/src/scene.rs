@@ -21,7 +21,8 @@ use springnet::scene::Scene as CoreScene;
 /// thermal-noise seed, 1 ... 900000000; derived from seed when not set), noise ("fast" or "lammps"), until_failure (bool), break_during_equilibration (bool: rupture
 /// checks in the equilibration too), threads (int), integrator ("lammps",
 /// "gjf", "baoab", "bd"), break_stretch_by_type ({bond type: lambda}), rest_length ("coeffs" or
-/// "initial"). A key set to None is left unset. Bad keys or values raise ValueError with the
+/// "initial"), protocol ("dynamics" or "aqs": athermal quasi-static, T* = 0 only),
+/// aqs_strain_step (strain per step, default 1e-3), fire_force_tolerance (energy/l0, default 1e-4). A key set to None is left unset. Bad keys or values raise ValueError with the
 /// command line's message.
 #[pyclass(module = "springnet", frozen, eq)]
 #[derive(Clone, PartialEq)]

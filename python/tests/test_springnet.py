@@ -175,6 +175,7 @@ EVERY_KEY = [
          break_during_equilibration=True, threads=1, integrator="gjf", break_stretch_by_type={"1": 0.05},
          rest_length="initial"),
     dict(scheme="fast", break_every=10, thermo=20, unbreakable=True),
+    dict(protocol="aqs", tstar=0.0, aqs_strain_step=0.002, fire_force_tolerance=1e-6),
 ]
 
 

@@ -120,9 +120,37 @@ pub struct SceneArgs {
     /// rest as built). Per-type rupture stretches are a scene table, [break_stretch_by_type].
     #[arg(long, value_enum, value_name = "FROM")]
     pub rest_length: Option<springnet::scene::RestLength>,
+    /// The scene's protocol, set by the commands that take `--protocol` ([`ProtocolFlag`]; `deck`'s
+    /// own `--protocol` names its deck).
+    #[arg(skip)]
+    pub protocol: Option<springnet::scene::ProtocolKind>,
+    /// AQS: strain added per step [default: 1e-3].
+    #[arg(long, value_name = "STRAIN", allow_hyphen_values = true)]
+    pub aqs_strain_step: Option<f64>,
+    /// AQS: FIRE stops when no node feels a force above this, energy / length [default: 1e-4].
+    #[arg(long, value_name = "FORCE", allow_hyphen_values = true)]
+    pub fire_force_tolerance: Option<f64>,
+}
+
+/// `--protocol` of the commands that run a scene (run, sweep, lammps).
+#[derive(clap::Args, Clone, Debug, Default, PartialEq)]
+pub struct ProtocolFlag {
+    /// The protocol: dynamics (Langevin dynamics at --erate, the paper's; the default) or aqs
+    /// (athermal quasi-static: strain steps of --aqs-strain-step, each followed by a FIRE
+    /// minimisation to --fire-force-tolerance and the rupture rule; needs --tstar 0).
+    #[arg(long, value_enum, value_name = "NAME")]
+    pub protocol: Option<springnet::scene::ProtocolKind>,
 }
 
 impl SceneArgs {
+    /// These flags with `--protocol` laid over them.
+    pub fn with(&self, protocol: &ProtocolFlag) -> SceneArgs {
+        SceneArgs {
+            protocol: protocol.protocol.or(self.protocol),
+            ..self.clone()
+        }
+    }
+
     /// The scene file (or the embedded default) with the flags laid over it.
     pub fn scene(&self) -> Result<Scene, SceneError> {
         let base = match &self.scene {
@@ -162,6 +190,9 @@ impl SceneArgs {
             integrator: self.integrator,
             break_stretch_by_type: None,
             rest_length: self.rest_length,
+            protocol: self.protocol,
+            aqs_strain_step: self.aqs_strain_step,
+            fire_force_tolerance: self.fire_force_tolerance,
         };
         Ok(base.overlay(&flags))
     }

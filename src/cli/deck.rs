@@ -21,7 +21,9 @@ pub struct DeckArgs {
     pub force: bool,
     /// Which protocol's deck: fracture or unbreakable (default: as the scene says) or modulus
     /// (the linear protocol on the pruned network, with the paper's 100 tau of equilibration
-    /// unless --equilibrate is given, 1900 tau of averaging, strain 0.015, samples every 0.1 tau).
+    /// unless --equilibrate is given, 1900 tau of averaging, strain 0.015, samples every 0.1 tau)
+    /// or aqs (the athermal quasi-static curve without rupture: change_box and FIRE minimize per
+    /// strain step; needs --tstar 0).
     #[arg(long, value_enum)]
     pub protocol: Option<DeckProtocol>,
     /// No progress or summary message.
@@ -34,7 +36,11 @@ pub struct DeckArgs {
 
 /// `springnet deck`.
 pub fn main(args: DeckArgs) -> Result<(), Failure> {
-    let prepared = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    let mut scene = args.scene.clone();
+    if args.protocol == Some(DeckProtocol::Aqs) {
+        scene.protocol = Some(springnet::scene::ProtocolKind::Aqs);
+    }
+    let prepared = prepare(&scene, args.network.as_deref(), args.force)?;
     write_scene_deck(
         prepared,
         args.protocol,

@@ -1,7 +1,7 @@
 //! `springnet lammps`: write the deck, run LAMMPS on it, and turn its output into the files
 //! `springnet run` writes (trace.csv, broken.csv, summary.json, status.json).
 
-use super::args::SceneArgs;
+use super::args::{ProtocolFlag, SceneArgs};
 use super::run::prepare;
 use super::Failure;
 use clap::Args;
@@ -15,6 +15,8 @@ use std::path::{Path, PathBuf};
 pub struct LammpsArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    #[command(flatten)]
+    pub protocol: ProtocolFlag,
     /// Use this LAMMPS data file instead of a generated lattice.
     #[arg(long, value_name = "FILE")]
     pub network: Option<PathBuf>,
@@ -61,7 +63,8 @@ pub fn lammps_failure(e: LammpsFailure, stop: &StopSignal, out: &Path) -> Failur
 
 /// `springnet lammps`.
 pub fn main(args: LammpsArgs) -> Result<(), Failure> {
-    let prepared = prepare(&args.scene, args.network.as_deref(), args.force)?;
+    let scene = args.scene.with(&args.protocol);
+    let prepared = prepare(&scene, args.network.as_deref(), args.force)?;
     let lammps = Lammps::locate(args.lmp.as_deref(), args.np).map_err(Failure::input)?;
     let stop = StopSignal::install().map_err(Failure::input)?;
     let summary = run_scene_in_lammps(&prepared, &lammps, &args.out, args.overwrite, Some(&stop))

@@ -1,6 +1,6 @@
 //! `springnet run`: one native simulation into a run folder.
 
-use super::args::SceneArgs;
+use super::args::{ProtocolFlag, SceneArgs};
 use super::{progress_callback, Failure};
 use clap::Args;
 use springnet::protocol::outcome::RunError;
@@ -16,6 +16,8 @@ use std::path::{Path, PathBuf};
 pub struct RunArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    #[command(flatten)]
+    pub protocol: ProtocolFlag,
     /// Use this LAMMPS data file (atom_style bond) instead of a generated lattice.
     #[arg(long, value_name = "FILE")]
     pub network: Option<PathBuf>,
@@ -93,9 +95,11 @@ pub fn native_failure(e: RunFailure, stop: &StopSignal, out: &Path) -> Failure {
             let context = format!("stopped by {}; continue with `{resume}`", stop.name());
             Failure::stopped(stop, anyhow::Error::new(e).context(context))
         }
-        FolderError::Work(e @ RunError::Unstable { .. }) => Failure::numerical(
-            anyhow::Error::new(e).context(format!("trace so far kept in {}", out.display())),
-        ),
+        FolderError::Work(e @ (RunError::Unstable { .. } | RunError::Minimisation { .. })) => {
+            Failure::numerical(
+                anyhow::Error::new(e).context(format!("trace so far kept in {}", out.display())),
+            )
+        }
         other => Failure::input(other),
     }
 }
@@ -106,7 +110,7 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
     let notice = |message: &str| eprintln!("springnet: {message}");
     let summary = match &args.resume {
         Some(dir) => {
-            if args.scene != SceneArgs::default() {
+            if args.scene != SceneArgs::default() || args.protocol != ProtocolFlag::default() {
                 return Err(Failure::input(anyhow::anyhow!(
                     "--resume {}: the scene comes from the checkpoint; drop the scene flags \
                      (--size, --p, ...)",
@@ -134,7 +138,8 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
                 .out
                 .as_deref()
                 .expect("clap requires --out without --resume");
-            let prepared = prepare(&args.scene, args.network.as_deref(), args.force)?;
+            let scene = args.scene.with(&args.protocol);
+            let prepared = prepare(&scene, args.network.as_deref(), args.force)?;
             let what = prepared.label();
             let options = RunOptions {
                 checkpoint_every: args.checkpoint_every,

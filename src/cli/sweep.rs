@@ -2,7 +2,7 @@
 //! `results.csv` and `summary.csv`; or the same plan as a Slurm job array (`--emit slurm`), one
 //! of its tasks (`--task K`), and the gathering of finished runs (`--collect`).
 
-use super::args::SceneArgs;
+use super::args::{ProtocolFlag, SceneArgs};
 use super::{progress_bar, Failure};
 use clap::Args;
 use springnet::lammps::runner::Lammps;
@@ -27,6 +27,8 @@ pub enum Emit {
 pub struct SweepArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
+    #[command(flatten)]
+    pub protocol: ProtocolFlag,
     /// Lattice sizes L, e.g. 16,32 [default: the scene's].
     #[arg(long, value_delimiter = ',', value_name = "L,...")]
     pub sizes: Vec<usize>,
@@ -154,7 +156,11 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
 }
 
 fn plan_from_flags(args: &SweepArgs) -> Result<Plan, Failure> {
-    let scene = args.scene.scene().map_err(Failure::input)?;
+    let scene = args
+        .scene
+        .with(&args.protocol)
+        .scene()
+        .map_err(Failure::input)?;
     scene.refuse_noise_seed("sweep").map_err(Failure::input)?;
     let base = scene.validate().map_err(Failure::input)?;
     let grid = Grid::around(

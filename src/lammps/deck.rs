@@ -7,7 +7,8 @@ use crate::network::Harmonic;
 use crate::network::Network;
 use crate::observe::files::write_atomic;
 use crate::protocol::bond_types::BondTypes;
-use crate::scene::RunConfig;
+use crate::protocol::fire::Fire;
+use crate::scene::{Quasistatic, RunConfig};
 use std::fmt::Write as _;
 use std::io;
 use std::path::{Path, PathBuf};
@@ -131,6 +132,11 @@ pub enum DeckError {
         fix langevin) and gjf (fix langevin ... gjf vhalf)"
     )]
     NoLammpsIntegrator(&'static str),
+    #[error(
+        "--protocol aqs with rupture has no LAMMPS deck: fix bond/break acts only during `run`, \
+         not during `minimize`; give --unbreakable for the deck of the unbreakable AQS curve"
+    )]
+    QuasistaticRupture,
     #[error(transparent)]
     BondTypes(#[from] crate::protocol::bond_types::BondTypesError),
     #[error(
@@ -209,6 +215,9 @@ pub fn render(
     network: &Network,
     origin: &NetworkOrigin,
 ) -> Result<Deck, DeckError> {
+    if let Some(settings) = &cfg.aqs {
+        return render_aqs(cfg, settings, network, origin);
+    }
     let template = if cfg.break_stretch.is_some() {
         FRACTURE_TEMPLATE
     } else {
@@ -232,13 +241,7 @@ pub fn render(
         header,
         "# Scene (reduced LJ units; l0 = m = 1, T* = kT / (mu l0^2)):"
     );
-    let _ = writeln!(
-        header,
-        "#   network: {} nodes, {} bonds ({})",
-        network.n_nodes(),
-        network.bonds.len(),
-        origin.describe(cfg)
-    );
+    let _ = writeln!(header, "{}", network_line(cfg, network, origin));
     let _ = writeln!(header, "#   T* = {}  ->  kT = {}", cfg.tstar, num(cfg.kt()));
     let spring = match cfg.bond_coeff {
         None => "bond_coeff K = mu/2".to_string(),
@@ -334,9 +337,26 @@ pub fn render(
         ("thermo", cfg.thermo.to_string()),
     ]);
     fields.extend(bond_type_fields(cfg, &types));
-    let input = fill(template, &fields);
+    Ok(deck_with_input(
+        cfg,
+        network,
+        &types,
+        origin,
+        fill(template, &fields),
+    ))
+}
+
+/// The deck of `cfg` on `network` (whose run types are `types`) with the script `input`: the
+/// data file and the scene as the deck states them.
+fn deck_with_input(
+    cfg: &RunConfig,
+    network: &Network,
+    types: &BondTypes,
+    origin: &NetworkOrigin,
+    input: String,
+) -> Deck {
     let title = origin.title(cfg);
-    let coeffs: Vec<Harmonic> = match needs_coeffs(cfg, &types) {
+    let coeffs: Vec<Harmonic> = match needs_coeffs(cfg, types) {
         true => types
             .types
             .iter()
@@ -353,11 +373,11 @@ pub fn render(
         mass: cfg.mass,
         coeffs: &coeffs,
     };
-    Ok(Deck {
+    Deck {
         data: write_data_with(network, &title, &layout),
         input,
-        scene: deck_scene(cfg, &types),
-    })
+        scene: deck_scene(cfg, types),
+    }
 }
 
 /// Whether the bonds are not all the scene's spring: the deck's data file then states each bond
@@ -499,6 +519,70 @@ fn bond_type_fields(cfg: &RunConfig, types: &BondTypes) -> Vec<(&'static str, St
         ("bond_dump", bond_dump),
         ("broken_count", broken),
     ]
+}
+
+/// The deck header's line that says which network it runs.
+fn network_line(cfg: &RunConfig, network: &Network, origin: &NetworkOrigin) -> String {
+    format!(
+        "#   network: {} nodes, {} bonds ({})",
+        network.n_nodes(),
+        network.bonds.len(),
+        origin.describe(cfg)
+    )
+}
+
+/// Input template of the athermal quasi-static protocol on an unbreakable network: per strain
+/// step a `change_box ... remap` and a FIRE `minimize` to the scene's force tolerance, as
+/// [`crate::protocol::aqs`] does natively.
+pub const AQS_TEMPLATE: &str = include_str!("../../lammps_inputs/aqs.in");
+
+/// Iteration (and force evaluation) budget of each `minimize`.
+const MAX_ITERATIONS: u64 = 1_000_000;
+
+/// The AQS deck of `cfg` on `network`; with rupture there is none ([`DeckError::QuasistaticRupture`]).
+fn render_aqs(
+    cfg: &RunConfig,
+    settings: &Quasistatic,
+    network: &Network,
+    origin: &NetworkOrigin,
+) -> Result<Deck, DeckError> {
+    if cfg.break_stretch.is_some() {
+        return Err(DeckError::QuasistaticRupture);
+    }
+    let types = BondTypes::of(cfg, network)?;
+    let fire = Fire::new(0, cfg.mass, types.stiffest(), settings.force_tolerance);
+    let steps = settings.steps(cfg.max_strain);
+    let mut header = String::from("#\n# Scene (reduced LJ units; l0 = m = 1):\n");
+    let _ = writeln!(header, "{}", network_line(cfg, network, origin));
+    let _ = writeln!(
+        header,
+        "#   mu = {} (the stress unit), T* = 0, unbreakable springs",
+        cfg.mu
+    );
+    let _ = writeln!(
+        header,
+        "#   {steps} strain steps of {} along y (x fixed) to strain {}, FIRE to a largest force \
+         of {}",
+        settings.strain_step,
+        cfg.max_strain,
+        num(settings.force_tolerance)
+    );
+    let _ = write!(
+        header,
+        "#   written by springnet {}",
+        env!("CARGO_PKG_VERSION")
+    );
+    let mut fields = vec![
+        ("header", header),
+        ("fire_dt", num(fire.first_step())),
+        ("ftol", num(settings.force_tolerance)),
+        ("max_iterations", MAX_ITERATIONS.to_string()),
+        ("steps", steps.to_string()),
+        ("strain_step", num(settings.strain_step)),
+    ];
+    fields.extend(bond_type_fields(cfg, &types));
+    let input = fill(AQS_TEMPLATE, &fields);
+    Ok(deck_with_input(cfg, network, &types, origin, input))
 }
 
 #[cfg(test)]

@@ -194,10 +194,15 @@ pub fn read_trace_txt(path: &Path, cfg: &RunConfig) -> Result<Vec<TraceRow>, Out
             .ok_or_else(|| bad(format!("'{}' is not a step of the deformation", w[0])))?;
         let (pyy, ly, temp, broken, pv) = (f(1)?, f(2)?, f(3)?, f(4)?, f(5)?);
         let ly0 = *ly0.get_or_insert(ly);
+        let strain = (ly - ly0) / ly0;
         rows.push(TraceRow {
             step,
-            time: step as f64 * cfg.dt,
-            strain: (ly - ly0) / ly0,
+            // AQS: the nominal time at the scene's strain rate, as the native trace gives it.
+            time: match cfg.aqs {
+                Some(_) => strain / cfg.strain_rate,
+                None => step as f64 * cfg.dt,
+            },
+            strain,
             stress: -pyy / cfg.mu,
             temperature: temp,
             broken: broken as u64,
@@ -206,7 +211,10 @@ pub fn read_trace_txt(path: &Path, cfg: &RunConfig) -> Result<Vec<TraceRow>, Out
             bonds: 0,
         });
     }
-    let expected = (cfg.deform_steps / cfg.thermo + 1) as usize;
+    let expected = match &cfg.aqs {
+        Some(aqs) => aqs.steps(cfg.max_strain) + 1,
+        None => cfg.deform_steps / cfg.thermo + 1,
+    } as usize;
     if rows.len() < expected {
         return Err(OutputError::Truncated {
             file,

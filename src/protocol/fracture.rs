@@ -94,6 +94,9 @@ fn start(
     control: Control,
     sink: &mut dyn RunSink,
 ) -> Result<RunOutcome, RunError> {
+    if let (Some(settings), true) = (&cfg.aqs, *perturbation == Perturbation::NONE) {
+        return super::aqs::run(cfg, settings, network, control.stop, sink);
+    }
     with_integrator!(cfg, cfg.damp * perturbation.damp_factor, integrator => with_noise(cfg, network, integrator, perturbation, control, sink))
 }
 

@@ -43,6 +43,11 @@ pub enum RunError {
         why: &'static str,
         limit: f64,
     },
+    #[error("the minimisation after strain step {step} failed: {source}")]
+    Minimisation {
+        step: u64,
+        source: super::fire::FireError,
+    },
     #[error("interrupted after step {step} of the {phase:?} run; a checkpoint was written")]
     Interrupted { phase: Phase, step: u64 },
     #[error("cannot resume from this checkpoint: {0}")]

@@ -30,6 +30,42 @@ pub enum RestLength {
     Initial,
 }
 
+/// Which protocol drives the box and the bonds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ProtocolKind {
+    /// Langevin dynamics: equilibrate, then extend at the strain rate (the paper's protocol).
+    #[default]
+    Dynamics,
+    /// Athermal quasi-static: strain steps, each followed by a FIRE minimisation and the
+    /// rupture rule ([`crate::protocol::aqs`]). T* = 0 only.
+    Aqs,
+}
+
+/// The settings of the athermal quasi-static protocol.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quasistatic {
+    /// Strain added per step, (Ly - Ly0) / Ly0 (scene key `aqs_strain_step`).
+    pub strain_step: f64,
+    /// FIRE stops when no node feels a force above this (energy / length; scene key
+    /// `fire_force_tolerance`).
+    pub force_tolerance: f64,
+}
+
+impl Quasistatic {
+    /// Default strain step *(ours)*: 0.1 % strain, the strain resolution of a 1 tau trace at
+    /// the paper's strain rate 0.001.
+    pub const STRAIN_STEP: f64 = 1e-3;
+    /// Default force tolerance *(ours)*, energy / length: 1e-7 of mu l0 at mu = 1000, so a
+    /// residual displacement of about 1e-7 l0 on a bond.
+    pub const FORCE_TOLERANCE: f64 = 1e-4;
+
+    /// Strain steps to reach `max_strain` (the last one may pass it by less than a step).
+    pub fn steps(&self, max_strain: f64) -> u64 {
+        (max_strain / self.strain_step - 1e-9).ceil().max(0.0) as u64
+    }
+}
+
 /// The noise seed used when none is given: a hash of the network seed into RanMars's range.
 pub fn derived_noise_seed(seed: u64) -> u64 {
     let mut z = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -93,6 +129,10 @@ pub struct RunConfig {
     /// and in the trace's cumulative broken count from its first row.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub break_during_equilibration: bool,
+    /// The athermal quasi-static protocol's settings (`protocol = "aqs"`); `None`: Langevin
+    /// dynamics, the paper's protocol.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub aqs: Option<Quasistatic>,
     /// Worker threads for one run.
     pub threads: usize,
     /// Integrator.

@@ -72,6 +72,13 @@ pub struct Scene {
     /// Where each bond's rest length comes from: `coeffs` (its type's r0) or `initial` (its
     /// length in the data file).
     pub rest_length: Option<super::config::RestLength>,
+    /// `dynamics` (Langevin dynamics at the strain rate, the paper's) or `aqs` (athermal
+    /// quasi-static: strain steps, FIRE minimisation, the rupture rule; T* = 0 only).
+    pub protocol: Option<super::config::ProtocolKind>,
+    /// AQS strain step, (Ly - Ly0) / Ly0 per step [default 1e-3].
+    pub aqs_strain_step: Option<f64>,
+    /// AQS: FIRE stops when no node feels a force above this (energy / length) [default 1e-4].
+    pub fire_force_tolerance: Option<f64>,
 }
 
 impl Scene {
@@ -178,7 +185,10 @@ impl Scene {
             threads,
             integrator,
             break_stretch_by_type,
-            rest_length
+            rest_length,
+            protocol,
+            aqs_strain_step,
+            fire_force_tolerance
         );
         // An explicit lambda means breakable, an explicit --unbreakable the opposite.
         if over.lambda.is_some() && over.unbreakable.is_none() {

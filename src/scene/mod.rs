@@ -11,7 +11,7 @@ mod memory;
 mod schemes;
 mod validate;
 
-pub use config::{derived_noise_seed, NoiseKind, RestLength, RunConfig};
+pub use config::{derived_noise_seed, NoiseKind, ProtocolKind, Quasistatic, RestLength, RunConfig};
 pub use error::SceneError;
 pub use intervals::{steps_of, DEFAULT_BREAK_INTERVAL, DEFAULT_THERMO_INTERVAL};
 pub use layers::{Scene, DEFAULT_SCENE};

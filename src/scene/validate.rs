@@ -1,7 +1,7 @@
 //! [`Scene::validate`]: every value checked and the built-in defaults filled in, into a
 //! [`RunConfig`].
 
-use super::config::{derived_noise_seed, NoiseKind, RunConfig};
+use super::config::{derived_noise_seed, NoiseKind, ProtocolKind, Quasistatic, RunConfig};
 use super::error::{bad, SceneError};
 use super::intervals::{
     check_whole_steps, deformation_steps, steps_of, BREAK, DEFAULT_BREAK_INTERVAL,
@@ -204,6 +204,7 @@ impl Scene {
                  rupture intervals and of trace intervals",
             ));
         }
+        let aqs = self.quasistatic(tstar, break_during_equilibration)?;
         if equilibrate_steps > 1e13 {
             return Err(bad(
                 "--equilibrate",
@@ -241,6 +242,7 @@ impl Scene {
             noise: self.noise.unwrap_or(NoiseKind::Fast),
             until_failure: self.until_failure.unwrap_or(false),
             break_during_equilibration,
+            aqs,
             threads,
             integrator,
             scheme: Scheme::matching(integrator, dt, damp, force_constant),
@@ -248,6 +250,65 @@ impl Scene {
             rest_length: self.rest_length.unwrap_or_default(),
             mass: crate::units::MASS,
         })
+    }
+
+    /// The AQS settings when `protocol = "aqs"` (T* = 0 only; its keys only with it).
+    fn quasistatic(
+        &self,
+        tstar: f64,
+        break_during_equilibration: bool,
+    ) -> Result<Option<Quasistatic>, SceneError> {
+        let aqs = self.protocol == Some(ProtocolKind::Aqs);
+        if !aqs {
+            let stray = [
+                ("--aqs-strain-step", self.aqs_strain_step),
+                ("--fire-force-tolerance", self.fire_force_tolerance),
+            ];
+            if let Some((flag, Some(value))) = stray.into_iter().find(|(_, v)| v.is_some()) {
+                return Err(bad(flag, value, "applies only to --protocol aqs"));
+            }
+            return Ok(None);
+        }
+        if tstar != 0.0 {
+            return Err(bad(
+                "--tstar",
+                tstar,
+                "the quasi-static protocol (--protocol aqs) is athermal: give --tstar 0",
+            ));
+        }
+        if break_during_equilibration {
+            return Err(bad(
+                "--break-during-equilibration",
+                true,
+                "the quasi-static protocol (--protocol aqs) has no equilibration",
+            ));
+        }
+        let in_range = |flag: &'static str, v: f64, why: &'static str| {
+            if v > 0.0 && v.is_finite() && v < 0.5 {
+                Ok(v)
+            } else {
+                Err(bad(flag, v, why))
+            }
+        };
+        let strain_step = in_range(
+            "--aqs-strain-step",
+            self.aqs_strain_step.unwrap_or(Quasistatic::STRAIN_STEP),
+            "the strain step must be finite, > 0 and < 0.5",
+        )?;
+        let force_tolerance = self
+            .fire_force_tolerance
+            .unwrap_or(Quasistatic::FORCE_TOLERANCE);
+        if !(force_tolerance > 0.0 && force_tolerance.is_finite()) {
+            return Err(bad(
+                "--fire-force-tolerance",
+                force_tolerance,
+                "the force tolerance must be finite and > 0 (energy / length)",
+            ));
+        }
+        Ok(Some(Quasistatic {
+            strain_step,
+            force_tolerance,
+        }))
     }
 
     /// The `[break_stretch_by_type]` table, its keys read as bond types (whole numbers >= 1)

@@ -20,6 +20,8 @@ pub enum DeckProtocol {
     Unbreakable,
     /// The linear modulus on the pruned network (lammps_inputs/modulus.in).
     Modulus,
+    /// The athermal quasi-static extension without rupture (lammps_inputs/aqs.in).
+    Aqs,
 }
 
 /// Writes the deck of `prepared` into `out`: network.data and in.springnet. `protocol`
@@ -54,7 +56,7 @@ pub fn write_scene_deck(
         Some(DeckProtocol::Fracture) => {
             cfg.break_stretch = cfg.break_stretch.or(Some(lambda.unwrap_or(0.03)))
         }
-        Some(DeckProtocol::Unbreakable) => cfg.break_stretch = None,
+        Some(DeckProtocol::Unbreakable | DeckProtocol::Aqs) => cfg.break_stretch = None,
         None => {}
     }
     record_origin(out, file.as_ref(), &cfg)

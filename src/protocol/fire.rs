@@ -1,0 +1,252 @@
+//! FIRE energy minimisation (Bitzek et al., Phys. Rev. Lett. 97, 170201 (2006), with the
+//! semi-implicit Euler step and the half step back of FIRE 2.0, Guénolé et al., Comput. Mater.
+//! Sci. 175, 109584 (2020)): damped dynamics whose velocity is steered along the force while the
+//! power F.v stays positive, stopped and restarted with a shorter step when it turns negative.
+//!
+//! The minimiser moves node positions in a fixed box until no node feels a force larger than
+//! the tolerance: max_i |F_i| <= tol (energy / length), LAMMPS's `min_modify norm max`.
+
+use crate::cell::Cell;
+use crate::forces::{springs, BondList, Spring, SpringTally};
+
+/// FIRE's constants, Bitzek et al.'s (LAMMPS's `min_style fire` waits 20 steps and starts alpha at
+/// 0.25: the path differs, the minimum it reaches does not).
+const DELAY_STEPS: u32 = 5;
+const DT_GROW: f64 = 1.1;
+const DT_SHRINK: f64 = 0.5;
+const ALPHA_START: f64 = 0.1;
+const ALPHA_SHRINK: f64 = 0.99;
+
+/// How a minimisation ended.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Minimised {
+    /// Iterations taken (force evaluations after the first).
+    pub iterations: u64,
+    /// The largest force on a node at the end (energy / length).
+    pub max_force: f64,
+    /// Energy, virial and longest bond of the final positions (of [`springs`]'s tally).
+    pub tally: SpringTally,
+}
+
+/// Why a minimisation did not reach its tolerance.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum FireError {
+    /// Not converged within the iteration budget.
+    #[error(
+        "FIRE did not bring the largest force below {tolerance:e} within {iterations} iterations \
+         (it is {max_force:e}); give a larger fire_force_tolerance"
+    )]
+    NotConverged {
+        iterations: u64,
+        max_force: f64,
+        tolerance: f64,
+    },
+    /// A force or position became non-finite.
+    #[error("FIRE diverged (a force became non-finite) after {iterations} iterations")]
+    Diverged { iterations: u64 },
+}
+
+/// A FIRE minimiser for a spring network of nodes of mass `mass`, with the scratch columns it
+/// reuses from one minimisation to the next.
+pub struct Fire {
+    /// Starting and largest step (tau-like units of the fictitious dynamics).
+    dt_start: f64,
+    dt_max: f64,
+    /// Force tolerance (energy / length).
+    pub tolerance: f64,
+    /// Iteration budget of one minimisation.
+    pub max_iterations: u64,
+    mass: f64,
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+    fx: Vec<f64>,
+    fy: Vec<f64>,
+}
+
+impl Fire {
+    /// A minimiser for `n` nodes of mass `mass` held by springs of force constant at most
+    /// `stiffest` (2 K, energy / length^2): its largest step is 0.9 of the explicit step's
+    /// stability bound 2 / omega_max on the full triangular lattice, omega_max^2 = 9 * stiffest
+    /// / mass, its first a tenth of that.
+    pub fn new(n: usize, mass: f64, stiffest: f64, tolerance: f64) -> Self {
+        let dt_max = 0.9 * 2.0 / (9.0 * stiffest / mass).sqrt();
+        Fire {
+            dt_start: 0.1 * dt_max,
+            dt_max,
+            tolerance,
+            max_iterations: 10_000_000,
+            mass,
+            vx: vec![0.0; n],
+            vy: vec![0.0; n],
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+        }
+    }
+
+    /// The first step of each minimisation (its largest is ten times it).
+    pub fn first_step(&self) -> f64 {
+        self.dt_start
+    }
+
+    /// Moves `x`, `y` (the box `cell` fixed) to a minimum of the springs' energy, bond b's
+    /// spring `springs_by_kind[kind[b]]`.
+    pub fn minimise(
+        &mut self,
+        cell: &Cell,
+        springs_by_kind: &[Spring],
+        bonds: &BondList,
+        x: &mut [f64],
+        y: &mut [f64],
+    ) -> Result<Minimised, FireError> {
+        let n = x.len();
+        self.vx.clear();
+        self.vx.resize(n, 0.0);
+        self.vy.clear();
+        self.vy.resize(n, 0.0);
+        self.fx.resize(n, 0.0);
+        self.fy.resize(n, 0.0);
+        let (mut dt, mut alpha, mut positive_steps) = (self.dt_start, ALPHA_START, 0u32);
+        let mut tally = self.forces(cell, springs_by_kind, bonds, x, y);
+        for iterations in 0.. {
+            let max_force = self.max_force();
+            if !max_force.is_finite() {
+                return Err(FireError::Diverged { iterations });
+            }
+            if max_force <= self.tolerance {
+                return Ok(Minimised {
+                    iterations,
+                    max_force,
+                    tally,
+                });
+            }
+            if iterations >= self.max_iterations {
+                return Err(FireError::NotConverged {
+                    iterations,
+                    max_force,
+                    tolerance: self.tolerance,
+                });
+            }
+            let power: f64 = dot(&self.fx, &self.vx) + dot(&self.fy, &self.vy);
+            if power > 0.0 {
+                positive_steps += 1;
+                if positive_steps > DELAY_STEPS {
+                    dt = (dt * DT_GROW).min(self.dt_max);
+                    alpha *= ALPHA_SHRINK;
+                }
+            } else {
+                // Uphill: half a step back, stop, and go on more carefully.
+                positive_steps = 0;
+                dt *= DT_SHRINK;
+                alpha = ALPHA_START;
+                for k in 0..n {
+                    x[k] -= 0.5 * dt * self.vx[k];
+                    y[k] -= 0.5 * dt * self.vy[k];
+                }
+                self.vx.fill(0.0);
+                self.vy.fill(0.0);
+            }
+            // Semi-implicit Euler, then the velocity turned towards the force.
+            let kick = dt / self.mass;
+            for k in 0..n {
+                self.vx[k] += kick * self.fx[k];
+                self.vy[k] += kick * self.fy[k];
+            }
+            let speed = (dot(&self.vx, &self.vx) + dot(&self.vy, &self.vy)).sqrt();
+            let force = (dot(&self.fx, &self.fx) + dot(&self.fy, &self.fy)).sqrt();
+            let steer = if force > 0.0 {
+                alpha * speed / force
+            } else {
+                0.0
+            };
+            for k in 0..n {
+                self.vx[k] = (1.0 - alpha) * self.vx[k] + steer * self.fx[k];
+                self.vy[k] = (1.0 - alpha) * self.vy[k] + steer * self.fy[k];
+                x[k] += dt * self.vx[k];
+                y[k] += dt * self.vy[k];
+            }
+            tally = self.forces(cell, springs_by_kind, bonds, x, y);
+        }
+        unreachable!("the loop returns")
+    }
+
+    fn forces(
+        &mut self,
+        cell: &Cell,
+        springs_by_kind: &[Spring],
+        bonds: &BondList,
+        x: &[f64],
+        y: &[f64],
+    ) -> SpringTally {
+        springs::<true, [Spring]>(
+            springs_by_kind,
+            cell,
+            x,
+            y,
+            bonds,
+            &mut self.fx,
+            &mut self.fy,
+        )
+    }
+
+    /// The largest |F_i| over nodes (energy / length).
+    fn max_force(&self) -> f64 {
+        let largest = (self.fx.iter().zip(&self.fy))
+            .map(|(fx, fy)| fx * fx + fy * fy)
+            .fold(0.0, |m: f64, f| if f > m || f.is_nan() { f } else { m });
+        largest.sqrt()
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(a, b)| a * b).sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two nodes 1.2 apart in a large box, one spring of rest length 1, and a minimiser for them.
+    fn stretched_pair() -> (Cell, BondList, [Spring; 1], [Vec<f64>; 2], Fire) {
+        let bond = crate::network::Bond {
+            i: 0,
+            j: 1,
+            id: 1,
+            kind: 0,
+        };
+        let spring = Spring {
+            k: 500.0,
+            rest_length: 1.0,
+        };
+        (
+            Cell::new(10.0, 10.0),
+            BondList::from_bonds(&[bond]),
+            [spring],
+            [vec![4.0, 5.2], vec![5.0, 5.0]],
+            Fire::new(2, 1.0, 1000.0, 1e-10),
+        )
+    }
+
+    #[test]
+    fn a_stretched_pair_relaxes_to_its_rest_length() {
+        let (cell, bonds, spring, [mut x, mut y], mut fire) = stretched_pair();
+        let done = fire
+            .minimise(&cell, &spring, &bonds, &mut x, &mut y)
+            .unwrap();
+        assert!(done.max_force <= 1e-10 && done.iterations > 0, "{done:?}");
+        assert!(((x[1] - x[0]) - 1.0).abs() < 1e-12, "{x:?}");
+        // The centre of mass does not move: the forces are internal.
+        assert!(((x[0] + x[1]) / 2.0 - 4.6).abs() < 1e-12);
+        assert!(done.tally.energy < 1e-20);
+    }
+
+    #[test]
+    fn a_budget_too_small_is_reported() {
+        let (cell, bonds, spring, [mut x, mut y], mut fire) = stretched_pair();
+        fire.max_iterations = 3;
+        let e = fire.minimise(&cell, &spring, &bonds, &mut x, &mut y);
+        assert!(
+            matches!(e, Err(FireError::NotConverged { iterations: 3, .. })),
+            "{e:?}"
+        );
+    }
+}
