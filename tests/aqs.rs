@@ -256,6 +256,7 @@ fn bad_aqs_scenes_are_refused_with_the_flag_named() {
             "--fire-force-tolerance",
         ),
         ("lammps --protocol aqs --tstar 0", "fix bond/break"),
+        ("deck --protocol aqs", "--tstar"),
     ] {
         let mut args: Vec<&str> = flags.split(' ').collect();
         args.extend(["--out", out.to_str().unwrap()]);
@@ -299,4 +300,46 @@ fn a_sweep_runs_the_protocol_its_flag_names() {
         reader.deserialize().next().unwrap().unwrap();
     let peak: f64 = row["peak_stress"].parse().unwrap();
     assert_eq!(Some(peak), summary["peak_stress"].as_f64(), "{results}");
+}
+
+#[test]
+fn deck_protocol_aqs_writes_the_minimize_deck_of_the_unbreakable_curve() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("deck");
+    let o = springnet(&[
+        "deck",
+        "--quiet",
+        "--protocol",
+        "aqs",
+        "--tstar",
+        "0",
+        "--size",
+        "8",
+        "--max-strain",
+        "0.02",
+        "--aqs-strain-step",
+        "0.005",
+        "--fire-force-tolerance",
+        "1e-6",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let input = std::fs::read_to_string(out.join("in.springnet")).unwrap();
+    for line in [
+        "min_style       fire",
+        "min_modify      norm max tmax 10",
+        "minimize        0.0 1e-6 1000000 1000000",
+        "variable        k loop 4",
+        "change_box      all y final",
+    ] {
+        assert!(input.contains(line), "{line} not in:\n{input}");
+    }
+    let commands: Vec<&str> = input.lines().filter(|l| !l.starts_with('#')).collect();
+    assert!(
+        !commands
+            .iter()
+            .any(|l| l.contains("bond/break") || l.contains("langevin")),
+        "{input}"
+    );
 }
