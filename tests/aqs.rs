@@ -30,12 +30,19 @@ fn the_full_lattice_gives_the_analytic_stress_at_every_strain_step() {
         max_strain: Some(0.05),
         protocol: Some(ProtocolKind::Aqs),
         aqs_strain_step: Some(0.005),
+        fire_force_tolerance: Some(1e-10),
         ..Scene::default()
     };
     let cfg = Scene::default_scene().overlay(&over).validate().unwrap();
-    let net = Network::triangular(8, 1.0, 1).unwrap();
+    // The lattice shaken by up to 0.02 l0, so that FIRE has the affine state to find.
+    let mut net = Network::triangular(8, 1.0, 1).unwrap();
+    for k in 0..net.n_nodes() {
+        net.x[k] += 0.02 * (1.7 * k as f64).sin();
+        net.y[k] += 0.02 * (2.3 * k as f64).cos();
+    }
     let mut sink = MemorySink::default();
     let outcome = fracture::run(&cfg, &net, &mut sink).unwrap();
+    assert!(outcome.steps > 100, "FIRE iterations: {}", outcome.steps);
     assert_eq!(sink.rows.len(), 11, "rows at strain 0, 0.005, ..., 0.05");
     assert_eq!(outcome.failure_strain, None);
     for (k, row) in sink.rows.iter().enumerate() {
@@ -135,8 +142,8 @@ fn the_native_curve_is_lammps_minimize_curve_to_the_minimisers_tolerance() {
 }
 
 /// Two rings of three unit bonds along y (box 2 x 3), not joined in x. Ring A (bonds 1-3):
-/// bond 1 of type 1, bonds 2 and 3 of type 4. Ring B (bonds 4-6): bond 4 of type 2, bond 5 of
-/// type 3, bond 6 of type 1.
+/// bond 1 of type 1, bonds 2 and 3 of type 4. Ring B (bonds 4-6): bond 4 of type 3, bond 5 of
+/// type 2, bond 6 of type 1.
 const TWO_RINGS: &str = "two rings of three bonds along y, not joined in x
 
 6 atoms
@@ -166,8 +173,8 @@ Bonds
 1 1 1 2
 2 4 2 3
 3 4 3 1
-4 2 4 5
-5 3 5 6
+4 3 4 5
+5 2 5 6
 6 1 6 4
 ";
 
@@ -188,10 +195,10 @@ aqs_strain_step = 0.005
 
 #[test]
 fn the_furthest_bond_beyond_its_length_breaks_and_the_rest_relax_before_the_next() {
-    // Every bond of a ring is stretched alike. At strain 0.015 (step 3) bonds 4 (lambda 0.011)
-    // and 5 (0.013) of ring B are both beyond their rupture lengths; 4 is further beyond and
-    // breaks, ring B opens and relaxes, so 5 never breaks (a rule that broke every bond beyond
-    // its length at once would break both). At strain 0.035 (step 7) bond 1 of ring A
+    // Every bond of a ring is stretched alike. At strain 0.015 (step 3) bonds 5 (lambda 0.011)
+    // and 4 (0.013) of ring B are both beyond their rupture lengths; 5 is further beyond and
+    // breaks (not 4, the lower id), ring B opens and relaxes, so 4 never breaks (a rule that
+    // broke every bond beyond its length at once would break both). At strain 0.035 (step 7) bond 1 of ring A
     // (lambda 0.032) breaks and its ring relaxes; bonds 2 and 3 (0.043) and bond 6 (0.032) stay.
     let dir = tempfile::tempdir().unwrap();
     let data = dir.path().join("rings.data");
@@ -221,7 +228,7 @@ fn the_furthest_bond_beyond_its_length_breaks_and_the_rest_relax_before_the_next
             (f[0].parse().unwrap(), f[2].parse().unwrap())
         })
         .collect();
-    assert_eq!(rows, vec![(3, 4), (7, 1)], "{broken}");
+    assert_eq!(rows, vec![(3, 5), (7, 1)], "{broken}");
     // After each break the open ring carries no stress, up to the minimiser's tolerance: each
     // of the 4 bonds left pulls with at most about the default 1e-4 force over its length (< 1.1)
     // on a box of area 2 x 3.15, mu = 1000.
@@ -244,6 +251,8 @@ fn the_furthest_bond_beyond_its_length_breaks_and_the_rest_relax_before_the_next
 fn bad_aqs_scenes_are_refused_with_the_flag_named() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x");
+    let aqs_scene = dir.path().join("aqs.toml");
+    std::fs::write(&aqs_scene, "protocol = \"aqs\"\ntstar = 0.0\nsize = 8\n").unwrap();
     for (flags, names) in [
         ("run --protocol aqs", "--tstar"),
         ("run --tstar 0 --aqs-strain-step 0.01", "--aqs-strain-step"),
@@ -257,8 +266,23 @@ fn bad_aqs_scenes_are_refused_with_the_flag_named() {
         ),
         ("lammps --protocol aqs --tstar 0", "fix bond/break"),
         ("deck --protocol aqs", "--tstar"),
+        ("run --protocol aqs --tstar 0 --size 8 --dump 10", "--dump"),
+        (
+            "sweep --protocol aqs --tstar 0 --sizes 8 --tstars 0,1e-4",
+            "--tstars 0",
+        ),
+        (
+            "crosscheck --scene AQS --seeds 2",
+            "crosscheck studies Langevin dynamics",
+        ),
+        ("modulus --scene AQS", "modulus studies Langevin dynamics"),
+        (
+            "accuracy --scene AQS --scan erate --values 0.01",
+            "accuracy studies",
+        ),
     ] {
-        let mut args: Vec<&str> = flags.split(' ').collect();
+        let line = flags.replace("AQS", aqs_scene.to_str().unwrap());
+        let mut args: Vec<&str> = line.split(' ').collect();
         args.extend(["--out", out.to_str().unwrap()]);
         let r = springnet(&args);
         assert_eq!(r.status.code(), Some(2), "{flags}: {}", stderr(&r));
@@ -329,7 +353,7 @@ fn deck_protocol_aqs_writes_the_minimize_deck_of_the_unbreakable_curve() {
     for line in [
         "min_style       fire",
         "min_modify      norm max tmax 10",
-        "minimize        0.0 1e-6 1000000 1000000",
+        "minimize        0.0 1e-6 10000000 10000000",
         "variable        k loop 4",
         "change_box      all y final",
     ] {
@@ -342,4 +366,43 @@ fn deck_protocol_aqs_writes_the_minimize_deck_of_the_unbreakable_curve() {
             .any(|l| l.contains("bond/break") || l.contains("langevin")),
         "{input}"
     );
+}
+
+#[test]
+fn a_minimisation_that_cannot_reach_its_tolerance_fails_natively_and_in_lammps() {
+    // No minimiser brings a largest force to 1e-300: the native run stops with exit 3 (a
+    // numerical failure), the LAMMPS deck with its own check (springnet lammps: exit 2, the
+    // reason in status.json).
+    let dir = tempfile::tempdir().unwrap();
+    let flags = "--protocol aqs --tstar 0 --size 4 --p 0.8 --unbreakable --max-strain 0.02 \
+                 --aqs-strain-step 0.01 --fire-force-tolerance 1e-300";
+    let native = dir.path().join("native");
+    let line = format!("run --quiet {flags}");
+    let mut args: Vec<&str> = line.split_whitespace().collect();
+    args.extend(["--out", native.to_str().unwrap()]);
+    let o = springnet(&args);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("FIRE did not bring"), "{}", stderr(&o));
+    let build = &lammps_builds::all()[0];
+    let lammps = dir.path().join("lammps");
+    let line = format!("lammps --quiet {flags}");
+    let mut args: Vec<&str> = line.split_whitespace().collect();
+    args.extend([
+        "--lmp",
+        build.lmp.to_str().unwrap(),
+        "--out",
+        lammps.to_str().unwrap(),
+    ]);
+    let o = springnet(&args);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let status = support::read_json(&lammps.join("status.json"));
+    assert_eq!(status["status"], "failed");
+    assert!(
+        status["reason"]
+            .as_str()
+            .unwrap()
+            .contains("minimize stopped with a largest force"),
+        "{status}"
+    );
+    assert!(!lammps.join("trace.csv").exists());
 }

@@ -268,9 +268,9 @@ fn run_error(e: RunFailure, out: Option<&Path>) -> PyErr {
             Some(dir) => format!("{e}: trace so far kept in {}", dir.display()),
             None => e.to_string(),
         }),
-        RunFailure::Run(FolderError::Work(e @ RunError::Interrupted { .. })) => {
-            PyKeyboardInterrupt::new_err(e.to_string())
-        }
+        RunFailure::Run(FolderError::Work(
+            e @ (RunError::Interrupted { .. } | RunError::StoppedQuasistatic { .. }),
+        )) => PyKeyboardInterrupt::new_err(e.to_string()),
         RunFailure::Run(e) => failed(anyhow::Error::new(e)),
     }
 }

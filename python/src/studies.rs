@@ -145,6 +145,7 @@ pub fn crosscheck(
     scene
         .inner
         .refuse_noise_seed("crosscheck")
+        .and_then(|()| scene.inner.refuse_quasistatic("crosscheck"))
         .map_err(bad_input)?;
     let native = scene.validated()?;
     let lammps_scene =
@@ -346,6 +347,10 @@ pub fn modulus(
     use springnet::study::modulus_point::{is_measured, measure_point, ModulusPoint, REPORT_FILE};
     use springnet::workflow::modulus::modulus_spec;
     let solver = solver_of(engine)?;
+    scene
+        .inner
+        .refuse_quasistatic("modulus")
+        .map_err(bad_input)?;
     if seeds > 1 {
         scene
             .inner

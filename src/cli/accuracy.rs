@@ -115,6 +115,7 @@ pub fn main(args: AccuracyArgs) -> Result<(), Failure> {
     let scene = args.scene.scene().map_err(Failure::input)?;
     scene
         .refuse_noise_seed("accuracy")
+        .and_then(|()| scene.refuse_quasistatic("accuracy"))
         .map_err(Failure::input)?;
     let base = scene.validate().map_err(Failure::input)?;
     if base.tstar <= 0.0 {

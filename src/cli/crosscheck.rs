@@ -94,6 +94,7 @@ pub fn main(args: CrosscheckArgs) -> Result<(), Failure> {
     let scene = args.scene.scene().map_err(Failure::input)?;
     scene
         .refuse_noise_seed("crosscheck")
+        .and_then(|()| scene.refuse_quasistatic("crosscheck"))
         .map_err(Failure::input)?;
     let native = scene.validate().map_err(Failure::input)?;
     let lammps_side =

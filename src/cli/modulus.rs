@@ -92,7 +92,11 @@ pub fn main(args: ModulusArgs) -> Result<(), Failure> {
         unbreakable: true,
         ..args.scene.clone()
     };
-    let noise_seed = scene.scene().map_err(Failure::input)?.noise_seed;
+    let layered = scene.scene().map_err(Failure::input)?;
+    layered
+        .refuse_quasistatic("modulus")
+        .map_err(Failure::input)?;
+    let noise_seed = layered.noise_seed;
     if args.seeds > 1 {
         scene
             .scene()

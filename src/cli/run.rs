@@ -90,6 +90,9 @@ pub fn native_failure(e: RunFailure, stop: &StopSignal, out: &Path) -> Failure {
         RunFailure::Run(e) => e,
     };
     match e {
+        FolderError::Work(e @ RunError::StoppedQuasistatic { .. }) => {
+            Failure::stopped(stop, anyhow::Error::new(e))
+        }
         FolderError::Work(e @ RunError::Interrupted { .. }) => {
             let resume = format!("springnet run --resume {}", out.display());
             let context = format!("stopped by {}; continue with `{resume}`", stop.name());
@@ -140,6 +143,20 @@ pub fn main(args: RunArgs) -> Result<(), Failure> {
                 .expect("clap requires --out without --resume");
             let scene = args.scene.with(&args.protocol);
             let prepared = prepare(&scene, args.network.as_deref(), args.force)?;
+            if prepared.cfg.aqs.is_some() {
+                let flag = [
+                    ("--dump", args.dump.is_some()),
+                    ("--checkpoint-every", args.checkpoint_every.is_some()),
+                ]
+                .into_iter()
+                .find_map(|(flag, given)| given.then_some(flag));
+                if let Some(flag) = flag {
+                    return Err(Failure::input(anyhow::anyhow!(
+                        "{flag}: the quasi-static protocol (--protocol aqs) has no time steps to \
+                         dump or checkpoint; its trace has a row per strain step"
+                    )));
+                }
+            }
             let what = prepared.label();
             let options = RunOptions {
                 checkpoint_every: args.checkpoint_every,

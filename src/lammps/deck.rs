@@ -536,9 +536,6 @@ fn network_line(cfg: &RunConfig, network: &Network, origin: &NetworkOrigin) -> S
 /// [`crate::protocol::aqs`] does natively.
 pub const AQS_TEMPLATE: &str = include_str!("../../lammps_inputs/aqs.in");
 
-/// Iteration (and force evaluation) budget of each `minimize`.
-const MAX_ITERATIONS: u64 = 1_000_000;
-
 /// The AQS deck of `cfg` on `network`; with rupture there is none ([`DeckError::QuasistaticRupture`]).
 fn render_aqs(
     cfg: &RunConfig,
@@ -552,6 +549,14 @@ fn render_aqs(
     let types = BondTypes::of(cfg, network)?;
     let fire = Fire::new(0, cfg.mass, types.stiffest(), settings.force_tolerance);
     let steps = settings.steps(cfg.max_strain);
+    // Bonds grow at most about as the box does: the ghost cutoff covers the longest rest length
+    // at the last strain with room to spare.
+    let longest = types
+        .types
+        .iter()
+        .map(|t| t.spring.rest_length)
+        .fold(0.0, f64::max);
+    let comm_cutoff = ((1.0 + cfg.max_strain) * longest + 1.0).max(2.5);
     let mut header = String::from("#\n# Scene (reduced LJ units; l0 = m = 1):\n");
     let _ = writeln!(header, "{}", network_line(cfg, network, origin));
     let _ = writeln!(
@@ -576,7 +581,11 @@ fn render_aqs(
         ("header", header),
         ("fire_dt", num(fire.first_step())),
         ("ftol", num(settings.force_tolerance)),
-        ("max_iterations", MAX_ITERATIONS.to_string()),
+        (
+            "max_iterations",
+            crate::protocol::fire::MAX_ITERATIONS.to_string(),
+        ),
+        ("comm_cutoff", num(comm_cutoff)),
         ("steps", steps.to_string()),
         ("strain_step", num(settings.strain_step)),
     ];

@@ -103,10 +103,7 @@ pub fn run(
         let stopped = stop.is_some_and(|s| s.load(Ordering::Relaxed));
         if (failure_strain.is_some() && cfg.until_failure) || stopped || step == steps {
             if stopped && step < steps {
-                return Err(RunError::Interrupted {
-                    phase: super::phase::Phase::Deform,
-                    step,
-                });
+                return Err(RunError::StoppedQuasistatic { step });
             }
             sink.finished(&Snapshot {
                 phase: super::phase::Phase::Deform,

@@ -16,6 +16,11 @@ const DT_GROW: f64 = 1.1;
 const DT_SHRINK: f64 = 0.5;
 const ALPHA_START: f64 = 0.1;
 const ALPHA_SHRINK: f64 = 0.99;
+/// The step never shrinks below this fraction of the first (FIRE 2.0's dt_min).
+const DT_MIN_FRACTION: f64 = 0.02;
+
+/// Iteration budget of one minimisation (also each `minimize` of the LAMMPS deck).
+pub const MAX_ITERATIONS: u64 = 10_000_000;
 
 /// How a minimisation ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -66,15 +71,16 @@ pub struct Fire {
 impl Fire {
     /// A minimiser for `n` nodes of mass `mass` held by springs of force constant at most
     /// `stiffest` (2 K, energy / length^2): its largest step is 0.9 of the explicit step's
-    /// stability bound 2 / omega_max on the full triangular lattice, omega_max^2 = 9 * stiffest
-    /// / mass, its first a tenth of that.
+    /// stability bound 2 / omega_max with omega_max^2 = 9 * stiffest / mass (the full triangular
+    /// lattice's is 6 * stiffest / mass, which bounds every network cut from it; 9 leaves a
+    /// margin for networks from data files), its first a tenth of that, its smallest 1/500.
     pub fn new(n: usize, mass: f64, stiffest: f64, tolerance: f64) -> Self {
         let dt_max = 0.9 * 2.0 / (9.0 * stiffest / mass).sqrt();
         Fire {
             dt_start: 0.1 * dt_max,
             dt_max,
             tolerance,
-            max_iterations: 10_000_000,
+            max_iterations: MAX_ITERATIONS,
             mass,
             vx: vec![0.0; n],
             vy: vec![0.0; n],
@@ -134,10 +140,14 @@ impl Fire {
                     alpha *= ALPHA_SHRINK;
                 }
             } else {
-                // Uphill: half a step back, stop, and go on more carefully.
+                // Uphill (or at rest, as at the start): half a step back, stop, and go on more
+                // carefully; during the first DELAY_STEPS the step keeps its size (FIRE 2.0's
+                // initial delay).
                 positive_steps = 0;
-                dt *= DT_SHRINK;
-                alpha = ALPHA_START;
+                if iterations >= u64::from(DELAY_STEPS) {
+                    dt = (dt * DT_SHRINK).max(DT_MIN_FRACTION * self.dt_start);
+                    alpha = ALPHA_START;
+                }
                 for k in 0..n {
                     x[k] -= 0.5 * dt * self.vx[k];
                     y[k] -= 0.5 * dt * self.vy[k];

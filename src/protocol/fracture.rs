@@ -94,7 +94,10 @@ fn start(
     control: Control,
     sink: &mut dyn RunSink,
 ) -> Result<RunOutcome, RunError> {
-    if let (Some(settings), true) = (&cfg.aqs, *perturbation == Perturbation::NONE) {
+    if let Some(settings) = &cfg.aqs {
+        if *perturbation != Perturbation::NONE {
+            return Err(RunError::PerturbedQuasistatic);
+        }
         return super::aqs::run(cfg, settings, network, control.stop, sink);
     }
     with_integrator!(cfg, cfg.damp * perturbation.damp_factor, integrator => with_noise(cfg, network, integrator, perturbation, control, sink))

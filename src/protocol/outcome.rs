@@ -48,6 +48,16 @@ pub enum RunError {
         step: u64,
         source: super::fire::FireError,
     },
+    #[error(
+        "the cross-check's perturbed models are Langevin dynamics: the quasi-static protocol has \
+         none"
+    )]
+    PerturbedQuasistatic,
+    #[error(
+        "stopped after strain step {step} of the quasi-static run (it keeps no checkpoint: \
+             run it again with --overwrite)"
+    )]
+    StoppedQuasistatic { step: u64 },
     #[error("interrupted after step {step} of the {phase:?} run; a checkpoint was written")]
     Interrupted { phase: Phase, step: u64 },
     #[error("cannot resume from this checkpoint: {0}")]

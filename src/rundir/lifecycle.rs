@@ -168,6 +168,10 @@ pub fn folder_in_use(dir: &Path) -> bool {
 
 impl Interruption for crate::protocol::outcome::RunError {
     fn is_interruption(&self) -> bool {
-        matches!(self, crate::protocol::outcome::RunError::Interrupted { .. })
+        use crate::protocol::outcome::RunError;
+        matches!(
+            self,
+            RunError::Interrupted { .. } | RunError::StoppedQuasistatic { .. }
+        )
     }
 }

@@ -95,7 +95,10 @@ fn run_native_model(
     };
     run_in_folder(
         out,
-        || interrupted_note(stop, out),
+        || match cfg.aqs {
+            Some(_) => restart_note(stop),
+            None => interrupted_note(stop, out),
+        },
         || {
             let mut sink = FolderSink::create(out)?;
             sink.on_progress = progress;
@@ -243,6 +246,18 @@ fn control(stop: Option<&StopSignal>, checkpoint_every: Option<u64>) -> Control<
             checkpoint_every,
             stop: None,
         },
+    }
+}
+
+/// What a stopped quasi-static run's status.json says: it keeps no checkpoint, so it is run
+/// again from the start.
+fn restart_note(stop: Option<&StopSignal>) -> OnInterrupt {
+    OnInterrupt {
+        reason: format!("stopped by {}", stop.map_or("a signal", StopSignal::name)),
+        resume: "run the same command again with --overwrite (a quasi-static run keeps no \
+                 checkpoint; trace.csv and broken.csv hold the strain steps it finished)"
+            .into(),
+        keep_checkpoint: false,
     }
 }
 

@@ -276,6 +276,22 @@ impl RunConfig {
                 "the reduced temperature must be finite and >= 0",
             );
         }
+        if let Some(aqs) = &self.aqs {
+            if self.tstar != 0.0 {
+                return fail(
+                    "tstar",
+                    &self.tstar,
+                    "the quasi-static protocol (protocol = \"aqs\") is athermal: T* must be 0",
+                );
+            }
+            if !(positive(aqs.strain_step) && positive(aqs.force_tolerance)) {
+                return fail(
+                    "aqs",
+                    &format!("{aqs:?}"),
+                    "the strain step and force tolerance must be finite and > 0",
+                );
+            }
+        }
         if let Some(lambda) = self.break_stretch.filter(|&l| !positive(l)) {
             return fail(
                 "break_stretch",

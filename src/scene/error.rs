@@ -58,6 +58,11 @@ pub enum SceneError {
          leave it out, or run one network (`springnet run`)"
     )]
     NoiseSeedPerNetwork { seed: u64, study: &'static str },
+    #[error(
+        "protocol aqs: {study} studies Langevin dynamics; run the quasi-static protocol with \
+         `springnet run`, `sweep` or `lammps` (its LAMMPS deck: `springnet deck --protocol aqs`)"
+    )]
+    QuasistaticStudy { study: &'static str },
     #[error("{first} and {second} set the same thing; give one of them")]
     Conflict {
         first: &'static str,

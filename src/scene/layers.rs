@@ -92,6 +92,15 @@ impl Scene {
         }
     }
 
+    /// Refuses the quasi-static protocol for a study built on Langevin dynamics (`study`, named
+    /// in the message): its ensembles, perturbed models and modulus protocol are dynamics.
+    pub fn refuse_quasistatic(&self, study: &'static str) -> Result<(), SceneError> {
+        match self.protocol {
+            Some(super::config::ProtocolKind::Aqs) => Err(SceneError::QuasistaticStudy { study }),
+            _ => Ok(()),
+        }
+    }
+
     /// Parses TOML text; errors name `file` and the line.
     pub fn from_toml(text: &str, file: &str) -> Result<Scene, SceneError> {
         let scene: Scene = toml::from_str(text).map_err(|e| {

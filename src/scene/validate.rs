@@ -309,6 +309,15 @@ impl Scene {
             strain_step,
             force_tolerance,
         }))
+        .and_then(|aqs| match aqs {
+            Some(a) if self.max_strain.unwrap_or(1.0) < a.strain_step => Err(bad(
+                "--max-strain",
+                self.max_strain.unwrap_or(1.0),
+                "the quasi-static protocol needs at least one strain step: give a --max-strain of \
+                 at least --aqs-strain-step",
+            )),
+            other => Ok(other),
+        })
     }
 
     /// The `[break_stretch_by_type]` table, its keys read as bond types (whole numbers >= 1)

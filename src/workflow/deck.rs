@@ -53,10 +53,16 @@ pub fn write_scene_deck(
             write_decks(&ModulusPoint::deck_of(cfg, protocol, network), out)?;
             return Ok(());
         }
+        // An explicit deck protocol wins over the scene's: fracture and unbreakable are dynamics.
         Some(DeckProtocol::Fracture) => {
+            cfg.aqs = None;
             cfg.break_stretch = cfg.break_stretch.or(Some(lambda.unwrap_or(0.03)))
         }
-        Some(DeckProtocol::Unbreakable | DeckProtocol::Aqs) => cfg.break_stretch = None,
+        Some(DeckProtocol::Unbreakable) => {
+            cfg.aqs = None;
+            cfg.break_stretch = None
+        }
+        Some(DeckProtocol::Aqs) => cfg.break_stretch = None,
         None => {}
     }
     record_origin(out, file.as_ref(), &cfg)

@@ -74,7 +74,8 @@ pub fn prepare(scene: &Scene, source: &NetworkSource, force: bool) -> anyhow::Re
         }
     };
     let types = BondTypes::of(&cfg, &network)?;
-    if !force {
+    // The quasi-static protocol takes no time steps (its minimiser sets its own).
+    if !force && cfg.aqs.is_none() {
         cfg.check_timestep_for(types.stiffest())?;
     }
     warnings.extend(cfg.melting_warning());

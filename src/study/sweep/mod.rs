@@ -209,6 +209,13 @@ impl Plan {
                                 "p in [0, 1], T* >= 0 and lambda > 0 are required".into()
                             ));
                         }
+                        if base.aqs.is_some() && tstar != 0.0 {
+                            return Err(bad(
+                                "the quasi-static protocol (--protocol aqs) is athermal: give \
+                                 --tstars 0"
+                                    .into(),
+                            ));
+                        }
                         for k in 0..grid.seeds {
                             let mut scene = base.clone();
                             scene.size = size;
