@@ -56,7 +56,6 @@ pub fn run(
     let mut fire = Fire::new(n, cfg.mass, types.stiffest(), settings.force_tolerance);
     let steps = settings.steps(cfg.max_strain);
     let deform = Deform::new(&cell, settings.strain_step, 1.0, steps);
-    let area = |cell: &Cell| cell.len[0] * cell.len[1];
     let (mut broken, mut failure_strain, mut iterations) = (0u64, None, 0u64);
 
     for step in 0..=steps {
@@ -81,7 +80,7 @@ pub fn run(
                 iterations += relaxed.iterations;
             }
         }
-        let stress = -relaxed.tally.virial_yy / (area(&cell) * cfg.mu);
+        let stress = -relaxed.tally.virial_yy / (cell.area() * cfg.mu);
         sink.row(&TraceRow {
             step,
             time: strain / cfg.strain_rate,
