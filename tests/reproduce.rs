@@ -804,3 +804,178 @@ fn the_estimate_counts_every_figure_caches_its_calibration_and_learns_from_finis
     );
     assert!(plan.contains("14 runs (7 finished)"), "{plan}");
 }
+
+/// The rows of a CSV file as maps from column name to text.
+fn csv_rows(path: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let mut r = csv::Reader::from_path(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let header: Vec<String> = r.headers().unwrap().iter().map(String::from).collect();
+    r.records()
+        .map(|row| {
+            header
+                .iter()
+                .cloned()
+                .zip(row.unwrap().iter().map(String::from))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_quasistatic_reference_draws_figure_4d_against_both_references() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().to_str().unwrap();
+    let scale = ["--seeds", "3", "--sizes", "16", "--p-values", "0.65,0.9"];
+    let reproduce = |extra: &[&str]| {
+        let mut args = vec!["reproduce", "macro", "--protocol", "aqs"];
+        args.extend(scale);
+        args.extend(extra);
+        args.extend(["--out", out]);
+        springnet(&args)
+    };
+    let o = reproduce(&["--quiet"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fig = tmp.path().join("macro");
+    // The quasi-static runs: T* = 0, in a pool of their own whatever the scheme.
+    let aqs = csv_rows(&fig.join("part2/results.csv"));
+    assert!(
+        !aqs.is_empty()
+            && aqs
+                .iter()
+                .all(|r| r["tstar"].parse::<f64>().unwrap() == 0.0),
+        "{aqs:?}"
+    );
+    assert!(tmp.path().join("pool/aqs_lam0.03_native/runs").is_dir());
+    let record = std::fs::read_to_string(fig.join("reproduce.json")).unwrap();
+    assert!(
+        record.contains("\"quasistatic_reference\": true")
+            && record.contains("sweep --protocol aqs --sizes 16")
+            && record.contains("--tstars 0e0"),
+        "{record}"
+    );
+    // The recorded command is one a user can type: it finds its runs finished.
+    let json: serde_json::Value = serde_json::from_str(&record).unwrap();
+    let command = json["commands"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c.as_str())
+        .find(|c| c.starts_with("sweep --protocol aqs"))
+        .unwrap();
+    let o = springnet(&command.split(' ').collect::<Vec<_>>());
+    assert!(
+        o.status.success(),
+        "{command}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(csv_rows(&fig.join("part2/results.csv")), aqs, "{command}");
+    for chart in [
+        "peak_stress_ratio_vs_p_aqs.svg",
+        "peak_stress_ratio_vs_p_lowest_tstar.svg",
+    ] {
+        assert!(fig.join("figures").join(chart).is_file(), "{chart}");
+    }
+    // Each ratio is the mean peak of the part's networks over the mean peak of the same
+    // networks under the reference, recomputed here from the two parts' results.
+    let dynamics = csv_rows(&fig.join("part1/results.csv"));
+    let peak_mean = |rows: &[std::collections::HashMap<String, String>], p: f64, t: Option<f64>| {
+        let peaks: Vec<f64> = rows
+            .iter()
+            .filter(|r| r["p"].parse::<f64>().unwrap() == p)
+            .filter(|r| t.is_none_or(|t| r["tstar"].parse::<f64>().unwrap() == t))
+            .map(|r| r["peak_stress"].parse::<f64>().unwrap())
+            .collect();
+        assert_eq!(peaks.len(), 3, "every network has a peak");
+        peaks.iter().sum::<f64>() / 3.0
+    };
+    let ratios = csv_rows(&fig.join("tables/peak_stress_ratio.csv"));
+    let by_reference = |name: &str| ratios.iter().filter(|r| r["reference"] == name).count();
+    assert_eq!(by_reference("T* = 1e-7"), 14, "{ratios:?}");
+    assert_eq!(by_reference("AQS (quasi-static, T* = 0)"), 14, "{ratios:?}");
+    for row in &ratios {
+        let (p, t): (f64, f64) = (row["p"].parse().unwrap(), row["tstar"].parse().unwrap());
+        let reference = match row["reference"].as_str() {
+            "T* = 1e-7" => peak_mean(&dynamics, p, Some(1e-7)),
+            _ => peak_mean(&aqs, p, None),
+        };
+        let expected = peak_mean(&dynamics, p, Some(t)) / reference;
+        let got: f64 = row["ratio"].parse().unwrap();
+        assert!(
+            (got - expected).abs() < 1e-12 * expected,
+            "{row:?}: {expected}"
+        );
+        assert!(row["ratio_sem"].parse::<f64>().unwrap() >= 0.0);
+    }
+    // The lowest T* against itself is 1 exactly; against AQS it is a measurement.
+    let at_lowest = |name: &str| {
+        ratios
+            .iter()
+            .filter(|r| r["reference"] == name && r["tstar"] == "0.0000001")
+            .map(|r| r["ratio"].parse::<f64>().unwrap())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(at_lowest("T* = 1e-7"), [1.0, 1.0]);
+    assert!(at_lowest("AQS (quasi-static, T* = 0)")
+        .iter()
+        .all(|&r| r != 1.0));
+
+    // Resumed: the estimate finds every run finished; at L = 32 the quasi-static runs are
+    // costed from those at L = 16 times (32 / 16)^3, the rule's second step.
+    let o = reproduce(&["--dry-run"]);
+    let plan = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(plan.contains("figure 4: 48 runs (48 finished)"), "{plan}");
+    let mut args = vec![
+        "reproduce",
+        "macro",
+        "--protocol",
+        "aqs",
+        "--seeds",
+        "3",
+        "--sizes",
+    ];
+    args.extend(["32", "--p-values", "0.65,0.9", "--dry-run", "--out", out]);
+    let o = springnet(&args);
+    let plan = String::from_utf8_lossy(&o.stdout).to_string();
+    let line = plan
+        .lines()
+        .skip_while(|l| !l.contains("(quasi-static, no time step)"))
+        .nth(1)
+        .unwrap_or_else(|| panic!("{plan}"));
+    let hours: f64 = line
+        .split("): ")
+        .nth(1)
+        .and_then(|h| h.split(" core-hours").next())
+        .and_then(|h| h.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    let wall_at = |p: f64| {
+        let w: Vec<f64> = aqs
+            .iter()
+            .filter(|r| r["p"].parse::<f64>().unwrap() == p)
+            .map(|r| r["wall_seconds"].parse::<f64>().unwrap())
+            .collect();
+        w.iter().sum::<f64>() / w.len() as f64
+    };
+    let expected = 3.0 * 8.0 * (wall_at(0.65) + wall_at(0.9)) / 3600.0;
+    assert!(
+        (hours - expected).abs() <= 0.006 * expected,
+        "{line}: {expected}"
+    );
+    assert!(!line.contains("an upper bound"), "{line}");
+
+    // Refused: a figure with no athermal reference drawn, and LAMMPS, which breaks no bond
+    // inside minimize; nothing written.
+    let fresh = tempfile::tempdir().unwrap();
+    for (figure, extra, says) in [
+        ("linear", &[][..], "drawn in macro (figure 4(d))"),
+        ("macro", &["--engine", "lammps"][..], "native only"),
+    ] {
+        let mut args = vec!["reproduce", figure, "--protocol", "aqs", "--dry-run"];
+        args.extend(extra);
+        args.extend(["--out", fresh.path().to_str().unwrap()]);
+        let err = refused(&springnet(&args));
+        assert!(
+            err.contains("--protocol aqs") && err.contains(says),
+            "{err}"
+        );
+    }
+    assert_eq!(std::fs::read_dir(fresh.path()).unwrap().count(), 0);
+}

@@ -7,7 +7,7 @@ use clap::builder::{PossibleValue, PossibleValuesParser};
 use clap::Args;
 use clap::ValueEnum;
 use springnet::rundir::StopSignal;
-use springnet::scene::Scheme;
+use springnet::scene::{ProtocolKind, Scheme};
 use springnet::study::paper::estimate::{hours, EstimateError, Estimator, PartEstimate};
 use springnet::study::paper::jobs::Settings;
 use springnet::study::paper::run::PartRun;
@@ -39,6 +39,12 @@ pub struct ReproduceArgs {
     /// paper: LAMMPS's scheme at dt = 0.001.
     #[arg(long, value_enum, default_value = "fast")]
     pub scheme: Scheme,
+    /// dynamics: every part as the paper runs it; aqs: besides, the fracture runs' athermal
+    /// reference as quasi-static fracture at T* = 0 (strain steps of 1e-3, FIRE to a largest
+    /// force of 1e-4, the rupture rule one bond at a time; native only), against which figure
+    /// 4(d)'s sigma_p / sigma_p,ath is drawn as well as against the lowest T*. macro only.
+    #[arg(long, value_enum, default_value = "dynamics", value_name = "NAME")]
+    pub protocol: ProtocolKind,
     /// LAMMPS's bond_coeff K of every spring, E = K (r - r0)^2 [default: mu / 2]; mu stays the
     /// unit of stress and T*. Its figures and pools are folders of their own (FIGURE_K1000,
     /// pool/..._K1000). At K = 1000 the parts run on the fast path at dt = 0.01 (validated
@@ -200,6 +206,7 @@ fn request(args: &ReproduceArgs, figure: Figure) -> Reproduce {
             p: nonempty(&args.p_values),
         },
         scheme: args.scheme,
+        quasistatic: args.protocol == ProtocolKind::Aqs,
         settings: Settings {
             jobs: args.jobs,
             solver: args.engine,

@@ -7,6 +7,7 @@ use super::{progress_bar, Failure};
 use clap::Args;
 use springnet::lammps::runner::Lammps;
 use springnet::rundir::{is_finished, StopSignal};
+use springnet::scene::ProtocolKind;
 use springnet::study::sweep::run::{run_plan, run_task, SweepRun, TaskRun};
 use springnet::study::sweep::{
     run_dir, slurm, write_tables, Grid, Plan, RESULTS_FILE, SUMMARY_FILE,
@@ -156,11 +157,15 @@ pub fn main(args: SweepArgs) -> Result<(), Failure> {
 }
 
 fn plan_from_flags(args: &SweepArgs) -> Result<Plan, Failure> {
-    let scene = args
+    let mut scene = args
         .scene
         .with(&args.protocol)
         .scene()
         .map_err(Failure::input)?;
+    // The grid's T* replace the scene's; the quasi-static protocol checks each of them (at 0).
+    if scene.protocol == Some(ProtocolKind::Aqs) && !args.tstars.is_empty() {
+        scene.tstar = Some(0.0);
+    }
     scene.refuse_noise_seed("sweep").map_err(Failure::input)?;
     let base = scene.validate().map_err(Failure::input)?;
     let grid = Grid::around(

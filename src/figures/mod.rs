@@ -1,7 +1,7 @@
 //! Figures: the chart kit ([`chart`]: line charts with error bars and fits, network pictures,
 //! colours) and every figure drawn from tables and runs: a comparison's charts and report
-//! ([`comparison`]), the speed-accuracy chart ([`accuracy`]), a sweep's panels ([`sweep`]) and
-//! its stress-ratio panels ([`stress_ratio`]), one run's network pictures ([`network`]), and the
+//! ([`comparison`]), the speed-accuracy chart ([`accuracy`]), a sweep's panels ([`sweep`]), its
+//! stress-ratio panels ([`stress_ratio`]) and peak-stress ratio ([`peak_ratio`]), one run's network pictures ([`network`]), and the
 //! paper's figures: figure 2 ([`linear`]), figure 7 ([`size`]), supplement S4 ([`driving`]) and
 //! every figure of `springnet reproduce` from its part folders ([`paper`]). Figures read what the
 //! studies wrote; they run no simulation, except a network picture's replay of its run to one
@@ -22,6 +22,7 @@ pub mod finished_runs;
 pub mod linear;
 pub mod network;
 pub mod paper;
+pub mod peak_ratio;
 pub mod size;
 pub mod stress_ratio;
 pub mod sweep;

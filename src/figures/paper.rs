@@ -3,10 +3,12 @@
 //! them, and the note that a reduced-scale figure carries.
 
 use super::driving::driving_panels;
+use super::finished_runs::{group_by_p, read_finished_runs};
 use super::linear::modulus_figures;
 use super::network::network_figures;
+use super::peak_ratio::{peak_ratio_panels, peaks, PeakReference};
 use super::size::size_panels;
-use super::sweep::sweep_figures;
+use super::sweep::{sweep_figures, PEAK_RATIO_STEM};
 use super::{create_dir, At, FigureError};
 use crate::rundir::{is_finished, Summary};
 use crate::scene::Scheme;
@@ -72,7 +74,7 @@ pub fn draw(
                     )?);
                 }
             }
-            Protocol::Fracture | Protocol::Unbreakable => {
+            Protocol::Fracture | Protocol::Unbreakable | Protocol::Aqs => {
                 write_tables(&dir, &Plan::read(&dir)?)?;
                 for (name, table) in [(SUMMARY_FILE, "summary"), (RESULTS_FILE, "results")] {
                     let from = dir.join(name);
@@ -97,24 +99,15 @@ pub fn draw(
                     Figure::Size => {}
                     _ => {
                         // The tables behind the panels (figure 3's stress ratio) go with the others.
-                        for f in sweep_figures(&dir, None, &out)? {
-                            if f.extension().is_some_and(|e| e == "csv") {
-                                let to = tables.join(format!(
-                                    "part{}_{}",
-                                    k + 1,
-                                    f.file_name().expect("a file").to_string_lossy()
-                                ));
-                                std::fs::rename(&f, &to).at(&to)?;
-                                written.push(to);
-                            } else {
-                                written.push(f);
-                            }
-                        }
+                        let files = sweep_figures(&dir, None, &out)?;
+                        let prefix = format!("part{}_", k + 1);
+                        written.extend(tables_moved(files, &tables, &prefix)?);
                     }
                 }
             }
         }
     }
+    written.extend(quasistatic_ratio(fig_dir, parts, &figs, &tables)?);
     if figure == Figure::Size {
         written.extend(size_panels(fig_dir, parts, &figs, &tables)?);
     }
@@ -135,6 +128,75 @@ pub fn draw(
         }
     }
     Ok(written)
+}
+
+/// Figure 4(d) against both athermal references when the figure has a quasi-static part
+/// (`reproduce --protocol aqs`): for each fracture part with its AQS reference (same sizes, p,
+/// lambda and networks), sigma_p / sigma_p,ath against the part's lowest T* and against AQS,
+/// as `peak_stress_ratio.csv` in `tables` (both references) and a chart per reference in
+/// `figs`. Nothing without a quasi-static part.
+fn quasistatic_ratio(
+    fig_dir: &Path,
+    parts: &[(Part, Scheme)],
+    figs: &Path,
+    tables: &Path,
+) -> Result<Vec<PathBuf>, FigureError> {
+    let mut written = Vec::new();
+    let is_reference_of = |aqs: &Part, part: &Part| {
+        (&aqs.sizes, &aqs.p, aqs.lambda, aqs.seeds)
+            == (&part.sizes, &part.p, part.lambda, part.seeds)
+    };
+    for (k, (aqs, _)) in parts
+        .iter()
+        .enumerate()
+        .filter(|(_, (p, _))| p.protocol == Protocol::Aqs)
+    {
+        let Some(j) = parts
+            .iter()
+            .position(|(p, _)| p.protocol == Protocol::Fracture && is_reference_of(aqs, p))
+        else {
+            continue;
+        };
+        let (runs, size, _) = read_finished_runs(&Layout::part_dir(fig_dir, j), None)?;
+        let (quasistatic, _, _) = read_finished_runs(&Layout::part_dir(fig_dir, k), Some(size))?;
+        let by_p = group_by_p(&runs);
+        let lowest = PeakReference {
+            file_suffix: "lowest_tstar".into(),
+            ..PeakReference::lowest_tstar(&by_p)
+        };
+        let aqs_peaks = group_by_p(&quasistatic)
+            .iter()
+            .map(|(p, t_groups)| (*p, t_groups.iter().flat_map(|(_, g)| peaks(g)).collect()))
+            .collect();
+        let reference = PeakReference {
+            name: "AQS (quasi-static, T* = 0)".into(),
+            file_suffix: "aqs".into(),
+            peaks: aqs_peaks,
+        };
+        let files = peak_ratio_panels(&by_p, &[lowest, reference], size, figs, PEAK_RATIO_STEM)?;
+        written.extend(tables_moved(files, tables, "")?);
+    }
+    Ok(written)
+}
+
+/// `files` with every CSV among them moved into `tables`, its name prefixed with `prefix`.
+fn tables_moved(
+    files: Vec<PathBuf>,
+    tables: &Path,
+    prefix: &str,
+) -> Result<Vec<PathBuf>, FigureError> {
+    files
+        .into_iter()
+        .map(|f| {
+            if f.extension().is_none_or(|e| e != "csv") {
+                return Ok(f);
+            }
+            let name = f.file_name().expect("a file").to_string_lossy();
+            let to = tables.join(format!("{prefix}{name}"));
+            std::fs::rename(&f, &to).at(&to)?;
+            Ok(to)
+        })
+        .collect()
 }
 
 /// The network pictures of the first network of every (p, T*) of the part whose T* `pick`s:

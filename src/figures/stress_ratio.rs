@@ -71,13 +71,13 @@ pub fn stress_ratio_figures(
                     t,
                     t_ref,
                     &q.strain,
-                    &(q.n as f64),
-                    &q.stress,
-                    &q.stress_sem,
-                    &q.stress_ath,
-                    &q.stress_ath_sem,
-                    &q.ratio,
-                    &q.ratio_sem,
+                    &(q.value.n as f64),
+                    &q.value.stress,
+                    &q.value.stress_sem,
+                    &q.value.stress_ath,
+                    &q.value.stress_ath_sem,
+                    &q.value.ratio,
+                    &q.value.ratio_sem,
                 ]
                 .map(|v| v.to_string()),
             )
@@ -103,7 +103,9 @@ pub fn stress_ratio_figures(
         let x = transition_strain(curve);
         let status = match x {
             Some(_) => "crossed",
-            None if curve.iter().all(|q| q.ratio <= 1.0 + TOLERANCE) => "athermal at every strain",
+            None if curve.iter().all(|q| q.value.ratio <= 1.0 + TOLERANCE) => {
+                "athermal at every strain"
+            }
             None => "not reached",
         };
         w.write_record([
@@ -137,7 +139,9 @@ pub fn stress_ratio_figures(
             Ok(path)
         };
     let points = |c: &[RatioPoint]| -> Vec<(f64, f64, f64)> {
-        c.iter().map(|q| (q.strain, q.ratio, q.ratio_sem)).collect()
+        c.iter()
+            .map(|q| (q.strain, q.value.ratio, q.value.ratio_sem))
+            .collect()
     };
     for &(p, _) in by_p {
         let here: Vec<&(f64, f64, f64, Vec<RatioPoint>)> =

@@ -6,11 +6,15 @@
 
 use super::chart::{LineChart, Series};
 use super::finished_runs::{group_by_p, read_finished_runs, FinishedRun};
+use super::peak_ratio::{peak_ratio_panels, PeakReference};
 use super::stress_ratio::stress_ratio_figures;
-use super::{distinct, label_tstar, At, FigureError};
+use super::{label_tstar, At, FigureError};
 use crate::compare::stats::mean_sem;
 use crate::observe::TraceRow;
 use std::path::{Path, PathBuf};
+
+/// The file stem of a sweep's sigma_p / sigma_p,ath table and chart.
+pub const PEAK_RATIO_STEM: &str = "peak_stress_ratio";
 
 /// A curve's points: (x, y, error bar).
 type Points = Vec<(f64, f64, f64)>;
@@ -221,40 +225,17 @@ pub fn sweep_figures(
             series,
         )?);
     }
-    // sigma_p / sigma_p,ath against p, the athermal reference being the lowest T* of the grid.
-    let lowest = runs.iter().map(|r| r.tstar).fold(f64::INFINITY, f64::min);
-    let mean_peak = |p: f64, t: f64| {
-        mean_sem(
-            &runs
-                .iter()
-                .filter(|r| r.p == p && r.tstar == t)
-                .filter_map(|r| r.summary.descriptors.peak_stress)
-                .collect::<Vec<_>>(),
-        )
-        .mean
-    };
-    let temps = distinct(runs.iter().map(|r| r.tstar));
-    let ps = distinct(runs.iter().map(|r| r.p));
-    let ratio = LineChart {
-        title: format!("Peak stress relative to T* = {lowest:e}, L = {size}"),
-        x_label: "p".into(),
-        y_label: "sigma_p / sigma_p,ath".into(),
-        log_x: false,
-        log_y: false,
-        markers: true,
-        series: temps
-            .iter()
-            .map(|&t| Series {
-                label: label_tstar(t),
-                points: ps
-                    .iter()
-                    .map(|&p| (p, mean_peak(p, t) / mean_peak(p, lowest), 0.0))
-                    .collect(),
-            })
-            .collect(),
-    };
-    let path = out.join("peak_stress_ratio_vs_p.svg");
-    ratio.write(&path).at(&path)?;
-    written.push(path);
+    // sigma_p / sigma_p,ath against p, the athermal reference being the lowest T* of the grid
+    // (nothing to draw for a sweep at one T*).
+    if by_p.iter().any(|(_, t_groups)| t_groups.len() > 1) {
+        let lowest = PeakReference::lowest_tstar(&by_p);
+        written.extend(peak_ratio_panels(
+            &by_p,
+            &[lowest],
+            size,
+            out,
+            PEAK_RATIO_STEM,
+        )?);
+    }
     Ok(written)
 }

@@ -25,22 +25,62 @@ pub const FIRST_STRAIN: f64 = 1e-3;
 /// (figure 3(d-f)) but gives it no number; this threshold is our reading.
 pub const TOLERANCE: f64 = 0.1;
 
-/// One point of a ratio curve.
+/// The ratio of two means over the same networks, x / a: each network gives one value of
+/// each (the statistic at the curve's T* and at the reference), and the SEM of the ratio
+/// comes from the delta method with the two means' covariance (paired by network).
 #[derive(Clone, Debug, PartialEq)]
-pub struct RatioPoint {
-    /// Strain of the point.
-    pub strain: f64,
-    /// Networks in both groups at this strain.
+pub struct PairedRatio {
+    /// Networks paired.
     pub n: usize,
-    /// Mean stress at the T* of the curve, and its SEM.
+    /// Mean at the T* of the curve, and its SEM.
     pub stress: f64,
     pub stress_sem: f64,
-    /// Mean stress at the reference T*, and its SEM.
+    /// Mean at the reference, and its SEM.
     pub stress_ath: f64,
     pub stress_ath_sem: f64,
     /// stress / stress_ath, and its SEM.
     pub ratio: f64,
     pub ratio_sem: f64,
+}
+
+/// One point of a ratio curve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RatioPoint {
+    /// Strain of the point.
+    pub strain: f64,
+    /// The ratio there.
+    pub value: PairedRatio,
+}
+
+/// The paired ratio of `pairs`, (value at the T*, value at the reference) per network; `None`
+/// for fewer than two networks or a reference mean that is not positive.
+pub fn paired_ratio(pairs: &[(f64, f64)]) -> Option<PairedRatio> {
+    let n = pairs.len();
+    if n < 2 {
+        return None;
+    }
+    let x = mean_sem(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+    let a = mean_sem(&pairs.iter().map(|p| p.1).collect::<Vec<_>>());
+    if a.mean <= 0.0 {
+        return None;
+    }
+    let cov = pairs
+        .iter()
+        .map(|p| (p.0 - x.mean) * (p.1 - a.mean))
+        .sum::<f64>()
+        / ((n - 1) * n) as f64;
+    let ratio = x.mean / a.mean;
+    let rel_var =
+        (x.sem / x.mean).powi(2) + (a.sem / a.mean).powi(2) - 2.0 * cov / (x.mean * a.mean);
+    Some(PairedRatio {
+        n,
+        stress: x.mean,
+        stress_sem: x.sem,
+        stress_ath: a.mean,
+        stress_ath_sem: a.sem,
+        ratio,
+        ratio_sem: ratio.abs() * rel_var.max(0.0).sqrt(),
+    })
 }
 
 /// Log-spaced strains from [`FIRST_STRAIN`] to `last`, [`PER_DECADE`] per decade, `last` included.
@@ -75,7 +115,8 @@ pub fn stress_near(trace: &[TraceRow], strain: f64) -> Option<f64> {
 
 /// sigma / sigma_ath at each strain of `strains`. `runs` and `reference` are (seed, trace) of
 /// the networks at the curve's T* and at the reference T*; only the seeds present in both count.
-/// A strain where fewer than two networks pair, or sigma_ath is not positive, has no point.
+/// A strain where fewer than two networks pair, or sigma_ath is not positive, has no point
+/// ([`paired_ratio`]).
 pub fn ratio_curve(
     runs: &[(u64, &[TraceRow])],
     reference: &[(u64, &[TraceRow])],
@@ -91,33 +132,7 @@ pub fn ratio_curve(
                     Some((stress_near(t, s)?, stress_near(a, s)?))
                 })
                 .collect();
-            let n = pairs.len();
-            if n < 2 {
-                return None;
-            }
-            let x = mean_sem(&pairs.iter().map(|p| p.0).collect::<Vec<_>>());
-            let a = mean_sem(&pairs.iter().map(|p| p.1).collect::<Vec<_>>());
-            if a.mean <= 0.0 {
-                return None;
-            }
-            let cov = pairs
-                .iter()
-                .map(|p| (p.0 - x.mean) * (p.1 - a.mean))
-                .sum::<f64>()
-                / ((n - 1) * n) as f64;
-            let ratio = x.mean / a.mean;
-            let rel_var =
-                (x.sem / x.mean).powi(2) + (a.sem / a.mean).powi(2) - 2.0 * cov / (x.mean * a.mean);
-            Some(RatioPoint {
-                strain: s,
-                n,
-                stress: x.mean,
-                stress_sem: x.sem,
-                stress_ath: a.mean,
-                stress_ath_sem: a.sem,
-                ratio,
-                ratio_sem: ratio.abs() * rel_var.max(0.0).sqrt(),
-            })
+            paired_ratio(&pairs).map(|value| RatioPoint { strain: s, value })
         })
         .collect()
 }
@@ -127,9 +142,9 @@ pub fn ratio_curve(
 /// athermal at every strain of the curve) or the last point still is (not reached).
 pub fn transition_strain(curve: &[RatioPoint]) -> Option<f64> {
     let line = 1.0 + TOLERANCE;
-    let last_above = curve.iter().rposition(|p| p.ratio > line)?;
+    let last_above = curve.iter().rposition(|p| p.value.ratio > line)?;
     let (a, b) = (&curve[last_above], curve.get(last_above + 1)?);
-    let f = (a.ratio - line) / (a.ratio - b.ratio);
+    let f = (a.value.ratio - line) / (a.value.ratio - b.value.ratio);
     Some((a.strain.ln() + f * (b.strain.ln() - a.strain.ln())).exp())
 }
 
@@ -190,12 +205,12 @@ mod tests {
         };
         assert!(
             (at(0.5).strain - 0.5).abs() < 0.01
-                && (at(0.5).ratio - (1.0 + 0.01 / at(0.5).strain)).abs() < 1e-3,
+                && (at(0.5).value.ratio - (1.0 + 0.01 / at(0.5).strain)).abs() < 1e-3,
             "{:?}",
             at(0.5)
         );
         // Every network has the same ratio, so the paired SEM of the ratio vanishes.
-        assert!(at(0.5).ratio_sem < 1e-6, "{:?}", at(0.5));
+        assert!(at(0.5).value.ratio_sem < 1e-6, "{:?}", at(0.5));
         let x = transition_strain(&curve).unwrap();
         assert!((x - 0.1).abs() < 0.01, "{x}");
         // The athermal curve against itself never leaves 1.

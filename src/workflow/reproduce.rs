@@ -12,7 +12,9 @@ use crate::study::paper::estimate::{Calibration, EstimateError, Estimator, PartE
 use crate::study::paper::jobs::{part_jobs, PartJobs, Settings};
 use crate::study::paper::layout::Layout;
 use crate::study::paper::run::{run_cost, run_parts, PaperRunError, PartRun};
-use crate::study::paper::{with_schemes, Figure, PaperError, Part, Scale};
+use crate::study::paper::{
+    quasistatic_references, with_schemes, Figure, PaperError, Part, Protocol, Scale,
+};
 use crate::study::sweep::slurm::shell_quote;
 use crate::study::Solver;
 use serde::Serialize;
@@ -30,6 +32,9 @@ pub struct Reproduce {
     pub scale: Scale,
     /// The scheme wanted (the paper's replaces it where it is not validated).
     pub scheme: Scheme,
+    /// Add the quasi-static athermal reference (`--protocol aqs`): an AQS part at T* = 0 for
+    /// the fracture parts, which the figure's sigma_p / sigma_p,ath is drawn against as well.
+    pub quasistatic: bool,
     /// Jobs, engine, emission.
     pub settings: Settings,
     /// The output folder (pools and figures).
@@ -100,6 +105,9 @@ struct Record<'a> {
     paper_figure: &'a str,
     scheme: Scheme,
     engine: Solver,
+    /// Whether the quasi-static reference was added (`--protocol aqs`).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    quasistatic_reference: bool,
     scaled: &'a str,
     parts: &'a [PartRecord],
     commands: Vec<String>,
@@ -163,7 +171,16 @@ impl Reproduce {
         if self.settings.solver == Solver::Native && lammps_flags {
             return Err(PaperError::LammpsFlagsForNative);
         }
-        let (scaled, scale_note) = scale.apply(&self.figure.parts())?;
+        if self.quasistatic && self.figure != Figure::Macro {
+            return Err(PaperError::NoQuasistaticReference(self.figure.name()));
+        }
+        if self.quasistatic && self.settings.solver == Solver::Lammps {
+            return Err(PaperError::QuasistaticInLammps);
+        }
+        let (mut scaled, scale_note) = scale.apply(&self.figure.parts())?;
+        if self.quasistatic {
+            scaled.extend(quasistatic_references(&scaled));
+        }
         // A K the fast path was not validated at runs the paper's scheme.
         let fast = Scheme::Fast.spec();
         let (parts, scheme_note) = match self.settings.bond_coeff {
@@ -247,13 +264,11 @@ impl ReproducePlan {
             }
         );
         for (k, ((part, scheme), jobs)) in self.parts.iter().zip(&self.jobs).enumerate() {
-            let _ = writeln!(
-                text,
-                "  {} runs ({} scheme): {}",
-                part.runs(),
-                scheme.spec().name,
-                part.source
-            );
+            let how = match part.protocol {
+                Protocol::Aqs => "quasi-static, no time step".to_string(),
+                _ => format!("{} scheme", scheme.spec().name),
+            };
+            let _ = writeln!(text, "  {} runs ({how}): {}", part.runs(), part.source);
             if let Some(estimate) = estimates.and_then(|e| e.get(k)) {
                 let _ = writeln!(text, "    estimate: {}", estimate.describe());
             }
@@ -321,6 +336,7 @@ impl ReproducePlan {
             paper_figure: figure.number(),
             scheme: self.request.scheme,
             engine: self.request.settings.solver,
+            quasistatic_reference: self.request.quasistatic,
             scaled: &self.note,
             parts: &self
                 .parts

@@ -6,7 +6,7 @@
 use super::layout::Layout;
 use super::{Part, Protocol};
 use crate::protocol::modulus::{ModulusProtocol, ModulusTimes};
-use crate::scene::{RunConfig, Scene, SceneError, Scheme};
+use crate::scene::{ProtocolKind, RunConfig, Scene, SceneError, Scheme};
 use crate::study::modulus_point::is_measured;
 use crate::study::sweep::Grid;
 use crate::study::Solver;
@@ -62,7 +62,7 @@ pub struct ModulusJob {
 /// What one part runs.
 #[derive(Clone, Debug, PartialEq)]
 pub enum PartJobs {
-    /// A fracture or unbreakable part: one sweep.
+    /// A fracture, unbreakable or quasi-static part: one sweep.
     Sweep(SweepJob),
     /// A modulus part: its points, in (L, p, T*) order.
     Modulus(Vec<ModulusJob>),
@@ -93,12 +93,14 @@ pub fn part_jobs(layout: &Layout, fig_dir: &Path, parts: &[(Part, Scheme)]) -> V
                 }
                 PartJobs::Modulus(points)
             }
-            Protocol::Fracture | Protocol::Unbreakable => PartJobs::Sweep(SweepJob {
-                part: part.clone(),
-                scheme: *scheme,
-                bond_coeff: layout.bond_coeff,
-                out: Layout::part_dir(fig_dir, k),
-            }),
+            Protocol::Fracture | Protocol::Unbreakable | Protocol::Aqs => {
+                PartJobs::Sweep(SweepJob {
+                    part: part.clone(),
+                    scheme: *scheme,
+                    bond_coeff: layout.bond_coeff,
+                    out: Layout::part_dir(fig_dir, k),
+                })
+            }
         })
         .collect()
 }
@@ -166,7 +168,11 @@ impl SweepJob {
     pub fn command(&self, settings: &Settings) -> Vec<String> {
         let part = &self.part;
         let tstars: Vec<String> = part.tstar.iter().map(|t| format!("{t:e}")).collect();
-        let mut c = words(&["sweep", "--sizes"]);
+        let mut c = words(&["sweep"]);
+        if part.protocol == Protocol::Aqs {
+            c.extend(words(&["--protocol", "aqs"]));
+        }
+        c.push("--sizes".into());
         c.push(joined(&part.sizes));
         c.push("--p-values".into());
         c.push(joined(&part.p));
@@ -191,6 +197,10 @@ impl SweepJob {
         if self.part.lambda.is_none() {
             scene.unbreakable = Some(true);
             scene.max_strain = Some(1.0);
+        }
+        if self.part.protocol == Protocol::Aqs {
+            scene.protocol = Some(ProtocolKind::Aqs);
+            scene.tstar = Some(0.0);
         }
         scene
     }

@@ -38,6 +38,18 @@ pub enum PaperError {
     /// LAMMPS's flags for runs on the native solver.
     #[error("--np and --lmp are for --engine lammps; native runs take --jobs")]
     LammpsFlagsForNative,
+    /// `--protocol aqs` for a figure that draws nothing against a quasi-static reference.
+    #[error(
+        "--protocol aqs: figure {0} draws nothing against the athermal reference; the \
+         quasi-static reference is drawn in macro (figure 4(d))"
+    )]
+    NoQuasistaticReference(&'static str),
+    /// `--protocol aqs` in LAMMPS, whose `fix bond/break` does not act inside `minimize`.
+    #[error(
+        "--protocol aqs with --engine lammps: LAMMPS breaks no bond inside minimize, so the \
+         quasi-static fracture runs are native only"
+    )]
+    QuasistaticInLammps,
 }
 
 /// A figure of the paper, in its order.
@@ -72,6 +84,9 @@ pub enum Protocol {
     Unbreakable,
     /// The linear modulus protocol on the pruned network (`springnet modulus`).
     Modulus,
+    /// Athermal quasi-static fracture at T* = 0 (`--protocol aqs`, the scene's default strain
+    /// step and FIRE tolerance): the second athermal reference of figure 4(d).
+    Aqs,
 }
 
 /// One grid of runs: every combination of the lists, `seeds` networks each.
@@ -130,6 +145,32 @@ fn fracture_l128() -> Part {
                  our reading: the p and T* lists (not stated)"
             .into(),
     }
+}
+
+/// The quasi-static reference of the fracture parts among `parts` (`reproduce --protocol aqs`):
+/// one AQS part at T* = 0 per (sizes, p, lambda, networks), in their order. A quasi-static run
+/// has no strain rate and no friction: every reference carries the paper's, so that parts
+/// differing only in those share one.
+pub fn quasistatic_references(parts: &[Part]) -> Vec<Part> {
+    let mut out: Vec<Part> = Vec::new();
+    for part in parts.iter().filter(|p| p.protocol == Protocol::Fracture) {
+        let reference = Part {
+            protocol: Protocol::Aqs,
+            tstar: vec![0.0],
+            strain_rate: RATE,
+            damp: DAMP,
+            source:
+                "the athermal reference as quasi-static fracture (AQS: strain steps, FIRE, the \
+                     rupture rule one bond at a time), the protocol of the athermal studies the \
+                     paper builds on; not in the paper"
+                    .into(),
+            ..part.clone()
+        };
+        if !out.contains(&reference) {
+            out.push(reference);
+        }
+    }
+    out
 }
 
 impl Figure {
@@ -466,6 +507,8 @@ impl Part {
             Protocol::Fracture => "fracture",
             Protocol::Unbreakable => "unbreakable",
             Protocol::Modulus => "modulus",
+            // No time step, rate or friction: one pool whatever the scheme.
+            Protocol::Aqs => return format!("aqs_{lambda}_{engine}"),
         };
         format!(
             "{protocol}_{lambda}_rate{}_damp{}_{scheme}_{engine}",
@@ -478,8 +521,10 @@ impl Part {
         use crate::scene::RunKind;
         match (self.protocol, self.lambda) {
             (Protocol::Modulus, _) => RunKind::Modulus,
-            (Protocol::Fracture, Some(lambda)) => RunKind::Fracture { lambda },
-            (Protocol::Fracture, None) | (Protocol::Unbreakable, _) => RunKind::Unbreakable,
+            (Protocol::Fracture | Protocol::Aqs, Some(lambda)) => RunKind::Fracture { lambda },
+            (Protocol::Fracture | Protocol::Aqs, None) | (Protocol::Unbreakable, _) => {
+                RunKind::Unbreakable
+            }
         }
     }
 
@@ -585,6 +630,38 @@ mod tests {
                 && note.contains("damping time, 0.01"),
             "{note}"
         );
+    }
+
+    #[test]
+    fn the_quasistatic_reference_is_one_athermal_part_per_fracture_grid() {
+        // Figure S4's nine fracture parts differ only in rate and friction: one reference.
+        let driving = quasistatic_references(&Figure::Driving.parts());
+        assert_eq!(driving.len(), 1, "{driving:?}");
+        let macro_parts = Figure::Macro.parts();
+        let reference = &quasistatic_references(&macro_parts)[0];
+        assert_eq!(reference.protocol, Protocol::Aqs);
+        assert_eq!(reference.tstar, [0.0]);
+        assert_eq!(
+            (
+                &reference.sizes,
+                &reference.p,
+                reference.lambda,
+                reference.seeds
+            ),
+            (
+                &macro_parts[0].sizes,
+                &macro_parts[0].p,
+                macro_parts[0].lambda,
+                macro_parts[0].seeds
+            )
+        );
+        // No fracture part, no reference; its pool names neither a scheme nor a rate.
+        assert!(quasistatic_references(&Figure::Linear.parts()).is_empty());
+        assert_eq!(
+            reference.pool("fast", "native"),
+            reference.pool("paper", "native")
+        );
+        assert_eq!(reference.pool("fast", "native"), "aqs_lam0.03_native");
     }
 
     #[test]

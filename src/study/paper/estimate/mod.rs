@@ -14,6 +14,13 @@
 //! 4. the time to the scene's largest strain: an upper bound, counted apart so that the
 //!    estimate says how much of it is a bound.
 //!
+//! A quasi-static (AQS) run has no time step to calibrate: its cost, first match wins, is
+//! 1. the mean wall seconds of the pool's finished AQS runs at the same point;
+//! 2. of those at the same (p, lambda) at the nearest other L, times (L / L')^3 (the nodes,
+//!    and FIRE's iterations, which grow about linearly with L);
+//! 3. [`QUASISTATIC_COST_FACTOR`] times a fast-path dynamics run to the scene's largest
+//!    strain, counted as a bound.
+//!
 //! The calibration times the native solver: LAMMPS runs are not estimated.
 
 pub mod calibration;
@@ -128,7 +135,11 @@ pub fn hours(h: f64) -> String {
     format!("{h:.decimals$}")
 }
 
-/// A finished run of a pool: its point and its simulated time (tau).
+/// How many times a fast-path dynamics run to failure a quasi-static run costs, the largest of
+/// the ratios measured at L = 64 (8 to 12, p = 0.90 and 0.65; docs/paper/aqs).
+pub const QUASISTATIC_COST_FACTOR: f64 = 12.0;
+
+/// A finished run of a pool: its point, its simulated time (tau) and its wall seconds.
 struct Finished {
     size: usize,
     p: f64,
@@ -136,6 +147,7 @@ struct Finished {
     lambda: Option<f64>,
     seed: u64,
     tau: f64,
+    wall: f64,
 }
 
 /// The finished runs in the pool of `part` on `scheme`.
@@ -156,6 +168,7 @@ fn finished_runs(layout: &Layout, part: &Part, scheme: Scheme) -> Vec<Finished> 
             lambda: s.scene.break_stretch,
             seed: s.scene.seed,
             tau: s.steps as f64 * s.scene.dt,
+            wall: s.wall_seconds,
         })
         .collect()
 }
@@ -318,6 +331,19 @@ impl<'a> Estimator<'a> {
                     if to_do == 0 {
                         continue;
                     }
+                    if part.protocol == Protocol::Aqs {
+                        estimate.core_seconds +=
+                            match quasistatic_seconds(&here, &finished, same, size) {
+                                Some(seconds) => seconds * to_do as f64,
+                                None => {
+                                    estimate.bounded += to_do;
+                                    let tau = cfg.max_strain / cfg.strain_rate;
+                                    QUASISTATIC_COST_FACTOR
+                                        * self.cost(size, Scheme::Fast)?.of(to_do, tau)
+                                }
+                            };
+                        continue;
+                    }
                     let tau = match run_tau(part, &cfg, &here, &finished, same)
                         .or_else(|| prior::prior_tau(part, &cfg, &prior))
                     {
@@ -339,6 +365,26 @@ impl<'a> Estimator<'a> {
         }
         Ok(estimate)
     }
+}
+
+/// The wall seconds expected of one quasi-static run at `size` by the rule in the module's
+/// documentation (its first two steps); `None`: no finished run to learn it from.
+fn quasistatic_seconds(
+    here: &[&Finished],
+    finished: &[Finished],
+    same: impl Fn(&&Finished) -> bool,
+    size: usize,
+) -> Option<f64> {
+    if let Some(wall) = mean(here.iter().map(|f| f.wall)) {
+        return Some(wall);
+    }
+    let near = finished
+        .iter()
+        .filter(&same)
+        .map(|f| f.size)
+        .min_by_key(|&l| l.abs_diff(size))?;
+    let wall = mean_at_nearest_size(finished.iter().filter(&same), size, |f| f.size, |f| f.wall)?;
+    Some(wall * (size as f64 / near as f64).powi(3))
 }
 
 /// The simulated time (tau) expected of one run of `cfg`'s point by the rule in the module's
