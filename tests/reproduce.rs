@@ -844,7 +844,10 @@ fn the_quasistatic_reference_draws_figure_4d_against_both_references() {
                 .all(|r| r["tstar"].parse::<f64>().unwrap() == 0.0),
         "{aqs:?}"
     );
-    assert!(tmp.path().join("pool/aqs_lam0.03_native/runs").is_dir());
+    assert!(tmp
+        .path()
+        .join("pool/aqs_lam0.03_step0.001_ftol0.0001_native/runs")
+        .is_dir());
     let record = std::fs::read_to_string(fig.join("reproduce.json")).unwrap();
     assert!(
         record.contains("\"quasistatic_reference\": true")
@@ -961,14 +964,58 @@ fn the_quasistatic_reference_draws_figure_4d_against_both_references() {
     );
     assert!(!line.contains("an upper bound"), "{line}");
 
-    // Refused: a figure with no athermal reference drawn, and LAMMPS, which breaks no bond
-    // inside minimize; nothing written.
+    // Drawn again without the reference: the figure is drawn anew, nothing of the quasi-static
+    // drawing stays.
+    let mut args = vec!["reproduce", "macro", "--plot-only", "--quiet"];
+    args.extend(scale);
+    args.extend(["--out", out]);
+    let o = springnet(&args);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(fig.join("figures/peak_stress_ratio_vs_p.svg").is_file());
+    for gone in [
+        "figures/part2",
+        "figures/peak_stress_ratio_vs_p_aqs.svg",
+        "tables/peak_stress_ratio.csv",
+        "tables/part2_results.csv",
+    ] {
+        assert!(!fig.join(gone).exists(), "{gone}");
+    }
+    // --emit slurm says how to draw the figure it wrote, with the reference.
+    let slurm = tempfile::tempdir().unwrap();
+    let o = springnet(&[
+        "reproduce",
+        "macro",
+        "--protocol",
+        "aqs",
+        "--seeds",
+        "1",
+        "--sizes",
+        "8",
+        "--p-values",
+        "0.9",
+        "--emit",
+        "slurm",
+        "--out",
+        slurm.path().to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    assert!(
+        err.contains(
+            "reproduce macro --plot-only --seeds 1 --sizes 8 --p-values 0.9 --protocol aqs"
+        ),
+        "{err}"
+    );
+
+    // Refused: a figure with no athermal reference drawn, every figure, and LAMMPS, which
+    // breaks no bond inside minimize; nothing written.
     let fresh = tempfile::tempdir().unwrap();
     for (figure, extra, says) in [
-        ("linear", &[][..], "drawn in macro (figure 4(d))"),
+        ("linear", &[][..], "figure linear draws nothing"),
+        ("all", &[][..], "all (every figure) draws nothing"),
         ("macro", &["--engine", "lammps"][..], "native only"),
     ] {
-        let mut args = vec!["reproduce", figure, "--protocol", "aqs", "--dry-run"];
+        let mut args = vec!["reproduce", figure, "--protocol", "aqs"];
         args.extend(extra);
         args.extend(["--out", fresh.path().to_str().unwrap()]);
         let err = refused(&springnet(&args));

@@ -11,7 +11,8 @@ use springnet::scene::{ProtocolKind, Scheme};
 use springnet::study::paper::estimate::{hours, EstimateError, Estimator, PartEstimate};
 use springnet::study::paper::jobs::Settings;
 use springnet::study::paper::run::PartRun;
-use springnet::study::paper::{Figure, Scale};
+use springnet::study::paper::{Figure, PaperError, Scale};
+use springnet::study::sweep::slurm::shell_quote;
 use springnet::study::Solver;
 use springnet::workflow::reproduce::Reproduce;
 use std::path::PathBuf;
@@ -96,6 +97,11 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
             eprintln!("{message}");
         }
     };
+    if args.figure == ALL && args.protocol == ProtocolKind::Aqs {
+        return Err(Failure::input(PaperError::NoQuasistaticReference(
+            "all (every figure)".into(),
+        )));
+    }
     let plans = figures(&args.figure)
         .into_iter()
         .map(|figure| request(&args, figure).plan())
@@ -165,11 +171,9 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
             match plan.run(&run) {
                 Ok(Some(script)) => {
                     note(&format!(
-                        "submit with: bash {}; then draw with: springnet reproduce {} --plot-only \
-                         --out {}",
+                        "submit with: bash {}; then draw with: springnet {}",
                         script.display(),
-                        plan.request.figure.name(),
-                        args.out.display()
+                        plot_only_command(&args, plan.request.figure)
                     ));
                     continue;
                 }
@@ -186,6 +190,46 @@ pub fn main(args: ReproduceArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// `reproduce FIGURE --plot-only` with the flags that shape the figure's grid, so that it draws
+/// the parts the Slurm arrays ran.
+fn plot_only_command(args: &ReproduceArgs, figure: Figure) -> String {
+    let mut words = vec![
+        "reproduce".to_string(),
+        figure.name().to_string(),
+        "--plot-only".into(),
+    ];
+    let list = |v: &[String]| v.join(",");
+    if let Some(n) = args.seeds {
+        words.extend(["--seeds".into(), n.to_string()]);
+    }
+    if !args.sizes.is_empty() {
+        let sizes: Vec<String> = args.sizes.iter().map(|l| l.to_string()).collect();
+        words.extend(["--sizes".into(), list(&sizes)]);
+    }
+    if !args.p_values.is_empty() {
+        let p: Vec<String> = args.p_values.iter().map(|p| p.to_string()).collect();
+        words.extend(["--p-values".into(), list(&p)]);
+    }
+    if args.scheme != Scheme::Fast {
+        words.extend(["--scheme".into(), args.scheme.spec().name.to_string()]);
+    }
+    if args.protocol == ProtocolKind::Aqs {
+        words.extend(["--protocol".into(), "aqs".into()]);
+    }
+    if let Some(k) = args.bond_coeff {
+        words.extend(["--bond-coeff".into(), k.to_string()]);
+    }
+    if args.engine == Solver::Lammps {
+        words.extend(["--engine".into(), "lammps".into()]);
+    }
+    words.extend(["--out".into(), args.out.display().to_string()]);
+    let quoted: Vec<String> = words
+        .iter()
+        .map(|w| shell_quote(std::path::Path::new(w)))
+        .collect();
+    quoted.join(" ")
 }
 
 /// The figures `FIGURE` names: one, or every figure in the paper's order for `all`.

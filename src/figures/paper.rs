@@ -28,7 +28,11 @@ pub fn draw(
     note: &str,
 ) -> Result<Vec<PathBuf>, FigureError> {
     let (figs, tables) = (fig_dir.join("figures"), fig_dir.join("tables"));
+    // Drawn anew: nothing of an earlier drawing of another grid stays beside this one.
     for d in [&figs, &tables] {
+        if d.exists() {
+            std::fs::remove_dir_all(d).at(d)?;
+        }
         create_dir(d)?;
     }
     let mut written = Vec::new();
@@ -151,13 +155,21 @@ fn quasistatic_ratio(
         .enumerate()
         .filter(|(_, (p, _))| p.protocol == Protocol::Aqs)
     {
-        let Some(j) = parts
+        // The fracture parts it is the reference of (one, unless a scheme split the T*).
+        let mut runs = Vec::new();
+        let mut size = None;
+        for (j, _) in parts
             .iter()
-            .position(|(p, _)| p.protocol == Protocol::Fracture && is_reference_of(aqs, p))
-        else {
+            .enumerate()
+            .filter(|(_, (p, _))| p.protocol == Protocol::Fracture && is_reference_of(aqs, p))
+        {
+            let (these, l, _) = read_finished_runs(&Layout::part_dir(fig_dir, j), size)?;
+            runs.extend(these);
+            size = Some(l);
+        }
+        let Some(size) = size else {
             continue;
         };
-        let (runs, size, _) = read_finished_runs(&Layout::part_dir(fig_dir, j), None)?;
         let (quasistatic, _, _) = read_finished_runs(&Layout::part_dir(fig_dir, k), Some(size))?;
         let by_p = group_by_p(&runs);
         let lowest = PeakReference {

@@ -32,6 +32,17 @@ pub fn peaks(runs: &[&FinishedRun]) -> Vec<(u64, f64)> {
         .collect()
 }
 
+/// (value, reference value) of every seed in both lists, in the order of `values`.
+pub fn pair_by_seed(values: &[(u64, f64)], reference: &[(u64, f64)]) -> Vec<(f64, f64)> {
+    values
+        .iter()
+        .filter_map(|&(seed, v)| {
+            let &(_, a) = reference.iter().find(|(s, _)| *s == seed)?;
+            Some((v, a))
+        })
+        .collect()
+}
+
 impl PeakReference {
     /// The lowest T* of each p of `by_p` as the reference (the paper's choice).
     pub fn lowest_tstar(by_p: &ByP<'_>) -> PeakReference {
@@ -72,14 +83,7 @@ pub fn peak_ratio_panels(
                 continue;
             };
             for (t, g) in t_groups {
-                let pairs: Vec<(f64, f64)> = peaks(g)
-                    .into_iter()
-                    .filter_map(|(seed, peak)| {
-                        let (_, a) = ath.iter().find(|(s, _)| *s == seed)?;
-                        Some((peak, *a))
-                    })
-                    .collect();
-                if let Some(ratio) = paired_ratio(&pairs) {
+                if let Some(ratio) = paired_ratio(&pair_by_seed(&peaks(g), ath)) {
                     rows.push((k, *t, *p, ratio));
                 }
             }
@@ -157,4 +161,19 @@ pub fn peak_ratio_panels(
         written.push(path);
     }
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn values_pair_by_seed_not_by_position_and_unpaired_seeds_drop_out() {
+        let values = [(3, 30.0), (1, 10.0), (2, 20.0)];
+        let reference = [(1, 1.0), (3, 3.0), (4, 4.0)];
+        assert_eq!(
+            pair_by_seed(&values, &reference),
+            [(30.0, 3.0), (10.0, 1.0)]
+        );
+    }
 }

@@ -194,36 +194,39 @@ pub fn sweep_figures(
             chart.write(&path).at(&path)?;
             Ok(path)
         };
-    written.push(against_t(
-        "peak_stress_vs_tstar.svg",
-        "Peak stress",
-        "sigma_p",
-        stat(&|r| r.summary.descriptors.peak_stress),
-    )?);
-    written.push(against_t(
-        "phi_p_vs_tstar.svg",
-        "Broken fraction at the peak",
-        "phi_p",
-        stat(&|r| r.summary.descriptors.broken_fraction_at_peak),
-    )?);
-    if runs.iter().any(|r| r.kappa.0.is_some()) {
-        let mut series: Vec<Series> = stat(&|r| r.kappa.0)
-            .into_iter()
-            .map(|s| Series {
-                label: format!("kappa_max, {}", s.label),
-                ..s
-            })
-            .collect();
-        series.extend(stat(&|r| r.kappa.1).into_iter().map(|s| Series {
-            label: format!("kappa_min, {}", s.label),
-            ..s
-        }));
+    // Against T* on a log axis: nothing to draw for a sweep at T* = 0 only (quasi-static).
+    if runs.iter().any(|r| r.tstar > 0.0) {
         written.push(against_t(
-            "kappa_vs_tstar.svg",
-            "Kurtosis extremes",
-            "kappa_e",
-            series,
+            "peak_stress_vs_tstar.svg",
+            "Peak stress",
+            "sigma_p",
+            stat(&|r| r.summary.descriptors.peak_stress),
         )?);
+        written.push(against_t(
+            "phi_p_vs_tstar.svg",
+            "Broken fraction at the peak",
+            "phi_p",
+            stat(&|r| r.summary.descriptors.broken_fraction_at_peak),
+        )?);
+        if runs.iter().any(|r| r.kappa.0.is_some()) {
+            let mut series: Vec<Series> = stat(&|r| r.kappa.0)
+                .into_iter()
+                .map(|s| Series {
+                    label: format!("kappa_max, {}", s.label),
+                    ..s
+                })
+                .collect();
+            series.extend(stat(&|r| r.kappa.1).into_iter().map(|s| Series {
+                label: format!("kappa_min, {}", s.label),
+                ..s
+            }));
+            written.push(against_t(
+                "kappa_vs_tstar.svg",
+                "Kurtosis extremes",
+                "kappa_e",
+                series,
+            )?);
+        }
     }
     // sigma_p / sigma_p,ath against p, the athermal reference being the lowest T* of the grid
     // (nothing to draw for a sweep at one T*).

@@ -221,6 +221,31 @@ mod tests {
     }
 
     #[test]
+    fn the_paired_ratio_sem_has_the_analytic_value_when_one_side_is_constant() {
+        // A constant reference: the SEM is the numerator's over it.
+        let x = [1.0, 2.0, 4.0, 5.0];
+        let pairs: Vec<(f64, f64)> = x.iter().map(|&v| (v, 2.0)).collect();
+        let r = paired_ratio(&pairs).unwrap();
+        let m = mean_sem(&x);
+        assert!((r.ratio - m.mean / 2.0).abs() < 1e-15);
+        assert!((r.ratio_sem - m.sem / 2.0).abs() < 1e-15, "{r:?}");
+        // A constant numerator X over a varying reference a: SEM = X sem(a) / mean(a)^2.
+        let pairs: Vec<(f64, f64)> = x.iter().map(|&a| (3.0, a)).collect();
+        let r = paired_ratio(&pairs).unwrap();
+        assert!(
+            (r.ratio_sem - 3.0 * m.sem / (m.mean * m.mean)).abs() < 1e-15,
+            "{r:?}"
+        );
+        // Perfectly anti-correlated sides add their errors; correlated ones cancel (tested
+        // above with an exact scale).
+        let pairs: Vec<(f64, f64)> = x.iter().map(|&v| (v, 10.0 - v)).collect();
+        let r = paired_ratio(&pairs).unwrap();
+        let (xm, am) = (m.mean, 10.0 - m.mean);
+        let expected = r.ratio * (m.sem / xm + m.sem / am);
+        assert!((r.ratio_sem - expected).abs() < 1e-12, "{r:?} {expected}");
+    }
+
+    #[test]
     fn unpaired_seeds_and_single_networks_give_no_point() {
         let t = trace(|e| e);
         let one: Vec<(u64, &[TraceRow])> = vec![(1, t.as_slice())];

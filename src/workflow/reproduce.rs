@@ -172,7 +172,10 @@ impl Reproduce {
             return Err(PaperError::LammpsFlagsForNative);
         }
         if self.quasistatic && self.figure != Figure::Macro {
-            return Err(PaperError::NoQuasistaticReference(self.figure.name()));
+            return Err(PaperError::NoQuasistaticReference(format!(
+                "figure {}",
+                self.figure.name()
+            )));
         }
         if self.quasistatic && self.settings.solver == Solver::Lammps {
             return Err(PaperError::QuasistaticInLammps);

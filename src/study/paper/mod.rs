@@ -40,10 +40,10 @@ pub enum PaperError {
     LammpsFlagsForNative,
     /// `--protocol aqs` for a figure that draws nothing against a quasi-static reference.
     #[error(
-        "--protocol aqs: figure {0} draws nothing against the athermal reference; the \
-         quasi-static reference is drawn in macro (figure 4(d))"
+        "--protocol aqs: {0} draws nothing against the athermal reference; only macro \
+         (figure 4(d)) draws the quasi-static one"
     )]
-    NoQuasistaticReference(&'static str),
+    NoQuasistaticReference(String),
     /// `--protocol aqs` in LAMMPS, whose `fix bond/break` does not act inside `minimize`.
     #[error(
         "--protocol aqs with --engine lammps: LAMMPS breaks no bond inside minimize, so the \
@@ -507,8 +507,15 @@ impl Part {
             Protocol::Fracture => "fracture",
             Protocol::Unbreakable => "unbreakable",
             Protocol::Modulus => "modulus",
-            // No time step, rate or friction: one pool whatever the scheme.
-            Protocol::Aqs => return format!("aqs_{lambda}_{engine}"),
+            // No time step, rate or friction: one pool whatever the scheme, named for the
+            // strain step and tolerance the runs take (the scene's defaults).
+            Protocol::Aqs => {
+                let (step, tolerance) = (
+                    crate::scene::Quasistatic::STRAIN_STEP,
+                    crate::scene::Quasistatic::FORCE_TOLERANCE,
+                );
+                return format!("aqs_{lambda}_step{step}_ftol{tolerance}_{engine}");
+            }
         };
         format!(
             "{protocol}_{lambda}_rate{}_damp{}_{scheme}_{engine}",
@@ -661,7 +668,10 @@ mod tests {
             reference.pool("fast", "native"),
             reference.pool("paper", "native")
         );
-        assert_eq!(reference.pool("fast", "native"), "aqs_lam0.03_native");
+        assert_eq!(
+            reference.pool("fast", "native"),
+            "aqs_lam0.03_step0.001_ftol0.0001_native"
+        );
     }
 
     #[test]

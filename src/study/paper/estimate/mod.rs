@@ -18,8 +18,11 @@
 //! 1. the mean wall seconds of the pool's finished AQS runs at the same point;
 //! 2. of those at the same (p, lambda) at the nearest other L, times (L / L')^3 (the nodes,
 //!    and FIRE's iterations, which grow about linearly with L);
-//! 3. [`QUASISTATIC_COST_FACTOR`] times a fast-path dynamics run to the scene's largest
-//!    strain, counted as a bound.
+//! 3. the committed study's AQS runs (docs/paper/aqs) at the same (p, lambda) and the nearest
+//!    tolerance: seconds per strain step at the nearest L times (L / L')^3, times the steps to
+//!    their mean failure strain (to the largest strain where none failed, counted as a bound);
+//! 4. the largest seconds per strain step of any committed AQS run at the nearest tolerance,
+//!    scaled to L the same way, times the steps to the largest strain, counted as a bound.
 //!
 //! The calibration times the native solver: LAMMPS runs are not estimated.
 
@@ -134,10 +137,6 @@ pub fn hours(h: f64) -> String {
     let decimals = (2 - h.abs().log10().floor() as i32).clamp(0, 6) as usize;
     format!("{h:.decimals$}")
 }
-
-/// How many times a fast-path dynamics run to failure a quasi-static run costs, the largest of
-/// the ratios measured at L = 64 (8 to 12, p = 0.90 and 0.65; docs/paper/aqs).
-pub const QUASISTATIC_COST_FACTOR: f64 = 12.0;
 
 /// A finished run of a pool: its point, its simulated time (tau) and its wall seconds.
 struct Finished {
@@ -295,6 +294,10 @@ impl<'a> Estimator<'a> {
             None => prior::prior(),
             Some(_) => Vec::new(),
         };
+        let prior_aqs = match part.protocol {
+            Protocol::Aqs => prior::prior_quasistatic(),
+            _ => Vec::new(),
+        };
         let base = Scene::default_scene().overlay(&job.scene());
         let mut estimate = PartEstimate::default();
         for &size in &part.sizes {
@@ -332,16 +335,14 @@ impl<'a> Estimator<'a> {
                         continue;
                     }
                     if part.protocol == Protocol::Aqs {
-                        estimate.core_seconds +=
-                            match quasistatic_seconds(&here, &finished, same, size) {
-                                Some(seconds) => seconds * to_do as f64,
-                                None => {
-                                    estimate.bounded += to_do;
-                                    let tau = cfg.max_strain / cfg.strain_rate;
-                                    QUASISTATIC_COST_FACTOR
-                                        * self.cost(size, Scheme::Fast)?.of(to_do, tau)
-                                }
-                            };
+                        let (seconds, bound) = quasistatic_seconds(&here, &finished, same, size)
+                            .map(|s| (s, false))
+                            .or_else(|| prior::prior_quasistatic_seconds(&cfg, &prior_aqs))
+                            .unwrap_or_else(|| prior::slowest_quasistatic(&cfg, &prior_aqs));
+                        if bound {
+                            estimate.bounded += to_do;
+                        }
+                        estimate.core_seconds += seconds * to_do as f64;
                         continue;
                     }
                     let tau = match run_tau(part, &cfg, &here, &finished, same)
