@@ -1,6 +1,6 @@
 //! The binary's outputs against the committed golden files of tests/golden/ (made on the
 //! portable kernels, whose bits do not depend on the CPU): the traces and broken-bond logs of the
-//! three schemes, a sweep's tables, a modulus point, figure 7's table, fit and panel, and a
+//! three schemes and of the quasi-static protocol, a sweep's tables, a modulus point, figure 7's table, fit and panel, and a
 //! sweep's charts. Every byte must match (JSON files and results.csv without their timing and
 //! version fields): a restructuring or a clean-up must not change what the solver computes.
 //! tests/golden/README.md has the commands that regenerate the files on purpose.
@@ -74,13 +74,14 @@ fn json_without(path: &Path, volatile: &[&str]) -> serde_json::Value {
 }
 
 #[test]
-fn the_three_schemes_write_the_golden_traces() {
+fn the_schemes_and_the_quasistatic_protocol_write_the_golden_traces() {
     let tmp = tempfile::tempdir().unwrap();
     let s = scene();
     for (name, extra) in [
         ("run_paper", &[][..]),
         ("run_mirror", &["--noise", "lammps"][..]),
         ("run_fast", &["--scheme", "fast"][..]),
+        ("run_aqs", &["--protocol", "aqs", "--tstar", "0"][..]),
     ] {
         let out = tmp.path().join(name);
         let mut args = vec!["run", "--scene", &s, "--quiet"];

@@ -112,13 +112,19 @@ impl Fire {
         self.fx.resize(n, 0.0);
         self.fy.resize(n, 0.0);
         let (mut dt, mut alpha, mut positive_steps) = (self.dt_start, ALPHA_START, 0u32);
-        let mut tally = self.forces(cell, springs_by_kind, bonds, x, y);
+        self.forces::<false>(cell, springs_by_kind, bonds, x, y);
         for iterations in 0.. {
-            let max_force = self.max_force();
+            let Scan {
+                max_force,
+                power,
+                force_norm,
+            } = self.scan();
             if !max_force.is_finite() {
                 return Err(FireError::Diverged { iterations });
             }
             if max_force <= self.tolerance {
+                // The energy and virial of the minimum only: the same forces again, tallied.
+                let tally = self.forces::<true>(cell, springs_by_kind, bonds, x, y);
                 return Ok(Minimised {
                     iterations,
                     max_force,
@@ -132,7 +138,6 @@ impl Fire {
                     tolerance: self.tolerance,
                 });
             }
-            let power: f64 = dot(&self.fx, &self.vx) + dot(&self.fy, &self.vy);
             if power > 0.0 {
                 positive_steps += 1;
                 if positive_steps > DELAY_STEPS {
@@ -155,14 +160,19 @@ impl Fire {
                 self.vx.fill(0.0);
                 self.vy.fill(0.0);
             }
-            // Semi-implicit Euler, then the velocity turned towards the force.
+            // Semi-implicit Euler, then the velocity turned towards the force. Each sum runs
+            // over the nodes in order in its own accumulator (its bits do not depend on the
+            // sums beside it in the loop).
             let kick = dt / self.mass;
+            let (mut vxx, mut vyy) = (-0.0, -0.0);
             for k in 0..n {
                 self.vx[k] += kick * self.fx[k];
                 self.vy[k] += kick * self.fy[k];
+                vxx += self.vx[k] * self.vx[k];
+                vyy += self.vy[k] * self.vy[k];
             }
-            let speed = (dot(&self.vx, &self.vx) + dot(&self.vy, &self.vy)).sqrt();
-            let force = (dot(&self.fx, &self.fx) + dot(&self.fy, &self.fy)).sqrt();
+            let speed = (vxx + vyy).sqrt();
+            let force = force_norm;
             let steer = if force > 0.0 {
                 alpha * speed / force
             } else {
@@ -174,12 +184,14 @@ impl Fire {
                 x[k] += dt * self.vx[k];
                 y[k] += dt * self.vy[k];
             }
-            tally = self.forces(cell, springs_by_kind, bonds, x, y);
+            self.forces::<false>(cell, springs_by_kind, bonds, x, y);
         }
         unreachable!("the loop returns")
     }
 
-    fn forces(
+    /// The spring forces at `x`, `y` into the minimiser's force columns, with their energy and
+    /// virial when `TALLY` (the forces' bits do not depend on it).
+    fn forces<const TALLY: bool>(
         &mut self,
         cell: &Cell,
         springs_by_kind: &[Spring],
@@ -187,28 +199,45 @@ impl Fire {
         x: &[f64],
         y: &[f64],
     ) -> SpringTally {
-        springs::<true, [Spring]>(
-            springs_by_kind,
-            cell,
-            x,
-            y,
-            bonds,
-            &mut self.fx,
-            &mut self.fy,
-        )
+        let (fx, fy) = (&mut self.fx, &mut self.fy);
+        // One kind: its spring for every bond, without a lookup per bond (the same numbers).
+        match springs_by_kind {
+            [one] => springs::<TALLY, Spring>(one, cell, x, y, bonds, fx, fy),
+            _ => springs::<TALLY, [Spring]>(springs_by_kind, cell, x, y, bonds, fx, fy),
+        }
     }
 
-    /// The largest |F_i| over nodes (energy / length).
-    fn max_force(&self) -> f64 {
-        let largest = (self.fx.iter().zip(&self.fy))
-            .map(|(fx, fy)| fx * fx + fy * fy)
-            .fold(0.0, |m: f64, f| if f > m || f.is_nan() { f } else { m });
-        largest.sqrt()
+    /// One pass over the nodes after the forces: what FIRE reads of them.
+    fn scan(&self) -> Scan {
+        let (mut largest, mut fv_x, mut fv_y, mut ff_x, mut ff_y) =
+            (0.0f64, -0.0, -0.0, -0.0, -0.0);
+        for k in 0..self.fx.len() {
+            let (fx, fy, vx, vy) = (self.fx[k], self.fy[k], self.vx[k], self.vy[k]);
+            let f = fx * fx + fy * fy;
+            if f > largest || f.is_nan() {
+                largest = f;
+            }
+            fv_x += fx * vx;
+            fv_y += fy * vy;
+            ff_x += fx * fx;
+            ff_y += fy * fy;
+        }
+        Scan {
+            max_force: largest.sqrt(),
+            power: fv_x + fv_y,
+            force_norm: (ff_x + ff_y).sqrt(),
+        }
     }
 }
 
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(a, b)| a * b).sum()
+/// What FIRE reads of the forces at the start of an iteration.
+struct Scan {
+    /// The largest |F_i| over nodes (energy / length).
+    max_force: f64,
+    /// F . v, the power of the forces on the fictitious velocities.
+    power: f64,
+    /// |F|, the norm of the force vector over all nodes.
+    force_norm: f64,
 }
 
 #[cfg(test)]
