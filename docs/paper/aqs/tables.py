@@ -56,11 +56,17 @@ def set_table(size, sets):
             sp = mean_sem([float(r["peak_stress"]) for r in rows])
             ep = mean_sem([float(r["peak_strain"]) for r in rows])
             fs = [float(r["failure_strain"]) for r in rows if r["failure_strain"]]
-            fsm = mean_sem(fs) if fs else (float("nan"), float("nan"))
+            if len(fs) >= 2:
+                fsm = mean_sem(fs)
+                failure = f"{fsm[0]:.3f} ± {fsm[1]:.3f}"
+                if len(fs) < len(rows):
+                    failure += f" ({len(fs)} of {len(rows)} failed)"
+            else:
+                failure = f"{len(fs)} of {len(rows)} failed"
             wall = st.mean(float(r["wall_seconds"]) for r in rows)
             print(
                 f"| {p} | {label} | {len(rows)} | {sp[0]:.5f} ± {sp[1]:.5f} | "
-                f"{ep[0]:.4f} ± {ep[1]:.4f} | {fsm[0]:.3f} ± {fsm[1]:.3f} | {wall:.1f} |"
+                f"{ep[0]:.4f} ± {ep[1]:.4f} | {failure} | {wall:.1f} |"
             )
     print()
 

@@ -114,7 +114,7 @@ pub(super) fn prior_tau(part: &Part, cfg: &RunConfig, prior: &[PriorRun]) -> Opt
 /// The committed study's quasi-static runs (docs/paper/aqs), each table with the FIRE tolerance
 /// and the largest strain its runs had (`--fire-force-tolerance`, `--max-strain`), all at the
 /// default strain step.
-const PRIOR_QUASISTATIC: [(&str, f64, f64); 3] = [
+const PRIOR_QUASISTATIC: [(&str, f64, f64); 5] = [
     (
         include_str!("../../../../docs/paper/aqs/L64_aqs_ftol1e-3/results.csv"),
         1e-3,
@@ -130,6 +130,20 @@ const PRIOR_QUASISTATIC: [(&str, f64, f64); 3] = [
         1e-3,
         1.0,
     ),
+    (
+        include_str!(
+            "../../../../docs/paper/aqs/L128_p0.65_aqs_ftol1e-3_to0.2_seeds1-10/results.csv"
+        ),
+        1e-3,
+        0.2,
+    ),
+    (
+        include_str!(
+            "../../../../docs/paper/aqs/L128_p0.65_aqs_ftol1e-3_to0.2_seeds11-20/results.csv"
+        ),
+        1e-3,
+        0.2,
+    ),
 ];
 
 /// A quasi-static run of the committed study: its point and tolerance, its wall seconds per
@@ -142,6 +156,8 @@ pub(super) struct PriorQuasistatic {
     seconds_per_step: f64,
     /// `None`: it did not fail by its largest strain.
     failure_strain: Option<f64>,
+    /// The largest strain its table's runs had.
+    largest: f64,
 }
 
 /// Every run of the committed study's quasi-static tables.
@@ -170,6 +186,7 @@ pub(super) fn prior_quasistatic() -> Vec<PriorQuasistatic> {
                         tolerance,
                         seconds_per_step: r.wall_seconds / (reached / step).max(1.0),
                         failure_strain: r.failure_strain,
+                        largest,
                     })
                 })
         })
@@ -179,8 +196,10 @@ pub(super) fn prior_quasistatic() -> Vec<PriorQuasistatic> {
 /// The wall seconds of one quasi-static run of `cfg`'s point from the committed quasi-static
 /// runs at its (p, lambda) and at the tolerance nearest its own (in decades): their mean seconds
 /// per strain step at the nearest L, times (L / L')^3, times the steps to their mean failure
-/// strain at the nearest L where some failed (at most `cfg`'s largest strain), and whether that
-/// strain is a bound (none failed: counted to the largest strain). `None` without such runs.
+/// strain at the nearest L where some failed (at most `cfg`'s largest strain; only runs that
+/// went at least as far as `cfg` would count, since one stopped earlier says little of where
+/// it would have failed), and whether that strain is a bound (none failed: counted to the
+/// largest strain). `None` without such runs.
 pub(super) fn prior_quasistatic_seconds(
     cfg: &RunConfig,
     prior: &[PriorQuasistatic],
@@ -200,8 +219,10 @@ pub(super) fn prior_quasistatic_seconds(
         .min_by_key(|l| l.abs_diff(cfg.size))?;
     let per_step = mean_at_nearest_size(here.iter(), cfg.size, size_of, |r| r.seconds_per_step)?
         * (cfg.size as f64 / near as f64).powi(3);
-    let failed: Vec<&&PriorQuasistatic> =
-        here.iter().filter(|r| r.failure_strain.is_some()).collect();
+    let failed: Vec<&&PriorQuasistatic> = here
+        .iter()
+        .filter(|r| r.failure_strain.is_some() && r.largest >= cfg.max_strain)
+        .collect();
     let strain = mean_at_nearest_size(failed.iter().copied(), cfg.size, size_of, |r| {
         r.failure_strain.unwrap_or(cfg.max_strain)
     });
