@@ -106,21 +106,13 @@ pub fn peak_ratio_panels(
     ])
     .at(&table)?;
     for (k, t, p, r) in &rows {
-        let numbers = [
-            r.stress,
-            r.stress_sem,
-            r.stress_ath,
-            r.stress_ath_sem,
-            r.ratio,
-            r.ratio_sem,
-        ];
         let mut record = vec![
             p.to_string(),
             t.to_string(),
             references[*k].name.clone(),
             r.n.to_string(),
         ];
-        record.extend(numbers.iter().map(|v| v.to_string()));
+        record.extend(r.values().iter().map(|v| v.to_string()));
         w.write_record(&record).at(&table)?;
     }
     w.flush().at(&table)?;

@@ -65,23 +65,10 @@ pub fn stress_ratio_figures(
     .at(&table)?;
     for (p, t, t_ref, curve) in &curves {
         for q in curve {
-            w.write_record(
-                [
-                    p,
-                    t,
-                    t_ref,
-                    &q.strain,
-                    &(q.value.n as f64),
-                    &q.value.stress,
-                    &q.value.stress_sem,
-                    &q.value.stress_ath,
-                    &q.value.stress_ath_sem,
-                    &q.value.ratio,
-                    &q.value.ratio_sem,
-                ]
-                .map(|v| v.to_string()),
-            )
-            .at(&table)?;
+            let point = [*p, *t, *t_ref, q.strain, q.value.n as f64];
+            let values = q.value.values();
+            let record = point.iter().chain(&values).map(|v| v.to_string());
+            w.write_record(record).at(&table)?;
         }
     }
     w.flush().at(&table)?;

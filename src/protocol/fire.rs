@@ -172,9 +172,8 @@ impl Fire {
                 vyy += self.vy[k] * self.vy[k];
             }
             let speed = (vxx + vyy).sqrt();
-            let force = force_norm;
-            let steer = if force > 0.0 {
-                alpha * speed / force
+            let steer = if force_norm > 0.0 {
+                alpha * speed / force_norm
             } else {
                 0.0
             };

@@ -43,6 +43,20 @@ pub struct PairedRatio {
     pub ratio_sem: f64,
 }
 
+impl PairedRatio {
+    /// Its numbers as a table row writes them: the two means and the ratio, each with its SEM.
+    pub fn values(&self) -> [f64; 6] {
+        [
+            self.stress,
+            self.stress_sem,
+            self.stress_ath,
+            self.stress_ath_sem,
+            self.ratio,
+            self.ratio_sem,
+        ]
+    }
+}
+
 /// One point of a ratio curve.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RatioPoint {
