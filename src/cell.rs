@@ -19,6 +19,48 @@ pub struct Cell {
     pub inv: [f64; 2],
 }
 
+/// The affine map that carries positions from one box to another as LAMMPS's remap does
+/// (`fix deform ... remap x`): each coordinate to fractions of the old box (x2lamda) and back into
+/// the new one (lamda2x), x -> len (inv (x - lo)) + new_lo per axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Remap {
+    /// The old box's reciprocal lengths (1 / length).
+    pub inv: [f64; 2],
+    /// The old box's lower bounds (length).
+    pub lo: [f64; 2],
+    /// The new box's lengths.
+    pub len: [f64; 2],
+    /// The new box's lower bounds.
+    pub new_lo: [f64; 2],
+}
+
+impl Remap {
+    /// The unit box onto itself (x -> x up to rounding): a placeholder where no map applies.
+    pub const IDENTITY: Remap = Remap {
+        inv: [1.0; 2],
+        lo: [0.0; 2],
+        len: [1.0; 2],
+        new_lo: [0.0; 2],
+    };
+
+    /// From box `old` into box `new`.
+    pub fn between(old: &Cell, new: &Cell) -> Self {
+        Remap {
+            inv: old.inv,
+            lo: old.lo,
+            len: new.len,
+            new_lo: new.lo,
+        }
+    }
+
+    /// Coordinate `x` along `axis`, carried into the new box.
+    #[inline(always)]
+    pub fn apply(&self, axis: usize, x: f64) -> f64 {
+        let s = self.inv[axis] * (x - self.lo[axis]);
+        self.len[axis] * s + self.new_lo[axis]
+    }
+}
+
 impl Cell {
     /// A box from explicit bounds.
     pub fn from_bounds(lo: [f64; 2], hi: [f64; 2]) -> Self {

@@ -8,6 +8,12 @@
 //! (a serial phase: output, percolation checks, another run's turn on a shared core) they park,
 //! and the next job wakes them, so idle helpers cost no CPU.
 //!
+//! A loop is cut into a few chunks per thread, and each thread starts on chunks of its own
+//! part. One that finishes early takes the last chunks left in another's part: on a shared
+//! machine one core can run 10-30 % slower than the other for seconds at a time, and a fixed
+//! half would keep the faster one waiting. Which thread computes a chunk never changes what it
+//! computes.
+//!
 //! One caller at a time: a loop started while another is running on the same threads (a
 //! nested call from inside a loop body, or a second thread sharing them) runs on its calling
 //! thread alone, with the same results.
@@ -19,13 +25,88 @@ use std::sync::Arc;
 /// Loops shorter than this per thread are not worth splitting.
 pub const MIN_RANGE: usize = 4096;
 
+/// Chunks per part of a split loop: enough for a faster thread to take over a slower one's
+/// tail, few enough that the per-chunk costs (one atomic; the lattice kernel recomputes one
+/// row of slots per chunk) stay small.
+const CHUNKS_PER_PART: usize = 4;
+
 /// The current job: a borrowed range function, erased to a raw pointer for the helpers. The
 /// caller does not return before every helper has finished with it.
 #[derive(Clone, Copy)]
 struct Job {
     f: *const (dyn Fn(usize, usize) + Sync + 'static),
     len: usize,
+    /// Threads that own chunks (the others only take over).
     parts: usize,
+    /// Chunks of the whole range; part t owns chunks t chunks / parts .. (t + 1) chunks / parts.
+    chunks: usize,
+}
+
+impl Job {
+    /// The element range of chunk `c`.
+    fn chunk(&self, c: usize) -> (usize, usize) {
+        (self.len * c / self.chunks, self.len * (c + 1) / self.chunks)
+    }
+
+    /// Thread `me`'s share: its own chunks from the front, then whatever is left at the back of
+    /// the other parts.
+    fn work(&self, queues: &[Queue], me: usize) {
+        // SAFETY: the caller of the loop waits for every thread to finish before its borrow ends.
+        let f = unsafe { &*self.f };
+        if let Some(mine) = queues.get(me).filter(|_| me < self.parts) {
+            while let Some(c) = mine.take_front() {
+                let (lo, hi) = self.chunk(c);
+                f(lo, hi);
+            }
+        }
+        for other in (1..=self.parts).map(|k| (me + k) % self.parts) {
+            while let Some(c) = queues[other].take_back() {
+                let (lo, hi) = self.chunk(c);
+                f(lo, hi);
+            }
+        }
+    }
+}
+
+/// The chunks of one part not yet taken, next..end, packed in one word so that the owner (from
+/// the front) and a thread taking over (from the back) never both take the same chunk.
+struct Queue(AtomicU64);
+
+impl Queue {
+    fn set(&self, next: usize, end: usize) {
+        self.0
+            .store(((next as u64) << 32) | end as u64, Ordering::Release);
+    }
+
+    fn take(&self, front: bool) -> Option<usize> {
+        let mut word = self.0.load(Ordering::Acquire);
+        loop {
+            let (next, end) = (word >> 32, word & u64::from(u32::MAX));
+            if next >= end {
+                return None;
+            }
+            let (taken, left) = if front {
+                (next, ((next + 1) << 32) | end)
+            } else {
+                (end - 1, (next << 32) | (end - 1))
+            };
+            match self
+                .0
+                .compare_exchange_weak(word, left, Ordering::AcqRel, Ordering::Acquire)
+            {
+                Ok(_) => return Some(taken as usize),
+                Err(now) => word = now,
+            }
+        }
+    }
+
+    fn take_front(&self) -> Option<usize> {
+        self.take(true)
+    }
+
+    fn take_back(&self) -> Option<usize> {
+        self.take(false)
+    }
 }
 
 struct Board {
@@ -38,6 +119,8 @@ struct Board {
     busy: AtomicBool,
     /// Helpers parked (or about to park) waiting for a job.
     parked: AtomicUsize,
+    /// Each thread's chunks of the current job.
+    queues: Vec<Queue>,
 }
 
 /// Spins on the job counter before yielding, and yields before parking.
@@ -93,16 +176,9 @@ fn helper(board: Arc<Board>, index: usize) {
         }
         // SAFETY: published before the epoch; the caller keeps it alive until `pending` is 0.
         let job = unsafe { (*board.job.get()).expect("a job is published with its epoch") };
-        if index < job.parts {
-            let (lo, hi) = (
-                job.len * index / job.parts,
-                job.len * (index + 1) / job.parts,
-            );
-            // SAFETY: the caller waits for this call to finish before its borrow ends.
-            let f = unsafe { &*job.f };
-            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(lo, hi))).is_err() {
-                board.panicked.store(true, Ordering::Release);
-            }
+        let work = || job.work(&board.queues, index);
+        if std::panic::catch_unwind(std::panic::AssertUnwindSafe(work)).is_err() {
+            board.panicked.store(true, Ordering::Release);
         }
         board.pending.fetch_sub(1, Ordering::AcqRel);
     }
@@ -127,6 +203,7 @@ impl Threads {
             stop: AtomicBool::new(false),
             busy: AtomicBool::new(false),
             parked: AtomicUsize::new(0),
+            queues: (0..count).map(|_| Queue(AtomicU64::new(0))).collect(),
         });
         let helpers = (1..count)
             .map(|index| {
@@ -176,11 +253,22 @@ impl Threads {
         // SAFETY: only the lifetime is erased; this function does not return (or unwind) before
         // every helper has decremented `pending`, i.e. stopped using `f`.
         let f: &'static (dyn Fn(usize, usize) + Sync) = unsafe { std::mem::transmute(f) };
+        let chunks = (parts * CHUNKS_PER_PART).min(len / min.max(1)).max(parts);
+        let job = Job {
+            f,
+            len,
+            parts,
+            chunks,
+        };
+        for (t, queue) in board.queues.iter().enumerate().take(parts) {
+            queue.set(t * chunks / parts, (t + 1) * chunks / parts);
+        }
         // SAFETY: no helper reads the job now: the previous job's `pending` reached 0.
-        unsafe { *board.job.get() = Some(Job { f, len, parts }) };
+        unsafe { *board.job.get() = Some(job) };
         board.pending.store(self.count - 1, Ordering::Release);
         self.publish(board);
-        let mine = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(0, len / parts)));
+        let mine =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| job.work(&board.queues, 0)));
         // Spin briefly, then give the CPU away: on a busy machine the helper may need it.
         let mut spins = 0u32;
         while board.pending.load(Ordering::Acquire) != 0 {
@@ -291,6 +379,33 @@ mod tests {
                 assert!(hits.iter().all(|&h| h == 3), "count {count}, len {len}");
             }
         }
+    }
+
+    #[test]
+    fn a_thread_that_finishes_early_takes_over_the_chunks_left_to_a_slow_one() {
+        let threads = Threads::new(2);
+        let caller = std::thread::current().id();
+        let len = 8 * MIN_RANGE;
+        let by_caller = AtomicUsize::new(0);
+        let mut hits = vec![0u8; len];
+        let shared = Shared::new(&mut hits);
+        threads.for_ranges(len, |lo, hi| {
+            if std::thread::current().id() == caller {
+                by_caller.fetch_add(hi - lo, Ordering::Relaxed);
+            } else {
+                std::thread::sleep(std::time::Duration::from_millis(50));
+            }
+            // SAFETY: disjoint ranges.
+            for h in unsafe { shared.slice(lo, hi) } {
+                *h += 1;
+            }
+        });
+        assert!(hits.iter().all(|&h| h == 1), "every element once");
+        let share = by_caller.into_inner() as f64 / len as f64;
+        assert!(
+            share > 0.7,
+            "the caller did {share} of the loop while the helper slept on each chunk"
+        );
     }
 
     #[test]

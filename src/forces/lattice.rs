@@ -4,11 +4,12 @@
 //!
 //! Every node owns the slots of its three bonds east, upper-left and upper-right; a slot is
 //! either an intact bond or absent. For row r the kernel
-//! 1. copies rows r and r + 1 with one periodic column on each side, so each slot's partner
+//! 1. computes the force of every slot of row r with [`super::bond_pass::side_by_side`]
+//!    (absent slots give zero), reading the position columns in place: each slot's partner
 //!    sits at a fixed offset (east: +1 in row r; upper-left: -1 or 0, upper-right: 0 or +1 in
-//!    row r + 1, by the parity of r);
-//! 2. computes the force of every slot of row r with [`super::bond_pass::side_by_side`]
-//!    (absent slots give zero);
+//!    row r + 1, by the parity of r), and the one column whose partner wraps around the box is
+//!    computed on its own;
+//! 2. keeps the slot forces of rows r and r - 1 with one periodic column on each side;
 //! 3. sums the node forces of row r in a fixed order: its own three slots, minus the east slot
 //!    of its west neighbour and the upward slots of row r - 1 that end on it;
 //! 4. hands the finished row to the caller (the thermostat and the second half kick run there,
@@ -43,8 +44,6 @@ pub struct LatticeForces {
     /// present[d][node] != 0 if the node's bond in direction d is intact.
     present: [Vec<u8>; DIRECTIONS],
     bonds: usize,
-    /// Scratch of the percolation shortcut ([`LatticeForces::breaks_keep_percolation`]).
-    search: detours::Search,
     /// Each row's tally of the last tallying pass.
     row_tallies: Vec<SpringTally>,
     /// Whether every bond is stored by its slot's owner and the list runs in slot order (owner,
@@ -78,7 +77,6 @@ impl LatticeForces {
             size,
             present: Default::default(),
             bonds: 0,
-            search: Default::default(),
             row_tallies: Vec::new(),
             owners_store: false,
             stretched: Vec::new(),
@@ -185,14 +183,13 @@ impl LatticeForces {
             ROWS.with_borrow_mut(|rows| {
                 rows.resize(l);
                 let below = (first + l - 1) % l;
-                rows.load(Row::Here, x, y, below);
-                rows.load(Row::Up, x, y, first);
-                self.slot_forces(isa, &consts, rows, below);
+                self.slot_forces(isa, &consts, [x, y], &mut rows.slots, below);
                 rows.step_up();
                 for r in first..last {
-                    rows.load(Row::Up, x, y, (r + 1) % l);
-                    self.slot_forces(isa, &consts, rows, r);
+                    self.slot_forces(isa, &consts, [x, y], &mut rows.slots, r);
                     if tally {
+                        rows.load(Row::Here, x, y, r);
+                        rows.load(Row::Up, x, y, (r + 1) % l);
                         // SAFETY: each row belongs to one block, blocks are disjoint.
                         let row_tally = unsafe { tallies.slice(r, r + 1) };
                         row_tally[0] = self.slot_tally(&consts, rows, r);
@@ -250,25 +247,62 @@ impl LatticeForces {
         sums.total()
     }
 
-    /// The forces of row r's slots from the padded rows r (here) and r + 1 (up).
-    fn slot_forces(&self, isa: Isa, consts: &BondConsts, rows: &mut Rows, r: usize) {
+    /// The forces of row r's slots into `slots` ([direction][component], padded), read from
+    /// the position columns in place: the columns whose partner needs no periodic wrap side by
+    /// side, the one that does (offset -1: column 0, +1: column L - 1) alone. The kernel pads
+    /// every short run to a full vector, so each slot gets the same bits either way.
+    fn slot_forces(
+        &self,
+        isa: Isa,
+        consts: &BondConsts,
+        [x, y]: [&[f64]; 2],
+        slots: &mut [[Vec<f64>; 2]; DIRECTIONS],
+        r: usize,
+    ) {
         let l = self.size;
-        let Rows {
-            here, up, slots, ..
-        } = rows;
+        let odd = r % 2 == 1;
+        let rows = r * l..(r + 1) * l;
+        let (xr, yr) = (&x[rows.clone()], &y[rows]);
         for (d, [px, py]) in slots.iter_mut().enumerate() {
-            let (ends, present) = self.slot_ends(here, up, d, r);
+            let partner = if d == 0 { r } else { (r + 1) % l };
+            let (xp, yp) = (
+                &x[partner * l..(partner + 1) * l],
+                &y[partner * l..(partner + 1) * l],
+            );
+            let present = &self.present[d][r * l..(r + 1) * l];
+            let offset = partner_offset(d, odd);
+            let (lo, hi) = (offset.min(0).unsigned_abs(), l - offset.max(0) as usize);
+            let (plo, phi) = (
+                (lo as isize + offset) as usize,
+                (hi as isize + offset) as usize,
+            );
             // SAFETY: the ISA is this CPU's.
             unsafe {
                 side_by_side(
                     isa,
                     consts,
-                    ends,
-                    present,
-                    &mut px[1..l + 1],
-                    &mut py[1..l + 1],
+                    [&xr[lo..hi], &yr[lo..hi], &xp[plo..phi], &yp[plo..phi]],
+                    &present[lo..hi],
+                    &mut px[1 + lo..1 + hi],
+                    &mut py[1 + lo..1 + hi],
                 )
             };
+            if offset != 0 {
+                let (mine, theirs) = if offset < 0 { (0, l - 1) } else { (l - 1, 0) };
+                let (mut fx, mut fy) = ([0.0], [0.0]);
+                // SAFETY: as above.
+                unsafe {
+                    side_by_side(
+                        isa,
+                        consts,
+                        [&[xr[mine]], &[yr[mine]], &[xp[theirs]], &[yp[theirs]]],
+                        &present[mine..mine + 1],
+                        &mut fx,
+                        &mut fy,
+                    )
+                };
+                (px[1 + mine], py[1 + mine]) = (fx[0], fy[0]);
+            }
             for p in [px, py] {
                 p[0] = p[l];
                 p[l + 1] = p[1];
@@ -283,8 +317,9 @@ enum Row {
     Up,
 }
 
-/// One thread's rolling window: padded positions of rows r and r + 1 (index k holds column
-/// k - 1, periodically), padded slot forces of rows r and r - 1 ([direction][component]).
+/// One thread's rolling window: padded slot forces of rows r and r - 1 ([direction][component];
+/// index k holds column k - 1, periodically) and, for the tally, padded positions of rows r and
+/// r + 1.
 #[derive(Default)]
 struct Rows {
     size: usize,
@@ -539,7 +574,8 @@ mod tests {
     #[test]
     fn breaks_said_to_keep_percolation_keep_it() {
         use crate::network::percolates_y;
-        let (mut skipped, mut changed) = (0, 0);
+        let (mut skipped, mut changed, mut split) = (0, 0, 0);
+        let (one, two) = (Threads::new(1), Threads::new(2));
         for (size, seed) in (0..8)
             .map(|s| (16, s))
             .chain((0..3).map(|s| (32, s)))
@@ -550,11 +586,17 @@ mod tests {
             let mut kernel = LatticeForces::new(net.n_nodes(), &bonds).unwrap();
             let mut s = seed + 1;
             while !bonds.is_empty() {
-                // Batches of 1 to 4 bonds, as one break check removes several.
+                // Batches of 1 to 4 bonds, as one break check removes several, and now and then
+                // one of 40, which two threads split.
                 s = s
                     .wrapping_mul(6364136223846793005)
                     .wrapping_add(1442695040888963407);
-                let mut batch: Vec<usize> = (0..1 + (s >> 60) as usize % 4)
+                let count = if (s >> 56) % 8 == 0 {
+                    40
+                } else {
+                    1 + (s >> 60) as usize % 4
+                };
+                let mut batch: Vec<usize> = (0..count)
                     .map(|m| ((s >> 20) as usize + 7919 * m) % bonds.len())
                     .collect();
                 batch.sort_unstable();
@@ -567,7 +609,17 @@ mod tests {
                 bonds.remove_at(&batch);
                 assert!(kernel.remove(pairs.iter().map(|&(i, j)| (i as u32, j as u32))));
                 let after = percolates_y(&net.cell, &net.x, &net.y, &bonds.i, &bonds.j);
-                if kernel.breaks_keep_percolation(&pairs, &net.cell, &net.x, &net.y) {
+                let keeps = kernel.breaks_keep_percolation(&pairs, &net.cell, &net.x, &net.y, &one);
+                if pairs.len() >= 32 {
+                    let on_two =
+                        kernel.breaks_keep_percolation(&pairs, &net.cell, &net.x, &net.y, &two);
+                    assert_eq!(
+                        keeps, on_two,
+                        "L {size} seed {seed}: two threads decided otherwise"
+                    );
+                    split += 1;
+                }
+                if keeps {
                     assert_eq!(
                         before, after,
                         "L {size} seed {seed}: breaks said to keep percolation changed it"
@@ -578,8 +630,8 @@ mod tests {
             }
         }
         assert!(
-            skipped > 100 && changed > 0,
-            "{skipped} detours, {changed} changes"
+            skipped > 100 && changed > 0 && split > 10,
+            "{skipped} detours, {changed} changes, {split} batches split over two threads"
         );
     }
 

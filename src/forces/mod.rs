@@ -6,6 +6,8 @@ pub mod gather;
 pub mod lattice;
 
 use crate::cell::Cell;
+use crate::parallel::Threads;
+use std::sync::Mutex;
 
 /// Bonds as columns: storing node, partner node, data-file id (bond-list order).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -57,16 +59,49 @@ impl BondList {
     /// Removes the bonds at the list positions `gone` (strictly increasing), keeping the order of the
     /// others (as LAMMPS shifts later entries down when bond/break deletes one).
     pub fn remove_at(&mut self, gone: &[usize]) {
-        retain_except(&mut self.i, gone);
-        retain_except(&mut self.j, gone);
-        retain_except(&mut self.id, gone);
-        retain_except(&mut self.kind, gone);
+        self.remove_at_on(gone, &Threads::new(1));
+    }
+
+    /// [`BondList::remove_at`] with the four columns compacted side by side on `threads` (a
+    /// large list loses a few bonds at every check that breaks some: one pass over the list).
+    pub fn remove_at_on(&mut self, gone: &[usize], threads: &Threads) {
+        if gone.is_empty() {
+            return;
+        }
+        let BondList { i, j, id, kind } = self;
+        let serial = id.len() < 4 * crate::parallel::MIN_RANGE;
+        let (i, j, id, kind) = (
+            Mutex::new(i),
+            Mutex::new(j),
+            Mutex::new(id),
+            Mutex::new(kind),
+        );
+        let compact = |lo: usize, hi: usize| {
+            for column in lo..hi {
+                match column {
+                    0 => retain_except_in(&i, gone),
+                    1 => retain_except_in(&j, gone),
+                    2 => retain_except_in(&id, gone),
+                    _ => retain_except_in(&kind, gone),
+                }
+            }
+        };
+        if serial {
+            compact(0, 4);
+        } else {
+            threads.for_blocks(4, 1, compact);
+        }
     }
 
     /// Whether every bond has spring 0.
     pub fn is_uniform(&self) -> bool {
         self.kind.iter().all(|&k| k == 0)
     }
+}
+
+/// [`retain_except`] on a column that one thread at a time holds.
+fn retain_except_in<T: Copy>(column: &Mutex<&mut Vec<T>>, gone: &[usize]) {
+    retain_except(&mut column.lock().unwrap_or_else(|e| e.into_inner()), gone);
 }
 
 /// Drops the entries at positions `gone` (increasing) in place, moving each run of kept
@@ -295,29 +330,35 @@ mod tests {
     }
 
     #[test]
-    fn removing_bonds_keeps_the_order_of_the_rest() {
-        for gone in [
-            vec![],
-            vec![0],
-            vec![9],
-            vec![0, 1, 2],
-            vec![3, 5, 9],
-            vec![0, 9],
-        ] {
-            let mut bonds = BondList {
-                i: (0..10).collect(),
-                j: (10..20).collect(),
-                id: (1..11).collect(),
-                kind: vec![0; 10],
-            };
-            bonds.remove_at(&gone);
-            let kept: Vec<u32> = (0..10).filter(|k| !gone.contains(&(*k as usize))).collect();
-            assert_eq!(bonds.i, kept, "removing {gone:?}");
-            assert_eq!(bonds.j, kept.iter().map(|k| k + 10).collect::<Vec<_>>());
-            assert_eq!(
-                bonds.id,
-                kept.iter().map(|&k| k as u64 + 1).collect::<Vec<_>>()
-            );
+    fn removing_bonds_keeps_the_order_of_the_rest_on_any_thread_count() {
+        // Lists below and above the size that splits the columns over threads.
+        for (n, threads) in [(10u32, 1), (10, 2), (50_000, 1), (50_000, 2)] {
+            let threads = crate::parallel::Threads::new(threads);
+            let last = n as usize - 1;
+            for gone in [
+                vec![],
+                vec![0],
+                vec![last],
+                vec![0, 1, 2],
+                vec![3, 5, last],
+                vec![0, last],
+            ] {
+                let mut bonds = BondList {
+                    i: (0..n).collect(),
+                    j: (n..2 * n).collect(),
+                    id: (1..n as u64 + 1).collect(),
+                    kind: (0..n).map(|k| k % 3).collect(),
+                };
+                bonds.remove_at_on(&gone, &threads);
+                let kept: Vec<u32> = (0..n).filter(|k| !gone.contains(&(*k as usize))).collect();
+                assert_eq!(bonds.i, kept, "removing {gone:?} of {n}");
+                assert_eq!(bonds.j, kept.iter().map(|k| k + n).collect::<Vec<_>>());
+                assert_eq!(
+                    bonds.id,
+                    kept.iter().map(|&k| k as u64 + 1).collect::<Vec<_>>()
+                );
+                assert_eq!(bonds.kind, kept.iter().map(|k| k % 3).collect::<Vec<_>>());
+            }
         }
     }
 

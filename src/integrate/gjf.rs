@@ -28,6 +28,7 @@
 
 use super::lammps::VelocityVerlet;
 use super::{FinishRows, Integrator, Nodes, Watch};
+use crate::cell::Remap;
 use crate::noise::{CounterNoise, IsSilent, Noise};
 use crate::parallel::{Shared, Threads};
 use crate::units::MASS;
@@ -321,9 +322,16 @@ impl Integrator for Gjf {
         _noise: &mut N,
         threads: &Threads,
         watch: Option<&Watch>,
+        remap: Option<&Remap>,
     ) -> Option<bool> {
         self.drift_z();
-        self.verlet.first_half_if_watched(nodes, threads, watch)
+        self.verlet
+            .first_half_if_watched(nodes, threads, watch, remap)
+    }
+
+    /// Not with LAMMPS's z, which the engine remaps with x and y at the end of the step.
+    fn folds_remap(&self) -> bool {
+        self.z.is_none()
     }
 
     fn post_force<N: Noise + IsSilent>(

@@ -2,6 +2,7 @@
 //! spring forces, so the drag uses the half-step velocity (the BBK-like scheme of LAMMPS).
 
 use super::{Nodes, Watch};
+use crate::cell::Remap;
 use crate::noise::{CounterNoise, IsSilent, Noise};
 use crate::parallel::{Shared, Threads};
 use crate::units::MASS;
@@ -31,8 +32,14 @@ impl VelocityVerlet {
     }
 
     /// initial_integrate: half kick, then drift with the new velocity.
-    #[inline(never)]
     pub fn first_half(&self, nodes: &mut Nodes, threads: &Threads) {
+        self.first_half_remapped(nodes, threads, None);
+    }
+
+    /// [`VelocityVerlet::first_half`] on positions first carried by `remap` (the last step's
+    /// box change), in the same pass.
+    #[inline(never)]
+    pub fn first_half_remapped(&self, nodes: &mut Nodes, threads: &Threads, remap: Option<&Remap>) {
         let (h, dt) = (self.half_kick, self.dt);
         let Nodes {
             x,
@@ -58,14 +65,20 @@ impl VelocityVerlet {
                     vy.slice(lo, hi),
                 )
             };
-            drift(h, dt, [x, y], [vx, vy], [&fx[lo..hi], &fy[lo..hi]]);
+            drift(h, dt, [x, y], [vx, vy], [&fx[lo..hi], &fy[lo..hi]], remap);
         });
     }
 
-    /// [`VelocityVerlet::first_half`] that also tells whether any node ends farther than
-    /// sqrt(watch.limit) from its held position (the same arithmetic per node).
+    /// [`VelocityVerlet::first_half_remapped`] that also tells whether any node ends farther
+    /// than sqrt(watch.limit) from its held position (the same arithmetic per node).
     #[inline(never)]
-    pub fn first_half_watching(&self, nodes: &mut Nodes, threads: &Threads, watch: &Watch) -> bool {
+    pub fn first_half_watching(
+        &self,
+        nodes: &mut Nodes,
+        threads: &Threads,
+        watch: &Watch,
+        remap: Option<&Remap>,
+    ) -> bool {
         let (h, dt) = (self.half_kick, self.dt);
         let Nodes {
             x,
@@ -101,6 +114,7 @@ impl VelocityVerlet {
                 [&fx[lo..hi], &fy[lo..hi]],
                 held,
                 watch.limit,
+                remap,
             ) {
                 beyond.store(true, Ordering::Relaxed);
             }
@@ -115,11 +129,12 @@ impl VelocityVerlet {
         nodes: &mut Nodes,
         threads: &Threads,
         watch: Option<&Watch>,
+        remap: Option<&Remap>,
     ) -> Option<bool> {
         match watch {
-            Some(watch) => Some(self.first_half_watching(nodes, threads, watch)),
+            Some(watch) => Some(self.first_half_watching(nodes, threads, watch, remap)),
             None => {
-                self.first_half(nodes, threads);
+                self.first_half_remapped(nodes, threads, remap);
                 None
             }
         }
@@ -161,26 +176,52 @@ impl super::FinishRows for VelocityVerlet {
 }
 
 crate::simd::multiversion! {
-    /// The first half of velocity Verlet on one block: `v += h f; x += dt v`.
-    fn drift(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2]) => drift_generic
+    /// The first half of velocity Verlet on one block: `v += h f; x += dt v`, with x first
+    /// carried by `remap` if there is one.
+    fn drift(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2], remap: Option<&Remap>) => drift_generic
 }
 
 #[inline(always)]
-fn drift_generic(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2]) {
-    for ((x, v), f) in x.into_iter().zip(v).zip(f) {
+fn drift_generic(
+    h: f64,
+    dt: f64,
+    x: [&mut [f64]; 2],
+    v: [&mut [f64]; 2],
+    f: [&[f64]; 2],
+    remap: Option<&Remap>,
+) {
+    match remap {
+        Some(remap) => drift_lanes::<true>(h, dt, x, v, f, remap),
+        None => drift_lanes::<false>(h, dt, x, v, f, &Remap::IDENTITY),
+    }
+}
+
+/// [`drift`], with (`REMAP`) or without the map: two loops, neither branching per node.
+#[inline(always)]
+fn drift_lanes<const REMAP: bool>(
+    h: f64,
+    dt: f64,
+    x: [&mut [f64]; 2],
+    v: [&mut [f64]; 2],
+    f: [&[f64]; 2],
+    remap: &Remap,
+) {
+    for (axis, ((x, v), f)) in x.into_iter().zip(v).zip(f).enumerate() {
         for ((x, v), f) in x.iter_mut().zip(v.iter_mut()).zip(f) {
             *v += h * f;
-            *x += dt * *v;
+            let at = if REMAP { remap.apply(axis, *x) } else { *x };
+            *x = at + dt * *v;
         }
     }
 }
 
 crate::simd::multiversion! {
     /// [`drift`], counting the nodes that end farther than sqrt(limit) from `held`.
-    fn drift_watching(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2], held: [&[f64]; 2], limit: f64) -> bool => drift_watching_generic
+    fn drift_watching(h: f64, dt: f64, x: [&mut [f64]; 2], v: [&mut [f64]; 2], f: [&[f64]; 2], held: [&[f64]; 2], limit: f64, remap: Option<&Remap>) -> bool => drift_watching_generic
 }
 
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn drift_watching_generic(
     h: f64,
     dt: f64,
@@ -189,6 +230,26 @@ fn drift_watching_generic(
     f: [&[f64]; 2],
     held: [&[f64]; 2],
     limit: f64,
+    remap: Option<&Remap>,
+) -> bool {
+    match remap {
+        Some(remap) => drift_watching_lanes::<true>(h, dt, x, v, f, held, limit, remap),
+        None => drift_watching_lanes::<false>(h, dt, x, v, f, held, limit, &Remap::IDENTITY),
+    }
+}
+
+/// [`drift_watching`], with (`REMAP`) or without the map.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn drift_watching_lanes<const REMAP: bool>(
+    h: f64,
+    dt: f64,
+    x: [&mut [f64]; 2],
+    v: [&mut [f64]; 2],
+    f: [&[f64]; 2],
+    held: [&[f64]; 2],
+    limit: f64,
+    remap: &Remap,
 ) -> bool {
     let ([x, y], [vx, vy], [fx, fy], [hx, hy]) = (x, v, f, held);
     let m = x
@@ -203,9 +264,11 @@ fn drift_watching_generic(
     let mut count = 0usize;
     for k in 0..m {
         vx[k] += h * fx[k];
-        x[k] += dt * vx[k];
+        let at = if REMAP { remap.apply(0, x[k]) } else { x[k] };
+        x[k] = at + dt * vx[k];
         vy[k] += h * fy[k];
-        y[k] += dt * vy[k];
+        let at = if REMAP { remap.apply(1, y[k]) } else { y[k] };
+        y[k] = at + dt * vy[k];
         count += super::beyond(x[k] - hx[k], y[k] - hy[k], limit);
     }
     count > 0
@@ -367,8 +430,14 @@ impl super::Integrator for LammpsScheme {
         _noise: &mut N,
         threads: &Threads,
         watch: Option<&Watch>,
+        remap: Option<&Remap>,
     ) -> Option<bool> {
-        self.verlet.first_half_if_watched(nodes, threads, watch)
+        self.verlet
+            .first_half_if_watched(nodes, threads, watch, remap)
+    }
+
+    fn folds_remap(&self) -> bool {
+        true
     }
 
     fn post_force<N: Noise + IsSilent>(
@@ -437,7 +506,7 @@ mod tests {
                     limit,
                 };
                 assert_eq!(
-                    verlet.first_half_watching(&mut watched, &threads, &watch),
+                    verlet.first_half_watching(&mut watched, &threads, &watch, None),
                     want
                 );
                 assert_eq!(watched, plain);
@@ -451,15 +520,31 @@ mod tests {
         let n = 1003;
         let wave = |a: f64| (0..n).map(|k| (k as f64 * a).sin()).collect::<Vec<f64>>();
         let (f, g) = (wave(0.7), wave(0.9));
-        let (mut a, mut b) = ([wave(0.1), wave(0.2)], [wave(0.3), wave(0.4)]);
-        let (mut a2, mut b2) = (a.clone(), b.clone());
-        let [ax, ay] = &mut a;
-        let [bx, by] = &mut b;
-        drift(0.3, 0.01, [ax, ay], [bx, by], [&f, &g]);
-        let [ax, ay] = &mut a2;
-        let [bx, by] = &mut b2;
-        drift_generic(0.3, 0.01, [ax, ay], [bx, by], [&f, &g]);
-        assert_eq!((a, b), (a2, b2));
+        let old = crate::cell::Cell::from_bounds([-1.0, -2.0], [40.0, 30.0]);
+        let new = crate::cell::Cell::from_bounds([-1.0, -2.1], [40.0, 30.3]);
+        let remap = crate::cell::Remap::between(&old, &new);
+        for map in [None, Some(&remap)] {
+            let (mut a, mut b) = ([wave(0.1), wave(0.2)], [wave(0.3), wave(0.4)]);
+            let (mut a2, mut b2) = (a.clone(), b.clone());
+            let [ax, ay] = &mut a;
+            let [bx, by] = &mut b;
+            drift(0.3, 0.01, [ax, ay], [bx, by], [&f, &g], map);
+            let [ax, ay] = &mut a2;
+            let [bx, by] = &mut b2;
+            drift_generic(0.3, 0.01, [ax, ay], [bx, by], [&f, &g], map);
+            assert_eq!((&a, &b), (&a2, &b2), "remap {map:?}");
+            if map.is_some() {
+                // Folded into the drift, the remap gives the bits of a pass of its own before it.
+                let (mut a3, mut b3) = ([wave(0.1), wave(0.2)], [wave(0.3), wave(0.4)]);
+                for (axis, x) in a3.iter_mut().enumerate() {
+                    x.iter_mut().for_each(|x| *x = remap.apply(axis, *x));
+                }
+                let [ax, ay] = &mut a3;
+                let [bx, by] = &mut b3;
+                drift(0.3, 0.01, [ax, ay], [bx, by], [&f, &g], None);
+                assert_eq!((a, b), (a3, b3), "folded against separate");
+            }
+        }
         let mut noise = CounterNoise::new(4);
         noise.begin_call();
         let (mut fx, mut fy) = (f.clone(), g.clone());

@@ -8,8 +8,9 @@ pub mod brownian;
 pub mod gjf;
 pub mod lammps;
 
+use crate::cell::Remap;
 use crate::noise::{CounterNoise, IsSilent, Noise};
-use crate::parallel::Threads;
+use crate::parallel::{Shared, Threads};
 
 /// An integrator as the phases of LAMMPS's step: `first_half` (initial_integrate, before the
 /// rupture check and the forces), `post_force` (forces beyond the springs) and `second_half`
@@ -33,18 +34,29 @@ pub trait Integrator: Send + Sync {
         noise: &mut N,
         threads: &Threads,
     );
-    /// [`Integrator::first_half`], also answering in the same pass whether any node ends
-    /// farther than the watch's limit from its held position; `None` if it leaves that to
-    /// the rebuild decision (the default).
+    /// [`Integrator::first_half`] on positions first carried by `remap` (the last step's box
+    /// change, where the engine left it pending: [`Integrator::folds_remap`]), also answering
+    /// in the same pass whether any node ends farther than the watch's limit from its held
+    /// position; `None` if it leaves that to the rebuild decision. The default remaps in a pass
+    /// of its own and leaves the watch.
     fn first_half_watching<N: Noise + IsSilent>(
         &mut self,
         nodes: &mut Nodes,
         noise: &mut N,
         threads: &Threads,
         _watch: Option<&Watch>,
+        remap: Option<&Remap>,
     ) -> Option<bool> {
+        if let Some(remap) = remap {
+            remap_positions(remap, nodes, threads);
+        }
         self.first_half(nodes, noise, threads);
         None
+    }
+    /// Whether [`Integrator::first_half_watching`] folds a remap into its own pass over the
+    /// nodes (the same arithmetic as a pass of its own, one pass fewer).
+    fn folds_remap(&self) -> bool {
+        false
     }
     /// post_force: called after the spring forces of this step.
     fn post_force<N: Noise + IsSilent>(
@@ -228,27 +240,83 @@ pub struct Nodes {
     pub fy: Vec<f64>,
 }
 
-/// Kinetic tensor (sum m vx^2, sum m vy^2) of velocity columns of nodes of mass `m`, in node
-/// order, as LAMMPS's `compute temp` vector forms it (m vx vx per node).
-pub fn kinetic_tensor_of(vx: &[f64], vy: &[f64], m: f64) -> (f64, f64) {
-    (
-        vx.iter().fold(0.0, |s, v| s + m * v * v),
-        vy.iter().fold(0.0, |s, v| s + m * v * v),
-    )
+/// The kinetic sums of velocity columns of nodes of mass `m` (energy), each accumulated in node
+/// order: the tensor's diagonal sum m vx vx and sum m vy vy, as LAMMPS's `compute temp` vector
+/// forms it, and sum (vx vx + vy vy) m, as its scalar does. One pass, three independent sums.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct KineticSums {
+    /// sum m vx^2.
+    pub xx: f64,
+    /// sum m vy^2.
+    pub yy: f64,
+    /// sum (vx^2 + vy^2) m, which need not equal xx + yy in the last bits.
+    pub both: f64,
+    /// Number of nodes.
+    pub nodes: usize,
 }
 
-/// Kinetic temperature sum m v^2 / (2N - 2) of velocity columns of nodes of mass `m` (LAMMPS's
-/// `temp` in 2D: (vx vx + vy vy) m per node).
+impl KineticSums {
+    /// Over the columns `vx`, `vy`.
+    pub fn of(vx: &[f64], vy: &[f64], m: f64) -> Self {
+        let (xx, yy, both) = vx
+            .iter()
+            .zip(vy)
+            .fold((0.0, 0.0, 0.0), |(xx, yy, both), (a, b)| {
+                (xx + m * a * a, yy + m * b * b, both + (a * a + b * b) * m)
+            });
+        KineticSums {
+            xx,
+            yy,
+            both,
+            nodes: vx.len(),
+        }
+    }
+
+    /// Kinetic temperature (energy units): sum m v^2 / (2N - 2), LAMMPS's `temp` in 2D.
+    pub fn temperature(&self) -> f64 {
+        let dof = 2.0 * self.nodes as f64 - 2.0;
+        if dof > 0.0 {
+            self.both * (1.0 / dof)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Kinetic tensor (sum m vx^2, sum m vy^2) of velocity columns of nodes of mass `m`, in node
+/// order ([`KineticSums`]).
+pub fn kinetic_tensor_of(vx: &[f64], vy: &[f64], m: f64) -> (f64, f64) {
+    let sums = KineticSums::of(vx, vy, m);
+    (sums.xx, sums.yy)
+}
+
+/// Kinetic temperature sum m v^2 / (2N - 2) of velocity columns of nodes of mass `m`
+/// ([`KineticSums::temperature`]).
 pub fn temperature_of(vx: &[f64], vy: &[f64], m: f64) -> f64 {
-    let sum = vx
-        .iter()
-        .zip(vy)
-        .fold(0.0, |s, (a, b)| s + (a * a + b * b) * m);
-    let dof = 2.0 * vx.len() as f64 - 2.0;
-    if dof > 0.0 {
-        sum * (1.0 / dof)
-    } else {
-        0.0
+    KineticSums::of(vx, vy, m).temperature()
+}
+
+/// Carries every node's position by `remap` (`fix deform`'s remap at end_of_step), over node
+/// ranges on `threads`; velocities are not touched.
+pub fn remap_positions(remap: &Remap, nodes: &mut Nodes, threads: &Threads) {
+    let (xs, ys) = (Shared::new(&mut nodes.x), Shared::new(&mut nodes.y));
+    threads.for_ranges(nodes.vx.len(), |lo, hi| {
+        // SAFETY: disjoint ranges of two equally long columns.
+        let (xs, ys) = unsafe { (xs.slice(lo, hi), ys.slice(lo, hi)) };
+        remap_column(remap, 0, xs);
+        remap_column(remap, 1, ys);
+    });
+}
+
+crate::simd::multiversion! {
+    /// One coordinate column (`axis`) carried by `remap`.
+    fn remap_column(remap: &Remap, axis: usize, x: &mut [f64]) => remap_column_generic
+}
+
+#[inline(always)]
+fn remap_column_generic(remap: &Remap, axis: usize, x: &mut [f64]) {
+    for x in x {
+        *x = remap.apply(axis, *x);
     }
 }
 

@@ -6,6 +6,7 @@
 
 use crate::cell::Cell;
 use crate::forces::BondList;
+use crate::parallel::Threads;
 use std::collections::HashMap;
 
 /// One bond that broke.
@@ -84,10 +85,12 @@ impl Breaker {
         bonds: &mut BondList,
         broken: &mut Vec<BrokenBond>,
     ) -> usize {
-        self.check_with_height(cell, x, y, None, bonds, broken)
+        self.check_with_height(cell, x, y, None, bonds, broken, &Threads::new(1))
     }
 
-    /// [`Breaker::check`] with bond lengths that include z (see [`crate::forces::Height`]).
+    /// [`Breaker::check`] with bond lengths that include z (see [`crate::forces::Height`]),
+    /// the list compacted on `threads`.
+    #[allow(clippy::too_many_arguments)]
     pub fn check_with_height(
         &mut self,
         cell: &Cell,
@@ -96,17 +99,19 @@ impl Breaker {
         z: Option<&[f64]>,
         bonds: &mut BondList,
         broken: &mut Vec<BrokenBond>,
+        threads: &Threads,
     ) -> usize {
         self.candidates.clear();
         for k in 0..bonds.len() {
             self.measure(cell, x, y, z, bonds, k);
         }
-        self.break_candidates(bonds, broken)
+        self.break_candidates(bonds, broken, threads)
     }
 
     /// [`Breaker::check`] where only the bonds at list positions `maybe` (increasing) can be
     /// beyond the threshold (a superset of those that are, e.g. from
     /// [`crate::forces::lattice::LatticeForces::stretched_bonds`]): the same bonds break.
+    #[allow(clippy::too_many_arguments)]
     pub fn check_listed(
         &mut self,
         cell: &Cell,
@@ -115,13 +120,14 @@ impl Breaker {
         maybe: &[usize],
         bonds: &mut BondList,
         broken: &mut Vec<BrokenBond>,
+        threads: &Threads,
     ) -> usize {
         assert!(!self.is_by_kind(), "a listed check has one threshold");
         self.candidates.clear();
         for &k in maybe {
             self.measure(cell, x, y, None, bonds, k);
         }
-        self.break_candidates(bonds, broken)
+        self.break_candidates(bonds, broken, threads)
     }
 
     /// Adds the bond at list position k to the candidates if it is beyond its kind's threshold.
@@ -152,7 +158,12 @@ impl Breaker {
     /// one `fix bond/break` per type: the positions do not move between them, so each kind's
     /// candidates are those of one measuring pass. Removes the bonds that break and appends
     /// them to `broken`; returns how many broke.
-    fn break_candidates(&mut self, bonds: &mut BondList, broken: &mut Vec<BrokenBond>) -> usize {
+    fn break_candidates(
+        &mut self,
+        bonds: &mut BondList,
+        broken: &mut Vec<BrokenBond>,
+        threads: &Threads,
+    ) -> usize {
         if self.candidates.is_empty() {
             return 0;
         }
@@ -174,7 +185,7 @@ impl Breaker {
             }
         }
         gone.sort_unstable();
-        bonds.remove_at(gone);
+        bonds.remove_at_on(gone, threads);
         broken.len() - before
     }
 }

@@ -1,9 +1,9 @@
 //! Uniaxial extension along y at a constant engineering strain rate, with the x size fixed and
 //! positions remapped affinely every step: LAMMPS's `fix deform 1 y erate R remap x`.
 
-use crate::cell::Cell;
-use crate::integrate::Nodes;
-use crate::parallel::{Shared, Threads};
+use crate::cell::{Cell, Remap};
+use crate::integrate::{remap_positions, Nodes};
+use crate::parallel::Threads;
 
 /// The box schedule of one deformation run of `steps` steps (LAMMPS computes it from the run
 /// length, so the same doubles need the same `steps`).
@@ -56,34 +56,17 @@ impl Deform {
     }
 
     /// [`Deform::apply`] split over `threads` (each node's arithmetic is the same).
-    #[inline(never)]
     pub fn apply_on(&self, n: u64, cell: &mut Cell, nodes: &mut Nodes, threads: &Threads) {
+        remap_positions(&self.advance(n, cell), nodes, threads);
+    }
+
+    /// The box part of [`Deform::apply`]: sets the box after step `n` and returns the map that
+    /// carries the positions into it.
+    pub fn advance(&self, n: u64, cell: &mut Cell) -> Remap {
         let (ylo, yhi) = self.bounds_at(n);
         let old = cell.clone();
         cell.set_bounds([old.lo[0], ylo], [old.hi[0], yhi]);
-        let (ix, iy, lox, loy) = (old.inv[0], old.inv[1], old.lo[0], old.lo[1]);
-        let (lx, ly, nlox, nloy) = (cell.len[0], cell.len[1], cell.lo[0], cell.lo[1]);
-        let (xs, ys) = (Shared::new(&mut nodes.x), Shared::new(&mut nodes.y));
-        threads.for_ranges(nodes.vx.len(), |lo, hi| {
-            // SAFETY: disjoint ranges of two equally long columns.
-            let (xs, ys) = unsafe { (xs.slice(lo, hi), ys.slice(lo, hi)) };
-            remap(xs, ix, lox, lx, nlox);
-            remap(ys, iy, loy, ly, nloy);
-        });
-    }
-}
-
-crate::simd::multiversion! {
-    /// One coordinate to fractions of the old box (inverse length `inv`, origin `lo`) and back
-    /// into the new one (length `len`, origin `new_lo`), as LAMMPS's x2lamda and lamda2x.
-    fn remap(x: &mut [f64], inv: f64, lo: f64, len: f64, new_lo: f64) => remap_generic
-}
-
-#[inline(always)]
-fn remap_generic(x: &mut [f64], inv: f64, lo: f64, len: f64, new_lo: f64) {
-    for x in x {
-        let s = inv * (*x - lo);
-        *x = len * s + new_lo;
+        Remap::between(&old, cell)
     }
 }
 

@@ -6,11 +6,12 @@ use super::breaking::{Breaker, BrokenBond};
 use super::deform::Deform;
 use super::rebuild::Rebuild;
 use crate::cell::Cell;
+use crate::cell::Remap;
 use crate::forces::gather::GatherForces;
 use crate::forces::lattice::LatticeForces;
 use crate::forces::{self, BondList, Spring, SpringTally};
 use crate::integrate::lammps::{LammpsScheme, Langevin, VelocityVerlet};
-use crate::integrate::{FinishRows, Integrator, Nodes};
+use crate::integrate::{remap_positions, FinishRows, Integrator, KineticSums, Nodes};
 use crate::network::Network;
 use crate::noise::{IsSilent, Noise};
 use crate::parallel::Shared;
@@ -53,6 +54,14 @@ pub struct Engine<N: Noise + IsSilent, I: Integrator = LammpsScheme> {
     /// second half kick on each row inside the force pass (the same arithmetic as separate
     /// passes; false only to test that).
     pub fuse: bool,
+    /// Leave each step's remap (fix deform's, at end_of_step) to the next step's first half,
+    /// which folds it into its own pass over the nodes where the integrator can
+    /// ([`Integrator::folds_remap`]): the same arithmetic, one pass fewer. Between steps the
+    /// positions are then those before the remap, the box the one after, until
+    /// [`Engine::settle`]: for a driver that settles before it reads positions.
+    pub defer_remap: bool,
+    /// The remap left to the next step.
+    pending_remap: Option<Remap>,
 }
 
 /// Which kind of kernel a run uses (what a checkpoint records).
@@ -167,6 +176,8 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             kernel: Kernel::BondOrder,
             threads: crate::parallel::Threads::new(1),
             fuse: true,
+            defer_remap: false,
+            pending_remap: None,
         }
     }
 
@@ -345,6 +356,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// The setup at the start of every LAMMPS `run`: wrap and build, spring forces with the
     /// virial, then the thermostat's force (which draws one set of random numbers).
     pub fn setup(&mut self) {
+        self.settle();
         self.rebuild
             .build(&self.cell, &mut self.nodes, &self.threads);
         self.spring_forces(true);
@@ -363,6 +375,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             &mut self.noise,
             &self.threads,
             watch.as_ref(),
+            self.pending_remap.take().as_ref(),
         );
         self.broken_now.clear();
         if let Some(breaker) = self.breaker.as_mut().filter(|b| b.is_check_step(self.step)) {
@@ -383,10 +396,12 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             };
             match maybe {
                 Some(maybe) => {
-                    breaker.check_listed(cell, x, y, maybe, &mut self.bonds, &mut self.broken_now)
+                    let (bonds, broken) = (&mut self.bonds, &mut self.broken_now);
+                    breaker.check_listed(cell, x, y, maybe, bonds, broken, &self.threads)
                 }
                 None => {
-                    breaker.check_with_height(cell, x, y, z, &mut self.bonds, &mut self.broken_now)
+                    let (bonds, broken) = (&mut self.bonds, &mut self.broken_now);
+                    breaker.check_with_height(cell, x, y, z, bonds, broken, &self.threads)
                 }
             };
             if let Kernel::Lattice(l) = &mut self.kernel {
@@ -417,24 +432,39 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
             self.integrator.second_half(&mut self.nodes, &self.threads); // final_integrate (fix nve)
         }
         if let Some(deform) = deform {
-            deform.apply_on(self.step, &mut self.cell, &mut self.nodes, &self.threads); // end_of_step (fix deform)
-            if let Some(mut height) = self.integrator.height() {
-                height.remap(); // fix deform remaps z too
+            let remap = deform.advance(self.step, &mut self.cell); // end_of_step (fix deform)
+            if self.defer_remap && self.integrator.folds_remap() {
+                self.pending_remap = Some(remap);
+            } else {
+                remap_positions(&remap, &mut self.nodes, &self.threads);
+                if let Some(mut height) = self.integrator.height() {
+                    height.remap(); // fix deform remaps z too
+                }
             }
+        }
+    }
+
+    /// Carries the positions by the remap a step left pending ([`Engine::defer_remap`]), so
+    /// that they are the step's; nothing if none is.
+    pub fn settle(&mut self) {
+        if let Some(remap) = self.pending_remap.take() {
+            remap_positions(&remap, &mut self.nodes, &self.threads);
         }
     }
 
     /// Whether this step's breaks provably left percolation as it was (lattice kernel only:
     /// [`LatticeForces::breaks_keep_percolation`]).
     pub fn breaks_keep_percolation(&mut self) -> bool {
-        match &mut self.kernel {
+        self.settle();
+        match &self.kernel {
             Kernel::Lattice(l) => {
                 let pairs: Vec<(usize, usize)> = self
                     .broken_now
                     .iter()
                     .map(|b| (b.i as usize, b.j as usize))
                     .collect();
-                l.breaks_keep_percolation(&pairs, &self.cell, &self.nodes.x, &self.nodes.y)
+                let (x, y) = (&self.nodes.x, &self.nodes.y);
+                l.breaks_keep_percolation(&pairs, &self.cell, x, y, &self.threads)
             }
             _ => false,
         }
@@ -451,11 +481,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
 
     /// Kinetic temperature (energy units) of the reported velocities.
     pub fn temperature(&self) -> f64 {
-        let (vx, vy) = self.reported_velocities();
-        let z_part = self.integrator.reported_z_kinetic();
-        let dof = 2.0 * vx.len() as f64 - 2.0;
-        crate::integrate::temperature_of(vx, vy, self.mass)
-            + if dof > 0.0 { z_part / dof } else { 0.0 }
+        self.temperature_of(&self.kinetic_sums())
     }
 
     /// The tensile stress -P_yy / mu of the last tallied step, with the kinetic part, and its
@@ -463,10 +489,30 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// sum r_y f_y) / (Lx Ly), evaluated as LAMMPS does: the virial of this step's forces, the
     /// velocities after the step, the area after the step's deformation.
     pub fn stress(&self) -> (f64, f64) {
+        self.stress_of_sums(&self.kinetic_sums())
+    }
+
+    /// [`Engine::stress`] and [`Engine::temperature`] from one pass over the velocities (the
+    /// same numbers as the two calls).
+    pub fn stress_and_temperature(&self) -> ((f64, f64), f64) {
+        let sums = self.kinetic_sums();
+        (self.stress_of_sums(&sums), self.temperature_of(&sums))
+    }
+
+    fn kinetic_sums(&self) -> KineticSums {
         let (vx, vy) = self.reported_velocities();
-        let (_, kyy) = crate::integrate::kinetic_tensor_of(vx, vy, self.mass);
+        KineticSums::of(vx, vy, self.mass)
+    }
+
+    fn temperature_of(&self, sums: &KineticSums) -> f64 {
+        let z_part = self.integrator.reported_z_kinetic();
+        let dof = 2.0 * sums.nodes as f64 - 2.0;
+        sums.temperature() + if dof > 0.0 { z_part / dof } else { 0.0 }
+    }
+
+    fn stress_of_sums(&self, sums: &KineticSums) -> (f64, f64) {
         (
-            self.tensile(kyy + self.tally.virial_yy),
+            self.tensile(sums.yy + self.tally.virial_yy),
             self.tensile(self.tally.virial_yy),
         )
     }
@@ -500,6 +546,17 @@ mod tests {
         fuse: bool,
         threads: usize,
     ) -> (Nodes, BondList, usize, Vec<f64>) {
+        run_deferring(integrator, fuse, threads, false)
+    }
+
+    /// [`run`], with the remap left to the next step (`defer`) and the positions settled at
+    /// every tallying step and at the end.
+    fn run_deferring<I: Integrator>(
+        integrator: I,
+        fuse: bool,
+        threads: usize,
+        defer: bool,
+    ) -> (Nodes, BondList, usize, Vec<f64>) {
         let net = Network::triangular(128, 0.7, 3).unwrap();
         let spring = Spring {
             k: 500.0,
@@ -509,6 +566,7 @@ mod tests {
         e.breaker = Some(Breaker::new(1, 1.01));
         e.use_fast_kernel(threads);
         e.fuse = fuse;
+        e.defer_remap = defer;
         assert!(matches!(e.kernel, Kernel::Lattice(_)));
         e.setup();
         let deform = Deform::new(&e.cell, 0.02, 0.001, 1000);
@@ -516,7 +574,11 @@ mod tests {
         for n in 1..=1000 {
             e.step(Some(&deform), n % 100 == 0);
             broken += e.broken_now.len();
+            if n % 100 == 0 {
+                e.settle();
+            }
         }
+        e.settle();
         let (ux, uy) = e.reported_velocities();
         let reported = ux.iter().chain(uy).copied().collect();
         (e.nodes, e.bonds, broken, reported)
@@ -565,6 +627,43 @@ mod tests {
             fused == run(gjf(), true, 2),
             "two threads changed the GJF trajectory"
         );
+    }
+
+    #[test]
+    fn a_remap_left_to_the_next_first_half_gives_the_bits_of_its_own_pass() {
+        let gjf = || crate::integrate::gjf::Gjf::new(0.001, 0.1, 0.1);
+        let plain = run(gjf(), true, 1);
+        for threads in [1, 2] {
+            assert!(
+                plain == run_deferring(gjf(), true, threads, true),
+                "GJF on {threads} threads: the folded remap changed the trajectory"
+            );
+        }
+        let plain = run(lammps_scheme(), true, 1);
+        assert!(
+            plain == run_deferring(lammps_scheme(), false, 2, true),
+            "LAMMPS's scheme: the folded remap changed the trajectory"
+        );
+        // Nothing left pending by a settled engine, and positions differ while one is.
+        let net = Network::triangular(16, 0.8, 1).unwrap();
+        let spring = Spring {
+            k: 500.0,
+            rest_length: 1.0,
+        };
+        let mut e = Engine::with_integrator(&net, spring, gjf(), CounterNoise::new(7));
+        e.defer_remap = true;
+        e.setup();
+        let deform = Deform::new(&e.cell, 0.02, 0.001, 10);
+        e.step(Some(&deform), false);
+        let before = e.nodes.y.clone();
+        e.settle();
+        assert_ne!(
+            before, e.nodes.y,
+            "the settle should carry y into the new box"
+        );
+        let settled = e.nodes.y.clone();
+        e.settle();
+        assert_eq!(settled, e.nodes.y, "a second settle has nothing to do");
     }
 
     #[test]

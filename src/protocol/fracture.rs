@@ -403,7 +403,7 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
                 breaks.record(&mut engine, tags, &mut at, cfg, (step, 0.0), sink)?;
             }
             if tally {
-                check_stable(&engine, n, 0.0, limit)?;
+                check_stable(&engine, n, 0.0, engine.temperature(), limit)?;
                 if n % cfg.thermo == 0 && sink.wants_snapshot(Phase::Equilibrate, n) {
                     sink.snapshot(&snapshot(&engine, Phase::Equilibrate, n, 0.0, tags))?;
                 }
@@ -411,7 +411,7 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             if n % progress_every == 0 {
                 sink.progress(n, total);
             }
-            schedule.after_step(&engine, &at, sink)?;
+            schedule.after_step(&mut engine, &at, sink)?;
         }
 
         // Run 2: the deformation, numbered from step 0.
@@ -443,6 +443,8 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
     } else {
         at.step + 1
     };
+    // The loop below settles the positions before anything reads them.
+    engine.defer_remap = true;
     for n in first..=cfg.deform_steps {
         let tally = n % cfg.thermo == 0;
         let strain_at_check = {
@@ -463,12 +465,15 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             )?;
         }
         if tally {
-            sink.row(&trace_row(&engine, n, cfg.dt, ly0, at.broken_total))?;
+            engine.settle();
+            let row = trace_row(&engine, n, cfg.dt, ly0, at.broken_total);
+            sink.row(&row)?;
             if sink.wants_snapshot(Phase::Deform, n) {
                 let strain = (engine.cell.len[1] - ly0) / ly0;
                 sink.snapshot(&snapshot(&engine, Phase::Deform, n, strain, tags))?;
             }
-            check_stable(&engine, n, (engine.cell.len[1] - ly0) / ly0, limit)?;
+            let strain = (engine.cell.len[1] - ly0) / ly0;
+            check_stable(&engine, n, strain, row.temperature, limit)?;
             if at.stop_at_next_row || sink.done() {
                 break;
             }
@@ -477,9 +482,11 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             sink.progress(at.steps_done, total);
         }
         if n < cfg.deform_steps {
-            schedule.after_step(&engine, &at, sink)?;
+            schedule.after_step(&mut engine, &at, sink)?;
         }
     }
+    engine.settle();
+    engine.defer_remap = false;
     sink.progress(total, total);
     let strain = (engine.cell.len[1] - ly0) / ly0;
     sink.finished(&snapshot(&engine, Phase::Deform, at.step, strain, tags))?;
@@ -515,6 +522,7 @@ impl Breaks {
         (step, strain): (i64, f64),
         sink: &mut dyn RunSink,
     ) -> Result<(), RunError> {
+        engine.settle();
         at.broken_total += engine.broken_now.len() as u64;
         self.rows.clear();
         self.rows
@@ -562,7 +570,7 @@ impl CheckpointSchedule<'_> {
 
     fn after_step<N: Noise + IsSilent, I: Integrator>(
         &self,
-        engine: &Engine<N, I>,
+        engine: &mut Engine<N, I>,
         at: &Progress,
         sink: &mut dyn RunSink,
     ) -> Result<(), RunError> {
@@ -572,6 +580,7 @@ impl CheckpointSchedule<'_> {
             .checkpoint_every
             .is_some_and(|k| at.steps_done.is_multiple_of(k));
         if interrupted || due {
+            engine.settle();
             let mut checkpoint = Checkpoint {
                 scene: self.cfg.clone(),
                 checkpoint_every: self.control.checkpoint_every,
@@ -631,14 +640,14 @@ fn trace_row<N: Noise + IsSilent, I: Integrator>(
     ly0: f64,
     broken: u64,
 ) -> TraceRow {
-    let (stress, stress_virial) = engine.stress();
+    let ((stress, stress_virial), temperature) = engine.stress_and_temperature();
     let ly = engine.cell.len[1];
     TraceRow {
         step,
         time: step as f64 * dt,
         strain: (ly - ly0) / ly0,
         stress,
-        temperature: engine.temperature(),
+        temperature,
         broken,
         stress_virial,
         ly,

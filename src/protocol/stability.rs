@@ -42,17 +42,19 @@ pub(crate) fn jump_limit(cfg: &RunConfig, delay: u64, stiffest: f64, stretch: Op
         .max(crate::units::REST_LENGTH)
 }
 
+/// Whether the run is still physical after `step` (at `strain`), with `temperature` the
+/// engine's kinetic temperature of that step (the trace row's, not computed again).
 pub(crate) fn check_stable<N: Noise + IsSilent, I: Integrator>(
     engine: &Engine<N, I>,
     step: u64,
     strain: f64,
+    temperature: f64,
     limits: Limits,
 ) -> Result<(), RunError> {
     let t = engine.tally;
     let half_box = 0.5 * engine.cell.len[0].min(engine.cell.len[1]);
     let max_length = t.max_length_sq.sqrt();
-    let finite =
-        t.energy.is_finite() && t.virial_yy.is_finite() && engine.temperature().is_finite();
+    let finite = t.energy.is_finite() && t.virial_yy.is_finite() && temperature.is_finite();
     let why = if !finite {
         "positions or velocities are no longer finite"
     } else if max_length > half_box {

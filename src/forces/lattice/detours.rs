@@ -7,12 +7,22 @@
 
 use super::LatticeForces;
 use crate::cell::Cell;
+use crate::parallel::Threads;
+use std::cell::RefCell;
+
+/// Broken bonds per thread below which the searches are not split.
+const MIN_BONDS: usize = 16;
+
+thread_local! {
+    /// Each thread's search scratch, kept between checks.
+    static SEARCH: RefCell<Search> = RefCell::new(Search::default());
+}
 
 /// What a bounded search found.
 enum Reach {
     /// The target, by a path whose bond vectors (minimum image) add up to this (length).
     Found([f64; 2]),
-    /// The whole component of the start (its nodes: [`Search::visited`]).
+    /// The whole component of the start (the nodes [`Search::visited`]).
     Closed,
     /// Neither within the bounds.
     Neither,
@@ -34,7 +44,7 @@ impl Reach {
 /// A breadth-first search's scratch, kept between checks: visit marks by epoch (no clearing),
 /// the queue of visited nodes and each visited node's path vector from the start.
 #[derive(Clone, Debug, Default)]
-pub(super) struct Search {
+struct Search {
     mark: Vec<u32>,
     epoch: u32,
     queue: Vec<usize>,
@@ -48,6 +58,46 @@ struct Ground<'a> {
     cell: &'a Cell,
     x: &'a [f64],
     y: &'a [f64],
+}
+
+impl Ground<'_> {
+    /// Whether removing `broken[k]` provably kept percolation
+    /// ([`LatticeForces::breaks_keep_percolation`]).
+    fn break_keeps(
+        &self,
+        search: &mut Search,
+        broken: &[(usize, usize)],
+        k: usize,
+        caps: Caps,
+    ) -> bool {
+        let (i, j) = broken[k];
+        let (cell, x, y) = (self.cell, self.x, self.y);
+        let half = [0.5 * cell.len[0], 0.5 * cell.len[1]];
+        // The removed bond's vector from j back to i closes the loop of a path from i to j.
+        let back = cell.displacement(x[i], y[i], x[j], y[j]);
+        // A short detour first, then a small piece, then a long detour (the costly search).
+        if let Some(keeps) = search
+            .run(self, i, Some(j), caps.piece)
+            .loop_stays_home(back, half)
+        {
+            return keeps;
+        }
+        let small_piece =
+            [j, i]
+                .into_iter()
+                .any(|end| match search.run(self, end, None, caps.piece) {
+                    Reach::Closed => broken
+                        .iter()
+                        .enumerate()
+                        .all(|(m, &(a, b))| m == k || !(search.visited(a) || search.visited(b))),
+                    _ => false,
+                });
+        small_piece
+            || search
+                .run(self, i, Some(j), caps.detour)
+                .loop_stays_home(back, half)
+                == Some(true)
+    }
 }
 
 impl Search {
@@ -95,10 +145,17 @@ impl Search {
         }
     }
 
-    /// The nodes the last search visited.
-    fn visited(&self) -> &[usize] {
-        &self.queue
+    /// Whether the last search visited `node`.
+    fn visited(&self, node: usize) -> bool {
+        self.mark.get(node) == Some(&self.epoch)
     }
+}
+
+/// The bounds of the searches: a detour's and a small piece's largest node count.
+#[derive(Clone, Copy)]
+struct Caps {
+    detour: usize,
+    piece: usize,
 }
 
 impl LatticeForces {
@@ -114,57 +171,37 @@ impl LatticeForces {
     ///   wrap, and its loss changes no loop of the rest.
     ///
     /// The searches for detours stop after an eighth of the nodes (then the full check
-    /// decides). Below 8 x 8 never (a full check is cheap there).
+    /// decides). Below 8 x 8 never (a full check is cheap there). The broken bonds are searched
+    /// over `threads` (the answer is whether every one keeps, in any grouping).
     pub fn breaks_keep_percolation(
-        &mut self,
+        &self,
         broken: &[(usize, usize)],
         cell: &Cell,
         x: &[f64],
         y: &[f64],
+        threads: &Threads,
     ) -> bool {
         if self.size < 8 {
             return false;
         }
-        let detour_cap = (self.size * self.size / 8).max(64);
-        let piece_cap = (self.size - 1).min(256);
-        let mut search = std::mem::take(&mut self.search);
+        let caps = Caps {
+            detour: (self.size * self.size / 8).max(64),
+            piece: (self.size - 1).min(256),
+        };
         let on = Ground {
             lattice: self,
             cell,
             x,
             y,
         };
-        let half = [0.5 * cell.len[0], 0.5 * cell.len[1]];
-        let keeps = broken.iter().enumerate().all(|(k, &(i, j))| {
-            // The removed bond's vector from j back to i closes the loop of a path from i to j.
-            let back = cell.displacement(x[i], y[i], x[j], y[j]);
-            // A short detour first, then a small piece, then a long detour (the costly search).
-            if let Some(keeps) = search
-                .run(&on, i, Some(j), piece_cap)
-                .loop_stays_home(back, half)
-            {
-                return keeps;
-            }
-            let small_piece =
-                [j, i]
-                    .into_iter()
-                    .any(|end| match search.run(&on, end, None, piece_cap) {
-                        Reach::Closed => {
-                            let piece = search.visited();
-                            broken.iter().enumerate().all(|(m, (a, b))| {
-                                m == k || !(piece.contains(a) || piece.contains(b))
-                            })
-                        }
-                        _ => false,
-                    });
-            small_piece
-                || search
-                    .run(&on, i, Some(j), detour_cap)
-                    .loop_stays_home(back, half)
-                    == Some(true)
-        });
-        self.search = search;
-        keeps
+        threads
+            .map_blocks(broken.len(), MIN_BONDS, |lo, hi| {
+                SEARCH.with_borrow_mut(|search| {
+                    (lo..hi).all(|k| on.break_keeps(search, broken, k, caps))
+                })
+            })
+            .into_iter()
+            .all(|keeps| keeps)
     }
 
     /// The lattice neighbours of a node that an intact bond joins it to (one division, no

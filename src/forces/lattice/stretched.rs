@@ -193,7 +193,16 @@ mod tests {
                 };
                 let maybe = stretched(&mut kernel, 1);
                 assert_eq!(stretched(&mut kernel, 2), maybe, "L {size}: two threads");
-                breaker.check_listed(&net.cell, &net.x, &net.y, &maybe, &mut narrowed, &mut b);
+                let one = crate::parallel::Threads::new(1);
+                breaker.check_listed(
+                    &net.cell,
+                    &net.x,
+                    &net.y,
+                    &maybe,
+                    &mut narrowed,
+                    &mut b,
+                    &one,
+                );
                 assert!(
                     !a.is_empty() || break_length > 1.03,
                     "L {size}: nothing broke at {break_length}"
