@@ -393,7 +393,7 @@ mod tests {
             if std::thread::current().id() == caller {
                 by_caller.fetch_add(hi - lo, Ordering::Relaxed);
             } else {
-                std::thread::sleep(std::time::Duration::from_millis(50));
+                std::thread::sleep(std::time::Duration::from_millis(200));
             }
             // SAFETY: disjoint ranges.
             for h in unsafe { shared.slice(lo, hi) } {

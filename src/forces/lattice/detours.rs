@@ -14,7 +14,8 @@ use std::cell::RefCell;
 const MIN_BONDS: usize = 16;
 
 thread_local! {
-    /// Each thread's search scratch, kept between checks.
+    /// Each thread's search scratch (20 B per node of the network it last searched), kept
+    /// between checks and runs for the thread's life.
     static SEARCH: RefCell<Search> = RefCell::new(Search::default());
 }
 
