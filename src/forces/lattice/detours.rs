@@ -14,7 +14,7 @@ use std::cell::RefCell;
 const MIN_BONDS: usize = 16;
 
 thread_local! {
-    /// Each thread's search scratch (20 B per node of the network it last searched), kept
+    /// Each thread's search scratch (8 B per node of the network it last searched), kept
     /// between checks and runs for the thread's life.
     static SEARCH: RefCell<Search> = RefCell::new(Search::default());
 }
@@ -43,14 +43,16 @@ impl Reach {
 }
 
 /// A breadth-first search's scratch, kept between checks: visit marks by epoch (no clearing),
-/// the queue of visited nodes and each visited node's path vector from the start.
+/// the queue of visited nodes and the node each was reached from.
 #[derive(Clone, Debug, Default)]
 struct Search {
     mark: Vec<u32>,
     epoch: u32,
     queue: Vec<usize>,
-    /// Sum of the minimum-image bond vectors along the search's path to each visited node.
-    path: Vec<[f64; 2]>,
+    /// The node each visited node was reached from (the start: itself).
+    parent: Vec<u32>,
+    /// The path found, from its end back to the start.
+    chain: Vec<usize>,
 }
 
 /// Where a search runs: the slots and the positions that give bond vectors.
@@ -111,14 +113,15 @@ impl Search {
                 mark: vec![0; n],
                 epoch: 0,
                 queue: Vec::new(),
-                path: vec![[0.0; 2]; n],
+                parent: vec![0; n],
+                chain: Vec::new(),
             };
         }
         self.epoch += 1;
         self.queue.clear();
         self.queue.push(start);
         self.mark[start] = self.epoch;
-        self.path[start] = [0.0; 2];
+        self.parent[start] = start as u32;
         let mut head = 0;
         while let Some(&a) = self.queue.get(head) {
             head += 1;
@@ -126,17 +129,14 @@ impl Search {
                 if self.mark[b] == self.epoch {
                     continue;
                 }
-                // The bond vector from a to b.
-                let (dx, dy) = on.cell.displacement(on.x[b], on.y[b], on.x[a], on.y[a]);
-                let path = [self.path[a][0] + dx, self.path[a][1] + dy];
                 if Some(b) == target {
-                    return Reach::Found(path);
+                    return Reach::Found(self.path_vector(on, start, a, b));
                 }
                 if self.queue.len() >= cap {
                     return Reach::Neither;
                 }
                 self.mark[b] = self.epoch;
-                self.path[b] = path;
+                self.parent[b] = a as u32;
                 self.queue.push(b);
             }
         }
@@ -144,6 +144,27 @@ impl Search {
             None => Reach::Closed,
             Some(_) => Reach::Neither,
         }
+    }
+
+    /// The sum of the minimum-image bond vectors along the search's path from `start` to `a`
+    /// and on to `b`, added from the start: positions are read only along the path found, not
+    /// for every node the search visits.
+    fn path_vector(&mut self, on: &Ground, start: usize, a: usize, b: usize) -> [f64; 2] {
+        self.chain.clear();
+        self.chain.push(b);
+        let mut node = a;
+        while node != start {
+            self.chain.push(node);
+            node = self.parent[node] as usize;
+        }
+        self.chain.push(start);
+        self.chain.windows(2).rev().fold([0.0; 2], |path, step| {
+            let (to, from) = (step[0], step[1]);
+            let (dx, dy) = on
+                .cell
+                .displacement(on.x[to], on.y[to], on.x[from], on.y[from]);
+            [path[0] + dx, path[1] + dy]
+        })
     }
 
     /// Whether the last search visited `node`.
