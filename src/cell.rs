@@ -35,14 +35,6 @@ pub struct Remap {
 }
 
 impl Remap {
-    /// The unit box onto itself (x -> x up to rounding): a placeholder where no map applies.
-    pub const IDENTITY: Remap = Remap {
-        inv: [1.0; 2],
-        lo: [0.0; 2],
-        len: [1.0; 2],
-        new_lo: [0.0; 2],
-    };
-
     /// From box `old` into box `new`.
     pub fn between(old: &Cell, new: &Cell) -> Self {
         Remap {

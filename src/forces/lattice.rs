@@ -184,12 +184,14 @@ impl LatticeForces {
                 rows.resize(l);
                 let below = (first + l - 1) % l;
                 self.slot_forces(isa, &consts, [x, y], &mut rows.slots, below);
+                if tally {
+                    rows.load_up(x, y, first);
+                }
                 rows.step_up();
                 for r in first..last {
                     self.slot_forces(isa, &consts, [x, y], &mut rows.slots, r);
                     if tally {
-                        rows.load(Row::Here, x, y, r);
-                        rows.load(Row::Up, x, y, (r + 1) % l);
+                        rows.load_up(x, y, (r + 1) % l);
                         // SAFETY: each row belongs to one block, blocks are disjoint.
                         let row_tally = unsafe { tallies.slice(r, r + 1) };
                         row_tally[0] = self.slot_tally(&consts, rows, r);
@@ -311,12 +313,6 @@ impl LatticeForces {
     }
 }
 
-/// Which padded position row to fill.
-enum Row {
-    Here,
-    Up,
-}
-
 /// One thread's rolling window: padded slot forces of rows r and r - 1 ([direction][component];
 /// index k holds column k - 1, periodically) and, for the tally, padded positions of rows r and
 /// r + 1.
@@ -347,13 +343,11 @@ impl Rows {
         }
     }
 
-    fn load(&mut self, which: Row, x: &[f64], y: &[f64], r: usize) {
+    /// Copies row `r` of the positions into the upper padded row (the tally's; [`Rows::step_up`]
+    /// makes it the row here).
+    fn load_up(&mut self, x: &[f64], y: &[f64], r: usize) {
         let l = self.size;
-        let target = match which {
-            Row::Here => &mut self.here,
-            Row::Up => &mut self.up,
-        };
-        for (t, column) in target.iter_mut().zip([x, y]) {
+        for (t, column) in self.up.iter_mut().zip([x, y]) {
             let row = &column[r * l..(r + 1) * l];
             t[1..l + 1].copy_from_slice(row);
             t[0] = row[l - 1];

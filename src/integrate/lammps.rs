@@ -191,26 +191,25 @@ fn drift_generic(
     remap: Option<&Remap>,
 ) {
     match remap {
-        Some(remap) => drift_lanes::<true>(h, dt, x, v, f, remap),
-        None => drift_lanes::<false>(h, dt, x, v, f, &Remap::IDENTITY),
+        Some(remap) => drift_from(h, dt, x, v, f, |axis, x| remap.apply(axis, x)),
+        None => drift_from(h, dt, x, v, f, |_, x| x),
     }
 }
 
-/// [`drift`], with (`REMAP`) or without the map: two loops, neither branching per node.
+/// [`drift`] from the positions `start(axis, x)`: one loop per map, neither branching per node.
 #[inline(always)]
-fn drift_lanes<const REMAP: bool>(
+fn drift_from(
     h: f64,
     dt: f64,
     x: [&mut [f64]; 2],
     v: [&mut [f64]; 2],
     f: [&[f64]; 2],
-    remap: &Remap,
+    start: impl Fn(usize, f64) -> f64,
 ) {
     for (axis, ((x, v), f)) in x.into_iter().zip(v).zip(f).enumerate() {
         for ((x, v), f) in x.iter_mut().zip(v.iter_mut()).zip(f) {
             *v += h * f;
-            let at = if REMAP { remap.apply(axis, *x) } else { *x };
-            *x = at + dt * *v;
+            *x = start(axis, *x) + dt * *v;
         }
     }
 }
@@ -233,15 +232,17 @@ fn drift_watching_generic(
     remap: Option<&Remap>,
 ) -> bool {
     match remap {
-        Some(remap) => drift_watching_lanes::<true>(h, dt, x, v, f, held, limit, remap),
-        None => drift_watching_lanes::<false>(h, dt, x, v, f, held, limit, &Remap::IDENTITY),
+        Some(remap) => {
+            drift_watching_from(h, dt, x, v, f, held, limit, |axis, x| remap.apply(axis, x))
+        }
+        None => drift_watching_from(h, dt, x, v, f, held, limit, |_, x| x),
     }
 }
 
-/// [`drift_watching`], with (`REMAP`) or without the map.
+/// [`drift_watching`] from the positions `start(axis, x)`.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn drift_watching_lanes<const REMAP: bool>(
+fn drift_watching_from(
     h: f64,
     dt: f64,
     x: [&mut [f64]; 2],
@@ -249,7 +250,7 @@ fn drift_watching_lanes<const REMAP: bool>(
     f: [&[f64]; 2],
     held: [&[f64]; 2],
     limit: f64,
-    remap: &Remap,
+    start: impl Fn(usize, f64) -> f64,
 ) -> bool {
     let ([x, y], [vx, vy], [fx, fy], [hx, hy]) = (x, v, f, held);
     let m = x
@@ -264,11 +265,9 @@ fn drift_watching_lanes<const REMAP: bool>(
     let mut count = 0usize;
     for k in 0..m {
         vx[k] += h * fx[k];
-        let at = if REMAP { remap.apply(0, x[k]) } else { x[k] };
-        x[k] = at + dt * vx[k];
+        x[k] = start(0, x[k]) + dt * vx[k];
         vy[k] += h * fy[k];
-        let at = if REMAP { remap.apply(1, y[k]) } else { y[k] };
-        y[k] = at + dt * vy[k];
+        y[k] = start(1, y[k]) + dt * vy[k];
         count += super::beyond(x[k] - hx[k], y[k] - hy[k], limit);
     }
     count > 0

@@ -52,12 +52,7 @@ impl Deform {
     /// end_of_step of step `n`: map every node to fractional coordinates in the old box (x and
     /// y, as LAMMPS's remap does), set the new box, map back. Velocities are not touched.
     pub fn apply(&self, n: u64, cell: &mut Cell, nodes: &mut Nodes) {
-        self.apply_on(n, cell, nodes, &Threads::new(1));
-    }
-
-    /// [`Deform::apply`] split over `threads` (each node's arithmetic is the same).
-    pub fn apply_on(&self, n: u64, cell: &mut Cell, nodes: &mut Nodes, threads: &Threads) {
-        remap_positions(&self.advance(n, cell), nodes, threads);
+        remap_positions(&self.advance(n, cell), nodes, &Threads::new(1));
     }
 
     /// The box part of [`Deform::apply`]: sets the box after step `n` and returns the map that

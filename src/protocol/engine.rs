@@ -481,7 +481,7 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
 
     /// Kinetic temperature (energy units) of the reported velocities.
     pub fn temperature(&self) -> f64 {
-        self.temperature_of(&self.kinetic_sums())
+        self.temperature_from(&self.kinetic_sums())
     }
 
     /// The tensile stress -P_yy / mu of the last tallied step, with the kinetic part, and its
@@ -489,14 +489,14 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
     /// sum r_y f_y) / (Lx Ly), evaluated as LAMMPS does: the virial of this step's forces, the
     /// velocities after the step, the area after the step's deformation.
     pub fn stress(&self) -> (f64, f64) {
-        self.stress_of_sums(&self.kinetic_sums())
+        self.stress_from(&self.kinetic_sums())
     }
 
     /// [`Engine::stress`] and [`Engine::temperature`] from one pass over the velocities (the
     /// same numbers as the two calls).
     pub fn stress_and_temperature(&self) -> ((f64, f64), f64) {
         let sums = self.kinetic_sums();
-        (self.stress_of_sums(&sums), self.temperature_of(&sums))
+        (self.stress_from(&sums), self.temperature_from(&sums))
     }
 
     fn kinetic_sums(&self) -> KineticSums {
@@ -504,13 +504,13 @@ impl<N: Noise + IsSilent, I: Integrator> Engine<N, I> {
         KineticSums::of(vx, vy, self.mass)
     }
 
-    fn temperature_of(&self, sums: &KineticSums) -> f64 {
+    fn temperature_from(&self, sums: &KineticSums) -> f64 {
         let z_part = self.integrator.reported_z_kinetic();
         let dof = 2.0 * sums.nodes as f64 - 2.0;
         sums.temperature() + if dof > 0.0 { z_part / dof } else { 0.0 }
     }
 
-    fn stress_of_sums(&self, sums: &KineticSums) -> (f64, f64) {
+    fn stress_from(&self, sums: &KineticSums) -> (f64, f64) {
         (
             self.tensile(sums.yy + self.tally.virial_yy),
             self.tensile(self.tally.virial_yy),

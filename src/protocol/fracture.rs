@@ -468,11 +468,10 @@ fn drive<N: Noise + IsSilent, I: Integrator>(
             engine.settle();
             let row = trace_row(&engine, n, cfg.dt, ly0, at.broken_total);
             sink.row(&row)?;
+            let strain = (engine.cell.len[1] - ly0) / ly0;
             if sink.wants_snapshot(Phase::Deform, n) {
-                let strain = (engine.cell.len[1] - ly0) / ly0;
                 sink.snapshot(&snapshot(&engine, Phase::Deform, n, strain, tags))?;
             }
-            let strain = (engine.cell.len[1] - ly0) / ly0;
             check_stable(&engine, n, strain, row.temperature, limit)?;
             if at.stop_at_next_row || sink.done() {
                 break;
