@@ -173,8 +173,8 @@ mod simd {
     const HUGE_RSQ: f64 = 1e30;
 
     /// Runs `full` for every block of `w` items below `m`, then `tail` with the start and
-    /// length of what is left (which the kernels run through zero-padded copies, so every item
-    /// sees the same vector arithmetic wherever a range starts or ends).
+    /// length of what is left (which the kernels run as a vector with the other lanes zero, so
+    /// every item sees the same vector arithmetic wherever a range starts or ends).
     macro_rules! for_blocks {
         ($m:expr, $w:expr, |$b:ident| $full:block, |$start:ident, $k:ident| $tail:block) => {{
             let whole = $m / $w * $w;
@@ -222,7 +222,9 @@ mod simd {
         };
     }
 
-    /// The side-by-side loop of one vector unit.
+    /// The side-by-side loop of one vector unit: whole vectors, then the rest through the
+    /// kernel's lane mask (masked-off lanes load as zero and are not stored, so every bond sees
+    /// the same vector arithmetic wherever a run starts or ends).
     macro_rules! side_by_side_loop {
         ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
             #[target_feature(enable = $features)]
@@ -243,25 +245,18 @@ mod simd {
                             present.as_ptr().add(b),
                             px.as_mut_ptr().add(b),
                             py.as_mut_ptr().add(b),
+                            $w,
                         )
                     },
                     |b, k| {
-                        // Padding bonds are absent: zero force, dropped.
-                        let mut te = [[0.0f64; $w]; 4];
-                        for (t, e) in te.iter_mut().zip(ends) {
-                            t[..k].copy_from_slice(&e[b..b + k]);
-                        }
-                        let (mut tk, mut tx, mut ty) = ([0u8; $w], [0.0f64; $w], [0.0f64; $w]);
-                        tk[..k].copy_from_slice(&present[b..b + k]);
                         $kernel(
                             c,
-                            te.each_ref().map(|t| t.as_ptr()),
-                            tk.as_ptr(),
-                            tx.as_mut_ptr(),
-                            ty.as_mut_ptr(),
-                        );
-                        px[b..b + k].copy_from_slice(&tx[..k]);
-                        py[b..b + k].copy_from_slice(&ty[..k]);
+                            ends.map(|e| e.as_ptr().add(b)),
+                            present.as_ptr().add(b),
+                            px.as_mut_ptr().add(b),
+                            py.as_mut_ptr().add(b),
+                            k,
+                        )
                     }
                 )
             }
@@ -342,7 +337,8 @@ mod simd {
         );
     }
 
-    /// Eight bonds with their ends side by side in columns (xi, yi, xj, yj).
+    /// The first `lanes` (at most eight) bonds with their ends side by side in columns (xi, yi,
+    /// xj, yj); the other lanes are neither read nor written.
     #[inline]
     #[target_feature(enable = "avx512f")]
     unsafe fn side_by_side8(
@@ -351,15 +347,27 @@ mod simd {
         present: *const u8,
         px: *mut f64,
         py: *mut f64,
+        lanes: usize,
     ) {
-        let [xi, yi, xj, yj] = ends.map(|e| _mm512_loadu_pd(e));
-        let keep = _mm512_cmpneq_epi64_mask(
-            _mm512_cvtepu8_epi64(_mm_loadl_epi64(present as *const __m128i)),
-            _mm512_setzero_si512(),
-        );
-        let (fx, fy) = spring8(c, _mm512_sub_pd(xi, xj), _mm512_sub_pd(yi, yj), keep);
-        _mm512_storeu_pd(px, fx);
-        _mm512_storeu_pd(py, fy);
+        if lanes == 8 {
+            let [xi, yi, xj, yj] = ends.map(|e| _mm512_loadu_pd(e));
+            let keep = _mm512_cmpneq_epi64_mask(
+                _mm512_cvtepu8_epi64(_mm_loadl_epi64(present as *const __m128i)),
+                _mm512_setzero_si512(),
+            );
+            let (fx, fy) = spring8(c, _mm512_sub_pd(xi, xj), _mm512_sub_pd(yi, yj), keep);
+            _mm512_storeu_pd(px, fx);
+            _mm512_storeu_pd(py, fy);
+        } else {
+            let some = (1u8 << lanes) - 1;
+            let [xi, yi, xj, yj] = ends.map(|e| _mm512_maskz_loadu_pd(some, e));
+            let keep = (0..lanes).fold(0u8, |keep, b| {
+                keep | (u8::from(present.add(b).read() != 0) << b)
+            });
+            let (fx, fy) = spring8(c, _mm512_sub_pd(xi, xj), _mm512_sub_pd(yi, yj), keep);
+            _mm512_mask_storeu_pd(px, some, fx);
+            _mm512_mask_storeu_pd(py, some, fy);
+        }
     }
 
     /// The minimum image of four separations.
@@ -438,7 +446,8 @@ mod simd {
         );
     }
 
-    /// Four bonds with their ends side by side in columns (xi, yi, xj, yj).
+    /// The first `lanes` (at most four) bonds with their ends side by side in columns (xi, yi,
+    /// xj, yj); the other lanes are neither read nor written.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     unsafe fn side_by_side4(
@@ -447,15 +456,28 @@ mod simd {
         present: *const u8,
         px: *mut f64,
         py: *mut f64,
+        lanes: usize,
     ) {
-        let [xi, yi, xj, yj] = ends.map(|e| _mm256_loadu_pd(e));
-        let bytes =
-            _mm256_cvtepu8_epi64(_mm_cvtsi32_si128((present as *const i32).read_unaligned()));
-        let absent = _mm256_cmpeq_epi64(bytes, _mm256_setzero_si256());
-        let keep = _mm256_castsi256_pd(_mm256_xor_si256(absent, _mm256_set1_epi64x(-1)));
-        let (fx, fy) = spring4(c, _mm256_sub_pd(xi, xj), _mm256_sub_pd(yi, yj), keep);
-        _mm256_storeu_pd(px, fx);
-        _mm256_storeu_pd(py, fy);
+        if lanes == 4 {
+            let [xi, yi, xj, yj] = ends.map(|e| _mm256_loadu_pd(e));
+            let bytes =
+                _mm256_cvtepu8_epi64(_mm_cvtsi32_si128((present as *const i32).read_unaligned()));
+            let absent = _mm256_cmpeq_epi64(bytes, _mm256_setzero_si256());
+            let keep = _mm256_castsi256_pd(_mm256_xor_si256(absent, _mm256_set1_epi64x(-1)));
+            let (fx, fy) = spring4(c, _mm256_sub_pd(xi, xj), _mm256_sub_pd(yi, yj), keep);
+            _mm256_storeu_pd(px, fx);
+            _mm256_storeu_pd(py, fy);
+        } else {
+            let lane = |b: usize, on: bool| if b < lanes && on { -1 } else { 0 };
+            let some =
+                _mm256_set_epi64x(lane(3, true), lane(2, true), lane(1, true), lane(0, true));
+            let kept = |b: usize| lane(b, b < lanes && present.add(b).read() != 0);
+            let keep = _mm256_castsi256_pd(_mm256_set_epi64x(kept(3), kept(2), kept(1), kept(0)));
+            let [xi, yi, xj, yj] = ends.map(|e| _mm256_maskload_pd(e, some));
+            let (fx, fy) = spring4(c, _mm256_sub_pd(xi, xj), _mm256_sub_pd(yi, yj), keep);
+            _mm256_maskstore_pd(px, some, fx);
+            _mm256_maskstore_pd(py, some, fy);
+        }
     }
 }
 
@@ -561,8 +583,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn side_by_side_bonds_agree_with_gathered_ones_and_absent_slots_give_zero() {
+    /// The scene's bonds with their ends side by side (x_i, y_i, x_j, y_j), every third one
+    /// absent, and the constants of a spring in its box.
+    fn side_by_side_scene() -> (BondConsts, [Vec<f64>; 4], Vec<u8>) {
         let (cell, x, y, bi, bj) = scene();
         let c = BondConsts::new(
             Spring {
@@ -573,13 +596,20 @@ mod tests {
         );
         let column =
             |v: &[f64], idx: &[u32]| idx.iter().map(|&k| v[k as usize]).collect::<Vec<_>>();
-        let (xi, yi, xj, yj) = (
+        let ends = [
             column(&x, &bi),
             column(&y, &bi),
             column(&x, &bj),
             column(&y, &bj),
-        );
-        let present: Vec<u8> = (0..bi.len()).map(|b| (b % 3 != 1) as u8).collect();
+        ];
+        let present = (0..bi.len()).map(|b| (b % 3 != 1) as u8).collect();
+        (c, ends, present)
+    }
+
+    #[test]
+    fn side_by_side_bonds_agree_with_gathered_ones_and_absent_slots_give_zero() {
+        let (_, x, y, bi, bj) = scene();
+        let (c, [xi, yi, xj, yj], present) = side_by_side_scene();
         for isa in usable() {
             let mut want = vec![[0.0; 2]; bi.len()];
             unsafe { gathered(Isa::Portable, &c, &x, &y, &bi, &bj, &mut want) };
@@ -596,6 +626,41 @@ mod tests {
                             "{isa:?} bond {b}: {got} vs {want}"
                         );
                     }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_short_side_by_side_run_gives_the_bits_of_a_long_one_and_writes_only_its_own() {
+        let (c, ends, present) = side_by_side_scene();
+        let m = present.len();
+        for isa in usable() {
+            let (mut px, mut py) = (vec![0.0; m], vec![0.0; m]);
+            let all = ends.each_ref().map(|e| &e[..]);
+            unsafe { side_by_side(isa, &c, all, &present, &mut px, &mut py) };
+            // Runs of every length up to two vectors and more, at odd starts.
+            for (start, len) in (1..=19).map(|len| (3 + 7 * len, len)) {
+                let run = start..start + len;
+                let (mut qx, mut qy) = (vec![7.0; m], vec![7.0; m]);
+                let part = ends.each_ref().map(|e| &e[run.clone()]);
+                unsafe {
+                    side_by_side(
+                        isa,
+                        &c,
+                        part,
+                        &present[run.clone()],
+                        &mut qx[run.clone()],
+                        &mut qy[run.clone()],
+                    )
+                };
+                for b in 0..m {
+                    let want = if run.contains(&b) {
+                        [px[b], py[b]]
+                    } else {
+                        [7.0, 7.0]
+                    };
+                    assert_eq!([qx[b], qy[b]], want, "{isa:?} run {run:?}, bond {b}");
                 }
             }
         }

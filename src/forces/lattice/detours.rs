@@ -14,41 +14,33 @@ use std::cell::RefCell;
 const MIN_BONDS: usize = 16;
 
 thread_local! {
-    /// Each thread's search scratch (8 B per node of the network it last searched), kept
-    /// between checks and runs for the thread's life.
-    static SEARCH: RefCell<Search> = RefCell::new(Search::default());
+    /// Each thread's two search scratches (one from each end of a broken bond; 8 B per node
+    /// each, of the network it last searched), kept between checks and runs for the thread's
+    /// life.
+    static SEARCH: RefCell<[Search; 2]> = RefCell::new(Default::default());
 }
 
 /// What a bounded search found.
+#[derive(Debug, PartialEq)]
 enum Reach {
     /// The target, by a path whose bond vectors (minimum image) add up to this (length).
     Found([f64; 2]),
-    /// The whole component of the start (the nodes [`Search::visited`]).
+    /// The whole component of the start (the nodes [`Search::visited`]), without the target.
     Closed,
-    /// Neither within the bounds.
+    /// Neither within the bound: the component has at least that many nodes.
     Neither,
 }
 
-impl Reach {
-    /// For a detour found: whether, closed by the removed bond's vector `back`, it makes a loop
-    /// that does not wind around the box (`half`: half the box lengths).
-    fn loop_stays_home(&self, back: (f64, f64), half: [f64; 2]) -> Option<bool> {
-        match self {
-            Reach::Found(path) => {
-                Some((path[0] + back.0).abs() < half[0] && (path[1] + back.1).abs() < half[1])
-            }
-            _ => None,
-        }
-    }
-}
-
 /// A breadth-first search's scratch, kept between checks: visit marks by epoch (no clearing),
-/// the queue of visited nodes and the node each was reached from.
+/// the queue of visited nodes and the node each was reached from. A search stopped by its
+/// bound can go on with a larger one.
 #[derive(Clone, Debug, Default)]
 struct Search {
     mark: Vec<u32>,
     epoch: u32,
     queue: Vec<usize>,
+    /// The queue position of the next node to expand.
+    head: usize,
     /// The node each visited node was reached from (the start: itself).
     parent: Vec<u32>,
     /// The path found, from its end back to the start.
@@ -68,7 +60,7 @@ impl Ground<'_> {
     /// ([`LatticeForces::breaks_keep_percolation`]).
     fn break_keeps(
         &self,
-        search: &mut Search,
+        [near, far]: &mut [Search; 2],
         broken: &[(usize, usize)],
         k: usize,
         caps: Caps,
@@ -76,55 +68,65 @@ impl Ground<'_> {
         let (i, j) = broken[k];
         let (cell, x, y) = (self.cell, self.x, self.y);
         let half = [0.5 * cell.len[0], 0.5 * cell.len[1]];
-        // The removed bond's vector from j back to i closes the loop of a path from i to j.
+        // The removed bond's vector from j back to i closes the loop of a path from i to j:
+        // whether that loop does not wind around the box.
         let back = cell.displacement(x[i], y[i], x[j], y[j]);
-        // A short detour first, then a small piece, then a long detour (the costly search).
-        if let Some(keeps) = search
-            .run(self, i, Some(j), caps.piece)
-            .loop_stays_home(back, half)
-        {
-            return keeps;
+        let stays_home = |path: [f64; 2]| {
+            (path[0] + back.0).abs() < half[0] && (path[1] + back.1).abs() < half[1]
+        };
+        // A piece that the last search closed, which no other removed bond touches.
+        let alone = |search: &Search| {
+            broken
+                .iter()
+                .enumerate()
+                .all(|(m, &(a, b))| m == k || !(search.visited(a) || search.visited(b)))
+        };
+        // A short detour first; a search that closes i's piece without j has shown the bond
+        // was a bridge (no detour at all), and whether that piece is small.
+        near.begin(self, i);
+        let i_piece_small = match near.proceed(self, Some(j), caps.piece) {
+            Reach::Found(path) => return stays_home(path),
+            Reach::Closed => alone(near),
+            Reach::Neither => false,
+        };
+        if i_piece_small {
+            return true;
         }
-        let small_piece =
-            [j, i]
-                .into_iter()
-                .any(|end| match search.run(self, end, None, caps.piece) {
-                    Reach::Closed => broken
-                        .iter()
-                        .enumerate()
-                        .all(|(m, &(a, b))| m == k || !(search.visited(a) || search.visited(b))),
-                    _ => false,
-                });
-        small_piece
-            || search
-                .run(self, i, Some(j), caps.detour)
-                .loop_stays_home(back, half)
-                == Some(true)
+        far.begin(self, j);
+        if matches!(far.proceed(self, None, caps.piece), Reach::Closed) && alone(far) {
+            return true;
+        }
+        // A long detour (the costly search), going on from where the short one stopped.
+        near.head < near.queue.len()
+            && matches!(near.proceed(self, Some(j), caps.detour), Reach::Found(path) if stays_home(path))
     }
 }
 
 impl Search {
-    /// Breadth-first search from `start` over intact bonds, visiting at most `cap` nodes: with
-    /// a `target`, until it is reached; without, the whole component of `start`.
-    fn run(&mut self, on: &Ground, start: usize, target: Option<usize>, cap: usize) -> Reach {
+    /// A new search from `start`.
+    fn begin(&mut self, on: &Ground, start: usize) {
         let n = on.x.len();
         if self.mark.len() != n || self.epoch == u32::MAX {
             *self = Search {
                 mark: vec![0; n],
-                epoch: 0,
-                queue: Vec::new(),
                 parent: vec![0; n],
-                chain: Vec::new(),
+                ..Search::default()
             };
         }
         self.epoch += 1;
         self.queue.clear();
         self.queue.push(start);
+        self.head = 0;
         self.mark[start] = self.epoch;
         self.parent[start] = start as u32;
-        let mut head = 0;
-        while let Some(&a) = self.queue.get(head) {
-            head += 1;
+    }
+
+    /// Goes on breadth first over intact bonds until `cap` nodes are visited: with a `target`,
+    /// until it is reached; without, through the whole component of the start. A search
+    /// stopped by its cap goes on, with a larger one, exactly as one begun with it.
+    fn proceed(&mut self, on: &Ground, target: Option<usize>, cap: usize) -> Reach {
+        let start = self.queue[0];
+        while let Some(&a) = self.queue.get(self.head) {
             for b in on.lattice.bonded_neighbours(a) {
                 if self.mark[b] == self.epoch {
                     continue;
@@ -133,17 +135,16 @@ impl Search {
                     return Reach::Found(self.path_vector(on, start, a, b));
                 }
                 if self.queue.len() >= cap {
+                    // `a` is expanded again from its first neighbour when the search goes on.
                     return Reach::Neither;
                 }
                 self.mark[b] = self.epoch;
                 self.parent[b] = a as u32;
                 self.queue.push(b);
             }
+            self.head += 1;
         }
-        match target {
-            None => Reach::Closed,
-            Some(_) => Reach::Neither,
-        }
+        Reach::Closed
     }
 
     /// The sum of the minimum-image bond vectors along the search's path from `start` to `a`
@@ -218,8 +219,8 @@ impl LatticeForces {
         };
         threads
             .map_blocks(broken.len(), MIN_BONDS, |lo, hi| {
-                SEARCH.with_borrow_mut(|search| {
-                    (lo..hi).all(|k| on.break_keeps(search, broken, k, caps))
+                SEARCH.with_borrow_mut(|searches| {
+                    (lo..hi).all(|k| on.break_keeps(searches, broken, k, caps))
                 })
             })
             .into_iter()
@@ -258,5 +259,45 @@ impl LatticeForces {
             .into_iter()
             .filter(move |&(_, owner, d)| self.present[d][owner] != 0)
             .map(|(neighbour, _, _)| neighbour)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::forces::BondList;
+
+    #[test]
+    fn a_search_gone_on_with_a_larger_cap_is_the_search_begun_with_it() {
+        let net = super::super::tests::jiggled(32, 0.6, 5, 0.06);
+        let kernel = LatticeForces::new(net.n_nodes(), &BondList::from_bonds(&net.bonds)).unwrap();
+        let on = Ground {
+            lattice: &kernel,
+            cell: &net.cell,
+            x: &net.x,
+            y: &net.y,
+        };
+        let (mut fresh, mut staged) = (Search::default(), Search::default());
+        let mut outcomes = [0; 3];
+        // Searches for a far node, and through the whole piece of every node (some small).
+        let targeted = (0..60).map(|k| (k * 17 % 1024, Some((k * 389 + 500) % 1024)));
+        for (start, target) in targeted.chain((0..1024).map(|k| (k, None))) {
+            fresh.begin(&on, start);
+            let want = fresh.proceed(&on, target, 300);
+            staged.begin(&on, start);
+            let first = staged.proceed(&on, target, 7);
+            let got = match first {
+                Reach::Neither => staged.proceed(&on, target, 300),
+                done => done,
+            };
+            assert_eq!(got, want, "from {start} to {target:?}");
+            assert_eq!(staged.queue, fresh.queue, "from {start} to {target:?}");
+            outcomes[match want {
+                Reach::Found(_) => 0,
+                Reach::Closed => 1,
+                Reach::Neither => 2,
+            }] += 1;
+        }
+        assert!(outcomes.iter().all(|&n| n > 0), "{outcomes:?}");
     }
 }
