@@ -81,23 +81,21 @@ impl Ground<'_> {
                 .enumerate()
                 .all(|(m, &(a, b))| m == k || !(search.visited(a) || search.visited(b)))
         };
-        // A short detour first; a search that closes i's piece without j has shown the bond
-        // was a bridge (no detour at all), and whether that piece is small.
+        // A short detour first. A search that closes i's piece without j has shown that the
+        // bond was a bridge (no detour at all) and whether that piece is small.
         near.begin(self, i);
-        let i_piece_small = match near.proceed(self, Some(j), caps.piece) {
+        let short = near.proceed(self, Some(j), caps.piece);
+        match short {
             Reach::Found(path) => return stays_home(path),
-            Reach::Closed => alone(near),
-            Reach::Neither => false,
-        };
-        if i_piece_small {
-            return true;
+            Reach::Closed if alone(near) => return true,
+            _ => {}
         }
         far.begin(self, j);
         if matches!(far.proceed(self, None, caps.piece), Reach::Closed) && alone(far) {
             return true;
         }
         // A long detour (the costly search), going on from where the short one stopped.
-        near.head < near.queue.len()
+        short == Reach::Neither
             && matches!(near.proceed(self, Some(j), caps.detour), Reach::Found(path) if stays_home(path))
     }
 }
