@@ -12,8 +12,11 @@
 //! Every bond goes through the same vector code (the tail of a range is padded to a full
 //! vector), so the result does not depend on how bonds are split over threads; it may differ in
 //! the last bits between vector units (AVX-512, AVX2, portable).
+//!
+//! On a tallying step the side-by-side kernel also sums the spring tally of its slots while
+//! they are in registers ([`SlotSums`]), in a fixed lane order that no vector unit changes.
 
-use super::Spring;
+use super::{Spring, SpringTally};
 use crate::cell::Cell;
 use crate::simd::Isa;
 
@@ -101,9 +104,69 @@ pub fn gathered_by_kind(
     }
 }
 
+/// Lanes of a [`SlotSums`].
+pub const SUM_LANES: usize = 8;
+
+/// The spring tally of runs of slots, summed lane by lane: slot s of a row adds to lane
+/// s mod [`SUM_LANES`], in increasing s, so the sums are the same additions in the same order on
+/// every vector unit and however a row is cut into runs.
+///
+/// Per slot with bond vector d (minimum image) and force f = d fbond on its owner: energy
+/// K (r - r0)^2 = |f|^2 / (4K) (|f| = 2K |r - r0|, no square root), virial d_x f_x and d_y f_y
+/// (LAMMPS's `virial[0]`, `virial[1]`) and, for present slots, r^2 (the largest kept). Absent
+/// slots have f = 0 and add nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SlotSums {
+    /// Per lane: energy (energy), virial xx and yy (energy), largest r^2 (length^2).
+    lanes: [[f64; SUM_LANES]; 4],
+}
+
+impl SlotSums {
+    /// The tally: the lanes added in lane order.
+    pub fn total(&self) -> SpringTally {
+        let add = |lanes: &[f64; SUM_LANES]| lanes.iter().fold(0.0, |sum, v| sum + v);
+        let [energy, xx, yy, longest] = &self.lanes;
+        SpringTally {
+            energy: add(energy),
+            virial_xx: add(xx),
+            virial_yy: add(yy),
+            max_length_sq: longest.iter().fold(0.0f64, |m, &v| m.max(v)),
+        }
+    }
+
+    /// Adds one slot of folded bond vector (dx, dy), force (fx, fy) and presence to `lane`.
+    #[inline(always)]
+    fn add(
+        &mut self,
+        lane: usize,
+        c: &BondConsts,
+        [dx, dy]: [f64; 2],
+        [fx, fy]: [f64; 2],
+        present: bool,
+    ) {
+        let [energy, xx, yy, longest] = &mut self.lanes;
+        // 1 / (4K) = -1 / (2 k2), k2 = -2K.
+        energy[lane] += (fx * fx + fy * fy) * (-0.5 / c.k2);
+        xx[lane] += dx * fx;
+        yy[lane] += dy * fy;
+        let rsq = if present { dx * dx + dy * dy } else { 0.0 };
+        longest[lane] = longest[lane].max(rsq);
+    }
+
+    /// The sums with lane k holding lane (k + by) mod [`SUM_LANES`] of these.
+    fn rotated(&self, by: usize) -> Self {
+        SlotSums {
+            lanes: self
+                .lanes
+                .map(|q| std::array::from_fn(|k| q[(k + by) % SUM_LANES])),
+        }
+    }
+}
+
 /// Bond forces for bonds whose ends lie side by side in columns: bond b joins
 /// (ends[0][b], ends[1][b]) to (ends[2][b], ends[3][b]) if `present[b]` is non-zero; absent
-/// bonds get zero force.
+/// bonds get zero force. With `tally` = (sums, lane), bond b also adds to `sums` in lane
+/// (lane + b) mod [`SUM_LANES`] (the lane of the run's first slot given).
 ///
 /// # Safety
 /// `isa` must be supported by this CPU.
@@ -114,20 +177,67 @@ pub unsafe fn side_by_side(
     present: &[u8],
     px: &mut [f64],
     py: &mut [f64],
+    tally: Option<(&mut SlotSums, usize)>,
 ) {
     let m = px.len();
     assert!(
         py.len() == m && present.len() >= m && ends.iter().all(|e| e.len() >= m),
         "columns shorter than the output"
     );
-    match isa {
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx512 => simd::side_by_side_avx512(c, ends, present, px, py),
-        #[cfg(target_arch = "x86_64")]
-        Isa::Avx2 => simd::side_by_side_avx2(c, ends, present, px, py),
-        _ => {
+    let first = tally.as_ref().map_or(0, |(_, lane)| lane % SUM_LANES);
+    match tally {
+        None => side_by_side_summing::<false>(isa, c, ends, present, px, py, None),
+        Some((sums, _)) if first == 0 => {
+            side_by_side_summing::<true>(isa, c, ends, present, px, py, Some(sums))
+        }
+        Some((sums, _)) if m < SUM_LANES => {
+            // A short run off lane 0 (a wrapped column): the same additions slot by slot.
+            side_by_side_summing::<false>(isa, c, ends, present, px, py, None);
             let [xi, yi, xj, yj] = ends;
             for b in 0..m {
+                let d = [
+                    fold(xi[b] - xj[b], c.len[0], c.half[0]),
+                    fold(yi[b] - yj[b], c.len[1], c.half[1]),
+                ];
+                sums.add(
+                    (first + b) % SUM_LANES,
+                    c,
+                    d,
+                    [px[b], py[b]],
+                    present[b] != 0,
+                );
+            }
+        }
+        Some((sums, _)) => {
+            let mut frame = sums.rotated(first);
+            side_by_side_summing::<true>(isa, c, ends, present, px, py, Some(&mut frame));
+            *sums = frame.rotated(SUM_LANES - first);
+        }
+    }
+}
+
+/// [`side_by_side`] with the sums (when `TALLY`) in lane b mod [`SUM_LANES`] for bond b.
+///
+/// # Safety
+/// As [`side_by_side`]; the columns checked by it; `sums` given when `TALLY`.
+unsafe fn side_by_side_summing<const TALLY: bool>(
+    isa: Isa,
+    c: &BondConsts,
+    ends: [&[f64]; 4],
+    present: &[u8],
+    px: &mut [f64],
+    py: &mut [f64],
+    sums: Option<&mut SlotSums>,
+) {
+    match isa {
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx512 => simd::side_by_side_avx512::<TALLY>(c, ends, present, px, py, sums),
+        #[cfg(target_arch = "x86_64")]
+        Isa::Avx2 => simd::side_by_side_avx2::<TALLY>(c, ends, present, px, py, sums),
+        _ => {
+            let [xi, yi, xj, yj] = ends;
+            let mut sums = sums;
+            for b in 0..px.len() {
                 let (dx, dy) = (
                     fold(xi[b] - xj[b], c.len[0], c.half[0]),
                     fold(yi[b] - yj[b], c.len[1], c.half[1]),
@@ -137,6 +247,9 @@ pub unsafe fn side_by_side(
                 } else {
                     [0.0; 2]
                 };
+                if let Some(sums) = sums.as_deref_mut() {
+                    sums.add(b % SUM_LANES, c, [dx, dy], [px[b], py[b]], present[b] != 0);
+                }
             }
         }
     }
@@ -163,7 +276,7 @@ fn exact(c: &BondConsts, dx: f64, dy: f64) -> [f64; 2] {
 
 #[cfg(target_arch = "x86_64")]
 mod simd {
-    use super::BondConsts;
+    use super::{BondConsts, SlotSums, SUM_LANES};
     use std::arch::x86_64::*;
 
     /// Below this r^2 (r < 1e-15) the estimate is not used: the hardware takes subnormal
@@ -224,49 +337,87 @@ mod simd {
 
     /// The side-by-side loop of one vector unit: whole vectors, then the rest through the
     /// kernel's lane mask (masked-off lanes load as zero and are not stored, so every bond sees
-    /// the same vector arithmetic wherever a run starts or ends).
+    /// the same vector arithmetic wherever a run starts or ends). With `TALLY` the sums ride in
+    /// registers, `SUM_LANES / w` vectors per quantity, and vector k of the run adds to part
+    /// k mod `SUM_LANES / w` (lane b mod `SUM_LANES` for bond b).
     macro_rules! side_by_side_loop {
-        ($name:ident, $features:literal, $w:literal, $kernel:ident) => {
+        ($name:ident, $features:literal, $w:literal, $vector:ty, $load:ident, $store:ident, $zero:ident, $kernel:ident) => {
             #[target_feature(enable = $features)]
-            pub unsafe fn $name(
+            #[allow(clippy::modulo_one)] // one part when the vector holds every lane
+            pub unsafe fn $name<const TALLY: bool>(
                 c: &BondConsts,
                 ends: [&[f64]; 4],
                 present: &[u8],
                 px: &mut [f64],
                 py: &mut [f64],
+                mut sums: Option<&mut SlotSums>,
             ) {
+                const PARTS: usize = SUM_LANES / $w;
+                let mut acc: [[$vector; 4]; PARTS] = std::array::from_fn(|part| {
+                    std::array::from_fn(|q| match sums.as_deref() {
+                        Some(sums) if TALLY => $load(sums.lanes[q].as_ptr().add(part * $w)),
+                        _ => $zero(),
+                    })
+                });
                 for_blocks!(
                     px.len(),
                     $w,
                     |b| {
-                        $kernel(
+                        $kernel::<TALLY>(
                             c,
                             ends.map(|e| e.as_ptr().add(b)),
                             present.as_ptr().add(b),
                             px.as_mut_ptr().add(b),
                             py.as_mut_ptr().add(b),
                             $w,
+                            &mut acc[b / $w % PARTS],
                         )
                     },
                     |b, k| {
-                        $kernel(
+                        $kernel::<TALLY>(
                             c,
                             ends.map(|e| e.as_ptr().add(b)),
                             present.as_ptr().add(b),
                             px.as_mut_ptr().add(b),
                             py.as_mut_ptr().add(b),
                             k,
+                            &mut acc[b / $w % PARTS],
                         )
                     }
-                )
+                );
+                if let Some(sums) = sums.as_deref_mut().filter(|_| TALLY) {
+                    for (part, vectors) in acc.iter().enumerate() {
+                        for (q, &v) in vectors.iter().enumerate() {
+                            $store(sums.lanes[q].as_mut_ptr().add(part * $w), v);
+                        }
+                    }
+                }
             }
         };
     }
 
     gathered_loop!(gathered_avx512, "avx512f", 8, gathered8);
     gathered_loop!(gathered_avx2, "avx2,fma", 4, gathered4);
-    side_by_side_loop!(side_by_side_avx512, "avx512f", 8, side_by_side8);
-    side_by_side_loop!(side_by_side_avx2, "avx2,fma", 4, side_by_side4);
+    side_by_side_loop!(
+        side_by_side_avx512,
+        "avx512f",
+        8,
+        __m512d,
+        _mm512_loadu_pd,
+        _mm512_storeu_pd,
+        _mm512_setzero_pd,
+        side_by_side8
+    );
+    side_by_side_loop!(
+        side_by_side_avx2,
+        "avx2,fma",
+        4,
+        __m256d,
+        _mm256_loadu_pd,
+        _mm256_storeu_pd,
+        _mm256_setzero_pd,
+        side_by_side4
+    );
 
     /// The minimum image of eight separations.
     #[inline]
@@ -278,14 +429,12 @@ mod simd {
         _mm512_mask_add_pd(d, _mm512_cmp_pd_mask::<_CMP_LT_OQ>(d, minus_half), d, len)
     }
 
-    /// Eight bond forces from raw separations: fold, rsq^(-1/2) by estimate and two Newton
+    /// Eight bond forces from minimum-image separations: rsq^(-1/2) by estimate and two Newton
     /// steps (exact for r < 1e-15), fbond = -2K (1 - r0 / r); zero where `keep` is clear or
     /// the bond has no length.
     #[inline]
     #[target_feature(enable = "avx512f")]
     fn spring8(c: &BondConsts, dx: __m512d, dy: __m512d, keep: __mmask8) -> (__m512d, __m512d) {
-        let dx = fold8(dx, c.len[0], c.half[0]);
-        let dy = fold8(dy, c.len[1], c.half[1]);
         let rsq = _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dx, dx));
         let half_rsq = _mm512_mul_pd(_mm512_set1_pd(0.5), rsq);
         let mut inv_r = _mm512_rsqrt14_pd(rsq);
@@ -327,6 +476,10 @@ mod simd {
             _mm512_i32gather_pd::<8>(vi, y.as_ptr()),
             _mm512_i32gather_pd::<8>(vj, y.as_ptr()),
         );
+        let (dx, dy) = (
+            fold8(dx, c.len[0], c.half[0]),
+            fold8(dy, c.len[1], c.half[1]),
+        );
         let (fx, fy) = spring8(c, dx, dy, 0xff);
         let first = _mm512_set_epi64(11, 3, 10, 2, 9, 1, 8, 0);
         let second = _mm512_set_epi64(15, 7, 14, 6, 13, 5, 12, 4);
@@ -338,35 +491,53 @@ mod simd {
     }
 
     /// The first `lanes` (at most eight) bonds with their ends side by side in columns (xi, yi,
-    /// xj, yj); the other lanes are neither read nor written.
+    /// xj, yj); the other lanes are neither read nor written. With `TALLY` each bond also adds
+    /// to its lane of `sums` (energy, virial xx, virial yy, largest r^2), the masked-off lanes
+    /// adding zero.
     #[inline]
     #[target_feature(enable = "avx512f")]
-    unsafe fn side_by_side8(
+    unsafe fn side_by_side8<const TALLY: bool>(
         c: &BondConsts,
         ends: [*const f64; 4],
         present: *const u8,
         px: *mut f64,
         py: *mut f64,
         lanes: usize,
+        sums: &mut [__m512d; 4],
     ) {
-        if lanes == 8 {
-            let [xi, yi, xj, yj] = ends.map(|e| _mm512_loadu_pd(e));
+        let (some, [xi, yi, xj, yj], keep) = if lanes == 8 {
             let keep = _mm512_cmpneq_epi64_mask(
                 _mm512_cvtepu8_epi64(_mm_loadl_epi64(present as *const __m128i)),
                 _mm512_setzero_si512(),
             );
-            let (fx, fy) = spring8(c, _mm512_sub_pd(xi, xj), _mm512_sub_pd(yi, yj), keep);
-            _mm512_storeu_pd(px, fx);
-            _mm512_storeu_pd(py, fy);
+            (0xff, ends.map(|e| _mm512_loadu_pd(e)), keep)
         } else {
             let some = (1u8 << lanes) - 1;
-            let [xi, yi, xj, yj] = ends.map(|e| _mm512_maskz_loadu_pd(some, e));
             let keep = (0..lanes).fold(0u8, |keep, b| {
                 keep | (u8::from(present.add(b).read() != 0) << b)
             });
-            let (fx, fy) = spring8(c, _mm512_sub_pd(xi, xj), _mm512_sub_pd(yi, yj), keep);
+            (some, ends.map(|e| _mm512_maskz_loadu_pd(some, e)), keep)
+        };
+        let dx = fold8(_mm512_sub_pd(xi, xj), c.len[0], c.half[0]);
+        let dy = fold8(_mm512_sub_pd(yi, yj), c.len[1], c.half[1]);
+        let (fx, fy) = spring8(c, dx, dy, keep);
+        if lanes == 8 {
+            _mm512_storeu_pd(px, fx);
+            _mm512_storeu_pd(py, fy);
+        } else {
             _mm512_mask_storeu_pd(px, some, fx);
             _mm512_mask_storeu_pd(py, some, fy);
+        }
+        if TALLY {
+            // The additions of `SlotSums::add`, lane by lane (no fused multiply-adds).
+            let [energy, xx, yy, longest] = sums;
+            let f_sq = _mm512_add_pd(_mm512_mul_pd(fx, fx), _mm512_mul_pd(fy, fy));
+            *energy = _mm512_add_pd(*energy, _mm512_mul_pd(f_sq, _mm512_set1_pd(-0.5 / c.k2)));
+            *xx = _mm512_add_pd(*xx, _mm512_mul_pd(dx, fx));
+            *yy = _mm512_add_pd(*yy, _mm512_mul_pd(dy, fy));
+            let rsq = _mm512_maskz_add_pd(keep, _mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy));
+            // As f64::max: a NaN r^2 leaves the lane as it was (maxpd returns its second operand).
+            *longest = _mm512_max_pd(rsq, *longest);
         }
     }
 
@@ -386,8 +557,6 @@ mod simd {
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     fn spring4(c: &BondConsts, dx: __m256d, dy: __m256d, keep: __m256d) -> (__m256d, __m256d) {
-        let dx = fold4(dx, c.len[0], c.half[0]);
-        let dy = fold4(dy, c.len[1], c.half[1]);
         let rsq = _mm256_fmadd_pd(dy, dy, _mm256_mul_pd(dx, dx));
         let half_rsq = _mm256_mul_pd(_mm256_set1_pd(0.5), rsq);
         let mut inv_r = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(rsq)));
@@ -436,6 +605,10 @@ mod simd {
             _mm256_i32gather_pd::<8>(y.as_ptr(), vj),
         );
         let all = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        let (dx, dy) = (
+            fold4(dx, c.len[0], c.half[0]),
+            fold4(dy, c.len[1], c.half[1]),
+        );
         let (fx, fy) = spring4(c, dx, dy, all);
         // (fx0 fy0 fx2 fy2), (fx1 fy1 fx3 fy3) -> (fx0 fy0 fx1 fy1), (fx2 fy2 fx3 fy3)
         let (even, odd) = (_mm256_unpacklo_pd(fx, fy), _mm256_unpackhi_pd(fx, fy));
@@ -447,36 +620,50 @@ mod simd {
     }
 
     /// The first `lanes` (at most four) bonds with their ends side by side in columns (xi, yi,
-    /// xj, yj); the other lanes are neither read nor written.
+    /// xj, yj); the other lanes are neither read nor written. With `TALLY` as [`side_by_side8`].
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn side_by_side4(
+    unsafe fn side_by_side4<const TALLY: bool>(
         c: &BondConsts,
         ends: [*const f64; 4],
         present: *const u8,
         px: *mut f64,
         py: *mut f64,
         lanes: usize,
+        sums: &mut [__m256d; 4],
     ) {
-        if lanes == 4 {
-            let [xi, yi, xj, yj] = ends.map(|e| _mm256_loadu_pd(e));
+        let lane = |b: usize, on: bool| if b < lanes && on { -1 } else { 0 };
+        let some = _mm256_set_epi64x(lane(3, true), lane(2, true), lane(1, true), lane(0, true));
+        let (ends, keep) = if lanes == 4 {
             let bytes =
                 _mm256_cvtepu8_epi64(_mm_cvtsi32_si128((present as *const i32).read_unaligned()));
             let absent = _mm256_cmpeq_epi64(bytes, _mm256_setzero_si256());
             let keep = _mm256_castsi256_pd(_mm256_xor_si256(absent, _mm256_set1_epi64x(-1)));
-            let (fx, fy) = spring4(c, _mm256_sub_pd(xi, xj), _mm256_sub_pd(yi, yj), keep);
+            (ends.map(|e| _mm256_loadu_pd(e)), keep)
+        } else {
+            let kept = |b: usize| lane(b, b < lanes && present.add(b).read() != 0);
+            let keep = _mm256_castsi256_pd(_mm256_set_epi64x(kept(3), kept(2), kept(1), kept(0)));
+            (ends.map(|e| _mm256_maskload_pd(e, some)), keep)
+        };
+        let [xi, yi, xj, yj] = ends;
+        let dx = fold4(_mm256_sub_pd(xi, xj), c.len[0], c.half[0]);
+        let dy = fold4(_mm256_sub_pd(yi, yj), c.len[1], c.half[1]);
+        let (fx, fy) = spring4(c, dx, dy, keep);
+        if lanes == 4 {
             _mm256_storeu_pd(px, fx);
             _mm256_storeu_pd(py, fy);
         } else {
-            let lane = |b: usize, on: bool| if b < lanes && on { -1 } else { 0 };
-            let some =
-                _mm256_set_epi64x(lane(3, true), lane(2, true), lane(1, true), lane(0, true));
-            let kept = |b: usize| lane(b, b < lanes && present.add(b).read() != 0);
-            let keep = _mm256_castsi256_pd(_mm256_set_epi64x(kept(3), kept(2), kept(1), kept(0)));
-            let [xi, yi, xj, yj] = ends.map(|e| _mm256_maskload_pd(e, some));
-            let (fx, fy) = spring4(c, _mm256_sub_pd(xi, xj), _mm256_sub_pd(yi, yj), keep);
             _mm256_maskstore_pd(px, some, fx);
             _mm256_maskstore_pd(py, some, fy);
+        }
+        if TALLY {
+            let [energy, xx, yy, longest] = sums;
+            let f_sq = _mm256_add_pd(_mm256_mul_pd(fx, fx), _mm256_mul_pd(fy, fy));
+            *energy = _mm256_add_pd(*energy, _mm256_mul_pd(f_sq, _mm256_set1_pd(-0.5 / c.k2)));
+            *xx = _mm256_add_pd(*xx, _mm256_mul_pd(dx, fx));
+            *yy = _mm256_add_pd(*yy, _mm256_mul_pd(dy, fy));
+            let rsq = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+            *longest = _mm256_max_pd(_mm256_and_pd(keep, rsq), *longest);
         }
     }
 }
@@ -615,7 +802,17 @@ mod tests {
             unsafe { gathered(Isa::Portable, &c, &x, &y, &bi, &bj, &mut want) };
             let m = bi.len();
             let (mut px, mut py) = (vec![f64::NAN; m], vec![f64::NAN; m]);
-            unsafe { side_by_side(isa, &c, [&xi, &yi, &xj, &yj], &present, &mut px, &mut py) };
+            unsafe {
+                side_by_side(
+                    isa,
+                    &c,
+                    [&xi, &yi, &xj, &yj],
+                    &present,
+                    &mut px,
+                    &mut py,
+                    None,
+                )
+            };
             for b in 0..m {
                 if present[b] == 0 {
                     assert_eq!([px[b], py[b]], [0.0, 0.0], "{isa:?}: absent slot {b}");
@@ -638,7 +835,7 @@ mod tests {
         for isa in usable() {
             let (mut px, mut py) = (vec![0.0; m], vec![0.0; m]);
             let all = ends.each_ref().map(|e| &e[..]);
-            unsafe { side_by_side(isa, &c, all, &present, &mut px, &mut py) };
+            unsafe { side_by_side(isa, &c, all, &present, &mut px, &mut py, None) };
             // Runs of every length up to two vectors and more, at odd starts.
             for (start, len) in (1..=19).map(|len| (3 + 7 * len, len)) {
                 let run = start..start + len;
@@ -652,6 +849,7 @@ mod tests {
                         &present[run.clone()],
                         &mut qx[run.clone()],
                         &mut qy[run.clone()],
+                        None,
                     )
                 };
                 for b in 0..m {
@@ -663,6 +861,68 @@ mod tests {
                     assert_eq!([qx[b], qy[b]], want, "{isa:?} run {run:?}, bond {b}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_tally_of_a_run_is_the_slot_by_slot_sum_on_every_vector_unit_however_cut() {
+        let (c, ends, present) = side_by_side_scene();
+        let m = present.len();
+        // A row's tally as the definition reads: slot s adds to lane s mod SUM_LANES, in order.
+        let by_slot = |px: &[f64], py: &[f64], slots: std::ops::Range<usize>| {
+            let mut sums = SlotSums::default();
+            for s in slots {
+                let d = [
+                    fold(ends[0][s] - ends[2][s], c.len[0], c.half[0]),
+                    fold(ends[1][s] - ends[3][s], c.len[1], c.half[1]),
+                ];
+                sums.add(s % SUM_LANES, &c, d, [px[s], py[s]], present[s] != 0);
+            }
+            sums
+        };
+        for isa in usable() {
+            let (mut px, mut py) = (vec![0.0; m], vec![0.0; m]);
+            let all = ends.each_ref().map(|e| &e[..]);
+            let mut whole = SlotSums::default();
+            unsafe {
+                side_by_side(
+                    isa,
+                    &c,
+                    all,
+                    &present,
+                    &mut px,
+                    &mut py,
+                    Some((&mut whole, 0)),
+                )
+            };
+            assert_eq!(whole, by_slot(&px, &py, 0..m), "{isa:?}: one run");
+            assert!(whole.total().energy > 0.0 && whole.total().max_length_sq > 0.0);
+            // Cut into runs of every length from 1 to 19 (first lanes 0 to 7, short runs off
+            // lane 0 and long ones), each adding to the same sums: the bits of one run.
+            let (mut cut, mut start) = (SlotSums::default(), 0);
+            for len in (1..=19).cycle() {
+                let run = start..(start + len).min(m);
+                let part = ends.each_ref().map(|e| &e[run.clone()]);
+                let (mut qx, mut qy) = (vec![0.0; run.len()], vec![0.0; run.len()]);
+                let tally = Some((&mut cut, run.start));
+                unsafe {
+                    side_by_side(
+                        isa,
+                        &c,
+                        part,
+                        &present[run.clone()],
+                        &mut qx,
+                        &mut qy,
+                        tally,
+                    )
+                };
+                assert_eq!((&qx[..], &qy[..]), (&px[run.clone()], &py[run.clone()]));
+                start = run.end;
+                if start == m {
+                    break;
+                }
+            }
+            assert_eq!(cut, whole, "{isa:?}: cut into runs");
         }
     }
 }

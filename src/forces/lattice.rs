@@ -15,12 +15,16 @@
 //! 4. hands the finished row to the caller (the thermostat and the second half kick run there,
 //!    while the row is in cache).
 //!
+//! On a tallying step, step 1 also sums the row's energy, virial and longest bond from the
+//! slots it has in registers ([`super::bond_pass::SlotSums`]); the rows' tallies add in row
+//! order, so the sums are the same for any thread count and on every vector unit.
+//!
 //! Threads take blocks of whole rows and recompute the one row of slots below their block, so
 //! every node's force is the same expression of the same numbers whatever the thread count.
 //! Absent slots cost a bond evaluation each (a third of the slots at p = 0.65), which the
 //! contiguous vector loads more than repay.
 
-use super::bond_pass::{side_by_side, BondConsts};
+use super::bond_pass::{side_by_side, BondConsts, SlotSums, SUM_LANES};
 use super::{BondList, Spring, SpringTally};
 use crate::cell::Cell;
 use crate::parallel::{Shared, Threads};
@@ -29,7 +33,6 @@ use std::cell::RefCell;
 
 mod detours;
 mod stretched;
-mod tally;
 
 /// What the caller runs on each finished row: nodes lo..hi and their forces (x, y).
 pub type RowFinish<'a> = dyn Fn(usize, usize, &mut [f64], &mut [f64]) + Sync + 'a;
@@ -183,18 +186,16 @@ impl LatticeForces {
             ROWS.with_borrow_mut(|rows| {
                 rows.resize(l);
                 let below = (first + l - 1) % l;
-                self.slot_forces(isa, &consts, [x, y], &mut rows.slots, below);
-                if tally {
-                    rows.load_up(x, y, first);
-                }
+                self.slot_forces(isa, &consts, [x, y], &mut rows.slots, below, None);
                 rows.step_up();
                 for r in first..last {
-                    self.slot_forces(isa, &consts, [x, y], &mut rows.slots, r);
+                    let mut sums = SlotSums::default();
+                    let sums_if_tally = tally.then_some(&mut sums);
+                    self.slot_forces(isa, &consts, [x, y], &mut rows.slots, r, sums_if_tally);
                     if tally {
-                        rows.load_up(x, y, (r + 1) % l);
                         // SAFETY: each row belongs to one block, blocks are disjoint.
                         let row_tally = unsafe { tallies.slice(r, r + 1) };
-                        row_tally[0] = self.slot_tally(&consts, rows, r);
+                        row_tally[0] = sums.total();
                     }
                     // SAFETY: as above.
                     let (fx, fy) =
@@ -205,54 +206,17 @@ impl LatticeForces {
                 }
             })
         });
-        let total = tally::sum_rows(&row_tallies);
+        let total = sum_rows(&row_tallies);
         self.row_tallies = row_tallies;
         total
     }
 
-    /// Where the ends of row r's slots of direction d lie in the padded rows r (`here`) and
-    /// r + 1 (`up`), as (x_i, y_i, x_j, y_j), and the slots' presence flags.
-    fn slot_ends<'a>(
-        &'a self,
-        here: &'a [Vec<f64>; 2],
-        up: &'a [Vec<f64>; 2],
-        d: usize,
-        r: usize,
-    ) -> ([&'a [f64]; 4], &'a [u8]) {
-        let l = self.size;
-        let partner_row = if d == 0 { here } else { up };
-        let start = (1 + partner_offset(d, r % 2 == 1)) as usize;
-        let ends = [
-            &here[0][1..],
-            &here[1][1..],
-            &partner_row[0][start..],
-            &partner_row[1][start..],
-        ];
-        (ends, &self.present[d][r * l..(r + 1) * l])
-    }
-
-    /// The spring tally of row r's slots.
-    fn slot_tally(&self, consts: &BondConsts, rows: &Rows, r: usize) -> SpringTally {
-        let l = self.size;
-        let mut sums = tally::RowSums::default();
-        for (d, [px, py]) in rows.slots.iter().enumerate() {
-            let (ends, present) = self.slot_ends(&rows.here, &rows.up, d, r);
-            tally::add_slots(
-                consts,
-                ends,
-                present,
-                &px[1..l + 1],
-                &py[1..l + 1],
-                &mut sums,
-            );
-        }
-        sums.total()
-    }
-
     /// The forces of row r's slots into `slots` ([direction][component], padded), read from
     /// the position columns in place: the columns whose partner needs no periodic wrap side by
-    /// side, the one that does (offset -1: column 0, +1: column L - 1) alone. The kernel pads
-    /// every short run to a full vector, so each slot gets the same bits either way.
+    /// side, the one that does (offset -1: column 0, +1: column L - 1) alone. The kernel runs
+    /// every short run through its lane mask, so each slot gets the same bits either way. With
+    /// `sums`, the row's tally too, in the same pass: slot c of each direction adds to lane
+    /// c mod [`SUM_LANES`], directions in order, columns in increasing order within each.
     fn slot_forces(
         &self,
         isa: Isa,
@@ -260,6 +224,7 @@ impl LatticeForces {
         [x, y]: [&[f64]; 2],
         slots: &mut [[Vec<f64>; 2]; DIRECTIONS],
         r: usize,
+        mut sums: Option<&mut SlotSums>,
     ) {
         let l = self.size;
         let odd = r % 2 == 1;
@@ -272,38 +237,33 @@ impl LatticeForces {
                 &y[partner * l..(partner + 1) * l],
             );
             let present = &self.present[d][r * l..(r + 1) * l];
-            let offset = partner_offset(d, odd);
-            let (lo, hi) = (offset.min(0).unsigned_abs(), l - offset.max(0) as usize);
-            let (plo, phi) = (
-                (lo as isize + offset) as usize,
-                (hi as isize + offset) as usize,
-            );
-            // SAFETY: the ISA is this CPU's.
-            unsafe {
-                side_by_side(
-                    isa,
-                    consts,
-                    [&xr[lo..hi], &yr[lo..hi], &xp[plo..phi], &yp[plo..phi]],
-                    &present[lo..hi],
-                    &mut px[1 + lo..1 + hi],
-                    &mut py[1 + lo..1 + hi],
-                )
+            // Runs of columns whose partners lie side by side, in column order: the wrapped
+            // column (offset -1: column 0, partner L - 1; +1: column L - 1, partner 0) alone.
+            let runs = match partner_offset(d, odd) {
+                -1 => [(0..1, l - 1), (1..l, 0)],
+                0 => [(0..l, 0), (l..l, 0)],
+                _ => [(0..l - 1, 1), (l - 1..l, 0)],
             };
-            if offset != 0 {
-                let (mine, theirs) = if offset < 0 { (0, l - 1) } else { (l - 1, 0) };
-                let (mut fx, mut fy) = ([0.0], [0.0]);
-                // SAFETY: as above.
+            for (columns, partner_first) in runs.into_iter().filter(|(c, _)| !c.is_empty()) {
+                let partners = partner_first..partner_first + columns.len();
+                let padded = 1 + columns.start..1 + columns.end;
+                // SAFETY: the ISA is this CPU's.
                 unsafe {
                     side_by_side(
                         isa,
                         consts,
-                        [&[xr[mine]], &[yr[mine]], &[xp[theirs]], &[yp[theirs]]],
-                        &present[mine..mine + 1],
-                        &mut fx,
-                        &mut fy,
+                        [
+                            &xr[columns.clone()],
+                            &yr[columns.clone()],
+                            &xp[partners.clone()],
+                            &yp[partners],
+                        ],
+                        &present[columns.clone()],
+                        &mut px[padded.clone()],
+                        &mut py[padded],
+                        sums.as_deref_mut().map(|s| (s, columns.start % SUM_LANES)),
                     )
                 };
-                (px[1 + mine], py[1 + mine]) = (fx[0], fy[0]);
             }
             for p in [px, py] {
                 p[0] = p[l];
@@ -313,14 +273,22 @@ impl LatticeForces {
     }
 }
 
+/// The sum of row tallies in row order.
+fn sum_rows(rows: &[SpringTally]) -> SpringTally {
+    rows.iter()
+        .fold(SpringTally::default(), |t, r| SpringTally {
+            energy: t.energy + r.energy,
+            virial_xx: t.virial_xx + r.virial_xx,
+            virial_yy: t.virial_yy + r.virial_yy,
+            max_length_sq: t.max_length_sq.max(r.max_length_sq),
+        })
+}
+
 /// One thread's rolling window: padded slot forces of rows r and r - 1 ([direction][component];
-/// index k holds column k - 1, periodically) and, for the tally, padded positions of rows r and
-/// r + 1.
+/// index k holds column k - 1, periodically).
 #[derive(Default)]
 struct Rows {
     size: usize,
-    here: [Vec<f64>; 2],
-    up: [Vec<f64>; 2],
     slots: [[Vec<f64>; 2]; DIRECTIONS],
     below: [[Vec<f64>; 2]; DIRECTIONS],
 }
@@ -335,30 +303,14 @@ impl Rows {
             let padded = || vec![0.0; l + 2];
             *self = Rows {
                 size: l,
-                here: [padded(), padded()],
-                up: [padded(), padded()],
                 slots: std::array::from_fn(|_| [padded(), padded()]),
                 below: std::array::from_fn(|_| [padded(), padded()]),
             };
         }
     }
 
-    /// Copies row `r` of the positions into the upper padded row (the tally's; [`Rows::step_up`]
-    /// makes it the row here).
-    fn load_up(&mut self, x: &[f64], y: &[f64], r: usize) {
-        let l = self.size;
-        for (t, column) in self.up.iter_mut().zip([x, y]) {
-            let row = &column[r * l..(r + 1) * l];
-            t[1..l + 1].copy_from_slice(row);
-            t[0] = row[l - 1];
-            t[l + 1] = row[0];
-        }
-    }
-
-    /// Row r + 1 becomes row r: its positions move down, and this row's slots become the row
-    /// below.
+    /// Row r + 1 becomes row r: this row's slots become the row below.
     fn step_up(&mut self) {
-        std::mem::swap(&mut self.here, &mut self.up);
         std::mem::swap(&mut self.slots, &mut self.below);
     }
 }
