@@ -364,3 +364,54 @@ fn accuracy_and_bench_take_quiet() {
         .unwrap();
     assert!(String::from_utf8_lossy(&help.stdout).contains("--quiet"));
 }
+
+#[test]
+fn bench_times_the_answer_in_alternating_rounds_against_real_lammps() {
+    let tmp = tempfile::tempdir().unwrap();
+    let report = tmp.path().join("performance.md");
+    let o = support::command()
+        .args([
+            "bench",
+            "--sizes",
+            "16",
+            "--atom-steps",
+            "1e6",
+            "--answer-sizes",
+            "16",
+            "--answer-rounds",
+            "3",
+            "--strong-friction-sizes",
+            "--thread-sizes",
+            "--quiet",
+            "--report",
+        ])
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", support::stderr(&o));
+    let text = std::fs::read_to_string(&report).unwrap();
+    let row = text
+        .lines()
+        .find(|l| l.starts_with("| 16 | 20 |"))
+        .unwrap_or_else(|| panic!("no time-to-answer row at L = 16:\n{text}"));
+    let cells: Vec<&str> = row.trim_matches('|').split('|').map(str::trim).collect();
+    assert_eq!(cells[2], "3", "rounds: {row}");
+    let ratio = |cell: &str| -> f64 { cell.trim_end_matches('x').parse().unwrap() };
+    // LAMMPS ran (a number, not NaN) in every round, and the lead is the rounds' median.
+    let mut by_round: Vec<f64> = cells[8].split(", ").map(ratio).collect();
+    assert_eq!(by_round.len(), 3, "round by round: {row}");
+    assert!(by_round.iter().all(|r| r.is_finite() && *r > 1.0), "{row}");
+    by_round.sort_by(f64::total_cmp);
+    assert!(
+        (ratio(cells[7]) - by_round[1]).abs() <= 0.051,
+        "median: {row}"
+    );
+    // The ratio of the medians is not the median of the ratios, but it lies within the rounds'
+    // range (a_i <= r b_i in every round gives median(a) <= r median(b)); 1 % for the rounding.
+    let seconds = |k: usize| -> f64 { cells[k].parse().unwrap() };
+    let of_medians = seconds(3) / seconds(6);
+    assert!(
+        of_medians >= by_round[0] * 0.99 && of_medians <= by_round[2] * 1.01,
+        "{of_medians} outside the rounds' range: {row}"
+    );
+}

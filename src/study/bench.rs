@@ -24,6 +24,8 @@ pub struct BenchOptions {
     pub report: PathBuf,
     /// Lattice sizes of the time-to-answer table; empty to skip it.
     pub answer_sizes: Vec<usize>,
+    /// Rounds of the time-to-answer tables: every way once per round, in alternating order.
+    pub answer_rounds: usize,
     /// Also time the whole figure-1(b) fracture run natively both methods.
     pub figure_run: bool,
     /// Lattice sizes of the time-to-answer table at the fast path's strongest validated friction
@@ -192,7 +194,10 @@ fn answer_window(atom_steps: f64, atoms: f64) -> f64 {
 
 /// The time-to-answer table at damping time `damp` (tau): wall seconds per simulated tau for
 /// each way, measured side by side at each of `sizes` over the same simulated window
-/// ([`answer_window`]), with the ratios of LAMMPS's to the fast path's.
+/// ([`answer_window`]) in `answer_rounds` rounds (every way once per round, the order reversed
+/// every other round, so that a drift of the machine's speed falls on every way), with each
+/// way's median and the medians of the rounds' ratios of the other ways' time to the fast
+/// path's. Returns the table and each size's median rates.
 fn time_to_answer(
     options: &BenchOptions,
     (sizes, damp): (&[usize], f64),
@@ -201,46 +206,71 @@ fn time_to_answer(
     print_line: &dyn Fn(&str),
 ) -> Result<(String, Rates), BenchError> {
     let methods = methods(damp);
-    let mut table = String::from("| L | simulated tau (every way) | ");
+    let fast = methods.len() - 1;
+    let mut table = String::from("| L | simulated tau (every way) | rounds | ");
     for w in &methods {
-        let _ = write!(table, "{} (s/tau) | ", w.label);
+        let _ = write!(table, "{} (s/tau, median) | ", w.label);
     }
-    table += "paper LAMMPS / fast native | LAMMPS gjf / fast native | native mirror / fast native \
-        | native GJF step / mirror step |\n|---|";
-    table += &"---|".repeat(methods.len() + 5);
+    table += "paper LAMMPS / fast native | paper LAMMPS / fast native, round by round | LAMMPS \
+        gjf / fast native | native mirror / fast native | native GJF step / mirror step |\n|---|";
+    table += &"---|".repeat(methods.len() + 7);
     table += "\n";
     let mut rates = Vec::new();
     for &size in sizes {
         let atoms = (size * size) as f64;
         let window = answer_window(options.atom_steps, atoms);
-        let mut row = Vec::new();
-        for (k, w) in methods.iter().enumerate() {
-            if w.command == "lammps" && !have_lammps {
-                row.push(f64::NAN);
-                continue;
+        let rounds = options.answer_rounds.max(1);
+        // s/tau of each way (NaN: not run), one row per round.
+        let mut measured: Vec<Vec<f64>> = Vec::new();
+        for round in 0..rounds {
+            let mut order: Vec<usize> = (0..methods.len()).collect();
+            if round % 2 == 1 {
+                order.reverse();
             }
-            let steps = (window / w.dt).round() as u64;
-            let mut a = vec![w.command.to_string()];
-            a.extend(scene_args_at(size, steps, w.dt));
-            a.extend(w.flags.iter().cloned());
-            let out = tmp.join(format!("answer{size}_{damp}_{k}"));
-            let t = timed_run(&options.exe, &a, &out)
-                .map_err(failed(format!("time to answer, L = {size}, {}", w.label)))?;
-            row.push(t.ns * 1e-9 * atoms / w.dt);
+            let mut this_round = vec![f64::NAN; methods.len()];
+            for k in order {
+                let w = &methods[k];
+                if w.command == "lammps" && !have_lammps {
+                    continue;
+                }
+                let steps = (window / w.dt).round() as u64;
+                let mut a = vec![w.command.to_string()];
+                a.extend(scene_args_at(size, steps, w.dt));
+                a.extend(w.flags.iter().cloned());
+                let out = tmp.join(format!("answer{size}_{damp}_{k}_{round}"));
+                let what = format!(
+                    "time to answer, L = {size}, {}, round {}",
+                    w.label,
+                    round + 1
+                );
+                let t = timed_run(&options.exe, &a, &out).map_err(failed(what))?;
+                this_round[k] = t.ns * 1e-9 * atoms / w.dt;
+            }
+            measured.push(this_round);
         }
-        print_line(&format!("L = {size}, damp = {damp}: s/tau {row:?}"));
-        let _ = write!(table, "| {size} | {window} | ");
+        // The median of each way, and of each round's ratio to the fast path.
+        let way = |k: usize| -> Vec<f64> { measured.iter().map(|r| r[k]).collect() };
+        let row: Vec<f64> = (0..methods.len()).map(|k| median(way(k))).collect();
+        let lead = |k: usize| -> Vec<f64> { measured.iter().map(|r| r[k] / r[fast]).collect() };
+        print_line(&format!("L = {size}, damp = {damp}: median s/tau {row:?}"));
+        let _ = write!(table, "| {size} | {window} | {rounds} | ");
         for r in &row {
             let _ = write!(table, "{} | ", crate::compare::report::sig(*r));
         }
-        let step_ratio = (row[3] * methods[3].dt) / (row[2] * methods[2].dt);
+        let by_round: Vec<String> = lead(0).iter().map(|r| format!("{r:.1}x")).collect();
+        // One GJF step's cost over one mirror step's.
+        let step_ratio: Vec<f64> = measured
+            .iter()
+            .map(|r| (r[fast] * methods[fast].dt) / (r[2] * methods[2].dt))
+            .collect();
         let _ = writeln!(
             table,
-            "{:.1}x | {:.1}x | {:.1}x | {:.2}x |",
-            row[0] / row[3],
-            row[1] / row[3],
-            row[2] / row[3],
-            step_ratio
+            "{:.1}x | {} | {:.1}x | {:.1}x | {:.2}x |",
+            median(lead(0)),
+            by_round.join(", "),
+            median(lead(1)),
+            median(lead(2)),
+            median(step_ratio)
         );
         rates.push((size, row));
     }
@@ -307,10 +337,14 @@ fn two_threads(
     Ok(table)
 }
 
-/// The median; NaN of nothing.
+/// The median of the values that were measured (not NaN); NaN of nothing.
 fn median(v: Vec<f64>) -> f64 {
     use statrs::statistics::{Data, OrderStatistics};
-    Data::new(v).median()
+    let measured: Vec<f64> = v.into_iter().filter(|x| !x.is_nan()).collect();
+    if measured.is_empty() {
+        return f64::NAN;
+    }
+    Data::new(measured).median()
 }
 
 /// The whole figure-1(b) run (L = 128, to failure) natively both ways; LAMMPS's from its rate.
@@ -508,8 +542,11 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
             loop included), serial; native from its step loop (network build and indexing \
             excluded, the run's setup force pass and its trace and broken-bond output included). \
             The fast path is `--scheme fast` (GJF at dt = {}, validated in docs/accuracy.md). \
-            Ratios: the other way's time over the fast path's.\n",
-            crate::scene::FAST_SCHEME.dt
+            Every way runs once per round, {} rounds, the order reversed every other round; the \
+            times are each way's median, the ratios the medians of the rounds' ratios of the \
+            other way's time to the fast path's.\n",
+            crate::scene::FAST_SCHEME.dt,
+            args.answer_rounds.max(1)
         );
         doc += &answer_table;
     }
