@@ -220,6 +220,7 @@ pub unsafe fn side_by_side(
 ///
 /// # Safety
 /// As [`side_by_side`]; the columns checked by it; `sums` given when `TALLY`.
+#[inline(always)]
 unsafe fn side_by_side_summing<const TALLY: bool>(
     isa: Isa,
     c: &BondConsts,
