@@ -367,6 +367,11 @@ fn accuracy_and_bench_take_quiet() {
 
 #[test]
 fn bench_times_the_answer_in_alternating_rounds_against_real_lammps() {
+    springnet::lammps::runner::which("lmp")
+        .expect("lmp is not installed: run `make lammps` (Debian's lammps package) first");
+    let zero = support::springnet(&["bench", "--answer-rounds", "0"]);
+    assert_eq!(zero.status.code(), Some(2), "{}", support::stderr(&zero));
+    assert!(support::stderr(&zero).contains("--answer-rounds"));
     let tmp = tempfile::tempdir().unwrap();
     let report = tmp.path().join("performance.md");
     let o = support::command()

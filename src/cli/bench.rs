@@ -26,11 +26,11 @@ pub struct BenchArgs {
     /// path), comma-separated; the flag alone (no sizes) skips it.
     #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "64,128,256,512")]
     pub answer_sizes: Vec<usize>,
-    /// Rounds of the time-to-answer tables: each way runs once per round, in alternating order,
-    /// and the tables give each way's median and the median of the rounds' ratios (one round is
-    /// at the mercy of the machine's drift between the ways).
-    #[arg(long, default_value_t = 3)]
-    pub answer_rounds: usize,
+    /// Rounds of the time-to-answer tables (at least 1): each way runs once per round, in
+    /// alternating order, and the tables give each way's median and the median of the rounds'
+    /// ratios (one round is at the mercy of the machine's drift between the ways).
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u64).range(1..))]
+    pub answer_rounds: u64,
     /// Lattice sizes of the time-to-answer table at figure S4's strongest friction, damp = 0.01
     /// (the fast path's smallest validated damping time), comma-separated; the flag alone skips it.
     #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "128")]
@@ -59,7 +59,7 @@ pub fn main(args: BenchArgs) -> Result<(), Failure> {
         skip_lammps: args.skip_lammps,
         report: args.report,
         answer_sizes: args.answer_sizes,
-        answer_rounds: args.answer_rounds,
+        answer_rounds: args.answer_rounds as usize,
         figure_run: args.figure_run,
         strong_friction_sizes: args.strong_friction_sizes,
         thread_sizes: args.thread_sizes,

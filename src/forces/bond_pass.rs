@@ -191,7 +191,8 @@ pub unsafe fn side_by_side(
             side_by_side_summing::<true>(isa, c, ends, present, px, py, Some(sums))
         }
         Some((sums, _)) if m < SUM_LANES => {
-            // A short run off lane 0 (a wrapped column): the same additions slot by slot.
+            // A short run off lane 0 (a wrapped column, or a whole row of L < 8): the same
+            // additions slot by slot.
             side_by_side_summing::<false>(isa, c, ends, present, px, py, None);
             let [xi, yi, xj, yj] = ends;
             for b in 0..m {
@@ -865,6 +866,11 @@ mod tests {
         }
     }
 
+    /// Every lane's bits (a -0 is not a +0 here).
+    fn bits(sums: &SlotSums) -> [[u64; SUM_LANES]; 4] {
+        sums.lanes.map(|q| q.map(f64::to_bits))
+    }
+
     #[test]
     fn the_tally_of_a_run_is_the_slot_by_slot_sum_on_every_vector_unit_however_cut() {
         let (c, ends, present) = side_by_side_scene();
@@ -923,7 +929,7 @@ mod tests {
                     break;
                 }
             }
-            assert_eq!(cut, whole, "{isa:?}: cut into runs");
+            assert_eq!(bits(&cut), bits(&whole), "{isa:?}: cut into runs");
         }
     }
 }

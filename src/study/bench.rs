@@ -219,8 +219,8 @@ fn time_to_answer(
     for &size in sizes {
         let atoms = (size * size) as f64;
         let window = answer_window(options.atom_steps, atoms);
-        let rounds = options.answer_rounds.max(1);
-        // s/tau of each way (NaN: not run), one row per round.
+        let rounds = options.answer_rounds.max(1); // the CLI refuses 0
+                                                   // s/tau of each way (NaN: not run), one row per round.
         let mut measured: Vec<Vec<f64>> = Vec::new();
         for round in 0..rounds {
             let mut order: Vec<usize> = (0..methods.len()).collect();
@@ -544,7 +544,8 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
             The fast path is `--scheme fast` (GJF at dt = {}, validated in docs/accuracy.md). \
             Every way runs once per round, {} rounds, the order reversed every other round; the \
             times are each way's median, the ratios the medians of the rounds' ratios of the \
-            other way's time to the fast path's.\n",
+            other way's time to the fast path's (the last column: one native GJF step's time \
+            over one mirror step's).\n",
             crate::scene::FAST_SCHEME.dt,
             args.answer_rounds.max(1)
         );
