@@ -40,6 +40,13 @@ pub struct BenchOptions {
     pub exe: PathBuf,
 }
 
+impl BenchOptions {
+    /// The rounds of the time-to-answer tables: at least one.
+    fn rounds(&self) -> usize {
+        self.answer_rounds.max(1)
+    }
+}
+
 /// A benchmark that could not be measured or reported.
 #[derive(Debug, Error)]
 pub enum BenchError {
@@ -219,8 +226,8 @@ fn time_to_answer(
     for &size in sizes {
         let atoms = (size * size) as f64;
         let window = answer_window(options.atom_steps, atoms);
-        let rounds = options.answer_rounds.max(1); // the CLI refuses 0
-                                                   // s/tau of each way (NaN: not run), one row per round.
+        let rounds = options.rounds();
+        // s/tau of each way (NaN: not run), one row per round.
         let mut measured: Vec<Vec<f64>> = Vec::new();
         for round in 0..rounds {
             let mut order: Vec<usize> = (0..methods.len()).collect();
@@ -547,7 +554,7 @@ pub fn bench(options: &BenchOptions, print_line: &dyn Fn(&str)) -> Result<PathBu
             other way's time to the fast path's (the last column: one native GJF step's time \
             over one mirror step's).\n",
             crate::scene::FAST_SCHEME.dt,
-            args.answer_rounds.max(1)
+            args.rounds()
         );
         doc += &answer_table;
     }
